@@ -1,0 +1,55 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   lucy-kappa: LUCY plugin for LAMMPS (29 Sep 2021 API)
+
+   Lucy's smoothing kernel used as a pair potential (the "Lucy fluid"):
+     phi(r) = scale * C_d(h) * (1 + 3 r/h) (1 - r/h)^3   for r < h
+   with C_2 = 5/(pi h^2) and C_3 = 105/(16 pi h^3), the normalisation of
+   the kernel to unit integral in 2d and 3d.
+------------------------------------------------------------------------- */
+
+#ifdef PAIR_CLASS
+// clang-format off
+PairStyle(lucy,PairLucy);
+// clang-format on
+#else
+
+#ifndef LMP_PAIR_LUCY_H
+#define LMP_PAIR_LUCY_H
+
+#include "pair.h"
+
+namespace LAMMPS_NS {
+
+class PairLucy : public Pair {
+ public:
+  PairLucy(class LAMMPS *);
+  ~PairLucy() override;
+
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  double init_one(int, int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
+  void write_data(FILE *) override;
+  void write_data_all(FILE *) override;
+  double single(int, int, int, int, double, double, double, double &) override;
+  void *extract(const char *, int &) override;
+
+ protected:
+  double cut_global;    // global kernel range h
+  double **cut;         // kernel range h_IJ
+  double **scale;       // dimensionless energy scale of pair IJ
+  double **hinv;        // 1/h_IJ
+  double **ecoeff;      // scale * C_d(h_IJ): energy prefactor
+  double **fcoeff;      // 12 ecoeff / h_IJ^2: force prefactor of (1 - r/h)^2
+
+  virtual void allocate();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif
