@@ -1,0 +1,180 @@
+"""The Python side of inputs/kappa.in, called through LAMMPS's python command.
+
+prepare()     validates the parameters, finds a restart file to resume from,
+              writes meta.json and hands step counts back to the deck;
+checkpoint()  runs with every restart file (fix python/invoke): keeps the two
+              newest restart files and the wall time in meta.json current;
+finish()      records the end of the segment, runs the analysis, writes
+              kappa.json and hands the summary line back to the deck.
+
+Every rank runs these functions (the deck needs the same answers on all of
+them); only rank 0 writes files.
+"""
+
+import json
+import os
+import re
+import subprocess
+import time
+from pathlib import Path
+
+from lammps import lammps
+
+from . import params as deck_params
+from .records import latest_record_step
+
+RESTART_NAME = re.compile(r"^restart\.(\d+)$")
+KEEP_RESTARTS = 2
+_segment = {}  # state of the running segment: folder, start time, meta
+
+
+def restart_files(folder):
+    """(step, path) of the restart files in folder, oldest first."""
+    found = []
+    if Path(folder).is_dir():
+        for path in Path(folder).iterdir():
+            match = RESTART_NAME.match(path.name)
+            if match:
+                found.append((int(match.group(1)), path))
+    return sorted(found)
+
+
+def find_restart(folder):
+    """Newest restart file known to be complete, as (step, path), or None.
+
+    The newest file may have been cut short by a kill while it was written;
+    it is trusted only if a record of a later step exists, or if it is the
+    final restart of a finished run (meta.json says so).
+    """
+    candidates = restart_files(folder)
+    if not candidates:
+        return None
+    latest = latest_record_step(folder)
+    finished_at = read_meta(folder).get("finished_step")
+    for step, path in reversed(candidates):
+        if step < latest or step == finished_at:
+            return step, path
+    return None
+
+
+def read_meta(folder):
+    """meta.json of an output folder as a dict ({} if there is none)."""
+    path = Path(folder) / "meta.json"
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def write_meta(folder, meta):
+    """Write meta.json atomically, so that a reader never sees half a file."""
+    path = Path(folder) / "meta.json"
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")
+    os.replace(tmp, path)
+
+
+def git_commit(repo):
+    """Commit of the repository the deck runs from, or 'unknown'."""
+    try:
+        result = subprocess.run(["git", "-C", str(repo), "rev-parse", "HEAD"],
+                                capture_output=True, text=True, timeout=10, check=True)
+        dirty = subprocess.run(["git", "-C", str(repo), "status", "--porcelain", "-uno"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+        return result.stdout.strip() + ("-dirty" if dirty else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def parameter_conflicts(old, new):
+    """Names of parameters that differ between a folder's meta.json and this run."""
+    return sorted(name for name in new
+                  if name not in deck_params.RESUMABLE_CHANGES and old.get(name) != new[name])
+
+
+def _set(lmp, **values):
+    for name, value in values.items():
+        lmp.set_variable("lk_" + name, value)
+
+
+def prepare(lmp_capsule, params_text):
+    """Validate, pick fresh start or resume, and set the deck's lk_* variables."""
+    lmp = lammps(ptr=lmp_capsule)
+    try:
+        p = deck_params.parse(params_text)
+        folder = Path(p["out"])
+        old = read_meta(folder).get("params")
+        if old is not None:
+            conflicts = parameter_conflicts(old, p)
+            if conflicts:
+                raise deck_params.ParameterError(
+                    f"output folder {folder} holds a run with different parameters "
+                    f"({', '.join(f'{n}: {old.get(n)} vs {p[n]}' for n in conflicts)}); "
+                    "choose another -var out")
+        restart = find_restart(folder)
+    except (deck_params.ParameterError, OSError, ValueError) as error:
+        _set(lmp, ok=0, message=str(error).replace("'", '"'))
+        return
+
+    d = deck_params.derived(p)
+    start = restart[0] if restart else 0
+    if restart and start > d["nsteps"]:
+        _set(lmp, ok=0, message=f"{folder} is already at step {start}, beyond the "
+                                f"{d['nsteps']} steps that equil + run ask for")
+        return
+    _set(lmp, ok=1, resume=int(bool(restart)), restart=str(restart[1]) if restart else "none",
+         start=start,
+         nsteps=d["nsteps"], blocksteps=d["blocksteps"], nrepeat=d["nrepeat"],
+         restartsteps=d["restartsteps"], Tcold=repr(d["T_cold"]), Thot=repr(d["T_hot"]),
+         tau_cold=repr(d["tau_cold"]), tau_hot=repr(d["tau_hot"]), exclude=d["exclude"])
+
+    repo = Path(__file__).resolve().parents[2]
+    meta = read_meta(folder)
+    meta.update(params=p, derived=d, lammps_version=lmp.version(), git_commit=git_commit(repo))
+    meta.pop("finished_step", None)
+    meta.setdefault("segments", []).append({
+        "start_step": start,
+        "restart_file": str(restart[1]) if restart else None,
+        "mpi_ranks": lmp.extract_setting("world_size"),
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "wall_seconds": 0.0,
+    })
+    _segment.update(folder=folder, t0=time.time(), meta=meta,
+                    rank=lmp.extract_setting("world_rank"))
+    if _segment["rank"] == 0:
+        folder.mkdir(parents=True, exist_ok=True)
+        write_meta(folder, meta)
+
+
+def _record_wall_time():
+    meta = _segment["meta"]
+    meta["segments"][-1]["wall_seconds"] = round(time.time() - _segment["t0"], 3)
+    meta["wall_seconds"] = round(sum(s["wall_seconds"] for s in meta["segments"]), 3)
+
+
+def checkpoint(lmp_capsule):
+    """Prune old restart files and keep meta.json's wall time current (rank 0)."""
+    if _segment.get("rank") != 0:
+        return
+    for _, path in restart_files(_segment["folder"])[:-KEEP_RESTARTS]:
+        path.unlink(missing_ok=True)
+    _record_wall_time()
+    write_meta(_segment["folder"], _segment["meta"])
+
+
+def finish(lmp_capsule):
+    """Close the segment, analyse the whole run, set lk_summary for the deck."""
+    from .kappa import analyse_folder, summary_line
+
+    lmp = lammps(ptr=lmp_capsule)
+    if _segment.get("rank") != 0:
+        _set(lmp, summary="")
+        return
+    folder = _segment["folder"]
+    meta = _segment["meta"]
+    meta["finished_step"] = int(lmp.get_thermo("step"))
+    _record_wall_time()
+    write_meta(folder, meta)
+    checkpoint(lmp_capsule)
+    try:
+        result = analyse_folder(folder, write=True)
+        _set(lmp, summary=summary_line(result) + f"  [{folder}/kappa.json]")
+    except ValueError as error:
+        _set(lmp, summary=f"WARNING: no kappa for {folder}: {error}")

@@ -1,0 +1,88 @@
+"""Standard errors of time-correlated series by block averaging.
+
+The series here are per-block averages written by LAMMPS (fix ave/time,
+fix ave/chunk), still correlated from one block to the next.  The error of
+their mean is found by the blocking transformation of Flyvbjerg and Petersen
+(J. Chem. Phys. 91, 461 (1989)): pairs of neighbouring values are averaged
+again and again, and the naive standard error of the mean is recomputed at
+every level.  The level used is the smallest block size B that satisfies the
+criterion of Lee, Needs et al. (Phys. Rev. E 83, 066706 (2011)),
+B^3 > 2 n (se_B / se_1)^4, with n the number of values.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+MIN_BLOCKS = 4  # fewest blocks a level may have and still give an error
+
+
+@dataclass(frozen=True)
+class MeanWithError:
+    """A mean with its standard error.
+
+    value, error: same units as the series.
+    block_size: number of original values per block at the level used.
+    converged: False when no level met the blocking criterion, so the error
+        is a lower bound taken from the largest usable block size.
+    """
+
+    value: float
+    error: float
+    block_size: int
+    converged: bool
+
+
+def blocking_levels(series):
+    """Naive standard error of the mean at each blocking level.
+
+    Returns (block_sizes, errors), numpy arrays: errors[k] is the standard
+    error of the mean computed from blocks of block_sizes[k] = 2**k values.
+    Levels with fewer than MIN_BLOCKS blocks are not returned.
+    """
+    x = np.asarray(series, dtype=float)
+    sizes, errors = [], []
+    size = 1
+    while x.size >= MIN_BLOCKS:
+        errors.append(np.std(x, ddof=1) / np.sqrt(x.size))
+        sizes.append(size)
+        n = x.size // 2
+        x = 0.5 * (x[0:2 * n:2] + x[1:2 * n:2])
+        size *= 2
+    return np.array(sizes), np.array(errors)
+
+
+def block_mean(series):
+    """Mean of a correlated series and its block-averaging standard error."""
+    x = np.asarray(series, dtype=float)
+    if x.ndim != 1 or x.size < MIN_BLOCKS:
+        raise ValueError(f"need a 1-d series of at least {MIN_BLOCKS} values, got shape {x.shape}")
+    sizes, errors = blocking_levels(x)
+    if errors[0] == 0.0:
+        return MeanWithError(float(x.mean()), 0.0, 1, True)
+    criterion = sizes.astype(float) ** 3 > 2.0 * x.size * (errors / errors[0]) ** 4
+    if criterion.any():
+        level = int(np.argmax(criterion))
+        converged = True
+    else:
+        level = len(errors) - 1
+        converged = False
+    return MeanWithError(float(x.mean()), float(errors[level]), int(sizes[level]), converged)
+
+
+def ratio_of_means(numerator, denominator):
+    """R = mean(numerator) / mean(denominator) with its block-averaging error.
+
+    The error is that of the linearised series (a - R b) / mean(b), whose
+    mean is zero and whose fluctuations carry the covariance of a and b.
+    """
+    a = np.asarray(numerator, dtype=float)
+    b = np.asarray(denominator, dtype=float)
+    if a.shape != b.shape:
+        raise ValueError(f"numerator and denominator differ in shape: {a.shape} vs {b.shape}")
+    b_mean = b.mean()
+    if b_mean == 0.0:
+        raise ZeroDivisionError("mean of the denominator is zero")
+    ratio = a.mean() / b_mean
+    linearised = block_mean((a - ratio * b) / b_mean)
+    return MeanWithError(float(ratio), linearised.error, linearised.block_size, linearised.converged)

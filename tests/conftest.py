@@ -1,0 +1,170 @@
+"""Shared fixtures and helpers for the LUCY plugin test suite.
+
+Run with Debian's interpreter (it carries python3-lammps and numpy):
+
+    /usr/bin/python3 -m pytest -q tests
+
+The plugin must be built; if build/lucyplugin.so (or the include file
+build/lucyplugin.lmp) is missing, the session builds it with CMake and stops
+with a clear message if that fails.  Tests are never skipped for a missing
+build.
+
+Debian's LAMMPS is built without C++ exceptions: an ERROR inside an
+in-process ``lammps`` instance terminates the whole Python process.  Every
+test that expects an error therefore runs ``lmp`` as a subprocess
+(``run_lmp``); in-process instances are only used for decks that must work.
+"""
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+BUILD_DIR = REPO_ROOT / "build"
+PLUGIN_SO = BUILD_DIR / "lucyplugin.so"
+PLUGIN_LMP = BUILD_DIR / "lucyplugin.lmp"
+# the line every subprocess deck starts with to get pair lucy and fix reflect/internal
+INCLUDE_PLUGIN = f"include {PLUGIN_LMP}"
+
+LMP = os.environ.get("LUCY_LMP", "lmp")
+MPIRUN = os.environ.get("LUCY_MPIRUN", "mpirun")
+
+# Open MPI refuses to run as root without these (CI containers run as root)
+os.environ.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
+os.environ.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+# one thread per rank: the machines have 2 cores and tests may use 2 ranks
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+sys.path.insert(0, str(REPO_ROOT / "analysis"))
+
+
+def _build_plugin():
+    """Configure (if needed) and build the plugin; return an error text or None."""
+    steps = []
+    if not (BUILD_DIR / "CMakeCache.txt").is_file():
+        steps.append(["cmake", "-S", str(REPO_ROOT), "-B", str(BUILD_DIR)])
+    steps.append(["cmake", "--build", str(BUILD_DIR)])
+    for cmd in steps:
+        try:
+            proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True, timeout=600)
+        except (OSError, subprocess.TimeoutExpired) as exc:
+            return f"{' '.join(cmd)} failed: {exc}"
+        if proc.returncode != 0:
+            return f"{' '.join(cmd)} failed (rc {proc.returncode}):\n{proc.stdout}\n{proc.stderr}"
+    return None
+
+
+def pytest_sessionstart(session):
+    # an existing build is brought up to date (a no-op when it is), a missing one is built
+    error = _build_plugin()
+    if error is None and not (PLUGIN_SO.is_file() and PLUGIN_LMP.is_file()):
+        error = f"the build did not produce {PLUGIN_SO} and {PLUGIN_LMP}"
+    if error is not None:
+        pytest.exit(
+            "LUCY plugin could not be built; the tests need build/lucyplugin.so.\n"
+            "Build it by hand with 'cmake -B build && cmake --build build'.\n" + error,
+            returncode=1,
+        )
+
+
+@pytest.fixture(scope="session")
+def repo_root():
+    return REPO_ROOT
+
+
+@pytest.fixture
+def make_lammps():
+    """Factory of LAMMPS instances (-log none -screen none) with the plugin registered."""
+    import lammps
+    from lucy_kappa.plugin import register
+
+    instances = []
+
+    def factory(extra_args=()):
+        lmp = register(
+            lammps.lammps(cmdargs=["-log", "none", "-screen", "none", *extra_args]),
+            path=PLUGIN_SO,
+        )
+        instances.append(lmp)
+        return lmp
+
+    yield factory
+    for lmp in instances:
+        lmp.close()
+
+
+def run_lmp(args, input_text, np=1, timeout=120, cwd=None):
+    """Run ``lmp`` (or ``mpirun -np NP lmp``) on ``input_text``.
+
+    The input is written to a file in ``cwd`` (a fresh temporary directory if
+    not given) and passed with ``-in``; LAMMPS runs with ``-log none`` in that
+    directory.  Returns ``(returncode, stdout + stderr)``.  A timeout is a test
+    failure, not a hang.
+    """
+    import tempfile
+
+    own_dir = None
+    if cwd is None:
+        own_dir = tempfile.TemporaryDirectory(prefix="lucy_lmp_")
+        cwd = own_dir.name
+    cwd = Path(cwd)
+    deck = cwd / "in.test"
+    deck.write_text(input_text)
+    cmd = [LMP, "-in", str(deck), "-log", "none", *args]
+    if np > 1:
+        cmd = [MPIRUN, "-np", str(np), "--oversubscribe", *cmd]
+    try:
+        proc = subprocess.run(
+            cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout, stdin=subprocess.DEVNULL
+        )
+    except subprocess.TimeoutExpired as exc:
+        out = (exc.stdout or b"").decode() if isinstance(exc.stdout, bytes) else (exc.stdout or "")
+        pytest.fail(f"{' '.join(cmd)} timed out after {timeout} s; output so far:\n{out}")
+    finally:
+        if own_dir is not None:
+            own_dir.cleanup()
+    return proc.returncode, proc.stdout + proc.stderr
+
+
+@pytest.fixture(name="run_lmp")
+def run_lmp_fixture():
+    return run_lmp
+
+
+def parse_thermo(output):
+    """Thermo blocks of a LAMMPS screen output: list of (header, rows as lists of floats)."""
+    blocks = []
+    lines = output.splitlines()
+    i = 0
+    while i < len(lines):
+        words = lines[i].split()
+        if words and words[0] == "Step":
+            header = words
+            rows = []
+            i += 1
+            while i < len(lines) and not lines[i].startswith("Loop time"):
+                fields = lines[i].split()
+                if len(fields) == len(header):
+                    try:
+                        rows.append([float(v) for v in fields])
+                    except ValueError:
+                        pass
+                i += 1
+            blocks.append((header, rows))
+        i += 1
+    return blocks
+
+
+def error_lines(output):
+    """The ERROR lines of a LAMMPS output."""
+    return [line for line in output.splitlines() if re.match(r"^ERROR( on proc \d+)?:", line)]
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "slow: long runs (NVE conservation, hot reflection runs); deselect with -m 'not slow'"
+    )
