@@ -13,6 +13,9 @@ Debian's LAMMPS is built without C++ exceptions: an ERROR inside an
 in-process ``lammps`` instance terminates the whole Python process.  Every
 test that expects an error therefore runs ``lmp`` as a subprocess
 (``run_lmp``); in-process instances are only used for decks that must work.
+If a run stops without pytest's summary line, an in-process deck failed:
+rerun with ``-v`` (the last test named is the culprit) and LUCY_TEST_SCREEN=1,
+which keeps the in-process LAMMPS screen output (and so its ERROR line).
 """
 
 import os
@@ -40,6 +43,16 @@ os.environ.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 sys.path.insert(0, str(REPO_ROOT / "analysis"))
+
+# Environment for subprocesses.  An in-process LAMMPS initialises MPI as a "singleton",
+# which setenv()s OMPI_MCA_*/PMIX_* variables at the C level; a child mpirun that inherits
+# them believes it runs inside that job and fails.  os.environ is Python's snapshot taken
+# before any of that, so children get a copy of it, minus any launcher variables.
+_LAUNCHER_PREFIXES = ("OMPI_MCA_", "PMIX_", "OMPI_APP_", "OMPI_COMM_", "ORTE_")
+
+
+def subprocess_env():
+    return {k: v for k, v in os.environ.items() if not k.startswith(_LAUNCHER_PREFIXES)}
 
 
 def _build_plugin():
@@ -84,9 +97,11 @@ def make_lammps():
 
     instances = []
 
+    screen = [] if os.environ.get("LUCY_TEST_SCREEN") else ["-screen", "none"]
+
     def factory(extra_args=()):
         lmp = register(
-            lammps.lammps(cmdargs=["-log", "none", "-screen", "none", *extra_args]),
+            lammps.lammps(cmdargs=["-log", "none", *screen, *extra_args]),
             path=PLUGIN_SO,
         )
         instances.append(lmp)
@@ -119,7 +134,8 @@ def run_lmp(args, input_text, np=1, timeout=120, cwd=None):
         cmd = [MPIRUN, "-np", str(np), "--oversubscribe", *cmd]
     try:
         proc = subprocess.run(
-            cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout, stdin=subprocess.DEVNULL
+            cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout,
+            stdin=subprocess.DEVNULL, env=subprocess_env(),
         )
     except subprocess.TimeoutExpired as exc:
         out = (exc.stdout or b"").decode() if isinstance(exc.stdout, bytes) else (exc.stdout or "")

@@ -351,15 +351,16 @@ def test_single_agrees_with_compute(make_lammps, tmp_path):
     dist, eng, force, fvec = pl[:, 0], pl[:, 1], pl[:, 2], pl[:, 3:6]
     assert dist.min() == 0.0  # the coincident pair is there
     assert np.all(dist < 3.0)
-    assert np.allclose(eng, phi_ref(dist, 3.0, dim), rtol=1e-12, atol=0.0)
-    assert np.allclose(force, fpair_ref(dist, 3.0, dim) * dist, rtol=1e-12, atol=1e-300)
-    assert np.allclose(np.linalg.norm(fvec, axis=1), force, rtol=1e-12, atol=1e-300)
+    # absolute tolerance: 1 - r/h loses relative digits for pairs right at the cutoff
+    assert np.allclose(eng, phi_ref(dist, 3.0, dim), rtol=1e-12, atol=1e-16)
+    assert np.allclose(force, fpair_ref(dist, 3.0, dim) * dist, rtol=1e-12, atol=1e-16)
+    assert np.allclose(np.linalg.norm(fvec, axis=1), force, rtol=1e-12, atol=1e-16)
     # single()'s energies add up to compute()'s total
     assert eng.sum() == pytest.approx(total_pe(lmp), rel=1e-12)
 
-    # pair_write tabulates single(): index, r, e, f = -dphi/dr
+    # pair_write tabulates single(): index, r, e, f = -dphi/dr (it wants inner > 0)
     table = tmp_path / "lucy.table"
-    lmp.command(f"pair_write 1 1 301 r 0.0 3.0 {table} LUCY")
+    lmp.command(f"pair_write 1 1 301 r 1e-9 3.0 {table} LUCY")
     rows = np.array([[float(v) for v in line.split()] for line in table.read_text().splitlines()
                      if len(line.split()) == 4 and line.split()[0].isdigit()])
     assert len(rows) == 301
@@ -367,7 +368,8 @@ def test_single_agrees_with_compute(make_lammps, tmp_path):
     inside = r < 3.0
     assert np.allclose(e[inside], phi_ref(r[inside], 3.0, dim), rtol=1e-9, atol=1e-14)
     assert np.allclose(f[inside], fpair_ref(r[inside], 3.0, dim) * r[inside], rtol=1e-9, atol=1e-14)
-    assert e[0] == pytest.approx(5.0 / (9.0 * math.pi), rel=1e-9) and f[0] == 0.0
+    assert e[0] == pytest.approx(5.0 / (9.0 * math.pi), rel=1e-9)
+    assert 0.0 < f[0] < 1e-9 and e[-1] == 0.0 and f[-1] == 0.0
 
 
 def test_newton_on_off_same_forces(make_lammps):
@@ -442,7 +444,8 @@ def test_one_vs_two_mpi_ranks():
         results[np_] = np.array(rows)
     a, b = results[1], results[2]
     assert np.array_equal(a[:, 0], b[:, 0])
-    rel = np.abs(a - b) / np.maximum(np.abs(a), 1e-300)
+    # relative to each column's scale (pxy passes through zero)
+    rel = np.abs(a - b) / np.abs(a).max(axis=0)
     worst = rel[:, 1:].max()
     print(f"\n[mpi] 1 vs 2 ranks, 100 steps: max relative difference of thermo columns = {worst:.3e}")
     assert worst < 1e-9
@@ -530,12 +533,17 @@ read_restart mid.restart.100
 {dump}"""
     rc, out_b = run_lmp([], deck_b, cwd=tmp_path)
     assert rc == 0, out_b
-    _, rows_a = parse_thermo(out_a)[-1]
-    _, rows_b = parse_thermo(out_b)[-1]
+    header_a, rows_a = parse_thermo(out_a)[-1]
+    header_b, rows_b = parse_thermo(out_b)[-1]
+    assert header_a == header_b
     a = np.array(rows_a)[10:]  # steps 100..200
     b = np.array(rows_b)
     assert np.array_equal(a[:, 0], b[:, 0]) and b[0, 0] == 100 and b[-1, 0] == 200
-    rel = np.abs(a - b)[:, 1:] / np.abs(a)[:, 1:]
+    # Temp is left out: read_restart sets dimension 2 without the reset of the thermo_temp
+    # compute's extra dof that the dimension command does (a LAMMPS quirk, not the plugin's),
+    # so Temp differs by the factor 512/511; KE, PE, etotal and press must agree.
+    cols = [header_b.index(name) for name in ("PotEng", "KinEng", "TotEng", "Press")]
+    rel = np.abs(a - b)[:, cols] / np.abs(a)[:, cols]
     print(f"\n[restart] max relative thermo difference after restart: {rel.max():.3e}")
     assert rel.max() < 1e-10
 

@@ -1,0 +1,7 @@
+"""python3 -m lucy_kappa: see cli.py."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

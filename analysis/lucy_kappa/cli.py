@@ -1,0 +1,176 @@
+"""Command line: python3 -m lucy_kappa {analyse,figure,run,sweep,audit} ...
+
+Run from anywhere with PYTHONPATH=<repo>/analysis, or through bin/lucy-kappa.
+User mistakes (missing folders, malformed files, bad values) end with a
+one-line 'lucy-kappa: error: ...' and exit status 2, not a traceback.
+"""
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from . import params as deck_params
+from .records import RecordError
+
+
+def _positive(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got '{text}'") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"expected a positive number, got '{text}'")
+    return value
+
+
+def _positive_int(text):
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got '{text}'")
+    return int(text)
+
+
+def _fraction(text):
+    value = _positive(text)
+    if value >= 1:
+        raise argparse.ArgumentTypeError(f"expected a relative error in (0, 1), got '{text}'")
+    return value
+
+
+def _deck_variable(text):
+    name, sep, value = text.partition("=")
+    if not sep or name not in deck_params.DEFAULTS:
+        raise argparse.ArgumentTypeError(
+            f"expected NAME=VALUE with NAME one of {', '.join(deck_params.DEFAULTS)}, got '{text}'")
+    return name, value
+
+
+def _folder(text):
+    if not Path(text).is_dir():
+        raise argparse.ArgumentTypeError(f"no such output folder: {text}")
+    return Path(text)
+
+
+def cmd_analyse(args):
+    from .kappa import analyse_folder, summary_line
+    result = analyse_folder(args.folder, write=not args.no_write, exclude=args.exclude)
+    print(json.dumps(result, indent=1) if args.json else summary_line(result))
+
+
+def cmd_figure(args):
+    from .figures import profile_figure
+    from .kappa import analyse, load_folder
+    flux, energy, profile, p, _ = load_folder(args.folder)
+    result = analyse(flux, energy, profile, p, exclude=args.exclude)
+    output = args.output or Path(args.folder) / "profile.png"
+    profile_figure(profile, result, p, output)
+    print(f"wrote {output}")
+
+
+def cmd_run(args):
+    from .runner import run_deck, run_to_target
+    variables = dict(args.var)
+    if args.target:
+        result = run_to_target(variables, args.target, chunk=args.chunk,
+                               max_run=args.max_run, ranks=args.np)
+        cost = result["cost"]
+        print(f"{'reached' if cost['reached'] else 'NOT reached'}: relative error "
+              f"{cost['relative_error']:.3f} (target {cost['target']}) after run {cost['run']:g}, "
+              f"{cost['steps']} steps, {cost['particle_steps']:.3g} particle-steps, "
+              f"{cost['wall_seconds_total']:.0f} s wall time in all")
+    else:
+        result = run_deck(variables, args.np)
+    from .kappa import summary_line
+    print(summary_line(result))
+
+
+def cmd_sweep(args):
+    from .figures import kappa_vs_length_figure
+    from .runner import sweep, write_table
+    rows, failures = sweep(args.points, args.root, ranks=args.np, jobs=args.jobs,
+                           run_scale=args.run_scale, extra=dict(args.var), target=args.target,
+                           max_run_scale=args.max_run_scale)
+    table = args.table or Path(args.root) / "table.csv"
+    write_table(rows, table)
+    print(f"wrote {table} ({len(rows)} state points)")
+    if rows:
+        figure = Path(table).with_suffix(".png")
+        kappa_vs_length_figure(rows, figure)
+        print(f"wrote {figure}")
+    if failures:
+        raise SystemExit(1)
+
+
+def cmd_audit(args):
+    from .audit import audit_folder
+    print(json.dumps(audit_folder(args.folder), indent=1))
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(
+        prog="lucy-kappa", description="Numerical heat conductivity of the Lucy fluid (SPAM).")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    analyse = sub.add_parser("analyse", help="kappa with errors from an output folder")
+    analyse.add_argument("folder", type=_folder)
+    analyse.add_argument("--exclude", type=float, help="band next to each wall left out of the fit")
+    analyse.add_argument("--json", action="store_true", help="print the whole result")
+    analyse.add_argument("--no-write", action="store_true", help="do not write kappa.json")
+    analyse.set_defaults(func=cmd_analyse)
+
+    figure = sub.add_parser("figure", help="temperature profile across the strips (Fig. 1)")
+    figure.add_argument("folder", type=_folder)
+    figure.add_argument("-o", "--output", help="PNG file (default <folder>/profile.png)")
+    figure.add_argument("--exclude", type=float)
+    figure.set_defaults(func=cmd_figure)
+
+    run = sub.add_parser("run", help="run inputs/kappa.in, optionally until a target error")
+    run.add_argument("var", nargs="+", type=_deck_variable, metavar="NAME=VALUE",
+                     help="deck variables; out=FOLDER is required")
+    run.add_argument("--np", type=_positive_int, default=1, help="MPI ranks")
+    run.add_argument("--target", type=_fraction, help="relative standard error to reach")
+    run.add_argument("--chunk", type=_positive, default=1000.0,
+                     help="smallest extension, time units (default 1000)")
+    run.add_argument("--max-run", type=_positive, default=50000.0,
+                     help="longest production run, time units (default 50000)")
+    run.set_defaults(func=cmd_run)
+
+    sweep = sub.add_parser("sweep", help="run the state points of a CSV (table1_rows.csv layout)")
+    sweep.add_argument("points", help="CSV with N,M,thermostat,T,run_length[,kappa_paper]")
+    sweep.add_argument("--root", default="runs/sweep", help="folder for the runs' output folders")
+    sweep.add_argument("--table", help="results CSV (default <root>/table.csv)")
+    sweep.add_argument("--np", type=_positive_int, default=1, help="MPI ranks per run")
+    sweep.add_argument("--jobs", type=_positive_int, default=1, help="runs at the same time")
+    sweep.add_argument("--run-scale", type=_positive, default=1.0,
+                       help="multiplies every run_length (e.g. 0.1 for a quick look)")
+    sweep.add_argument("--target", type=_fraction, help="extend runs to this relative error")
+    sweep.add_argument("--max-run-scale", type=_positive, default=4.0,
+                       help="with --target: longest run as a multiple of run_length")
+    sweep.add_argument("--var", action="append", default=[], type=_deck_variable,
+                       metavar="NAME=VALUE", help="deck variable for every point (repeatable)")
+    sweep.set_defaults(func=cmd_sweep)
+
+    audit = sub.add_parser("audit", help="check a run's trajectory dump with MDAnalysis")
+    audit.add_argument("folder", type=_folder)
+    audit.set_defaults(func=cmd_audit)
+    return parser
+
+
+def main(argv=None):
+    """Entry point; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command == "run" and "out" not in dict(args.var):
+        parser.error("run needs out=FOLDER among the deck variables")
+    try:
+        args.func(args)
+    except (RecordError, deck_params.ParameterError, ValueError, OSError) as error:
+        parser.exit(2, f"lucy-kappa: error: {error}\n")
+    except RuntimeError as error:  # RunError: LAMMPS stopped with an ERROR line
+        parser.exit(1, f"lucy-kappa: error: {error}\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
