@@ -8,20 +8,30 @@ again and again, and the naive standard error of the mean is recomputed at
 every level.  The level used is the smallest block size B that satisfies the
 criterion of Lee, Needs et al. (Phys. Rev. E 83, 066706 (2011)),
 B^3 > 2 n (se_B / se_1)^4, with n the number of values.
+
+That level often leaves few blocks (ten or so), and the standard error
+estimated from few blocks is itself uncertain, so an interval of +/- one
+naive standard error covers the true mean less often than 68 %.  The error
+quoted is therefore the half-width of the 68.27 % interval of Student's t
+with (blocks - 1) degrees of freedom: the standard error times a factor
+that is 1.08 for 7 blocks and tends to 1 for many.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import stats as scipy_stats
 
 MIN_BLOCKS = 4  # fewest blocks a level may have and still give an error
+ONE_SIGMA = 0.682689492137  # probability inside +/- one standard deviation of a Gaussian
 
 
 @dataclass(frozen=True)
 class MeanWithError:
     """A mean with its standard error.
 
-    value, error: same units as the series.
+    value, error: same units as the series; error is the one-sigma (68.27 %)
+        half-width, Student-t corrected for the number of blocks.
     block_size: number of original values per block at the level used.
     converged: False when no level met the blocking criterion, so the error
         is a lower bound taken from the largest usable block size.
@@ -67,7 +77,15 @@ def block_mean(series):
     else:
         level = len(errors) - 1
         converged = False
-    return MeanWithError(float(x.mean()), float(errors[level]), int(sizes[level]), converged)
+    nblocks = x.size // int(sizes[level])
+    return MeanWithError(float(x.mean()), float(errors[level]) * student_factor(nblocks),
+                         int(sizes[level]), converged)
+
+
+def student_factor(nblocks):
+    """Ratio of Student's t one-sigma quantile (nblocks - 1 dof) to the Gaussian one."""
+    return float(scipy_stats.t.ppf(0.5 + 0.5 * ONE_SIGMA, nblocks - 1)
+                 / scipy_stats.norm.ppf(0.5 + 0.5 * ONE_SIGMA))
 
 
 def ratio_of_means(numerator, denominator):

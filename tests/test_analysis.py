@@ -1,0 +1,171 @@
+"""The analysis on synthetic records with a known kappa and known correlated noise.
+
+No LAMMPS here: the records are made with numpy in the layout the deck writes,
+so that the estimator and its error bars are tested against the truth.
+"""
+
+import numpy as np
+import pytest
+
+from lucy_kappa import params, records
+from lucy_kappa.kappa import analyse
+from lucy_kappa.stats import block_mean, ratio_of_means
+
+
+def ar1(rng, n, phi, sigma, shape=()):
+    """AR(1) noise of stationary standard deviation sigma along axis 0."""
+    noise = rng.normal(size=(n,) + shape) * sigma * np.sqrt(1.0 - phi**2)
+    out = np.empty_like(noise)
+    out[0] = rng.normal(size=shape) * sigma
+    for i in range(1, n):
+        out[i] = phi * out[i - 1] + noise[i]
+    return out
+
+
+def synthetic_run(rng, kappa=1.3, nblocks=240, phi=0.6, N=18, M=18, gradient=0.002):
+    """Records of a 4(N x M) run whose every estimator has expectation kappa."""
+    p = params.parse(" ".join(f"{k}={v}" for k, v in {
+        "N": N, "M": M, "thermostat": "G", "T": 0.07, "ratio": 3, "h": 3, "dt": 0.01,
+        "equil": 0, "run": nblocks * 10, "seed": 1, "block": 10, "sample": 10,
+        "binwidth": 0.5, "exclude": "auto", "tau_scale": 1, "restart_every": 100,
+        "dump_every": 0, "out": "synthetic"}.items()))
+    p["derived"] = params.derived(p)
+    steps = np.arange(1, nblocks + 1) * 1000
+    x = np.arange(0.25, 4 * N, 0.5)
+    base = np.where(x < N, 0.035, 0.105)
+    base = np.where((x >= N) & (x < 2 * N), 0.05 + gradient * (x - N), base)
+    base = np.where((x >= 2 * N) & (x < 3 * N), 0.105, base)
+    base = np.where(x >= 3 * N, 0.09 - gradient * (x - 3 * N), base)
+    temperature = base + ar1(rng, nblocks, phi, 0.004, shape=(x.size,))
+    area, q = N * M, kappa * gradient
+    flux = {"step": steps}
+    for strip, sign in (("newt1", -1.0), ("newt2", 1.0)):
+        j = (sign * q + ar1(rng, nblocks, phi, 0.6 * q)) * area
+        flux[f"J_{strip}"] = j
+        flux[f"Jconv_{strip}"] = 0.9 * j
+        flux[f"Jkin_{strip}"] = 0.7 * j
+    flux.update(T_cold=np.full(nblocks, 0.035), T_hot=np.full(nblocks, 0.105),
+                T_newt1=np.full(nblocks, 0.07), T_newt2=np.full(nblocks, 0.07))
+    heat = q * 2 * M * 10.0  # per block, each reservoir
+    energy = {"step": steps, "etotal": np.zeros(nblocks),
+              "E_tstat_hot": -np.cumsum(heat + ar1(rng, nblocks, phi, 0.3 * heat)),
+              "E_tstat_cold": np.cumsum(heat + ar1(rng, nblocks, phi, 0.3 * heat))}
+    profile = records.Profile(steps=steps, x=x, density=np.ones((nblocks, x.size)),
+                              temperature=temperature)
+    return flux, energy, profile, p
+
+
+def test_block_mean_error_is_calibrated_for_ar1():
+    rng = np.random.default_rng(1)
+    phi, n, replicas = 0.9, 4096, 300
+    covered, errors = 0, []
+    for _ in range(replicas):
+        estimate = block_mean(ar1(rng, n, phi, 1.0))
+        covered += abs(estimate.value) <= estimate.error
+        errors.append(estimate.error)
+    exact = np.sqrt((1 + phi) / (1 - phi) / n)
+    assert 0.60 <= covered / replicas <= 0.76
+    assert np.median(errors) == pytest.approx(exact, rel=0.15)
+
+
+def test_block_mean_of_white_noise_matches_naive_error():
+    rng = np.random.default_rng(2)
+    x = rng.normal(size=10000)
+    estimate = block_mean(x)
+    assert estimate.converged
+    assert estimate.error == pytest.approx(1 / 100, rel=0.1)
+
+
+def test_ratio_of_means_error_is_calibrated():
+    rng = np.random.default_rng(3)
+    covered = 0
+    for _ in range(300):
+        a = 2.0 + ar1(rng, 1000, 0.5, 1.0)
+        b = 1.0 + ar1(rng, 1000, 0.5, 0.2)
+        estimate = ratio_of_means(a, b)
+        covered += abs(estimate.value - 2.0) <= estimate.error
+    assert 0.60 <= covered / 300 <= 0.76
+
+
+def test_analysis_recovers_kappa_with_calibrated_errors():
+    rng = np.random.default_rng(4)
+    truth, replicas = 1.3, 200
+    results = [analyse(*synthetic_run(rng, kappa=truth)) for _ in range(replicas)]
+    for key in ("kappa", "kappa_flux", "kappa_reservoir"):
+        values = np.array([r[key] for r in results])
+        errors = np.array([r[key + "_err"] for r in results])
+        coverage = np.mean(np.abs(values - truth) <= errors)
+        assert 0.58 <= coverage <= 0.78, (key, coverage)
+        assert values.mean() == pytest.approx(truth, abs=3 * values.std() / np.sqrt(replicas))
+    one = results[0]
+    assert one["strips"]["newt1"]["fit_bins"] == 24
+    assert one["potential_fraction"]["value"] == pytest.approx(0.3, abs=1e-9)
+    assert one["virial_fraction"]["value"] == pytest.approx(0.1, abs=1e-9)
+    assert one["kinetic_fraction"]["value"] == pytest.approx(0.7, abs=1e-9)
+
+
+def test_short_strip_narrows_the_excluded_band():
+    result = analyse(*synthetic_run(np.random.default_rng(5), N=6, M=6))
+    assert result["exclude_narrowed"]
+    assert result["exclude"] == 2.0
+    assert result["strips"]["newt1"]["fit_bins"] == 4
+    assert result["strips"]["newt1"]["fit_range"] == [8.0, 10.0]
+
+
+def test_equilibration_blocks_are_left_out():
+    flux, energy, profile, p = synthetic_run(np.random.default_rng(6))
+    p["equil"] = 400.0
+    assert analyse(flux, energy, profile, p)["production_blocks"] == 240 - 40
+
+
+# ---- reading and merging the segment files
+
+
+def write_flux(path, steps, value=1.0, last_line_complete=True):
+    lines = ["# Time-averaged data for fix flux_blocks", "# TimeStep ..."]
+    lines += [" ".join([str(s)] + [repr(value)] * 10) for s in steps]
+    text = "\n".join(lines) + "\n"
+    if not last_line_complete:
+        text = text[:-7]
+    path.write_text(text)
+
+
+def test_segments_supersede_records_after_their_start(tmp_path):
+    write_flux(tmp_path / "flux.0.dat", range(1000, 9001, 1000), value=1.0)
+    write_flux(tmp_path / "flux.5000.dat", range(6000, 12001, 1000), value=2.0)
+    series = records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
+    assert list(series["step"]) == list(range(1000, 12001, 1000))
+    assert list(series["J_newt1"]) == [1.0] * 5 + [2.0] * 7
+
+
+def test_interrupted_segment_with_truncated_line_is_superseded(tmp_path):
+    write_flux(tmp_path / "flux.0.dat", range(1000, 7001, 1000), last_line_complete=False)
+    with pytest.raises(records.RecordError, match="incomplete"):
+        records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
+    assert records.latest_record_step(tmp_path) == 6000
+    write_flux(tmp_path / "flux.5000.dat", range(6000, 9001, 1000))
+    with pytest.raises(records.RecordError, match="flux.0.dat"):
+        records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
+
+
+@pytest.mark.parametrize("bad, message", [
+    ("nan", "NaN"), ("abc", "not a number"), ("1 2", "expected 11 columns")])
+def test_malformed_records_name_the_file_and_line(tmp_path, bad, message):
+    write_flux(tmp_path / "flux.0.dat", range(1000, 4001, 1000))
+    text = (tmp_path / "flux.0.dat").read_text().splitlines()
+    fields = text[3].split()
+    text[3] = " ".join(fields[:-1] + [bad])
+    (tmp_path / "flux.0.dat").write_text("\n".join(text) + "\n")
+    with pytest.raises(records.RecordError, match=rf"flux\.0\.dat, line 4: .*{message}"):
+        records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
+
+
+def test_missing_blocks_are_reported(tmp_path):
+    write_flux(tmp_path / "flux.0.dat", [1000, 2000, 4000])
+    with pytest.raises(records.RecordError, match="not contiguous.*after step 2000"):
+        records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
+
+
+def test_no_records_is_reported(tmp_path):
+    with pytest.raises(records.RecordError, match="no flux"):
+        records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
