@@ -162,7 +162,20 @@ void FixReflectInternal::post_integrate()
 
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
-      const double u = offset_from_center(m, x[i][d]);
+      double u = offset_from_center(m, x[i][d]);
+
+      // in a periodic dimension an atom that crossed a wall by more than half the gap
+      // between the slab and its periodic image shows up beyond the opposite wall in the
+      // minimum image; the sign of the velocity that just moved it tells which wall it
+      // crossed (it was inside before the step)
+
+      if (domain->periodicity[d]) {
+        if (u < -half && v[i][d] > 0.0)
+          u += domain->prd[d];
+        else if (u > half && v[i][d] < 0.0)
+          u -= domain->prd[d];
+      }
+
       double ureflected;
       if (u < -half)
         ureflected = -2.0 * half - u;
