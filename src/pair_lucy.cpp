@@ -173,7 +173,7 @@ void PairLucy::settings(int narg, char **arg)
                    arg[0]);
   cut_global = h;
 
-  // reset ranges that were not set explicitly, as pair lj/cut does
+  // reset the ranges of all pairs set so far to the new global h, as pair lj/cut does
 
   if (allocated) {
     for (int i = 1; i <= atom->ntypes; i++)
