@@ -244,6 +244,33 @@ def test_mixing_unlike_types(make_lammps, rule):
     assert np.all(f[2:] == 0.0)  # the pair at h12 + 0.05 does not interact
 
 
+def test_pair_style_again_resets_ranges(make_lammps):
+    """Re-issuing pair_style lucy h resets every h_IJ to the new h (as pair lj/cut does)."""
+    x = np.array([[5.0, 5.0, 0.0], [7.5, 5.0, 0.0]])
+    lmp = make_lammps()
+    build(lmp, 2, (20.0, 20.0, 1.0), x, coeffs=("pair_coeff 1 1 0.5 2.0",))
+    assert total_pe(lmp) == 0.0  # r = 2.5 > h_11 = 2.0
+    lmp.commands_list(["pair_style lucy 3.0", "run 0 post no"])
+    assert total_pe(lmp) == pytest.approx(float(phi_ref(2.5, 3.0, 2, 0.5)), rel=1e-13)
+
+
+def test_fix_adapt_ramps_scale(make_lammps):
+    """extract("scale") lets fix adapt change the kernel's strength (energy and force scale)."""
+    x = np.array([[5.0, 5.0, 0.0], [6.2, 5.0, 0.0]])
+    lmp = make_lammps()
+    build(lmp, 2, (20.0, 20.0, 1.0), x, coeffs=("pair_coeff 1 1 0.8",))
+    e_full = total_pe(lmp)
+    assert e_full == pytest.approx(float(phi_ref(1.2, 3.0, 2, 0.8)), rel=1e-13)
+    lmp.commands_list([
+        "variable s equal 0.2",
+        "fix ad all adapt 1 pair lucy scale 1 1 v_s reset yes",
+        "run 0 post no",
+    ])
+    assert total_pe(lmp) == pytest.approx(float(phi_ref(1.2, 3.0, 2, 0.2)), rel=1e-13)
+    assert gather(lmp, "f")[0, 0] == pytest.approx(-float(fpair_ref(1.2, 3.0, 2, 0.2)) * 1.2,
+                                                   rel=1e-12)
+
+
 # ---------------------------------------------------------------------------
 # 2. forces against finite differences of the energy
 
