@@ -1,0 +1,128 @@
+"""Malformed pair_style lucy / pair_coeff / fix reflect/internal commands end LAMMPS cleanly.
+
+Each case runs `lmp` as a subprocess (Debian's LAMMPS has no C++ exceptions, so an error
+ends the process): it must exit with a non-zero status, not by a signal, and print an ERROR
+line containing the case's text, raised from the expected source file.
+"""
+
+import pytest
+
+from conftest import INCLUDE_PLUGIN, error_lines, run_lmp
+
+BOX_2D = """units lj
+dimension 2
+atom_style atomic
+boundary {boundary}
+region box block 0 10 0 10 -0.5 0.5
+create_box 2 box
+create_atoms 1 single 5.0 5.0 0.0 units box
+create_atoms 2 single 6.0 5.0 0.0 units box
+mass * 1.0
+"""
+
+TRICLINIC_2D = """units lj
+dimension 2
+atom_style atomic
+region box prism 0 10 0 10 -0.5 0.5 1.0 0.0 0.0
+create_box 2 box
+create_atoms 1 single 5.0 5.0 0.0 units box
+mass * 1.0
+"""
+
+PAIR = "pair_style lucy 3.0\npair_coeff * *\n"
+FIX_SRC = "fix_reflect_internal.cpp"
+PAIR_SRC = "pair_lucy.cpp"
+USAGE = "usage is fix ID group reflect/internal dim lo hi"
+
+# id: (commands after the box, expected text in the ERROR line, source file named in it)
+CASES = {
+    # pair_style lucy h
+    "pair_style-no-arg": ("pair_style lucy", "expected 1 argument (the kernel range h), got 0",
+                          PAIR_SRC),
+    "pair_style-two-args": ("pair_style lucy 3.0 4.0", "expected 1 argument (the kernel range h), got 2",
+                            PAIR_SRC),
+    "pair_style-not-number": ("pair_style lucy three",
+                              "Expected floating point parameter instead of 'three'", PAIR_SRC),
+    "pair_style-h-zero": ("pair_style lucy 0", "kernel range h must be > 0, got 0", PAIR_SRC),
+    "pair_style-h-negative": ("pair_style lucy -1.5", "kernel range h must be > 0, got -1.5",
+                              PAIR_SRC),
+    # pair_coeff I J [scale [h]]
+    "pair_coeff-before-style": ("pair_coeff 1 1", "Pair_coeff command before pair_style is defined",
+                                "input.cpp"),
+    "pair_coeff-too-few": ("pair_style lucy 3.0\npair_coeff 1",
+                           "Incorrect args for pair coefficients", "input.cpp"),
+    "pair_coeff-too-many": ("pair_style lucy 3.0\npair_coeff 1 1 1.0 3.0 7",
+                            "takes 2 to 4 arguments, got 5", PAIR_SRC),
+    "pair_coeff-scale-not-number": ("pair_style lucy 3.0\npair_coeff 1 1 big",
+                                    "Expected floating point parameter instead of 'big'", PAIR_SRC),
+    "pair_coeff-h-not-number": ("pair_style lucy 3.0\npair_coeff 1 1 1.0 far",
+                                "Expected floating point parameter instead of 'far'", PAIR_SRC),
+    "pair_coeff-scale-negative": ("pair_style lucy 3.0\npair_coeff 1 1 -0.5",
+                                  "lucy scale must be >= 0, got -0.5", PAIR_SRC),
+    "pair_coeff-h-zero": ("pair_style lucy 3.0\npair_coeff 1 1 1.0 0",
+                          "lucy range h must be > 0, got 0", PAIR_SRC),
+    "pair_coeff-h-negative": ("pair_style lucy 3.0\npair_coeff 1 1 1.0 -3",
+                              "lucy range h must be > 0, got -3", PAIR_SRC),
+    "pair_coeff-type-too-large": ("pair_style lucy 3.0\npair_coeff 1 3",
+                                  "Numeric index 3 is out of bounds (1-2)", PAIR_SRC),
+    "pair_coeff-type-zero": ("pair_style lucy 3.0\npair_coeff 0 1", "Invalid range string: 0",
+                             PAIR_SRC),
+    "pair_coeff-missing-type": ("pair_style lucy 3.0\npair_coeff 1 1\nrun 0",
+                                "All pair coeffs are not set", "pair.cpp"),
+    # fix ID group reflect/internal dim lo hi [dim lo hi ...] [units lattice|box]
+    "fix-no-args": ("fix w all reflect/internal", USAGE, FIX_SRC),
+    "fix-no-dims": ("fix w all reflect/internal units box units lattice", USAGE, FIX_SRC),
+    "fix-lo-equals-hi": ("fix w all reflect/internal x 5 5", "x slab needs lo < hi, got 5 5",
+                         FIX_SRC),
+    "fix-lo-above-hi": ("fix w all reflect/internal y 6 2 units box",
+                        "y slab needs lo < hi, got 6 2", FIX_SRC),
+    "fix-unknown-dim": ("fix w all reflect/internal w 0 1",
+                        "unknown keyword or dimension w (expected x, y, z or units)", FIX_SRC),
+    "fix-z-in-2d": ("fix w all reflect/internal z 0 0.2", "cannot confine z in a 2d simulation",
+                    FIX_SRC),
+    "fix-lo-not-number": ("fix w all reflect/internal x a 3",
+                          "Expected floating point parameter instead of 'a'", FIX_SRC),
+    "fix-missing-hi": ("fix w all reflect/internal y 0 1 x 2",
+                       "(dimension x needs both lo and hi)", FIX_SRC),
+    "fix-units-without-value": ("fix w all reflect/internal x 0 1 units", USAGE, FIX_SRC),
+    "fix-repeated-dim": ("fix w all reflect/internal x 0 1 y 0 1 x 2 3",
+                         "dimension x is given twice", FIX_SRC),
+    "fix-bad-units": ("fix w all reflect/internal x 0 1 units metal",
+                      "units must be lattice or box, got metal", FIX_SRC),
+    "fix-slab-as-wide-as-box": (PAIR + "fix w all reflect/internal x 0 10 units box\nrun 0",
+                                "is not narrower than the periodic box length", FIX_SRC),
+    "fix-slab-wider-than-box": (PAIR + "fix w all reflect/internal y -1 12 units box\nrun 0",
+                                "is not narrower than the periodic box length", FIX_SRC),
+    "fix-slab-outside-nonperiodic-box": (
+        PAIR + "fix w all reflect/internal x -1 6 units box\nrun 0",
+        "lies outside the non-periodic box", FIX_SRC),
+    "fix-atom-outside-at-setup": (PAIR + "fix w all reflect/internal x 5.5 9 units box\nrun 0",
+                                  "1 atom(s) of group all are outside their slab at setup", FIX_SRC),
+    "fix-triclinic": (PAIR + "fix w all reflect/internal x 1 9 units box\nrun 0",
+                      "does not support triclinic boxes", FIX_SRC),
+}
+
+
+def deck_for(case):
+    commands, _, _ = CASES[case]
+    box = BOX_2D.format(boundary="f p p" if "nonperiodic" in case else "p p p")
+    if case == "fix-triclinic":
+        box = TRICLINIC_2D
+    return f"{INCLUDE_PLUGIN}\n{box}{commands}\n"
+
+
+def test_there_are_enough_cases():
+    assert len(CASES) >= 15
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_malformed_command(case):
+    _, expected, source = CASES[case]
+    rc, out = run_lmp([], deck_for(case), timeout=60)
+    assert rc != 0, f"LAMMPS accepted it:\n{out}"
+    assert rc > 0 and rc not in (134, 136, 139), f"LAMMPS died by a signal (rc {rc}):\n{out}"
+    errors = error_lines(out)
+    assert errors, f"no ERROR line:\n{out}"
+    assert any(expected in line for line in errors), f"expected {expected!r} in {errors}"
+    assert any(expected in line and f"/{source}:" in line for line in errors), errors
+    assert "Segmentation fault" not in out and "Signal" not in out
