@@ -38,11 +38,16 @@ def _fraction(text):
     return value
 
 
+# deck variables that choose files, not physics: not part of a run's parameters
+FILE_VARIABLES = ("plugin",)
+
+
 def _deck_variable(text):
     name, sep, value = text.partition("=")
-    if not sep or name not in deck_params.DEFAULTS:
+    names = tuple(deck_params.DEFAULTS) + FILE_VARIABLES
+    if not sep or name not in names:
         raise argparse.ArgumentTypeError(
-            f"expected NAME=VALUE with NAME one of {', '.join(deck_params.DEFAULTS)}, got '{text}'")
+            f"expected NAME=VALUE with NAME one of {', '.join(names)}, got '{text}'")
     return name, value
 
 

@@ -31,7 +31,7 @@ class RunError(RuntimeError):
 
 def deck_command(variables, ranks=1, lmp="lmp", mpirun="mpirun"):
     """Command line that runs the deck with -var NAME VALUE for each item of variables."""
-    command = [lmp, "-in", str(DECK), "-log", "none", "-screen", "none"]
+    command = [lmp, "-in", str(DECK), "-log", "none"]
     for name, value in variables.items():
         command += ["-var", name, str(value)]
     if ranks > 1:
@@ -75,6 +75,9 @@ def run_deck(variables, ranks=1, label="", progress_every=15.0):
     if result.returncode != 0 or errors:
         detail = errors[0] if errors else (result.stderr.strip().splitlines() or ["no output"])[-1]
         raise RunError(f"{shlex.join(command)} failed (exit {result.returncode}): {detail}")
+    if not (folder / "kappa.json").is_file():
+        warnings = [line for line in result.stdout.splitlines() if "WARNING: no kappa" in line]
+        raise RunError(warnings[0] if warnings else f"{folder}: the run wrote no kappa.json")
     return json.loads((folder / "kappa.json").read_text())
 
 

@@ -1,0 +1,59 @@
+"""Sweeps and runs to a target error through the command line (bin/lucy-kappa)."""
+
+import csv
+import json
+import re
+import subprocess
+
+from conftest import REPO_ROOT, subprocess_env
+
+CLI = [str(REPO_ROOT / "bin" / "lucy-kappa")]
+
+
+def cli(*args, timeout=600):
+    proc = subprocess.run(CLI + [str(a) for a in args], cwd=REPO_ROOT, capture_output=True,
+                          text=True, timeout=timeout, env=subprocess_env(),
+                          stdin=subprocess.DEVNULL)
+    return proc.returncode, proc.stdout, proc.stderr
+
+
+def test_sweep_runs_points_gathers_a_table_and_skips_finished_points(tmp_path):
+    points = tmp_path / "points.csv"
+    points.write_text("# two tiny state points\n"
+                      "N,M,thermostat,T,run_length,kappa_enskog,kappa_paper\n"
+                      "6,6,G,0.07,100,0.23,\n"
+                      "6,6,N,0.54,100,23,1.0\n")
+    root = tmp_path / "sweep"
+    code, out, err = cli("sweep", points, "--root", root, "--var", "equil=20")
+    assert code == 0, err
+    assert "[1/2]" in out and "[2/2]" in out and "kappa =" in out
+    with open(root / "table.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert [(r["N"], r["thermostat"], r["T"]) for r in rows] == [("6", "G", "0.07"),
+                                                                 ("6", "N", "0.54")]
+    assert rows[1]["kappa_paper"] == "1.0"
+    assert all(float(r["kappa_err"]) > 0 for r in rows)
+    assert (root / "table.png").stat().st_size > 0
+    folders = sorted(p.name for p in root.iterdir() if p.is_dir())
+    assert folders == ["T0.07_G_N6_M6_dt0.01_seed2024", "T0.54_N_N6_M6_dt0.01_seed2024"]
+
+    code, out, err = cli("sweep", points, "--root", root, "--var", "equil=20")
+    assert code == 0, err
+    assert out.count("finished before, skipped") == 2
+
+
+def test_run_to_target_error_extends_until_reached(tmp_path):
+    out = tmp_path / "target"
+    code, stdout, stderr = cli("run", f"out={out}", "N=12", "M=12", "equil=20", "run=100",
+                               "--target", "0.5", "--chunk", "100", "--max-run", "1500")
+    assert code == 0, stderr
+    result = json.loads((out / "kappa.json").read_text())
+    cost = result["cost"]
+    assert cost["reached"] and cost["relative_error"] <= 0.5
+    assert result["kappa_err"] / result["kappa"] == cost["relative_error"]
+    assert cost["steps"] == round((20 + result["run"]) / 0.01)
+    assert "reached: relative error" in stdout
+    invocations = [line for line in stdout.splitlines() if re.match(r"^run \d", line)]
+    assert len(invocations) >= 2  # 100 time units cannot reach 50 %: it had to extend
+    meta = json.loads((out / "meta.json").read_text())
+    assert len(meta["segments"]) == len(invocations)
