@@ -20,7 +20,8 @@ add_library(lucyplugin MODULE
 # fmt_compat comes first: it stands in for the fmt headers liblammps-dev lacks
 target_include_directories(lucyplugin BEFORE PRIVATE src/fmt_compat src)
 target_compile_definitions(lucyplugin PRIVATE "LAMMPS_VERSION=\"${LUCY_LAMMPS_VERSION}\"")
-target_compile_options(lucyplugin PRIVATE -Wall -Wextra)
+# no errno from sqrt() (the bare sqrt instruction) and "omp simd" vectorization of the pair loop
+target_compile_options(lucyplugin PRIVATE -Wall -Wextra -fno-math-errno -fopenmp-simd)
 target_link_libraries(lucyplugin PRIVATE LAMMPS::lammps)
 # an unresolved symbol (e.g. an fmt 9 instantiation liblammps does not export) fails the link
 target_link_options(lucyplugin PRIVATE -Wl,-z,defs)

@@ -28,7 +28,7 @@ static constexpr double LUCY_PI = 3.14159265358979323846;
 
 /* ---------------------------------------------------------------------- */
 
-PairLucy::PairLucy(LAMMPS *lmp) : Pair(lmp)
+PairLucy::PairLucy(LAMMPS *lmp) : Pair(lmp), maxpairbuf(0), fxbuf(nullptr), fybuf(nullptr)
 {
   writedata = 1;
 }
@@ -38,6 +38,9 @@ PairLucy::PairLucy(LAMMPS *lmp) : Pair(lmp)
 PairLucy::~PairLucy()
 {
   if (copymode) return;
+
+  memory->destroy(fxbuf);
+  memory->destroy(fybuf);
 
   if (allocated) {
     memory->destroy(setflag);
@@ -58,79 +61,202 @@ PairLucy::~PairLucy()
    the force needs no division by r, so coincident particles are exact
 ------------------------------------------------------------------------- */
 
+/* ----------------------------------------------------------------------
+   forces of the neighbors of one atom in the 2d one-type case, first pass:
+   the pair forces go to buffers instead of other atoms' f[], so the loop
+   has no scattered stores and vectorizes (gathers and sqrt).  It is
+   compiled twice, for plain x86-64 and for AVX2+FMA, and the AVX2 version
+   is chosen at run time where the CPU has it: the plugin stays portable.
+------------------------------------------------------------------------- */
+
+namespace {
+typedef void (*NeighborForces2d)(const double *, const int *, int, double, double, double,
+                                 double, double *, double *, double &, double &);
+
+inline __attribute__((always_inline)) void neighbor_forces_2d(
+    const double *x, const int *jlist, int jnum, double xtmp, double ytmp, double hinv,
+    double fcoeff, double *__restrict fxj, double *__restrict fyj, double &fxi, double &fyi)
+{
+  // gather the separations (GCC does not vectorize this strided gather) ...
+  for (int jj = 0; jj < jnum; jj++) {
+    const int j = jlist[jj];
+    fxj[jj] = xtmp - x[3 * j];
+    fyj[jj] = ytmp - x[3 * j + 1];
+  }
+
+  // ... then the arithmetic, sqrt included, runs on contiguous arrays
+#pragma omp simd
+  for (int jj = 0; jj < jnum; jj++) {
+    const double delx = fxj[jj];
+    const double dely = fyj[jj];
+    const double u = 1.0 - sqrt(delx * delx + dely * dely) * hinv;
+    const double w = u > 0.0 ? u : 0.0;
+    const double fpair = fcoeff * w * w;
+    fxj[jj] = delx * fpair;
+    fyj[jj] = dely * fpair;
+  }
+
+  double fx = 0.0, fy = 0.0;
+  for (int jj = 0; jj < jnum; jj++) {
+    fx += fxj[jj];
+    fy += fyj[jj];
+  }
+  fxi += fx;
+  fyi += fy;
+}
+
+void neighbor_forces_2d_generic(const double *x, const int *jlist, int jnum, double xtmp,
+                                double ytmp, double hinv, double fcoeff, double *fxj,
+                                double *fyj, double &fxi, double &fyi)
+{
+  neighbor_forces_2d(x, jlist, jnum, xtmp, ytmp, hinv, fcoeff, fxj, fyj, fxi, fyi);
+}
+
+__attribute__((target("avx2,fma"))) void neighbor_forces_2d_avx2(
+    const double *x, const int *jlist, int jnum, double xtmp, double ytmp, double hinv,
+    double fcoeff, double *fxj, double *fyj, double &fxi, double &fyi)
+{
+  neighbor_forces_2d(x, jlist, jnum, xtmp, ytmp, hinv, fcoeff, fxj, fyj, fxi, fyi);
+}
+
+NeighborForces2d select_neighbor_forces_2d()
+{
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
+    return &neighbor_forces_2d_avx2;
+  return &neighbor_forces_2d_generic;
+}
+
+const NeighborForces2d lucy_neighbor_forces_2d = select_neighbor_forces_2d();
+}    // namespace
+
+/* ---------------------------------------------------------------------- */
+
 void PairLucy::compute(int eflag, int vflag)
 {
-  int i, j, ii, jj, inum, jnum, itype, jtype;
-  double xtmp, ytmp, ztmp, delx, dely, delz, evdwl, fpair;
-  double rsq, s, w, factor_lj;
-  int *ilist, *jlist, *numneigh, **firstneigh;
-
-  evdwl = 0.0;
   ev_init(eflag, vflag);
 
-  double **x = atom->x;
-  double **f = atom->f;
-  int *type = atom->type;
-  int nlocal = atom->nlocal;
-  double *special_lj = force->special_lj;
-  int newton_pair = force->newton_pair;
+  // the Lucy fluid's case, a 2d system of one atom type without special
+  // bonds, makes the coefficients loop constants, the neighbor indices plain
+  // and z irrelevant
 
-  inum = list->inum;
-  ilist = list->ilist;
-  numneigh = list->numneigh;
-  firstneigh = list->firstneigh;
-
-  for (ii = 0; ii < inum; ii++) {
-    i = ilist[ii];
-    xtmp = x[i][0];
-    ytmp = x[i][1];
-    ztmp = x[i][2];
-    itype = type[i];
-    jlist = firstneigh[i];
-    jnum = numneigh[i];
-
-    const double *cutsqi = cutsq[itype];
-    const double *hinvi = hinv[itype];
-    const double *fcoeffi = fcoeff[itype];
-    const double *ecoeffi = ecoeff[itype];
-    double fxtmp = 0.0, fytmp = 0.0, fztmp = 0.0;
-
-    for (jj = 0; jj < jnum; jj++) {
-      j = jlist[jj];
-      factor_lj = special_lj[sbmask(j)];
-      j &= NEIGHMASK;
-
-      delx = xtmp - x[j][0];
-      dely = ytmp - x[j][1];
-      delz = ztmp - x[j][2];
-      rsq = delx * delx + dely * dely + delz * delz;
-      jtype = type[j];
-
-      if (rsq < cutsqi[jtype]) {
-        s = sqrt(rsq) * hinvi[jtype];
-        w = 1.0 - s;
-        fpair = factor_lj * fcoeffi[jtype] * w * w;
-
-        fxtmp += delx * fpair;
-        fytmp += dely * fpair;
-        fztmp += delz * fpair;
-        if (newton_pair || j < nlocal) {
-          f[j][0] -= delx * fpair;
-          f[j][1] -= dely * fpair;
-          f[j][2] -= delz * fpair;
-        }
-
-        if (eflag) evdwl = factor_lj * ecoeffi[jtype] * (1.0 + 3.0 * s) * w * w * w;
-
-        if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fpair, delx, dely, delz);
-      }
+  const bool onetype =
+      (atom->ntypes == 1) && (atom->molecular == Atom::ATOMIC) && (domain->dimension == 2);
+  if (evflag) {
+    if (force->newton_pair) {
+      if (onetype) eval<1, 1, 1>(); else eval<1, 1, 0>();
+    } else {
+      if (onetype) eval<1, 0, 1>(); else eval<1, 0, 0>();
     }
-    f[i][0] += fxtmp;
-    f[i][1] += fytmp;
-    f[i][2] += fztmp;
+  } else {
+    if (force->newton_pair) {
+      if (onetype) eval<0, 1, 1>(); else eval<0, 1, 0>();
+    } else {
+      if (onetype) eval<0, 0, 1>(); else eval<0, 0, 0>();
+    }
   }
 
   if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ---------------------------------------------------------------------- */
+
+template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
+{
+  constexpr int DIM = ONETYPE ? 2 : 3;
+  double evdwl = 0.0;
+
+  // x and f are contiguous 3-vectors: index them flat
+  const double *const x = atom->x[0];
+  double *const f = atom->f[0];
+  const int *const type = atom->type;
+  const int nlocal = atom->nlocal;
+  const double *const special_lj = force->special_lj;
+
+  const int inum = list->inum;
+  const int *const ilist = list->ilist;
+  const int *const numneigh = list->numneigh;
+  int **const firstneigh = list->firstneigh;
+
+  if (ONETYPE && !EVFLAG) {
+    const double hinv11 = hinv[1][1];
+    const double fcoeff11 = fcoeff[1][1];
+    for (int ii = 0; ii < inum; ii++) {
+      const int i = ilist[ii];
+      const int *const jlist = firstneigh[i];
+      const int jnum = numneigh[i];
+      if (jnum > maxpairbuf) {
+        maxpairbuf = jnum;
+        memory->grow(fxbuf, maxpairbuf, "pair:fxbuf");
+        memory->grow(fybuf, maxpairbuf, "pair:fybuf");
+      }
+      lucy_neighbor_forces_2d(x, jlist, jnum, x[3 * i], x[3 * i + 1], hinv11, fcoeff11, fxbuf,
+                              fybuf, f[3 * i], f[3 * i + 1]);
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj];
+        if (NEWTON_PAIR || j < nlocal) {
+          f[3 * j] -= fxbuf[jj];
+          f[3 * j + 1] -= fybuf[jj];
+        }
+      }
+    }
+    return;
+  }
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xtmp = x[3 * i];
+    const double ytmp = x[3 * i + 1];
+    const double ztmp = x[3 * i + 2];
+    const int itype = ONETYPE ? 1 : type[i];
+    const int *const jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+
+    const double *const cutsqi = cutsq[itype];
+    const double *const hinvi = hinv[itype];
+    const double *const fcoeffi = fcoeff[itype];
+    const double *const ecoeffi = ecoeff[itype];
+    double fxtmp = 0.0, fytmp = 0.0, fztmp = 0.0;
+
+    for (int jj = 0; jj < jnum; jj++) {
+      int j = jlist[jj];
+      double factor_lj = 1.0;
+      if (!ONETYPE) {
+        factor_lj = special_lj[sbmask(j)];
+        j &= NEIGHMASK;
+      }
+      const int jtype = ONETYPE ? 1 : type[j];
+
+      const double delx = xtmp - x[3 * j];
+      const double dely = ytmp - x[3 * j + 1];
+      const double delz = (DIM == 3) ? ztmp - x[3 * j + 2] : 0.0;
+      const double rsq = delx * delx + dely * dely + delz * delz;
+
+      // branch-free: w = 0 for neighbors in the skin beyond h, whose
+      // unpredictable share would otherwise cost branch mispredictions
+
+      const double s = sqrt(rsq) * hinvi[jtype];
+      const double w = fmax(0.0, 1.0 - s);
+      const double fpair = factor_lj * fcoeffi[jtype] * w * w;
+
+      fxtmp += delx * fpair;
+      fytmp += dely * fpair;
+      if (DIM == 3) fztmp += delz * fpair;
+      if (NEWTON_PAIR || j < nlocal) {
+        f[3 * j] -= delx * fpair;
+        f[3 * j + 1] -= dely * fpair;
+        if (DIM == 3) f[3 * j + 2] -= delz * fpair;
+      }
+
+      if (EVFLAG && rsq < cutsqi[jtype]) {
+        if (eflag_either) evdwl = factor_lj * ecoeffi[jtype] * (1.0 + 3.0 * s) * w * w * w;
+        ev_tally(i, j, nlocal, NEWTON_PAIR, evdwl, 0.0, fpair, delx, dely, delz);
+      }
+    }
+    f[3 * i] += fxtmp;
+    f[3 * i + 1] += fytmp;
+    if (DIM == 3) f[3 * i + 2] += fztmp;
+  }
 }
 
 /* ----------------------------------------------------------------------

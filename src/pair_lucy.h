@@ -46,7 +46,11 @@ class PairLucy : public Pair {
   double **ecoeff;      // scale * C_d(h_IJ): energy prefactor
   double **fcoeff;      // 12 ecoeff / h_IJ^2: force prefactor of (1 - r/h)^2
 
+  int maxpairbuf;         // length of the per-neighbor force buffers
+  double *fxbuf, *fybuf;  // pair forces of one atom's neighbors (2d one-type fast path)
+
   virtual void allocate();
+  template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void eval();
 };
 
 }    // namespace LAMMPS_NS

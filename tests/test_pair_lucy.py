@@ -423,6 +423,33 @@ def test_newton_on_off_same_forces(make_lammps):
     assert np.abs(p_on - p_off).max() / np.abs(p_on).max() < 1e-12
 
 
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_fast_path_forces_equal_general_path(make_lammps, tmp_path, newton):
+    """Steps without energy or virial take the vectorised one-type 2d path: same forces.
+
+    No integrator, so the atoms stay put: step 1 (no thermo output, so no energy
+    or virial: the fast path) and step 2 (thermo: the general path) see the
+    same configuration; a dump of every step records both.
+    """
+    dim, box, n = 2, (10.0, 10.0, 1.0), 200
+    x = random_config(np.random.default_rng(8), n, box, dim)
+    lmp = make_lammps()
+    build(lmp, dim, box, x, newton=newton)
+    dump = tmp_path / "forces.dump"
+    lmp.commands_list([f"dump forces all custom 1 {dump} id fx fy",
+                       "dump_modify forces sort id format float %.17g",
+                       "thermo 100", "run 2 post no"])
+    frames = {}
+    lines = dump.read_text().splitlines()
+    for k, line in enumerate(lines):
+        if line.startswith("ITEM: TIMESTEP"):
+            step = int(lines[k + 1])
+            frames[step] = np.loadtxt(lines[k + 9:k + 9 + n])[:, 1:]
+    fast, general = frames[1], frames[2]
+    assert np.abs(general).max() > 0
+    assert np.abs(fast - general).max() / np.abs(general).max() < 1e-13
+
+
 # ---------------------------------------------------------------------------
 # 4. MPI: 1 rank vs 2 ranks
 

@@ -1,0 +1,146 @@
+#!/usr/bin/python3
+"""Time one force evaluation of several pair styles on the same frozen 2d Lucy-fluid configuration.
+
+Every style runs `run STEPS` with no integrator: positions never change, so each step is one force
+evaluation on an identical configuration and neighbour list (built once). Reported: LAMMPS's Pair
+time per step, ns per neighbour pair, and steps/s, medians of REPEAT rounds; within a round the
+styles run one after another, so that each ratio to lj/cut compares runs taken side by side under
+the same machine load (these machines are noisy: quote the ratios).
+
+  /usr/bin/python3 bench/pair_kernel.py [--repeat 5] [--out results/performance/pair_kernel.json]
+"""
+
+import argparse
+import json
+import re
+import statistics
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+H = 3.0
+
+
+def lucy_table(path, n=2000, rlo=1e-4):
+    """pair_style table file of the 2d Lucy kernel, r from rlo to h (r = 0 cannot be tabulated)."""
+    r = np.linspace(rlo, H, n)
+    c = 5.0 / (np.pi * H * H)
+    s = r / H
+    e = c * (1 + 3 * s) * (1 - s) ** 3
+    f = 12 * c * r * (1 - s) ** 2 / H**2
+    lines = ["LUCY", f"N {n} R {rlo} {H}", ""]
+    lines += [f"{i + 1} {ri:.12g} {ei:.12g} {fi:.12g}" for i, (ri, ei, fi) in enumerate(zip(r, e, f))]
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+PYTHON_POTENTIAL = '''
+from lammps.pair import LAMMPSPairPotential
+import math
+H = 3.0
+C = 5.0 / (math.pi * H * H)
+class LucyPython(LAMMPSPairPotential):
+    def __init__(self):
+        super().__init__()
+        self.units = "lj"
+    def map_coeff(self, name, ltype):
+        self.pmap[ltype] = name
+    def compute_force(self, rsq, itype, jtype):
+        w = 1.0 - math.sqrt(rsq) / H
+        return 12.0 * C * w * w / (H * H)
+    def compute_energy(self, rsq, itype, jtype):
+        s = math.sqrt(rsq) / H
+        return C * (1 + 3 * s) * (1 - s) ** 3
+'''
+
+STYLES = {
+    "lucy": "pair_style lucy 3.0\npair_coeff 1 1",
+    "lj/cut": "pair_style lj/cut 3.0\npair_coeff 1 1 1e-12 1.0",
+    "table": "pair_style table linear 2000\npair_coeff 1 1 {table} LUCY 3.0",
+    "python": "pair_style python 3.0\npair_coeff * * lucy_python.LucyPython LUCY",
+}
+
+
+def run_style(style, data, steps, workdir):
+    deck = f"""
+include {REPO}/build/lucyplugin.lmp
+units lj
+dimension 2
+atom_style atomic
+read_data {data}
+{STYLES[style].format(table=workdir / 'lucy.table')}
+neighbor 0.3 bin
+neigh_modify every 1 delay 0 check yes
+thermo_style custom step pe press
+thermo {steps}
+run {steps}
+"""
+    (workdir / "in.bench").write_text(deck)
+    proc = subprocess.run(["lmp", "-in", "in.bench", "-log", "none"], cwd=workdir, capture_output=True,
+                          text=True, env={"PYTHONPATH": str(workdir), "PATH": "/usr/bin:/bin",
+                                          "OMP_NUM_THREADS": "1"})
+    out = proc.stdout + proc.stderr
+    if proc.returncode != 0:
+        error = [line for line in out.splitlines() if "ERROR" in line]
+        return {"error": error[0] if error else out[-300:]}
+    pair = float(re.search(r"^Pair\s*\|\s*([\d.e+-]+)", out, re.M).group(1))
+    loop = float(re.search(r"Loop time of ([\d.e+-]+)", out).group(1))
+    neighbours = int(re.search(r"Total # of neighbors = (\d+)", out).group(1))
+    return {"pair_seconds_per_step": pair / steps, "ns_per_pair": 1e9 * pair / steps / neighbours,
+            "steps_per_second": steps / loop, "neighbours": neighbours}
+
+
+def steps_for(style, L):
+    """Enough steps for a stable timing: ~2e6 atom-steps, a few for the slow Python style."""
+    return 20 if style == "python" else max(200, int(2e6 / L**2))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--sizes", default="36,72", help="box side L: 36 -> 1296 atoms, 72 -> 5184")
+    parser.add_argument("--temperatures", default="0.07,0.54")
+    parser.add_argument("--styles", default="lucy,lj/cut,table,python")
+    parser.add_argument("--out", default=str(REPO / "results" / "performance" / "pair_kernel.json"))
+    args = parser.parse_args()
+    results = []
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        lucy_table(work / "lucy.table")
+        (work / "lucy_python.py").write_text(PYTHON_POTENTIAL)
+        for L in map(int, args.sizes.split(",")):
+            for T in map(float, args.temperatures.split(",")):
+                data = work / f"config_T{T}_L{L}.data"
+                subprocess.run(["lmp", "-in", str(REPO / "bench" / "make_config.in"), "-log", "none",
+                                "-screen", "none", "-var", "L", str(L), "-var", "T", str(T),
+                                "-var", "data", str(data), "-var", "repo", str(REPO)], check=True)
+                styles = args.styles.split(",")
+                rounds = [{style: run_style(style, data, steps_for(style, L), work)
+                           for style in styles} for _ in range(args.repeat)]
+                for style in styles:
+                    runs = [r[style] for r in rounds]
+                    ok = [r for r in runs if "error" not in r]
+                    entry = {"style": style, "atoms": L * L, "T": T,
+                             "steps": steps_for(style, L), "repeat": args.repeat}
+                    if ok:
+                        for key in ("pair_seconds_per_step", "ns_per_pair", "steps_per_second"):
+                            entry[key] = statistics.median(r[key] for r in ok)
+                        entry["neighbours"] = ok[0]["neighbours"]
+                        reference = [r["lj/cut"] for r in rounds if "error" not in r.get("lj/cut", {"error": 1})
+                                     and "error" not in r[style]]
+                        if reference:
+                            entry["pair_time_ratio_to_lj_cut"] = statistics.median(
+                                r[style]["pair_seconds_per_step"] / r["lj/cut"]["pair_seconds_per_step"]
+                                for r in rounds if "error" not in r[style] and "error" not in r["lj/cut"])
+                    else:
+                        entry["error"] = runs[0]["error"]
+                    results.append(entry)
+                    print(json.dumps(entry), flush=True)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(results, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
