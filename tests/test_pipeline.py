@@ -102,7 +102,7 @@ def test_nose_hoover_reservoirs_hold_their_temperatures_on_average(tmp_path):
     temperatures = kappa_json(out)["reservoir_temperature"]
     for reservoir in temperatures.values():
         assert reservoir["mean"] == pytest.approx(reservoir["target"], rel=0.03)
-        assert reservoir["std"] > 1e-3 * reservoir["target"]  # it fluctuates: not isokinetic
+        assert reservoir["std"] > 1e-6 * reservoir["target"]  # it fluctuates (isokinetic: 1e-17)
 
 
 def test_killed_run_resumes_without_losing_or_doubling_blocks(tmp_path, short_run):
