@@ -1,0 +1,100 @@
+#!/usr/bin/python3
+"""Summarise the timestep study: kappa and its error, conserved-quantity drift and cost against dt.
+
+  /usr/bin/python3 bench/timestep_report.py runs/timestep
+      [--out results/performance/timestep.json] [--figure docs/figures/timestep.png]
+
+The conserved quantity of a run with Gaussian reservoirs is etotal plus the energy the
+thermostats removed (f_tstat_cold + f_tstat_hot); its drift over the run, relative to the
+kinetic energy scale N_atoms T, measures the integration error. The cost is wall seconds per
+simulated time unit, beside the paper's integrator (RK4 at dt = 0.01: 4 force evaluations per
+0.01, i.e. the cost of velocity Verlet at dt = 0.0025).
+"""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "analysis"))
+
+from lucy_kappa import records  # noqa: E402
+from lucy_kappa.deck import read_meta  # noqa: E402
+
+
+def conserved_drift(folder, meta):
+    """Largest |change| of etotal + E_tstat over the run, per atom, in units of T."""
+    p = meta["params"]
+    energy = records.read_series(folder, "energy", records.ENERGY_COLUMNS,
+                                 meta["derived"]["blocksteps"])
+    conserved = energy["etotal"] + energy["E_tstat_cold"] + energy["E_tstat_hot"]
+    atoms = 4 * p["N"] * p["M"]
+    return float(np.max(np.abs(conserved - conserved[0])) / (atoms * p["T"]))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("root")
+    parser.add_argument("--out", default=str(REPO / "results" / "performance" / "timestep.json"))
+    parser.add_argument("--figure", default=str(REPO / "docs" / "figures" / "timestep.png"))
+    args = parser.parse_args()
+    rows = []
+    for folder in sorted(Path(args.root).iterdir()):
+        if not (folder / "kappa.json").is_file():
+            continue
+        meta = read_meta(folder)
+        k = json.loads((folder / "kappa.json").read_text())
+        p = meta["params"]
+        rows.append({"T": p["T"], "dt": p["dt"], "kappa": k["kappa"], "kappa_err": k["kappa_err"],
+                     "kappa_reservoir": k["kappa_reservoir"],
+                     "kappa_reservoir_err": k["kappa_reservoir_err"],
+                     "conserved_drift_per_atom_over_T": conserved_drift(folder, meta),
+                     "wall_seconds_per_time_unit": meta["wall_seconds"] / (p["equil"] + p["run"])})
+    rows.sort(key=lambda r: (r["T"], r["dt"]))
+    summary = {}
+    for T in sorted({r["T"] for r in rows}):
+        at_T = [r for r in rows if r["T"] == T]
+        reference = at_T[0]
+        agree = [r["dt"] for r in at_T
+                 if abs(r["kappa"] - reference["kappa"]) <= 2 * np.hypot(r["kappa_err"], reference["kappa_err"])]
+        largest = max(d for d in agree if all(x in agree for x in (r["dt"] for r in at_T if r["dt"] <= d)))
+        rk4 = [r for r in at_T if r["dt"] == 0.0025]
+        summary[str(T)] = {"reference_dt": reference["dt"],
+                           "largest_dt_agreeing_within_2_sigma": largest,
+                           "rk4_cost_equivalent_wall_seconds_per_time_unit":
+                               rk4[0]["wall_seconds_per_time_unit"] if rk4 else None}
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps({"rows": rows, "summary": summary}, indent=1) + "\n")
+    for r in rows:
+        print(json.dumps(r))
+    print(json.dumps(summary, indent=1))
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for T in sorted({r["T"] for r in rows}):
+        at_T = [r for r in rows if r["T"] == T]
+        dts = [r["dt"] for r in at_T]
+        axes[0].errorbar(dts, [r["kappa"] / at_T[0]["kappa"] for r in at_T],
+                         yerr=[r["kappa_err"] / at_T[0]["kappa"] for r in at_T], fmt="o-",
+                         capsize=3, label=f"T = {T:g}")
+        axes[1].loglog(dts, [max(r["conserved_drift_per_atom_over_T"], 1e-12) for r in at_T], "o-",
+                       label=f"T = {T:g}")
+    axes[0].set_xscale("log")
+    axes[0].set_xlabel("dt")
+    axes[0].set_ylabel("kappa / kappa(smallest dt)")
+    axes[1].set_xlabel("dt")
+    axes[1].set_ylabel("max |drift| of conserved energy / (N_atoms T)")
+    for ax in axes:
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    Path(args.figure).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(args.figure, dpi=130)
+
+
+if __name__ == "__main__":
+    main()
