@@ -36,17 +36,20 @@ def lucy_table(path, n=2000, rlo=1e-4):
     Path(path).write_text("\n".join(lines) + "\n")
 
 
+# pair_style python of LAMMPS 29Sep2021 wants map_coeff, check_units, compute_force, compute_energy
 PYTHON_POTENTIAL = '''
-from lammps.pair import LAMMPSPairPotential
 import math
 H = 3.0
 C = 5.0 / (math.pi * H * H)
-class LucyPython(LAMMPSPairPotential):
+class LucyPython:
     def __init__(self):
-        super().__init__()
+        self.pmap = {}
         self.units = "lj"
     def map_coeff(self, name, ltype):
         self.pmap[ltype] = name
+    def check_units(self, units):
+        if units != self.units:
+            raise Exception("LucyPython is for lj units, not " + units)
     def compute_force(self, rsq, itype, jtype):
         w = 1.0 - math.sqrt(rsq) / H
         return 12.0 * C * w * w / (H * H)
@@ -97,6 +100,75 @@ def steps_for(style, L):
     return 20 if style == "python" else max(200, int(2e6 / L**2))
 
 
+def closest_approach(work, T=0.07, steps=50000):
+    """Smallest pair distance seen every 10 steps of an NVE run of pair lucy from a lattice at T."""
+    deck = f"""
+include {REPO}/build/lucyplugin.lmp
+units lj
+dimension 2
+atom_style atomic
+lattice sq 1.0 origin 0.5 0.5 0.0
+region box block 0 36 0 36 -0.5 0.5
+create_box 1 box
+create_atoms 1 box
+mass 1 1.0
+pair_style lucy 3.0
+pair_coeff 1 1
+velocity all create {T} 4928 loop geom
+fix integrate all nve
+timestep 0.01
+compute pairs all pair/local dist
+compute closest all reduce min c_pairs
+thermo_style custom step c_closest
+thermo_modify format float %.6g
+thermo 10
+run {steps}
+"""
+    (work / "in.closest").write_text(deck)
+    out = subprocess.run(["lmp", "-in", "in.closest", "-log", "none"], cwd=work, capture_output=True,
+                         text=True, check=True).stdout
+    rows = [line.split() for line in out.splitlines()
+            if len(line.split()) == 2 and line.split()[0].isdigit()]
+    closest = [(int(step), float(d)) for step, d in rows]
+    first_below = {str(r): next((step for step, d in closest if d < r), None) for r in (0.1, 0.01, 1e-4)}
+    return {"T": T, "steps": steps, "min_distance": min(d for _, d in closest),
+            "first_step_below": first_below}
+
+
+def table_in_dynamics(work, rlo, T=0.07, steps=50000):
+    """Run NVE with the tabulated kernel (inner cutoff rlo) from a lattice at T.
+
+    Returns the step LAMMPS reached and its ERROR line (None if the run finished).
+    """
+    lucy_table(work / "lucy_dyn.table", rlo=rlo)
+    deck = f"""
+units lj
+dimension 2
+atom_style atomic
+lattice sq 1.0 origin 0.5 0.5 0.0
+region box block 0 36 0 36 -0.5 0.5
+create_box 1 box
+create_atoms 1 box
+mass 1 1.0
+pair_style table linear 2000
+pair_coeff 1 1 {work / 'lucy_dyn.table'} LUCY 3.0
+velocity all create {T} 4928 loop geom
+fix integrate all nve
+timestep 0.01
+thermo 100
+run {steps}
+"""
+    (work / "in.table").write_text(deck)
+    proc = subprocess.run(["lmp", "-in", "in.table", "-log", "none"], cwd=work, capture_output=True,
+                          text=True)
+    out = proc.stdout + proc.stderr
+    steps_done = [int(line.split()[0]) for line in out.splitlines()
+                  if line.strip() and line.split()[0].isdigit()]
+    errors = [line for line in out.splitlines() if "ERROR" in line]
+    return {"T": T, "table_inner_cutoff": rlo, "last_thermo_step": max(steps_done, default=0),
+            "error": errors[0] if errors else None}
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
@@ -138,8 +210,11 @@ def main():
                         entry["error"] = runs[0]["error"]
                     results.append(entry)
                     print(json.dumps(entry), flush=True)
+        dynamics = {"lucy_closest_approach": closest_approach(work),
+                    "table": [table_in_dynamics(work, rlo) for rlo in (0.1, 0.01, 1e-4)]}
+        print(json.dumps(dynamics), flush=True)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(results, indent=1) + "\n")
+    Path(args.out).write_text(json.dumps({"styles": results, "dynamics": dynamics}, indent=1) + "\n")
 
 
 if __name__ == "__main__":
