@@ -155,6 +155,7 @@ void FixReflectInternal::post_integrate()
   double **v = atom->v;
   int *mask = atom->mask;
   int nlocal = atom->nlocal;
+  const double dt = update->dt;
 
   for (int m = 0; m < nslab; m++) {
     const int d = slabdim[m];
@@ -162,6 +163,12 @@ void FixReflectInternal::post_integrate()
 
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
+
+      // the step just taken was v dt (velocity Verlet: x += dt v after the half kick); a
+      // step longer than the slab cannot be undone by one mirror image, and one of nearly
+      // a whole periodic box length would look, in the minimum image, like a short move
+
+      if (fabs(v[i][d]) * dt > 2.0 * half) step_too_long(i, d);
       double u = offset_from_center(m, x[i][d]);
 
       // in a periodic dimension an atom that crossed a wall by more than half the gap
@@ -186,17 +193,24 @@ void FixReflectInternal::post_integrate()
 
       // one mirror image is enough unless the step is longer than the slab
 
-      if (ureflected < -half || ureflected > half)
-        error->one(FLERR,
-                   "Fix reflect/internal " + std::string(id) + ": atom " +
-                       std::to_string(atom->tag[i]) + " moved farther than the " + DIMNAME[d] +
-                       " slab width in one step at step " + std::to_string(update->ntimestep) +
-                       "; the timestep is too large");
+      if (ureflected < -half || ureflected > half) step_too_long(i, d);
       x[i][d] += ureflected - u;
       v[i][d] = -v[i][d];
       nreflect++;
     }
   }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixReflectInternal::step_too_long(int i, int d)
+{
+  error->one(FLERR,
+             "Fix reflect/internal " + std::string(id) + ": atom " + std::to_string(atom->tag[i]) +
+                 " moved farther than the " + DIMNAME[d] + " slab width in one step at step " +
+                 std::to_string(update->ntimestep) + " (|v" + DIMNAME[d] + "| dt = " +
+                 std::to_string(fabs(atom->v[i][d]) * update->dt) +
+                 "); the timestep is too large");
 }
 
 /* ----------------------------------------------------------------------

@@ -38,6 +38,7 @@ class FixReflectInternal : public Fix {
   bigint nreflect;    // reflections done by this proc since the fix was defined
 
   bigint count_outside();
+  [[noreturn]] void step_too_long(int, int);
   double offset_from_center(int, double) const;
 };
 

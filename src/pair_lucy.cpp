@@ -19,12 +19,21 @@
 #include "neigh_list.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 
 using namespace LAMMPS_NS;
 
 static constexpr double LUCY_PI = 3.14159265358979323846;
+
+// a number for an error message, as %g (std::to_string prints every digit of 1e300)
+static std::string gstr(double value)
+{
+  char buf[32];
+  snprintf(buf, sizeof(buf), "%g", value);
+  return buf;
+}
 
 /* ---------------------------------------------------------------------- */
 
@@ -373,6 +382,15 @@ double PairLucy::init_one(int i, int j)
   hinv[i][j] = 1.0 / h;
   ecoeff[i][j] = scale[i][j] * norm;
   fcoeff[i][j] = 12.0 * ecoeff[i][j] / (h * h);
+
+  // a tiny h or a huge scale overflows the prefactors: refuse rather than compute inf/NaN
+
+  if (!std::isfinite(hinv[i][j]) || !std::isfinite(fcoeff[i][j]) || !std::isfinite(h * h))
+    error->all(FLERR,
+               "Pair lucy: coefficients of types " + std::to_string(i) + " " + std::to_string(j) +
+                   " overflow (scale " + gstr(scale[i][j]) + ", h " + gstr(h) +
+                   "): energy prefactor scale C(h) = " + gstr(ecoeff[i][j]) +
+                   ", force prefactor 12 C(h)/h^2 = " + gstr(fcoeff[i][j]));
 
   cut[j][i] = cut[i][j];
   scale[j][i] = scale[i][j];
