@@ -50,6 +50,9 @@ def synthetic_run(rng, kappa=1.3, nblocks=240, phi=0.6, N=18, M=18, gradient=0.0
     energy = {"step": steps, "etotal": np.zeros(nblocks),
               "E_tstat_hot": -np.cumsum(heat + ar1(rng, nblocks, phi, 0.3 * heat)),
               "E_tstat_cold": np.cumsum(heat + ar1(rng, nblocks, phi, 0.3 * heat))}
+    for strip in ("cold", "newt1", "hot", "newt2"):  # wall collisions of an ideal gas
+        rate = np.sqrt(flux[f"T_{strip}"][0] / (2 * np.pi)) * 2 * M
+        energy[f"reflections_{strip}"] = np.round(rate * steps * 0.01)
     profile = records.Profile(steps=steps, x=x, density=np.ones((nblocks, x.size)),
                               temperature=temperature)
     return flux, energy, profile, p
@@ -143,8 +146,13 @@ def test_interrupted_segment_with_truncated_line_is_superseded(tmp_path):
     with pytest.raises(records.RecordError, match="incomplete"):
         records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
     assert records.latest_record_step(tmp_path) == 6000
+    # the resumed segment supersedes the half line (it lies after step 5000): dropped
     write_flux(tmp_path / "flux.5000.dat", range(6000, 9001, 1000))
-    with pytest.raises(records.RecordError, match="flux.0.dat"):
+    series = records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
+    assert list(series["step"]) == list(range(1000, 9001, 1000))
+    # ... but a half line in the newest segment is still an error
+    write_flux(tmp_path / "flux.5000.dat", range(6000, 9001, 1000), last_line_complete=False)
+    with pytest.raises(records.RecordError, match="flux.5000.dat: last line is incomplete"):
         records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
 
 

@@ -25,6 +25,16 @@ def _positive(text):
     return value
 
 
+def _band(text):
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"expected a width >= 0, got '{text}'")
+    return value
+
+
 def _positive_int(text):
     if not text.isdigit() or int(text) < 1:
         raise argparse.ArgumentTypeError(f"expected a positive integer, got '{text}'")
@@ -61,6 +71,8 @@ def cmd_analyse(args):
     from .kappa import analyse_folder, summary_line
     result = analyse_folder(args.folder, write=not args.no_write, exclude=args.exclude)
     print(json.dumps(result, indent=1) if args.json else summary_line(result))
+    for message in result["warnings"]:
+        print(f"lucy-kappa: warning: {message}", file=sys.stderr)
 
 
 def cmd_figure(args):
@@ -119,7 +131,7 @@ def build_parser():
 
     analyse = sub.add_parser("analyse", help="kappa with errors from an output folder")
     analyse.add_argument("folder", type=_folder)
-    analyse.add_argument("--exclude", type=float, help="band next to each wall left out of the fit")
+    analyse.add_argument("--exclude", type=_band, help="band next to each wall left out of the fit")
     analyse.add_argument("--json", action="store_true", help="print the whole result")
     analyse.add_argument("--no-write", action="store_true", help="do not write kappa.json")
     analyse.set_defaults(func=cmd_analyse)
@@ -127,7 +139,7 @@ def build_parser():
     figure = sub.add_parser("figure", help="temperature profile across the strips (Fig. 1)")
     figure.add_argument("folder", type=_folder)
     figure.add_argument("-o", "--output", help="PNG file (default <folder>/profile.png)")
-    figure.add_argument("--exclude", type=float)
+    figure.add_argument("--exclude", type=_band)
     figure.set_defaults(func=cmd_figure)
 
     run = sub.add_parser("run", help="run inputs/kappa.in, optionally until a target error")

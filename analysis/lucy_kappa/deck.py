@@ -1,7 +1,9 @@
 """The Python side of inputs/kappa.in, called through LAMMPS's python command.
 
-prepare()     validates the parameters, finds a restart file to resume from,
-              writes meta.json and hands step counts back to the deck;
+prepare()     validates the parameters (and the -var names of lmp's command
+              line), finds a restart file to resume from, writes meta.json and
+              hands step counts back to the deck;
+warn()        prints the warnings prepare() found into the folder's log;
 checkpoint()  runs with every restart file (fix python/invoke): keeps the two
               newest restart files and the wall time in meta.json current;
 finish()      records the end of the segment, runs the analysis, writes
@@ -21,10 +23,12 @@ from pathlib import Path
 from lammps import lammps
 
 from . import params as deck_params
-from .records import latest_record_step
+from .records import RecordError, latest_record_step
 
 RESTART_NAME = re.compile(r"^restart\.(\d+)$")
 KEEP_RESTARTS = 2
+# -var names the deck reads besides its parameters: files, not physics
+FILE_VARIABLES = ("repo", "plugin")
 _segment = {}  # state of the running segment: folder, start time, meta
 
 
@@ -58,9 +62,82 @@ def find_restart(folder):
 
 
 def read_meta(folder):
-    """meta.json of an output folder as a dict ({} if there is none)."""
+    """meta.json of an output folder as a dict ({} if there is none).
+
+    Raises RecordError naming the file if it is not a JSON object whose
+    'params' (if present) is an object.
+    """
     path = Path(folder) / "meta.json"
-    return json.loads(path.read_text()) if path.is_file() else {}
+    if not path.is_file():
+        return {}
+    try:
+        meta = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        raise RecordError(f"{path}: not valid JSON ({error}); a damaged meta.json: "
+                          "move the folder aside or choose another -var out") from None
+    if not isinstance(meta, dict) or not isinstance(meta.get("params", {}), dict):
+        raise RecordError(f"{path}: not the meta.json of inputs/kappa.in (no 'params' object)")
+    return meta
+
+
+def command_line_variables(argv=None):
+    """(name, values) of each -var/-v option of lmp's command line, in order.
+
+    Parsed as LAMMPS 29Sep2021 does (src/lammps.cpp): the name, one value, then
+    more values up to the next word starting with '-'.  argv defaults to this
+    process's command line if it is an lmp executable, else nothing is returned
+    (an in-process LAMMPS under python has no -var of its own).
+    """
+    if argv is None:
+        try:
+            argv = Path("/proc/self/cmdline").read_bytes().decode(errors="replace").split("\0")
+        except OSError:
+            return []
+        if not argv or not os.path.basename(argv[0]).startswith("lmp"):
+            return []
+        if argv[-1] == "":
+            argv = argv[:-1]
+    found = []
+    i = 1
+    while i < len(argv):
+        if argv[i] in ("-var", "-v") and i + 2 < len(argv):
+            name, j = argv[i + 1], i + 2
+            values = argv[j:j + 1]
+            j += 1
+            while j < len(argv) and argv[j] and not argv[j].startswith("-"):
+                values.append(argv[j])
+                j += 1
+            found.append((name, values))
+            i = j
+        else:
+            i += 1
+    return found
+
+
+def check_command_line(variables):
+    """Refuse -var options LAMMPS would accept silently but the deck would not use.
+
+    variables: list of (name, values) from command_line_variables().  LAMMPS
+    quietly defines a mistyped name (-var temp 0.5 leaves T at its default),
+    keeps only the first of a repeated -var, and makes -var N 6 9 an index
+    variable of which the deck reads the first value.
+    """
+    known = tuple(deck_params.DEFAULTS) + FILE_VARIABLES
+    seen = {}
+    for name, values in variables:
+        if name not in known:
+            raise deck_params.ParameterError(
+                f"unknown deck variable -var {name} (the deck's variables are "
+                f"{', '.join(known)})")
+        if name in seen:
+            raise deck_params.ParameterError(
+                f"-var {name} is given twice ({' '.join(seen[name])} and {' '.join(values)}); "
+                "LAMMPS would silently use the first")
+        if len(values) != 1:
+            raise deck_params.ParameterError(
+                f"-var {name} has {len(values)} values ({' '.join(values)}); the deck takes "
+                "one value per variable")
+        seen[name] = values
 
 
 def write_meta(folder, meta):
@@ -98,8 +175,20 @@ def prepare(lmp_capsule, params_text):
     """Validate, pick fresh start or resume, and set the deck's lk_* variables."""
     lmp = lammps(ptr=lmp_capsule)
     try:
+        check_command_line(command_line_variables())
         p = deck_params.parse(params_text)
         folder = Path(p["out"])
+        if folder.exists() and not folder.is_dir():
+            raise deck_params.ParameterError(f"out = {folder} exists and is not a folder")
+        # every rank tries (the answer must be the same on all of them); exist_ok makes
+        # the ranks' attempts harmless to each other
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise deck_params.ParameterError(
+                f"cannot create output folder {folder}: {error.strerror}") from None
+        if not os.access(folder, os.W_OK | os.X_OK):
+            raise deck_params.ParameterError(f"output folder {folder} is not writable")
         old = read_meta(folder).get("params")
         if old is not None:
             conflicts = parameter_conflicts(old, p)
@@ -110,7 +199,7 @@ def prepare(lmp_capsule, params_text):
                     "choose another -var out")
         restart = find_restart(folder)
     except (deck_params.ParameterError, OSError, ValueError) as error:
-        _set(lmp, ok=0, message=str(error).replace("'", '"'))
+        _set(lmp, ok=0, message=_printable(error))
         return
 
     d = deck_params.derived(p)
@@ -137,10 +226,22 @@ def prepare(lmp_capsule, params_text):
         "wall_seconds": 0.0,
     })
     _segment.update(folder=folder, t0=time.time(), meta=meta,
-                    rank=lmp.extract_setting("world_rank"))
+                    rank=lmp.extract_setting("world_rank"),
+                    warnings=deck_params.warnings(p))
     if _segment["rank"] == 0:
-        folder.mkdir(parents=True, exist_ok=True)
         write_meta(folder, meta)
+
+
+def _printable(text):
+    """text made safe inside a quoted LAMMPS command: no quotes, no $ substitution."""
+    return str(text).replace("'", '"').replace('"""', '"').replace("$", "S")
+
+
+def warn(lmp_capsule):
+    """Print the warnings of prepare() as WARNING lines (screen and the folder's log)."""
+    lmp = lammps(ptr=lmp_capsule)
+    for message in _segment.get("warnings", []):
+        lmp.command(f'print """WARNING: {_printable(message)}"""')
 
 
 def _record_wall_time():
@@ -175,6 +276,9 @@ def finish(lmp_capsule):
     checkpoint(lmp_capsule)
     try:
         result = analyse_folder(folder, write=True)
-        _set(lmp, summary=summary_line(result) + f"  [{folder}/kappa.json]")
     except ValueError as error:
-        _set(lmp, summary=f"WARNING: no kappa for {folder}: {error}")
+        _set(lmp, summary=_printable(f"WARNING: no kappa for {folder}: {error}"))
+        return
+    for message in result["warnings"]:
+        lmp.command(f'print """WARNING: {_printable(message)}"""')
+    _set(lmp, summary=_printable(summary_line(result) + f"  [{folder}/kappa.json]"))

@@ -20,14 +20,23 @@ linearisation.  Units: Lucy-fluid reduced units, m = k = 1, density 1.
 """
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
 
+from . import params as deck_params
 from . import records, theory
 from .stats import block_mean, ratio_of_means
 
 MIN_FIT_BINS = 4  # fewest profile bins a strip's straight-line fit may use
+
+# thresholds of the warnings in kappa.json (docs/stability.md)
+MAX_DRIFT_FRACTION = 0.01     # |d(conserved energy)/dt| / heat current through the strips
+MAX_DRIFT_PER_ATOM = 0.01     # |change of the conserved energy| / (atoms * T) over the run
+SIGNIFICANT = 3.0             # standard errors that make a difference significant
+WALL_RATE_RANGE = (0.5, 2.0)  # reflections / ideal-gas wall-collision rate
+MAX_NH_TEMPERATURE_OFFSET = 0.02  # Nose-Hoover reservoir mean vs target, relative
 
 STRIPS = ("newt1", "newt2")
 
@@ -76,6 +85,50 @@ def _value(estimate):
     return {"value": estimate.value, "error": estimate.error}
 
 
+def _ratio_value(numerator, denominator):
+    """_value(ratio_of_means(...)), or None values when the denominator's mean is zero."""
+    if np.mean(denominator) == 0.0:
+        return {"value": None, "error": None}
+    return _value(ratio_of_means(numerator, denominator))
+
+
+def conserved_energy(energy, dt, production):
+    """Drift of the conserved quantity etotal + E_tstat_cold + E_tstat_hot.
+
+    For fix temp/rescale the thermostat energy is the energy it removed, for
+    fix nvt the thermostat's own energy: either way the sum is constant for
+    exact dynamics, and its change measures the integration error.  Returns
+    (times, values) of the production blocks and the least-squares slope.
+    """
+    t = energy["step"][production] * dt
+    h = (energy["etotal"] + energy["E_tstat_cold"] + energy["E_tstat_hot"])[production]
+    slope = float(np.polyfit(t - t.mean(), h, 1)[0]) if t.size >= 2 else 0.0
+    return t, h, slope
+
+
+def wall_collision_rates(flux, energy, p, production):
+    """Reflections per unit time and wall length of each strip / ideal-gas estimate.
+
+    A strip has two walls of height M; an ideal gas of density 1 at
+    temperature T hits a wall at sqrt(T / (2 pi)) per unit length and time
+    (m = k = 1).  Returns {strip: ratio}.
+    """
+    rates = {}
+    M = p["M"]
+    for strip in ("cold", "newt1", "hot", "newt2"):
+        counts = energy[f"reflections_{strip}"][production]
+        t = energy["step"][production] * p["dt"]
+        observed = (counts[-1] - counts[0]) / (t[-1] - t[0]) / (2.0 * M)
+        temperature = float(np.mean(flux[f"T_{strip}"][production]))
+        expected = math.sqrt(max(temperature, 0.0) / (2.0 * math.pi))
+        rates[strip] = observed / expected if expected > 0 else float("inf")
+    return rates
+
+
+def _significant(estimate, sigmas=SIGNIFICANT):
+    return abs(estimate.value) > sigmas * estimate.error
+
+
 def analyse(flux, energy, profile, p, exclude=None):
     """kappa and its companions from merged records.
 
@@ -87,7 +140,11 @@ def analyse(flux, energy, profile, p, exclude=None):
     N, M, dt, block = p["N"], p["M"], p["dt"], p["block"]
     if not (np.array_equal(flux["step"], energy["step"])
             and np.array_equal(flux["step"], profile.steps)):
-        raise records.RecordError("flux, energy and profile records cover different blocks")
+        spans = ", ".join(f"{name} {len(s)} blocks to step {s[-1] if len(s) else '-'}"
+                          for name, s in (("flux", flux["step"]), ("energy", energy["step"]),
+                                          ("profile", profile.steps)))
+        raise records.RecordError(f"flux, energy and profile records cover different blocks "
+                                  f"({spans})")
     steps = flux["step"]
     t_end = steps * dt
     production = t_end - block >= p["equil"] - 1e-9 * block
@@ -131,11 +188,10 @@ def analyse(flux, energy, profile, p, exclude=None):
         strips[strip] = {
             "gradient": _value(block_mean(g)),
             "flux": _value(block_mean(j)),
-            "kappa_flux": _value(ratio_of_means(-j, g)),
-            "kappa_reservoir_hot": _value(ratio_of_means(orientation * q_hot[production], g)),
-            "kappa_reservoir_cold": _value(ratio_of_means(orientation * q_cold[production], g)),
-            "kappa_reservoir": _value(ratio_of_means(
-                orientation * 0.5 * (q_hot + q_cold)[production], g)),
+            "kappa_flux": _ratio_value(-j, g),
+            "kappa_reservoir_hot": _ratio_value(orientation * q_hot[production], g),
+            "kappa_reservoir_cold": _ratio_value(orientation * q_cold[production], g),
+            "kappa_reservoir": _ratio_value(orientation * 0.5 * (q_hot + q_cold)[production], g),
             "temperature_jump_" + left: _value(block_mean(jump_lo)),
             "temperature_jump_" + right: _value(block_mean(jump_hi)),
             "fit_bins": int(mask.sum()),
@@ -151,6 +207,8 @@ def analyse(flux, energy, profile, p, exclude=None):
     potential_convective = parts["convective"] - parts["kinetic"]
     virial = J - parts["convective"]
 
+    if G.mean() == 0.0:
+        raise records.RecordError("the mean temperature gradient is exactly zero: no kappa")
     kappa_flux = ratio_of_means(J, G)
     kappa_reservoir = ratio_of_means(q, G)
     kappa = ratio_of_means(0.5 * (J + q), G)
@@ -159,6 +217,59 @@ def analyse(flux, energy, profile, p, exclude=None):
                      for s in (slice(0, half), slice(half, None)))
     agreement = block_mean(J - q)
     hot_cold = block_mean(q_hot[production] - q_cold[production])
+
+    halves_sigma = (float((second.value - first.value) / np.hypot(first.error, second.error))
+                    if first.error > 0 or second.error > 0 else 0.0)
+
+    # ---- checks that the numbers can be trusted (docs/stability.md)
+    atoms = 4 * N * M
+    heat_current = 2.0 * M * float(np.mean(q))  # energy per unit time through each reservoir
+    _, h_values, drift = conserved_energy(energy, dt, production)
+    drift_fraction = drift / heat_current if heat_current != 0 else float("inf")
+    drift_per_atom = float(h_values[-1] - h_values[0]) / (atoms * p["T"])
+    rates = wall_collision_rates(flux, energy, p, production)
+    newtonian_T = {s: float(np.mean(flux[f"T_{s}"][production])) for s in STRIPS}
+    warnings = list(deck_params.warnings(p))
+    if abs(drift_fraction) > MAX_DRIFT_FRACTION:
+        warnings.append(f"the conserved energy (etotal + thermostat energies) drifts at "
+                        f"{drift:.3g} per time unit, {100 * drift_fraction:.3g} % of the heat "
+                        f"current {heat_current:.3g}: the integration is not accurate enough "
+                        f"(dt = {dt:g} too large?) and the reservoir estimate is biased")
+    if abs(drift_per_atom) > MAX_DRIFT_PER_ATOM:
+        warnings.append(f"the conserved energy changed by {drift_per_atom:.3g} k T per atom "
+                        "over the production run (dt too large?)")
+    for strip, ratio in rates.items():
+        if not WALL_RATE_RANGE[0] <= ratio <= WALL_RATE_RANGE[1]:
+            warnings.append(f"strip {strip}: {ratio:.3g} times the ideal-gas rate of wall "
+                            "collisions; implausible for a fluid of density 1")
+    if not kappa.converged:
+        warnings.append("the block-averaging error of kappa did not converge (too few "
+                        "blocks for the correlation time): kappa_err is a lower bound")
+    if not _significant(block_mean(G), 2.0):
+        warnings.append(f"the temperature gradient {G.mean():.3g} is within two standard "
+                        "errors of zero: kappa and its error are unreliable (run longer)")
+    if _significant(agreement):
+        warnings.append(f"flux and reservoir estimates disagree by {agreement.value:.3g} +/- "
+                        f"{agreement.error:.2g} (more than {SIGNIFICANT:g} sigma)")
+    if _significant(hot_cold):
+        warnings.append(f"heat into the hot reservoir and out of the cold one differ by "
+                        f"{hot_cold.value:.3g} +/- {hot_cold.error:.2g} per unit wall length "
+                        "and time: not a steady state, or energy not conserved")
+    for k, values in reservoir_T.items():
+        target = p["derived"]["T_" + k]
+        # Gaussian: exact, up to the 6 digits fix ave/time prints
+        if abs(values.mean() / target - 1) > (1e-5 if p["thermostat"] == "G"
+                                              else MAX_NH_TEMPERATURE_OFFSET):
+            warnings.append(f"{k} reservoir: mean temperature {values.mean():.4g} is not its "
+                            f"target {target:.4g}")
+    if abs(halves_sigma) > SIGNIFICANT:
+        warnings.append(f"kappa of the first and second half of the production run differ "
+                        f"by {halves_sigma:.2g} sigma: equilibration too short?")
+    lo_T, hi_T = sorted((p["derived"]["T_cold"], p["derived"]["T_hot"]))
+    for strip, value in newtonian_T.items():
+        if not lo_T <= value <= hi_T:
+            warnings.append(f"strip {strip}: mean temperature {value:.4g} lies outside the "
+                            f"reservoirs' [{lo_T:.4g}, {hi_T:.4g}]")
 
     return {
         "kappa": kappa.value,
@@ -176,19 +287,23 @@ def analyse(flux, energy, profile, p, exclude=None):
         "hot_in_minus_cold_out": _value(hot_cold),
         "heat_in_hot": _value(block_mean(q_hot[production])),
         "heat_out_cold": _value(block_mean(q_cold[production])),
-        "potential_fraction": _value(ratio_of_means(potential_convective + virial, J)),
-        "potential_convective_fraction": _value(ratio_of_means(potential_convective, J)),
-        "virial_fraction": _value(ratio_of_means(virial, J)),
-        "kinetic_fraction": _value(ratio_of_means(parts["kinetic"], J)),
+        "potential_fraction": _ratio_value(potential_convective + virial, J),
+        "potential_convective_fraction": _ratio_value(potential_convective, J),
+        "virial_fraction": _ratio_value(virial, J),
+        "kinetic_fraction": _ratio_value(parts["kinetic"], J),
         "gradient": _value(block_mean(G)),
         "reservoir_temperature": {k: {"mean": float(v.mean()), "std": float(v.std()),
                                       "target": p["derived"]["T_" + k]}
                                   for k, v in reservoir_T.items()},
+        "warnings": warnings,
+        "conserved_energy": {"drift_rate": drift, "drift_fraction_of_heat_current":
+                             drift_fraction, "change_per_atom_kT": drift_per_atom,
+                             "heat_current": heat_current},
+        "wall_collision_rate_vs_ideal_gas": rates,
+        "strip_temperature": newtonian_T,
         "equilibration_check": {
             "kappa_first_half": _value(first), "kappa_second_half": _value(second),
-            "difference_in_sigma": float((second.value - first.value)
-                                         / np.hypot(first.error, second.error))
-            if first.error > 0 or second.error > 0 else 0.0,
+            "difference_in_sigma": halves_sigma,
         },
         "strips": strips,
         "exclude": band,
@@ -208,9 +323,22 @@ def load_folder(folder):
         raise records.RecordError(f"{folder}: no meta.json (not an output folder of inputs/kappa.in?)")
     try:
         meta = json.loads(meta_path.read_text())
-        p = dict(meta["params"], derived=meta["derived"])
-    except (json.JSONDecodeError, KeyError) as error:
-        raise records.RecordError(f"{meta_path}: unreadable ({error})") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        raise records.RecordError(f"{meta_path}: not valid JSON ({error})") from None
+    if not isinstance(meta, dict) or not isinstance(meta.get("params"), dict):
+        raise records.RecordError(f"{meta_path}: no 'params' object (not written by "
+                                  "inputs/kappa.in?)")
+    # the parameters go through the deck's own validation, so that a damaged or edited
+    # meta.json is reported here and not as a wrong number or a traceback later
+    names = deck_params.DEFAULTS
+    missing = [n for n in names if n not in meta["params"]]
+    if missing:
+        raise records.RecordError(f"{meta_path}: params lack {', '.join(missing)}")
+    try:
+        p = deck_params.parse(" ".join(f"{n}={meta['params'][n]}" for n in names))
+    except deck_params.ParameterError as error:
+        raise records.RecordError(f"{meta_path}: {error}") from None
+    p["derived"] = deck_params.derived(p)
     blocksteps = p["derived"]["blocksteps"]
     flux = records.read_series(folder, "flux", records.FLUX_COLUMNS, blocksteps)
     energy = records.read_series(folder, "energy", records.ENERGY_COLUMNS, blocksteps)
@@ -221,7 +349,12 @@ def load_folder(folder):
 def analyse_folder(folder, write=False, exclude=None):
     """Analyse an output folder; with write=True also write <folder>/kappa.json."""
     flux, energy, profile, p, meta = load_folder(folder)
-    result = analyse(flux, energy, profile, p, exclude=exclude)
+    try:
+        result = analyse(flux, energy, profile, p, exclude=exclude)
+    except records.RecordError as error:
+        if str(error).startswith(str(folder)):
+            raise
+        raise records.RecordError(f"{folder}: {error}") from None
     result["wall_seconds"] = meta.get("wall_seconds")
     result["mpi_ranks"] = sorted({s["mpi_ranks"] for s in meta.get("segments", [])})
     result["segments"] = len(meta.get("segments", []))
@@ -233,8 +366,11 @@ def analyse_folder(folder, write=False, exclude=None):
 
 def summary_line(result):
     """One line: kappa with its error, both estimators and the Enskog value."""
+    count = len(result.get("warnings", []))
+    flag = f" [{count} warning{'s' if count > 1 else ''}: see kappa.json]" if count else ""
     return (f"kappa = {result['kappa']:.4g} +/- {result['kappa_err']:.2g}"
             f" (flux {result['kappa_flux']:.4g} +/- {result['kappa_flux_err']:.2g},"
             f" reservoir {result['kappa_reservoir']:.4g} +/- {result['kappa_reservoir_err']:.2g};"
             f" Enskog {result['kappa_enskog']:.3g}) 4({result['N']}x{result['M']})"
-            f" {result['thermostat']} T={result['T']:g}, {result['production_time']:g} time units")
+            f" {result['thermostat']} T={result['T']:g}, {result['production_time']:g} time units"
+            + flag)

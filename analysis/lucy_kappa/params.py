@@ -1,6 +1,7 @@
 """Parameters of inputs/kappa.in: parsing, validation and derived step counts."""
 
 import math
+import re
 
 # name -> (type, default); defaults match inputs/kappa.in
 DEFAULTS = {
@@ -27,6 +28,30 @@ THERMOSTATS = {"G": "Gaussian (fix temp/rescale)", "N": "Nose-Hoover (fix nvt, t
 # parameters that may change when a run is resumed: they do not alter the trajectory
 RESUMABLE_CHANGES = ("run", "dump_every")
 MAX_STEPS = 2**62
+# step counts the deck hands to LAMMPS commands that take a 32-bit int (fix ave/time
+# Nevery/Nfreq, thermo, restart, dump, fix python/invoke)
+MAX_INT = 2**31 - 1
+# refuse runs whose atoms and half neighbour lists would need more memory than this
+MAX_MEMORY_BYTES = 16 * 2**30
+BYTES_PER_ATOM = 1000          # LAMMPS per-atom arrays, computes and fixes: generous
+BYTES_PER_GHOST = 200          # coordinates, type, tag, per-atom compute slots of a ghost
+BYTES_PER_NEIGHBOUR = 4        # one int per pair of the half list
+SKIN = 0.3                     # neighbor skin of inputs/kappa.in
+MIN_PRODUCTION_BLOCKS = 8      # kappa.analyse needs at least this many
+# dt sqrt(T_hot) / h: the fraction of the kernel range a thermal particle of the hot
+# reservoir crosses per step.  The drift of the conserved energy passes 1 % of the heat
+# current near 0.01 at T = 0.07 and 0.54, and already near 0.005 at T = 5
+# (results/stability/dt_scan.csv, hot_cases.csv); the defaults are at 0.001 and 0.003.
+MAX_STEP_FRACTION = 0.005
+# Nose-Hoover tau in timesteps: below MIN_TAU_STEPS the thermostat blew up (tau = 0.34 dt
+# at T = 0.07, 0.12 dt at T = 0.54; results/stability/tau_scan.csv); below WARN_TAU_STEPS
+# its oscillation (period 2 pi tau / sqrt 2) has fewer than ~9 steps
+MIN_TAU_STEPS = 0.5
+WARN_TAU_STEPS = 2.0
+# numbers in the forms LAMMPS's utils::numeric / utils::inumeric accept, so that a value
+# that passes here is never refused (or read differently) by a LAMMPS command later
+INTEGER = re.compile(r"^[+-]?\d+$")
+FLOAT = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
 
 
 class ParameterError(ValueError):
@@ -36,11 +61,12 @@ class ParameterError(ValueError):
 def _convert(name, text, kind):
     try:
         if kind is int:
-            value = float(text)
-            if not value.is_integer():
+            if not INTEGER.match(text):
                 raise ValueError
-            return int(value)
+            return int(text)
         if kind is float:
+            if not FLOAT.match(text):
+                raise ValueError
             value = float(text)
             if not math.isfinite(value):
                 raise ValueError
@@ -48,16 +74,28 @@ def _convert(name, text, kind):
         return text
     except (ValueError, OverflowError):
         what = "an integer" if kind is int else "a finite number"
-        raise ParameterError(f"parameter {name} must be {what}, got '{text}'") from None
+        hint = " or 'auto'" if name == "exclude" else ""
+        raise ParameterError(f"parameter {name} must be {what}{hint}, got '{text}'") from None
 
 
 def parse(text):
     """Parse 'name=value name=value ...' (the deck's lk_params) into a validated dict."""
+    items = []
+    for word in text.split():
+        name, sep, _ = word.partition("=")
+        if sep and name in DEFAULTS:
+            items.append(word)
+        elif items:  # a value with whitespace in it: "out=a b" arrives as two words
+            raise ParameterError(f"parameter {items[-1].partition('=')[0]} must be one word, "
+                                 f"got '{items[-1].partition('=')[2]} {word}' (a value with "
+                                 "whitespace in it, or several values for one -var)")
+        else:
+            raise ParameterError(f"unknown deck parameter '{word}'")
     params = {}
-    for item in text.split():
-        name, sep, value = item.partition("=")
-        if not sep or name not in DEFAULTS:
-            raise ParameterError(f"unknown deck parameter '{item}'")
+    for item in items:
+        name, _, value = item.partition("=")
+        if name in params:
+            raise ParameterError(f"parameter {name} is given twice")
         params[name] = _convert(name, value, DEFAULTS[name][0])
     missing = [n for n in DEFAULTS if n not in params]
     if missing:
@@ -75,6 +113,10 @@ def validate(p):
     """Raise ParameterError naming the first parameter that is out of range."""
     _require(p["N"] >= 1, f"N (strip length) must be >= 1, got {p['N']}")
     _require(p["M"] >= 1, f"M (strip height) must be >= 1, got {p['M']}")
+    _require(p["N"] * p["M"] >= 2,
+             f"N x M = {p['N']} x {p['M']} puts one particle in each strip: velocity create "
+             "removes a strip's momentum, which leaves a single particle at rest and the "
+             "reservoir without a temperature; use N M >= 2")
     _require(p["thermostat"] in THERMOSTATS,
              f"thermostat must be G (Gaussian) or N (Nose-Hoover), got '{p['thermostat']}'")
     _require(p["T"] > 0, f"T (mean temperature) must be > 0, got {p['T']}")
@@ -93,17 +135,76 @@ def validate(p):
              f"binwidth {p['binwidth']} must divide the strip length N = {p['N']}")
     if p["exclude"] != "auto":
         exclude = _convert("exclude", p["exclude"], float)
-        _require(0 <= exclude < p["N"] / 2,
-                 f"exclude must be 'auto' or in [0, N/2), got {p['exclude']}")
+        _require(exclude >= 0, f"exclude must be 'auto' or >= 0, got {p['exclude']}")
+        left = fit_bins(p["N"], p["binwidth"], exclude)
+        _require(left >= 2,
+                 f"exclude {p['exclude']} leaves {max(left, 0)} bin(s) of width "
+                 f"{p['binwidth']} in a strip of length N = {p['N']}; the straight-line fit "
+                 "needs at least 2")
     _require(bool(p["out"]), "out (output folder) must not be empty")
     blocksteps = p["block"] / p["dt"]
     _require(p["block"] > 0 and abs(blocksteps - round(blocksteps)) < 1e-6 * blocksteps,
              f"block ({p['block']}) must be a positive whole number of timesteps dt = {p['dt']}")
+    _require(round(blocksteps) <= MAX_INT,
+             f"block / dt = {blocksteps:.3g} steps is more than LAMMPS's largest step "
+             f"interval {MAX_INT}")
     _require(round(blocksteps) % p["sample"] == 0,
              f"sample ({p['sample']}) must divide the {round(blocksteps)} steps of a block")
     _require(p["restart_every"] >= p["block"],
              f"restart_every ({p['restart_every']}) must be at least one block ({p['block']})")
     _require((p["equil"] + p["run"]) / p["dt"] < MAX_STEPS, "equil + run is too many steps")
+    _require(round(p["restart_every"] / p["block"]) * round(blocksteps) <= MAX_INT,
+             f"restart_every / dt = {p['restart_every'] / p['dt']:.3g} steps is more than "
+             f"LAMMPS's largest step interval {MAX_INT}")
+    _require(p["dump_every"] <= MAX_INT,
+             f"dump_every must be at most {MAX_INT} steps, got {p['dump_every']}")
+    _require(not any(c.isspace() for c in p["out"]),
+             f"out (output folder) must not contain whitespace, got '{p['out']}'")
+    # fix reflect/internal stops a run in which an atom crosses its whole strip in one
+    # step; refuse runs in which a 5-sigma atom of the hot reservoir would
+    t_hot = 2.0 * p["T"] * p["ratio"] / (1.0 + p["ratio"])
+    _require(5.0 * math.sqrt(t_hot) * p["dt"] < p["N"],
+             f"T_hot = {t_hot:.3g} with dt = {p['dt']}: a thermal atom (5 sigma) would move "
+             f"{5.0 * math.sqrt(t_hot) * p['dt']:.3g} per step, more than the strip length "
+             f"N = {p['N']}; choose a smaller dt")
+    if p["thermostat"] == "N":
+        tau = p["tau_scale"] / math.sqrt(p["N"] * p["M"] * t_hot)
+        _require(tau >= MIN_TAU_STEPS * p["dt"],
+                 f"Nose-Hoover tau of the hot reservoir = tau_scale / sqrt(K_eq) = {tau:.3g} "
+                 f"is {tau / p['dt']:.2g} timesteps: below {MIN_TAU_STEPS} steps the "
+                 "thermostat is unstable; raise tau_scale or lower dt")
+    memory = estimated_memory(p)
+    _require(memory <= MAX_MEMORY_BYTES,
+             f"4(N x M) = 4({p['N']} x {p['M']}) with h = {p['h']} would need about "
+             f"{memory / 2**30:.3g} GiB ({4 * p['N'] * p['M']:.3g} atoms and "
+             f"{ghost_atoms(p):.3g} ghost atoms within h + skin of the box, about "
+             f"{neighbours_per_atom(p['h']):.3g} neighbours each); the limit is "
+             f"{MAX_MEMORY_BYTES / 2**30:g} GiB")
+
+
+def fit_bins(N, binwidth, exclude):
+    """Profile bins of a strip of length N lying wholly inside [exclude, N - exclude]."""
+    tol = 1e-9 * max(1.0, N)
+    return math.floor((N - exclude + tol) / binwidth) - math.ceil((exclude - tol) / binwidth)
+
+
+def neighbours_per_atom(h):
+    """Neighbours per atom in a half list at density 1 in 2d (range h + skin)."""
+    return 0.5 * math.pi * (h + SKIN) ** 2
+
+
+def ghost_atoms(p):
+    """Ghost atoms of one rank owning the whole 4N x M box: all images within h + skin."""
+    c = p["h"] + SKIN
+    lx, ly = 4.0 * p["N"], float(p["M"])
+    return (lx + 2 * c) * (ly + 2 * c) - lx * ly
+
+
+def estimated_memory(p):
+    """Rough memory of a run in bytes: atoms, ghost atoms and the half neighbour list."""
+    atoms = 4.0 * p["N"] * p["M"]
+    return (atoms * (BYTES_PER_ATOM + BYTES_PER_NEIGHBOUR * neighbours_per_atom(p["h"]))
+            + BYTES_PER_GHOST * ghost_atoms(p))
 
 
 def derived(p):
@@ -132,3 +233,41 @@ def derived(p):
         "tau_hot": p["tau_scale"] / math.sqrt(n_reservoir * t_hot),
         "exclude": p["h"] if p["exclude"] == "auto" else float(p["exclude"]),
     }
+
+
+def warnings(p):
+    """Settings that run but make kappa doubtful, as messages (docs/stability.md).
+
+    The deck prints them when a segment starts and kappa.json lists them.
+    """
+    found = []
+    blocks = math.ceil((p["equil"] + p["run"]) / p["block"] - 1e-9)
+    production = blocks - math.ceil(p["equil"] / p["block"] - 1e-9)
+    if production < MIN_PRODUCTION_BLOCKS:
+        found.append(f"run = {p['run']:g} gives {production} production block(s) of "
+                     f"{p['block']:g}: kappa needs at least {MIN_PRODUCTION_BLOCKS} "
+                     f"(run >= {MIN_PRODUCTION_BLOCKS * p['block']:g}); no kappa at the end")
+    if p["N"] < 2 * p["h"]:
+        found.append(f"strip length N = {p['N']} is shorter than 2h = {2 * p['h']:g}: "
+                     "particles in the middle of a strip interact across both its walls, the "
+                     "profile inside a strip is not linear and kappa is not the fluid's bulk "
+                     "conductivity")
+    if p["M"] < 2 * p["h"]:
+        found.append(f"strip height M = {p['M']} is less than 2h = {2 * p['h']:g}: every "
+                     "particle interacts with its own periodic images in y")
+    t_hot = 2.0 * p["T"] * p["ratio"] / (1.0 + p["ratio"])
+    step_fraction = p["dt"] * math.sqrt(t_hot) / p["h"]
+    if step_fraction > MAX_STEP_FRACTION:
+        found.append(f"dt sqrt(T_hot) / h = {step_fraction:.3g} is above {MAX_STEP_FRACTION}: "
+                     "the energy drift of the integration may bias kappa (kappa.json reports "
+                     "the measured drift); a smaller dt is safer")
+    if p["thermostat"] == "N":
+        tau = p["tau_scale"] / math.sqrt(p["N"] * p["M"] * t_hot)
+        if tau < WARN_TAU_STEPS * p["dt"]:
+            found.append(f"Nose-Hoover tau of the hot reservoir = {tau:.3g} is only "
+                         f"{tau / p['dt']:.2g} timesteps: the thermostat's oscillation is "
+                         "poorly resolved; a larger tau_scale or a smaller dt is safer")
+    if p["ratio"] == 1:
+        found.append("ratio = 1: both reservoirs at the same temperature, no gradient; "
+                     "kappa is 0/0 (an equilibrium run)")
+    return found

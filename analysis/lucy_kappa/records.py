@@ -11,6 +11,13 @@ A segment that resumed from the restart file of step S supersedes every
 record of earlier segments after step S: those came from a trajectory that
 was interrupted and recomputed.  Merging keeps, for segment k starting at
 S_k, the records with S_k < step <= S_{k+1}; nothing is counted twice.
+
+A kill can leave a half-written last line (or, in a profile file, a last
+block with fewer bins than its header says).  In a superseded segment that
+tail lies after the step the next segment resumed from (the deck resumes
+only from a restart file older than a complete record), so it is dropped
+with the rest of the superseded records; in the newest segment it is an
+error naming the file.
 """
 
 import math
@@ -63,11 +70,17 @@ def segment_starts(folder, kind):
     return sorted(starts)
 
 
-def _data_lines(path):
-    """(line number, tokens) of the non-comment lines of a LAMMPS output file."""
+def _data_lines(path, partial_tail=False):
+    """(line number, tokens) of the non-comment lines of a LAMMPS output file.
+
+    partial_tail: drop an incomplete last line instead of raising RecordError.
+    """
     text = Path(path).read_text()
     if text and not text.endswith("\n"):
-        raise RecordError(f"{path}: last line is incomplete (file truncated while being written?)")
+        if not partial_tail:
+            raise RecordError(f"{path}: last line is incomplete (file truncated while being "
+                              "written?)")
+        text = text[:text.rfind("\n") + 1]
     for number, line in enumerate(text.splitlines(), start=1):
         if line.strip() and not line.lstrip().startswith("#"):
             yield number, line.split()
@@ -83,10 +96,10 @@ def _to_floats(path, number, tokens):
     return values
 
 
-def read_table(path, ncolumns):
+def read_table(path, ncolumns, partial_tail=False):
     """Rows of an ave/time file as an (nrows, ncolumns) array."""
     rows = []
-    for number, tokens in _data_lines(path):
+    for number, tokens in _data_lines(path, partial_tail):
         if len(tokens) != ncolumns:
             raise RecordError(
                 f"{path}, line {number}: expected {ncolumns} columns, found {len(tokens)}")
@@ -94,23 +107,33 @@ def read_table(path, ncolumns):
     return np.array(rows, dtype=float).reshape(-1, ncolumns)
 
 
-def read_chunks(path):
+def read_chunks(path, partial_tail=False):
     """Blocks of an ave/chunk file: (steps, x, [nblocks, nbins, nvalues] values).
 
     Rows are 'chunk coord count value...' and each block starts with
-    'step nchunks total'.
+    'step nchunks total'.  partial_tail: drop an incomplete last line and an
+    incomplete last block instead of raising RecordError.
     """
     steps, blocks, coords = [], [], None
-    lines = list(_data_lines(path))
+    lines = list(_data_lines(path, partial_tail))
     i = 0
     while i < len(lines):
         number, tokens = lines[i]
-        if len(tokens) != 3:
-            raise RecordError(f"{path}, line {number}: expected a block header 'step nchunks total'")
+        if len(tokens) != 3 or not (tokens[0].isdigit() and tokens[1].isdigit()):
+            raise RecordError(f"{path}, line {number}: expected a block header 'step nchunks "
+                              f"total', found {' '.join(tokens)!r}")
         step, nchunks = int(tokens[0]), int(tokens[1])
+        if nchunks < 1:
+            raise RecordError(f"{path}, line {number}: block of step {step} has no bins")
         rows = lines[i + 1:i + 1 + nchunks]
+        if len(rows) < nchunks and partial_tail:
+            break
         if len(rows) < nchunks:
             raise RecordError(f"{path}: block of step {step} has {len(rows)} of {nchunks} bins")
+        for n, t in rows:
+            if len(t) != len(rows[0][1]) or len(t) < 4:
+                raise RecordError(f"{path}, line {n}: expected {max(len(rows[0][1]), 4)} "
+                                  f"columns 'chunk coord count value...', found {len(t)}")
         values = np.array([_to_floats(path, n, t) for n, t in rows])
         if coords is None:
             coords = values[:, 1]
@@ -127,15 +150,16 @@ def read_chunks(path):
 def _merged(folder, kind, reader):
     """Segments of one kind, each cut where the next one took over.
 
-    reader(path) returns (steps, per-block array, bins or None); returns the
-    list of (steps, per-block array, bins) that were kept.
+    reader(path, partial_tail) returns (steps, per-block array, bins or None);
+    returns the list of (steps, per-block array, bins) that were kept.
     """
     starts = segment_starts(folder, kind)
     if not starts:
         raise RecordError(f"{folder}: no {kind}.<step>.dat files")
     pieces = []
     for k, start in enumerate(starts):
-        steps, blocks, bins = reader(Path(folder) / f"{kind}.{start}.dat")
+        superseded = k + 1 < len(starts)
+        steps, blocks, bins = reader(Path(folder) / f"{kind}.{start}.dat", superseded)
         keep = steps > start
         if k + 1 < len(starts):
             keep &= steps <= starts[k + 1]
@@ -156,8 +180,8 @@ def _check_contiguous(folder, kind, steps, blocksteps):
 
 def read_series(folder, kind, columns, blocksteps):
     """Merged ave/time records of one kind: dict column name -> (nblocks,) array."""
-    def reader(path):
-        table = read_table(path, len(columns))
+    def reader(path, partial_tail):
+        table = read_table(path, len(columns), partial_tail)
         return table[:, 0].astype(np.int64), table, None
     tables = [piece[1] for piece in _merged(folder, kind, reader)]
     table = np.concatenate(tables)
@@ -168,8 +192,8 @@ def read_series(folder, kind, columns, blocksteps):
 
 def read_profile(folder, blocksteps):
     """Merged ave/chunk profile records as a Profile."""
-    def reader(path):
-        steps, x, values = read_chunks(path)
+    def reader(path, partial_tail):
+        steps, x, values = read_chunks(path, partial_tail)
         return steps, values, x
     pieces = [p for p in _merged(folder, "profile", reader) if p[0].size]
     if not pieces:
@@ -178,6 +202,10 @@ def read_profile(folder, blocksteps):
     for p in pieces[1:]:
         if p[2].shape != x.shape or not np.allclose(p[2], x):
             raise RecordError(f"{folder}: profile bins differ between segments")
+    for p in pieces:
+        if p[1].shape[2] != 2:
+            raise RecordError(f"{folder}: profile records have {p[1].shape[2]} values per bin, "
+                              "expected 2 (density/number, kinetic temperature)")
     steps = np.concatenate([p[0] for p in pieces]).astype(np.int64)
     values = np.concatenate([p[1] for p in pieces])
     _check_contiguous(folder, "profile", steps, blocksteps)

@@ -9,6 +9,7 @@ extends a finished run.
 
 import csv
 import json
+import math
 import os
 import shlex
 import subprocess
@@ -18,7 +19,7 @@ import time
 from pathlib import Path
 
 from . import params as deck_params
-from .deck import read_meta
+from .deck import parameter_conflicts, read_meta
 from .plugin import REPO_ROOT
 
 DECK = REPO_ROOT / "inputs" / "kappa.in"
@@ -96,8 +97,12 @@ def is_finished(folder, variables):
         return False
     p = dict(_defaults(), **variables)
     p["out"] = str(folder)
-    wanted = deck_params.derived(deck_params.parse(_params_text(p)))["nsteps"]
-    return meta["finished_step"] >= wanted
+    p = deck_params.parse(_params_text(p))
+    # a finished run of other parameters (e.g. another ratio, which point_folder does not
+    # name) is not this point's: the deck then refuses the folder, loudly
+    if parameter_conflicts(meta.get("params", {}), p):
+        return False
+    return meta["finished_step"] >= deck_params.derived(p)["nsteps"]
 
 
 def run_to_target(variables, target, chunk, max_run, ranks=1, log=print):
@@ -148,14 +153,18 @@ def read_state_points(path):
     required = {"N", "M", "thermostat", "T", "run_length"}
     if not rows or not required <= set(rows[0]):
         raise ValueError(f"{path}: needs a header with at least {', '.join(sorted(required))}")
+    seen = {}
     for number, row in enumerate(rows, start=2):
+        empty = [name for name in sorted(required) if not (row.get(name) or "").strip()]
+        if empty:
+            raise ValueError(f"{path}, row {number}: no value for {', '.join(empty)}")
         for name in ("N", "M"):
             if not row[name].strip().isdigit() or int(row[name]) < 1:
                 raise ValueError(f"{path}, row {number}: {name} must be a positive integer, "
                                  f"got '{row[name]}'")
         for name in ("T", "run_length"):
             try:
-                if not float(row[name]) > 0:
+                if not (math.isfinite(float(row[name])) and float(row[name]) > 0):
                     raise ValueError
             except ValueError:
                 raise ValueError(f"{path}, row {number}: {name} must be a positive number, "
@@ -163,6 +172,13 @@ def read_state_points(path):
         if row["thermostat"] not in deck_params.THERMOSTATS:
             raise ValueError(f"{path}, row {number}: thermostat must be G or N, "
                              f"got '{row['thermostat']}'")
+        # rows of one state point would share an output folder (point_folder)
+        key = (int(row["N"]), int(row["M"]), row["thermostat"], float(row["T"]))
+        if key in seen:
+            raise ValueError(f"{path}, rows {seen[key]} and {number}: the same state point "
+                             f"(N, M, thermostat, T) = {key} twice; they would share one "
+                             "output folder")
+        seen[key] = number
     return rows
 
 
