@@ -62,7 +62,12 @@ FixReflectInternal::FixReflectInternal(LAMMPS *lmp, int narg, char **arg) :
       slabdim[nslab] = dim;
       lo[nslab] = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       hi[nslab] = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
-      if (!std::isfinite(lo[nslab]) || !std::isfinite(hi[nslab]) || lo[nslab] >= hi[nslab])
+      if (!std::isfinite(lo[nslab]) || !std::isfinite(hi[nslab]))
+        error->all(FLERR,
+                   std::string("Fix reflect/internal: ") + DIMNAME[dim] +
+                       " slab walls must be finite numbers, got " + arg[iarg + 1] + " " +
+                       arg[iarg + 2]);
+      if (lo[nslab] >= hi[nslab])
         error->all(FLERR,
                    std::string("Fix reflect/internal: ") + DIMNAME[dim] + " slab needs lo < hi, got " +
                        arg[iarg + 1] + " " + arg[iarg + 2]);

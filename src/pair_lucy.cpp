@@ -302,7 +302,11 @@ void PairLucy::settings(int narg, char **arg)
                    std::to_string(narg));
 
   double h = utils::numeric(FLERR, arg[0], false, lmp);
-  if (!std::isfinite(h) || h <= 0.0)
+  if (!std::isfinite(h))
+    error->all(FLERR,
+               std::string("Illegal pair_style lucy command: kernel range h must be a finite "
+                           "number, got ") + arg[0]);
+  if (h <= 0.0)
     error->all(FLERR,
                std::string("Illegal pair_style lucy command: kernel range h must be > 0, got ") +
                    arg[0]);
@@ -336,14 +340,22 @@ void PairLucy::coeff(int narg, char **arg)
 
   double scale_one = 1.0;
   if (narg >= 3) scale_one = utils::numeric(FLERR, arg[2], false, lmp);
-  if (!std::isfinite(scale_one) || scale_one < 0.0)
+  if (!std::isfinite(scale_one))
+    error->all(FLERR,
+               std::string("Incorrect args for pair coefficients: lucy scale must be a finite "
+                           "number, got ") + arg[2]);
+  if (scale_one < 0.0)
     error->all(FLERR,
                std::string("Incorrect args for pair coefficients: lucy scale must be >= 0, got ") +
                    arg[2]);
 
   double cut_one = cut_global;
   if (narg == 4) cut_one = utils::numeric(FLERR, arg[3], false, lmp);
-  if (!std::isfinite(cut_one) || cut_one <= 0.0)
+  if (!std::isfinite(cut_one))
+    error->all(FLERR,
+               std::string("Incorrect args for pair coefficients: lucy range h must be a finite "
+                           "number, got ") + arg[3]);
+  if (cut_one <= 0.0)
     error->all(FLERR,
                std::string("Incorrect args for pair coefficients: lucy range h must be > 0, got ") +
                    arg[3]);
