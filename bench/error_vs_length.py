@@ -21,8 +21,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "analysis"))
 
 from lucy_kappa import records  # noqa: E402
-from lucy_kappa.kappa import analyse, fit_mask, line_fits, load_folder, strip_bounds  # noqa: E402
-from lucy_kappa.stats import block_mean  # noqa: E402
+from lucy_kappa.kappa import analyse, load_folder  # noqa: E402
 
 
 def prefix(flux, energy, profile, nblocks):
@@ -30,19 +29,6 @@ def prefix(flux, energy, profile, nblocks):
     cut = {k: v[:nblocks] for k, v in flux.items()}, {k: v[:nblocks] for k, v in energy.items()}
     return cut + (records.Profile(profile.steps[:nblocks], profile.x, profile.density[:nblocks],
                                   profile.temperature[:nblocks]),)
-
-
-def minimum_variance(result_flux, result_res, z_flux, z_res):
-    """Combine two estimates with weights from the covariance of their linearised block series."""
-    size = max(block_mean(z_flux).block_size, block_mean(z_res).block_size)
-    n = (len(z_flux) // size) * size
-    blocks = np.vstack([z_flux[:n].reshape(-1, size).mean(axis=1),
-                        z_res[:n].reshape(-1, size).mean(axis=1)])
-    cov = np.cov(blocks) / blocks.shape[1]
-    weights = np.linalg.solve(cov, np.ones(2))
-    weights /= weights.sum()
-    value = weights @ np.array([result_flux, result_res])
-    return float(value), float(np.sqrt(weights @ cov @ weights)), weights.tolist()
 
 
 def main():
@@ -68,25 +54,7 @@ def main():
                      "converged": r["error_converged"],
                      "wall_seconds": seconds_per_block * n})
         t *= 2
-    # minimum-variance combination on the whole run
     full = analyse(flux, energy, profile, p)
-    prod = slice(equil_blocks, total_blocks)
-    area, M = p["N"] * p["M"], p["M"]
-
-    slopes = {}
-    for strip in ("newt1", "newt2"):
-        lo, hi = strip_bounds(p["N"])[strip]
-        mask = fit_mask(profile.x, lo, hi, full["exclude"], p["binwidth"])
-        slopes[strip] = line_fits(profile.x, profile.temperature[prod], mask)[0]
-    G = 0.5 * (slopes["newt1"] - slopes["newt2"])
-    J = 0.5 * (-flux["J_newt1"] + flux["J_newt2"])[prod] / area
-    e_hot = np.concatenate([[0.0], energy["E_tstat_hot"]])
-    e_cold = np.concatenate([[0.0], energy["E_tstat_cold"]])
-    q = 0.5 * (-np.diff(e_hot) + np.diff(e_cold))[prod] / block / (2 * M)
-    z_flux = (J - full["kappa_flux"] * G) / G.mean()
-    z_res = (q - full["kappa_reservoir"] * G) / G.mean()
-    mv_value, mv_error, weights = minimum_variance(full["kappa_flux"], full["kappa_reservoir"],
-                                                   z_flux, z_res)
     # t^-1/2 fit of the converged part, and the cost of 5 % and 2 %
     fit_rows = [r for r in rows if r["run"] >= 1000]
     amplitude = np.exp(np.mean([np.log(r["relative_error"]) + 0.5 * np.log(r["run"]) for r in fit_rows]))
@@ -104,8 +72,7 @@ def main():
                            "kappa_flux": full["kappa_flux"], "kappa_flux_err": full["kappa_flux_err"],
                            "kappa_reservoir": full["kappa_reservoir"],
                            "kappa_reservoir_err": full["kappa_reservoir_err"],
-                           "minimum_variance": {"kappa": mv_value, "kappa_err": mv_error,
-                                                "weights_flux_reservoir": weights}}}
+                           "minimum_variance": full["kappa_minimum_variance"]}}
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
     print(json.dumps({k: v for k, v in result.items() if k != "rows"}, indent=1))

@@ -177,3 +177,18 @@ def test_missing_blocks_are_reported(tmp_path):
 def test_no_records_is_reported(tmp_path):
     with pytest.raises(records.RecordError, match="no flux"):
         records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
+
+
+def test_minimum_variance_weights_the_precise_estimate_and_is_calibrated():
+    from lucy_kappa.stats import minimum_variance
+    rng = np.random.default_rng(7)
+    covered, weights = 0, []
+    for _ in range(300):
+        shared = ar1(rng, 800, 0.5, 1.0)
+        precise = shared + ar1(rng, 800, 0.5, 0.5)
+        noisy = shared + ar1(rng, 800, 0.5, 2.0)
+        combined, w = minimum_variance([precise.mean(), noisy.mean()], [precise, noisy])
+        covered += abs(combined.value) <= combined.error
+        weights.append(w)
+    assert np.mean(weights, axis=0)[0] == pytest.approx(16 / 17, abs=0.05)  # 1/0.25 vs 1/4
+    assert 0.60 <= covered / 300 <= 0.76

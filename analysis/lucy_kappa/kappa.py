@@ -27,7 +27,7 @@ import numpy as np
 
 from . import params as deck_params
 from . import records, theory
-from .stats import block_mean, ratio_of_means
+from .stats import block_mean, linearised_ratio, minimum_variance, ratio_of_means
 
 MIN_FIT_BINS = 4  # fewest profile bins a strip's straight-line fit may use
 
@@ -212,6 +212,10 @@ def analyse(flux, energy, profile, p, exclude=None):
     kappa_flux = ratio_of_means(J, G)
     kappa_reservoir = ratio_of_means(q, G)
     kappa = ratio_of_means(0.5 * (J + q), G)
+    # the two estimators share the gradient's noise: their best combination, for comparison
+    (flux_value, flux_series), (res_value, res_series) = (linearised_ratio(J, G),
+                                                          linearised_ratio(q, G))
+    kappa_mv, mv_weights = minimum_variance([flux_value, res_value], [flux_series, res_series])
     half = nprod // 2
     first, second = (ratio_of_means(0.5 * (J + q)[s], G[s])
                      for s in (slice(0, half), slice(half, None)))
@@ -280,6 +284,8 @@ def analyse(flux, energy, profile, p, exclude=None):
         "kappa_reservoir_err": kappa_reservoir.error,
         "kappa_reservoir_hot": _value(ratio_of_means(q_hot[production], G)),
         "kappa_reservoir_cold": _value(ratio_of_means(q_cold[production], G)),
+        "kappa_minimum_variance": dict(_value(kappa_mv),
+                                       weights_flux_reservoir=[float(w) for w in mv_weights]),
         "kappa_enskog": theory.kappa_enskog(p["T"], p["h"]),
         "error_converged": bool(kappa.converged),
         "error_block_size": kappa.block_size,

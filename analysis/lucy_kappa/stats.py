@@ -88,11 +88,11 @@ def student_factor(nblocks):
                  / scipy_stats.norm.ppf(0.5 + 0.5 * ONE_SIGMA))
 
 
-def ratio_of_means(numerator, denominator):
-    """R = mean(numerator) / mean(denominator) with its block-averaging error.
+def linearised_ratio(numerator, denominator):
+    """R = mean(a) / mean(b) and the linearised series (a - R b) / mean(b).
 
-    The error is that of the linearised series (a - R b) / mean(b), whose
-    mean is zero and whose fluctuations carry the covariance of a and b.
+    The series has mean zero; its fluctuations are those of R, carrying the
+    covariance of a and b, so its block-averaging error is the error of R.
     """
     a = np.asarray(numerator, dtype=float)
     b = np.asarray(denominator, dtype=float)
@@ -102,5 +102,33 @@ def ratio_of_means(numerator, denominator):
     if b_mean == 0.0:
         raise ZeroDivisionError("mean of the denominator is zero")
     ratio = a.mean() / b_mean
-    linearised = block_mean((a - ratio * b) / b_mean)
-    return MeanWithError(float(ratio), linearised.error, linearised.block_size, linearised.converged)
+    return float(ratio), (a - ratio * b) / b_mean
+
+
+def ratio_of_means(numerator, denominator):
+    """R = mean(numerator) / mean(denominator) with its block-averaging error."""
+    ratio, series = linearised_ratio(numerator, denominator)
+    linearised = block_mean(series)
+    return MeanWithError(ratio, linearised.error, linearised.block_size, linearised.converged)
+
+
+def minimum_variance(values, series):
+    """Minimum-variance combination of correlated estimates of one quantity.
+
+    values: (k,) estimates; series: (k, n) their fluctuation series (e.g. from
+    linearised_ratio), sampled on the same blocks.  The covariance of the
+    estimates is taken from block means at the largest of their blocking
+    levels.  Returns (MeanWithError, weights); the weights sum to 1.
+    """
+    series = np.asarray(series, dtype=float)
+    size = max(block_mean(z).block_size for z in series)
+    nblocks = series.shape[1] // size
+    if nblocks < MIN_BLOCKS:
+        raise ValueError(f"only {nblocks} blocks of {size}: too few for a covariance")
+    means = series[:, :nblocks * size].reshape(len(series), nblocks, size).mean(axis=2)
+    covariance = np.cov(means) / nblocks
+    weights = np.linalg.solve(covariance, np.ones(len(series)))
+    weights /= weights.sum()
+    error = float(np.sqrt(weights @ covariance @ weights)) * student_factor(nblocks)
+    value = float(weights @ np.asarray(values, dtype=float))
+    return MeanWithError(value, error, size, all(block_mean(z).converged for z in series)), weights
