@@ -173,7 +173,7 @@ void FixReflectInternal::post_integrate()
       // step longer than the slab cannot be undone by one mirror image, and one of nearly
       // a whole periodic box length would look, in the minimum image, like a short move
 
-      if (fabs(v[i][d]) * dt > 2.0 * half) step_too_long(i, d);
+      if (!(fabs(v[i][d]) * dt <= 2.0 * half)) step_too_long(i, d);    // NaN too
       double u = offset_from_center(m, x[i][d]);
 
       // in a periodic dimension an atom that crossed a wall by more than half the gap

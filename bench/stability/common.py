@@ -1,0 +1,144 @@
+"""Helpers of the stability benchmarks (bench/stability/*.py): run inputs/kappa.in, sum it up.
+
+Every benchmark runs the deck itself through `lmp` (or `mpirun -np K lmp`) from the
+repository root, one run at a time, and keeps from each run a small summary (kappa, the
+checks of kappa.json, LAMMPS's ERROR line if it stopped) for results/stability/.
+
+Environment:
+  LUCY_PLUGIN   include file that loads the plugin (default build/lucyplugin.lmp); point it
+                at a separate build to keep benchmarks apart from rebuilds of build/
+  LUCY_RUNS     folder for the runs' output folders (default /tmp/lucy-stability-runs)
+  LUCY_REUSE    1: re-analyse runs already in LUCY_RUNS instead of repeating them
+"""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "analysis"))
+
+from lucy_kappa import records  # noqa: E402
+from lucy_kappa.kappa import conserved_energy  # noqa: E402,F401
+
+PLUGIN = os.environ.get("LUCY_PLUGIN", str(REPO / "build" / "lucyplugin.lmp"))
+RUNS = Path(os.environ.get("LUCY_RUNS", "/tmp/lucy-stability-runs"))
+RESULTS = REPO / "results" / "stability"
+MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+           "OMP_NUM_THREADS": "1"}
+
+
+def deck_command(variables, ranks=1):
+    command = ["lmp", "-in", str(REPO / "inputs" / "kappa.in"), "-log", "none",
+               "-var", "plugin", PLUGIN]
+    for name, value in variables.items():
+        command += ["-var", name, str(value)]
+    if ranks > 1:
+        command = ["mpirun", "-np", str(ranks), "--oversubscribe"] + command
+    return command
+
+
+def run(name, variables, ranks=1, fresh=True, timeout=1800):
+    """Run the deck into RUNS/name; return (returncode, output text, folder, seconds).
+
+    The exit status, output and wall time are kept next to the folder (RUNS/name.run.json)
+    so that with LUCY_REUSE=1 a run done before is not repeated: its folder is re-analysed
+    (kappa.json rewritten by the current analysis) and its saved exit status and output
+    stand in for a new run's.
+    """
+    folder = RUNS / name
+    saved = RUNS / f"{name}.run.json"
+    if os.environ.get("LUCY_REUSE") and saved.is_file():
+        kept = json.loads(saved.read_text())
+        if kept["exit"] == 0:
+            from lucy_kappa.kappa import analyse_folder
+            try:
+                analyse_folder(folder, write=True)
+            except ValueError as error:  # e.g. too few blocks: the run's own verdict stands
+                print(f"{folder}: {error}")
+        return kept["exit"], kept["output"], folder, kept["seconds"]
+    if fresh and folder.exists():
+        shutil.rmtree(folder)
+    variables = dict(variables, out=folder)
+    started = time.time()
+    proc = subprocess.run(deck_command(variables, ranks), cwd=REPO, capture_output=True,
+                          text=True, timeout=timeout, stdin=subprocess.DEVNULL,
+                          env=dict(os.environ, **MPI_ENV))
+    seconds = time.time() - started
+    output = proc.stdout + proc.stderr
+    RUNS.mkdir(parents=True, exist_ok=True)
+    saved.write_text(json.dumps({"exit": proc.returncode, "output": output[-20000:],
+                                 "seconds": seconds}))
+    return proc.returncode, output, folder, seconds
+
+
+def error_line(output):
+    lines = [line for line in output.splitlines() if line.startswith("ERROR")]
+    return lines[0] if lines else None
+
+
+def summary(name, variables, code, output, folder, seconds):
+    """Small JSON-ready record of one run."""
+    out = {"name": name, "variables": {k: v for k, v in variables.items()},
+           "exit": code, "seconds": round(seconds, 1), "error": error_line(output)}
+    kappa_file = folder / "kappa.json"
+    if code == 0 and kappa_file.is_file():
+        r = json.loads(kappa_file.read_text())
+        out.update({
+            "kappa": r["kappa"], "kappa_err": r["kappa_err"],
+            "kappa_flux": r["kappa_flux"], "kappa_flux_err": r["kappa_flux_err"],
+            "kappa_reservoir": r["kappa_reservoir"],
+            "kappa_reservoir_err": r["kappa_reservoir_err"],
+            "kappa_enskog": r["kappa_enskog"],
+            "drift_fraction": r["conserved_energy"]["drift_fraction_of_heat_current"],
+            "drift_per_atom_kT": r["conserved_energy"]["change_per_atom_kT"],
+            "heat_current": r["conserved_energy"]["heat_current"],
+            "reservoir_temperature": r["reservoir_temperature"],
+            "strip_temperature": r["strip_temperature"],
+            "wall_rate_vs_ideal_gas": r["wall_collision_rate_vs_ideal_gas"],
+            "hot_in_minus_cold_out": r["hot_in_minus_cold_out"],
+            "warnings": r["warnings"],
+        })
+    else:
+        warnings = [line for line in output.splitlines() if line.startswith("WARNING")]
+        out["warnings"] = warnings
+    return out
+
+
+def write_json(path, data):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(data, indent=1, default=str) + "\n")
+    print(f"wrote {path}")
+
+
+def write_csv(path, rows, columns):
+    import csv
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=columns, extrasaction="ignore")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: row.get(k, "") for k in columns})
+    print(f"wrote {path}")
+
+
+def flat(record):
+    """One CSV row from a summary: variables and scalar results side by side."""
+    row = dict(record["variables"])
+    for key, value in record.items():
+        if key in ("variables",):
+            continue
+        if isinstance(value, dict):
+            for k, v in value.items():
+                row[f"{key}.{k}"] = v.get("mean", v.get("value")) if isinstance(v, dict) else v
+        elif isinstance(value, list):
+            row[key] = " | ".join(str(v) for v in value)
+        else:
+            row[key] = value
+    return row
