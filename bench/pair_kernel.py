@@ -95,9 +95,9 @@ run {steps}
             "steps_per_second": steps / loop, "neighbours": neighbours}
 
 
-def steps_for(style, L):
+def steps_for(style, atoms):
     """Enough steps for a stable timing: ~2e6 atom-steps, a few for the slow Python style."""
-    return 20 if style == "python" else max(200, int(2e6 / L**2))
+    return max(2, int(2.6e4 / atoms)) if style == "python" else max(200, int(2e6 / atoms))
 
 
 def closest_approach(work, T=0.07, steps=50000):
@@ -172,7 +172,8 @@ run {steps}
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
-    parser.add_argument("--sizes", default="36,72", help="box side L: 36 -> 1296 atoms, 72 -> 5184")
+    parser.add_argument("--sizes", default="36x36,144x72",
+                        help="boxes LxxLy: 36x36 -> 1296 atoms, 144x72 -> 10368")
     parser.add_argument("--temperatures", default="0.07,0.54")
     parser.add_argument("--styles", default="lucy,lj/cut,table,python")
     parser.add_argument("--out", default=str(REPO / "results" / "performance" / "pair_kernel.json"))
@@ -182,20 +183,23 @@ def main():
         work = Path(tmp)
         lucy_table(work / "lucy.table")
         (work / "lucy_python.py").write_text(PYTHON_POTENTIAL)
-        for L in map(int, args.sizes.split(",")):
+        for size in args.sizes.split(","):
+            lx, ly = map(int, size.split("x"))
+            atoms = lx * ly
             for T in map(float, args.temperatures.split(",")):
-                data = work / f"config_T{T}_L{L}.data"
+                data = work / f"config_T{T}_{size}.data"
                 subprocess.run(["lmp", "-in", str(REPO / "bench" / "make_config.in"), "-log", "none",
-                                "-screen", "none", "-var", "L", str(L), "-var", "T", str(T),
+                                "-screen", "none", "-var", "Lx", str(lx), "-var", "Ly", str(ly),
+                                "-var", "T", str(T),
                                 "-var", "data", str(data), "-var", "repo", str(REPO)], check=True)
                 styles = args.styles.split(",")
-                rounds = [{style: run_style(style, data, steps_for(style, L), work)
+                rounds = [{style: run_style(style, data, steps_for(style, atoms), work)
                            for style in styles} for _ in range(args.repeat)]
                 for style in styles:
                     runs = [r[style] for r in rounds]
                     ok = [r for r in runs if "error" not in r]
-                    entry = {"style": style, "atoms": L * L, "T": T,
-                             "steps": steps_for(style, L), "repeat": args.repeat}
+                    entry = {"style": style, "atoms": atoms, "T": T,
+                             "steps": steps_for(style, atoms), "repeat": args.repeat}
                     if ok:
                         for key in ("pair_seconds_per_step", "ns_per_pair", "steps_per_second"):
                             entry[key] = statistics.median(r[key] for r in ok)

@@ -57,3 +57,16 @@ def test_run_to_target_error_extends_until_reached(tmp_path):
     assert len(invocations) >= 2  # 100 time units cannot reach 50 %: it had to extend
     meta = json.loads((out / "meta.json").read_text())
     assert len(meta["segments"]) == len(invocations)
+
+
+def test_point_folders_differ_for_every_trajectory_parameter():
+    from lucy_kappa.runner import point_folder
+    base = dict(N=6, M=6, thermostat="G", T=0.07)
+    default = point_folder("root", base)
+    assert default.name == "T0.07_G_N6_M6_dt0.01_seed2024"
+    assert point_folder("root", dict(base, ratio=3.0)) == default
+    variants = [dict(base, **change) for change in (
+        {"ratio": 10}, {"h": 2.5}, {"tau_scale": 0.1}, {"dt": 0.005}, {"seed": 7}, {"N": 9},
+        {"M": 9}, {"thermostat": "N"}, {"T": 0.54})]
+    names = {point_folder("root", v).name for v in variants}
+    assert len(names) == len(variants) and default.name not in names

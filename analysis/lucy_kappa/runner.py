@@ -182,11 +182,23 @@ def read_state_points(path):
     return rows
 
 
+# parameters that shape a trajectory but are named in a folder only when not at their default
+NAMED_WHEN_CHANGED = ("ratio", "h", "tau_scale")
+
+
 def point_folder(root, variables):
-    """Output folder of a state point, named by every parameter that shapes its trajectory."""
+    """Output folder of a state point, named by every parameter that shapes its trajectory.
+
+    T, thermostat, N, M, dt and seed always appear; the others only when they differ from
+    the deck's defaults, so that the usual folders keep short names.
+    """
     p = dict(_defaults(), **variables)
-    return Path(root) / (f"T{p['T']}_{p['thermostat']}_N{p['N']}_M{p['M']}"
-                         f"_dt{p['dt']}_seed{p['seed']}")
+    name = f"T{p['T']}_{p['thermostat']}_N{p['N']}_M{p['M']}_dt{p['dt']}_seed{p['seed']}"
+    for key in NAMED_WHEN_CHANGED:
+        default = deck_params.DEFAULTS[key][1]
+        if str(p[key]) != str(default) and float(p[key]) != float(default):
+            name += f"_{key}{p[key]}"
+    return Path(root) / name
 
 
 TABLE_COLUMNS = ("N", "M", "thermostat", "T", "run_length", "dt", "kappa", "kappa_err",
