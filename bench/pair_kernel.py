@@ -100,9 +100,9 @@ def steps_for(style, atoms):
     return max(2, int(2.6e4 / atoms)) if style == "python" else max(200, int(2e6 / atoms))
 
 
-def closest_approach(work, T=0.07, steps=50000):
-    """Smallest pair distance seen every 10 steps of an NVE run of pair lucy from a lattice at T."""
-    deck = f"""
+def lattice_nve_deck(pair, T, extra):
+    """An NVE deck of 1296 atoms started on the square lattice at T, with the given pair lines."""
+    return f"""
 include {REPO}/build/lucyplugin.lmp
 units lj
 dimension 2
@@ -112,18 +112,23 @@ region box block 0 36 0 36 -0.5 0.5
 create_box 1 box
 create_atoms 1 box
 mass 1 1.0
-pair_style lucy 3.0
-pair_coeff 1 1
+{pair}
 velocity all create {T} 4928 loop geom
 fix integrate all nve
 timestep 0.01
+{extra}
+"""
+
+
+def closest_approach(work, T=0.07, steps=50000):
+    """Smallest pair distance seen every 10 steps of an NVE run of pair lucy from a lattice at T."""
+    deck = lattice_nve_deck("pair_style lucy 3.0\npair_coeff 1 1", T, f"""
 compute pairs all pair/local dist
 compute closest all reduce min c_pairs
 thermo_style custom step c_closest
 thermo_modify format float %.6g
 thermo 10
-run {steps}
-"""
+run {steps}""")
     (work / "in.closest").write_text(deck)
     out = subprocess.run(["lmp", "-in", "in.closest", "-log", "none"], cwd=work, capture_output=True,
                          text=True, check=True).stdout
@@ -141,23 +146,8 @@ def table_in_dynamics(work, rlo, T=0.07, steps=50000):
     Returns the step LAMMPS reached and its ERROR line (None if the run finished).
     """
     lucy_table(work / "lucy_dyn.table", rlo=rlo)
-    deck = f"""
-units lj
-dimension 2
-atom_style atomic
-lattice sq 1.0 origin 0.5 0.5 0.0
-region box block 0 36 0 36 -0.5 0.5
-create_box 1 box
-create_atoms 1 box
-mass 1 1.0
-pair_style table linear 2000
-pair_coeff 1 1 {work / 'lucy_dyn.table'} LUCY 3.0
-velocity all create {T} 4928 loop geom
-fix integrate all nve
-timestep 0.01
-thermo 100
-run {steps}
-"""
+    deck = lattice_nve_deck(f"pair_style table linear 2000\npair_coeff 1 1 {work / 'lucy_dyn.table'} LUCY 3.0",
+                            T, f"thermo 100\nrun {steps}")
     (work / "in.table").write_text(deck)
     proc = subprocess.run(["lmp", "-in", "in.table", "-log", "none"], cwd=work, capture_output=True,
                           text=True)

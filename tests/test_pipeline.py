@@ -9,9 +9,8 @@ import time
 import pytest
 from conftest import LMP, MPIRUN, REPO_ROOT, error_lines, subprocess_env
 
-from lucy_kappa import records
+from lucy_kappa import records, runner
 
-DECK = REPO_ROOT / "inputs" / "kappa.in"
 # 4(12x12) at T = 0.07: seconds, and a gradient large enough for a clearly positive kappa.
 # restart_every is part of the comparison: writing a restart file perturbs LAMMPS's
 # trajectory at round-off level (seen with pair lj/cut too), so only runs that write
@@ -21,14 +20,8 @@ SHORT = {"N": 12, "M": 12, "thermostat": "G", "T": 0.07, "equil": 50, "run": 600
 
 
 def deck_command(out, np=1, screen=False, **variables):
-    command = [LMP, "-in", str(DECK), "-log", "none", "-var", "out", str(out)]
-    if not screen:
-        command += ["-screen", "none"]
-    for name, value in variables.items():
-        command += ["-var", name, str(value)]
-    if np > 1:
-        command = [MPIRUN, "-np", str(np), "--oversubscribe"] + command
-    return command
+    command = runner.deck_command(dict(variables, out=out), np, lmp=LMP, mpirun=MPIRUN)
+    return command if screen else command + ["-screen", "none"]
 
 
 def run_deck(out, np=1, timeout=300, screen=False, **variables):

@@ -22,7 +22,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "analysis"))
 
-from lucy_kappa import records  # noqa: E402
+from lucy_kappa import records, runner  # noqa: E402
 from lucy_kappa.kappa import conserved_energy  # noqa: E402,F401
 
 PLUGIN = os.environ.get("LUCY_PLUGIN", str(REPO / "build" / "lucyplugin.lmp"))
@@ -33,13 +33,7 @@ MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
 
 
 def deck_command(variables, ranks=1):
-    command = ["lmp", "-in", str(REPO / "inputs" / "kappa.in"), "-log", "none",
-               "-var", "plugin", PLUGIN]
-    for name, value in variables.items():
-        command += ["-var", name, str(value)]
-    if ranks > 1:
-        command = ["mpirun", "-np", str(ranks), "--oversubscribe"] + command
-    return command
+    return runner.deck_command(dict(variables, plugin=PLUGIN), ranks)
 
 
 def run(name, variables, ranks=1, fresh=True, timeout=1800):
@@ -129,12 +123,18 @@ def write_csv(path, rows, columns):
 
 
 def flat(record):
-    """One CSV row from a summary: variables and scalar results side by side."""
+    """One CSV row from a summary: variables and scalar results side by side.
+
+    Reservoir temperatures read 'mean (std s, target t)'; other nested values give their mean.
+    """
     row = dict(record["variables"])
     for key, value in record.items():
         if key in ("variables",):
             continue
-        if isinstance(value, dict):
+        if key == "reservoir_temperature":
+            for k, t in value.items():
+                row[f"{key}.{k}"] = f"{t['mean']:.5g} (std {t['std']:.2g}, target {t['target']:.5g})"
+        elif isinstance(value, dict):
             for k, v in value.items():
                 row[f"{key}.{k}"] = v.get("mean", v.get("value")) if isinstance(v, dict) else v
         elif isinstance(value, list):

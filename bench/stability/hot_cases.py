@@ -52,16 +52,7 @@ def main():
               f"{result.get('drift_fraction')} {result['error'] or ''} "
               f"warnings {len(result['warnings'])}", flush=True)
     write_json(args.out + ".json", records)
-    rows = []
-    for r in records:
-        row = flat(r)
-        for k in ("cold", "hot"):  # mean/target of the reservoirs
-            t = r.get("reservoir_temperature", {}).get(k)
-            if t:
-                row[f"reservoir_temperature.{k}"] = (f"{t['mean']:.5g} (std {t['std']:.2g}, "
-                                                     f"target {t['target']:.5g})")
-        rows.append(row)
-    write_csv(args.out + ".csv", rows, COLUMNS)
+    write_csv(args.out + ".csv", [flat(r) for r in records], COLUMNS)
 
 
 if __name__ == "__main__":

@@ -44,16 +44,7 @@ def main():
                   f"+/- {result.get('kappa_err')} drift {result.get('drift_fraction')} "
                   f"{result['error'] or ''} warnings {len(result['warnings'])}", flush=True)
     write_json(args.out + ".json", out)
-    rows = []
-    for r in out:
-        row = flat(r)
-        for k in ("cold", "hot"):
-            t = r.get("reservoir_temperature", {}).get(k)
-            if t:
-                row[f"reservoir_temperature.{k}"] = (f"{t['mean']:.5g} (std {t['std']:.2g}, "
-                                                     f"target {t['target']:.5g})")
-        rows.append(row)
-    write_csv(args.out + ".csv", rows, COLUMNS)
+    write_csv(args.out + ".csv", [flat(r) for r in out], COLUMNS)
 
 
 if __name__ == "__main__":
