@@ -22,7 +22,7 @@ from lucy_kappa.records import RecordError  # noqa: E402
 
 N, M = 6, 6
 NATOMS = 4 * N * M
-TINY = {"N": N, "M": M, "equil": 10, "run": 40}  # 1000 + 4000 steps, blocks of 1000
+TINY = {"N": N, "M": M, "dt": 0.01, "equil": 10, "run": 40}  # 1000 + 4000 steps, blocks of 1000
 LINES_PER_FRAME = NATOMS + 9
 _LAUNCHER_PREFIXES = ("OMPI_MCA_", "PMIX_", "OMPI_APP_", "OMPI_COMM_", "ORTE_")
 
