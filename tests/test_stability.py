@@ -218,11 +218,12 @@ def test_interrupted_sweep_resumes_without_redoing_finished_points(tmp_path):
     with open(root / "table.csv") as handle:
         assert len(list(csv.DictReader(handle))) == 3
 
-    # another dt goes to other folders; another ratio would share them and is refused
-    other = subprocess.run(_sweep(points, root, "--var", "ratio=2"), cwd=REPO_ROOT,
+    # another dt or ratio goes to other folders (runner.point_folder); a parameter that does
+    # not name folders, such as the block length, would share them and is refused
+    other = subprocess.run(_sweep(points, root, "--var", "block=20"), cwd=REPO_ROOT,
                            env=subprocess_env(), capture_output=True, text=True, timeout=300)
     assert other.returncode == 1
-    assert other.stderr.count("holds a run with different parameters (ratio: 3.0 vs 2.0)") == 3
+    assert other.stderr.count("holds a run with different parameters (block: 10.0 vs 20.0)") == 3
     assert (first / "kappa.json").read_text() == first_kappa  # untouched
 
 
