@@ -167,8 +167,13 @@ def parameter_conflicts(old, new):
 
 
 def _set(lmp, **values):
+    """Set the deck's lk_* string variables (each must be declared in inputs/kappa.in).
+
+    Values go as strings: lammps.set_variable() silently skips a falsy value such as 0 or "".
+    """
     for name, value in values.items():
-        lmp.set_variable("lk_" + name, value)
+        if lmp.set_variable("lk_" + name, str(value) if str(value) else " ") != 0:
+            raise RuntimeError(f"inputs/kappa.in declares no string variable lk_{name}")
 
 
 def prepare(lmp_capsule, params_text):
@@ -212,7 +217,7 @@ def prepare(lmp_capsule, params_text):
          start=start,
          nsteps=d["nsteps"], blocksteps=d["blocksteps"], nrepeat=d["nrepeat"],
          restartsteps=d["restartsteps"], Tcold=repr(d["T_cold"]), Thot=repr(d["T_hot"]),
-         tau_cold=repr(d["tau_cold"]), tau_hot=repr(d["tau_hot"]), exclude=d["exclude"])
+         tau_cold=repr(d["tau_cold"]), tau_hot=repr(d["tau_hot"]))
 
     repo = Path(__file__).resolve().parents[2]
     meta = read_meta(folder)
