@@ -1,57 +1,31 @@
 """Trajectory audit (analysis/lucy_kappa/audit.py) on tiny real runs of inputs/kappa.in.
 
-Self-contained: builds the plugin if needed and runs Debian's ``lmp`` on a
-4(6 x 6) system (144 atoms, 5000 steps, well under a second per run).
+Runs Debian's ``lmp`` on a 4(6 x 6) system (144 atoms, 5000 steps, well under a second
+per run); conftest.py builds the plugin and provides the subprocess environment.
 Run with Debian's interpreter:  /usr/bin/python3 -m pytest -q tests/test_audit.py
 """
 
-import os
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "analysis"))
+from conftest import REPO_ROOT as REPO
+from conftest import subprocess_env
 
-from lucy_kappa import audit  # noqa: E402
-from lucy_kappa.records import RecordError  # noqa: E402
+from lucy_kappa import audit, runner
+from lucy_kappa.records import RecordError
 
 N, M = 6, 6
 NATOMS = 4 * N * M
 TINY = {"N": N, "M": M, "dt": 0.01, "equil": 10, "run": 40}  # 1000 + 4000 steps, blocks of 1000
 LINES_PER_FRAME = NATOMS + 9
-_LAUNCHER_PREFIXES = ("OMPI_MCA_", "PMIX_", "OMPI_APP_", "OMPI_COMM_", "ORTE_")
-
-
-def _environment():
-    """Environment for lmp: root-tolerant Open MPI, no inherited launcher state."""
-    env = {k: v for k, v in os.environ.items() if not k.startswith(_LAUNCHER_PREFIXES)}
-    env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-               OMP_NUM_THREADS="1")
-    return env
-
-
-def _ensure_plugin():
-    build = REPO / "build"
-    if (build / "lucyplugin.so").is_file() and (build / "lucyplugin.lmp").is_file():
-        return
-    for command in (["cmake", "-B", "build"], ["cmake", "--build", "build"]):
-        result = subprocess.run(command, cwd=REPO, capture_output=True, text=True)
-        assert result.returncode == 0, f"{' '.join(command)} failed:\n{result.stdout}\n{result.stderr}"
-
-
 def _run_deck(out, **variables):
-    """Run inputs/kappa_T007.in with -var NAME VALUE for each keyword, output to out."""
-    _ensure_plugin()
-    command = ["lmp", "-in", "inputs/kappa_T007.in"]
-    for name, value in variables.items():
-        command += ["-var", name, str(value)]
-    command += ["-var", "out", str(out), "-log", "none", "-screen", "none"]
-    result = subprocess.run(command, cwd=REPO, env=_environment(), capture_output=True,
+    """Run inputs/kappa.in with -var NAME VALUE for each keyword, output to out."""
+    command = runner.deck_command(dict(variables, out=out)) + ["-screen", "none"]
+    result = subprocess.run(command, cwd=REPO, env=subprocess_env(), capture_output=True,
                             text=True, timeout=300)
     log = Path(out) / "log.lammps"
     tail = log.read_text()[-3000:] if log.is_file() else result.stdout[-3000:]
