@@ -40,6 +40,12 @@ def deck_command(variables, ranks=1, lmp="lmp", mpirun="mpirun"):
     return command
 
 
+def say(line):
+    """Print one whole line in a single write: lines of concurrent runs do not interleave."""
+    sys.stdout.write(line + "\n")
+    sys.stdout.flush()
+
+
 def _progress_reporter(folder, nsteps, label, stop, every=15.0):
     """Print percent done from the newest record, every `every` seconds until stop is set."""
     from .records import latest_record_step
@@ -49,7 +55,7 @@ def _progress_reporter(folder, nsteps, label, stop, every=15.0):
         except OSError:
             continue
         if step > 0:
-            print(f"  {label}: {100.0 * step / nsteps:5.1f} % (step {step} of {nsteps})", flush=True)
+            say(f"  {label}: {100.0 * step / nsteps:5.1f} % (step {step} of {nsteps})")
 
 
 def run_deck(variables, ranks=1, label="", progress_every=15.0):
@@ -105,7 +111,7 @@ def is_finished(folder, variables):
     return meta["finished_step"] >= deck_params.derived(p)["nsteps"]
 
 
-def run_to_target(variables, target, chunk, max_run, ranks=1, log=print):
+def run_to_target(variables, target, chunk, max_run, ranks=1, log=say):
     """Extend a run until kappa's relative standard error is at most target.
 
     Starts with variables['run'] time units of production (default of the
@@ -219,7 +225,7 @@ def table_row(row, result, folder):
 
 
 def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=None,
-          max_run_scale=4.0, log=print):
+          max_run_scale=4.0, log=say):
     """Run every state point of points_csv, skipping finished ones; return table rows.
 
     ranks: MPI ranks per run; jobs: runs at the same time (jobs * ranks should
