@@ -70,10 +70,10 @@ def main():
     grid = np.linspace(args.min_N, max(N.max(), 200), 200)
     f = fits["inverse_N"]
     ax.plot(grid, f["intercept"] + f["slope"] / grid, "C3-",
-            label=f"{f['intercept']:.2f} + {f['slope']:.1f}/N (chi2/dof {f['chi2_per_dof']:.2g})")
+            label=f"{f['intercept']:.2f} {f['slope']:+.1f}/N (chi2/dof {f['chi2_per_dof']:.2g})")
     f = fits["log_N"]
     ax.plot(grid, f["intercept"] + f["slope"] * np.log(grid), "C2--",
-            label=f"{f['intercept']:.2f} + {f['slope']:.2f} ln N (chi2/dof {f['chi2_per_dof']:.2g})")
+            label=f"{f['intercept']:.2f} {f['slope']:+.2f} ln N (chi2/dof {f['chi2_per_dof']:.2g})")
     ax.set_xscale("log")
     ax.set_xlabel("strip length N")
     ax.set_ylabel("kappa")
