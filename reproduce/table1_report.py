@@ -10,6 +10,7 @@ results/table1_kappa_vs_N.png and results/profile_T0.07_G_N18_M18.png.
 """
 
 import argparse
+import os
 import csv
 import sys
 from pathlib import Path
@@ -46,7 +47,7 @@ def main():
         result = analyse(flux, energy, profile, p)
         result.update(wall_seconds=meta.get("wall_seconds"),
                       mpi_ranks=sorted({s["mpi_ranks"] for s in meta["segments"]}))
-        out = table_row(row, result, folder)
+        out = table_row(row, result, os.path.relpath(folder, REPO))
         out["jumps"] = result["strips"]
         rows.append(out)
         if (p["N"], p["M"], p["thermostat"], p["T"]) == (18, 18, "G", 0.07):
