@@ -23,6 +23,7 @@ sys.path.insert(0, str(REPO / "analysis"))
 
 from lucy_kappa import records  # noqa: E402
 from lucy_kappa.deck import read_meta  # noqa: E402
+from lucy_kappa.kappa import conserved_energy  # noqa: E402
 
 
 def conserved_drift(folder, meta):
@@ -30,7 +31,8 @@ def conserved_drift(folder, meta):
     p = meta["params"]
     energy = records.read_series(folder, "energy", records.ENERGY_COLUMNS,
                                  meta["derived"]["blocksteps"])
-    conserved = energy["etotal"] + energy["E_tstat_cold"] + energy["E_tstat_hot"]
+    everything = np.ones(energy["step"].size, dtype=bool)
+    _, conserved, _ = conserved_energy(energy, p["dt"], everything)
     atoms = 4 * p["N"] * p["M"]
     return float(np.max(np.abs(conserved - conserved[0])) / (atoms * p["T"]))
 

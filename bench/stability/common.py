@@ -23,7 +23,6 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "analysis"))
 
 from lucy_kappa import records, runner  # noqa: E402
-from lucy_kappa.kappa import conserved_energy  # noqa: E402,F401
 
 PLUGIN = os.environ.get("LUCY_PLUGIN", str(REPO / "build" / "lucyplugin.lmp"))
 RUNS = Path(os.environ.get("LUCY_RUNS", "/tmp/lucy-stability-runs"))
