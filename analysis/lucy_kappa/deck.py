@@ -242,11 +242,15 @@ def _printable(text):
     return str(text).replace("'", '"').replace('"""', '"').replace("$", "S")
 
 
-def warn(lmp_capsule):
-    """Print the warnings of prepare() as WARNING lines (screen and the folder's log)."""
-    lmp = lammps(ptr=lmp_capsule)
-    for message in _segment.get("warnings", []):
+def _print_warnings(lmp, messages):
+    """Print messages as WARNING lines through LAMMPS (screen and the folder's log)."""
+    for message in messages:
         lmp.command(f'print """WARNING: {_printable(message)}"""')
+
+
+def warn(lmp_capsule):
+    """Print the warnings of prepare()."""
+    _print_warnings(lammps(ptr=lmp_capsule), _segment.get("warnings", []))
 
 
 def _record_wall_time():
@@ -274,16 +278,12 @@ def finish(lmp_capsule):
         _set(lmp, summary="")
         return
     folder = _segment["folder"]
-    meta = _segment["meta"]
-    meta["finished_step"] = int(lmp.get_thermo("step"))
-    _record_wall_time()
-    write_meta(folder, meta)
-    checkpoint(lmp_capsule)
+    _segment["meta"]["finished_step"] = int(lmp.get_thermo("step"))
+    checkpoint(lmp_capsule)  # prunes restarts, records the wall time, writes meta.json
     try:
         result = analyse_folder(folder, write=True)
     except ValueError as error:
         _set(lmp, summary=_printable(f"WARNING: no kappa for {folder}: {error}"))
         return
-    for message in result["warnings"]:
-        lmp.command(f'print """WARNING: {_printable(message)}"""')
+    _print_warnings(lmp, result["warnings"])
     _set(lmp, summary=_printable(summary_line(result) + f"  [{folder}/kappa.json]"))
