@@ -1,4 +1,7 @@
-"""The Python side of inputs/kappa.in, called through LAMMPS's python command.
+"""The Python side of inputs/kappa.in and inputs/fluid.in, called through LAMMPS's python command.
+
+Each deck names its kind ("kappa" or "fluid", see KINDS): the module that parses its
+parameters and the module that analyses its output folder.
 
 prepare()     validates the parameters (and the -var names of lmp's command
               line), finds a restart file to resume from, writes meta.json and
@@ -13,6 +16,7 @@ Every rank runs these functions (the deck needs the same answers on all of
 them); only rank 0 writes files.
 """
 
+import importlib
 import json
 import os
 import re
@@ -22,8 +26,13 @@ from pathlib import Path
 
 from lammps import lammps
 
+from . import fluid_params
 from . import params as deck_params
 from .records import RecordError, latest_record_step
+
+# deck kind -> (parameter module, analysis module name, the result file finish() writes)
+KINDS = {"kappa": (deck_params, "kappa", "kappa.json"),
+         "fluid": (fluid_params, "fluid", "transport.json")}
 
 RESTART_NAME = re.compile(r"^restart\.(\d+)$")
 KEEP_RESTARTS = 2
@@ -76,7 +85,7 @@ def read_meta(folder):
         raise RecordError(f"{path}: not valid JSON ({error}); a damaged meta.json: "
                           "move the folder aside or choose another -var out") from None
     if not isinstance(meta, dict) or not isinstance(meta.get("params", {}), dict):
-        raise RecordError(f"{path}: not the meta.json of inputs/kappa.in (no 'params' object)")
+        raise RecordError(f"{path}: not the meta.json of a lucy-kappa deck (no 'params' object)")
     return meta
 
 
@@ -114,7 +123,7 @@ def command_line_variables(argv=None):
     return found
 
 
-def check_command_line(variables):
+def check_command_line(variables, defaults=deck_params.DEFAULTS):
     """Refuse -var options LAMMPS would accept silently but the deck would not use.
 
     variables: list of (name, values) from command_line_variables().  LAMMPS
@@ -122,7 +131,7 @@ def check_command_line(variables):
     keeps only the first of a repeated -var, and makes -var N 6 9 an index
     variable of which the deck reads the first value.
     """
-    known = tuple(deck_params.DEFAULTS) + FILE_VARIABLES
+    known = tuple(defaults) + FILE_VARIABLES
     seen = {}
     for name, values in variables:
         if name not in known:
@@ -160,28 +169,28 @@ def git_commit(repo):
         return "unknown"
 
 
-def parameter_conflicts(old, new):
+def parameter_conflicts(old, new, resumable=deck_params.RESUMABLE_CHANGES):
     """Names of parameters that differ between a folder's meta.json and this run."""
-    return sorted(name for name in new
-                  if name not in deck_params.RESUMABLE_CHANGES and old.get(name) != new[name])
+    return sorted(name for name in new if name not in resumable and old.get(name) != new[name])
 
 
 def _set(lmp, **values):
-    """Set the deck's lk_* string variables (each must be declared in inputs/kappa.in).
+    """Set the deck's lk_* string variables (each must be declared in the deck).
 
     Values go as strings: lammps.set_variable() silently skips a falsy value such as 0 or "".
     """
     for name, value in values.items():
         if lmp.set_variable("lk_" + name, str(value) if str(value) else " ") != 0:
-            raise RuntimeError(f"inputs/kappa.in declares no string variable lk_{name}")
+            raise RuntimeError(f"the deck declares no string variable lk_{name}")
 
 
-def prepare(lmp_capsule, params_text):
+def prepare(lmp_capsule, params_text, kind="kappa"):
     """Validate, pick fresh start or resume, and set the deck's lk_* variables."""
     lmp = lammps(ptr=lmp_capsule)
+    spec = KINDS[kind][0]
     try:
-        check_command_line(command_line_variables())
-        p = deck_params.parse(params_text)
+        check_command_line(command_line_variables(), spec.DEFAULTS)
+        p = spec.parse(params_text)
         folder = Path(p["out"])
         if folder.exists() and not folder.is_dir():
             raise deck_params.ParameterError(f"out = {folder} exists and is not a folder")
@@ -196,7 +205,7 @@ def prepare(lmp_capsule, params_text):
             raise deck_params.ParameterError(f"output folder {folder} is not writable")
         old = read_meta(folder).get("params")
         if old is not None:
-            conflicts = parameter_conflicts(old, p)
+            conflicts = parameter_conflicts(old, p, spec.RESUMABLE_CHANGES)
             if conflicts:
                 raise deck_params.ParameterError(
                     f"output folder {folder} holds a run with different parameters "
@@ -207,21 +216,19 @@ def prepare(lmp_capsule, params_text):
         _set(lmp, ok=0, message=_printable(error))
         return
 
-    d = deck_params.derived(p)
+    d = spec.derived(p)
     start = restart[0] if restart else 0
     if restart and start > d["nsteps"]:
         _set(lmp, ok=0, message=f"{folder} is already at step {start}, beyond the "
                                 f"{d['nsteps']} steps that equil + run ask for")
         return
     _set(lmp, ok=1, resume=int(bool(restart)), restart=str(restart[1]) if restart else "none",
-         start=start,
-         nsteps=d["nsteps"], blocksteps=d["blocksteps"], nrepeat=d["nrepeat"],
-         restartsteps=d["restartsteps"], Tcold=repr(d["T_cold"]), Thot=repr(d["T_hot"]),
-         tau_cold=repr(d["tau_cold"]), tau_hot=repr(d["tau_hot"]))
+         start=start, **spec.deck_variables(d))
 
     repo = Path(__file__).resolve().parents[2]
     meta = read_meta(folder)
-    meta.update(params=p, derived=d, lammps_version=lmp.version(), git_commit=git_commit(repo))
+    meta.update(deck=kind, params=p, derived=d, lammps_version=lmp.version(),
+                git_commit=git_commit(repo))
     meta.pop("finished_step", None)
     meta.setdefault("segments", []).append({
         "start_step": start,
@@ -230,9 +237,9 @@ def prepare(lmp_capsule, params_text):
         "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "wall_seconds": 0.0,
     })
-    _segment.update(folder=folder, t0=time.time(), meta=meta,
+    _segment.update(folder=folder, t0=time.time(), meta=meta, kind=kind,
                     rank=lmp.extract_setting("world_rank"),
-                    warnings=deck_params.warnings(p))
+                    warnings=spec.warnings(p))
     if _segment["rank"] == 0:
         write_meta(folder, meta)
 
@@ -271,8 +278,6 @@ def checkpoint(lmp_capsule):
 
 def finish(lmp_capsule):
     """Close the segment, analyse the whole run, set lk_summary for the deck."""
-    from .kappa import analyse_folder, summary_line
-
     lmp = lammps(ptr=lmp_capsule)
     if _segment.get("rank") != 0:
         _set(lmp, summary="")
@@ -280,10 +285,12 @@ def finish(lmp_capsule):
     folder = _segment["folder"]
     _segment["meta"]["finished_step"] = int(lmp.get_thermo("step"))
     checkpoint(lmp_capsule)  # prunes restarts, records the wall time, writes meta.json
+    _, analysis_name, result_file = KINDS[_segment["kind"]]
+    analysis = importlib.import_module(f"{__package__}.{analysis_name}")
     try:
-        result = analyse_folder(folder, write=True)
+        result = analysis.analyse_folder(folder, write=True)
     except ValueError as error:
-        _set(lmp, summary=_printable(f"WARNING: no kappa for {folder}: {error}"))
+        _set(lmp, summary=_printable(f"WARNING: no result for {folder}: {error}"))
         return
     _print_warnings(lmp, result["warnings"])
-    _set(lmp, summary=_printable(summary_line(result) + f"  [{folder}/kappa.json]"))
+    _set(lmp, summary=_printable(analysis.summary_line(result) + f"  [{folder}/{result_file}]"))

@@ -80,10 +80,20 @@ def _convert(name, text, kind):
 
 def parse(text):
     """Parse 'name=value name=value ...' (the deck's lk_params) into a validated dict."""
+    params = parse_assignments(text, DEFAULTS)
+    validate(params)
+    return params
+
+
+def parse_assignments(text, defaults):
+    """'name=value ...' into a dict converted by defaults' types (name -> (type, default)).
+
+    Every name of defaults must be given once; validation is left to the caller.
+    """
     items = []
     for word in text.split():
         name, sep, _ = word.partition("=")
-        if sep and name in DEFAULTS:
+        if sep and name in defaults:
             items.append(word)
         elif items:  # a value with whitespace in it: "out=a b" arrives as two words
             raise ParameterError(f"parameter {items[-1].partition('=')[0]} must be one word, "
@@ -96,85 +106,84 @@ def parse(text):
         name, _, value = item.partition("=")
         if name in params:
             raise ParameterError(f"parameter {name} is given twice")
-        params[name] = _convert(name, value, DEFAULTS[name][0])
-    missing = [n for n in DEFAULTS if n not in params]
+        params[name] = _convert(name, value, defaults[name][0])
+    missing = [n for n in defaults if n not in params]
     if missing:
         raise ParameterError(f"missing deck parameters: {', '.join(missing)}")
-    validate(params)
     return params
 
 
-def _require(condition, message):
+def require(condition, message):
     if not condition:
         raise ParameterError(message)
 
 
 def validate(p):
     """Raise ParameterError naming the first parameter that is out of range."""
-    _require(p["N"] >= 1, f"N (strip length) must be >= 1, got {p['N']}")
-    _require(p["M"] >= 1, f"M (strip height) must be >= 1, got {p['M']}")
-    _require(p["N"] * p["M"] >= 2,
+    require(p["N"] >= 1, f"N (strip length) must be >= 1, got {p['N']}")
+    require(p["M"] >= 1, f"M (strip height) must be >= 1, got {p['M']}")
+    require(p["N"] * p["M"] >= 2,
              f"N x M = {p['N']} x {p['M']} puts one particle in each strip: velocity create "
              "removes a strip's momentum, which leaves a single particle at rest and the "
              "reservoir without a temperature; use N M >= 2")
-    _require(p["thermostat"] in THERMOSTATS,
+    require(p["thermostat"] in THERMOSTATS,
              f"thermostat must be G (Gaussian) or N (Nose-Hoover), got '{p['thermostat']}'")
-    _require(p["T"] > 0, f"T (mean temperature) must be > 0, got {p['T']}")
-    _require(p["ratio"] > 0, f"ratio (T_hot/T_cold) must be > 0, got {p['ratio']}")
-    _require(p["h"] > 0, f"h (kernel range) must be > 0, got {p['h']}")
-    _require(p["dt"] > 0, f"dt must be > 0, got {p['dt']}")
-    _require(p["equil"] >= 0, f"equil must be >= 0, got {p['equil']}")
-    _require(p["run"] > 0, f"run must be > 0, got {p['run']}")
-    _require(1 <= p["seed"] < 2**31, f"seed must be an integer in [1, 2^31), got {p['seed']}")
-    _require(p["tau_scale"] > 0, f"tau_scale must be > 0, got {p['tau_scale']}")
-    _require(p["dump_every"] >= 0, f"dump_every must be >= 0, got {p['dump_every']}")
-    _require(p["sample"] >= 1, f"sample must be >= 1 step, got {p['sample']}")
-    _require(0 < p["binwidth"] <= 1, f"binwidth must be in (0, 1], got {p['binwidth']}")
+    require(p["T"] > 0, f"T (mean temperature) must be > 0, got {p['T']}")
+    require(p["ratio"] > 0, f"ratio (T_hot/T_cold) must be > 0, got {p['ratio']}")
+    require(p["h"] > 0, f"h (kernel range) must be > 0, got {p['h']}")
+    require(p["dt"] > 0, f"dt must be > 0, got {p['dt']}")
+    require(p["equil"] >= 0, f"equil must be >= 0, got {p['equil']}")
+    require(p["run"] > 0, f"run must be > 0, got {p['run']}")
+    require(1 <= p["seed"] < 2**31, f"seed must be an integer in [1, 2^31), got {p['seed']}")
+    require(p["tau_scale"] > 0, f"tau_scale must be > 0, got {p['tau_scale']}")
+    require(p["dump_every"] >= 0, f"dump_every must be >= 0, got {p['dump_every']}")
+    require(p["sample"] >= 1, f"sample must be >= 1 step, got {p['sample']}")
+    require(0 < p["binwidth"] <= 1, f"binwidth must be in (0, 1], got {p['binwidth']}")
     bins_per_strip = p["N"] / p["binwidth"]
-    _require(abs(bins_per_strip - round(bins_per_strip)) < 1e-9,
+    require(abs(bins_per_strip - round(bins_per_strip)) < 1e-9,
              f"binwidth {p['binwidth']} must divide the strip length N = {p['N']}")
     if p["exclude"] != "auto":
         exclude = _convert("exclude", p["exclude"], float)
-        _require(exclude >= 0, f"exclude must be 'auto' or >= 0, got {p['exclude']}")
+        require(exclude >= 0, f"exclude must be 'auto' or >= 0, got {p['exclude']}")
         left = fit_bins(p["N"], p["binwidth"], exclude)
-        _require(left >= 2,
+        require(left >= 2,
                  f"exclude {p['exclude']} leaves {max(left, 0)} bin(s) of width "
                  f"{p['binwidth']} in a strip of length N = {p['N']}; the straight-line fit "
                  "needs at least 2")
-    _require(bool(p["out"]), "out (output folder) must not be empty")
+    require(bool(p["out"]), "out (output folder) must not be empty")
     blocksteps = p["block"] / p["dt"]
-    _require(p["block"] > 0 and abs(blocksteps - round(blocksteps)) < 1e-6 * blocksteps,
+    require(p["block"] > 0 and abs(blocksteps - round(blocksteps)) < 1e-6 * blocksteps,
              f"block ({p['block']}) must be a positive whole number of timesteps dt = {p['dt']}")
-    _require(round(blocksteps) <= MAX_INT,
+    require(round(blocksteps) <= MAX_INT,
              f"block / dt = {blocksteps:.3g} steps is more than LAMMPS's largest step "
              f"interval {MAX_INT}")
-    _require(round(blocksteps) % p["sample"] == 0,
+    require(round(blocksteps) % p["sample"] == 0,
              f"sample ({p['sample']}) must divide the {round(blocksteps)} steps of a block")
-    _require(p["restart_every"] >= p["block"],
+    require(p["restart_every"] >= p["block"],
              f"restart_every ({p['restart_every']}) must be at least one block ({p['block']})")
-    _require((p["equil"] + p["run"]) / p["dt"] < MAX_STEPS, "equil + run is too many steps")
-    _require(round(p["restart_every"] / p["block"]) * round(blocksteps) <= MAX_INT,
+    require((p["equil"] + p["run"]) / p["dt"] < MAX_STEPS, "equil + run is too many steps")
+    require(round(p["restart_every"] / p["block"]) * round(blocksteps) <= MAX_INT,
              f"restart_every / dt = {p['restart_every'] / p['dt']:.3g} steps is more than "
              f"LAMMPS's largest step interval {MAX_INT}")
-    _require(p["dump_every"] <= MAX_INT,
+    require(p["dump_every"] <= MAX_INT,
              f"dump_every must be at most {MAX_INT} steps, got {p['dump_every']}")
-    _require(not any(c.isspace() for c in p["out"]),
+    require(not any(c.isspace() for c in p["out"]),
              f"out (output folder) must not contain whitespace, got '{p['out']}'")
     # fix reflect/internal stops a run in which an atom crosses its whole strip in one
     # step; refuse runs in which a 5-sigma atom of the hot reservoir would
     t_hot = 2.0 * p["T"] * p["ratio"] / (1.0 + p["ratio"])
-    _require(5.0 * math.sqrt(t_hot) * p["dt"] < p["N"],
+    require(5.0 * math.sqrt(t_hot) * p["dt"] < p["N"],
              f"T_hot = {t_hot:.3g} with dt = {p['dt']}: a thermal atom (5 sigma) would move "
              f"{5.0 * math.sqrt(t_hot) * p['dt']:.3g} per step, more than the strip length "
              f"N = {p['N']}; choose a smaller dt")
     if p["thermostat"] == "N":
         tau = p["tau_scale"] / math.sqrt(p["N"] * p["M"] * t_hot)
-        _require(tau >= MIN_TAU_STEPS * p["dt"],
+        require(tau >= MIN_TAU_STEPS * p["dt"],
                  f"Nose-Hoover tau of the hot reservoir = tau_scale / sqrt(K_eq) = {tau:.3g} "
                  f"is {tau / p['dt']:.2g} timesteps: below {MIN_TAU_STEPS} steps the "
                  "thermostat is unstable; raise tau_scale or lower dt")
     memory = estimated_memory(p)
-    _require(memory <= MAX_MEMORY_BYTES,
+    require(memory <= MAX_MEMORY_BYTES,
              f"4(N x M) = 4({p['N']} x {p['M']}) with h = {p['h']} would need about "
              f"{memory / 2**30:.3g} GiB ({4 * p['N'] * p['M']:.3g} atoms and "
              f"{ghost_atoms(p):.3g} ghost atoms within h + skin of the box, about "
@@ -233,6 +242,14 @@ def derived(p):
         "tau_hot": p["tau_scale"] / math.sqrt(n_reservoir * t_hot),
         "exclude": p["h"] if p["exclude"] == "auto" else float(p["exclude"]),
     }
+
+
+def deck_variables(d):
+    """The lk_* values inputs/kappa.in reads besides ok/resume/restart/start."""
+    return {"nsteps": d["nsteps"], "blocksteps": d["blocksteps"], "nrepeat": d["nrepeat"],
+            "restartsteps": d["restartsteps"], "Tcold": repr(d["T_cold"]),
+            "Thot": repr(d["T_hot"]), "tau_cold": repr(d["tau_cold"]),
+            "tau_hot": repr(d["tau_hot"])}
 
 
 def warnings(p):

@@ -37,7 +37,10 @@ ENERGY_COLUMNS = (
     "step", "etotal", "E_tstat_cold", "E_tstat_hot",
     "reflections_cold", "reflections_newt1", "reflections_hot", "reflections_newt2",
 )
-SEGMENT_NAME = re.compile(r"^(flux|energy|profile)\.(\d+)\.dat$")
+SEGMENT_NAME = re.compile(r"^(flux|energy|profile|series)\.(\d+)\.dat$")
+# ave/time records, one line per step: inputs/kappa.in writes flux and energy, inputs/fluid.in
+# series and energy
+TIME_RECORDS = ("flux", "energy", "series")
 
 
 class RecordError(ValueError):
@@ -213,14 +216,14 @@ def read_profile(folder, blocksteps):
 
 
 def latest_record_step(folder):
-    """Largest step in a complete line of any flux or energy file, or -1.
+    """Largest step in a complete line of any ave/time record file, or -1.
 
     Used to tell whether a restart file was written completely: LAMMPS
     writes the restart of step S after the records of step S, so a record
     of a later step proves the restart file finished.
     """
     latest = -1
-    for kind in ("flux", "energy"):
+    for kind in TIME_RECORDS:
         for start in segment_starts(folder, kind):
             text = (Path(folder) / f"{kind}.{start}.dat").read_text()
             for line in text[:text.rfind("\n") + 1].splitlines():

@@ -1,0 +1,224 @@
+"""Shear viscosity and heat conductivity of the periodic Lucy fluid (inputs/fluid.in).
+
+Units are LAMMPS lj with k = m = 1: the box area A = L^2, temperature T in energy units.
+
+Green-Kubo (shear_rate = 0, NVE after equilibration), in two dimensions:
+
+    eta   = A / T     integral_0^t_cut < P_xy(0) P_xy(t) > dt
+    kappa = 1 / (2 A T^2) integral_0^t_cut < J(0) . J(t) > dt
+
+P_xy is LAMMPS's pressure tensor (P_xy = -sigma_xy); in an isotropic 2d fluid
+N_xy = (P_xx - P_yy) / 2 has the same autocorrelation, so eta uses both.  J is
+compute heat/flux's total flux, sum_i e_i v_i - S_i v_i (energy x velocity, not
+divided by the area); its two components both enter.  The run is cut into
+independent segments; each gives its own running integral and the error is the
+spread of the segments (Student-t for their number), so the error of the
+integral at every t_cut is measured, not modelled.
+
+Nonequilibrium (shear_rate > 0, fix deform + fix nvt/sllod): eta(rate) =
+-<P_xy> / rate with P_xy from the peculiar (streaming-free) velocities, and
+its block-averaging error.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from . import fluid_params, records, stats
+from .deck import read_meta
+
+SERIES_COLUMNS = ("step", "pxy", "nxy", "Jx", "Jy", "Jconv_x", "Jconv_y", "temp")
+ENERGY_COLUMNS = ("step", "etotal", "temp", "E_thermostat")
+SEGMENTS = 20          # Green-Kubo: independent pieces of the production run
+MIN_SEGMENTS = 4
+MAX_DRIFT_PER_ATOM = 0.01  # |change of the conserved energy| / (atoms * T) over the run
+
+
+def autocorrelation(x, max_lag):
+    """Time autocorrelation <x(0) x(t)> for lags 0..max_lag, averaged over columns.
+
+    x: (n,) or (n, k) samples at equal spacing.  Each lag is normalised by the
+    number of pairs it has (n - lag), by FFT with zero padding.  Returns (max_lag + 1,).
+    """
+    x = np.asarray(x, dtype=float)
+    x = x.reshape(len(x), -1)
+    n = len(x)
+    if not 0 <= max_lag < n:
+        raise ValueError(f"max_lag {max_lag} must be in [0, {n}) for {n} samples")
+    size = 1 << int(np.ceil(np.log2(2 * n)))
+    spectrum = np.fft.rfft(x, size, axis=0)
+    products = np.fft.irfft(spectrum * np.conj(spectrum), size, axis=0)[:max_lag + 1]
+    return products.mean(axis=1) / (n - np.arange(max_lag + 1))
+
+
+def running_integrals(x, sample_time, max_lag, segments=SEGMENTS):
+    """Running Green-Kubo integrals of x, one per segment of the series.
+
+    x: (n,) or (n, k) samples every sample_time.  Returns (t, acf, integrals):
+    t (max_lag + 1,), acf (segments, max_lag + 1) and integrals (segments,
+    max_lag + 1), the trapezoidal integral of each segment's autocorrelation
+    from 0 to t (units of x^2 times time).
+    """
+    x = np.asarray(x, dtype=float)
+    length = len(x) // segments
+    if segments < MIN_SEGMENTS or length <= max_lag:
+        raise ValueError(f"{len(x)} samples in {segments} segments leave {length} per segment: "
+                         f"need at least {MIN_SEGMENTS} segments longer than the "
+                         f"{max_lag} lags of the integral (run longer or shorten t_max)")
+    acf = np.array([autocorrelation(x[k * length:(k + 1) * length], max_lag)
+                    for k in range(segments)])
+    integrals = np.zeros_like(acf)
+    integrals[:, 1:] = np.cumsum(0.5 * (acf[:, 1:] + acf[:, :-1]), axis=1) * sample_time
+    return np.arange(max_lag + 1) * sample_time, acf, integrals
+
+
+def segment_mean(values):
+    """Mean over segments (axis 0) and its Student-t corrected standard error."""
+    values = np.asarray(values, dtype=float)
+    count = len(values)
+    error = values.std(axis=0, ddof=1) / np.sqrt(count) * stats.student_factor(count)
+    return values.mean(axis=0), error
+
+
+def plateau_time(t, integral, error):
+    """First t at which the running integral stops rising beyond its own error.
+
+    The integral over [t, 2t] must change by less than the integral's error at 2t:
+    from there on the autocorrelation is lost in its noise.  Returns the last t
+    with a partner 2t inside the range if no such t exists (then the cut is a
+    lower bound of the true integral's reach).
+    """
+    half = (len(t) - 1) // 2
+    for i in range(1, half + 1):
+        if abs(integral[2 * i] - integral[i]) < error[2 * i]:
+            return float(t[i])
+    return float(t[half])
+
+
+def green_kubo(series, p, production, t_max, t_cut=None, segments=SEGMENTS):
+    """eta and kappa from the stress and heat-flux series of an equilibrium run.
+
+    series: dict of SERIES_COLUMNS arrays; production: boolean mask of the
+    samples after equilibration; t_max: longest lag, time units; t_cut: upper
+    limit of the integrals (None: plateau_time of each).  Returns a dict.
+    """
+    sample_time = p["sample"] * p["dt"]
+    max_lag = int(round(t_max / sample_time))
+    area = float(p["L"]) ** 2
+    temperature = float(series["temp"][production].mean())
+    stress = np.column_stack([series["pxy"][production], series["nxy"][production]])
+    flux = np.column_stack([series["Jx"][production], series["Jy"][production]])
+    convective = np.column_stack([series["Jconv_x"][production],
+                                  series["Jconv_y"][production]])
+    result = {"T_mean": temperature, "t_max": t_max, "segments": segments,
+              "segment_time": float(production.sum() // segments * sample_time)}
+    scales = {"eta": area / temperature, "kappa": 1.0 / (area * temperature**2)}
+    for name, x in (("eta", stress), ("kappa", flux), ("kappa_convective", convective)):
+        t, acf, integrals = running_integrals(x, sample_time, max_lag, segments)
+        scale = scales["eta" if name == "eta" else "kappa"]
+        integral, error = segment_mean(integrals * scale)
+        acf_mean, acf_error = segment_mean(acf)
+        cut = plateau_time(t, integral, error) if t_cut is None else float(t_cut)
+        i = min(int(round(cut / sample_time)), max_lag)
+        stride = max(1, max_lag // 400)
+        result.update({
+            name: float(integral[i]), f"{name}_err": float(error[i]), f"{name}_t_cut": cut,
+            f"{name}_curve": {"t": t[::stride].tolist(),
+                              "integral": integral[::stride].tolist(),
+                              "integral_err": error[::stride].tolist(),
+                              "acf": acf_mean[::stride].tolist(),
+                              "acf_err": acf_error[::stride].tolist()},
+        })
+    return result
+
+
+def sheared_viscosity(series, p, production):
+    """eta(shear_rate) = -<P_xy> / shear_rate with its block-averaging error."""
+    rate = p["shear_rate"]
+    stress = stats.block_mean(series["pxy"][production])
+    return {"T_mean": float(series["temp"][production].mean()),
+            "eta": -stress.value / rate, "eta_err": stress.error / rate,
+            "eta_error_converged": stress.converged,
+            "normal_stress_difference": float(-2.0 * series["nxy"][production].mean())}
+
+
+def energy_drift(energy, p, production_start):
+    """Change of the total energy per atom over an NVE production run, in units of T."""
+    keep = energy["step"] > production_start
+    conserved = energy["etotal"][keep]
+    if conserved.size < 2:
+        return 0.0
+    return float((conserved[-1] - conserved[0]) / (p["L"] ** 2 * p["T"]))
+
+
+def analyse(series, energy, p, t_max=None, t_cut=None):
+    """Transport coefficients of one run folder's records, as a JSON-ready dict.
+
+    t_max (Green-Kubo only): longest lag, default a tenth of a segment.
+    """
+    d = fluid_params.derived(p)
+    production = series["step"] > d["equilsteps"]
+    if production.sum() < MIN_SEGMENTS * 10:
+        raise records.RecordError(f"only {production.sum()} production samples: run longer")
+    result = {"deck": "fluid", "T": p["T"], "L": p["L"], "h": p["h"], "dt": p["dt"],
+              "shear_rate": p["shear_rate"], "atoms": d["atoms"],
+              "production_time": float(production.sum() * p["sample"] * p["dt"])}
+    if p["shear_rate"] > 0:
+        result["method"] = "nemd"
+        result.update(sheared_viscosity(series, p, production))
+    else:
+        result["method"] = "green-kubo"
+        if t_max is None:
+            t_max = 0.1 * result["production_time"] / SEGMENTS
+        result.update(green_kubo(series, p, production, t_max, t_cut))
+    warnings = list(fluid_params.warnings(p))
+    if result["method"] == "green-kubo":  # sheared runs take up the work of the shear
+        drift = energy_drift(energy, p, d["equilsteps"])
+        result["energy_drift_per_atom"] = drift
+        if abs(drift) > MAX_DRIFT_PER_ATOM:
+            warnings.append(f"the conserved energy changed by {drift:.3g} T per atom over "
+                            "the production run: the timestep is too large")
+    if abs(result["T_mean"] / p["T"] - 1) > 0.05:
+        warnings.append(f"mean temperature {result['T_mean']:.4g} is more than 5 % from "
+                        f"T = {p['T']:g}")
+    result["warnings"] = warnings
+    return result
+
+
+def load_folder(folder):
+    """(series, energy, p, meta) of an inputs/fluid.in output folder."""
+    meta = read_meta(folder)
+    if meta.get("deck") != "fluid" or "params" not in meta:
+        raise records.RecordError(f"{folder}: not an output folder of inputs/fluid.in "
+                                  "(meta.json has no deck = fluid)")
+    names = fluid_params.DEFAULTS
+    p = fluid_params.parse(" ".join(f"{n}={meta['params'][n]}" for n in names))
+    d = fluid_params.derived(p)
+    series = records.read_series(folder, "series", SERIES_COLUMNS, p["sample"])
+    energy = records.read_series(folder, "energy", ENERGY_COLUMNS, d["blocksteps"])
+    return series, energy, p, meta
+
+
+def analyse_folder(folder, write=False, t_max=None, t_cut=None):
+    """Analyse an output folder; with write=True also write <folder>/transport.json."""
+    series, energy, p, meta = load_folder(folder)
+    result = analyse(series, energy, p, t_max=t_max, t_cut=t_cut)
+    result["wall_seconds"] = meta.get("wall_seconds")
+    result["mpi_ranks"] = sorted({s["mpi_ranks"] for s in meta.get("segments", [])})
+    if write:
+        (Path(folder) / "transport.json").write_text(json.dumps(result, indent=1) + "\n")
+    return result
+
+
+def summary_line(result):
+    """One line: eta (and kappa for Green-Kubo) with errors."""
+    head = f"L={result['L']} T={result['T']:g} (measured {result['T_mean']:.4g})"
+    if result["method"] == "nemd":
+        return (f"eta = {result['eta']:.4g} +/- {result['eta_err']:.2g} at shear rate "
+                f"{result['shear_rate']:g} (SLLOD), {head}, {result['production_time']:g} "
+                "time units")
+    return (f"Green-Kubo: eta = {result['eta']:.4g} +/- {result['eta_err']:.2g} "
+            f"(t_cut {result['eta_t_cut']:.3g}), kappa = {result['kappa']:.4g} +/- "
+            f"{result['kappa_err']:.2g} (t_cut {result['kappa_t_cut']:.3g}), {head}, "
+            f"{result['production_time']:g} time units")
