@@ -14,18 +14,13 @@ import csv
 import json
 from pathlib import Path
 
+import sys
+
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
-
-
-def weighted_fit(x, y, sigma):
-    """Least squares of y = p0 + p1 x with errors sigma; returns (params, covariance, chi2)."""
-    design = np.vstack([np.ones_like(x), x]).T / sigma[:, None]
-    params, *_ = np.linalg.lstsq(design, y / sigma, rcond=None)
-    covariance = np.linalg.inv(design.T @ design)
-    chi2 = float(np.sum(((y - (params[0] + params[1] * x)) / sigma) ** 2))
-    return params, covariance, chi2
+sys.path.insert(0, str(REPO / "analysis"))
+from lucy_kappa.stats import weighted_line_fit  # noqa: E402
 
 
 def main():
@@ -48,7 +43,7 @@ def main():
     dof = int(used.sum()) - 2
     fits = {}
     for name, x in (("inverse_N", 1.0 / N), ("log_N", np.log(N))):
-        params, cov, chi2 = weighted_fit(x[used], kappa[used], error[used])
+        params, cov, chi2 = weighted_line_fit(x[used], kappa[used], error[used])
         fits[name] = {"intercept": float(params[0]), "intercept_err": float(np.sqrt(cov[0, 0])),
                       "slope": float(params[1]), "slope_err": float(np.sqrt(cov[1, 1])),
                       "chi2": chi2, "dof": dof, "chi2_per_dof": chi2 / dof if dof > 0 else None}

@@ -147,7 +147,7 @@ DECK_CASES = {
     "out-other-thermostat": (["-var", "out", "{out}/other", "-var", "thermostat", "N"],
                              "holds a run with different parameters (thermostat: G vs N)"),
     # repo: the analysis package cannot be found
-    "repo-wrong": (["-var", "repo", "/nonexistent"], "cannot import lucy_kappa from /nonexistent"),
+    "repo-wrong": (["-var", "repo", "/nonexistent"], "repo = /nonexistent is not the lucy-kappa repository"),
 }
 
 

@@ -68,8 +68,20 @@ def _folder(text):
 
 
 def cmd_analyse(args):
-    from .kappa import analyse_folder, summary_line
-    result = analyse_folder(args.folder, write=not args.no_write, exclude=args.exclude)
+    from .deck import read_meta
+    if read_meta(args.folder).get("deck") == "fluid":
+        from .fluid import analyse_folder, summary_line
+        if args.exclude is not None:
+            raise ValueError(f"{args.folder} is an inputs/fluid.in folder: --exclude is for "
+                             "the strips of inputs/kappa.in")
+        result = analyse_folder(args.folder, write=not args.no_write, t_max=args.t_max,
+                                t_cut=args.t_cut)
+    else:
+        from .kappa import analyse_folder, summary_line
+        if args.t_max is not None or args.t_cut is not None:
+            raise ValueError(f"{args.folder} is an inputs/kappa.in folder: --t-max and "
+                             "--t-cut are for the Green-Kubo runs of inputs/fluid.in")
+        result = analyse_folder(args.folder, write=not args.no_write, exclude=args.exclude)
     print(json.dumps(result, indent=1) if args.json else summary_line(result))
     for message in result["warnings"]:
         print(f"lucy-kappa: warning: {message}", file=sys.stderr)
@@ -129,9 +141,14 @@ def build_parser():
         prog="lucy-kappa", description="Numerical heat conductivity of the Lucy fluid (SPAM).")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    analyse = sub.add_parser("analyse", help="kappa with errors from an output folder")
+    analyse = sub.add_parser("analyse", help="kappa (or eta) with errors from an output folder "
+                             "of inputs/kappa.in (or inputs/fluid.in)")
     analyse.add_argument("folder", type=_folder)
     analyse.add_argument("--exclude", type=_band, help="band next to each wall left out of the fit")
+    analyse.add_argument("--t-max", type=_positive,
+                         help="Green-Kubo: longest lag, time units (default a tenth of a segment)")
+    analyse.add_argument("--t-cut", type=_positive,
+                         help="Green-Kubo: upper limit of the integrals (default: the plateau)")
     analyse.add_argument("--json", action="store_true", help="print the whole result")
     analyse.add_argument("--no-write", action="store_true", help="do not write kappa.json")
     analyse.set_defaults(func=cmd_analyse)

@@ -85,15 +85,15 @@ def plateau_time(t, integral, error):
     """First t at which the running integral stops rising beyond its own error.
 
     The integral over [t, 2t] must change by less than the integral's error at 2t:
-    from there on the autocorrelation is lost in its noise.  Returns the last t
-    with a partner 2t inside the range if no such t exists (then the cut is a
-    lower bound of the true integral's reach).
+    from there on the autocorrelation is lost in its noise.  Returns (t, True), or
+    (the last t with a partner 2t in range, False) if no such t exists: then the
+    integral is still rising at the longest lag and the cut gives a lower bound.
     """
     half = (len(t) - 1) // 2
     for i in range(1, half + 1):
         if abs(integral[2 * i] - integral[i]) < error[2 * i]:
-            return float(t[i])
-    return float(t[half])
+            return float(t[i]), True
+    return float(t[half]), False
 
 
 def green_kubo(series, p, production, t_max, t_cut=None, segments=SEGMENTS):
@@ -101,7 +101,10 @@ def green_kubo(series, p, production, t_max, t_cut=None, segments=SEGMENTS):
 
     series: dict of SERIES_COLUMNS arrays; production: boolean mask of the
     samples after equilibration; t_max: longest lag, time units; t_cut: upper
-    limit of the integrals (None: plateau_time of each).  Returns a dict.
+    limit of the integrals (None: plateau_time of each).  Returns a dict
+    with, for eta, kappa and kappa_convective: the value at t_cut, its error,
+    t_cut, whether the plateau was reached, the cut shift (integral at 2 t_cut
+    minus that at t_cut) and the running integral on a coarse grid.
     """
     sample_time = p["sample"] * p["dt"]
     max_lag = int(round(t_max / sample_time))
@@ -119,11 +122,17 @@ def green_kubo(series, p, production, t_max, t_cut=None, segments=SEGMENTS):
         scale = scales["eta" if name == "eta" else "kappa"]
         integral, error = segment_mean(integrals * scale)
         acf_mean, acf_error = segment_mean(acf)
-        cut = plateau_time(t, integral, error) if t_cut is None else float(t_cut)
+        if t_cut is None:
+            cut, reached = plateau_time(t, integral, error)
+        else:
+            cut, reached = float(t_cut), None
         i = min(int(round(cut / sample_time)), max_lag)
+        # what the integral still gains from t_cut to 2 t_cut: the size of the cut's bias
+        shift = float(integral[min(2 * i, max_lag)] - integral[i])
         stride = max(1, max_lag // 400)
         result.update({
             name: float(integral[i]), f"{name}_err": float(error[i]), f"{name}_t_cut": cut,
+            f"{name}_plateau_reached": reached, f"{name}_cut_shift": shift,
             f"{name}_curve": {"t": t[::stride].tolist(),
                               "integral": integral[::stride].tolist(),
                               "integral_err": error[::stride].tolist(),
@@ -155,12 +164,14 @@ def energy_drift(energy, p, production_start):
 def analyse(series, energy, p, t_max=None, t_cut=None):
     """Transport coefficients of one run folder's records, as a JSON-ready dict.
 
-    t_max (Green-Kubo only): longest lag, default a tenth of a segment.
+    t_max (Green-Kubo only): longest lag, default a fifth of a segment (the plateau
+    search reaches half of it); t_cut: see green_kubo.
     """
     d = fluid_params.derived(p)
     production = series["step"] > d["equilsteps"]
     if production.sum() < MIN_SEGMENTS * 10:
         raise records.RecordError(f"only {production.sum()} production samples: run longer")
+    warnings_later = []
     result = {"deck": "fluid", "T": p["T"], "L": p["L"], "h": p["h"], "dt": p["dt"],
               "shear_rate": p["shear_rate"], "atoms": d["atoms"],
               "production_time": float(production.sum() * p["sample"] * p["dt"])}
@@ -170,9 +181,15 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
     else:
         result["method"] = "green-kubo"
         if t_max is None:
-            t_max = 0.1 * result["production_time"] / SEGMENTS
+            t_max = 0.2 * result["production_time"] / SEGMENTS
         result.update(green_kubo(series, p, production, t_max, t_cut))
-    warnings = list(fluid_params.warnings(p))
+        for name in ("eta", "kappa"):
+            if result[f"{name}_plateau_reached"] is False:
+                warnings_later.append(
+                    f"the Green-Kubo integral of {name} still rises at t = "
+                    f"{result[f'{name}_t_cut']:g}, half the longest lag: {name} is a lower "
+                    "bound (run longer, or give t_max / t_cut)")
+    warnings = list(fluid_params.warnings(p)) + warnings_later
     if result["method"] == "green-kubo":  # sheared runs take up the work of the shear
         drift = energy_drift(energy, p, d["equilsteps"])
         result["energy_drift_per_atom"] = drift
@@ -218,7 +235,8 @@ def summary_line(result):
         return (f"eta = {result['eta']:.4g} +/- {result['eta_err']:.2g} at shear rate "
                 f"{result['shear_rate']:g} (SLLOD), {head}, {result['production_time']:g} "
                 "time units")
-    return (f"Green-Kubo: eta = {result['eta']:.4g} +/- {result['eta_err']:.2g} "
-            f"(t_cut {result['eta_t_cut']:.3g}), kappa = {result['kappa']:.4g} +/- "
-            f"{result['kappa_err']:.2g} (t_cut {result['kappa_t_cut']:.3g}), {head}, "
-            f"{result['production_time']:g} time units")
+    parts = [f"{name} = {result[name]:.4g} +/- {result[f'{name}_err']:.2g} (t_cut "
+             f"{result[f'{name}_t_cut']:.3g}; {result[f'{name}_cut_shift']:+.2g} more by 2 t_cut)"
+             for name in ("eta", "kappa")]
+    return (f"Green-Kubo: {', '.join(parts)}, {head}, {result['production_time']:g} "
+            "time units")

@@ -50,7 +50,7 @@ def validate(p):
     require(p["shear_rate"] >= 0, f"shear_rate must be >= 0 (0 = equilibrium), got "
                                   f"{p['shear_rate']}")
     require(p["tdamp"] > 0, f"tdamp (thermostat damping time) must be > 0, got {p['tdamp']}")
-    require(p["tdamp"] >= 10 * p["dt"],
+    require(p["shear_rate"] == 0 or p["tdamp"] >= 10 * p["dt"],
             f"tdamp = {p['tdamp']} is {p['tdamp'] / p['dt']:.2g} timesteps: fix nvt/sllod "
             "needs at least 10 (LAMMPS recommends about 100)")
     require(p["equil"] >= 0, f"equil must be >= 0, got {p['equil']}")

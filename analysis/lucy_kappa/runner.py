@@ -30,9 +30,9 @@ class RunError(RuntimeError):
     """LAMMPS stopped with an error; the message holds its ERROR line."""
 
 
-def deck_command(variables, ranks=1, lmp="lmp", mpirun="mpirun"):
-    """Command line that runs the deck with -var NAME VALUE for each item of variables."""
-    command = [lmp, "-in", str(DECK), "-log", "none"]
+def deck_command(variables, ranks=1, lmp="lmp", mpirun="mpirun", deck=DECK):
+    """Command line that runs a deck (default inputs/kappa.in) with -var NAME VALUE each."""
+    command = [lmp, "-in", str(deck), "-log", "none"]
     for name, value in variables.items():
         command += ["-var", name, str(value)]
     if ranks > 1:

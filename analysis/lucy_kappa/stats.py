@@ -132,3 +132,17 @@ def minimum_variance(values, series):
     error = float(np.sqrt(weights @ covariance @ weights)) * student_factor(nblocks)
     value = float(weights @ np.asarray(values, dtype=float))
     return MeanWithError(value, error, size, all(block_mean(z).converged for z in series)), weights
+
+
+def weighted_line_fit(x, y, sigma):
+    """Least squares of y = p0 + p1 x with standard errors sigma.
+
+    Returns (params, covariance, chi2): params (2,), covariance (2, 2) from the
+    errors alone (not rescaled by chi2), chi2 of the fit.
+    """
+    x, y, sigma = (np.asarray(a, dtype=float) for a in (x, y, sigma))
+    design = np.vstack([np.ones_like(x), x]).T / sigma[:, None]
+    params, *_ = np.linalg.lstsq(design, y / sigma, rcond=None)
+    covariance = np.linalg.inv(design.T @ design)
+    chi2 = float(np.sum(((y - (params[0] + params[1] * x)) / sigma) ** 2))
+    return params, covariance, chi2

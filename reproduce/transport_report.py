@@ -1,0 +1,217 @@
+#!/usr/bin/python3
+"""Shear viscosity (Green-Kubo and SLLOD), Green-Kubo heat conductivity and the Prandtl number.
+
+  /usr/bin/python3 reproduce/transport_report.py [--root runs/transport]
+
+Reads the finished inputs/fluid.in folders under --root (reproduce/transport.sh makes them)
+and results/table1.csv (the strips' kappa), writes results/transport_runs.csv (one row per
+run), results/transport.json (extrapolations, Green-Kubo integrals at fixed times, Prandtl
+numbers), results/transport_green_kubo.png and results/viscosity_sllod.png.
+"""
+
+import argparse
+import csv
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "analysis"))
+from lucy_kappa import fluid  # noqa: E402
+from lucy_kappa.deck import read_meta  # noqa: E402
+from lucy_kappa.stats import weighted_line_fit  # noqa: E402
+
+COLUMNS = ("T", "L", "method", "shear_rate", "run", "dt", "T_mean", "eta", "eta_err",
+           "eta_t_cut", "kappa", "kappa_err", "kappa_t_cut", "wall_seconds", "folder")
+FIXED_TIMES = (10.0, 30.0, 100.0, 300.0)   # Green-Kubo integrals reported at these cuts
+KINETIC_THEORY_PRANDTL = 0.25
+PAPER_ETA = {0.07: 0.6, 0.54: 12.0}
+
+
+def finished_runs(root):
+    """transport results of every finished inputs/fluid.in folder under root, sorted."""
+    results = []
+    for meta_path in sorted(Path(root).glob("*/meta.json")):
+        folder = meta_path.parent
+        meta = read_meta(folder)
+        if meta.get("deck") != "fluid" or "finished_step" not in meta:
+            continue
+        result = fluid.analyse_folder(folder)
+        result["folder"] = str(folder.relative_to(REPO) if folder.is_relative_to(REPO)
+                               else folder)
+        result["run"] = meta["params"]["run"]
+        results.append(result)
+    return sorted(results, key=lambda r: (r["T"], r["method"], r["L"], r["shear_rate"]))
+
+
+def integral_at(result, name, t):
+    """(value, error) of a Green-Kubo running integral at time t (nearest stored point)."""
+    curve = result[f"{name}_curve"]
+    times = np.asarray(curve["t"])
+    if t > times[-1]:
+        return None
+    i = int(np.argmin(abs(times - t)))
+    return curve["integral"][i], curve["integral_err"][i]
+
+
+def extrapolate(rows):
+    """eta(rate) -> rate 0 by weighted fits linear in rate and in sqrt(rate)."""
+    rate = np.array([r["shear_rate"] for r in rows])
+    eta = np.array([r["eta"] for r in rows])
+    err = np.array([r["eta_err"] for r in rows])
+    fits = {}
+    for name, x in (("linear", rate), ("sqrt", np.sqrt(rate))):
+        params, cov, chi2 = weighted_line_fit(x, eta, err)
+        dof = len(rows) - 2
+        fits[name] = {"eta0": float(params[0]), "eta0_err": float(np.sqrt(cov[0, 0])),
+                      "slope": float(params[1]), "slope_err": float(np.sqrt(cov[1, 1])),
+                      "chi2": chi2, "dof": dof}
+    return fits
+
+
+def ratio(a, a_err, b, b_err):
+    """a / b with the error of independent a and b."""
+    value = a / b
+    return value, abs(value) * np.hypot(a_err / a, b_err / b)
+
+
+def strip_kappa(T, N=36):
+    """kappa of the Gaussian 4(N x 18) strips at T from results/table1.csv."""
+    with open(REPO / "results" / "table1.csv") as handle:
+        for row in csv.DictReader(handle):
+            if (row["thermostat"] == "G" and float(row["T"]) == T and int(row["N"]) == N):
+                return float(row["kappa"]), float(row["kappa_err"])
+    return None
+
+
+def summarise(results, main_L):
+    summary = {}
+    for T in sorted({r["T"] for r in results}):
+        at_T = [r for r in results if r["T"] == T]
+        sheared = [r for r in at_T if r["method"] == "nemd" and r["L"] == main_L]
+        gk = {r["L"]: r for r in at_T if r["method"] == "green-kubo"}
+        entry = {"L": main_L, "paper_eta": PAPER_ETA.get(T)}
+        if len(sheared) >= 3:
+            entry["sllod"] = {"points": [{k: r[k] for k in ("shear_rate", "eta", "eta_err",
+                                                            "T_mean")} for r in sheared],
+                              "fits": extrapolate(sheared)}
+        entry["sllod_size"] = [{k: r[k] for k in ("L", "shear_rate", "eta", "eta_err")}
+                               for r in at_T if r["method"] == "nemd"]
+        entry["green_kubo"] = {
+            str(L): {
+                **{k: r[k] for k in ("eta", "eta_err", "eta_t_cut", "kappa", "kappa_err",
+                                     "kappa_t_cut", "T_mean", "production_time", "t_max")},
+                "at_fixed_times": {f"{t:g}": {"eta": integral_at(r, "eta", t),
+                                              "kappa": integral_at(r, "kappa", t)}
+                                   for t in FIXED_TIMES},
+            } for L, r in sorted(gk.items())}
+        prandtl = {}
+        if main_L in gk:
+            g = gk[main_L]
+            prandtl["eta_gk_over_kappa_gk"] = ratio(g["eta"], g["eta_err"],
+                                                    g["kappa"], g["kappa_err"])
+            if "sllod" in entry:
+                fit = entry["sllod"]["fits"]["linear"]
+                prandtl["eta_sllod_over_kappa_gk"] = ratio(fit["eta0"], fit["eta0_err"],
+                                                           g["kappa"], g["kappa_err"])
+        strips = strip_kappa(T)
+        if strips and main_L in gk:
+            prandtl["eta_gk_over_kappa_strips36"] = ratio(gk[main_L]["eta"],
+                                                          gk[main_L]["eta_err"], *strips)
+        entry["prandtl"] = prandtl
+        entry["kinetic_theory_prandtl"] = KINETIC_THEORY_PRANDTL
+        summary[f"{T:g}"] = entry
+    return summary
+
+
+def write_runs(results, path):
+    with open(path, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        for r in results:
+            writer.writerow({k: r.get(k, "") for k in COLUMNS})
+
+
+def figures(results, summary, gk_path, sllod_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    temperatures = sorted({r["T"] for r in results})
+    fig, axes = plt.subplots(2, len(temperatures), figsize=(5 * len(temperatures), 7),
+                             squeeze=False)
+    for column, T in enumerate(temperatures):
+        for row, name in enumerate(("eta", "kappa")):
+            ax = axes[row, column]
+            for r in (r for r in results if r["T"] == T and r["method"] == "green-kubo"):
+                c = r[f"{name}_curve"]
+                t, y, e = (np.asarray(c[k]) for k in ("t", "integral", "integral_err"))
+                line, = ax.plot(t[1:], y[1:], label=f"Green-Kubo, L = {r['L']}")
+                ax.fill_between(t[1:], (y - e)[1:], (y + e)[1:], color=line.get_color(),
+                                alpha=0.25)
+                ax.axvline(r[f"{name}_t_cut"], color=line.get_color(), ls=":", lw=1)
+            if name == "eta" and PAPER_ETA.get(T):
+                ax.axhline(PAPER_ETA[T], color="k", ls="--", lw=1, label="paper's eta")
+            if name == "kappa":
+                strips = strip_kappa(T)
+                if strips:
+                    ax.axhspan(strips[0] - strips[1], strips[0] + strips[1], color="0.8",
+                               label="strips 4(36x18)")
+            ax.set_xscale("log")
+            ax.set_xlabel("upper limit of the integral t")
+            ax.set_ylabel(name)
+            ax.set_title(f"T = {T:g}")
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(gk_path, dpi=130)
+
+    fig, axes = plt.subplots(1, len(temperatures), figsize=(5 * len(temperatures), 3.8),
+                             squeeze=False)
+    for ax, T in zip(axes[0], temperatures):
+        entry = summary[f"{T:g}"]
+        for L in sorted({r["L"] for r in results if r["T"] == T and r["method"] == "nemd"}):
+            pts = [r for r in results if r["T"] == T and r["method"] == "nemd" and r["L"] == L]
+            ax.errorbar([r["shear_rate"] for r in pts], [r["eta"] for r in pts],
+                        yerr=[r["eta_err"] for r in pts], fmt="o", capsize=3,
+                        label=f"SLLOD, L = {L}")
+        if "sllod" in entry:
+            rates = np.linspace(0, max(p["shear_rate"] for p in entry["sllod"]["points"]), 100)
+            for name, x, style in (("linear", rates, "C3-"), ("sqrt", np.sqrt(rates), "C2--")):
+                f = entry["sllod"]["fits"][name]
+                ax.plot(rates, f["eta0"] + f["slope"] * x, style,
+                        label=f"{name}: eta0 = {f['eta0']:.3g} +/- {f['eta0_err']:.2g} "
+                              f"(chi2 {f['chi2']:.1f}/{f['dof']})")
+        for L, g in entry["green_kubo"].items():
+            ax.errorbar([0], [g["eta"]], yerr=[g["eta_err"]], fmt="s", capsize=3,
+                        label=f"Green-Kubo, L = {L}")
+        if entry["paper_eta"]:
+            ax.axhline(entry["paper_eta"], color="k", ls=":", lw=1, label="paper's eta")
+        ax.set_xlabel("shear rate")
+        ax.set_ylabel("eta")
+        ax.set_title(f"T = {T:g}")
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(sllod_path, dpi=130)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--root", default=str(REPO / "runs" / "transport"))
+    parser.add_argument("--L", type=int, default=36, help="box of the main runs")
+    parser.add_argument("--out", default=str(REPO / "results"))
+    args = parser.parse_args()
+    results = finished_runs(args.root)
+    if not results:
+        raise SystemExit(f"no finished inputs/fluid.in runs under {args.root}")
+    out = Path(args.out)
+    write_runs(results, out / "transport_runs.csv")
+    summary = summarise(results, args.L)
+    (out / "transport.json").write_text(json.dumps(summary, indent=1) + "\n")
+    figures(results, summary, out / "transport_green_kubo.png", out / "viscosity_sllod.png")
+    print(json.dumps(summary, indent=1))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,206 @@
+"""inputs/fluid.in and lucy_kappa.fluid: Green-Kubo integrals and SLLOD viscosity.
+
+The analysis is checked on synthetic series whose integrals are known; the deck on short
+real runs (lmp subprocesses): energy conservation, resume and extension, ranks, shear.
+"""
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+from conftest import LMP, MPIRUN, REPO_ROOT, error_lines, subprocess_env
+
+from lucy_kappa import fluid, fluid_params, runner
+
+DECK = REPO_ROOT / "inputs" / "fluid.in"
+# 64 particles at T = 0.07: seconds per run
+SMALL = {"L": 8, "T": 0.07, "equil": 20, "run": 200, "restart_every": 50}
+
+
+def run_deck(out, np=1, timeout=300, **variables):
+    command = runner.deck_command(dict(variables, out=out), np, lmp=LMP, mpirun=MPIRUN,
+                                  deck=DECK)
+    proc = subprocess.run(command, cwd=REPO_ROOT, capture_output=True, text=True,
+                          timeout=timeout, env=subprocess_env(), stdin=subprocess.DEVNULL)
+    return proc.returncode, proc.stdout + proc.stderr
+
+
+def transport_json(out):
+    return json.loads((out / "transport.json").read_text())
+
+
+# ---- analysis on synthetic series
+
+def test_autocorrelation_matches_the_direct_sum():
+    rng = np.random.default_rng(1)
+    x = rng.normal(size=(500, 2))
+    direct = [np.mean([(x[:500 - k] * x[k:]).sum(axis=0).mean() / (500 - k)])
+              for k in range(30)]
+    assert np.allclose(fluid.autocorrelation(x, 29), direct, rtol=1e-12, atol=1e-14)
+
+
+def ar1(rng, n, phi, sigma, columns=2):
+    """AR(1) series of variance sigma^2: autocorrelation sigma^2 phi^k."""
+    noise = rng.normal(scale=sigma * np.sqrt(1 - phi**2), size=(n, columns))
+    x = np.empty((n, columns))
+    x[0] = rng.normal(scale=sigma, size=columns)
+    for i in range(1, n):
+        x[i] = phi * x[i - 1] + noise[i]
+    return x
+
+
+def test_running_integral_and_its_error_cover_the_known_integral():
+    # AR(1) with phi = exp(-dt / tau): integral of sigma^2 exp(-t / tau) = sigma^2 tau
+    # (the trapezoid rule on a grid of dt = tau / 10 is within 0.1 % of it)
+    rng = np.random.default_rng(7)
+    dt, tau, sigma = 0.1, 1.0, 2.0
+    phi = np.exp(-dt / tau)
+    exact = sigma**2 * tau * (1 + (dt / tau) ** 2 / 12)
+    inside, estimates, errors = 0, [], []
+    for _ in range(100):
+        x = ar1(rng, 20000, phi, sigma)
+        t, _, integrals = fluid.running_integrals(x, dt, max_lag=100, segments=20)
+        value, error = fluid.segment_mean(integrals[:, -1])
+        inside += abs(value - exact) < error
+        estimates.append(value)
+        errors.append(error)
+    assert t[-1] == pytest.approx(10.0)
+    # the quoted error is the scatter of the estimates, and covers the truth ~68 % of the time
+    assert np.std(estimates) == pytest.approx(np.mean(errors), rel=0.25)
+    assert 0.55 <= inside / 100 <= 0.85
+    assert np.mean(estimates) == pytest.approx(exact, rel=0.03)
+
+
+def test_plateau_time_finds_where_the_integral_stops_rising():
+    t = np.linspace(0, 100, 1001)
+    integral = 1 - np.exp(-t / 5)
+    error = np.full_like(t, 0.01)
+    cut, reached = fluid.plateau_time(t, integral, error)
+    # exp(-t/5) - exp(-2t/5) < 0.01 first near t = 23
+    assert 20 < cut < 26 and reached
+    # an integral that keeps rising: the longest cut the lags allow, flagged
+    assert fluid.plateau_time(t, np.log1p(t), error) == (pytest.approx(50.0), False)
+
+
+def test_running_integrals_refuse_too_short_series():
+    with pytest.raises(ValueError, match="segments"):
+        fluid.running_integrals(np.zeros((100, 2)), 0.1, max_lag=50, segments=20)
+
+
+def test_nemd_viscosity_from_a_synthetic_stress_series():
+    rng = np.random.default_rng(3)
+    p = fluid_params.parse("T=0.07 L=36 h=3 dt=0.02 shear_rate=0.01 tdamp=2 equil=0 "
+                           "run=100 seed=1 sample=5 block=10 restart_every=100 out=x")
+    n = 4000
+    series = {"pxy": -0.006 + 0.001 * ar1(rng, n, 0.9, 1.0, 1)[:, 0],
+              "nxy": np.zeros(n), "temp": np.full(n, 0.07)}
+    result = fluid.sheared_viscosity(series, p, np.ones(n, bool))
+    assert result["eta"] == pytest.approx(0.6, abs=4 * result["eta_err"])
+    assert 0 < result["eta_err"] < 0.05
+
+
+# ---- the deck
+
+@pytest.fixture(scope="module")
+def equilibrium_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fluid") / "equilibrium"
+    code, output = run_deck(out, **SMALL)
+    assert code == 0, output
+    return out
+
+
+def test_equilibrium_run_conserves_energy_and_keeps_its_temperature(equilibrium_run):
+    result = transport_json(equilibrium_run)
+    assert result["method"] == "green-kubo"
+    assert abs(result["energy_drift_per_atom"]) < 1e-3
+    assert result["T_mean"] == pytest.approx(0.07, rel=0.15)
+    # the shear-stress and heat-flux autocorrelations start positive
+    assert result["eta_curve"]["acf"][0] > 0 and result["kappa_curve"]["acf"][0] > 0
+    assert result["eta"] > 0 and result["kappa"] > 0
+
+
+def test_series_are_contiguous_and_start_after_the_equilibration(equilibrium_run):
+    series, energy, p, _ = fluid.load_folder(equilibrium_run)
+    assert np.all(np.diff(series["step"]) == p["sample"])
+    assert series["step"][-1] == fluid_params.derived(p)["nsteps"]
+    assert energy["step"][-1] == series["step"][-1]
+
+
+def test_extended_run_continues_the_same_trajectory(tmp_path, equilibrium_run):
+    out = tmp_path / "extended"
+    # the first part ends at step 5000, a restart step of the straight run too
+    assert run_deck(out, **dict(SMALL, run=80))[0] == 0
+    code, output = run_deck(out, **SMALL)
+    assert code == 0, output
+    assert json.loads((out / "meta.json").read_text())["segments"][1]["start_step"] == 5000
+    resumed, _, _, _ = fluid.load_folder(out)
+    straight, _, _, _ = fluid.load_folder(equilibrium_run)
+    # the same restart steps in both runs: the same trajectory to the last digit
+    for name in ("pxy", "Jx", "temp"):
+        assert np.array_equal(resumed[name], straight[name]), name
+
+
+def test_two_ranks_follow_the_one_rank_trajectory(tmp_path):
+    variables = dict(SMALL, L=12, equil=0, run=20)
+    one, two = tmp_path / "one", tmp_path / "two"
+    assert run_deck(one, **variables)[0] == 0
+    code, output = run_deck(two, np=2, **variables)
+    assert code == 0, output
+    a, _, _, _ = fluid.load_folder(one)
+    b, _, _, _ = fluid.load_folder(two)
+    # chaos amplifies round-off differences of the summation order; early samples agree
+    early = slice(0, 40)
+    for name in ("pxy", "nxy", "Jx", "Jy", "temp"):
+        assert np.allclose(a[name][early], b[name][early], rtol=1e-6, atol=1e-9), name
+
+
+def test_sheared_run_gives_a_positive_viscosity_at_the_set_temperature(tmp_path):
+    out = tmp_path / "sheared"
+    code, output = run_deck(out, **dict(SMALL, L=12, shear_rate=0.02, run=300))
+    assert code == 0, output
+    result = transport_json(out)
+    assert result["method"] == "nemd"
+    assert result["T_mean"] == pytest.approx(0.07, rel=0.03)
+    assert result["eta"] > 3 * result["eta_err"] > 0
+    assert "eta = " in output
+
+
+@pytest.mark.parametrize("words, expected", [
+    (["-var", "L", "6"], "box side L = 6 is below 6.6"),
+    (["-var", "L", "7", "-var", "shear_rate", "0.01"], "x sqrt(1.25) for the tilted box"),
+    (["-var", "shear_rate", "-0.01"], "shear_rate must be >= 0"),
+    (["-var", "tdamp", "0.1", "-var", "shear_rate", "0.01"], "fix nvt/sllod needs at least 10"),
+    (["-var", "T", "0"], "T (temperature) must be > 0"),
+    (["-var", "dt", "2"], "more than h / 10"),
+    (["-var", "sample", "7"], "sample (7) must divide the 500 steps of a block"),
+    (["-var", "N", "18"], "unknown deck variable -var N"),
+    (["-var", "L", "2.5"], "parameter L must be an integer"),
+])
+def test_bad_fluid_deck_variable_is_refused_before_the_run(tmp_path, words, expected):
+    command = [LMP, "-in", str(DECK), "-log", "none", "-var", "out", str(tmp_path / "run")]
+    proc = subprocess.run(command + words, cwd=REPO_ROOT, capture_output=True, text=True,
+                          timeout=60, env=subprocess_env(), stdin=subprocess.DEVNULL)
+    output = proc.stdout + proc.stderr
+    assert proc.returncode == 1, output
+    assert any(expected.replace("'", '"') in line for line in error_lines(output)), output
+    assert not list(tmp_path.rglob("series.*.dat"))
+
+
+def test_folder_of_the_other_deck_is_refused(tmp_path, equilibrium_run):
+    command = runner.deck_command({"out": equilibrium_run, "N": 6}, lmp=LMP)
+    proc = subprocess.run(command, cwd=REPO_ROOT, capture_output=True, text=True, timeout=60,
+                          env=subprocess_env(), stdin=subprocess.DEVNULL)
+    assert proc.returncode == 1
+    assert any("holds a run with different parameters" in line
+               for line in error_lines(proc.stdout + proc.stderr))
+
+
+def test_cli_analyses_a_fluid_folder_with_a_chosen_cut(equilibrium_run):
+    cli = [str(REPO_ROOT / "bin" / "lucy-kappa"), "analyse", str(equilibrium_run), "--no-write"]
+    proc = subprocess.run(cli + ["--t-cut", "0.5"], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert "Green-Kubo: eta = " in proc.stdout and "(t_cut 0.5;" in proc.stdout
+    proc = subprocess.run(cli + ["--exclude", "2"], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert "--exclude is for the strips" in proc.stderr and "Traceback" not in proc.stderr
