@@ -101,8 +101,10 @@ def summarise(results, main_L):
                                for r in at_T if r["method"] == "nemd"]
         entry["green_kubo"] = {
             str(L): {
-                **{k: r[k] for k in ("eta", "eta_err", "eta_t_cut", "kappa", "kappa_err",
-                                     "kappa_t_cut", "T_mean", "production_time", "t_max")},
+                **{k: r[k] for k in ("eta", "eta_err", "eta_t_cut", "eta_cut_shift",
+                                     "eta_plateau_reached", "kappa", "kappa_err",
+                                     "kappa_t_cut", "kappa_cut_shift", "kappa_plateau_reached",
+                                     "T_mean", "production_time", "t_max", "wall_seconds")},
                 "at_fixed_times": {f"{t:g}": {"eta": integral_at(r, "eta", t),
                                               "kappa": integral_at(r, "kappa", t)}
                                    for t in FIXED_TIMES},

@@ -15,9 +15,11 @@ independent segments; each gives its own running integral and the error is the
 spread of the segments (Student-t for their number), so the error of the
 integral at every t_cut is measured, not modelled.
 
-Nonequilibrium (shear_rate > 0, fix deform + fix nvt/sllod): eta(rate) =
--<P_xy> / rate with P_xy from the peculiar (streaming-free) velocities, and
-its block-averaging error.
+Nonequilibrium (shear_rate > 0, fix deform with Lees-Edwards boundaries):
+eta(rate) = -<P_xy> / rate with P_xy from the peculiar (streaming-free)
+velocities, and its block-averaging error.  The heat balance (thermostat heat
+over viscous heat) checks that the dynamics dissipate what the measured
+stress says they should.
 """
 
 import json
@@ -33,6 +35,7 @@ ENERGY_COLUMNS = ("step", "etotal", "temp", "E_thermostat")
 SEGMENTS = 20          # Green-Kubo: independent pieces of the production run
 MIN_SEGMENTS = 4
 MAX_DRIFT_PER_ATOM = 0.01  # |change of the conserved energy| / (atoms * T) over the run
+MAX_HEAT_IMBALANCE = 0.1   # |thermostat heat / viscous heat - 1| in a sheared run
 
 
 def autocorrelation(x, max_lag):
@@ -152,6 +155,17 @@ def sheared_viscosity(series, p, production):
             "normal_stress_difference": float(-2.0 * series["nxy"][production].mean())}
 
 
+def heat_balance(energy, p, production_start, mean_pxy):
+    """Heat the thermostat removes per time unit over the viscous heating -<P_xy> rate A.
+
+    In a steady shear flow the two are equal; E_thermostat is the thermostat's cumulative
+    energy, fitted against time over the production run.
+    """
+    keep = energy["step"] > production_start
+    slope = np.polyfit(energy["step"][keep] * p["dt"], energy["E_thermostat"][keep], 1)[0]
+    return float(slope / (-mean_pxy * p["shear_rate"] * p["L"] ** 2))
+
+
 def energy_drift(energy, p, production_start):
     """Change of the total energy per atom over an NVE production run, in units of T."""
     keep = energy["step"] > production_start
@@ -173,7 +187,8 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
         raise records.RecordError(f"only {production.sum()} production samples: run longer")
     warnings_later = []
     result = {"deck": "fluid", "T": p["T"], "L": p["L"], "h": p["h"], "dt": p["dt"],
-              "shear_rate": p["shear_rate"], "atoms": d["atoms"],
+              "shear_rate": p["shear_rate"], "shear_dynamics": p["shear_dynamics"],
+              "atoms": d["atoms"],
               "production_time": float(production.sum() * p["sample"] * p["dt"])}
     if p["shear_rate"] > 0:
         result["method"] = "nemd"
@@ -190,7 +205,15 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
                     f"{result[f'{name}_t_cut']:g}, half the longest lag: {name} is a lower "
                     "bound (run longer, or give t_max / t_cut)")
     warnings = list(fluid_params.warnings(p)) + warnings_later
-    if result["method"] == "green-kubo":  # sheared runs take up the work of the shear
+    if result["method"] == "nemd":
+        balance = heat_balance(energy, p, d["equilsteps"], -result["eta"] * p["shear_rate"])
+        result["heat_balance"] = balance
+        if abs(balance - 1) > MAX_HEAT_IMBALANCE:
+            warnings.append(f"the thermostat removes {balance:.3g} times the viscous heat "
+                            "-<P_xy> rate A: the equations of motion do not produce the "
+                            "imposed shear flow's dissipation, and eta is not the fluid's "
+                            "(docs/transport.md)")
+    else:  # sheared runs take up the work of the shear
         drift = energy_drift(energy, p, d["equilsteps"])
         result["energy_drift_per_atom"] = drift
         if abs(drift) > MAX_DRIFT_PER_ATOM:
@@ -233,7 +256,8 @@ def summary_line(result):
     head = f"L={result['L']} T={result['T']:g} (measured {result['T_mean']:.4g})"
     if result["method"] == "nemd":
         return (f"eta = {result['eta']:.4g} +/- {result['eta_err']:.2g} at shear rate "
-                f"{result['shear_rate']:g} (SLLOD), {head}, {result['production_time']:g} "
+                f"{result['shear_rate']:g} ({result['shear_dynamics']}; heat balance "
+                f"{result['heat_balance']:.3f}), {head}, {result['production_time']:g} "
                 "time units")
     parts = [f"{name} = {result[name]:.4g} +/- {result[f'{name}_err']:.2g} (t_cut "
              f"{result[f'{name}_t_cut']:.3g}; {result[f'{name}_cut_shift']:+.2g} more by 2 t_cut)"

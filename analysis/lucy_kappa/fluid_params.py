@@ -2,8 +2,10 @@
 
 shear_rate = 0: thermostatted equilibration (fix temp/rescale), then plain NVE; the deck
 records the stress and heat-flux series for Green-Kubo integrals.
-shear_rate > 0: planar Couette flow by fix deform (xy erate, remap v) with fix nvt/sllod
-throughout; the mean shear stress gives eta(shear_rate) = -<P_xy> / shear_rate.
+shear_rate > 0: planar Couette flow by fix deform (xy erate, remap v) throughout, with
+Newton's equations and fix temp/rescale on the velocities relative to the flow
+(shear_dynamics newton) or with fix nvt/sllod (sllod); the mean shear stress gives
+eta(shear_rate) = -<P_xy> / shear_rate.
 """
 
 import math
@@ -18,6 +20,7 @@ DEFAULTS = {
     "h": (float, 3.0),
     "dt": (float, 0.02),
     "shear_rate": (float, 0.0),
+    "shear_dynamics": (str, "newton"),
     "tdamp": (float, 2.0),
     "equil": (float, 200.0),
     "run": (float, 2000.0),
@@ -28,6 +31,8 @@ DEFAULTS = {
     "out": (str, None),
 }
 RESUMABLE_CHANGES = ("run",)
+SHEAR_DYNAMICS = {"newton": "fix nve + fix temp/rescale on temp/deform",
+                  "sllod": "fix nvt/sllod"}
 MIN_PRODUCTION_BLOCKS = 8
 BYTES_PER_ATOM = 1000
 # the tilt of a sheared box reaches half its length before fix deform flips it; the
@@ -49,8 +54,11 @@ def validate(p):
     require(p["dt"] > 0, f"dt must be > 0, got {p['dt']}")
     require(p["shear_rate"] >= 0, f"shear_rate must be >= 0 (0 = equilibrium), got "
                                   f"{p['shear_rate']}")
+    require(p["shear_dynamics"] in SHEAR_DYNAMICS,
+            f"shear_dynamics must be newton ({SHEAR_DYNAMICS['newton']}) or sllod "
+            f"({SHEAR_DYNAMICS['sllod']}), got '{p['shear_dynamics']}'")
     require(p["tdamp"] > 0, f"tdamp (thermostat damping time) must be > 0, got {p['tdamp']}")
-    require(p["shear_rate"] == 0 or p["tdamp"] >= 10 * p["dt"],
+    require(p["shear_dynamics"] != "sllod" or p["tdamp"] >= 10 * p["dt"],
             f"tdamp = {p['tdamp']} is {p['tdamp'] / p['dt']:.2g} timesteps: fix nvt/sllod "
             "needs at least 10 (LAMMPS recommends about 100)")
     require(p["equil"] >= 0, f"equil must be >= 0, got {p['equil']}")
