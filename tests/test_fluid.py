@@ -90,7 +90,8 @@ def test_running_integrals_refuse_too_short_series():
 
 def test_nemd_viscosity_from_a_synthetic_stress_series():
     rng = np.random.default_rng(3)
-    p = fluid_params.parse("T=0.07 L=36 h=3 dt=0.02 shear_rate=0.01 tdamp=2 equil=0 "
+    p = fluid_params.parse("T=0.07 L=36 h=3 dt=0.02 shear_rate=0.01 shear_dynamics=newton "
+                           "tdamp=2 equil=0 "
                            "run=100 seed=1 sample=5 block=10 restart_every=100 out=x")
     n = 4000
     series = {"pxy": -0.006 + 0.001 * ar1(rng, n, 0.9, 1.0, 1)[:, 0],
@@ -164,13 +165,28 @@ def test_sheared_run_gives_a_positive_viscosity_at_the_set_temperature(tmp_path)
     assert result["T_mean"] == pytest.approx(0.07, rel=0.03)
     assert result["eta"] > 3 * result["eta_err"] > 0
     assert "eta = " in output
+    # Newton's equations with Lees-Edwards boundaries dissipate exactly the viscous heat
+    assert result["heat_balance"] == pytest.approx(1.0, abs=0.1)
+    assert not result["warnings"]
+
+
+def test_sllod_of_this_lammps_is_caught_removing_twice_the_viscous_heat(tmp_path):
+    out = tmp_path / "sllod"
+    code, output = run_deck(out, **dict(SMALL, L=12, shear_rate=0.02, run=300,
+                                        shear_dynamics="sllod"))
+    assert code == 0, output
+    result = transport_json(out)
+    assert result["heat_balance"] == pytest.approx(2.0, abs=0.2)
+    assert any("times the viscous heat" in w for w in result["warnings"])
 
 
 @pytest.mark.parametrize("words, expected", [
     (["-var", "L", "6"], "box side L = 6 is below 6.6"),
     (["-var", "L", "7", "-var", "shear_rate", "0.01"], "x sqrt(1.25) for the tilted box"),
     (["-var", "shear_rate", "-0.01"], "shear_rate must be >= 0"),
-    (["-var", "tdamp", "0.1", "-var", "shear_rate", "0.01"], "fix nvt/sllod needs at least 10"),
+    (["-var", "tdamp", "0.1", "-var", "shear_rate", "0.01", "-var", "shear_dynamics", "sllod"],
+     "fix nvt/sllod needs at least 10"),
+    (["-var", "shear_dynamics", "SLLOD"], "shear_dynamics must be newton"),
     (["-var", "T", "0"], "T (temperature) must be > 0"),
     (["-var", "dt", "2"], "more than h / 10"),
     (["-var", "sample", "7"], "sample (7) must divide the 500 steps of a block"),
