@@ -6,7 +6,8 @@
 Reads the finished inputs/fluid.in folders under --root (reproduce/transport.sh makes them)
 and results/table1.csv (the strips' kappa), writes results/transport_runs.csv (one row per
 run), results/transport.json (extrapolations, Green-Kubo integrals at fixed times, Prandtl
-numbers), results/transport_green_kubo.png and results/viscosity_sllod.png.
+numbers), results/transport.md (the tables), results/transport_green_kubo.png and
+results/viscosity_shear.png.
 """
 
 import argparse
@@ -23,8 +24,9 @@ from lucy_kappa import fluid  # noqa: E402
 from lucy_kappa.deck import read_meta  # noqa: E402
 from lucy_kappa.stats import weighted_line_fit  # noqa: E402
 
-COLUMNS = ("T", "L", "method", "shear_rate", "run", "dt", "T_mean", "eta", "eta_err",
-           "eta_t_cut", "kappa", "kappa_err", "kappa_t_cut", "wall_seconds", "folder")
+COLUMNS = ("T", "L", "method", "shear_rate", "shear_dynamics", "run", "dt", "T_mean", "eta",
+           "eta_err", "eta_t_cut", "heat_balance", "kappa", "kappa_err", "kappa_t_cut",
+           "wall_seconds", "folder")
 FIXED_TIMES = (10.0, 30.0, 100.0, 300.0)   # Green-Kubo integrals reported at these cuts
 KINETIC_THEORY_PRANDTL = 0.25
 PAPER_ETA = {0.07: 0.6, 0.54: 12.0}
@@ -43,7 +45,8 @@ def finished_runs(root):
                                else folder)
         result["run"] = meta["params"]["run"]
         results.append(result)
-    return sorted(results, key=lambda r: (r["T"], r["method"], r["L"], r["shear_rate"]))
+    return sorted(results, key=lambda r: (r["T"], r["method"], r["shear_dynamics"], r["L"],
+                                          r["shear_rate"]))
 
 
 def integral_at(result, name, t):
@@ -54,6 +57,16 @@ def integral_at(result, name, t):
         return None
     i = int(np.argmin(abs(times - t)))
     return curve["integral"][i], curve["integral_err"][i]
+
+
+def correlation_length(result):
+    """Heat-flux correlation time tau = kappa / (its integrand at t = 0), and the distance
+    tau sqrt(pi T / 2) a particle of mean 2d speed covers in it: a mean free path of heat."""
+    integrand_at_zero = result["kappa_curve"]["acf"][0] / (result["L"] ** 2
+                                                         * result["T_mean"] ** 2)
+    tau = result["kappa"] / integrand_at_zero
+    return {"heat_flux_correlation_time": tau,
+            "heat_mean_free_path": tau * np.sqrt(np.pi * result["T_mean"] / 2.0)}
 
 
 def extrapolate(rows):
@@ -86,25 +99,29 @@ def strip_kappa(T, N=36):
     return None
 
 
-def summarise(results, main_L):
+def summarise(results, main_L, max_rate):
     summary = {}
     for T in sorted({r["T"] for r in results}):
         at_T = [r for r in results if r["T"] == T]
-        sheared = [r for r in at_T if r["method"] == "nemd" and r["L"] == main_L]
         gk = {r["L"]: r for r in at_T if r["method"] == "green-kubo"}
         entry = {"L": main_L, "paper_eta": PAPER_ETA.get(T)}
-        if len(sheared) >= 3:
-            entry["sllod"] = {"points": [{k: r[k] for k in ("shear_rate", "eta", "eta_err",
-                                                            "T_mean")} for r in sheared],
-                              "fits": extrapolate(sheared)}
-        entry["sllod_size"] = [{k: r[k] for k in ("L", "shear_rate", "eta", "eta_err")}
-                               for r in at_T if r["method"] == "nemd"]
+        for dynamics in ("newton", "sllod"):
+            runs = [r for r in at_T if r["method"] == "nemd" and r["shear_dynamics"] == dynamics]
+            if not runs:
+                continue
+            main = [r for r in runs if r["L"] == main_L and r["shear_rate"] <= max_rate]
+            entry[f"shear_{dynamics}"] = {
+                "points": [{k: r[k] for k in ("L", "shear_rate", "eta", "eta_err", "T_mean",
+                                              "heat_balance", "wall_seconds")} for r in runs],
+                "fit_max_rate": max_rate,
+                "fits": extrapolate(main) if len(main) >= 3 else None}
         entry["green_kubo"] = {
             str(L): {
                 **{k: r[k] for k in ("eta", "eta_err", "eta_t_cut", "eta_cut_shift",
                                      "eta_plateau_reached", "kappa", "kappa_err",
                                      "kappa_t_cut", "kappa_cut_shift", "kappa_plateau_reached",
                                      "T_mean", "production_time", "t_max", "wall_seconds")},
+                **correlation_length(r),
                 "at_fixed_times": {f"{t:g}": {"eta": integral_at(r, "eta", t),
                                               "kappa": integral_at(r, "kappa", t)}
                                    for t in FIXED_TIMES},
@@ -114,9 +131,10 @@ def summarise(results, main_L):
             g = gk[main_L]
             prandtl["eta_gk_over_kappa_gk"] = ratio(g["eta"], g["eta_err"],
                                                     g["kappa"], g["kappa_err"])
-            if "sllod" in entry:
-                fit = entry["sllod"]["fits"]["linear"]
-                prandtl["eta_sllod_over_kappa_gk"] = ratio(fit["eta0"], fit["eta0_err"],
+            fits = entry.get("shear_newton", {}).get("fits")
+            if fits:
+                fit = fits["linear"]
+                prandtl["eta_shear_over_kappa_gk"] = ratio(fit["eta0"], fit["eta0_err"],
                                                            g["kappa"], g["kappa_err"])
         strips = strip_kappa(T)
         if strips and main_L in gk:
@@ -173,15 +191,22 @@ def figures(results, summary, gk_path, sllod_path):
                              squeeze=False)
     for ax, T in zip(axes[0], temperatures):
         entry = summary[f"{T:g}"]
-        for L in sorted({r["L"] for r in results if r["T"] == T and r["method"] == "nemd"}):
-            pts = [r for r in results if r["T"] == T and r["method"] == "nemd" and r["L"] == L]
-            ax.errorbar([r["shear_rate"] for r in pts], [r["eta"] for r in pts],
-                        yerr=[r["eta_err"] for r in pts], fmt="o", capsize=3,
-                        label=f"SLLOD, L = {L}")
-        if "sllod" in entry:
-            rates = np.linspace(0, max(p["shear_rate"] for p in entry["sllod"]["points"]), 100)
+        for dynamics, marker in (("newton", "o"), ("sllod", "^")):
+            shear = entry.get(f"shear_{dynamics}")
+            if not shear:
+                continue
+            for L in sorted({p["L"] for p in shear["points"]}):
+                pts = [p for p in shear["points"] if p["L"] == L]
+                ax.errorbar([p["shear_rate"] for p in pts], [p["eta"] for p in pts],
+                            yerr=[p["eta_err"] for p in pts], fmt=marker, capsize=3,
+                            mfc="none" if dynamics == "sllod" else None,
+                            label=f"{'fix nvt/sllod' if dynamics == 'sllod' else 'Lees-Edwards'}"
+                                  f", L = {L}")
+        fits = entry.get("shear_newton", {}).get("fits")
+        if fits:
+            rates = np.linspace(0, entry["shear_newton"]["fit_max_rate"], 100)
             for name, x, style in (("linear", rates, "C3-"), ("sqrt", np.sqrt(rates), "C2--")):
-                f = entry["sllod"]["fits"][name]
+                f = fits[name]
                 ax.plot(rates, f["eta0"] + f["slope"] * x, style,
                         label=f"{name}: eta0 = {f['eta0']:.3g} +/- {f['eta0_err']:.2g} "
                               f"(chi2 {f['chi2']:.1f}/{f['dof']})")
@@ -198,20 +223,68 @@ def figures(results, summary, gk_path, sllod_path):
     fig.savefig(sllod_path, dpi=130)
 
 
+def _pm(value, error, digits=3):
+    return f"{value:.{digits}g} +/- {error:.2g}"
+
+
+def markdown(results, summary):
+    """results/transport.md: the tables docs/transport.md discusses."""
+    lines = ["# Transport coefficients of the periodic Lucy fluid (reproduce/transport_report.py)",
+             "", "## Runs", "",
+             "| T | L | method | shear rate | run | T measured | eta | kappa (Green-Kubo) "
+             "| heat balance | wall s |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in results:
+        method = "Green-Kubo" if r["method"] == "green-kubo" else (
+            "fix nvt/sllod" if r["shear_dynamics"] == "sllod" else "Lees-Edwards, Newton")
+        eta = _pm(r["eta"], r["eta_err"])
+        kappa = ""
+        if r["method"] == "green-kubo":
+            eta += f" (t_cut {r['eta_t_cut']:.3g}, {r['eta_cut_shift']:+.2g} by 2 t_cut)"
+            kappa = (f"{_pm(r['kappa'], r['kappa_err'])} (t_cut {r['kappa_t_cut']:.3g}, "
+                     f"{r['kappa_cut_shift']:+.2g} by 2 t_cut)")
+        balance = f"{r['heat_balance']:.3f}" if r["method"] == "nemd" else ""
+        rate = f"{r['shear_rate']:g}" if r["method"] == "nemd" else "0"
+        lines.append(f"| {r['T']:g} | {r['L']} | {method} | {rate} | {r['run']:g} | "
+                     f"{r['T_mean']:.4g} | {eta} | {kappa} | {balance} | "
+                     f"{r['wall_seconds']:.0f} |")
+    lines += ["", "## Summary", "",
+              "| T | eta Green-Kubo (L) | eta Lees-Edwards, rate -> 0 (linear / sqrt fit) "
+              "| paper's eta | kappa Green-Kubo (L) | Pr = eta/kappa (Green-Kubo, L) |",
+              "|---|---|---|---|---|---|"]
+    for T, entry in summary.items():
+        gk = entry["green_kubo"]
+        eta_gk = "; ".join(f"{_pm(g['eta'], g['eta_err'])} ({L})" for L, g in gk.items())
+        kappa_gk = "; ".join(f"{_pm(g['kappa'], g['kappa_err'])} ({L})" for L, g in gk.items())
+        fits = entry.get("shear_newton", {}).get("fits")
+        shear = " / ".join(f"{_pm(f['eta0'], f['eta0_err'])} (chi2 {f['chi2']:.1f}/{f['dof']})"
+                           for f in fits.values()) if fits else ""
+        pr = "; ".join(f"{_pm(*ratio(g['eta'], g['eta_err'], g['kappa'], g['kappa_err']), 2)} "
+                       f"({L})" for L, g in gk.items())
+        lines.append(f"| {T} | {eta_gk} | {shear} | {entry['paper_eta']} | {kappa_gk} | {pr} |")
+    total = sum(r["wall_seconds"] or 0 for r in results)
+    lines += ["", f"Compute: {total / 3600:.2f} core-hours in {len(results)} runs "
+              "(wall seconds of single-rank runs, two at a time)."]
+    return "\n".join(lines) + "\n"
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--root", default=str(REPO / "runs" / "transport"))
     parser.add_argument("--L", type=int, default=36, help="box of the main runs")
     parser.add_argument("--out", default=str(REPO / "results"))
+    parser.add_argument("--max-rate", type=float, default=0.01,
+                        help="largest shear rate in the fits to zero rate (the response is "
+                             "nonlinear above it)")
     args = parser.parse_args()
     results = finished_runs(args.root)
     if not results:
         raise SystemExit(f"no finished inputs/fluid.in runs under {args.root}")
     out = Path(args.out)
     write_runs(results, out / "transport_runs.csv")
-    summary = summarise(results, args.L)
+    summary = summarise(results, args.L, args.max_rate)
     (out / "transport.json").write_text(json.dumps(summary, indent=1) + "\n")
-    figures(results, summary, out / "transport_green_kubo.png", out / "viscosity_sllod.png")
+    (out / "transport.md").write_text(markdown(results, summary))
+    figures(results, summary, out / "transport_green_kubo.png", out / "viscosity_shear.png")
     print(json.dumps(summary, indent=1))
 
 
