@@ -10,8 +10,9 @@ eta(shear_rate) = -<P_xy> / shear_rate.
 
 import math
 
-from .params import (MAX_INT, MAX_MEMORY_BYTES, MAX_STEP_FRACTION, MAX_STEPS, SKIN,
-                     ParameterError, neighbours_per_atom, parse_assignments, require)
+from .params import (BYTES_PER_ATOM, BYTES_PER_NEIGHBOUR, MAX_MEMORY_BYTES, MAX_STEP_FRACTION,
+                     MIN_PRODUCTION_BLOCKS, SKIN, neighbours_per_atom, parse_assignments, require,
+                     require_step_intervals)
 
 # name -> (type, default); defaults match inputs/fluid.in
 DEFAULTS = {
@@ -33,8 +34,6 @@ DEFAULTS = {
 RESUMABLE_CHANGES = ("run",)
 SHEAR_DYNAMICS = {"newton": "fix nve + fix temp/rescale on temp/deform",
                   "sllod": "fix nvt/sllod"}
-MIN_PRODUCTION_BLOCKS = 8
-BYTES_PER_ATOM = 1000
 # the tilt of a sheared box reaches half its length before fix deform flips it; the
 # distance between the box's x faces is then L / sqrt(1.25)
 MAX_TILT_STRETCH = math.sqrt(1.25)
@@ -74,24 +73,11 @@ def validate(p):
             f"box side L = {p['L']} is below {reach:.3g} = 2 (h + skin)"
             f"{' x sqrt(1.25) for the tilted box' if p['shear_rate'] > 0 else ''}: a particle "
             "would interact with several images of one partner")
-    memory = p["L"] ** 2 * (BYTES_PER_ATOM + 4 * neighbours_per_atom(p["h"]))
+    memory = p["L"] ** 2 * (BYTES_PER_ATOM + BYTES_PER_NEIGHBOUR * neighbours_per_atom(p["h"]))
     require(memory <= MAX_MEMORY_BYTES,
             f"L = {p['L']} with h = {p['h']} would need about {memory / 2**30:.3g} GiB; the "
             f"limit is {MAX_MEMORY_BYTES / 2**30:g} GiB")
-    blocksteps = p["block"] / p["dt"]
-    require(p["block"] > 0 and abs(blocksteps - round(blocksteps)) < 1e-6 * blocksteps,
-            f"block ({p['block']}) must be a positive whole number of timesteps dt = {p['dt']}")
-    require(round(blocksteps) <= MAX_INT,
-            f"block / dt = {blocksteps:.3g} steps is more than LAMMPS's largest step interval "
-            f"{MAX_INT}")
-    require(round(blocksteps) % p["sample"] == 0,
-            f"sample ({p['sample']}) must divide the {round(blocksteps)} steps of a block")
-    require(p["restart_every"] >= p["block"],
-            f"restart_every ({p['restart_every']}) must be at least one block ({p['block']})")
-    require(round(p["restart_every"] / p["block"]) * round(blocksteps) <= MAX_INT,
-            f"restart_every / dt = {p['restart_every'] / p['dt']:.3g} steps is more than "
-            f"LAMMPS's largest step interval {MAX_INT}")
-    require((p["equil"] + p["run"]) / p["dt"] < MAX_STEPS, "equil + run is too many steps")
+    require_step_intervals(p)
     # 5-sigma particles crossing a tenth of the kernel range in one step
     require(5.0 * math.sqrt(p["T"]) * p["dt"] < 0.1 * p["h"],
             f"T = {p['T']:.3g} with dt = {p['dt']}: a thermal particle (5 sigma) would move "

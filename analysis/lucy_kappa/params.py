@@ -151,20 +151,7 @@ def validate(p):
                  f"{p['binwidth']} in a strip of length N = {p['N']}; the straight-line fit "
                  "needs at least 2")
     require(bool(p["out"]), "out (output folder) must not be empty")
-    blocksteps = p["block"] / p["dt"]
-    require(p["block"] > 0 and abs(blocksteps - round(blocksteps)) < 1e-6 * blocksteps,
-             f"block ({p['block']}) must be a positive whole number of timesteps dt = {p['dt']}")
-    require(round(blocksteps) <= MAX_INT,
-             f"block / dt = {blocksteps:.3g} steps is more than LAMMPS's largest step "
-             f"interval {MAX_INT}")
-    require(round(blocksteps) % p["sample"] == 0,
-             f"sample ({p['sample']}) must divide the {round(blocksteps)} steps of a block")
-    require(p["restart_every"] >= p["block"],
-             f"restart_every ({p['restart_every']}) must be at least one block ({p['block']})")
-    require((p["equil"] + p["run"]) / p["dt"] < MAX_STEPS, "equil + run is too many steps")
-    require(round(p["restart_every"] / p["block"]) * round(blocksteps) <= MAX_INT,
-             f"restart_every / dt = {p['restart_every'] / p['dt']:.3g} steps is more than "
-             f"LAMMPS's largest step interval {MAX_INT}")
+    require_step_intervals(p)
     require(p["dump_every"] <= MAX_INT,
              f"dump_every must be at most {MAX_INT} steps, got {p['dump_every']}")
     require(not any(c.isspace() for c in p["out"]),
@@ -189,6 +176,27 @@ def validate(p):
              f"{ghost_atoms(p):.3g} ghost atoms within h + skin of the box, about "
              f"{neighbours_per_atom(p['h']):.3g} neighbours each); the limit is "
              f"{MAX_MEMORY_BYTES / 2**30:g} GiB")
+
+
+def require_step_intervals(p):
+    """Check block, sample, restart_every, equil and run against dt and LAMMPS's int limits.
+
+    Shared by the decks' validators; p needs dt, block, sample, restart_every, equil, run.
+    """
+    blocksteps = p["block"] / p["dt"]
+    require(p["block"] > 0 and abs(blocksteps - round(blocksteps)) < 1e-6 * blocksteps,
+            f"block ({p['block']}) must be a positive whole number of timesteps dt = {p['dt']}")
+    require(round(blocksteps) <= MAX_INT,
+            f"block / dt = {blocksteps:.3g} steps is more than LAMMPS's largest step "
+            f"interval {MAX_INT}")
+    require(round(blocksteps) % p["sample"] == 0,
+            f"sample ({p['sample']}) must divide the {round(blocksteps)} steps of a block")
+    require(p["restart_every"] >= p["block"],
+            f"restart_every ({p['restart_every']}) must be at least one block ({p['block']})")
+    require((p["equil"] + p["run"]) / p["dt"] < MAX_STEPS, "equil + run is too many steps")
+    require(round(p["restart_every"] / p["block"]) * round(blocksteps) <= MAX_INT,
+            f"restart_every / dt = {p['restart_every'] / p['dt']:.3g} steps is more than "
+            f"LAMMPS's largest step interval {MAX_INT}")
 
 
 def fit_bins(N, binwidth, exclude):
