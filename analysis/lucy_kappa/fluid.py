@@ -28,7 +28,6 @@ from pathlib import Path
 import numpy as np
 
 from . import fluid_params, records, stats
-from .deck import read_meta
 
 SERIES_COLUMNS = ("step", "pxy", "nxy", "Jx", "Jy", "Jconv_x", "Jconv_y", "temp")
 ENERGY_COLUMNS = ("step", "etotal", "temp", "E_thermostat")
@@ -185,7 +184,7 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
     production = series["step"] > d["equilsteps"]
     if production.sum() < MIN_SEGMENTS * 10:
         raise records.RecordError(f"only {production.sum()} production samples: run longer")
-    warnings_later = []
+    warnings = list(fluid_params.warnings(p))
     result = {"deck": "fluid", "T": p["T"], "L": p["L"], "h": p["h"], "dt": p["dt"],
               "shear_rate": p["shear_rate"], "shear_dynamics": p["shear_dynamics"],
               "atoms": d["atoms"],
@@ -193,19 +192,6 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
     if p["shear_rate"] > 0:
         result["method"] = "nemd"
         result.update(sheared_viscosity(series, p, production))
-    else:
-        result["method"] = "green-kubo"
-        if t_max is None:
-            t_max = 0.2 * result["production_time"] / SEGMENTS
-        result.update(green_kubo(series, p, production, t_max, t_cut))
-        for name in ("eta", "kappa"):
-            if result[f"{name}_plateau_reached"] is False:
-                warnings_later.append(
-                    f"the Green-Kubo integral of {name} still rises at t = "
-                    f"{result[f'{name}_t_cut']:g}, half the longest lag: {name} is a lower "
-                    "bound (run longer, or give t_max / t_cut)")
-    warnings = list(fluid_params.warnings(p)) + warnings_later
-    if result["method"] == "nemd":
         balance = heat_balance(energy, p, d["equilsteps"], -result["eta"] * p["shear_rate"])
         result["heat_balance"] = balance
         if abs(balance - 1) > MAX_HEAT_IMBALANCE:
@@ -213,7 +199,18 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
                             "-<P_xy> rate A: the equations of motion do not produce the "
                             "imposed shear flow's dissipation, and eta is not the fluid's "
                             "(docs/transport.md)")
-    else:  # sheared runs take up the work of the shear
+    else:
+        result["method"] = "green-kubo"
+        if t_max is None:
+            t_max = 0.2 * result["production_time"] / SEGMENTS
+        result.update(green_kubo(series, p, production, t_max, t_cut))
+        for name in ("eta", "kappa"):
+            if result[f"{name}_plateau_reached"] is False:
+                warnings.append(
+                    f"the Green-Kubo integral of {name} still rises at t = "
+                    f"{result[f'{name}_t_cut']:g}, half the longest lag: {name} is a lower "
+                    "bound (run longer, or give t_max / t_cut)")
+        # only NVE conserves energy: sheared runs take up the work of the shear
         drift = energy_drift(energy, p, d["equilsteps"])
         result["energy_drift_per_atom"] = drift
         if abs(drift) > MAX_DRIFT_PER_ATOM:
@@ -228,12 +225,7 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
 
 def load_folder(folder):
     """(series, energy, p, meta) of an inputs/fluid.in output folder."""
-    meta = read_meta(folder)
-    if meta.get("deck") != "fluid" or "params" not in meta:
-        raise records.RecordError(f"{folder}: not an output folder of inputs/fluid.in "
-                                  "(meta.json has no deck = fluid)")
-    names = fluid_params.DEFAULTS
-    p = fluid_params.parse(" ".join(f"{n}={meta['params'][n]}" for n in names))
+    p, meta = records.read_params(folder, fluid_params, "inputs/fluid.in", deck="fluid")
     d = fluid_params.derived(p)
     series = records.read_series(folder, "series", SERIES_COLUMNS, p["sample"])
     energy = records.read_series(folder, "energy", ENERGY_COLUMNS, d["blocksteps"])

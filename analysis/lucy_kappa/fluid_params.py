@@ -11,8 +11,8 @@ eta(shear_rate) = -<P_xy> / shear_rate.
 import math
 
 from .params import (BYTES_PER_ATOM, BYTES_PER_NEIGHBOUR, MAX_MEMORY_BYTES, MAX_STEP_FRACTION,
-                     MIN_PRODUCTION_BLOCKS, SKIN, neighbours_per_atom, parse_assignments, require,
-                     require_step_intervals)
+                     MIN_PRODUCTION_BLOCKS, SKIN, ParameterError, neighbours_per_atom,
+                     parse_assignments, require, require_step_intervals)
 
 # name -> (type, default); defaults match inputs/fluid.in
 DEFAULTS = {

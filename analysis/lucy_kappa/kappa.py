@@ -323,27 +323,7 @@ def analyse(flux, energy, profile, p, exclude=None):
 
 def load_folder(folder):
     """(flux, energy, profile, params) of an output folder of inputs/kappa.in."""
-    folder = Path(folder)
-    meta_path = folder / "meta.json"
-    if not meta_path.is_file():
-        raise records.RecordError(f"{folder}: no meta.json (not an output folder of inputs/kappa.in?)")
-    try:
-        meta = json.loads(meta_path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise records.RecordError(f"{meta_path}: not valid JSON ({error})") from None
-    if not isinstance(meta, dict) or not isinstance(meta.get("params"), dict):
-        raise records.RecordError(f"{meta_path}: no 'params' object (not written by "
-                                  "inputs/kappa.in?)")
-    # the parameters go through the deck's own validation, so that a damaged or edited
-    # meta.json is reported here and not as a wrong number or a traceback later
-    names = deck_params.DEFAULTS
-    missing = [n for n in names if n not in meta["params"]]
-    if missing:
-        raise records.RecordError(f"{meta_path}: params lack {', '.join(missing)}")
-    try:
-        p = deck_params.parse(" ".join(f"{n}={meta['params'][n]}" for n in names))
-    except deck_params.ParameterError as error:
-        raise records.RecordError(f"{meta_path}: {error}") from None
+    p, meta = records.read_params(folder, deck_params, "inputs/kappa.in")
     p["derived"] = deck_params.derived(p)
     blocksteps = p["derived"]["blocksteps"]
     flux = records.read_series(folder, "flux", records.FLUX_COLUMNS, blocksteps)

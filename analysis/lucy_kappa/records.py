@@ -20,6 +20,7 @@ with the rest of the superseded records; in the newest segment it is an
 error naming the file.
 """
 
+import json
 import math
 import re
 from dataclasses import dataclass
@@ -231,3 +232,36 @@ def latest_record_step(folder):
                 if tokens and tokens[0].isdigit():
                     latest = max(latest, int(tokens[0]))
     return latest
+
+
+def read_params(folder, spec, deck_name, deck=None):
+    """(params, meta) of an output folder: meta.json, its params validated by spec.parse.
+
+    spec: the deck's parameter module (params or fluid_params); deck_name names the deck
+    in messages; deck: the 'deck' entry meta.json must hold, if given.  A missing,
+    damaged or foreign meta.json, or parameters the deck would refuse, raise
+    RecordError naming the file, so that they are reported here and not as a wrong
+    number or a traceback later.
+    """
+    folder = Path(folder)
+    meta_path = folder / "meta.json"
+    if not meta_path.is_file():
+        raise RecordError(f"{folder}: no meta.json (not an output folder of {deck_name}?)")
+    try:
+        meta = json.loads(meta_path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        raise RecordError(f"{meta_path}: not valid JSON ({error})") from None
+    if not isinstance(meta, dict) or not isinstance(meta.get("params"), dict):
+        raise RecordError(f"{meta_path}: no 'params' object (not written by {deck_name}?)")
+    if deck is not None and meta.get("deck") != deck:
+        raise RecordError(f"{folder}: not an output folder of {deck_name} (meta.json has no "
+                          f"deck = {deck})")
+    names = spec.DEFAULTS
+    missing = [n for n in names if n not in meta["params"]]
+    if missing:
+        raise RecordError(f"{meta_path}: params lack {', '.join(missing)}")
+    try:
+        params = spec.parse(" ".join(f"{n}={meta['params'][n]}" for n in names))
+    except spec.ParameterError as error:
+        raise RecordError(f"{meta_path}: {error}") from None
+    return params, meta
