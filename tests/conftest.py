@@ -151,6 +151,14 @@ def run_lmp_fixture():
     return run_lmp
 
 
+def run_command(command, timeout=300):
+    """Run a command (lmp, mpirun, bin/lucy-kappa) from the repository root with the
+    launcher-free environment and no stdin; returns (returncode, stdout + stderr)."""
+    proc = subprocess.run(command, cwd=REPO_ROOT, capture_output=True, text=True,
+                          timeout=timeout, env=subprocess_env(), stdin=subprocess.DEVNULL)
+    return proc.returncode, proc.stdout + proc.stderr
+
+
 def parse_thermo(output):
     """Thermo blocks of a LAMMPS screen output: list of (header, rows as lists of floats)."""
     blocks = []

@@ -5,11 +5,10 @@ real runs (lmp subprocesses): energy conservation, resume and extension, ranks, 
 """
 
 import json
-import subprocess
 
 import numpy as np
 import pytest
-from conftest import LMP, MPIRUN, REPO_ROOT, error_lines, subprocess_env
+from conftest import LMP, MPIRUN, REPO_ROOT, error_lines, run_command
 
 from lucy_kappa import fluid, fluid_params, runner
 
@@ -19,11 +18,8 @@ SMALL = {"L": 8, "T": 0.07, "equil": 20, "run": 200, "restart_every": 50}
 
 
 def run_deck(out, np=1, timeout=300, **variables):
-    command = runner.deck_command(dict(variables, out=out), np, lmp=LMP, mpirun=MPIRUN,
-                                  deck=DECK)
-    proc = subprocess.run(command, cwd=REPO_ROOT, capture_output=True, text=True,
-                          timeout=timeout, env=subprocess_env(), stdin=subprocess.DEVNULL)
-    return proc.returncode, proc.stdout + proc.stderr
+    return run_command(runner.deck_command(dict(variables, out=out), np, lmp=LMP,
+                                           mpirun=MPIRUN, deck=DECK), timeout)
 
 
 def transport_json(out):
@@ -195,28 +191,32 @@ def test_sllod_of_this_lammps_is_caught_removing_twice_the_viscous_heat(tmp_path
 ])
 def test_bad_fluid_deck_variable_is_refused_before_the_run(tmp_path, words, expected):
     command = [LMP, "-in", str(DECK), "-log", "none", "-var", "out", str(tmp_path / "run")]
-    proc = subprocess.run(command + words, cwd=REPO_ROOT, capture_output=True, text=True,
-                          timeout=60, env=subprocess_env(), stdin=subprocess.DEVNULL)
-    output = proc.stdout + proc.stderr
-    assert proc.returncode == 1, output
+    code, output = run_command(command + words, timeout=60)
+    assert code == 1, output
     assert any(expected.replace("'", '"') in line for line in error_lines(output)), output
     assert not list(tmp_path.rglob("series.*.dat"))
 
 
 def test_folder_of_the_other_deck_is_refused(tmp_path, equilibrium_run):
     command = runner.deck_command({"out": equilibrium_run, "N": 6}, lmp=LMP)
-    proc = subprocess.run(command, cwd=REPO_ROOT, capture_output=True, text=True, timeout=60,
-                          env=subprocess_env(), stdin=subprocess.DEVNULL)
-    assert proc.returncode == 1
-    assert any("holds a run with different parameters" in line
-               for line in error_lines(proc.stdout + proc.stderr))
+    code, output = run_command(command, timeout=60)
+    assert code == 1
+    assert any("holds a run with different parameters" in line for line in error_lines(output))
 
 
 def test_cli_analyses_a_fluid_folder_with_a_chosen_cut(equilibrium_run):
     cli = [str(REPO_ROOT / "bin" / "lucy-kappa"), "analyse", str(equilibrium_run), "--no-write"]
-    proc = subprocess.run(cli + ["--t-cut", "0.5"], capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 0, proc.stderr
-    assert "Green-Kubo: eta = " in proc.stdout and "(t_cut 0.5;" in proc.stdout
-    proc = subprocess.run(cli + ["--exclude", "2"], capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 2
-    assert "--exclude is for the strips" in proc.stderr and "Traceback" not in proc.stderr
+    code, output = run_command(cli + ["--t-cut", "0.5"], timeout=60)
+    assert code == 0, output
+    assert "Green-Kubo: eta = " in output and "(t_cut 0.5;" in output
+    code, output = run_command(cli + ["--exclude", "2"], timeout=60)
+    assert code == 2
+    assert "--exclude is for the strips" in output and "Traceback" not in output
+
+
+def test_damaged_fluid_meta_is_reported_not_a_traceback(tmp_path):
+    (tmp_path / "meta.json").write_text(json.dumps({"deck": "fluid", "params": {"T": 0.07}}))
+    code, output = run_command([str(REPO_ROOT / "bin" / "lucy-kappa"), "analyse", str(tmp_path)],
+                               timeout=60)
+    assert code == 2, output
+    assert f"{tmp_path}/meta.json: params lack L, h" in output and "Traceback" not in output

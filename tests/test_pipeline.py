@@ -7,7 +7,7 @@ import subprocess
 import time
 
 import pytest
-from conftest import LMP, MPIRUN, REPO_ROOT, error_lines, subprocess_env
+from conftest import LMP, MPIRUN, REPO_ROOT, error_lines, run_command, subprocess_env
 
 from lucy_kappa import records, runner
 
@@ -26,10 +26,7 @@ def deck_command(out, np=1, screen=False, **variables):
 
 def run_deck(out, np=1, timeout=300, screen=False, **variables):
     """Run the deck to the end; return (returncode, output)."""
-    proc = subprocess.run(deck_command(out, np, screen, **variables), cwd=REPO_ROOT, capture_output=True,
-                          text=True, timeout=timeout, env=subprocess_env(),
-                          stdin=subprocess.DEVNULL)
-    return proc.returncode, proc.stdout + proc.stderr
+    return run_command(deck_command(out, np, screen, **variables), timeout)
 
 
 def kappa_json(out):
