@@ -18,10 +18,16 @@
 #include "memory.h"
 #include "neigh_list.h"
 
+#include <climits>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 using namespace LAMMPS_NS;
 
@@ -71,20 +77,28 @@ PairLucy::~PairLucy()
 ------------------------------------------------------------------------- */
 
 /* ----------------------------------------------------------------------
-   forces of the neighbors of one atom in the 2d one-type case, first pass:
-   the pair forces go to buffers instead of other atoms' f[], so the loop
-   has no scattered stores and vectorizes (gathers and sqrt).  It is
-   compiled twice, for plain x86-64 and for AVX2+FMA, and the AVX2 version
-   is chosen at run time where the CPU has it: the plugin stays portable.
+   forces between one atom i and its neighbors in the 2d one-type case:
+   adds the pair forces to f[j] for every neighbor j < jlimit (all of them
+   with newton_pair, local ones only without) and returns their sum for i.
+   Three forms, chosen at load time by what the CPU has, so that one build
+   of the plugin runs everywhere:
+   - AVX-512: one fused pass, 8 neighbors at a time with gathers and
+     scatters; a neighbor list holds each j once, so the 8 scattered lanes
+     never collide;
+   - AVX2+FMA and plain: the separations are gathered into buffers, the
+     arithmetic (sqrt included) runs on contiguous arrays, which GCC
+     vectorizes, and the forces are scattered in a last loop.
 ------------------------------------------------------------------------- */
 
 namespace {
-typedef void (*NeighborForces2d)(const double *, const int *, int, double, double, double,
-                                 double, double *, double *, double &, double &);
+typedef void (*NeighborForces2d)(const double *, double *, const int *, int, int, double,
+                                 double, double, double, double *, double *, double &,
+                                 double &);
 
 inline __attribute__((always_inline)) void neighbor_forces_2d(
-    const double *x, const int *jlist, int jnum, double xtmp, double ytmp, double hinv,
-    double fcoeff, double *__restrict fxj, double *__restrict fyj, double &fxi, double &fyi)
+    const double *x, double *f, const int *jlist, int jnum, int jlimit, double xtmp,
+    double ytmp, double hinv, double fcoeff, double *__restrict fxj, double *__restrict fyj,
+    double &fxi, double &fyi)
 {
   // gather the separations (GCC does not vectorize this strided gather) ...
   for (int jj = 0; jj < jnum; jj++) {
@@ -109,34 +123,102 @@ inline __attribute__((always_inline)) void neighbor_forces_2d(
   for (int jj = 0; jj < jnum; jj++) {
     fx += fxj[jj];
     fy += fyj[jj];
+    const int j = jlist[jj];
+    if (j < jlimit) {
+      f[3 * j] -= fxj[jj];
+      f[3 * j + 1] -= fyj[jj];
+    }
   }
   fxi += fx;
   fyi += fy;
 }
 
-void neighbor_forces_2d_generic(const double *x, const int *jlist, int jnum, double xtmp,
-                                double ytmp, double hinv, double fcoeff, double *fxj,
-                                double *fyj, double &fxi, double &fyi)
+void neighbor_forces_2d_generic(const double *x, double *f, const int *jlist, int jnum,
+                                int jlimit, double xtmp, double ytmp, double hinv,
+                                double fcoeff, double *fxj, double *fyj, double &fxi,
+                                double &fyi)
 {
-  neighbor_forces_2d(x, jlist, jnum, xtmp, ytmp, hinv, fcoeff, fxj, fyj, fxi, fyi);
+  neighbor_forces_2d(x, f, jlist, jnum, jlimit, xtmp, ytmp, hinv, fcoeff, fxj, fyj, fxi, fyi);
 }
 
+#if defined(__x86_64__)
 __attribute__((target("avx2,fma"))) void neighbor_forces_2d_avx2(
-    const double *x, const int *jlist, int jnum, double xtmp, double ytmp, double hinv,
-    double fcoeff, double *fxj, double *fyj, double &fxi, double &fyi)
+    const double *x, double *f, const int *jlist, int jnum, int jlimit, double xtmp,
+    double ytmp, double hinv, double fcoeff, double *fxj, double *fyj, double &fxi, double &fyi)
 {
-  neighbor_forces_2d(x, jlist, jnum, xtmp, ytmp, hinv, fcoeff, fxj, fyj, fxi, fyi);
+  neighbor_forces_2d(x, f, jlist, jnum, jlimit, xtmp, ytmp, hinv, fcoeff, fxj, fyj, fxi, fyi);
 }
 
-NeighborForces2d select_neighbor_forces_2d()
+// GCC 12 warns that the _mm512_undefined_pd() inside its own intrinsics is uninitialized
+// (GCC bug 105593, fixed in GCC 13)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+__attribute__((target("avx512f,avx512vl"))) void neighbor_forces_2d_avx512(
+    const double *x, double *f, const int *jlist, int jnum, int jlimit, double xtmp,
+    double ytmp, double hinv, double fcoeff, double *, double *, double &fxi, double &fyi)
 {
+  const __m512d xi = _mm512_set1_pd(xtmp);
+  const __m512d yi = _mm512_set1_pd(ytmp);
+  const __m512d vhinv = _mm512_set1_pd(hinv);
+  const __m512d vfcoeff = _mm512_set1_pd(fcoeff);
+  const __m512d one = _mm512_set1_pd(1.0);
+  const __m512d zero = _mm512_setzero_pd();
+  const __m256i vjlimit = _mm256_set1_epi32(jlimit);
+  __m512d fxsum = zero, fysum = zero;
+
+  for (int jj = 0; jj < jnum; jj += 8) {
+    const int left = jnum - jj;
+    const __mmask8 lanes = left >= 8 ? 0xFF : (__mmask8) ((1u << left) - 1u);
+    const __m256i j = _mm256_maskz_loadu_epi32(lanes, jlist + jj);
+    const __m256i j3 = _mm256_add_epi32(j, _mm256_add_epi32(j, j));
+    const __m512d delx = _mm512_sub_pd(xi, _mm512_mask_i32gather_pd(xi, lanes, j3, x, 8));
+    const __m512d dely = _mm512_sub_pd(yi, _mm512_mask_i32gather_pd(yi, lanes, j3, x + 1, 8));
+    // lanes past the list end have delx = dely = 0, hence w = 1: mask their force out
+    const __m512d r = _mm512_sqrt_pd(_mm512_fmadd_pd(delx, delx, _mm512_mul_pd(dely, dely)));
+    const __m512d w = _mm512_max_pd(_mm512_fnmadd_pd(r, vhinv, one), zero);
+    const __m512d fpair = _mm512_maskz_mul_pd(lanes, vfcoeff, _mm512_mul_pd(w, w));
+    const __m512d fx = _mm512_mul_pd(delx, fpair);
+    const __m512d fy = _mm512_mul_pd(dely, fpair);
+    fxsum = _mm512_add_pd(fxsum, fx);
+    fysum = _mm512_add_pd(fysum, fy);
+
+    const __mmask8 owned = lanes & _mm256_cmplt_epi32_mask(j, vjlimit);
+    const __m512d fxj = _mm512_mask_i32gather_pd(zero, owned, j3, f, 8);
+    const __m512d fyj = _mm512_mask_i32gather_pd(zero, owned, j3, f + 1, 8);
+    _mm512_mask_i32scatter_pd(f, owned, j3, _mm512_sub_pd(fxj, fx), 8);
+    _mm512_mask_i32scatter_pd(f + 1, owned, j3, _mm512_sub_pd(fyj, fy), 8);
+  }
+  fxi += _mm512_reduce_add_pd(fxsum);
+  fyi += _mm512_reduce_add_pd(fysum);
+}
+#pragma GCC diagnostic pop
+#endif
+
+struct Kernel2d {
+  NeighborForces2d forces;
+  const char *name;
+};
+
+// the fastest kernel the CPU runs, or the one the environment variable LUCY_SIMD names
+// (avx512, avx2 or generic: to compare them, or to rule one out); a name the CPU cannot
+// run falls back to the next slower one, an unknown name is reported by init_style()
+Kernel2d select_kernel_2d()
+{
+  const char *requested = getenv("LUCY_SIMD");
+  const std::string want = requested ? requested : "avx512";
+#if defined(__x86_64__)
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
-    return &neighbor_forces_2d_avx2;
-  return &neighbor_forces_2d_generic;
+  if (want == "avx512" && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
+    return {&neighbor_forces_2d_avx512, "avx512"};
+  if ((want == "avx512" || want == "avx2") && __builtin_cpu_supports("avx2") &&
+      __builtin_cpu_supports("fma"))
+    return {&neighbor_forces_2d_avx2, "avx2"};
+#endif
+  return {&neighbor_forces_2d_generic, "generic"};
 }
 
-const NeighborForces2d lucy_neighbor_forces_2d = select_neighbor_forces_2d();
+const Kernel2d lucy_kernel_2d = select_kernel_2d();
 }    // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -149,8 +231,7 @@ void PairLucy::compute(int eflag, int vflag)
   // bonds, makes the coefficients loop constants, the neighbor indices plain
   // and z irrelevant
 
-  const bool onetype =
-      (atom->ntypes == 1) && (atom->molecular == Atom::ATOMIC) && (domain->dimension == 2);
+  const bool onetype = one_type_2d();
   if (evflag) {
     if (force->newton_pair) {
       if (onetype) eval<1, 1, 1>(); else eval<1, 1, 0>();
@@ -190,6 +271,8 @@ template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
   if (ONETYPE && !EVFLAG) {
     const double hinv11 = hinv[1][1];
     const double fcoeff11 = fcoeff[1][1];
+    // without newton_pair the forces on ghost neighbors are not accumulated
+    const int jlimit = NEWTON_PAIR ? INT_MAX : nlocal;
     for (int ii = 0; ii < inum; ii++) {
       const int i = ilist[ii];
       const int *const jlist = firstneigh[i];
@@ -199,15 +282,8 @@ template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
         memory->grow(fxbuf, maxpairbuf, "pair:fxbuf");
         memory->grow(fybuf, maxpairbuf, "pair:fybuf");
       }
-      lucy_neighbor_forces_2d(x, jlist, jnum, x[3 * i], x[3 * i + 1], hinv11, fcoeff11, fxbuf,
-                              fybuf, f[3 * i], f[3 * i + 1]);
-      for (int jj = 0; jj < jnum; jj++) {
-        const int j = jlist[jj];
-        if (NEWTON_PAIR || j < nlocal) {
-          f[3 * j] -= fxbuf[jj];
-          f[3 * j + 1] -= fybuf[jj];
-        }
-      }
+      lucy_kernel_2d.forces(x, f, jlist, jnum, jlimit, x[3 * i], x[3 * i + 1], hinv11,
+                              fcoeff11, fxbuf, fybuf, f[3 * i], f[3 * i + 1]);
     }
     return;
   }
@@ -243,9 +319,11 @@ template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
 
       // branch-free: w = 0 for neighbors in the skin beyond h, whose
       // unpredictable share would otherwise cost branch mispredictions
+      // (a select, not fmax(), which GCC calls as a library function)
 
       const double s = sqrt(rsq) * hinvi[jtype];
-      const double w = fmax(0.0, 1.0 - s);
+      const double u = 1.0 - s;
+      const double w = u > 0.0 ? u : 0.0;
       const double fpair = factor_lj * fcoeffi[jtype] * w * w;
 
       fxtmp += delx * fpair;
@@ -266,6 +344,33 @@ template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
     f[3 * i + 1] += fytmp;
     if (DIM == 3) f[3 * i + 2] += fztmp;
   }
+}
+
+/* ----------------------------------------------------------------------
+   the Lucy fluid's case, with its own kernel: 2d, one atom type, no bonds
+------------------------------------------------------------------------- */
+
+bool PairLucy::one_type_2d() const
+{
+  return (atom->ntypes == 1) && (atom->molecular == Atom::ATOMIC) && (domain->dimension == 2);
+}
+
+/* ----------------------------------------------------------------------
+   the default half list; say which kernel the 2d one-type case runs
+------------------------------------------------------------------------- */
+
+void PairLucy::init_style()
+{
+  const char *requested = getenv("LUCY_SIMD");
+  if (requested && strcmp(requested, "avx512") != 0 && strcmp(requested, "avx2") != 0 &&
+      strcmp(requested, "generic") != 0)
+    error->all(FLERR,
+               std::string("pair_style lucy: environment variable LUCY_SIMD = '") + requested +
+                   "' is not one of avx512, avx2, generic");
+  Pair::init_style();
+  if (one_type_2d() && comm->me == 0)
+    utils::logmesg(lmp, std::string("pair lucy: 2d one-type kernel ") + lucy_kernel_2d.name +
+                       "\n");
 }
 
 /* ----------------------------------------------------------------------

@@ -28,6 +28,7 @@ class PairLucy : public Pair {
   void compute(int, int) override;
   void settings(int, char **) override;
   void coeff(int, char **) override;
+  void init_style() override;
   double init_one(int, int) override;
   void write_restart(FILE *) override;
   void read_restart(FILE *) override;
@@ -50,6 +51,7 @@ class PairLucy : public Pair {
   double *fxbuf, *fybuf;  // pair forces of one atom's neighbors (2d one-type fast path)
 
   virtual void allocate();
+  bool one_type_2d() const;
   template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void eval();
 };
 

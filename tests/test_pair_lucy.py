@@ -7,6 +7,7 @@ The reference for everything is the formula of doc/pair_lucy.rst, evaluated here
 
 import ctypes
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -448,6 +449,69 @@ def test_fast_path_forces_equal_general_path(make_lammps, tmp_path, newton):
     fast, general = frames[1], frames[2]
     assert np.abs(general).max() > 0
     assert np.abs(fast - general).max() / np.abs(general).max() < 1e-13
+
+
+def cpu_flags():
+    """The x86 feature flags of this CPU (empty elsewhere)."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("flags"):
+                return set(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    return set()
+
+
+def kernel_that_runs(requested, flags):
+    """The kernel pair lucy picks for LUCY_SIMD = requested on a CPU with these flags."""
+    if requested == "avx512" and {"avx512f", "avx512vl"} <= flags:
+        return "avx512"
+    if requested in ("avx512", "avx2") and {"avx2", "fma"} <= flags:
+        return "avx2"
+    return "generic"
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+@pytest.mark.parametrize("kernel", ["avx512", "avx2", "generic"])
+def test_every_kernel_matches_general_path(monkeypatch, tmp_path, kernel, newton):
+    """Each SIMD form of the one-type 2d path (LUCY_SIMD picks it) gives the general
+    path's forces, with and without newton_pair, on 2 ranks (ghost neighbours)."""
+    monkeypatch.setenv("LUCY_SIMD", kernel)
+    deck = f"""{INCLUDE_PLUGIN}
+units lj
+dimension 2
+atom_style atomic
+newton {newton}
+boundary p p p
+region box block 0 12 0 9 -0.5 0.5
+create_box 1 box
+create_atoms 1 random 300 58213 NULL
+mass 1 1.0
+pair_style lucy 3.0
+pair_coeff * *
+neighbor 0.7 bin
+dump forces all custom 1 {tmp_path}/forces.dump id fx fy
+dump_modify forces sort id format float %.17g
+thermo 2
+run 2 post no
+"""
+    code, out = run_lmp([], deck, np=2, cwd=tmp_path)
+    assert code == 0, out
+    assert f"pair lucy: 2d one-type kernel {kernel_that_runs(kernel, cpu_flags())}" in out
+    lines = (tmp_path / "forces.dump").read_text().splitlines()
+    frames = {int(lines[k + 1]): np.loadtxt(lines[k + 9:k + 309])[:, 1:]
+              for k, line in enumerate(lines) if line.startswith("ITEM: TIMESTEP")}
+    fast, general = frames[1], frames[2]  # step 2 prints thermo: energy and virial
+    assert np.abs(general).max() > 0
+    assert np.abs(fast - general).max() / np.abs(general).max() < 1e-13
+
+
+def test_unknown_kernel_name_is_an_error(monkeypatch):
+    monkeypatch.setenv("LUCY_SIMD", "sse9")
+    code, out = run_lmp([], fluid_deck(0.07, 6, 1, 1))
+    assert code != 0
+    assert "ERROR: pair_style lucy: environment variable LUCY_SIMD = 'sse9' is not one of " \
+        "avx512, avx2, generic" in out
 
 
 # ---------------------------------------------------------------------------
