@@ -20,7 +20,7 @@ from lucy_kappa.records import RecordError
 
 N, M = 6, 6
 NATOMS = 4 * N * M
-TINY = {"N": N, "M": M, "dt": 0.01, "equil": 10, "run": 40}  # 1000 + 4000 steps, blocks of 1000
+TINY = {"N": N, "M": M, "dt": 0.01, "equil": 10, "run": 40, "sample": 10}  # 1000 + 4000 steps, blocks of 1000
 LINES_PER_FRAME = NATOMS + 9
 def _run_deck(out, **variables):
     """Run inputs/kappa.in with -var NAME VALUE for each keyword, output to out."""

@@ -532,7 +532,7 @@ def audit_folder(folder, equil=None):
     folder = Path(folder)
     p = _run_params(folder)
     N, M, dt, block, binwidth = p["N"], p["M"], p["dt"], p["block"], p["binwidth"]
-    blocksteps, sample = p["derived"]["blocksteps"], p["sample"]
+    blocksteps, sample = p["derived"]["blocksteps"], p["derived"]["sample"]
     equil = p["equil"] if equil is None else float(equil)
 
     steps, positions, velocities, box = read_frames(folder)

@@ -16,10 +16,11 @@ DEFAULTS = {
     "run": (float, 1000.0),
     "seed": (int, 2024),
     "block": (float, 10.0),
-    "sample": (int, 10),
+    "sample": (str, "auto"),
     "binwidth": (float, 0.5),
     "exclude": (str, "auto"),
     "tau_scale": (float, 1.0),
+    "skin": (str, "auto"),
     "restart_every": (float, 100.0),
     "dump_every": (int, 0),
     "out": (str, None),
@@ -36,7 +37,18 @@ MAX_MEMORY_BYTES = 16 * 2**30
 BYTES_PER_ATOM = 1000          # LAMMPS per-atom arrays, computes and fixes: generous
 BYTES_PER_GHOST = 200          # coordinates, type, tag, per-atom compute slots of a ghost
 BYTES_PER_NEIGHBOUR = 4        # one int per pair of the half list
-SKIN = 0.3                     # neighbor skin of inputs/kappa.in
+SKIN = 0.3                     # neighbor skin of inputs/fluid.in
+# skin = auto: a neighbour list lasts about SKIN_LIFE_STEPS steps for the fastest atom of
+# the hot reservoir, taken at FAST_SPEED sqrt(k T_hot / m) (the largest of a few hundred
+# 2d Maxwell speeds).  The deck's cost is flat within +-30 % of this skin at both studied
+# temperatures (docs/performance.md, section 1).
+SKIN_LIFE_STEPS = 16
+FAST_SPEED = 3.4
+MIN_SKIN = 0.1
+# sample = auto: one sample per SAMPLE_TIME time units, far below the correlation times of
+# the flux (7 and 35 time units at T = 0.07 and 0.54): sampling every 0.2 time units gave
+# the same kappa errors (docs/performance.md, section 1)
+SAMPLE_TIME = 1.0
 MIN_PRODUCTION_BLOCKS = 8      # kappa.analyse needs at least this many
 # dt sqrt(T_hot) / h: the fraction of the kernel range a thermal particle of the hot
 # reservoir crosses per step.  The drift of the conserved energy passes 1 % of the heat
@@ -52,6 +64,10 @@ WARN_TAU_STEPS = 2.0
 # that passes here is never refused (or read differently) by a LAMMPS command later
 INTEGER = re.compile(r"^[+-]?\d+$")
 FLOAT = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+
+
+# parameters that take 'auto' or a number; their values are resolved by derived()
+AUTO_PARAMETERS = ("exclude", "skin", "sample")
 
 
 class ParameterError(ValueError):
@@ -74,7 +90,7 @@ def _convert(name, text, kind):
         return text
     except (ValueError, OverflowError):
         what = "an integer" if kind is int else "a finite number"
-        hint = " or 'auto'" if name == "exclude" else ""
+        hint = " or 'auto'" if name in AUTO_PARAMETERS else ""
         raise ParameterError(f"parameter {name} must be {what}{hint}, got '{text}'") from None
 
 
@@ -137,7 +153,12 @@ def validate(p):
     require(1 <= p["seed"] < 2**31, f"seed must be an integer in [1, 2^31), got {p['seed']}")
     require(p["tau_scale"] > 0, f"tau_scale must be > 0, got {p['tau_scale']}")
     require(p["dump_every"] >= 0, f"dump_every must be >= 0, got {p['dump_every']}")
-    require(p["sample"] >= 1, f"sample must be >= 1 step, got {p['sample']}")
+    if p["sample"] != "auto":
+        sample = _convert("sample", p["sample"], int)
+        require(sample >= 1, f"sample must be >= 1 step, got {sample}")
+    if p["skin"] != "auto":
+        skin = _convert("skin", p["skin"], float)
+        require(skin > 0, f"skin must be 'auto' or > 0, got {p['skin']}")
     require(0 < p["binwidth"] <= 1, f"binwidth must be in (0, 1], got {p['binwidth']}")
     bins_per_strip = p["N"] / p["binwidth"]
     require(abs(bins_per_strip - round(bins_per_strip)) < 1e-9,
@@ -151,14 +172,14 @@ def validate(p):
                  f"{p['binwidth']} in a strip of length N = {p['N']}; the straight-line fit "
                  "needs at least 2")
     require(bool(p["out"]), "out (output folder) must not be empty")
-    require_step_intervals(p)
+    require_step_intervals(dict(p, sample=sample_steps(p)))
     require(p["dump_every"] <= MAX_INT,
              f"dump_every must be at most {MAX_INT} steps, got {p['dump_every']}")
     require(not any(c.isspace() for c in p["out"]),
              f"out (output folder) must not contain whitespace, got '{p['out']}'")
     # fix reflect/internal stops a run in which an atom crosses its whole strip in one
     # step; refuse runs in which a 5-sigma atom of the hot reservoir would
-    t_hot = 2.0 * p["T"] * p["ratio"] / (1.0 + p["ratio"])
+    t_hot = hot_temperature(p)
     require(5.0 * math.sqrt(t_hot) * p["dt"] < p["N"],
              f"T_hot = {t_hot:.3g} with dt = {p['dt']}: a thermal atom (5 sigma) would move "
              f"{5.0 * math.sqrt(t_hot) * p['dt']:.3g} per step, more than the strip length "
@@ -173,8 +194,9 @@ def validate(p):
     require(memory <= MAX_MEMORY_BYTES,
              f"4(N x M) = 4({p['N']} x {p['M']}) with h = {p['h']} would need about "
              f"{memory / 2**30:.3g} GiB ({4 * p['N'] * p['M']:.3g} atoms and "
-             f"{ghost_atoms(p):.3g} ghost atoms within h + skin of the box, about "
-             f"{neighbours_per_atom(p['h']):.3g} neighbours each); the limit is "
+             f"{ghost_atoms(p, neighbour_skin(p)):.3g} ghost atoms within h + skin of the "
+             f"box, about {neighbours_per_atom(p['h'], neighbour_skin(p)):.3g} neighbours "
+             "each); the limit is "
              f"{MAX_MEMORY_BYTES / 2**30:g} GiB")
 
 
@@ -199,20 +221,54 @@ def require_step_intervals(p):
             f"LAMMPS's largest step interval {MAX_INT}")
 
 
+def sample_steps(p):
+    """Steps between samples inside a block.
+
+    p's sample, or for sample = auto the largest divisor of the block's steps
+    that spans at most SAMPLE_TIME time units (at least 1 step).
+    """
+    if p["sample"] != "auto":
+        return int(p["sample"])
+    blocksteps = round(p["block"] / p["dt"])
+    if not 1 <= blocksteps <= MAX_INT:
+        return 1  # require_step_intervals refuses such a block
+    limit = max(1, int(SAMPLE_TIME / p["dt"] + 1e-9))
+    divisors = set()
+    for d in range(1, math.isqrt(blocksteps) + 1):
+        if blocksteps % d == 0:
+            divisors.update((d, blocksteps // d))
+    return max(d for d in divisors if d <= limit)
+
+
+def hot_temperature(p):
+    """T_hot = 2 T ratio / (1 + ratio): the reservoirs' mean is T."""
+    return 2.0 * p["T"] * p["ratio"] / (1.0 + p["ratio"])
+
+
+def neighbour_skin(p):
+    """Neighbour skin, length units: p's skin, or for skin = auto the distance that the
+    fastest atom of the hot reservoir covers in 2 SKIN_LIFE_STEPS steps (one list then
+    serves about SKIN_LIFE_STEPS steps), within [MIN_SKIN, h]."""
+    if p["skin"] != "auto":
+        return float(p["skin"])
+    skin = 2.0 * SKIN_LIFE_STEPS * FAST_SPEED * math.sqrt(hot_temperature(p)) * p["dt"]
+    return round(min(max(skin, MIN_SKIN), p["h"]), 2)
+
+
 def fit_bins(N, binwidth, exclude):
     """Profile bins of a strip of length N lying wholly inside [exclude, N - exclude]."""
     tol = 1e-9 * max(1.0, N)
     return math.floor((N - exclude + tol) / binwidth) - math.ceil((exclude - tol) / binwidth)
 
 
-def neighbours_per_atom(h):
+def neighbours_per_atom(h, skin=SKIN):
     """Neighbours per atom in a half list at density 1 in 2d (range h + skin)."""
-    return 0.5 * math.pi * (h + SKIN) ** 2
+    return 0.5 * math.pi * (h + skin) ** 2
 
 
-def ghost_atoms(p):
+def ghost_atoms(p, skin=SKIN):
     """Ghost atoms of one rank owning the whole 4N x M box: all images within h + skin."""
-    c = p["h"] + SKIN
+    c = p["h"] + skin
     lx, ly = 4.0 * p["N"], float(p["M"])
     return (lx + 2 * c) * (ly + 2 * c) - lx * ly
 
@@ -220,20 +276,23 @@ def ghost_atoms(p):
 def estimated_memory(p):
     """Rough memory of a run in bytes: atoms, ghost atoms and the half neighbour list."""
     atoms = 4.0 * p["N"] * p["M"]
-    return (atoms * (BYTES_PER_ATOM + BYTES_PER_NEIGHBOUR * neighbours_per_atom(p["h"]))
-            + BYTES_PER_GHOST * ghost_atoms(p))
+    skin = neighbour_skin(p)
+    return (atoms * (BYTES_PER_ATOM + BYTES_PER_NEIGHBOUR * neighbours_per_atom(p["h"], skin))
+            + BYTES_PER_GHOST * ghost_atoms(p, skin))
 
 
 def derived(p):
     """Step counts and reservoir settings that follow from the parameters.
 
-    Returns a dict: blocksteps, nrepeat (samples per block), nsteps (total
+    Returns a dict: blocksteps, sample (steps between samples), nrepeat
+    (samples per block), skin (neighbour skin), nsteps (total
     steps, a whole number of blocks), restartsteps (a whole number of blocks),
     T_cold, T_hot, tau_cold, tau_hot (Nose-Hoover, K_eq tau^2 = tau_scale^2
     with K_eq = n k T of an N*M-particle reservoir in 2d), exclude (the
     fitted-out band next to each wall, auto = h).
     """
     blocksteps = int(round(p["block"] / p["dt"]))
+    sample = sample_steps(p)
     nblocks = math.ceil((p["equil"] + p["run"]) / p["block"] - 1e-9)
     restart_blocks = max(1, int(round(p["restart_every"] / p["block"])))
     t_cold = 2.0 * p["T"] / (1.0 + p["ratio"])
@@ -241,7 +300,9 @@ def derived(p):
     n_reservoir = p["N"] * p["M"]
     return {
         "blocksteps": blocksteps,
-        "nrepeat": blocksteps // p["sample"],
+        "sample": sample,
+        "nrepeat": blocksteps // sample,
+        "skin": neighbour_skin(p),
         "nsteps": nblocks * blocksteps,
         "restartsteps": restart_blocks * blocksteps,
         "T_cold": t_cold,
@@ -254,7 +315,8 @@ def derived(p):
 
 def deck_variables(d):
     """The lk_* values inputs/kappa.in reads besides ok/resume/restart/start."""
-    return {"nsteps": d["nsteps"], "blocksteps": d["blocksteps"], "nrepeat": d["nrepeat"],
+    return {"nsteps": d["nsteps"], "blocksteps": d["blocksteps"], "sample": d["sample"],
+            "nrepeat": d["nrepeat"], "skin": repr(d["skin"]),
             "restartsteps": d["restartsteps"], "Tcold": repr(d["T_cold"]),
             "Thot": repr(d["T_hot"]), "tau_cold": repr(d["tau_cold"]),
             "tau_hot": repr(d["tau_hot"])}
@@ -280,7 +342,7 @@ def warnings(p):
     if p["M"] < 2 * p["h"]:
         found.append(f"strip height M = {p['M']} is less than 2h = {2 * p['h']:g}: every "
                      "particle interacts with its own periodic images in y")
-    t_hot = 2.0 * p["T"] * p["ratio"] / (1.0 + p["ratio"])
+    t_hot = hot_temperature(p)
     step_fraction = p["dt"] * math.sqrt(t_hot) / p["h"]
     if step_fraction > MAX_STEP_FRACTION:
         found.append(f"dt sqrt(T_hot) / h = {step_fraction:.3g} is above {MAX_STEP_FRACTION}: "
