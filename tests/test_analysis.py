@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from lucy_kappa import params, records
-from lucy_kappa.kappa import analyse
-from lucy_kappa.stats import block_mean, ratio_of_means
+from lucy_kappa.kappa import analyse, analyse_replicas
+from lucy_kappa.stats import block_mean, blocking_levels, ratio_of_means
 
 
 def ar1(rng, n, phi, sigma, shape=()):
@@ -27,7 +27,7 @@ def synthetic_run(rng, kappa=1.3, nblocks=240, phi=0.6, N=18, M=18, gradient=0.0
     p = params.parse(" ".join(f"{k}={v}" for k, v in {
         "N": N, "M": M, "thermostat": "G", "T": 0.07, "ratio": 3, "h": 3, "dt": 0.01,
         "equil": 0, "run": nblocks * 10, "seed": 1, "block": 10, "sample": 10,
-        "binwidth": 0.5, "exclude": "auto", "tau_scale": 1, "restart_every": 100,
+        "binwidth": 0.5, "exclude": "auto", "tau_scale": 1, "skin": "auto", "restart_every": 100,
         "dump_every": 0, "out": "synthetic"}.items()))
     p["derived"] = params.derived(p)
     steps = np.arange(1, nblocks + 1) * 1000
@@ -105,6 +105,62 @@ def test_analysis_recovers_kappa_with_calibrated_errors():
     assert one["potential_fraction"]["value"] == pytest.approx(0.3, abs=1e-9)
     assert one["virial_fraction"]["value"] == pytest.approx(0.1, abs=1e-9)
     assert one["kinetic_fraction"]["value"] == pytest.approx(0.7, abs=1e-9)
+
+
+def test_block_mean_of_replicas_is_calibrated_and_never_spans_two():
+    """Independent AR(1) replicas of unequal length, concatenated: the pooled blocking
+    error covers the true mean 68 % of the time, and at the level used no block mixes
+    replicas (a step between the replicas' means would otherwise leak into the error)."""
+    rng = np.random.default_rng(11)
+    phi, lengths, trials = 0.9, [2048, 1536, 1024], 300
+    covered = 0
+    for _ in range(trials):
+        x = np.concatenate([ar1(rng, n, phi, 1.0) for n in lengths])
+        estimate = block_mean(x, lengths)
+        covered += abs(estimate.value) <= estimate.error
+    assert 0.60 <= covered / trials <= 0.76
+    # constant replicas at different levels: no block straddles them, so the spread is
+    # that of the replicas' own blocks only
+    steps = np.concatenate([np.full(8, 1.0), np.full(8, 3.0)])
+    sizes, errors = blocking_levels(steps, [8, 8])
+    assert list(sizes) == [1, 2, 4]
+    assert errors[-1] == pytest.approx(np.std([1, 1, 3, 3], ddof=1) / 2)
+    with pytest.raises(ValueError, match="do not add up"):
+        block_mean(steps, [8, 9])
+
+
+def test_replicas_merge_into_one_calibrated_kappa():
+    """Two replicas of a synthetic run: the merged kappa's error covers the truth 68 % of
+    the time and is about 1/sqrt(2) of one replica's; the replicas are listed with their
+    own kappa and agree (chi-square)."""
+    rng = np.random.default_rng(12)
+    truth, trials = 1.3, 150
+    merged, single = [], []
+    for _ in range(trials):
+        first = synthetic_run(rng, kappa=truth)
+        second = synthetic_run(rng, kappa=truth)
+        second[3].update(seed=2, out="synthetic2")
+        merged.append(analyse_replicas([first, second]))
+        single.append(analyse(*first))
+    values = np.array([r["kappa"] for r in merged])
+    errors = np.array([r["kappa_err"] for r in merged])
+    assert 0.58 <= np.mean(np.abs(values - truth) <= errors) <= 0.78
+    ratio = np.median(errors) / np.median([r["kappa_err"] for r in single])
+    assert ratio == pytest.approx(1 / np.sqrt(2), rel=0.1)
+    one = merged[0]
+    assert one["production_blocks"] == 2 * 240
+    assert one["replicas"]["count"] == 2 and one["replicas"]["seeds"] == [1, 2]
+    assert one["replicas"]["kappa"][0]["value"] == pytest.approx(single[0]["kappa"])
+    p_values = np.array([r["replicas"]["p_value"] for r in merged])
+    assert 0.4 <= np.mean(p_values > 0.32) <= 0.8  # uniform for agreeing replicas
+
+
+def test_replicas_of_different_state_points_are_refused():
+    first = synthetic_run(np.random.default_rng(13))
+    other = synthetic_run(np.random.default_rng(14), M=9)
+    other[3].update(seed=2, out="synthetic2")
+    with pytest.raises(records.RecordError, match="differ in M"):
+        analyse_replicas([first, other])
 
 
 def test_short_strip_narrows_the_excluded_band():

@@ -24,6 +24,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+from scipy import stats as scipy_stats
 
 from . import params as deck_params
 from . import records, theory
@@ -35,6 +36,7 @@ MIN_FIT_BINS = 4  # fewest profile bins a strip's straight-line fit may use
 MAX_DRIFT_FRACTION = 0.01     # |d(conserved energy)/dt| / heat current through the strips
 MAX_DRIFT_PER_ATOM = 0.01     # |change of the conserved energy| / (atoms * T) over the run
 SIGNIFICANT = 3.0             # standard errors that make a difference significant
+REPLICA_P_VALUE = 0.0027      # replicas' chi-square probability below which they disagree (3 sigma)
 WALL_RATE_RANGE = (0.5, 2.0)  # reflections / ideal-gas wall-collision rate
 MAX_NH_TEMPERATURE_OFFSET = 0.02  # Nose-Hoover reservoir mean vs target, relative
 
@@ -85,13 +87,6 @@ def _value(estimate):
     return {"value": estimate.value, "error": estimate.error}
 
 
-def _ratio_value(numerator, denominator):
-    """_value(ratio_of_means(...)), or None values when the denominator's mean is zero."""
-    if np.mean(denominator) == 0.0:
-        return {"value": None, "error": None}
-    return _value(ratio_of_means(numerator, denominator))
-
-
 def conserved_energy(energy, dt, production):
     """Drift of the conserved quantity etotal + E_tstat_cold + E_tstat_hot.
 
@@ -130,12 +125,34 @@ def _significant(estimate, sigmas=SIGNIFICANT):
 
 
 def analyse(flux, energy, profile, p, exclude=None):
-    """kappa and its companions from merged records.
+    """kappa and its companions from the merged records of one run.
 
     flux, energy: dicts of per-block arrays (records.read_series);
     profile: records.Profile; p: the run's parameters (params.parse).
     exclude: band next to each wall left out of the fit (None = the run's).
     Returns a JSON-ready dict.
+    """
+    return analyse_replicas([(flux, energy, profile, p)], exclude=exclude)
+
+
+def exclusion_band(p, exclude=None):
+    """(band, narrowed): the band next to each wall left out of the fits (choose_exclude)."""
+    automatic = p.get("exclude", "auto") == "auto"
+    band = p["h"] if automatic else float(p["exclude"])
+    if exclude is not None:
+        band, automatic = float(exclude), False
+    return choose_exclude(p["N"], p["h"], p["binwidth"], band, automatic)
+
+
+def production_series(flux, energy, profile, p, band):
+    """Per-block series of one run's production blocks, and its whole-run checks.
+
+    Returns a dict: the combined gradient G, flux J, reservoir heat q (and its
+    hot/cold halves q_hot, q_cold), flux parts (kinetic, convective), per
+    strip its gradient g, flux j and wall temperature jumps, the reservoir
+    temperatures, and the checks that need the whole run (conserved energy,
+    wall collision rates, strip temperatures).  All per unit area or wall
+    length as in the module docstring.
     """
     N, M, dt, block = p["N"], p["M"], p["dt"], p["block"]
     if not (np.array_equal(flux["step"], energy["step"])
@@ -162,17 +179,11 @@ def analyse(flux, energy, profile, p, exclude=None):
     if np.isnan(q_hot[production]).any():
         raise records.RecordError("the first production block has no energy record before it")
 
-    automatic = p.get("exclude", "auto") == "auto"
-    band = p["h"] if automatic else float(p["exclude"])
-    if exclude is not None:
-        band, automatic = float(exclude), False
-    band, narrowed = choose_exclude(N, p["h"], p["binwidth"], band, automatic)
-
     bounds = strip_bounds(N)
     temperature = profile.temperature[production]
     reservoir_T = {"cold": flux["T_cold"][production], "hot": flux["T_hot"][production]}
     area = N * M
-    strips, slopes, fluxes = {}, {}, {}
+    strips = {}
     for strip, orientation, (left, right) in (("newt1", 1.0, ("cold", "hot")),
                                               ("newt2", -1.0, ("hot", "cold"))):
         lo, hi = bounds[strip]
@@ -181,67 +192,224 @@ def analyse(flux, energy, profile, p, exclude=None):
             raise records.RecordError(f"strip {strip}: fewer than 2 bins left after excluding "
                                       f"{band} next to each wall")
         g, c = line_fits(profile.x, temperature, mask)
-        j = flux[f"J_{strip}"][production] / area
-        slopes[strip], fluxes[strip] = g, j
-        jump_lo = g * lo + c - reservoir_T[left]
-        jump_hi = g * hi + c - reservoir_T[right]
+        strips[strip] = {"orientation": orientation, "walls": (left, right), "g": g,
+                         "j": flux[f"J_{strip}"][production] / area,
+                         "jump_lo": g * lo + c - reservoir_T[left],
+                         "jump_hi": g * hi + c - reservoir_T[right],
+                         "fit_bins": int(mask.sum()), "fit_range": [lo + band, hi - band]}
+
+    series = {"G": 0.5 * (strips["newt1"]["g"] - strips["newt2"]["g"]),
+              "J": 0.5 * (-strips["newt1"]["j"] + strips["newt2"]["j"]),
+              "q": 0.5 * (q_hot + q_cold)[production],
+              "q_hot": q_hot[production], "q_cold": q_cold[production]}
+    for part, column in (("kinetic", "Jkin"), ("convective", "Jconv")):
+        series[part] = 0.5 * (-flux[f"{column}_newt1"] + flux[f"{column}_newt2"])[production] / area
+
+    atoms = 4 * N * M
+    heat_current = 2.0 * M * float(np.mean(series["q"]))  # per unit time through each reservoir
+    _, h_values, drift = conserved_energy(energy, dt, production)
+    return {
+        "p": p, "nprod": nprod, "series": series, "strips": strips, "reservoir_T": reservoir_T,
+        "conserved_energy": {
+            "drift_rate": drift,
+            "drift_fraction_of_heat_current": (drift / heat_current if heat_current != 0
+                                               else float("inf")),
+            "change_per_atom_kT": float(h_values[-1] - h_values[0]) / (atoms * p["T"]),
+            "heat_current": heat_current},
+        "wall_rates": wall_collision_rates(flux, energy, p, production),
+        "newtonian_T": {s: float(np.mean(flux[f"T_{s}"][production])) for s in STRIPS},
+    }
+
+
+def _same_state_point(runs):
+    """Refuse replicas that differ in anything but their seed and folder."""
+    first = runs[0]["p"]
+    for run in runs[1:]:
+        differ = sorted(k for k in first if k not in ("seed", "out", "run", "derived", "dump_every")
+                        and run["p"].get(k) != first[k])
+        if differ:
+            raise records.RecordError(f"replicas {first['out']} and {run['p']['out']} differ "
+                                      f"in {', '.join(differ)}")
+
+
+def analyse_replicas(records_of_runs, exclude=None):
+    """kappa and its companions from one run or from independent replicas of it.
+
+    records_of_runs: list of (flux, energy, profile, p), one per replica
+    (the same state point, other seeds).  Every estimate is a ratio of the
+    means over all production blocks of all replicas; its error comes from
+    their block series together (stats: no block spans two replicas).
+    Returns a JSON-ready dict; with several replicas it also holds each
+    replica's kappa and their agreement.
+    """
+    band, narrowed = exclusion_band(records_of_runs[0][3], exclude)
+    runs = [production_series(*run, band) for run in records_of_runs]
+    _same_state_point(runs)
+    p = runs[0]["p"]
+    N, M, block = p["N"], p["M"], p["block"]
+    lengths = [run["nprod"] for run in runs] if len(runs) > 1 else None
+    nprod = sum(run["nprod"] for run in runs)
+
+    def joined(pick):
+        return np.concatenate([pick(run) for run in runs])
+
+    series = {k: joined(lambda run, k=k: run["series"][k]) for k in runs[0]["series"]}
+    G, J, q = series["G"], series["J"], series["q"]
+    reservoir_T = {k: joined(lambda run, k=k: run["reservoir_T"][k]) for k in ("cold", "hot")}
+
+    def mean_of(x):
+        return block_mean(x, lengths)
+
+    def ratio(numerator, denominator):
+        return ratio_of_means(numerator, denominator, lengths)
+
+    def ratio_value(numerator, denominator):
+        if np.mean(denominator) == 0.0:
+            return {"value": None, "error": None}
+        return _value(ratio(numerator, denominator))
+
+    strips = {}
+    for strip in STRIPS:
+        first = runs[0]["strips"][strip]
+        g, j = (joined(lambda run, k=k: run["strips"][strip][k]) for k in ("g", "j"))
+        orientation, (left, right) = first["orientation"], first["walls"]
         strips[strip] = {
-            "gradient": _value(block_mean(g)),
-            "flux": _value(block_mean(j)),
-            "kappa_flux": _ratio_value(-j, g),
-            "kappa_reservoir_hot": _ratio_value(orientation * q_hot[production], g),
-            "kappa_reservoir_cold": _ratio_value(orientation * q_cold[production], g),
-            "kappa_reservoir": _ratio_value(orientation * 0.5 * (q_hot + q_cold)[production], g),
-            "temperature_jump_" + left: _value(block_mean(jump_lo)),
-            "temperature_jump_" + right: _value(block_mean(jump_hi)),
-            "fit_bins": int(mask.sum()),
-            "fit_range": [lo + band, hi - band],
+            "gradient": _value(mean_of(g)),
+            "flux": _value(mean_of(j)),
+            "kappa_flux": ratio_value(-j, g),
+            "kappa_reservoir_hot": ratio_value(orientation * series["q_hot"], g),
+            "kappa_reservoir_cold": ratio_value(orientation * series["q_cold"], g),
+            "kappa_reservoir": ratio_value(orientation * q, g),
+            "temperature_jump_" + left: _value(mean_of(
+                joined(lambda run: run["strips"][strip]["jump_lo"]))),
+            "temperature_jump_" + right: _value(mean_of(
+                joined(lambda run: run["strips"][strip]["jump_hi"]))),
+            "fit_bins": first["fit_bins"],
+            "fit_range": first["fit_range"],
         }
 
-    G = 0.5 * (slopes["newt1"] - slopes["newt2"])
-    J = 0.5 * (-fluxes["newt1"] + fluxes["newt2"])
-    q = 0.5 * (q_hot + q_cold)[production]
-    parts = {}
-    for part, column in (("kinetic", "Jkin"), ("convective", "Jconv")):
-        parts[part] = 0.5 * (-flux[f"{column}_newt1"] + flux[f"{column}_newt2"])[production] / area
-    potential_convective = parts["convective"] - parts["kinetic"]
-    virial = J - parts["convective"]
+    potential_convective = series["convective"] - series["kinetic"]
+    virial = J - series["convective"]
 
     if G.mean() == 0.0:
         raise records.RecordError("the mean temperature gradient is exactly zero: no kappa")
-    kappa_flux = ratio_of_means(J, G)
-    kappa_reservoir = ratio_of_means(q, G)
-    kappa = ratio_of_means(0.5 * (J + q), G)
+    kappa_flux = ratio(J, G)
+    kappa_reservoir = ratio(q, G)
+    kappa = ratio(0.5 * (J + q), G)
     # the two estimators share the gradient's noise: their best combination, for comparison
     (flux_value, flux_series), (res_value, res_series) = (linearised_ratio(J, G),
                                                           linearised_ratio(q, G))
-    kappa_mv, mv_weights = minimum_variance([flux_value, res_value], [flux_series, res_series])
-    half = nprod // 2
-    first, second = (ratio_of_means(0.5 * (J + q)[s], G[s])
-                     for s in (slice(0, half), slice(half, None)))
-    agreement = block_mean(J - q)
-    hot_cold = block_mean(q_hot[production] - q_cold[production])
-
+    kappa_mv, mv_weights = minimum_variance([flux_value, res_value], [flux_series, res_series],
+                                            lengths)
+    first, second = _halves(0.5 * (J + q), G, [run["nprod"] for run in runs])
+    agreement = mean_of(J - q)
+    hot_cold = mean_of(series["q_hot"] - series["q_cold"])
     halves_sigma = (float((second.value - first.value) / np.hypot(first.error, second.error))
                     if first.error > 0 or second.error > 0 else 0.0)
 
-    # ---- checks that the numbers can be trusted (docs/stability.md)
-    atoms = 4 * N * M
-    heat_current = 2.0 * M * float(np.mean(q))  # energy per unit time through each reservoir
-    _, h_values, drift = conserved_energy(energy, dt, production)
-    drift_fraction = drift / heat_current if heat_current != 0 else float("inf")
-    drift_per_atom = float(h_values[-1] - h_values[0]) / (atoms * p["T"])
-    rates = wall_collision_rates(flux, energy, p, production)
-    newtonian_T = {s: float(np.mean(flux[f"T_{s}"][production])) for s in STRIPS}
+    # whole-run checks: the worst replica's drift, the replicas' mean rates and temperatures
+    drifts = [run["conserved_energy"] for run in runs]
+    conserved = max(drifts, key=lambda d: abs(d["drift_fraction_of_heat_current"]))
+    rates = {s: float(np.mean([run["wall_rates"][s] for run in runs]))
+             for s in runs[0]["wall_rates"]}
+    newtonian_T = {s: float(np.mean([run["newtonian_T"][s] for run in runs])) for s in STRIPS}
+    warnings = checks(p, kappa, mean_of(G), agreement, hot_cold, halves_sigma, conserved,
+                      max(drifts, key=lambda d: abs(d["change_per_atom_kT"])), rates,
+                      reservoir_T, newtonian_T)
+
+    result = {
+        "kappa": kappa.value,
+        "kappa_err": kappa.error,
+        "kappa_flux": kappa_flux.value,
+        "kappa_flux_err": kappa_flux.error,
+        "kappa_reservoir": kappa_reservoir.value,
+        "kappa_reservoir_err": kappa_reservoir.error,
+        "kappa_reservoir_hot": _value(ratio(series["q_hot"], G)),
+        "kappa_reservoir_cold": _value(ratio(series["q_cold"], G)),
+        "kappa_minimum_variance": dict(_value(kappa_mv),
+                                       weights_flux_reservoir=[float(w) for w in mv_weights]),
+        "kappa_enskog": theory.kappa_enskog(p["T"], p["h"]),
+        "error_converged": bool(kappa.converged),
+        "error_block_size": kappa.block_size,
+        "flux_minus_reservoir": _value(agreement),
+        "hot_in_minus_cold_out": _value(hot_cold),
+        "heat_in_hot": _value(mean_of(series["q_hot"])),
+        "heat_out_cold": _value(mean_of(series["q_cold"])),
+        "potential_fraction": ratio_value(potential_convective + virial, J),
+        "potential_convective_fraction": ratio_value(potential_convective, J),
+        "virial_fraction": ratio_value(virial, J),
+        "kinetic_fraction": ratio_value(series["kinetic"], J),
+        "gradient": _value(mean_of(G)),
+        "reservoir_temperature": {k: {"mean": float(v.mean()), "std": float(v.std()),
+                                      "target": p["derived"]["T_" + k]}
+                                  for k, v in reservoir_T.items()},
+        "warnings": warnings,
+        "conserved_energy": conserved,
+        "wall_collision_rate_vs_ideal_gas": rates,
+        "strip_temperature": newtonian_T,
+        "equilibration_check": {
+            "kappa_first_half": _value(first), "kappa_second_half": _value(second),
+            "difference_in_sigma": halves_sigma,
+        },
+        "strips": strips,
+        "exclude": band,
+        "exclude_narrowed": bool(narrowed),
+        "production_blocks": nprod,
+        "production_time": nprod * block,
+        "N": N, "M": M, "thermostat": p["thermostat"], "T": p["T"], "ratio": p["ratio"],
+        "h": p["h"], "dt": p["dt"], "run": p["run"], "equil": p["equil"], "block": block,
+    }
+    if len(runs) > 1:
+        result["replicas"] = replica_agreement(runs, kappa)
+        if result["replicas"]["p_value"] < REPLICA_P_VALUE:
+            warnings.append(f"the {len(runs)} replicas' kappa values disagree beyond their "
+                            f"errors (chi2 {result['replicas']['chi2']:.3g} for "
+                            f"{len(runs) - 1} degrees of freedom)")
+    return result
+
+
+def _halves(numerator, denominator, lengths):
+    """kappa of the first and of the second half of every replica's production blocks."""
+    cuts = np.cumsum([0] + list(lengths))
+    halves = []
+    for which in (0, 1):
+        pieces = [slice(a, a + (b - a) // 2) if which == 0 else slice(a + (b - a) // 2, b)
+                  for a, b in zip(cuts[:-1], cuts[1:])]
+        sizes = [piece.stop - piece.start for piece in pieces]
+        halves.append(ratio_of_means(np.concatenate([numerator[s] for s in pieces]),
+                                     np.concatenate([denominator[s] for s in pieces]),
+                                     sizes if len(pieces) > 1 else None))
+    return halves
+
+
+def replica_agreement(runs, kappa):
+    """Each replica's own kappa and the chi-square of their scatter about the merged one."""
+    own = []
+    for run in runs:
+        s = run["series"]
+        own.append(ratio_of_means(0.5 * (s["J"] + s["q"]), s["G"]))
+    chi2 = float(sum(((r.value - kappa.value) / r.error) ** 2 for r in own if r.error > 0))
+    return {"count": len(runs), "seeds": [run["p"]["seed"] for run in runs],
+            "folders": [run["p"]["out"] for run in runs],
+            "kappa": [_value(r) for r in own], "chi2": chi2,
+            "p_value": float(scipy_stats.chi2.sf(chi2, len(runs) - 1))}
+
+
+def checks(p, kappa, gradient, agreement, hot_cold, halves_sigma, conserved, change, rates,
+           reservoir_T, newtonian_T):
+    """Warnings that kappa cannot be trusted as it stands (docs/stability.md)."""
     warnings = list(deck_params.warnings(p))
+    drift_fraction = conserved["drift_fraction_of_heat_current"]
     if abs(drift_fraction) > MAX_DRIFT_FRACTION:
         warnings.append(f"the conserved energy (etotal + thermostat energies) drifts at "
-                        f"{drift:.3g} per time unit, {100 * drift_fraction:.3g} % of the heat "
-                        f"current {heat_current:.3g}: the integration is not accurate enough "
-                        f"(dt = {dt:g} too large?) and the reservoir estimate is biased")
-    if abs(drift_per_atom) > MAX_DRIFT_PER_ATOM:
-        warnings.append(f"the conserved energy changed by {drift_per_atom:.3g} k T per atom "
-                        "over the production run (dt too large?)")
+                        f"{conserved['drift_rate']:.3g} per time unit, "
+                        f"{100 * drift_fraction:.3g} % of the heat current "
+                        f"{conserved['heat_current']:.3g}: the integration is not accurate "
+                        f"enough (dt = {p['dt']:g} too large?) and the reservoir estimate is "
+                        "biased")
+    if abs(change["change_per_atom_kT"]) > MAX_DRIFT_PER_ATOM:
+        warnings.append(f"the conserved energy changed by {change['change_per_atom_kT']:.3g} "
+                        "k T per atom over the production run (dt too large?)")
     for strip, ratio in rates.items():
         if not WALL_RATE_RANGE[0] <= ratio <= WALL_RATE_RANGE[1]:
             warnings.append(f"strip {strip}: {ratio:.3g} times the ideal-gas rate of wall "
@@ -249,9 +417,10 @@ def analyse(flux, energy, profile, p, exclude=None):
     if not kappa.converged:
         warnings.append("the block-averaging error of kappa did not converge (too few "
                         "blocks for the correlation time): kappa_err is a lower bound")
-    if not _significant(block_mean(G), 2.0):
-        warnings.append(f"the temperature gradient {G.mean():.3g} is within two standard "
-                        "errors of zero: kappa and its error are unreliable (run longer)")
+    if not _significant(gradient, 2.0):
+        warnings.append(f"the temperature gradient {gradient.value:.3g} is within two "
+                        "standard errors of zero: kappa and its error are unreliable (run "
+                        "longer)")
     if _significant(agreement):
         warnings.append(f"flux and reservoir estimates disagree by {agreement.value:.3g} +/- "
                         f"{agreement.error:.2g} (more than {SIGNIFICANT:g} sigma)")
@@ -274,51 +443,7 @@ def analyse(flux, energy, profile, p, exclude=None):
         if not lo_T <= value <= hi_T:
             warnings.append(f"strip {strip}: mean temperature {value:.4g} lies outside the "
                             f"reservoirs' [{lo_T:.4g}, {hi_T:.4g}]")
-
-    return {
-        "kappa": kappa.value,
-        "kappa_err": kappa.error,
-        "kappa_flux": kappa_flux.value,
-        "kappa_flux_err": kappa_flux.error,
-        "kappa_reservoir": kappa_reservoir.value,
-        "kappa_reservoir_err": kappa_reservoir.error,
-        "kappa_reservoir_hot": _value(ratio_of_means(q_hot[production], G)),
-        "kappa_reservoir_cold": _value(ratio_of_means(q_cold[production], G)),
-        "kappa_minimum_variance": dict(_value(kappa_mv),
-                                       weights_flux_reservoir=[float(w) for w in mv_weights]),
-        "kappa_enskog": theory.kappa_enskog(p["T"], p["h"]),
-        "error_converged": bool(kappa.converged),
-        "error_block_size": kappa.block_size,
-        "flux_minus_reservoir": _value(agreement),
-        "hot_in_minus_cold_out": _value(hot_cold),
-        "heat_in_hot": _value(block_mean(q_hot[production])),
-        "heat_out_cold": _value(block_mean(q_cold[production])),
-        "potential_fraction": _ratio_value(potential_convective + virial, J),
-        "potential_convective_fraction": _ratio_value(potential_convective, J),
-        "virial_fraction": _ratio_value(virial, J),
-        "kinetic_fraction": _ratio_value(parts["kinetic"], J),
-        "gradient": _value(block_mean(G)),
-        "reservoir_temperature": {k: {"mean": float(v.mean()), "std": float(v.std()),
-                                      "target": p["derived"]["T_" + k]}
-                                  for k, v in reservoir_T.items()},
-        "warnings": warnings,
-        "conserved_energy": {"drift_rate": drift, "drift_fraction_of_heat_current":
-                             drift_fraction, "change_per_atom_kT": drift_per_atom,
-                             "heat_current": heat_current},
-        "wall_collision_rate_vs_ideal_gas": rates,
-        "strip_temperature": newtonian_T,
-        "equilibration_check": {
-            "kappa_first_half": _value(first), "kappa_second_half": _value(second),
-            "difference_in_sigma": halves_sigma,
-        },
-        "strips": strips,
-        "exclude": band,
-        "exclude_narrowed": bool(narrowed),
-        "production_blocks": nprod,
-        "production_time": nprod * block,
-        "N": N, "M": M, "thermostat": p["thermostat"], "T": p["T"], "ratio": p["ratio"],
-        "h": p["h"], "dt": dt, "run": p["run"], "equil": p["equil"], "block": block,
-    }
+    return warnings
 
 
 def load_folder(folder):
@@ -332,18 +457,37 @@ def load_folder(folder):
     return flux, energy, profile, p, meta
 
 
+REPLICA_PREFIX = "replica"  # replicas of a state point: <out>/replica1, <out>/replica2, ...
+
+
+def replica_folders(folder):
+    """The replica subfolders of a state point's folder, in order (empty for a plain run)."""
+    found = [child for child in Path(folder).glob(REPLICA_PREFIX + "*")
+             if child.is_dir() and child.name[len(REPLICA_PREFIX):].isdigit()]
+    return sorted(found, key=lambda child: int(child.name[len(REPLICA_PREFIX):]))
+
+
 def analyse_folder(folder, write=False, exclude=None):
-    """Analyse an output folder; with write=True also write <folder>/kappa.json."""
-    flux, energy, profile, p, meta = load_folder(folder)
+    """Analyse an output folder; with write=True also write <folder>/kappa.json.
+
+    A folder of replicas (replica_folders) is analysed as one state point.
+    """
+    replicas = replica_folders(folder)
+    runs = [load_folder(f) for f in (replicas or [folder])]
     try:
-        result = analyse(flux, energy, profile, p, exclude=exclude)
+        result = analyse_replicas([run[:4] for run in runs], exclude=exclude)
     except records.RecordError as error:
         if str(error).startswith(str(folder)):
             raise
         raise records.RecordError(f"{folder}: {error}") from None
-    result["wall_seconds"] = meta.get("wall_seconds")
-    result["mpi_ranks"] = sorted({s["mpi_ranks"] for s in meta.get("segments", [])})
-    result["segments"] = len(meta.get("segments", []))
+    metas = [run[4] for run in runs]
+    # replicas run side by side: the wall time is the longest one's, the cost their sum
+    walls = [m.get("wall_seconds") for m in metas]
+    result["wall_seconds"] = walls[0] if len(walls) == 1 else max(w or 0.0 for w in walls)
+    result["core_seconds"] = round(sum(seg.get("wall_seconds", 0.0) * seg.get("mpi_ranks", 1)
+                                       for m in metas for seg in m.get("segments", [])), 3)
+    result["mpi_ranks"] = sorted({s["mpi_ranks"] for m in metas for s in m.get("segments", [])})
+    result["segments"] = sum(len(m.get("segments", [])) for m in metas)
     if write:
         path = Path(folder) / "kappa.json"
         path.write_text(json.dumps(result, indent=1) + "\n")
@@ -359,4 +503,5 @@ def summary_line(result):
             f" reservoir {result['kappa_reservoir']:.4g} +/- {result['kappa_reservoir_err']:.2g};"
             f" Enskog {result['kappa_enskog']:.3g}) 4({result['N']}x{result['M']})"
             f" {result['thermostat']} T={result['T']:g}, {result['production_time']:g} time units"
+            + (f" in {result['replicas']['count']} replicas" if "replicas" in result else "")
             + flag)

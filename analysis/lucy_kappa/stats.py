@@ -15,6 +15,11 @@ naive standard error covers the true mean less often than 68 %.  The error
 quoted is therefore the half-width of the 68.27 % interval of Student's t
 with (blocks - 1) degrees of freedom: the standard error times a factor
 that is 1.08 for 7 blocks and tends to 1 for many.
+
+Independent replicas of one run (other seeds) are series of their own: the
+functions take them concatenated, with `lengths` giving each replica's
+number of values, and no block ever spans two replicas.  Their blocks
+together give the error of the mean over all of them.
 """
 
 from dataclasses import dataclass
@@ -43,31 +48,56 @@ class MeanWithError:
     converged: bool
 
 
-def blocking_levels(series):
+def split_replicas(series, lengths=None):
+    """The replicas of a concatenated series, as a list of arrays.
+
+    lengths: number of values of each replica in turn (None: one series).
+    """
+    x = np.asarray(series, dtype=float)
+    if lengths is None:
+        return [x]
+    lengths = [int(n) for n in lengths]
+    if min(lengths) < 1 or sum(lengths) != x.size:
+        raise ValueError(f"replica lengths {lengths} do not add up to the {x.size} values")
+    return np.split(x, np.cumsum(lengths)[:-1])
+
+
+def blocking_levels(series, lengths=None):
     """Naive standard error of the mean at each blocking level.
 
     Returns (block_sizes, errors), numpy arrays: errors[k] is the standard
-    error of the mean computed from blocks of block_sizes[k] = 2**k values.
-    Levels with fewer than MIN_BLOCKS blocks are not returned.
+    error of the mean computed from blocks of block_sizes[k] = 2**k values,
+    pooled over the replicas (lengths, as in split_replicas).  Levels with
+    fewer than MIN_BLOCKS blocks are not returned.
     """
-    x = np.asarray(series, dtype=float)
+    parts = split_replicas(series, lengths)
     sizes, errors = [], []
     size = 1
-    while x.size >= MIN_BLOCKS:
-        errors.append(np.std(x, ddof=1) / np.sqrt(x.size))
+    while sum(part.size for part in parts) >= MIN_BLOCKS:
+        blocks = np.concatenate(parts)
+        errors.append(np.std(blocks, ddof=1) / np.sqrt(blocks.size))
         sizes.append(size)
-        n = x.size // 2
-        x = 0.5 * (x[0:2 * n:2] + x[1:2 * n:2])
+        parts = [0.5 * (part[0:part.size // 2 * 2:2] + part[1:part.size // 2 * 2:2])
+                 for part in parts]
         size *= 2
     return np.array(sizes), np.array(errors)
 
 
-def block_mean(series):
-    """Mean of a correlated series and its block-averaging standard error."""
+def block_count(lengths, size, total):
+    """Blocks of `size` values that replicas of these lengths (None: one of `total`) hold."""
+    return sum(n // size for n in (lengths if lengths is not None else [total]))
+
+
+def block_mean(series, lengths=None):
+    """Mean of a correlated series and its block-averaging standard error.
+
+    lengths: the replicas' numbers of values when series is several
+    independent replicas concatenated (None: one series).
+    """
     x = np.asarray(series, dtype=float)
     if x.ndim != 1 or x.size < MIN_BLOCKS:
         raise ValueError(f"need a 1-d series of at least {MIN_BLOCKS} values, got shape {x.shape}")
-    sizes, errors = blocking_levels(x)
+    sizes, errors = blocking_levels(x, lengths)
     if errors[0] == 0.0:
         return MeanWithError(float(x.mean()), 0.0, 1, True)
     criterion = sizes.astype(float) ** 3 > 2.0 * x.size * (errors / errors[0]) ** 4
@@ -77,7 +107,7 @@ def block_mean(series):
     else:
         level = len(errors) - 1
         converged = False
-    nblocks = x.size // int(sizes[level])
+    nblocks = block_count(lengths, int(sizes[level]), x.size)
     return MeanWithError(float(x.mean()), float(errors[level]) * student_factor(nblocks),
                          int(sizes[level]), converged)
 
@@ -105,33 +135,42 @@ def linearised_ratio(numerator, denominator):
     return float(ratio), (a - ratio * b) / b_mean
 
 
-def ratio_of_means(numerator, denominator):
-    """R = mean(numerator) / mean(denominator) with its block-averaging error."""
+def ratio_of_means(numerator, denominator, lengths=None):
+    """R = mean(numerator) / mean(denominator) with its block-averaging error.
+
+    lengths: the replicas' numbers of values, as for block_mean.
+    """
     ratio, series = linearised_ratio(numerator, denominator)
-    linearised = block_mean(series)
+    linearised = block_mean(series, lengths)
     return MeanWithError(ratio, linearised.error, linearised.block_size, linearised.converged)
 
 
-def minimum_variance(values, series):
+def minimum_variance(values, series, lengths=None):
     """Minimum-variance combination of correlated estimates of one quantity.
 
     values: (k,) estimates; series: (k, n) their fluctuation series (e.g. from
-    linearised_ratio), sampled on the same blocks.  The covariance of the
-    estimates is taken from block means at the largest of their blocking
-    levels.  Returns (MeanWithError, weights); the weights sum to 1.
+    linearised_ratio), sampled on the same blocks, replicas concatenated as
+    for block_mean.  The covariance of the estimates is taken from block
+    means at the largest of their blocking levels.  Returns (MeanWithError,
+    weights); the weights sum to 1.
     """
     series = np.asarray(series, dtype=float)
-    size = max(block_mean(z).block_size for z in series)
-    nblocks = series.shape[1] // size
+    fits = [block_mean(z, lengths) for z in series]
+    size = max(fit.block_size for fit in fits)
+    parts = (np.split(series, np.cumsum(lengths)[:-1], axis=1) if lengths is not None
+             else [series])
+    # block means of each replica at that size, side by side
+    means = np.hstack([part[:, :part.shape[1] // size * size]
+                       .reshape(len(series), -1, size).mean(axis=2) for part in parts])
+    nblocks = means.shape[1]
     if nblocks < MIN_BLOCKS:
         raise ValueError(f"only {nblocks} blocks of {size}: too few for a covariance")
-    means = series[:, :nblocks * size].reshape(len(series), nblocks, size).mean(axis=2)
     covariance = np.cov(means) / nblocks
     weights = np.linalg.solve(covariance, np.ones(len(series)))
     weights /= weights.sum()
     error = float(np.sqrt(weights @ covariance @ weights)) * student_factor(nblocks)
     value = float(weights @ np.asarray(values, dtype=float))
-    return MeanWithError(value, error, size, all(block_mean(z).converged for z in series)), weights
+    return MeanWithError(value, error, size, all(fit.converged for fit in fits)), weights
 
 
 def weighted_line_fit(x, y, sigma):
