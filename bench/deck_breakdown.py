@@ -1,13 +1,21 @@
 #!/usr/bin/python3
-"""Timing breakdown (Pair, Neigh, Comm, Modify, ...) of the full kappa deck for several plugin builds.
+"""Wall time per time unit and timing breakdown of the default kappa decks, for several checkouts.
 
-  /usr/bin/python3 bench/deck_breakdown.py NAME=path/lucyplugin.lmp [NAME=...] [--repeat 3]
-      [--ranks 1] [--var N=18 --var M=18 ...] [--out results/performance/deck_breakdown.json]
+  /usr/bin/python3 bench/deck_breakdown.py NAME=CHECKOUT [NAME=CHECKOUT ...] [--repeat 3]
+      [--case T007:1 --case T054:2 ...] [--var NAME=VALUE ...]
+      [--out results/performance/deck_breakdown.json]
 
-Each round runs every build once, one after another (side by side under the same machine
-load); the medians over rounds are reported, with the steps/s ratio to the first build.
-To time a baseline, build an older commit: git worktree add /tmp/old COMMIT &&
-cmake -S /tmp/old -B /tmp/old/build && cmake --build /tmp/old/build.
+A checkout is a folder holding the repository at some commit with its plugin built
+(git worktree add /tmp/old COMMIT && cmake -S /tmp/old -B /tmp/old/build &&
+cmake --build /tmp/old/build).  A case is an entry deck and a rank count: T007:1 runs
+`lmp -in inputs/kappa_T007.in` on one rank, T054:2 `mpirun -np 2 lmp -in
+inputs/kappa_T054.in`, each with the deck's own defaults (the user's default job) from an
+empty output folder.  Each round runs every checkout once per case, one after another, so
+that ratios compare runs taken side by side under the same machine load; the medians over
+rounds are reported, and for every checkout after the first the median, minimum and maximum
+of its per-round ratio to the first.  Figures per run: whole-process wall seconds, LAMMPS's
+loop seconds per simulated time unit, the percentages of the timing breakdown, steps and
+neighbour list builds.
 """
 
 import argparse
@@ -16,54 +24,94 @@ import re
 import statistics
 import subprocess
 import tempfile
+import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
+DEFAULT_CASES = ("T007:1", "T054:1", "T007:2", "T054:2")
+ENVIRONMENT = {"PATH": "/usr/bin:/bin", "OMPI_ALLOW_RUN_AS_ROOT": "1",
+               "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1", "OMP_NUM_THREADS": "1"}
 
 
-def run_deck(plugin, ranks, variables, workdir):
-    command = ["lmp", "-in", str(REPO / "inputs" / "kappa_T007.in"), "-log", "none",
-               "-var", "plugin", plugin, "-var", "out", str(workdir / "out")]
+def parse_timing(output):
+    """Loop time, steps, simulated time, breakdown percentages and list builds of a LAMMPS log."""
+    seconds, steps = re.findall(r"Loop time of ([\d.e+-]+) on \d+ procs for (\d+) steps", output)[-1]
+    tau_per_day = float(re.findall(r"Performance: ([\d.e+-]+) tau/day", output)[-1])
+    table = output[output.rindex("MPI task timing breakdown"):]
+    timing = {"loop_seconds": float(seconds), "steps": int(steps),
+              "loop_seconds_per_time_unit": 86400.0 / tau_per_day,
+              "list_builds": int(re.findall(r"Neighbor list builds = (\d+)", output)[-1]),
+              "dangerous_builds": int(re.findall(r"Dangerous builds = (\d+)", output)[-1])}
+    for section in SECTIONS:
+        match = re.search(rf"^{section}\s*\|.*\|\s*([\d.]+)\s*$", table, re.M)
+        timing[section + "_percent"] = float(match.group(1)) if match else 0.0
+    return timing
+
+
+def run_case(checkout, case, variables, workdir):
+    """Run one case of one checkout from an empty folder; its figures."""
+    deck, ranks = case.split(":")
+    command = ["lmp", "-in", f"inputs/kappa_{deck}.in", "-var", "out", str(workdir / "out")]
     for name, value in variables.items():
         command += ["-var", name, value]
-    if ranks > 1:
-        command = ["mpirun", "-np", str(ranks), "--oversubscribe"] + command
-    env = {"PATH": "/usr/bin:/bin", "OMPI_ALLOW_RUN_AS_ROOT": "1",
-           "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1", "OMP_NUM_THREADS": "1"}
-    out = subprocess.run(command, cwd=REPO, capture_output=True, text=True, env=env, check=True).stdout
+    if int(ranks) > 1:
+        command = ["mpirun", "-np", ranks, "--oversubscribe"] + command
+    started = time.monotonic()
+    result = subprocess.run(command, cwd=checkout, capture_output=True, text=True,
+                            env=ENVIRONMENT, check=True)
+    wall = time.monotonic() - started
     subprocess.run(["rm", "-rf", str(workdir / "out")], check=True)
-    loop = re.findall(r"Loop time of ([\d.e+-]+) on \d+ procs for (\d+) steps", out)[-1]
-    timing = {"steps_per_second": int(loop[1]) / float(loop[0])}
-    table = out[out.rindex("MPI task timing breakdown"):]
-    for section in SECTIONS:
-        match = re.search(rf"^{section}\s*\|.*?\|\s*([\d.e+-]+)\s*\|.*\|\s*([\d.]+)\s*$", table, re.M)
-        timing[section + "_percent"] = float(match.group(2)) if match else 0.0
+    timing = parse_timing(result.stdout)
+    timing["wall_seconds"] = wall
+    summary = [line for line in result.stdout.splitlines() if line.startswith("kappa = ")]
+    timing["summary"] = summary[-1] if summary else None
     return timing
+
+
+def median_figures(runs):
+    """Median of every numeric figure over rounds."""
+    return {key: statistics.median(r[key] for r in runs)
+            for key, value in runs[0].items() if isinstance(value, (int, float))}
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("builds", nargs="+", metavar="NAME=PLUGIN_LMP")
+    parser.add_argument("checkouts", nargs="+", metavar="NAME=CHECKOUT")
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--ranks", type=int, default=1)
-    parser.add_argument("--var", action="append", default=["equil=0", "run=200"],
-                        metavar="NAME=VALUE", help="deck variables (default equil=0 run=200)")
-    parser.add_argument("--out", default=str(REPO / "results" / "performance" / "deck_breakdown.json"))
+    parser.add_argument("--case", action="append", metavar="DECK:RANKS",
+                        help=f"entry deck and ranks (default {' '.join(DEFAULT_CASES)})")
+    parser.add_argument("--var", action="append", default=[], metavar="NAME=VALUE",
+                        help="deck variables for every run (default: the decks' own)")
+    parser.add_argument("--out", default=str(REPO / "results" / "performance" /
+                                             "deck_breakdown.json"))
     args = parser.parse_args()
-    builds = dict(b.split("=", 1) for b in args.builds)
+    checkouts = dict(c.split("=", 1) for c in args.checkouts)
     variables = dict(v.split("=", 1) for v in args.var)
+    cases = args.case or list(DEFAULT_CASES)
+    rounds = []
     with tempfile.TemporaryDirectory() as tmp:
-        rounds = [{name: run_deck(path, args.ranks, variables, Path(tmp)) for name, path in builds.items()}
-                  for _ in range(args.repeat)]
-    first = next(iter(builds))
-    results = {"variables": variables, "ranks": args.ranks, "repeat": args.repeat, "builds": {}}
-    for name in builds:
-        entry = {key: statistics.median(r[name][key] for r in rounds) for key in rounds[0][name]}
-        entry["speedup_vs_" + first] = statistics.median(
-            r[name]["steps_per_second"] / r[first]["steps_per_second"] for r in rounds)
-        results["builds"][name] = entry
-        print(name, json.dumps(entry))
+        for number in range(args.repeat):
+            rounds.append({case: {name: run_case(path, case, variables, Path(tmp))
+                                  for name, path in checkouts.items()} for case in cases})
+            print(f"round {number + 1} of {args.repeat} done", flush=True)
+    first = next(iter(checkouts))
+    results = {"checkouts": checkouts, "variables": variables, "repeat": args.repeat,
+               "cases": {}}
+    for case in cases:
+        entry = {}
+        for name in checkouts:
+            runs = [r[case][name] for r in rounds]
+            entry[name] = median_figures(runs)
+            entry[name]["summaries"] = [run["summary"] for run in runs]
+            if name != first:
+                for figure in ("wall_seconds", "loop_seconds_per_time_unit"):
+                    ratios = [r[case][name][figure] / r[case][first][figure] for r in rounds]
+                    entry[name][f"{figure}_ratio_to_{first}"] = {
+                        "median": statistics.median(ratios), "min": min(ratios),
+                        "max": max(ratios)}
+        results["cases"][case] = entry
+        print(case, json.dumps(entry, indent=1))
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(results, indent=1) + "\n")
 
