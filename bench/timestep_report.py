@@ -22,7 +22,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "analysis"))
 
 from lucy_kappa import records  # noqa: E402
-from lucy_kappa.deck import read_meta  # noqa: E402
+from lucy_kappa.runfolder import read_meta  # noqa: E402
 from lucy_kappa.kappa import conserved_energy  # noqa: E402
 
 

@@ -18,7 +18,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "analysis"))
 
-from lucy_kappa.deck import read_meta  # noqa: E402
+from lucy_kappa.runfolder import read_meta  # noqa: E402
 from lucy_kappa.figures import kappa_vs_length_figure, profile_figure  # noqa: E402
 from lucy_kappa.kappa import analyse, load_folder  # noqa: E402
 from lucy_kappa.runner import point_folder, read_state_points, table_row, write_table  # noqa: E402

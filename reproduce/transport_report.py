@@ -21,7 +21,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "analysis"))
 from lucy_kappa import fluid  # noqa: E402
-from lucy_kappa.deck import read_meta  # noqa: E402
+from lucy_kappa.runfolder import read_meta  # noqa: E402
 from lucy_kappa.stats import weighted_line_fit  # noqa: E402
 
 COLUMNS = ("T", "L", "method", "shear_rate", "shear_dynamics", "run", "dt", "T_mean", "eta",

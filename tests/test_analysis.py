@@ -7,19 +7,10 @@ so that the estimator and its error bars are tested against the truth.
 import numpy as np
 import pytest
 
-from lucy_kappa import params, records
+from lucy_kappa import params, records, runfolder
 from lucy_kappa.kappa import analyse
 from lucy_kappa.stats import block_mean, ratio_of_means
-
-
-def ar1(rng, n, phi, sigma, shape=()):
-    """AR(1) noise of stationary standard deviation sigma along axis 0."""
-    noise = rng.normal(size=(n,) + shape) * sigma * np.sqrt(1.0 - phi**2)
-    out = np.empty_like(noise)
-    out[0] = rng.normal(size=shape) * sigma
-    for i in range(1, n):
-        out[i] = phi * out[i - 1] + noise[i]
-    return out
+from synthetic import ar1, write_ave_time
 
 
 def synthetic_run(rng, kappa=1.3, nblocks=240, phi=0.6, N=18, M=18, gradient=0.002):
@@ -125,12 +116,9 @@ def test_equilibration_blocks_are_left_out():
 
 
 def write_flux(path, steps, value=1.0, last_line_complete=True):
-    lines = ["# Time-averaged data for fix flux_blocks", "# TimeStep ..."]
-    lines += [" ".join([str(s)] + [repr(value)] * 10) for s in steps]
-    text = "\n".join(lines) + "\n"
+    write_ave_time(path, records.FLUX_COLUMNS, [[s] + [value] * 10 for s in steps])
     if not last_line_complete:
-        text = text[:-7]
-    path.write_text(text)
+        path.write_text(path.read_text()[:-7])
 
 
 def test_segments_supersede_records_after_their_start(tmp_path):
@@ -141,11 +129,35 @@ def test_segments_supersede_records_after_their_start(tmp_path):
     assert list(series["J_newt1"]) == [1.0] * 5 + [2.0] * 7
 
 
+def test_columns_are_found_by_the_header_not_by_position(tmp_path):
+    """A deck that lists its fix ave/time values in another order is read the same."""
+    columns = dict(records.FLUX_COLUMNS)
+    rows = [[s] + list(range(1, 11)) for s in range(1000, 4001, 1000)]
+    write_ave_time(tmp_path / "flux.0.dat", columns, rows)
+    straight = records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
+    names = list(columns)
+    order = names[:1] + names[:0:-1]  # the step first, as LAMMPS writes it
+    reordered = {name: columns[name] for name in order}
+    write_ave_time(tmp_path / "flux.0.dat", reordered,
+                   [[row[names.index(name)] for name in order] for row in rows])
+    swapped = records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
+    assert all(np.array_equal(straight[name], swapped[name]) for name in names)
+    assert list(swapped["T_newt2"]) == [10.0] * 4
+
+
+def test_a_header_without_an_expected_column_names_file_and_column(tmp_path):
+    columns = dict(records.FLUX_COLUMNS, T_hot="c_Thot_renamed")
+    write_ave_time(tmp_path / "flux.0.dat", columns, [[1000] + [1.0] * 10])
+    with pytest.raises(records.RecordError,
+                       match=r"flux\.0\.dat: no column c_Thot \(T_hot\) in its header"):
+        records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
+
+
 def test_interrupted_segment_with_truncated_line_is_superseded(tmp_path):
     write_flux(tmp_path / "flux.0.dat", range(1000, 7001, 1000), last_line_complete=False)
     with pytest.raises(records.RecordError, match="incomplete"):
         records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
-    assert records.latest_record_step(tmp_path) == 6000
+    assert runfolder.latest_record_step(tmp_path) == 6000
     # the resumed segment supersedes the half line (it lies after step 5000): dropped
     write_flux(tmp_path / "flux.5000.dat", range(6000, 9001, 1000))
     series = records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)

@@ -27,6 +27,8 @@ from conftest import LMP, PLUGIN_LMP, REPO_ROOT, error_lines, subprocess_env
 
 sys.path.insert(0, str(REPO_ROOT / "analysis"))
 from lucy_kappa import params as deck_params  # noqa: E402
+from lucy_kappa import records  # noqa: E402
+from synthetic import write_ave_chunk, write_ave_time  # noqa: E402
 
 DECK = REPO_ROOT / "inputs" / "kappa.in"
 CLI = [str(REPO_ROOT / "bin" / "lucy-kappa")]
@@ -211,27 +213,21 @@ def write_folder(folder, nblocks=BLOCKS):
     x = np.arange(0.25, 4 * N, 0.5)
     T = np.where(x < N, 0.035, np.where(x < 2 * N, 0.035 + 0.0175 * (x - N),
                  np.where(x < 3 * N, 0.105, 0.105 - 0.0175 * (x - 3 * N))))
-    with open(folder / "flux.0.dat", "w") as f:
-        f.write("# Time-averaged data for fix flux_blocks\n# TimeStep c_... \n")
-        for s in steps[1:]:
-            j = 0.02 * N * M * (1 + 0.3 * rng.normal())
-            f.write(f"{s} {-j} {-0.9 * j} {-0.8 * j} {j} {0.9 * j} {0.8 * j} "
-                    "0.035 0.07 0.105 0.07\n")
-    with open(folder / "energy.0.dat", "w") as f:
-        f.write("# Time-averaged data for fix energy_blocks\n# TimeStep v_etotal ...\n")
-        for k, s in enumerate(steps):
-            heat = 0.02 * 2 * M * 10 * k
-            refl = [round(np.sqrt(t / (2 * np.pi)) * 2 * M * 10 * k) for t in (0.035, 0.07, 0.105, 0.07)]
-            f.write(f"{s} 1.0 {heat * (1 + 0.01 * rng.normal())} {-heat} "
-                    + " ".join(str(r) for r in refl) + "\n")
-    with open(folder / "profile.0.dat", "w") as f:
-        f.write("# Chunk-averaged data for fix profile_blocks and group all\n"
-                "# TimeStep Number-of-chunks Total-count\n"
-                "# Chunk Coord1 Ncount density/number v_tkin\n")
-        for s in steps[1:]:
-            f.write(f"{s} {x.size} {4 * N * M}\n")
-            for c, (xc, t) in enumerate(zip(x, T + 0.002 * rng.normal(size=x.size)), start=1):
-                f.write(f"  {c} {xc} 2 1 {t}\n")
+    flux = []
+    for s in steps[1:]:
+        j = 0.02 * N * M * (1 + 0.3 * rng.normal())
+        flux.append([s, -j, -0.9 * j, -0.8 * j, j, 0.9 * j, 0.8 * j, 0.035, 0.07, 0.105, 0.07])
+    write_ave_time(folder / "flux.0.dat", records.FLUX_COLUMNS, flux)
+    energy = []
+    for k, s in enumerate(steps):
+        heat = 0.02 * 2 * M * 10 * k
+        reflections = [round(np.sqrt(t / (2 * np.pi)) * 2 * M * 10 * k)
+                       for t in (0.035, 0.07, 0.105, 0.07)]
+        energy.append([s, 1.0, heat * (1 + 0.01 * rng.normal()), -heat] + reflections)
+    write_ave_time(folder / "energy.0.dat", records.ENERGY_COLUMNS, energy)
+    profile = [np.column_stack([np.ones(x.size), T + 0.002 * rng.normal(size=x.size)])
+               for _ in steps[1:]]
+    write_ave_chunk(folder / "profile.0.dat", steps[1:], x, profile, count=2)
     return folder
 
 
@@ -305,7 +301,12 @@ CLI_CASES = {
     "flux-missing": (_damage(lambda f: (f / "flux.0.dat").unlink()), ["analyse", "{run}"], (2,),
                      "{run}: no flux.<step>.dat files"),
     "flux-empty": (_damage(lambda f: (f / "flux.0.dat").write_text("")), ["analyse", "{run}"], (2,),
-                   "{run}: the flux records hold no complete block"),
+                   "flux.0.dat: no header line '# TimeStep ...'"),
+    # a deck whose fix ave/time or ave/chunk arguments changed: named by file and column
+    "flux-header-column": (_damage(lambda f: _replace_line(
+        f / "flux.0.dat", 1, (f / "flux.0.dat").read_text().splitlines()[1].replace(
+            "c_flux_newt1[4]", "c_flux_newt1[3]") + "\n")), ["analyse", "{run}"], (2,),
+        "flux.0.dat: no column c_flux_newt1[4] (Jconv_newt1) in its header"),
     "flux-truncated-line": (_damage(lambda f: (f / "flux.0.dat").write_text(
         (f / "flux.0.dat").read_text()[:-7])), ["analyse", "{run}"], (2,),
         "flux.0.dat: last line is incomplete"),
@@ -341,7 +342,10 @@ CLI_CASES = {
     "profile-values": (_damage(lambda f: (f / "profile.0.dat").write_text(
         "\n".join(line + (" 7" if len(line.split()) == 5 else "")
                   for line in (f / "profile.0.dat").read_text().splitlines()) + "\n")),
-        ["analyse", "{run}"], (2,), "profile records have 3 values per bin, expected 2"),
+        ["analyse", "{run}"], (2,), "profile.0.dat, line 5: expected 5 columns"),
+    "profile-header-column": (_damage(lambda f: _replace_line(
+        f / "profile.0.dat", 2, "# Chunk Coord1 Ncount density/number v_tkin v_extra\n")),
+        ["analyse", "{run}"], (2,), "profile.0.dat: unexpected column v_extra in its header"),
     "too-few-blocks": (lambda tmp: write_folder(tmp / "run", nblocks=5), ["analyse", "{run}"], (2,),
                        "only 5 production blocks"),
     "figure-missing-folder": (None, ["figure", "{tmp}/nowhere"], (2,), "no such output folder"),

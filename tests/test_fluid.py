@@ -11,6 +11,7 @@ import pytest
 from conftest import LMP, MPIRUN, REPO_ROOT, error_lines, run_command
 
 from lucy_kappa import fluid, fluid_params, runner
+from synthetic import ar1
 
 DECK = REPO_ROOT / "inputs" / "fluid.in"
 # 64 particles at T = 0.07: seconds per run
@@ -36,16 +37,6 @@ def test_autocorrelation_matches_the_direct_sum():
     assert np.allclose(fluid.autocorrelation(x, 29), direct, rtol=1e-12, atol=1e-14)
 
 
-def ar1(rng, n, phi, sigma, columns=2):
-    """AR(1) series of variance sigma^2: autocorrelation sigma^2 phi^k."""
-    noise = rng.normal(scale=sigma * np.sqrt(1 - phi**2), size=(n, columns))
-    x = np.empty((n, columns))
-    x[0] = rng.normal(scale=sigma, size=columns)
-    for i in range(1, n):
-        x[i] = phi * x[i - 1] + noise[i]
-    return x
-
-
 def test_running_integral_and_its_error_cover_the_known_integral():
     # AR(1) with phi = exp(-dt / tau): integral of sigma^2 exp(-t / tau) = sigma^2 tau
     # (the trapezoid rule on a grid of dt = tau / 10 is within 0.1 % of it)
@@ -55,7 +46,7 @@ def test_running_integral_and_its_error_cover_the_known_integral():
     exact = sigma**2 * tau * (1 + (dt / tau) ** 2 / 12)
     inside, estimates, errors = 0, [], []
     for _ in range(100):
-        x = ar1(rng, 20000, phi, sigma)
+        x = ar1(rng, 20000, phi, sigma, shape=(2,))
         t, _, integrals = fluid.running_integrals(x, dt, max_lag=100, segments=20)
         value, error = fluid.segment_mean(integrals[:, -1])
         inside += abs(value - exact) < error
@@ -90,7 +81,7 @@ def test_nemd_viscosity_from_a_synthetic_stress_series():
                            "tdamp=2 equil=0 "
                            "run=100 seed=1 sample=5 block=10 restart_every=100 out=x")
     n = 4000
-    series = {"pxy": -0.006 + 0.001 * ar1(rng, n, 0.9, 1.0, 1)[:, 0],
+    series = {"pxy": -0.006 + 0.001 * ar1(rng, n, 0.9, 1.0),
               "nxy": np.zeros(n), "temp": np.full(n, 0.07)}
     result = fluid.sheared_viscosity(series, p, np.ones(n, bool))
     assert result["eta"] == pytest.approx(0.6, abs=4 * result["eta_err"])

@@ -9,7 +9,7 @@ import time
 import pytest
 from conftest import LMP, MPIRUN, REPO_ROOT, error_lines, run_command, subprocess_env
 
-from lucy_kappa import records, runner
+from lucy_kappa import records, runfolder, runner
 
 # 4(12x12) at T = 0.07: seconds, and a gradient large enough for a clearly positive kappa.
 # restart_every is part of the comparison: writing a restart file perturbs LAMMPS's
@@ -56,7 +56,7 @@ def test_outputs_exist_and_are_complete(short_run):
         assert key in result, key
     assert result["production_blocks"] == 60
     blocks = 1 + 65  # energy records: step 0 and every block of the 650 time units
-    assert records.read_table(short_run / "energy.0.dat", len(records.ENERGY_COLUMNS)).shape[0] == blocks
+    assert records.read_table(short_run / "energy.0.dat", records.ENERGY_COLUMNS)["step"].size == blocks
     restarts = sorted(short_run.glob("restart.*"))
     assert 1 <= len(restarts) <= 3 and restarts[-1].name == "restart.65000"  # old ones pruned
     meta = json.loads((short_run / "meta.json").read_text())
@@ -103,7 +103,7 @@ def test_killed_run_resumes_without_losing_or_doubling_blocks(tmp_path, short_ru
                             stdin=subprocess.DEVNULL)
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:
-        if out.is_dir() and records.latest_record_step(out) >= 32000:
+        if out.is_dir() and runfolder.latest_record_step(out) >= 32000:
             break
         time.sleep(0.02)
     assert proc.poll() is None, "run ended before it could be killed"

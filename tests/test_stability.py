@@ -22,7 +22,7 @@ import pytest
 from conftest import INCLUDE_PLUGIN, REPO_ROOT, error_lines, parse_thermo, run_lmp, subprocess_env
 from test_analysis import synthetic_run
 
-from lucy_kappa import deck, params, records, runner
+from lucy_kappa import params, records, runfolder, runner
 from lucy_kappa.kappa import analyse
 
 # ---------------------------------------------------------------------------
@@ -147,14 +147,14 @@ def test_half_written_restart_is_not_trusted(tmp_path):
         (tmp_path / f"restart.{step}").write_bytes(b"\0" * 100)
     lines = "".join(f"{s} 1 2 3 4 5 6 7\n" for s in range(0, 3001, 1000))
     (tmp_path / "energy.0.dat").write_text("# header\n" + lines + "4000 1 2")  # cut short too
-    assert deck.find_restart(tmp_path) == (2000, tmp_path / "restart.2000")
+    assert runfolder.find_restart(tmp_path) == (2000, tmp_path / "restart.2000")
     (tmp_path / "energy.0.dat").write_text("# header\n" + lines + "4000 1 2 3 4 5 6 7\n")
-    assert deck.find_restart(tmp_path) == (3000, tmp_path / "restart.3000")
+    assert runfolder.find_restart(tmp_path) == (3000, tmp_path / "restart.3000")
     # the final restart of a finished run has no later record, but meta.json vouches for it
     (tmp_path / "restart.4000").write_bytes(b"\0" * 100)
-    assert deck.find_restart(tmp_path)[0] == 3000
-    deck.write_meta(tmp_path, {"finished_step": 4000})
-    assert deck.find_restart(tmp_path)[0] == 4000
+    assert runfolder.find_restart(tmp_path)[0] == 3000
+    runfolder.write_meta(tmp_path, {"finished_step": 4000})
+    assert runfolder.find_restart(tmp_path)[0] == 4000
 
 
 @pytest.mark.parametrize("name", [n for n in params.DEFAULTS
@@ -166,7 +166,7 @@ def test_reused_folder_compares_every_trajectory_parameter(name):
     other[name] = {"thermostat": "N", "exclude": "1.0"}.get(name, None)
     if other[name] is None:
         other[name] = base[name] * 2 if name != "block" else 20.0
-    assert deck.parameter_conflicts(base, other) == [name]
+    assert runfolder.parameter_conflicts(base, other, params.RESUMABLE_CHANGES) == [name]
 
 
 def test_sweep_folders_are_named_by_their_parameters(tmp_path):
@@ -195,7 +195,7 @@ def test_interrupted_sweep_resumes_without_redoing_finished_points(tmp_path):
     second = root / "T0.54_G_N6_M6_dt0.01_seed2024"
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:
-        if second.is_dir() and records.latest_record_step(second) >= 12000:
+        if second.is_dir() and runfolder.latest_record_step(second) >= 12000:
             break
         time.sleep(0.02)
     assert proc.poll() is None, "the sweep ended before it could be interrupted"

@@ -14,8 +14,8 @@ profile       the kinetic-temperature profile rebuilt from the frames agrees
               a block are exactly the ave/chunk samples and the two agree to
               the dump's precision, block by block; otherwise statistically.
 
-Segments are merged like the records (records.py): a segment starting at step
-S supersedes every frame after S of earlier files.
+Segments are merged by the rule of the records (runfolder.kept): a segment
+starting at step S supersedes every frame after S of earlier files.
 
 Units are the Lucy fluid's reduced units (m = k = 1, density 1, lengths in
 lattice spacings, time in units of the deck's dt * steps).
@@ -40,7 +40,6 @@ all checked on Debian's python3-mdanalysis 2.4.2:
   this module checks the files' structure itself before reading them.
 """
 
-import json
 import mmap
 import re
 import warnings
@@ -49,12 +48,12 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import params as deck_params
 from . import records
-from .records import RecordError
+from .runfolder import RecordError, kept, read_params, segments
 from .stats import block_mean, ratio_of_means
 
 STRIPS = ("cold", "newt1", "hot", "newt2")
-DUMP_NAME = re.compile(r"^traj\.(\d+)\.lammpstrj$")
 _FRAME_HEAD = re.compile(rb"ITEM: TIMESTEP\n([^\n]*)\nITEM: NUMBER OF ATOMS\n([^\n]*)\n")
 _REQUIRED_COLUMNS = ("id", "x", "y", "vx", "vy")
 
@@ -93,24 +92,6 @@ class TemperatureProfile(NamedTuple):
 
 
 # ---------------------------------------------------------------- reading
-
-def dump_segments(folder):
-    """Sorted (start step, path) of the traj.<start>.lammpstrj files in folder."""
-    found = []
-    for path in Path(folder).iterdir():
-        match = DUMP_NAME.match(path.name)
-        if match:
-            found.append((int(match.group(1)), path))
-    return sorted(found)
-
-
-def _segment_starts(folder):
-    """Start steps of every run segment, whether or not it dumped a trajectory."""
-    starts = {start for start, _ in dump_segments(folder)}
-    for kind in ("flux", "energy", "profile"):
-        starts.update(records.segment_starts(folder, kind))
-    return sorted(starts)
-
 
 def _scan_dump(path):
     """Structure of a dump file, checked without parsing the atom lines.
@@ -227,23 +208,20 @@ def read_frames(folder):
     folder = Path(folder)
     if not folder.is_dir():
         raise RecordError(f"{folder}: no such output folder")
-    segments = dump_segments(folder)
-    if not segments:
+    dumps = segments(folder, "traj")
+    if not dumps:
         raise RecordError(f"{folder}: no traj.<step>.lammpstrj files "
                           "(run inputs/kappa.in with -var dump_every K)")
-    starts = _segment_starts(folder)
     pieces = []
-    for k, (start, path) in enumerate(segments):
-        later = [s for s in starts if s > start]
-        until = later[0] if later else None
+    for k, (path, start, until) in enumerate(dumps):
         complete, natoms, truncated, _ = _scan_dump(path)
         if truncated and (until is None or not complete or complete[-1] < until):
             raise RecordError(f"{path}: the last frame is incomplete (file truncated while "
                               "being written?)")
         steps = np.asarray(complete, dtype=np.int64)
-        keep = steps >= start if k == 0 else steps > start
-        if until is not None:
-            keep &= steps <= until
+        keep = kept(steps, start, until)
+        if k == 0:
+            keep |= steps == start  # the initial state: it assigns the atoms to strips
         if keep.any():
             pieces.append((path, natoms) + _read_segment(path, steps[keep], steps))
     if not pieces:
@@ -499,18 +477,6 @@ def exact_block_comparison(steps, positions, velocities, profile, Lx, Ly, binwid
 
 # ---------------------------------------------------------------- folder
 
-def _run_params(folder):
-    """The run's parameters (params.parse plus 'derived') from meta.json."""
-    path = Path(folder) / "meta.json"
-    if not path.is_file():
-        raise RecordError(f"{folder}: no meta.json (not an output folder of inputs/kappa.in?)")
-    try:
-        meta = json.loads(path.read_text())
-        return dict(meta["params"], derived=meta["derived"])
-    except (json.JSONDecodeError, KeyError, TypeError) as error:
-        raise RecordError(f"{path}: unreadable ({error})") from None
-
-
 def _names(values, kind):
     return {name: kind(v) for name, v in zip(STRIPS, values)}
 
@@ -530,9 +496,9 @@ def audit_folder(folder, equil=None):
     production comparison restricted to bins free of edge rounding.
     """
     folder = Path(folder)
-    p = _run_params(folder)
+    p, _ = read_params(folder, deck_params, "kappa")
     N, M, dt, block, binwidth = p["N"], p["M"], p["dt"], p["block"], p["binwidth"]
-    blocksteps, sample = p["derived"]["blocksteps"], p["sample"]
+    blocksteps, sample = deck_params.derived(p)["blocksteps"], p["sample"]
     equil = p["equil"] if equil is None else float(equil)
 
     steps, positions, velocities, box = read_frames(folder)
@@ -579,7 +545,7 @@ def audit_folder(folder, equil=None):
         "atoms": int(positions.shape[1]),
         "first_step": int(steps[0]),
         "last_step": int(steps[-1]),
-        "dump_segments": [start for start, _ in dump_segments(folder)],
+        "dump_segments": [start for _, start, _ in segments(folder, "traj")],
         "box": [Lx, Ly],
         "strips_from_step": int(steps[0]),
         "atoms_per_strip": _names(np.bincount(strips, minlength=4), int),

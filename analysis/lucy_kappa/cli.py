@@ -1,4 +1,4 @@
-"""Command line: python3 -m lucy_kappa {analyse,figure,run,sweep,audit} ...
+"""Command line: python3 -m lucy_kappa {analyse,figure,run,sweep,sweep-fluid,audit} ...
 
 Run from anywhere with PYTHONPATH=<repo>/analysis, or through bin/lucy-kappa.
 User mistakes (missing folders, malformed files, bad values) end with a
@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from . import params as deck_params
-from .records import RecordError
+from .runfolder import RecordError
 
 
 def _positive(text):
@@ -68,7 +68,7 @@ def _folder(text):
 
 
 def cmd_analyse(args):
-    from .deck import read_meta
+    from .runfolder import read_meta
     if read_meta(args.folder).get("deck") == "fluid":
         from .fluid import analyse_folder, summary_line
         if args.exclude is not None:
@@ -131,6 +131,14 @@ def cmd_sweep(args):
         raise SystemExit(1)
 
 
+def cmd_sweep_fluid(args):
+    from .runner import sweep_fluid
+    results, failures = sweep_fluid(args.points, args.root, ranks=args.np, jobs=args.jobs)
+    print(f"{len(results)} inputs/fluid.in runs in {args.root}")
+    if failures:
+        raise SystemExit(1)
+
+
 def cmd_audit(args):
     from .audit import audit_folder
     print(json.dumps(audit_folder(args.folder), indent=1))
@@ -184,6 +192,15 @@ def build_parser():
     sweep.add_argument("--var", action="append", default=[], type=_deck_variable,
                        metavar="NAME=VALUE", help="deck variable for every point (repeatable)")
     sweep.set_defaults(func=cmd_sweep)
+
+    sweep_fluid = sub.add_parser("sweep-fluid", help="run the inputs/fluid.in points of a CSV "
+                                 "(reproduce/transport_points.csv layout)")
+    sweep_fluid.add_argument("points", help="CSV with T,L,shear_rate,run,dt,shear_dynamics")
+    sweep_fluid.add_argument("--root", default="runs/transport",
+                             help="folder for the runs' output folders")
+    sweep_fluid.add_argument("--np", type=_positive_int, default=1, help="MPI ranks per run")
+    sweep_fluid.add_argument("--jobs", type=_positive_int, default=1, help="runs at the same time")
+    sweep_fluid.set_defaults(func=cmd_sweep_fluid)
 
     audit = sub.add_parser("audit", help="check a run's trajectory dump with MDAnalysis")
     audit.add_argument("folder", type=_folder)

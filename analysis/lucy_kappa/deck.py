@@ -4,23 +4,26 @@ Each deck names its kind ("kappa" or "fluid", see KINDS): the module that parses
 parameters and the module that analyses its output folder.
 
 prepare()     validates the parameters (and the -var names of lmp's command
-              line), finds a restart file to resume from, writes meta.json and
-              hands step counts back to the deck;
+              line), locks the output folder (runfolder.acquire_lock), finds a
+              restart file to resume from, writes meta.json and hands step
+              counts back to the deck;
 warn()        prints the warnings prepare() found into the folder's log;
 checkpoint()  runs with every restart file (fix python/invoke): keeps the two
               newest restart files and the wall time in meta.json current;
 finish()      records the end of the segment, runs the analysis, writes
-              kappa.json and hands the summary line back to the deck.
+              kappa.json, unlocks the folder and hands the summary line back
+              to the deck.
+
+Reading an output folder needs no LAMMPS: that is runfolder.py and records.py.
 
 Every rank runs these functions (the deck needs the same answers on all of
 them); only rank 0 writes files.
 """
 
 import importlib
-import json
 import os
-import re
 import subprocess
+import tempfile
 import time
 from pathlib import Path
 
@@ -28,65 +31,16 @@ from lammps import lammps
 
 from . import fluid_params
 from . import params as deck_params
-from .records import RecordError, latest_record_step
+from .runfolder import (RESULT_FILES, FolderInUse, acquire_lock, find_restart,
+                        parameter_conflicts, read_meta, release_lock, segment_files, write_meta)
 
-# deck kind -> (parameter module, analysis module name, the result file finish() writes)
-KINDS = {"kappa": (deck_params, "kappa", "kappa.json"),
-         "fluid": (fluid_params, "fluid", "transport.json")}
+# deck kind -> (parameter module, analysis module name)
+KINDS = {"kappa": (deck_params, "kappa"), "fluid": (fluid_params, "fluid")}
 
-RESTART_NAME = re.compile(r"^restart\.(\d+)$")
 KEEP_RESTARTS = 2
 # -var names the deck reads besides its parameters: files, not physics
 FILE_VARIABLES = ("repo", "plugin")
 _segment = {}  # state of the running segment: folder, start time, meta
-
-
-def restart_files(folder):
-    """(step, path) of the restart files in folder, oldest first."""
-    found = []
-    if Path(folder).is_dir():
-        for path in Path(folder).iterdir():
-            match = RESTART_NAME.match(path.name)
-            if match:
-                found.append((int(match.group(1)), path))
-    return sorted(found)
-
-
-def find_restart(folder):
-    """Newest restart file known to be complete, as (step, path), or None.
-
-    The newest file may have been cut short by a kill while it was written;
-    it is trusted only if a record of a later step exists, or if it is the
-    final restart of a finished run (meta.json says so).
-    """
-    candidates = restart_files(folder)
-    if not candidates:
-        return None
-    latest = latest_record_step(folder)
-    finished_at = read_meta(folder).get("finished_step")
-    for step, path in reversed(candidates):
-        if step < latest or step == finished_at:
-            return step, path
-    return None
-
-
-def read_meta(folder):
-    """meta.json of an output folder as a dict ({} if there is none).
-
-    Raises RecordError naming the file if it is not a JSON object whose
-    'params' (if present) is an object.
-    """
-    path = Path(folder) / "meta.json"
-    if not path.is_file():
-        return {}
-    try:
-        meta = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise RecordError(f"{path}: not valid JSON ({error}); a damaged meta.json: "
-                          "move the folder aside or choose another -var out") from None
-    if not isinstance(meta, dict) or not isinstance(meta.get("params", {}), dict):
-        raise RecordError(f"{path}: not the meta.json of a lucy-kappa deck (no 'params' object)")
-    return meta
 
 
 def command_line_variables(argv=None):
@@ -149,14 +103,6 @@ def check_command_line(variables, defaults=deck_params.DEFAULTS):
         seen[name] = values
 
 
-def write_meta(folder, meta):
-    """Write meta.json atomically, so that a reader never sees half a file."""
-    path = Path(folder) / "meta.json"
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")
-    os.replace(tmp, path)
-
-
 def git_commit(repo):
     """Commit of the repository the deck runs from, or 'unknown'."""
     try:
@@ -167,11 +113,6 @@ def git_commit(repo):
         return result.stdout.strip() + ("-dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
         return "unknown"
-
-
-def parameter_conflicts(old, new, resumable=deck_params.RESUMABLE_CHANGES):
-    """Names of parameters that differ between a folder's meta.json and this run."""
-    return sorted(name for name in new if name not in resumable and old.get(name) != new[name])
 
 
 def _set(lmp, **values):
@@ -185,8 +126,32 @@ def _set(lmp, **values):
 
 
 def prepare(lmp_capsule, params_text, kind="kappa"):
-    """Validate, pick fresh start or resume, and set the deck's lk_* variables."""
+    """Validate, lock the folder, pick fresh start or resume, set the deck's lk_* variables.
+
+    Every rank validates (the answers agree); rank 0 alone takes the folder's
+    lock.  Its verdict reaches every rank through lk_verdict: a file of LAMMPS
+    commands setting lk_ok and lk_message that the deck includes, and include
+    is read by rank 0 and broadcast, so all ranks stop or go on together.
+    """
     lmp = lammps(ptr=lmp_capsule)
+    rank = lmp.extract_setting("world_rank")
+    refusal = _prepare(lmp, params_text, kind, rank)
+    message = _printable(refusal) if refusal else "none"
+    _set(lmp, ok=int(refusal is None), message=message,
+         verdict=_write_verdict(refusal is None, message) if rank == 0 else "rank0")
+
+
+def _write_verdict(ok, message):
+    """A temporary file of LAMMPS commands setting lk_ok and lk_message; its path."""
+    handle, path = tempfile.mkstemp(prefix="lucy-kappa-verdict-", suffix=".in")
+    with os.fdopen(handle, "w") as verdict:
+        verdict.write(f"variable lk_ok string {int(ok)}\n"
+                      f"variable lk_message string '{message}'\n")  # no ' in it
+    return path
+
+
+def _prepare(lmp, params_text, kind, rank):
+    """The work of prepare(); returns why the run is refused, or None if it goes on."""
     spec = KINDS[kind][0]
     try:
         check_command_line(command_line_variables(), spec.DEFAULTS)
@@ -203,6 +168,22 @@ def prepare(lmp_capsule, params_text, kind="kappa"):
                 f"cannot create output folder {folder}: {error.strerror}") from None
         if not os.access(folder, os.W_OK | os.X_OK):
             raise deck_params.ParameterError(f"output folder {folder} is not writable")
+        if rank == 0:
+            acquire_lock(folder)  # held until finish(), or until this process ends
+    except (deck_params.ParameterError, FolderInUse, OSError, ValueError) as error:
+        return error
+    refusal = _start_segment(lmp, p, spec, kind, folder, rank)
+    if refusal is not None and rank == 0:
+        release_lock(folder)
+    return refusal
+
+
+def _start_segment(lmp, p, spec, kind, folder, rank):
+    """Check the folder's earlier run, choose the restart, write meta.json (rank 0).
+
+    Returns why the run is refused, or None.
+    """
+    try:
         old = read_meta(folder).get("params")
         if old is not None:
             conflicts = parameter_conflicts(old, p, spec.RESUMABLE_CHANGES)
@@ -213,16 +194,14 @@ def prepare(lmp_capsule, params_text, kind="kappa"):
                     "choose another -var out")
         restart = find_restart(folder)
     except (deck_params.ParameterError, OSError, ValueError) as error:
-        _set(lmp, ok=0, message=_printable(error))
-        return
+        return error
 
     d = spec.derived(p)
     start = restart[0] if restart else 0
     if restart and start > d["nsteps"]:
-        _set(lmp, ok=0, message=f"{folder} is already at step {start}, beyond the "
-                                f"{d['nsteps']} steps that equil + run ask for")
-        return
-    _set(lmp, ok=1, resume=int(bool(restart)), restart=str(restart[1]) if restart else "none",
+        return (f"{folder} is already at step {start}, beyond the {d['nsteps']} steps that "
+                "equil + run ask for")
+    _set(lmp, resume=int(bool(restart)), restart=str(restart[1]) if restart else "none",
          start=start, **spec.deck_variables(d))
 
     repo = Path(__file__).resolve().parents[2]
@@ -237,11 +216,11 @@ def prepare(lmp_capsule, params_text, kind="kappa"):
         "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "wall_seconds": 0.0,
     })
-    _segment.update(folder=folder, t0=time.time(), meta=meta, kind=kind,
-                    rank=lmp.extract_setting("world_rank"),
+    _segment.update(folder=folder, t0=time.time(), meta=meta, kind=kind, rank=rank,
                     warnings=spec.warnings(p))
-    if _segment["rank"] == 0:
+    if rank == 0:
         write_meta(folder, meta)
+    return None
 
 
 def _printable(text):
@@ -270,7 +249,7 @@ def checkpoint(lmp_capsule):
     """Prune old restart files and keep meta.json's wall time current (rank 0)."""
     if _segment.get("rank") != 0:
         return
-    for _, path in restart_files(_segment["folder"])[:-KEEP_RESTARTS]:
+    for _, path in segment_files(_segment["folder"], "restart")[:-KEEP_RESTARTS]:
         path.unlink(missing_ok=True)
     _record_wall_time()
     write_meta(_segment["folder"], _segment["meta"])
@@ -285,12 +264,14 @@ def finish(lmp_capsule):
     folder = _segment["folder"]
     _segment["meta"]["finished_step"] = int(lmp.get_thermo("step"))
     checkpoint(lmp_capsule)  # prunes restarts, records the wall time, writes meta.json
-    _, analysis_name, result_file = KINDS[_segment["kind"]]
-    analysis = importlib.import_module(f"{__package__}.{analysis_name}")
+    analysis = importlib.import_module(f"{__package__}.{KINDS[_segment['kind']][1]}")
+    result_file = RESULT_FILES[_segment["kind"]]
     try:
         result = analysis.analyse_folder(folder, write=True)
     except ValueError as error:
         _set(lmp, summary=_printable(f"WARNING: no result for {folder}: {error}"))
         return
+    finally:
+        release_lock(folder)
     _print_warnings(lmp, result["warnings"])
     _set(lmp, summary=_printable(analysis.summary_line(result) + f"  [{folder}/{result_file}]"))

@@ -27,10 +27,14 @@ from pathlib import Path
 
 import numpy as np
 
-from . import fluid_params, records, stats
+from . import fluid_params, records, runfolder, stats
 
-SERIES_COLUMNS = ("step", "pxy", "nxy", "Jx", "Jy", "Jconv_x", "Jconv_y", "temp")
-ENERGY_COLUMNS = ("step", "etotal", "temp", "E_thermostat")
+# name -> column of the record file's header line: the fix ave/time arguments of inputs/fluid.in
+SERIES_COLUMNS = {"step": "TimeStep", "pxy": "c_P[4]", "nxy": "v_nxy", "Jx": "c_flux[1]",
+                  "Jy": "c_flux[2]", "Jconv_x": "c_flux[4]", "Jconv_y": "c_flux[5]",
+                  "temp": "c_Tfluid"}
+ENERGY_COLUMNS = {"step": "TimeStep", "etotal": "v_etotal", "temp": "c_Tfluid",
+                  "E_thermostat": "v_ethermostat"}
 SEGMENTS = 20          # Green-Kubo: independent pieces of the production run
 MIN_SEGMENTS = 4
 MAX_DRIFT_PER_ATOM = 0.01  # |change of the conserved energy| / (atoms * T) over the run
@@ -225,7 +229,7 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
 
 def load_folder(folder):
     """(series, energy, p, meta) of an inputs/fluid.in output folder."""
-    p, meta = records.read_params(folder, fluid_params, "inputs/fluid.in", deck="fluid")
+    p, meta = runfolder.read_params(folder, fluid_params, "fluid")
     d = fluid_params.derived(p)
     series = records.read_series(folder, "series", SERIES_COLUMNS, p["sample"])
     energy = records.read_series(folder, "energy", ENERGY_COLUMNS, d["blocksteps"])

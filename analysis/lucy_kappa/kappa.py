@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from . import params as deck_params
-from . import records, theory
+from . import records, runfolder, theory
 from .stats import block_mean, linearised_ratio, minimum_variance, ratio_of_means
 
 MIN_FIT_BINS = 4  # fewest profile bins a strip's straight-line fit may use
@@ -323,7 +323,7 @@ def analyse(flux, energy, profile, p, exclude=None):
 
 def load_folder(folder):
     """(flux, energy, profile, params) of an output folder of inputs/kappa.in."""
-    p, meta = records.read_params(folder, deck_params, "inputs/kappa.in")
+    p, meta = runfolder.read_params(folder, deck_params, "kappa")
     p["derived"] = deck_params.derived(p)
     blocksteps = p["derived"]["blocksteps"]
     flux = records.read_series(folder, "flux", records.FLUX_COLUMNS, blocksteps)

@@ -7,10 +7,14 @@ its own files, named by the step at which it starts:
     energy.<start>.dat   fix ave/time: total energy and thermostat energies at block ends
     profile.<start>.dat  fix ave/chunk: block-averaged density and temperature per x bin
 
-A segment that resumed from the restart file of step S supersedes every
-record of earlier segments after step S: those came from a trajectory that
-was interrupted and recomputed.  Merging keeps, for segment k starting at
-S_k, the records with S_k < step <= S_{k+1}; nothing is counted twice.
+Segments are merged by runfolder's rule: segment k, starting at S_k, keeps
+the records with S_k < step <= S_{k+1}.
+
+Columns are found by the files' own header lines (the '# TimeStep ...' line of
+fix ave/time, the '# Chunk Coord1 Ncount ...' line of fix ave/chunk), not by
+position: a file whose header does not hold exactly the expected columns is an
+error naming the file and the column, so a reordered or edited deck cannot be
+analysed silently wrong.
 
 A kill can leave a half-written last line (or, in a profile file, a last
 block with fewer bins than its header says).  In a superseded segment that
@@ -20,32 +24,30 @@ with the rest of the superseded records; in the newest segment it is an
 error naming the file.
 """
 
-import json
 import math
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-FLUX_COLUMNS = (
-    "step",
-    "J_newt1", "Jconv_newt1", "Jkin_newt1",
-    "J_newt2", "Jconv_newt2", "Jkin_newt2",
-    "T_cold", "T_newt1", "T_hot", "T_newt2",
-)
-ENERGY_COLUMNS = (
-    "step", "etotal", "E_tstat_cold", "E_tstat_hot",
-    "reflections_cold", "reflections_newt1", "reflections_hot", "reflections_newt2",
-)
-SEGMENT_NAME = re.compile(r"^(flux|energy|profile|series)\.(\d+)\.dat$")
-# ave/time records, one line per step: inputs/kappa.in writes flux and energy, inputs/fluid.in
-# series and energy
-TIME_RECORDS = ("flux", "energy", "series")
+from .runfolder import RecordError, kept, segments
 
-
-class RecordError(ValueError):
-    """A record file is missing, truncated, malformed or inconsistent."""
+# name the analysis uses -> column of the record file's header line ("# TimeStep ..."),
+# i.e. the fix ave/time arguments of inputs/kappa.in, in any order
+FLUX_COLUMNS = {
+    "step": "TimeStep",
+    "J_newt1": "c_flux_newt1[1]", "Jconv_newt1": "c_flux_newt1[4]", "Jkin_newt1": "c_jke_newt1",
+    "J_newt2": "c_flux_newt2[1]", "Jconv_newt2": "c_flux_newt2[4]", "Jkin_newt2": "c_jke_newt2",
+    "T_cold": "c_Tcold", "T_newt1": "c_Tnewt1", "T_hot": "c_Thot", "T_newt2": "c_Tnewt2",
+}
+ENERGY_COLUMNS = {
+    "step": "TimeStep", "etotal": "v_etotal",
+    "E_tstat_cold": "f_tstat_cold", "E_tstat_hot": "f_tstat_hot",
+    "reflections_cold": "f_wall_cold", "reflections_newt1": "f_wall_newt1",
+    "reflections_hot": "f_wall_hot", "reflections_newt2": "f_wall_newt2",
+}
+# per-bin values of the fix ave/chunk profile, after its 'Chunk Coord1 Ncount' columns
+PROFILE_COLUMNS = {"density": "density/number", "temperature": "v_tkin"}
 
 
 @dataclass
@@ -62,16 +64,6 @@ class Profile:
     x: np.ndarray
     density: np.ndarray
     temperature: np.ndarray
-
-
-def segment_starts(folder, kind):
-    """Sorted start steps of the segments of one kind of record in folder."""
-    starts = []
-    for path in Path(folder).iterdir():
-        match = SEGMENT_NAME.match(path.name)
-        if match and match.group(1) == kind:
-            starts.append(int(match.group(2)))
-    return sorted(starts)
 
 
 def _data_lines(path, partial_tail=False):
@@ -100,24 +92,71 @@ def _to_floats(path, number, tokens):
     return values
 
 
-def read_table(path, ncolumns, partial_tail=False):
-    """Rows of an ave/time file as an (nrows, ncolumns) array."""
+def header_columns(path, first):
+    """Column names of a LAMMPS output file: the words of its comment line starting with first.
+
+    first: "TimeStep" for fix ave/time, "Chunk" for the per-bin rows of fix ave/chunk.
+    """
+    with open(path) as handle:
+        for line in handle:
+            words = line[1:].split() if line.startswith("#") else None
+            if words is None:
+                break
+            if words[:1] == [first]:
+                return words
+    raise RecordError(f"{path}: no header line '# {first} ...' (not written by a "
+                      f"fix ave/{'time' if first == 'TimeStep' else 'chunk'} of the deck?)")
+
+
+def column_indices(path, header, expected):
+    """Index in header of each expected column, as name -> index.
+
+    expected: name -> header word.  Raises RecordError naming path and the first
+    expected column missing from header, or the first column of header that is
+    not expected.
+    """
+    for name, word in expected.items():
+        if word not in header:
+            raise RecordError(f"{path}: no column {word} ({name}) in its header "
+                              f"'# {' '.join(header)}'")
+    for word in header:
+        if word not in expected.values():
+            raise RecordError(f"{path}: unexpected column {word} in its header (the analysis "
+                              f"reads {' '.join(expected.values())})")
+    return {name: header.index(word) for name, word in expected.items()}
+
+
+def read_table(path, columns, partial_tail=False):
+    """Rows of an ave/time file, columns matched by its header line.
+
+    columns: name -> header word (e.g. FLUX_COLUMNS).  Returns a dict name ->
+    (nrows,) float array.
+    """
+    header = header_columns(path, "TimeStep")
+    index = column_indices(path, header, columns)
     rows = []
     for number, tokens in _data_lines(path, partial_tail):
-        if len(tokens) != ncolumns:
+        if len(tokens) != len(header):
             raise RecordError(
-                f"{path}, line {number}: expected {ncolumns} columns, found {len(tokens)}")
+                f"{path}, line {number}: expected {len(header)} columns, found {len(tokens)}")
         rows.append(_to_floats(path, number, tokens))
-    return np.array(rows, dtype=float).reshape(-1, ncolumns)
+    table = np.array(rows, dtype=float).reshape(-1, len(header))
+    return {name: table[:, j] for name, j in index.items()}
 
 
-def read_chunks(path, partial_tail=False):
-    """Blocks of an ave/chunk file: (steps, x, [nblocks, nbins, nvalues] values).
+def read_chunks(path, values, partial_tail=False):
+    """Blocks of an ave/chunk file: (steps, x, [nblocks, nbins, len(values)] values).
 
-    Rows are 'chunk coord count value...' and each block starts with
-    'step nchunks total'.  partial_tail: drop an incomplete last line and an
-    incomplete last block instead of raising RecordError.
+    Each block starts with 'step nchunks total', its rows are the columns of the
+    '# Chunk Coord1 Ncount ...' header line; values: name -> header word of the
+    per-bin values wanted, in the order returned.  partial_tail: drop an
+    incomplete last line and an incomplete last block instead of raising
+    RecordError.
     """
+    header = header_columns(path, "Chunk")
+    index = column_indices(path, header, {"chunk": "Chunk", "x": "Coord1", "count": "Ncount",
+                                          **values})
+    wanted = [index[name] for name in values]
     steps, blocks, coords = [], [], None
     lines = list(_data_lines(path, partial_tail))
     i = 0
@@ -135,40 +174,39 @@ def read_chunks(path, partial_tail=False):
         if len(rows) < nchunks:
             raise RecordError(f"{path}: block of step {step} has {len(rows)} of {nchunks} bins")
         for n, t in rows:
-            if len(t) != len(rows[0][1]) or len(t) < 4:
-                raise RecordError(f"{path}, line {n}: expected {max(len(rows[0][1]), 4)} "
-                                  f"columns 'chunk coord count value...', found {len(t)}")
-        values = np.array([_to_floats(path, n, t) for n, t in rows])
+            if len(t) != len(header):
+                raise RecordError(f"{path}, line {n}: expected {len(header)} columns "
+                                  f"'{' '.join(header)}', found {len(t)}")
+        table = np.array([_to_floats(path, n, t) for n, t in rows])
         if coords is None:
-            coords = values[:, 1]
-        elif values.shape[0] != coords.size or not np.allclose(values[:, 1], coords):
+            coords = table[:, index["x"]]
+        elif table.shape[0] != coords.size or not np.allclose(table[:, index["x"]], coords):
             raise RecordError(f"{path}: bins of step {step} differ from the first block's")
         steps.append(step)
-        blocks.append(values[:, 3:])
+        blocks.append(table[:, wanted])
         i += 1 + nchunks
     if coords is None:
-        return np.zeros(0, dtype=int), np.zeros(0), np.zeros((0, 0, 0))
+        return np.zeros(0, dtype=int), np.zeros(0), np.zeros((0, 0, len(values)))
     return np.array(steps), coords, np.array(blocks)
 
 
 def _merged(folder, kind, reader):
-    """Segments of one kind, each cut where the next one took over.
+    """The records of each <kind> segment that no later segment superseded.
 
-    reader(path, partial_tail) returns (steps, per-block array, bins or None);
-    returns the list of (steps, per-block array, bins) that were kept.
+    reader(path, partial_tail) returns (steps, per-record values, extra); returns
+    the list of (steps, per-record values, extra) kept by runfolder.kept.  Only
+    the newest segment's file must end cleanly: a superseded file's cut-short
+    tail lies after the step the next segment resumed from.
     """
-    starts = segment_starts(folder, kind)
-    if not starts:
+    pieces = segments(folder, kind)
+    if not pieces:
         raise RecordError(f"{folder}: no {kind}.<step>.dat files")
-    pieces = []
-    for k, start in enumerate(starts):
-        superseded = k + 1 < len(starts)
-        steps, blocks, bins = reader(Path(folder) / f"{kind}.{start}.dat", superseded)
-        keep = steps > start
-        if k + 1 < len(starts):
-            keep &= steps <= starts[k + 1]
-        pieces.append((steps[keep], blocks[keep], bins))
-    return pieces
+    merged = []
+    for path, start, end in pieces:
+        steps, values, extra = reader(path, end is not None)
+        keep = kept(steps, start, end)
+        merged.append((steps[keep], values[keep], extra))
+    return merged
 
 
 def _check_contiguous(folder, kind, steps, blocksteps):
@@ -183,13 +221,17 @@ def _check_contiguous(folder, kind, steps, blocksteps):
 
 
 def read_series(folder, kind, columns, blocksteps):
-    """Merged ave/time records of one kind: dict column name -> (nblocks,) array."""
+    """Merged ave/time records of one kind: dict name -> (nblocks,) array.
+
+    columns: name -> header word, including "step": "TimeStep"; the steps come
+    back as int64.
+    """
     def reader(path, partial_tail):
-        table = read_table(path, len(columns), partial_tail)
-        return table[:, 0].astype(np.int64), table, None
-    tables = [piece[1] for piece in _merged(folder, kind, reader)]
-    table = np.concatenate(tables)
-    steps = table[:, 0].astype(np.int64)
+        table = read_table(path, columns, partial_tail)
+        return (table["step"].astype(np.int64),
+                np.column_stack([table[name] for name in columns]), None)
+    table = np.concatenate([piece[1] for piece in _merged(folder, kind, reader)])
+    steps = table[:, list(columns).index("step")].astype(np.int64)
     _check_contiguous(folder, kind, steps, blocksteps)
     return {name: (steps if name == "step" else table[:, j]) for j, name in enumerate(columns)}
 
@@ -197,7 +239,7 @@ def read_series(folder, kind, columns, blocksteps):
 def read_profile(folder, blocksteps):
     """Merged ave/chunk profile records as a Profile."""
     def reader(path, partial_tail):
-        steps, x, values = read_chunks(path, partial_tail)
+        steps, x, values = read_chunks(path, PROFILE_COLUMNS, partial_tail)
         return steps, values, x
     pieces = [p for p in _merged(folder, "profile", reader) if p[0].size]
     if not pieces:
@@ -206,62 +248,7 @@ def read_profile(folder, blocksteps):
     for p in pieces[1:]:
         if p[2].shape != x.shape or not np.allclose(p[2], x):
             raise RecordError(f"{folder}: profile bins differ between segments")
-    for p in pieces:
-        if p[1].shape[2] != 2:
-            raise RecordError(f"{folder}: profile records have {p[1].shape[2]} values per bin, "
-                              "expected 2 (density/number, kinetic temperature)")
     steps = np.concatenate([p[0] for p in pieces]).astype(np.int64)
     values = np.concatenate([p[1] for p in pieces])
     _check_contiguous(folder, "profile", steps, blocksteps)
     return Profile(steps=steps, x=x, density=values[:, :, 0], temperature=values[:, :, 1])
-
-
-def latest_record_step(folder):
-    """Largest step in a complete line of any ave/time record file, or -1.
-
-    Used to tell whether a restart file was written completely: LAMMPS
-    writes the restart of step S after the records of step S, so a record
-    of a later step proves the restart file finished.
-    """
-    latest = -1
-    for kind in TIME_RECORDS:
-        for start in segment_starts(folder, kind):
-            text = (Path(folder) / f"{kind}.{start}.dat").read_text()
-            for line in text[:text.rfind("\n") + 1].splitlines():
-                tokens = line.split()
-                if tokens and tokens[0].isdigit():
-                    latest = max(latest, int(tokens[0]))
-    return latest
-
-
-def read_params(folder, spec, deck_name, deck=None):
-    """(params, meta) of an output folder: meta.json, its params validated by spec.parse.
-
-    spec: the deck's parameter module (params or fluid_params); deck_name names the deck
-    in messages; deck: the 'deck' entry meta.json must hold, if given.  A missing,
-    damaged or foreign meta.json, or parameters the deck would refuse, raise
-    RecordError naming the file, so that they are reported here and not as a wrong
-    number or a traceback later.
-    """
-    folder = Path(folder)
-    meta_path = folder / "meta.json"
-    if not meta_path.is_file():
-        raise RecordError(f"{folder}: no meta.json (not an output folder of {deck_name}?)")
-    try:
-        meta = json.loads(meta_path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise RecordError(f"{meta_path}: not valid JSON ({error})") from None
-    if not isinstance(meta, dict) or not isinstance(meta.get("params"), dict):
-        raise RecordError(f"{meta_path}: no 'params' object (not written by {deck_name}?)")
-    if deck is not None and meta.get("deck") != deck:
-        raise RecordError(f"{folder}: not an output folder of {deck_name} (meta.json has no "
-                          f"deck = {deck})")
-    names = spec.DEFAULTS
-    missing = [n for n in names if n not in meta["params"]]
-    if missing:
-        raise RecordError(f"{meta_path}: params lack {', '.join(missing)}")
-    try:
-        params = spec.parse(" ".join(f"{n}={meta['params'][n]}" for n in names))
-    except spec.ParameterError as error:
-        raise RecordError(f"{meta_path}: {error}") from None
-    return params, meta

@@ -1,10 +1,17 @@
-"""Run inputs/kappa.in: single runs, runs to a target error, and sweeps.
+"""Run the decks (inputs/kappa.in, inputs/fluid.in): single runs, runs to a target error, sweeps.
 
 Every run goes through the deck itself (lmp or mpirun), so a sweep, a run to
 a target error and a hand-typed `lmp -in inputs/kappa_T007.in` produce the
 same output folders.  The deck resumes from its restart files, so rerunning
 an interrupted command continues where it stopped, and a longer `run`
-extends a finished run.
+extends a finished run.  The deck also locks its output folder
+(runfolder.acquire_lock): a second run on a folder in use stops with an
+ERROR line naming the holder.
+
+This module is the one place that builds deck command lines (deck_command)
+and their environment (deck_environment).  Runs start from a snapshot of the
+decks (deck_snapshot): LAMMPS reads a deck line by line as it runs, so editing
+inputs/ under a running job would otherwise change the job midway.
 """
 
 import csv
@@ -12,22 +19,49 @@ import json
 import math
 import os
 import shlex
+import shutil
 import subprocess
 import sys
+import tempfile
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from contextlib import contextmanager
+from functools import partial
 from pathlib import Path
 
+from . import fluid_params
 from . import params as deck_params
-from .deck import parameter_conflicts, read_meta
 from .plugin import REPO_ROOT
+from .runfolder import (DECK_FILES, RESULT_FILES, latest_record_step, parameter_conflicts,
+                        read_meta)
 
-DECK = REPO_ROOT / "inputs" / "kappa.in"
+INPUTS = REPO_ROOT / "inputs"
+DECK = REPO_ROOT / DECK_FILES["kappa"]
+PARAMETERS = {"kappa": deck_params, "fluid": fluid_params}
+# Open MPI refuses to run as root without these (CI containers run as root)
 MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
+# variables of a running MPI job: a child mpirun that inherits them believes it runs inside
+# that job and fails
+_LAUNCHER_PREFIXES = ("OMPI_MCA_", "PMIX_", "OMPI_APP_", "OMPI_COMM_", "ORTE_")
 
 
 class RunError(RuntimeError):
     """LAMMPS stopped with an error; the message holds its ERROR line."""
+
+
+def deck_environment(base=None):
+    """Environment of a deck subprocess: base (default os.environ) without MPI launcher
+    variables, with MPI_ENV, and one OpenMP thread per rank unless base sets another.
+
+    os.environ is Python's copy taken at start-up: an in-process LAMMPS that has
+    since initialised MPI as a singleton (and setenv()ed OMPI_MCA_*/PMIX_* at the
+    C level) does not leak into it, and what it inherited is removed here.
+    """
+    base = os.environ if base is None else base
+    env = {k: v for k, v in base.items() if not k.startswith(_LAUNCHER_PREFIXES)}
+    env.setdefault("OMP_NUM_THREADS", "1")
+    return dict(env, **MPI_ENV)
 
 
 def deck_command(variables, ranks=1, lmp="lmp", mpirun="mpirun", deck=DECK):
@@ -40,6 +74,24 @@ def deck_command(variables, ranks=1, lmp="lmp", mpirun="mpirun", deck=DECK):
     return command
 
 
+@contextmanager
+def deck_snapshot(inputs=INPUTS):
+    """A temporary copy of the decks to run from; yields its root, to be given as -var repo.
+
+    The root is the repository in miniature: inputs/*.in copied from inputs,
+    analysis/ and build/ linked to the repository's (the deck finds its Python
+    side and the plugin through ${repo}).  Removed when the block ends.
+    """
+    with tempfile.TemporaryDirectory(prefix="lucy-kappa-decks-") as root:
+        root = Path(root)
+        (root / "inputs").mkdir()
+        for deck in Path(inputs).glob("*.in"):
+            shutil.copy2(deck, root / "inputs" / deck.name)
+        for name in ("analysis", "build"):
+            (root / name).symlink_to(REPO_ROOT / name)
+        yield root
+
+
 def say(line):
     """Print one whole line in a single write: lines of concurrent runs do not interleave."""
     sys.stdout.write(line + "\n")
@@ -48,7 +100,6 @@ def say(line):
 
 def _progress_reporter(folder, nsteps, label, stop, every=15.0):
     """Print percent done from the newest record, every `every` seconds until stop is set."""
-    from .records import latest_record_step
     while not stop.wait(every):
         try:
             step = latest_record_step(folder)
@@ -58,57 +109,59 @@ def _progress_reporter(folder, nsteps, label, stop, every=15.0):
             say(f"  {label}: {100.0 * step / nsteps:5.1f} % (step {step} of {nsteps})")
 
 
-def run_deck(variables, ranks=1, label="", progress_every=15.0):
-    """Run the deck once, to completion; return the folder's kappa.json as a dict.
+def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, inputs=INPUTS):
+    """Run a deck once, to completion, from a snapshot of inputs; return its result file.
 
-    variables must include 'out'.  Raises RunError with LAMMPS's ERROR line.
+    variables: deck variables, 'out' required (repo is set to the snapshot);
+    kind: "kappa" (inputs/kappa.in, kappa.json) or "fluid" (inputs/fluid.in,
+    transport.json).  Raises RunError with LAMMPS's ERROR line.
     """
     folder = Path(variables["out"])
-    p = dict(_defaults(), **variables)
-    p["out"] = str(folder)
-    nsteps = deck_params.derived(deck_params.parse(_params_text(p)))["nsteps"]
+    nsteps = PARAMETERS[kind].derived(_parameters(variables, kind))["nsteps"]
     stop = threading.Event()
     reporter = threading.Thread(target=_progress_reporter,
                                 args=(folder, nsteps, label or str(folder), stop, progress_every),
                                 daemon=True)
     reporter.start()
     try:
-        command = deck_command(variables, ranks)
-        result = subprocess.run(command, cwd=REPO_ROOT, capture_output=True, text=True,
-                                env=dict(os.environ, **MPI_ENV))
+        with deck_snapshot(inputs) as snapshot:
+            command = deck_command(dict(variables, repo=snapshot), ranks,
+                                   deck=snapshot / DECK_FILES[kind])
+            result = subprocess.run(command, cwd=REPO_ROOT, capture_output=True, text=True,
+                                    env=deck_environment(), stdin=subprocess.DEVNULL)
     finally:
         stop.set()
     errors = [line for line in (result.stdout + result.stderr).splitlines() if "ERROR" in line]
     if result.returncode != 0 or errors:
         detail = errors[0] if errors else (result.stderr.strip().splitlines() or ["no output"])[-1]
         raise RunError(f"{shlex.join(command)} failed (exit {result.returncode}): {detail}")
-    if not (folder / "kappa.json").is_file():
-        warnings = [line for line in result.stdout.splitlines() if "WARNING: no kappa" in line]
-        raise RunError(warnings[0] if warnings else f"{folder}: the run wrote no kappa.json")
-    return json.loads((folder / "kappa.json").read_text())
+    result_file = folder / RESULT_FILES[kind]
+    if not result_file.is_file():
+        warnings = [line for line in result.stdout.splitlines() if "WARNING: no result" in line]
+        raise RunError(warnings[0] if warnings else f"{folder}: the run wrote no {result_file.name}")
+    return json.loads(result_file.read_text())
 
 
-def _defaults():
-    return {name: default for name, (_, default) in deck_params.DEFAULTS.items()}
+def _parameters(variables, kind="kappa"):
+    """The deck's parsed parameters for these variables (the deck's defaults elsewhere)."""
+    spec = PARAMETERS[kind]
+    p = {name: default for name, (_, default) in spec.DEFAULTS.items()}
+    p.update((name, value) for name, value in variables.items() if name in spec.DEFAULTS)
+    return spec.parse(" ".join(f"{name}={p[name]}" for name in spec.DEFAULTS))
 
 
-def _params_text(p):
-    return " ".join(f"{name}={p[name]}" for name in deck_params.DEFAULTS)
-
-
-def is_finished(folder, variables):
-    """True if folder holds a finished run with these variables and its kappa.json."""
+def is_finished(folder, variables, kind="kappa"):
+    """True if folder holds a finished run with these variables and its result file."""
     meta = read_meta(folder)
-    if not (Path(folder) / "kappa.json").is_file() or "finished_step" not in meta:
+    if not (Path(folder) / RESULT_FILES[kind]).is_file() or "finished_step" not in meta:
         return False
-    p = dict(_defaults(), **variables)
-    p["out"] = str(folder)
-    p = deck_params.parse(_params_text(p))
+    p = _parameters(dict(variables, out=str(folder)), kind)
+    spec = PARAMETERS[kind]
     # a finished run of other parameters (e.g. another ratio, which point_folder does not
     # name) is not this point's: the deck then refuses the folder, loudly
-    if parameter_conflicts(meta.get("params", {}), p):
+    if parameter_conflicts(meta.get("params", {}), p, spec.RESUMABLE_CHANGES):
         return False
-    return meta["finished_step"] >= deck_params.derived(p)["nsteps"]
+    return meta["finished_step"] >= spec.derived(p)["nsteps"]
 
 
 def run_to_target(variables, target, chunk, max_run, ranks=1, log=say):
@@ -198,7 +251,8 @@ def point_folder(root, variables):
     T, thermostat, N, M, dt and seed always appear; the others only when they differ from
     the deck's defaults, so that the usual folders keep short names.
     """
-    p = dict(_defaults(), **variables)
+    p = {name: default for name, (_, default) in deck_params.DEFAULTS.items()}
+    p.update(variables)
     name = f"T{p['T']}_{p['thermostat']}_N{p['N']}_M{p['M']}_dt{p['dt']}_seed{p['seed']}"
     for key in NAMED_WHEN_CHANGED:
         default = deck_params.DEFAULTS[key][1]
@@ -261,30 +315,68 @@ def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=N
             f"({result.get('wall_seconds', 0):.0f} s)")
         return table_row(row, result, folder)
 
-    results = [None] * len(todo)
-    failures = []
+    tasks = [(f"state point {index}", partial(one, index, row, variables))
+             for index, row, variables in todo]
+    return run_all(tasks, jobs, log)
 
-    def worker(pending):
-        while True:
-            try:
-                k, item = pending.pop(0)
-            except IndexError:
-                return
-            try:
-                results[k] = one(*item)
-            except (RunError, ValueError, OSError) as error:
-                failures.append(f"state point {item[0]}: {error}")
-                log(f"state point {item[0]} failed: {error}")
 
-    pending = list(enumerate(todo))
-    threads = [threading.Thread(target=worker, args=(pending,)) for _ in range(max(1, jobs))]
-    for thread in threads:
-        thread.start()
-    for thread in threads:
-        thread.join()
+def run_all(tasks, jobs=1, log=say):
+    """Run tasks, `jobs` at a time; return (their results in order, failure messages).
+
+    tasks: (label, function of no arguments) pairs.  A task that raises
+    RunError, ValueError or OSError is a failure, logged as it happens; the
+    others go on.
+    """
+    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        futures = {pool.submit(task): label for label, task in tasks}
+        failures = []
+        for future in as_completed(futures):
+            error = future.exception()
+            if isinstance(error, (RunError, ValueError, OSError)):
+                failures.append(f"{futures[future]}: {error}")
+                log(f"{futures[future]} failed: {error}")
+    results = [future.result() for future in futures
+               if not isinstance(future.exception(), (RunError, ValueError, OSError))]
     if failures:
         print("\n".join(failures), file=sys.stderr)
-    return [r for r in results if r is not None], failures
+    return results, failures
+
+
+def fluid_folder(root, row):
+    """Output folder of an inputs/fluid.in point, named by its CSV values as written."""
+    rate = row["shear_rate"]
+    dynamics = "" if float(rate) == 0 else f"_{row['shear_dynamics']}"
+    return Path(root) / f"T{row['T']}_L{row['L']}_rate{rate}{dynamics}_dt{row['dt']}"
+
+
+def sweep_fluid(points_csv, root, ranks=1, jobs=1, log=say):
+    """Run every inputs/fluid.in point of points_csv, skipping finished ones.
+
+    points_csv: columns T, L, shear_rate, run, dt, shear_dynamics ('#' lines are
+    comments), as reproduce/transport_points.csv.  Returns (transport.json
+    dicts, failures).
+    """
+    from .fluid import summary_line
+    with open(points_csv, newline="") as handle:
+        rows = list(csv.DictReader(line for line in handle
+                                   if line.strip() and not line.lstrip().startswith("#")))
+
+    def one(index, row):
+        variables = {name: row[name] for name in ("T", "L", "shear_rate", "run", "dt",
+                                                  "shear_dynamics")}
+        variables["out"] = str(fluid_folder(root, row))
+        label = f"[{index}/{len(rows)}] {Path(variables['out']).name}"
+        if is_finished(variables["out"], variables, "fluid"):
+            log(f"{label}: finished before, skipped")
+            return json.loads((Path(variables["out"]) / RESULT_FILES["fluid"]).read_text())
+        log(f"{label}: running in {variables['out']}")
+        result = run_deck(variables, ranks, kind="fluid", label=label)
+        log(f"{label}: {summary_line(result)}")
+        return result
+
+    tasks = [(f"point {index}", partial(one, index, row))
+             for index, row in enumerate(rows, start=1)]
+    return run_all(tasks, jobs, log)
 
 
 def write_table(rows, path):

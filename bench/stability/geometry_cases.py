@@ -44,7 +44,7 @@ COLUMNS = ("case", "N", "M", "thermostat", "ranks", "exit", "error", "kappa", "k
 
 def energy_series(folder):
     e = records.read_series(folder, "energy", records.ENERGY_COLUMNS, 1000)
-    return np.column_stack([e[c] for c in records.ENERGY_COLUMNS[1:]])
+    return np.column_stack([e[c] for c in records.ENERGY_COLUMNS if c != "step"])
 
 
 def main():

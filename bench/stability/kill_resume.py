@@ -35,12 +35,11 @@ import time
 
 import numpy as np
 
-from common import MPI_ENV, REPO, RESULTS, RUNS, deck_command, records, write_json
+from common import REPO, RESULTS, RUNS, deck_command, records, runner, write_json
 
-import os  # noqa: E402
 import shutil  # noqa: E402
 
-from lucy_kappa import deck  # noqa: E402
+from lucy_kappa import runfolder  # noqa: E402
 
 BASE = dict(N=12, M=12, thermostat="G", T=0.07, equil=50, run=600, restart_every=50)
 TOTAL_STEPS = 65000
@@ -51,12 +50,12 @@ COMPARED = ("kappa", "kappa_err", "kappa_flux", "kappa_flux_err", "kappa_reservo
 def start(folder):
     return subprocess.Popen(deck_command(dict(BASE, out=folder)), cwd=REPO,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            stdin=subprocess.DEVNULL, env=dict(os.environ, **MPI_ENV))
+                            stdin=subprocess.DEVNULL, env=runner.deck_environment())
 
 
 def finish(folder):
     proc = subprocess.run(deck_command(dict(BASE, out=folder)), cwd=REPO, capture_output=True,
-                          text=True, stdin=subprocess.DEVNULL, env=dict(os.environ, **MPI_ENV))
+                          text=True, stdin=subprocess.DEVNULL, env=runner.deck_environment())
     if proc.returncode != 0:
         raise RuntimeError(f"{folder}: resumed run failed:\n{proc.stdout[-2000:]}{proc.stderr}")
 
@@ -68,20 +67,19 @@ def half_written(folder):
         text = path.read_bytes()
         if text and not text.endswith(b"\n"):
             partial.append(path.name)
-    trusted = deck.find_restart(folder)
-    newest = deck.restart_files(folder)[-1:] if deck.restart_files(folder) else []
+    trusted = runfolder.find_restart(folder)
+    newest = runfolder.segment_files(folder, "restart")[-1:]
     untrusted = [p.name for s, p in newest if trusted is None or s > trusted[0]]
     return partial, untrusted, (trusted[0] if trusted else None)
 
 
 def damage(folder):
     """Cut the newest restart file in half and make the records end just before it."""
-    step, path = deck.restart_files(folder)[-1]
+    step, path = runfolder.segment_files(folder, "restart")[-1]
     data = path.read_bytes()
     path.write_bytes(data[:len(data) // 2])
     for kind in ("flux", "energy", "profile"):
-        start = records.segment_starts(folder, kind)[-1]
-        record = folder / f"{kind}.{start}.dat"
+        record = runfolder.segment_files(folder, kind)[-1][1]
         kept, keep = [], True
         for line in record.read_text().splitlines(keepends=True):
             tokens = line.split()
@@ -137,7 +135,7 @@ def main():
             delay = rng.uniform(0.0, 0.3)
             proc = start(folder)
             while proc.poll() is None and (not folder.is_dir()
-                                           or records.latest_record_step(folder) < at_step):
+                                           or runfolder.latest_record_step(folder) < at_step):
                 time.sleep(0.01)
             time.sleep(delay)
             if proc.poll() is not None:
@@ -148,13 +146,13 @@ def main():
             proc.wait()
             partial, untrusted, resume_from = half_written(folder)
             kills.append({"after_record_step": at_step, "delay_s": round(delay, 3),
-                          "killed": True, "latest_record_step": records.latest_record_step(folder),
+                          "killed": True, "latest_record_step": runfolder.latest_record_step(folder),
                           "half_written_records": partial,
                           "restart_files_not_trusted": untrusted,
                           "resumes_from_step": resume_from,
                           "kappa_json_exists": (folder / "kappa.json").exists()})
         damaged = None
-        if trial % 2 == 1 and deck.restart_files(folder) and any(k["killed"] for k in kills):
+        if trial % 2 == 1 and runfolder.segment_files(folder, "restart") and any(k["killed"] for k in kills):
             damaged = damage(folder)
             partial, untrusted, resume_from = half_written(folder)
             kills[-1]["damage_by_hand"] = {"restart_cut_in_half": damaged,
