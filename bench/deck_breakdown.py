@@ -15,23 +15,21 @@ import json
 import re
 import statistics
 import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "analysis"))
+from lucy_kappa.runner import deck_command, deck_environment  # noqa: E402
 SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
 
 
 def run_deck(plugin, ranks, variables, workdir):
-    command = ["lmp", "-in", str(REPO / "inputs" / "kappa_T007.in"), "-log", "none",
-               "-var", "plugin", plugin, "-var", "out", str(workdir / "out")]
-    for name, value in variables.items():
-        command += ["-var", name, value]
-    if ranks > 1:
-        command = ["mpirun", "-np", str(ranks), "--oversubscribe"] + command
-    env = {"PATH": "/usr/bin:/bin", "OMPI_ALLOW_RUN_AS_ROOT": "1",
-           "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1", "OMP_NUM_THREADS": "1"}
-    out = subprocess.run(command, cwd=REPO, capture_output=True, text=True, env=env, check=True).stdout
+    command = deck_command(dict(variables, plugin=plugin, out=workdir / "out"), ranks,
+                           deck=REPO / "inputs" / "kappa_T007.in")
+    out = subprocess.run(command, cwd=REPO, capture_output=True, text=True,
+                         env=deck_environment(), check=True).stdout
     subprocess.run(["rm", "-rf", str(workdir / "out")], check=True)
     loop = re.findall(r"Loop time of ([\d.e+-]+) on \d+ procs for (\d+) steps", out)[-1]
     timing = {"steps_per_second": int(loop[1]) / float(loop[0])}

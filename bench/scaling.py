@@ -15,19 +15,20 @@ import json
 import re
 import statistics
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-ENV = {"PATH": "/usr/bin:/bin", "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
-       "OMP_NUM_THREADS": "1"}
+sys.path.insert(0, str(REPO / "analysis"))
+from lucy_kappa.runner import deck_command, deck_environment  # noqa: E402
+
+ENV = deck_environment()
 
 
 def command(N, M, ranks, out, run):
-    cmd = ["lmp", "-in", str(REPO / "inputs" / "kappa.in"), "-log", "none", "-var", "N", str(N),
-           "-var", "M", str(M), "-var", "equil", "0", "-var", "run", str(run), "-var", "out", str(out)]
-    return (["mpirun", "-np", str(ranks), "--oversubscribe"] + cmd) if ranks > 1 else cmd
+    return deck_command({"N": N, "M": M, "equil": 0, "run": run, "out": out}, ranks)
 
 
 def loop_seconds(output):

@@ -36,23 +36,8 @@ INCLUDE_PLUGIN = f"include {PLUGIN_LMP}"
 LMP = os.environ.get("LUCY_LMP", "lmp")
 MPIRUN = os.environ.get("LUCY_MPIRUN", "mpirun")
 
-# Open MPI refuses to run as root without these (CI containers run as root)
-os.environ.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
-os.environ.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-# one thread per rank: the machines have 2 cores and tests may use 2 ranks
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-
 sys.path.insert(0, str(REPO_ROOT / "analysis"))
-
-# Environment for subprocesses.  An in-process LAMMPS initialises MPI as a "singleton",
-# which setenv()s OMPI_MCA_*/PMIX_* variables at the C level; a child mpirun that inherits
-# them believes it runs inside that job and fails.  os.environ is Python's snapshot taken
-# before any of that, so children get a copy of it, minus any launcher variables.
-_LAUNCHER_PREFIXES = ("OMPI_MCA_", "PMIX_", "OMPI_APP_", "OMPI_COMM_", "ORTE_")
-
-
-def subprocess_env():
-    return {k: v for k, v in os.environ.items() if not k.startswith(_LAUNCHER_PREFIXES)}
+from lucy_kappa.runner import deck_environment as subprocess_env  # noqa: E402
 
 
 def _build_plugin():

@@ -27,8 +27,6 @@ from lucy_kappa import records, runner  # noqa: E402
 PLUGIN = os.environ.get("LUCY_PLUGIN", str(REPO / "build" / "lucyplugin.lmp"))
 RUNS = Path(os.environ.get("LUCY_RUNS", "/tmp/lucy-stability-runs"))
 RESULTS = REPO / "results" / "stability"
-MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
-           "OMP_NUM_THREADS": "1"}
 
 
 def deck_command(variables, ranks=1):
@@ -60,7 +58,7 @@ def run(name, variables, ranks=1, fresh=True, timeout=1800):
     started = time.time()
     proc = subprocess.run(deck_command(variables, ranks), cwd=REPO, capture_output=True,
                           text=True, timeout=timeout, stdin=subprocess.DEVNULL,
-                          env=dict(os.environ, **MPI_ENV))
+                          env=runner.deck_environment())
     seconds = time.time() - started
     output = proc.stdout + proc.stderr
     RUNS.mkdir(parents=True, exist_ok=True)
