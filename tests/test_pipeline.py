@@ -110,6 +110,8 @@ def test_killed_run_resumes_without_losing_or_doubling_blocks(tmp_path, short_ru
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert not (out / "kappa.json").exists()
+    # the killed run's lock file is left behind, naming it: a stale lock must not block the resume
+    assert f"pid {proc.pid} " in (out / "lock").read_text()
 
     code, output = run_deck(out, **variables)
     assert code == 0, output
