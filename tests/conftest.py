@@ -2,7 +2,11 @@
 
 Run with Debian's interpreter (it carries python3-lammps and numpy):
 
-    /usr/bin/python3 -m pytest -q tests
+    /usr/bin/python3 -m pytest -q tests                 # everything (about 10 minutes)
+    /usr/bin/python3 -m pytest -q -m "not slow" tests   # the unit layer: no LAMMPS, seconds
+
+Tests that run LAMMPS (in-process, lmp or mpirun) are marked slow; synthetic
+data for the others comes from synthetic.py.
 
 The plugin must be built; if build/lucyplugin.so (or the include file
 build/lucyplugin.lmp) is missing, the session builds it with CMake and stops
@@ -175,5 +179,6 @@ def error_lines(output):
 
 def pytest_configure(config):
     config.addinivalue_line(
-        "markers", "slow: long runs (NVE conservation, hot reflection runs); deselect with -m 'not slow'"
+        "markers", "slow: runs LAMMPS (plugin and deck tests, long runs); "
+        "-m 'not slow' is the unit layer: no LAMMPS, under 30 s"
     )

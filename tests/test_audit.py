@@ -18,6 +18,9 @@ from conftest import subprocess_env
 from lucy_kappa import audit, runner
 from lucy_kappa.records import RecordError
 
+# every test here runs LAMMPS (in-process or lmp subprocesses): the deck layer
+pytestmark = pytest.mark.slow
+
 N, M = 6, 6
 NATOMS = 4 * N * M
 TINY = {"N": N, "M": M, "dt": 0.01, "equil": 10, "run": 40}  # 1000 + 4000 steps, blocks of 1000

@@ -27,7 +27,7 @@ from conftest import LMP, PLUGIN_LMP, REPO_ROOT, error_lines, subprocess_env
 
 sys.path.insert(0, str(REPO_ROOT / "analysis"))
 from lucy_kappa import params as deck_params  # noqa: E402
-from lucy_kappa import records  # noqa: E402
+from lucy_kappa import cli, records  # noqa: E402
 from synthetic import write_ave_chunk, write_ave_time  # noqa: E402
 
 DECK = REPO_ROOT / "inputs" / "kappa.in"
@@ -170,6 +170,7 @@ def test_deck_case_count():
     assert len(DECK_CASES) >= 70
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", list(DECK_CASES))
 def test_bad_deck_variable(case, tmp_path):
     words, expected = DECK_CASES[case]
@@ -427,15 +428,22 @@ def test_synthetic_folder_is_analysed(tmp_path):
     assert proc.stdout.startswith("kappa = ")
 
 
-@pytest.mark.parametrize("case", list(CLI_CASES))
-def test_bad_cli_input(case, tmp_path):
+# the cases that start lmp (the deck refuses the folder) belong to the slow deck layer
+DECK_RUNNING_CLI_CASES = ("run-foreign-folder",)
+
+
+@pytest.mark.parametrize("case", [pytest.param(case, marks=pytest.mark.slow)
+                                  if case in DECK_RUNNING_CLI_CASES else case
+                                  for case in CLI_CASES])
+def test_bad_cli_input(case, tmp_path, monkeypatch, capsys):
+    """In-process (cli.main, as bin/lucy-kappa runs it): a traceback would fail the test."""
     setup, argv, codes, expected = CLI_CASES[case]
     if setup:
         setup(tmp_path)
     fill = dict(tmp=tmp_path, run=tmp_path / "run")
-    argv = [a.format(**fill) for a in argv]
-    proc = subprocess.run(CLI + argv, cwd=tmp_path, capture_output=True, text=True, timeout=120,
-                          env=subprocess_env(), stdin=subprocess.DEVNULL)
-    assert proc.returncode in codes, (proc.returncode, proc.stdout, proc.stderr)
-    assert "Traceback" not in proc.stderr, proc.stderr
-    assert expected.format(**fill) in proc.stderr, proc.stderr
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as stop:
+        cli.main([a.format(**fill) for a in argv])
+    stderr = capsys.readouterr().err
+    assert stop.value.code in codes, (stop.value.code, stderr)
+    assert expected.format(**fill) in stderr, stderr

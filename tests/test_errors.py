@@ -9,6 +9,9 @@ import pytest
 
 from conftest import INCLUDE_PLUGIN, error_lines, run_lmp
 
+# every test here runs LAMMPS (in-process or lmp subprocesses): the deck layer
+pytestmark = pytest.mark.slow
+
 BOX_2D = """units lj
 dimension 2
 atom_style atomic

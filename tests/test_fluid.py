@@ -98,6 +98,7 @@ def equilibrium_run(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_equilibrium_run_conserves_energy_and_keeps_its_temperature(equilibrium_run):
     result = transport_json(equilibrium_run)
     assert result["method"] == "green-kubo"
@@ -108,6 +109,7 @@ def test_equilibrium_run_conserves_energy_and_keeps_its_temperature(equilibrium_
     assert result["eta"] > 0 and result["kappa"] > 0
 
 
+@pytest.mark.slow
 def test_series_are_contiguous_and_start_after_the_equilibration(equilibrium_run):
     series, energy, p, _ = fluid.load_folder(equilibrium_run)
     assert np.all(np.diff(series["step"]) == p["sample"])
@@ -115,6 +117,7 @@ def test_series_are_contiguous_and_start_after_the_equilibration(equilibrium_run
     assert energy["step"][-1] == series["step"][-1]
 
 
+@pytest.mark.slow
 def test_extended_run_continues_the_same_trajectory(tmp_path, equilibrium_run):
     out = tmp_path / "extended"
     # the first part ends at step 5000, a restart step of the straight run too
@@ -129,6 +132,7 @@ def test_extended_run_continues_the_same_trajectory(tmp_path, equilibrium_run):
         assert np.array_equal(resumed[name], straight[name]), name
 
 
+@pytest.mark.slow
 def test_two_ranks_follow_the_one_rank_trajectory(tmp_path):
     variables = dict(SMALL, L=12, equil=0, run=20)
     one, two = tmp_path / "one", tmp_path / "two"
@@ -143,6 +147,7 @@ def test_two_ranks_follow_the_one_rank_trajectory(tmp_path):
         assert np.allclose(a[name][early], b[name][early], rtol=1e-6, atol=1e-9), name
 
 
+@pytest.mark.slow
 def test_sheared_run_gives_a_positive_viscosity_at_the_set_temperature(tmp_path):
     out = tmp_path / "sheared"
     code, output = run_deck(out, **dict(SMALL, L=12, shear_rate=0.02, run=300))
@@ -157,6 +162,7 @@ def test_sheared_run_gives_a_positive_viscosity_at_the_set_temperature(tmp_path)
     assert not result["warnings"]
 
 
+@pytest.mark.slow
 def test_sllod_of_this_lammps_is_caught_removing_twice_the_viscous_heat(tmp_path):
     out = tmp_path / "sllod"
     code, output = run_deck(out, **dict(SMALL, L=12, shear_rate=0.02, run=300,
@@ -167,6 +173,7 @@ def test_sllod_of_this_lammps_is_caught_removing_twice_the_viscous_heat(tmp_path
     assert any("times the viscous heat" in w for w in result["warnings"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("words, expected", [
     (["-var", "L", "6"], "box side L = 6 is below 6.6"),
     (["-var", "L", "7", "-var", "shear_rate", "0.01"], "x sqrt(1.25) for the tilted box"),
@@ -188,6 +195,7 @@ def test_bad_fluid_deck_variable_is_refused_before_the_run(tmp_path, words, expe
     assert not list(tmp_path.rglob("series.*.dat"))
 
 
+@pytest.mark.slow
 def test_folder_of_the_other_deck_is_refused(tmp_path, equilibrium_run):
     command = runner.deck_command({"out": equilibrium_run, "N": 6}, lmp=LMP)
     code, output = run_command(command, timeout=60)
@@ -195,6 +203,7 @@ def test_folder_of_the_other_deck_is_refused(tmp_path, equilibrium_run):
     assert any("holds a run with different parameters" in line for line in error_lines(output))
 
 
+@pytest.mark.slow
 def test_cli_analyses_a_fluid_folder_with_a_chosen_cut(equilibrium_run):
     cli = [str(REPO_ROOT / "bin" / "lucy-kappa"), "analyse", str(equilibrium_run), "--no-write"]
     code, output = run_command(cli + ["--t-cut", "0.5"], timeout=60)

@@ -13,6 +13,9 @@ import pytest
 
 from conftest import INCLUDE_PLUGIN, parse_thermo, run_lmp
 
+# every test here runs LAMMPS (in-process or lmp subprocesses): the deck layer
+pytestmark = pytest.mark.slow
+
 # LAMMPS library constants (lammps.constants in newer modules)
 STYLE_GLOBAL, STYLE_ATOM, STYLE_LOCAL = 0, 1, 2
 TYPE_SCALAR, TYPE_VECTOR, TYPE_ARRAY = 0, 1, 2

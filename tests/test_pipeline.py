@@ -11,6 +11,9 @@ from conftest import LMP, MPIRUN, REPO_ROOT, error_lines, run_command, subproces
 
 from lucy_kappa import records, runfolder, runner
 
+# every test here runs LAMMPS (in-process or lmp subprocesses): the deck layer
+pytestmark = pytest.mark.slow
+
 # 4(12x12) at T = 0.07: seconds, and a gradient large enough for a clearly positive kappa.
 # restart_every is part of the comparison: writing a restart file perturbs LAMMPS's
 # trajectory at round-off level (seen with pair lj/cut too), so only runs that write

@@ -9,6 +9,9 @@ import pytest
 
 from conftest import INCLUDE_PLUGIN, error_lines, parse_thermo, run_lmp
 
+# every test here runs LAMMPS (in-process or lmp subprocesses): the deck layer
+pytestmark = pytest.mark.slow
+
 STYLE_GLOBAL, TYPE_SCALAR = 0, 0
 
 

@@ -6,6 +6,10 @@ import re
 import subprocess
 
 from conftest import REPO_ROOT, subprocess_env
+import pytest
+
+# every test here runs LAMMPS (in-process or lmp subprocesses): the deck layer
+pytestmark = pytest.mark.slow
 
 CLI = [str(REPO_ROOT / "bin" / "lucy-kappa")]
 

@@ -72,6 +72,7 @@ def wall_runs():
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("np_", [1, 2, 4])
 def test_coincident_atoms_on_walls_conserve_energy(wall_runs, np_):
     rows = np.array(wall_runs[np_])
@@ -82,6 +83,7 @@ def test_coincident_atoms_on_walls_conserve_energy(wall_runs, np_):
     assert rows[-1, 4] > 10  # the walls did reflect
 
 
+@pytest.mark.slow
 def test_one_two_four_ranks_agree_to_round_off(wall_runs):
     one = np.array(wall_runs[1])[:6]  # the first 500 steps, before chaos amplifies round-off
     for np_ in (2, 4):
@@ -89,6 +91,7 @@ def test_one_two_four_ranks_agree_to_round_off(wall_runs):
         assert np.allclose(other, one, rtol=1e-9, atol=1e-12), (np_, other - one)
 
 
+@pytest.mark.slow
 def test_empty_group_is_harmless():
     deck_text = f"""{INCLUDE_PLUGIN}
 units lj
@@ -112,6 +115,7 @@ run 100
     assert parse_thermo(out)[0][1][-1][1] == 0
 
 
+@pytest.mark.slow
 def test_step_of_a_whole_box_length_is_an_error():
     """v dt = Lx: the minimum image alone would see no move at all, not a crossing."""
     deck_text = f"""{INCLUDE_PLUGIN}
@@ -185,6 +189,7 @@ def _sweep(points, root, *extra):
             "--var", "equil=20", "--var", "restart_every=50", *extra]
 
 
+@pytest.mark.slow
 def test_interrupted_sweep_resumes_without_redoing_finished_points(tmp_path):
     points = tmp_path / "points.csv"
     points.write_text(POINTS)
