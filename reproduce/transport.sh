@@ -6,4 +6,4 @@
 set -e
 cd "$(dirname "$0")/.."
 exec bin/lucy-kappa sweep-fluid reproduce/transport_points.csv --root runs/transport \
-  --jobs "${JOBS:-2}"
+  --jobs "${JOBS:-2}" ${PLUGIN:+--var "plugin=$PLUGIN"}

@@ -133,7 +133,8 @@ def cmd_sweep(args):
 
 def cmd_sweep_fluid(args):
     from .runner import sweep_fluid
-    results, failures = sweep_fluid(args.points, args.root, ranks=args.np, jobs=args.jobs)
+    results, failures = sweep_fluid(args.points, args.root, ranks=args.np, jobs=args.jobs,
+                                    extra=dict(args.var))
     print(f"{len(results)} inputs/fluid.in runs in {args.root}")
     if failures:
         raise SystemExit(1)
@@ -200,6 +201,9 @@ def build_parser():
                              help="folder for the runs' output folders")
     sweep_fluid.add_argument("--np", type=_positive_int, default=1, help="MPI ranks per run")
     sweep_fluid.add_argument("--jobs", type=_positive_int, default=1, help="runs at the same time")
+    sweep_fluid.add_argument("--var", action="append", default=[], type=_deck_variable,
+                             metavar="NAME=VALUE", help="deck variable for every point "
+                             "(repeatable; e.g. plugin=PATH)")
     sweep_fluid.set_defaults(func=cmd_sweep_fluid)
 
     audit = sub.add_parser("audit", help="check a run's trajectory dump with MDAnalysis")

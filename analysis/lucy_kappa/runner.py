@@ -349,12 +349,12 @@ def fluid_folder(root, row):
     return Path(root) / f"T{row['T']}_L{row['L']}_rate{rate}{dynamics}_dt{row['dt']}"
 
 
-def sweep_fluid(points_csv, root, ranks=1, jobs=1, log=say):
+def sweep_fluid(points_csv, root, ranks=1, jobs=1, extra=None, log=say):
     """Run every inputs/fluid.in point of points_csv, skipping finished ones.
 
     points_csv: columns T, L, shear_rate, run, dt, shear_dynamics ('#' lines are
-    comments), as reproduce/transport_points.csv.  Returns (transport.json
-    dicts, failures).
+    comments), as reproduce/transport_points.csv; extra: further deck variables
+    for every point (e.g. plugin).  Returns (transport.json dicts, failures).
     """
     from .fluid import summary_line
     with open(points_csv, newline="") as handle:
@@ -362,8 +362,8 @@ def sweep_fluid(points_csv, root, ranks=1, jobs=1, log=say):
                                    if line.strip() and not line.lstrip().startswith("#")))
 
     def one(index, row):
-        variables = {name: row[name] for name in ("T", "L", "shear_rate", "run", "dt",
-                                                  "shear_dynamics")}
+        variables = dict(extra or {}, **{name: row[name] for name in (
+            "T", "L", "shear_rate", "run", "dt", "shear_dynamics")})
         variables["out"] = str(fluid_folder(root, row))
         label = f"[{index}/{len(rows)}] {Path(variables['out']).name}"
         if is_finished(variables["out"], variables, "fluid"):

@@ -1,0 +1,69 @@
+"""The run-folder module and the runner's pure parts: no LAMMPS."""
+
+import json
+
+import pytest
+
+from lucy_kappa import params, runfolder, runner
+
+
+def touch(folder, *names):
+    for name in names:
+        (folder / name).write_text("")
+
+
+def test_segment_files_are_listed_by_step_and_kind(tmp_path):
+    touch(tmp_path, "flux.0.dat", "flux.50000.dat", "flux.5000.dat", "energy.0.dat",
+          "traj.5000.lammpstrj", "restart.3000", "restart.12000", "flux.x.dat", "meta.json")
+    assert [s for s, _ in runfolder.segment_files(tmp_path, "flux")] == [0, 5000, 50000]
+    assert runfolder.segment_files(tmp_path, "restart")[-1] == (12000, tmp_path / "restart.12000")
+    assert runfolder.segment_starts(tmp_path) == [0, 5000, 50000]
+    assert runfolder.segment_files(tmp_path / "absent", "flux") == []
+
+
+def test_a_segment_ends_where_the_next_one_of_any_kind_starts(tmp_path):
+    touch(tmp_path, "traj.0.lammpstrj", "flux.0.dat", "flux.4000.dat", "traj.9000.lammpstrj")
+    assert [(s, e) for _, s, e in runfolder.segments(tmp_path, "traj")] == [(0, 4000), (9000, None)]
+    mask = runfolder.kept([0, 1000, 4000, 5000], 0, 4000)
+    assert mask.tolist() == [False, True, True, False]
+    assert runfolder.kept([4000, 5000], 4000, None).tolist() == [False, True]
+
+
+def test_meta_json_is_read_and_checked_in_one_place(tmp_path):
+    assert runfolder.read_meta(tmp_path) == {}
+    with pytest.raises(runfolder.RecordError, match="no meta.json"):
+        runfolder.read_params(tmp_path, params)
+    runfolder.write_meta(tmp_path, {"deck": "fluid", "params": {}})
+    with pytest.raises(runfolder.RecordError, match="not an output folder of inputs/kappa.in"):
+        runfolder.read_params(tmp_path, params)
+    (tmp_path / "meta.json").write_text("{")
+    with pytest.raises(runfolder.RecordError, match="meta.json: not valid JSON"):
+        runfolder.read_meta(tmp_path)
+    (tmp_path / "meta.json").write_text(json.dumps({"params": []}))
+    with pytest.raises(runfolder.RecordError, match="no 'params' object"):
+        runfolder.read_meta(tmp_path)
+
+
+def test_fluid_folders_keep_the_names_of_reproduce_transport_sh():
+    row = {"T": "0.07", "L": "72", "shear_rate": "0", "run": "40000", "dt": "0.02",
+           "shear_dynamics": "newton"}
+    assert runner.fluid_folder("r", row).name == "T0.07_L72_rate0_dt0.02"
+    assert runner.fluid_folder("r", dict(row, shear_rate="0.01")).name == \
+        "T0.07_L72_rate0.01_newton_dt0.02"
+
+
+def test_run_all_keeps_the_order_and_reports_failures_without_stopping():
+    def fail():
+        raise runner.RunError("ERROR: no")
+    logged = []
+    results, failures = runner.run_all([("a", lambda: 1), ("b", fail), ("c", lambda: 3)],
+                                       jobs=2, log=logged.append)
+    assert results == [1, 3]
+    assert failures == ["b: ERROR: no"] and logged == ["b failed: ERROR: no"]
+
+
+def test_deck_command_is_built_in_one_place():
+    command = runner.deck_command({"N": 6, "out": "x"}, ranks=2)
+    assert command[:4] == ["mpirun", "-np", "2", "--oversubscribe"]
+    assert command[4:] == ["lmp", "-in", str(runner.DECK), "-log", "none", "-var", "N", "6",
+                           "-var", "out", "x"]
