@@ -23,15 +23,16 @@ import json
 import re
 import statistics
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "analysis"))
+from lucy_kappa.runner import deck_command, deck_environment  # noqa: E402
 SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
 DEFAULT_CASES = ("T007:1", "T054:1", "T007:2", "T054:2")
-ENVIRONMENT = {"PATH": "/usr/bin:/bin", "OMPI_ALLOW_RUN_AS_ROOT": "1",
-               "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1", "OMP_NUM_THREADS": "1"}
 
 
 def parse_timing(output):
@@ -52,14 +53,11 @@ def parse_timing(output):
 def run_case(checkout, case, variables, workdir):
     """Run one case of one checkout from an empty folder; its figures."""
     deck, ranks = case.split(":")
-    command = ["lmp", "-in", f"inputs/kappa_{deck}.in", "-var", "out", str(workdir / "out")]
-    for name, value in variables.items():
-        command += ["-var", name, value]
-    if int(ranks) > 1:
-        command = ["mpirun", "-np", ranks, "--oversubscribe"] + command
+    command = deck_command(dict(variables, out=workdir / "out"), int(ranks),
+                           deck=f"inputs/kappa_{deck}.in")
     started = time.monotonic()
     result = subprocess.run(command, cwd=checkout, capture_output=True, text=True,
-                            env=ENVIRONMENT, check=True)
+                            env=deck_environment(), check=True)
     wall = time.monotonic() - started
     subprocess.run(["rm", "-rf", str(workdir / "out")], check=True)
     timing = parse_timing(result.stdout)

@@ -22,7 +22,7 @@ import pytest
 from conftest import INCLUDE_PLUGIN, REPO_ROOT, error_lines, parse_thermo, run_lmp, subprocess_env
 from test_analysis import synthetic_run
 
-from lucy_kappa import deck, params, records, runner
+from lucy_kappa import params, records, runfolder, runner
 from lucy_kappa.kappa import analyse
 
 # ---------------------------------------------------------------------------
@@ -72,6 +72,7 @@ def wall_runs():
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("np_", [1, 2, 4])
 def test_coincident_atoms_on_walls_conserve_energy(wall_runs, np_):
     rows = np.array(wall_runs[np_])
@@ -82,6 +83,7 @@ def test_coincident_atoms_on_walls_conserve_energy(wall_runs, np_):
     assert rows[-1, 4] > 10  # the walls did reflect
 
 
+@pytest.mark.slow
 def test_one_two_four_ranks_agree_to_round_off(wall_runs):
     one = np.array(wall_runs[1])[:6]  # the first 500 steps, before chaos amplifies round-off
     for np_ in (2, 4):
@@ -89,6 +91,7 @@ def test_one_two_four_ranks_agree_to_round_off(wall_runs):
         assert np.allclose(other, one, rtol=1e-9, atol=1e-12), (np_, other - one)
 
 
+@pytest.mark.slow
 def test_empty_group_is_harmless():
     deck_text = f"""{INCLUDE_PLUGIN}
 units lj
@@ -112,6 +115,7 @@ run 100
     assert parse_thermo(out)[0][1][-1][1] == 0
 
 
+@pytest.mark.slow
 def test_step_of_a_whole_box_length_is_an_error():
     """v dt = Lx: the minimum image alone would see no move at all, not a crossing."""
     deck_text = f"""{INCLUDE_PLUGIN}
@@ -147,14 +151,14 @@ def test_half_written_restart_is_not_trusted(tmp_path):
         (tmp_path / f"restart.{step}").write_bytes(b"\0" * 100)
     lines = "".join(f"{s} 1 2 3 4 5 6 7\n" for s in range(0, 3001, 1000))
     (tmp_path / "energy.0.dat").write_text("# header\n" + lines + "4000 1 2")  # cut short too
-    assert deck.find_restart(tmp_path) == (2000, tmp_path / "restart.2000")
+    assert runfolder.find_restart(tmp_path) == (2000, tmp_path / "restart.2000")
     (tmp_path / "energy.0.dat").write_text("# header\n" + lines + "4000 1 2 3 4 5 6 7\n")
-    assert deck.find_restart(tmp_path) == (3000, tmp_path / "restart.3000")
+    assert runfolder.find_restart(tmp_path) == (3000, tmp_path / "restart.3000")
     # the final restart of a finished run has no later record, but meta.json vouches for it
     (tmp_path / "restart.4000").write_bytes(b"\0" * 100)
-    assert deck.find_restart(tmp_path)[0] == 3000
-    deck.write_meta(tmp_path, {"finished_step": 4000})
-    assert deck.find_restart(tmp_path)[0] == 4000
+    assert runfolder.find_restart(tmp_path)[0] == 3000
+    runfolder.write_meta(tmp_path, {"finished_step": 4000})
+    assert runfolder.find_restart(tmp_path)[0] == 4000
 
 
 @pytest.mark.parametrize("name", [n for n in params.DEFAULTS
@@ -166,7 +170,7 @@ def test_reused_folder_compares_every_trajectory_parameter(name):
     other[name] = {"thermostat": "N", "exclude": "1.0"}.get(name, None)
     if other[name] is None:
         other[name] = base[name] * 2 if name != "block" else 20.0
-    assert deck.parameter_conflicts(base, other) == [name]
+    assert runfolder.parameter_conflicts(base, other, params.RESUMABLE_CHANGES) == [name]
 
 
 def test_sweep_folders_are_named_by_their_parameters(tmp_path):
@@ -185,6 +189,7 @@ def _sweep(points, root, *extra):
             "--var", "equil=20", "--var", "restart_every=50", *extra]
 
 
+@pytest.mark.slow
 def test_interrupted_sweep_resumes_without_redoing_finished_points(tmp_path):
     points = tmp_path / "points.csv"
     points.write_text(POINTS)
@@ -195,7 +200,7 @@ def test_interrupted_sweep_resumes_without_redoing_finished_points(tmp_path):
     second = root / "T0.54_G_N6_M6_dt0.01_seed2024"
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:
-        if second.is_dir() and records.latest_record_step(second) >= 12000:
+        if second.is_dir() and runfolder.latest_record_step(second) >= 12000:
             break
         time.sleep(0.02)
     assert proc.poll() is None, "the sweep ended before it could be interrupted"

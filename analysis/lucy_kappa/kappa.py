@@ -27,7 +27,7 @@ import numpy as np
 from scipy import stats as scipy_stats
 
 from . import params as deck_params
-from . import records, theory
+from . import records, runfolder, theory
 from .stats import block_mean, linearised_ratio, minimum_variance, ratio_of_means
 
 MIN_FIT_BINS = 4  # fewest profile bins a strip's straight-line fit may use
@@ -448,7 +448,7 @@ def checks(p, kappa, gradient, agreement, hot_cold, halves_sigma, conserved, cha
 
 def load_folder(folder):
     """(flux, energy, profile, params) of an output folder of inputs/kappa.in."""
-    p, meta = records.read_params(folder, deck_params, "inputs/kappa.in")
+    p, meta = runfolder.read_params(folder, deck_params, "kappa")
     p["derived"] = deck_params.derived(p)
     blocksteps = p["derived"]["blocksteps"]
     flux = records.read_series(folder, "flux", records.FLUX_COLUMNS, blocksteps)
