@@ -1,0 +1,70 @@
+"""analysis/lucy_kappa/equilibrium.py on synthetic series; no LAMMPS."""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import integrate
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "analysis"))
+from lucy_kappa import equilibrium, theory  # noqa: E402
+
+
+def ar1(rng, n, phi, sigma):
+    """Stationary AR(1) series of standard deviation sigma and lag-1 correlation phi."""
+    noise = rng.normal(0.0, sigma * np.sqrt(1.0 - phi * phi), n)
+    x = np.empty(n)
+    x[0] = rng.normal(0.0, sigma)
+    for i in range(1, n):
+        x[i] = phi * x[i - 1] + noise[i]
+    return x
+
+
+def test_fluctuation_cv_recovers_a_known_variance_with_a_fair_error():
+    """var(E) / (N T^2) of correlated series: the error covers the truth about as it says."""
+    rng = np.random.default_rng(7)
+    N, T, cv = 576, 0.07, 1.2
+    sigma = np.sqrt(cv * N) * T
+    estimates = [equilibrium.fluctuation_cv(ar1(rng, 20000, 0.95, sigma), T, N)
+                 for _ in range(40)]
+    pulls = np.array([(e.value - cv) / e.error for e in estimates])
+    assert abs(np.mean([e.value for e in estimates]) - cv) < 0.02
+    assert 0.7 < np.std(pulls) < 1.4
+
+
+def test_analyse_splits_the_pressure():
+    """P_kin = 2 <K> / (d V) in 2d, P = P_kin + P_virial, energies per particle."""
+    n = 64
+    samples = equilibrium.Samples(kinetic=np.full(n, 50.0) + np.arange(n) % 2,
+                                  potential=np.full(n, 200.0) + np.arange(n) % 3, virial_pressure=np.full(n, 0.4))
+    point = equilibrium.analyse(samples, T=0.1, n_atoms=500, area=500.0)
+    assert point.pressure_kinetic.value == pytest.approx(50.5 / 500.0)
+    assert point.pressure.value == pytest.approx(50.5 / 500.0 + 0.4)
+    assert point.energy.value == pytest.approx((50.5 + 200.0 + np.mean(np.arange(n) % 3)) / 500.0)
+    assert point.potential.value == pytest.approx((200.0 + np.mean(np.arange(n) % 3)) / 500.0)
+
+
+def test_local_slope_of_a_quadratic_is_exact():
+    T = np.array([0.03, 0.05, 0.07, 0.1, 0.15, 0.2])
+    y = 0.4 + 1.2 * T + 3.0 * T ** 2
+    slope = equilibrium.local_slope(T, y, np.full(T.size, 1e-4), 0.07)
+    assert slope.value == pytest.approx(1.2 + 6.0 * 0.07, rel=1e-9)
+    assert slope.temperatures == (0.03, 0.05, 0.07, 0.1, 0.15)
+    assert slope.dof == 2 and slope.chi2 < 1e-12
+
+
+def test_mean_field_values_follow_from_the_unit_integral():
+    """In 2d the Lucy kernel integrates to 1 and r phi'(r) to -2 (= -d), which is what
+    makes U/N = (N-1)/2V and P_virial V = N(N-1)/2V for uncorrelated pairs."""
+    h = 3.0
+    phi = lambda r: float(theory.lucy_potential(r, h))  # noqa: E731
+    dphi = lambda r: (phi(r + 1e-6) - phi(r - 1e-6)) / 2e-6  # noqa: E731
+    area_integral = integrate.quad(lambda r: phi(r) * 2 * np.pi * r, 0, h)[0]
+    virial_integral = integrate.quad(lambda r: r * dphi(r) * 2 * np.pi * r, 1e-6, h - 1e-6)[0]
+    assert area_integral == pytest.approx(1.0, rel=1e-8)
+    assert virial_integral == pytest.approx(-2.0, rel=1e-5)
+    assert equilibrium.mean_field_potential_energy(576, 576.0) == pytest.approx(575 / 1152)
+    assert equilibrium.mean_field_virial_pressure(576, 576.0) == pytest.approx(576 * 575
+                                                                               / (2 * 576.0**2))
