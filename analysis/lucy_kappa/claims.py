@@ -107,7 +107,7 @@ def at_most(bound, words):
 
 
 def between(low, high, words):
-    return Interval(low, high, f"{words}: between {low:g} and {high:g}")
+    return Interval(low, high, f"{words}: between {low:.3g} and {high:.3g}")
 
 
 def verdict(claim):
@@ -134,9 +134,9 @@ def verdict(claim):
 
 
 def distance(measurement, bound):
-    """'k.k sigma' of a measurement from a bound (or 'exactly' for an error of 0)."""
+    """'k.k sigma' of a measurement from a bound, or the value itself for an error of 0."""
     if measurement.error == 0:
-        return "exactly"
+        return f"{measurement.value:.3g} is"
     return f"{abs(measurement.value - bound) / measurement.error:.1f} sigma"
 
 
