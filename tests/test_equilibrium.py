@@ -46,13 +46,13 @@ def test_analyse_splits_the_pressure():
     assert point.potential.value == pytest.approx((200.0 + np.mean(np.arange(n) % 3)) / 500.0)
 
 
-def test_local_slope_of_a_quadratic_is_exact():
+def test_local_slope_of_a_cubic_is_exact():
     T = np.array([0.03, 0.05, 0.07, 0.1, 0.15, 0.2])
-    y = 0.4 + 1.2 * T + 3.0 * T ** 2
+    y = 0.4 + 1.2 * T + 3.0 * T ** 2 - 5.0 * T ** 3
     slope = equilibrium.local_slope(T, y, np.full(T.size, 1e-4), 0.07)
-    assert slope.value == pytest.approx(1.2 + 6.0 * 0.07, rel=1e-9)
+    assert slope.value == pytest.approx(1.2 + 6.0 * 0.07 - 15.0 * 0.07 ** 2, rel=1e-9)
     assert slope.temperatures == (0.03, 0.05, 0.07, 0.1, 0.15)
-    assert slope.dof == 2 and slope.chi2 < 1e-12
+    assert slope.dof == 1 and slope.chi2 < 1e-12
 
 
 def test_mean_field_values_follow_from_the_unit_integral():
@@ -68,3 +68,13 @@ def test_mean_field_values_follow_from_the_unit_integral():
     assert equilibrium.mean_field_potential_energy(576, 576.0) == pytest.approx(575 / 1152)
     assert equilibrium.mean_field_virial_pressure(576, 576.0) == pytest.approx(576 * 575
                                                                                / (2 * 576.0**2))
+
+
+def test_local_slope_error_grows_with_a_bad_fit():
+    """A fit that misses its points (chi2 / dof > 1) widens the slope's error by sqrt(chi2/dof)."""
+    T = np.array([0.03, 0.05, 0.07, 0.1, 0.15])
+    y = 0.4 + 1.2 * T + np.array([0.0, 1e-3, -1e-3, 1e-3, 0.0])
+    good = equilibrium.local_slope(T, y, np.full(T.size, 1.0), 0.07)
+    bad = equilibrium.local_slope(T, y, np.full(T.size, 1e-5), 0.07)
+    assert bad.chi2 / bad.dof > 1
+    assert bad.error == pytest.approx(good.error * 1e-5 * np.sqrt(bad.chi2 / bad.dof))

@@ -71,8 +71,9 @@ class EquilibriumPoint:
 class Slope:
     """d y / d T at T0 from a weighted polynomial fit of y(T) over nearby scan points.
 
-    value, error: the derivative and its standard error (from the fit's covariance, not
-        rescaled by chi2); chi2, dof: the fit's quality; temperatures: the points used.
+    value, error: the derivative and its standard error (from the fit's covariance, times
+        sqrt(chi2 / dof) when that exceeds 1); chi2, dof: the fit's quality; temperatures:
+        the points used.
     """
 
     T0: float
@@ -128,11 +129,13 @@ def analyse(samples, T, n_atoms, area):
     )
 
 
-def local_slope(temperatures, values, errors, T0, npoints=5, degree=2):
+def local_slope(temperatures, values, errors, T0, npoints=5, degree=3):
     """Derivative at T0 of a weighted polynomial fit to the npoints scan points nearest T0.
 
-    Nearness is measured in ln T, since scans are roughly geometric.  degree 2 removes the
-    leading bias of an off-centre difference.  Returns a Slope.
+    Nearness is measured in ln T, since scans are roughly geometric.  The default cubic
+    through five points fits E(T) of studies/equilibrium within its errors; a quadratic there
+    gives chi2 19 for 2 at T = 0.07, whose curvature bias (+0.005 in c_v) the Birge factor
+    sqrt(chi2 / dof) would only partly cover.  Returns a Slope.
     """
     t = np.asarray(temperatures, dtype=float)
     y = np.asarray(values, dtype=float)
@@ -142,8 +145,10 @@ def local_slope(temperatures, values, errors, T0, npoints=5, degree=2):
     near = np.sort(np.argsort(np.abs(np.log(t / T0)))[:npoints])
     coef, cov = np.polyfit(t[near] - T0, y[near], degree, w=1.0 / s[near], cov="unscaled")
     chi2 = float(np.sum(((np.polyval(coef, t[near] - T0) - y[near]) / s[near]) ** 2))
-    return Slope(T0=float(T0), value=float(coef[-2]), error=float(np.sqrt(cov[-2, -2])),
-                 chi2=chi2, dof=npoints - degree - 1, temperatures=tuple(float(x) for x in t[near]))
+    dof = npoints - degree - 1
+    birge = max(1.0, np.sqrt(chi2 / dof)) if dof > 0 else 1.0
+    return Slope(T0=float(T0), value=float(coef[-2]), error=float(np.sqrt(cov[-2, -2]) * birge),
+                 chi2=chi2, dof=dof, temperatures=tuple(float(x) for x in t[near]))
 
 
 def mean_field_potential_energy(n_atoms, area):

@@ -111,7 +111,7 @@ def figure(points, path):
                     label="var(E) / (N T^2)")
     slopes = [slope(points, "energy", t) for t in T]
     bottom.errorbar(T * 1.02, [s.value for s in slopes], [s.error for s in slopes],
-                    marker="s", ms=3, label="d(E/N)/dT, local quadratic fit")
+                    marker="s", ms=3, label="d(E/N)/dT, local cubic fit")
     bottom.axhline(1.0, color="grey", lw=0.8, ls=":", label="kinetic part k")
     for t in STATE_POINTS:
         bottom.axvline(t, color="grey", lw=0.5)
