@@ -165,6 +165,7 @@ void FixReflectInternal::post_integrate()
   for (int m = 0; m < nslab; m++) {
     const int d = slabdim[m];
     const double half = 0.5 * (hi[m] - lo[m]);
+    const double center = 0.5 * (lo[m] + hi[m]);
 
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
@@ -174,6 +175,9 @@ void FixReflectInternal::post_integrate()
       // a whole periodic box length would look, in the minimum image, like a short move
 
       if (!(fabs(v[i][d]) * dt <= 2.0 * half)) step_too_long(i, d);    // NaN too
+
+      // nearly every atom is inside its slab, with no minimum image needed: done
+      if (fabs(x[i][d] - center) <= half) continue;
       double u = offset_from_center(m, x[i][d]);
 
       // in a periodic dimension an atom that crossed a wall by more than half the gap

@@ -77,76 +77,92 @@ PairLucy::~PairLucy()
 ------------------------------------------------------------------------- */
 
 /* ----------------------------------------------------------------------
-   forces between one atom i and its neighbors in the 2d one-type case:
-   adds the pair forces to f[j] for every neighbor j < jlimit (all of them
-   with newton_pair, local ones only without) and returns their sum for i.
+   forces of all atoms of a half neighbor list in the 2d one-type case:
+   each atom i gets the sum of its pair forces, each neighbor j < jlimit
+   (all of them with newton_pair, local ones only without) the opposite.
    Three forms, chosen at load time by what the CPU has, so that one build
    of the plugin runs everywhere:
    - AVX-512: one fused pass, 8 neighbors at a time with gathers and
-     scatters; a neighbor list holds each j once, so the 8 scattered lanes
-     never collide;
-   - AVX2+FMA and plain: the separations are gathered into buffers, the
-     arithmetic (sqrt included) runs on contiguous arrays, which GCC
-     vectorizes, and the forces are scattered in a last loop.
+     scatters (a neighbor list holds each j once, so the 8 scattered lanes
+     never collide), two atoms i at a time: their two independent chains
+     hide the latency of the square root; their scatters run one after the
+     other, so a neighbor the two share is updated twice, not once;
+   - AVX2+FMA and plain: per atom, the separations are gathered into
+     buffers, the arithmetic (sqrt included) runs on contiguous arrays,
+     which GCC vectorizes, and the forces are scattered in a last loop.
 ------------------------------------------------------------------------- */
 
 namespace {
-typedef void (*NeighborForces2d)(const double *, double *, const int *, int, int, double,
-                                 double, double, double, double *, double *, double &,
-                                 double &);
+struct HalfList {
+  const int *ilist;
+  int inum;
+  const int *numneigh;
+  int *const *firstneigh;
+};
 
-inline __attribute__((always_inline)) void neighbor_forces_2d(
-    const double *x, double *f, const int *jlist, int jnum, int jlimit, double xtmp,
-    double ytmp, double hinv, double fcoeff, double *__restrict fxj, double *__restrict fyj,
-    double &fxi, double &fyi)
+typedef void (*ListForces2d)(const double *, double *, const HalfList &, int, double, double,
+                             double *, double *);
+
+inline __attribute__((always_inline)) void list_forces_2d(const double *x, double *f,
+                                                          const HalfList &list, int jlimit,
+                                                          double hinv, double fcoeff,
+                                                          double *__restrict fxj,
+                                                          double *__restrict fyj)
 {
-  // gather the separations (GCC does not vectorize this strided gather) ...
-  for (int jj = 0; jj < jnum; jj++) {
-    const int j = jlist[jj];
-    fxj[jj] = xtmp - x[3 * j];
-    fyj[jj] = ytmp - x[3 * j + 1];
-  }
+  for (int ii = 0; ii < list.inum; ii++) {
+    const int i = list.ilist[ii];
+    const int *const jlist = list.firstneigh[i];
+    const int jnum = list.numneigh[i];
+    const double xtmp = x[3 * i];
+    const double ytmp = x[3 * i + 1];
 
-  // ... then the arithmetic, sqrt included, runs on contiguous arrays
-#pragma omp simd
-  for (int jj = 0; jj < jnum; jj++) {
-    const double delx = fxj[jj];
-    const double dely = fyj[jj];
-    const double u = 1.0 - sqrt(delx * delx + dely * dely) * hinv;
-    const double w = u > 0.0 ? u : 0.0;
-    const double fpair = fcoeff * w * w;
-    fxj[jj] = delx * fpair;
-    fyj[jj] = dely * fpair;
-  }
-
-  double fx = 0.0, fy = 0.0;
-  for (int jj = 0; jj < jnum; jj++) {
-    fx += fxj[jj];
-    fy += fyj[jj];
-    const int j = jlist[jj];
-    if (j < jlimit) {
-      f[3 * j] -= fxj[jj];
-      f[3 * j + 1] -= fyj[jj];
+    // gather the separations (GCC does not vectorize this strided gather) ...
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj];
+      fxj[jj] = xtmp - x[3 * j];
+      fyj[jj] = ytmp - x[3 * j + 1];
     }
+
+    // ... then the arithmetic, sqrt included, runs on contiguous arrays
+#pragma omp simd
+    for (int jj = 0; jj < jnum; jj++) {
+      const double delx = fxj[jj];
+      const double dely = fyj[jj];
+      const double u = 1.0 - sqrt(delx * delx + dely * dely) * hinv;
+      const double w = u > 0.0 ? u : 0.0;
+      const double fpair = fcoeff * w * w;
+      fxj[jj] = delx * fpair;
+      fyj[jj] = dely * fpair;
+    }
+
+    double fx = 0.0, fy = 0.0;
+    for (int jj = 0; jj < jnum; jj++) {
+      fx += fxj[jj];
+      fy += fyj[jj];
+      const int j = jlist[jj];
+      if (j < jlimit) {
+        f[3 * j] -= fxj[jj];
+        f[3 * j + 1] -= fyj[jj];
+      }
+    }
+    f[3 * i] += fx;
+    f[3 * i + 1] += fy;
   }
-  fxi += fx;
-  fyi += fy;
 }
 
-void neighbor_forces_2d_generic(const double *x, double *f, const int *jlist, int jnum,
-                                int jlimit, double xtmp, double ytmp, double hinv,
-                                double fcoeff, double *fxj, double *fyj, double &fxi,
-                                double &fyi)
+void list_forces_2d_generic(const double *x, double *f, const HalfList &list, int jlimit,
+                            double hinv, double fcoeff, double *fxj, double *fyj)
 {
-  neighbor_forces_2d(x, f, jlist, jnum, jlimit, xtmp, ytmp, hinv, fcoeff, fxj, fyj, fxi, fyi);
+  list_forces_2d(x, f, list, jlimit, hinv, fcoeff, fxj, fyj);
 }
 
 #if defined(__x86_64__)
-__attribute__((target("avx2,fma"))) void neighbor_forces_2d_avx2(
-    const double *x, double *f, const int *jlist, int jnum, int jlimit, double xtmp,
-    double ytmp, double hinv, double fcoeff, double *fxj, double *fyj, double &fxi, double &fyi)
+__attribute__((target("avx2,fma"))) void list_forces_2d_avx2(const double *x, double *f,
+                                                             const HalfList &list, int jlimit,
+                                                             double hinv, double fcoeff,
+                                                             double *fxj, double *fyj)
 {
-  neighbor_forces_2d(x, f, jlist, jnum, jlimit, xtmp, ytmp, hinv, fcoeff, fxj, fyj, fxi, fyi);
+  list_forces_2d(x, f, list, jlimit, hinv, fcoeff, fxj, fyj);
 }
 
 // GCC 12 warns that the _mm512_undefined_pd() inside its own intrinsics is uninitialized
@@ -154,49 +170,91 @@ __attribute__((target("avx2,fma"))) void neighbor_forces_2d_avx2(
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-__attribute__((target("avx512f,avx512vl"))) void neighbor_forces_2d_avx512(
-    const double *x, double *f, const int *jlist, int jnum, int jlimit, double xtmp,
-    double ytmp, double hinv, double fcoeff, double *, double *, double &fxi, double &fyi)
+
+// one atom's neighbors jj .. jj + 7 of its list: the pair forces (fx, fy), zero in the
+// lanes past the list's end, and their neighbors' offsets 3 j in x and f
+struct Chunk8 {
+  __m512d fx, fy;
+  __m256i j3;
+  __mmask8 owned;    // lanes whose neighbor takes the opposite force (j < jlimit)
+};
+
+__attribute__((target("avx512f,avx512vl"), always_inline)) inline Chunk8 chunk_forces(
+    const double *x, const int *jlist, int left, __m512d xi, __m512d yi, __m512d hinv,
+    __m512d fcoeff, __m256i jlimit)
 {
-  const __m512d xi = _mm512_set1_pd(xtmp);
-  const __m512d yi = _mm512_set1_pd(ytmp);
-  const __m512d vhinv = _mm512_set1_pd(hinv);
-  const __m512d vfcoeff = _mm512_set1_pd(fcoeff);
   const __m512d one = _mm512_set1_pd(1.0);
   const __m512d zero = _mm512_setzero_pd();
+  const __mmask8 lanes = left >= 8 ? 0xFF : left <= 0 ? 0 : (__mmask8) ((1u << left) - 1u);
+  const __m256i j = _mm256_maskz_loadu_epi32(lanes, jlist);
+  const __m256i j3 = _mm256_add_epi32(j, _mm256_add_epi32(j, j));
+  const __m512d delx = _mm512_sub_pd(xi, _mm512_mask_i32gather_pd(xi, lanes, j3, x, 8));
+  const __m512d dely = _mm512_sub_pd(yi, _mm512_mask_i32gather_pd(yi, lanes, j3, x + 1, 8));
+  // lanes past the list end have delx = dely = 0, hence w = 1: mask their force out
+  const __m512d r = _mm512_sqrt_pd(_mm512_fmadd_pd(delx, delx, _mm512_mul_pd(dely, dely)));
+  const __m512d w = _mm512_max_pd(_mm512_fnmadd_pd(r, hinv, one), zero);
+  const __m512d fpair = _mm512_maskz_mul_pd(lanes, fcoeff, _mm512_mul_pd(w, w));
+  return {_mm512_mul_pd(delx, fpair), _mm512_mul_pd(dely, fpair), j3,
+          (__mmask8) (lanes & _mm256_cmplt_epi32_mask(j, jlimit))};
+}
+
+__attribute__((target("avx512f,avx512vl"), always_inline)) inline void scatter_opposite(
+    double *f, const Chunk8 &chunk)
+{
+  const __m512d zero = _mm512_setzero_pd();
+  const __m512d fxj = _mm512_mask_i32gather_pd(zero, chunk.owned, chunk.j3, f, 8);
+  const __m512d fyj = _mm512_mask_i32gather_pd(zero, chunk.owned, chunk.j3, f + 1, 8);
+  _mm512_mask_i32scatter_pd(f, chunk.owned, chunk.j3, _mm512_sub_pd(fxj, chunk.fx), 8);
+  _mm512_mask_i32scatter_pd(f + 1, chunk.owned, chunk.j3, _mm512_sub_pd(fyj, chunk.fy), 8);
+}
+
+__attribute__((target("avx512f,avx512vl"))) void list_forces_2d_avx512(
+    const double *x, double *f, const HalfList &list, int jlimit, double hinv, double fcoeff,
+    double *, double *)
+{
+  const __m512d vhinv = _mm512_set1_pd(hinv);
+  const __m512d vfcoeff = _mm512_set1_pd(fcoeff);
   const __m256i vjlimit = _mm256_set1_epi32(jlimit);
-  __m512d fxsum = zero, fysum = zero;
 
-  for (int jj = 0; jj < jnum; jj += 8) {
-    const int left = jnum - jj;
-    const __mmask8 lanes = left >= 8 ? 0xFF : (__mmask8) ((1u << left) - 1u);
-    const __m256i j = _mm256_maskz_loadu_epi32(lanes, jlist + jj);
-    const __m256i j3 = _mm256_add_epi32(j, _mm256_add_epi32(j, j));
-    const __m512d delx = _mm512_sub_pd(xi, _mm512_mask_i32gather_pd(xi, lanes, j3, x, 8));
-    const __m512d dely = _mm512_sub_pd(yi, _mm512_mask_i32gather_pd(yi, lanes, j3, x + 1, 8));
-    // lanes past the list end have delx = dely = 0, hence w = 1: mask their force out
-    const __m512d r = _mm512_sqrt_pd(_mm512_fmadd_pd(delx, delx, _mm512_mul_pd(dely, dely)));
-    const __m512d w = _mm512_max_pd(_mm512_fnmadd_pd(r, vhinv, one), zero);
-    const __m512d fpair = _mm512_maskz_mul_pd(lanes, vfcoeff, _mm512_mul_pd(w, w));
-    const __m512d fx = _mm512_mul_pd(delx, fpair);
-    const __m512d fy = _mm512_mul_pd(dely, fpair);
-    fxsum = _mm512_add_pd(fxsum, fx);
-    fysum = _mm512_add_pd(fysum, fy);
+  // atoms a and b = the next one (or a again, with no neighbors, at the end of the list)
+  for (int ii = 0; ii < list.inum; ii += 2) {
+    const int a = list.ilist[ii];
+    const bool pair = ii + 1 < list.inum;
+    const int b = pair ? list.ilist[ii + 1] : a;
+    const int *const jlist_a = list.firstneigh[a];
+    const int *const jlist_b = list.firstneigh[b];
+    const int jnum_a = list.numneigh[a];
+    const int jnum_b = pair ? list.numneigh[b] : 0;
+    const __m512d xa = _mm512_set1_pd(x[3 * a]), ya = _mm512_set1_pd(x[3 * a + 1]);
+    const __m512d xb = _mm512_set1_pd(x[3 * b]), yb = _mm512_set1_pd(x[3 * b + 1]);
+    __m512d fxa = _mm512_setzero_pd(), fya = fxa, fxb = fxa, fyb = fxa;
 
-    const __mmask8 owned = lanes & _mm256_cmplt_epi32_mask(j, vjlimit);
-    const __m512d fxj = _mm512_mask_i32gather_pd(zero, owned, j3, f, 8);
-    const __m512d fyj = _mm512_mask_i32gather_pd(zero, owned, j3, f + 1, 8);
-    _mm512_mask_i32scatter_pd(f, owned, j3, _mm512_sub_pd(fxj, fx), 8);
-    _mm512_mask_i32scatter_pd(f + 1, owned, j3, _mm512_sub_pd(fyj, fy), 8);
+    const int jnum = jnum_a > jnum_b ? jnum_a : jnum_b;
+    for (int jj = 0; jj < jnum; jj += 8) {
+      const Chunk8 ca = chunk_forces(x, jlist_a + jj, jnum_a - jj, xa, ya, vhinv, vfcoeff,
+                                     vjlimit);
+      const Chunk8 cb = chunk_forces(x, jlist_b + jj, jnum_b - jj, xb, yb, vhinv, vfcoeff,
+                                     vjlimit);
+      fxa = _mm512_add_pd(fxa, ca.fx);
+      fya = _mm512_add_pd(fya, ca.fy);
+      fxb = _mm512_add_pd(fxb, cb.fx);
+      fyb = _mm512_add_pd(fyb, cb.fy);
+      scatter_opposite(f, ca);
+      scatter_opposite(f, cb);
+    }
+    f[3 * a] += _mm512_reduce_add_pd(fxa);
+    f[3 * a + 1] += _mm512_reduce_add_pd(fya);
+    if (pair) {
+      f[3 * b] += _mm512_reduce_add_pd(fxb);
+      f[3 * b + 1] += _mm512_reduce_add_pd(fyb);
+    }
   }
-  fxi += _mm512_reduce_add_pd(fxsum);
-  fyi += _mm512_reduce_add_pd(fysum);
 }
 #pragma GCC diagnostic pop
 #endif
 
 struct Kernel2d {
-  NeighborForces2d forces;
+  ListForces2d forces;
   const char *name;
 };
 
@@ -210,12 +268,12 @@ Kernel2d select_kernel_2d()
 #if defined(__x86_64__)
   __builtin_cpu_init();
   if (want == "avx512" && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
-    return {&neighbor_forces_2d_avx512, "avx512"};
+    return {&list_forces_2d_avx512, "avx512"};
   if ((want == "avx512" || want == "avx2") && __builtin_cpu_supports("avx2") &&
       __builtin_cpu_supports("fma"))
-    return {&neighbor_forces_2d_avx2, "avx2"};
+    return {&list_forces_2d_avx2, "avx2"};
 #endif
-  return {&neighbor_forces_2d_generic, "generic"};
+  return {&list_forces_2d_generic, "generic"};
 }
 
 const Kernel2d lucy_kernel_2d = select_kernel_2d();
@@ -269,22 +327,17 @@ template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
   int **const firstneigh = list->firstneigh;
 
   if (ONETYPE && !EVFLAG) {
-    const double hinv11 = hinv[1][1];
-    const double fcoeff11 = fcoeff[1][1];
     // without newton_pair the forces on ghost neighbors are not accumulated
     const int jlimit = NEWTON_PAIR ? INT_MAX : nlocal;
-    for (int ii = 0; ii < inum; ii++) {
-      const int i = ilist[ii];
-      const int *const jlist = firstneigh[i];
-      const int jnum = numneigh[i];
-      if (jnum > maxpairbuf) {
-        maxpairbuf = jnum;
-        memory->grow(fxbuf, maxpairbuf, "pair:fxbuf");
-        memory->grow(fybuf, maxpairbuf, "pair:fybuf");
-      }
-      lucy_kernel_2d.forces(x, f, jlist, jnum, jlimit, x[3 * i], x[3 * i + 1], hinv11,
-                              fcoeff11, fxbuf, fybuf, f[3 * i], f[3 * i + 1]);
+    int jnum_max = 0;
+    for (int ii = 0; ii < inum; ii++) jnum_max = MAX(jnum_max, numneigh[ilist[ii]]);
+    if (jnum_max > maxpairbuf) {
+      maxpairbuf = jnum_max;
+      memory->grow(fxbuf, maxpairbuf, "pair:fxbuf");
+      memory->grow(fybuf, maxpairbuf, "pair:fybuf");
     }
+    lucy_kernel_2d.forces(x, f, {ilist, inum, numneigh, firstneigh}, jlimit, hinv[1][1],
+                          fcoeff[1][1], fxbuf, fybuf);
     return;
   }
 
@@ -337,7 +390,10 @@ template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
 
       if (EVFLAG && rsq < cutsqi[jtype]) {
         if (eflag_either) evdwl = factor_lj * ecoeffi[jtype] * (1.0 + 3.0 * s) * w * w * w;
-        ev_tally(i, j, nlocal, NEWTON_PAIR, evdwl, 0.0, fpair, delx, dely, delz);
+        if (ONETYPE)
+          tally_2d<NEWTON_PAIR>(i, j, nlocal, evdwl, fpair, delx, dely);
+        else
+          ev_tally(i, j, nlocal, NEWTON_PAIR, evdwl, 0.0, fpair, delx, dely, delz);
       }
     }
     f[3 * i] += fxtmp;
@@ -371,6 +427,65 @@ void PairLucy::init_style()
   if (one_type_2d() && comm->me == 0)
     utils::logmesg(lmp, std::string("pair lucy: 2d one-type kernel ") + lucy_kernel_2d.name +
                        "\n");
+}
+
+/* ----------------------------------------------------------------------
+   Pair::ev_tally() for a 2d pair (delz = 0), inlined: the sampling steps of
+   the Lucy fluid (per-atom energy and virial for compute heat/flux) tally
+   every pair.  The same sums in the same order as ev_tally().
+------------------------------------------------------------------------- */
+
+template <int NEWTON_PAIR>
+inline void PairLucy::tally_2d(int i, int j, int nlocal, double evdwl, double fpair,
+                               double delx, double dely)
+{
+  const bool own_i = NEWTON_PAIR || i < nlocal;
+  const bool own_j = NEWTON_PAIR || j < nlocal;
+  if (eflag_either) {
+    if (eflag_global) {
+      if (NEWTON_PAIR) {
+        eng_vdwl += evdwl;
+      } else {
+        if (own_i) eng_vdwl += 0.5 * evdwl;
+        if (own_j) eng_vdwl += 0.5 * evdwl;
+      }
+    }
+    if (eflag_atom) {
+      if (own_i) eatom[i] += 0.5 * evdwl;
+      if (own_j) eatom[j] += 0.5 * evdwl;
+    }
+  }
+  if (vflag_either) {
+    const double vxx = delx * delx * fpair;
+    const double vyy = dely * dely * fpair;
+    const double vxy = delx * dely * fpair;
+    if (vflag_global) {
+      if (NEWTON_PAIR) {
+        virial[0] += vxx;
+        virial[1] += vyy;
+        virial[3] += vxy;
+      } else {
+        for (const bool own : {own_i, own_j}) {
+          if (!own) continue;
+          virial[0] += 0.5 * vxx;
+          virial[1] += 0.5 * vyy;
+          virial[3] += 0.5 * vxy;
+        }
+      }
+    }
+    if (vflag_atom) {
+      if (own_i) {
+        vatom[i][0] += 0.5 * vxx;
+        vatom[i][1] += 0.5 * vyy;
+        vatom[i][3] += 0.5 * vxy;
+      }
+      if (own_j) {
+        vatom[j][0] += 0.5 * vxx;
+        vatom[j][1] += 0.5 * vyy;
+        vatom[j][3] += 0.5 * vxy;
+      }
+    }
+  }
 }
 
 /* ----------------------------------------------------------------------

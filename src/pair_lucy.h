@@ -53,6 +53,8 @@ class PairLucy : public Pair {
   virtual void allocate();
   bool one_type_2d() const;
   template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void eval();
+  template <int NEWTON_PAIR>
+  void tally_2d(int, int, int, double, double, double, double);
 };
 
 }    // namespace LAMMPS_NS

@@ -369,6 +369,31 @@ def test_virial_and_per_atom_sums(make_lammps, dim, newton):
     assert total_pe(lmp) == pytest.approx(peatom.sum(), rel=1e-13)
 
 
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_one_type_tally_equals_general_tally(make_lammps, newton):
+    """The one-type 2d path tallies energy and virial inline (tally_2d): per atom and in
+    total the same numbers as Pair::ev_tally, which two types with equal coefficients use."""
+    box, n = (10.0, 10.0, 1.0), 200
+    x = random_config(np.random.default_rng(17), n, box, 2)
+    computes = ("compute satom all stress/atom NULL virial", "compute peatom all pe/atom",
+                "compute pvir all pressure NULL virial")
+    results = []
+    for types, ntypes in (([1] * n, 1), ([1 + k % 2 for k in range(n)], 2)):
+        lmp = make_lammps()
+        build(lmp, 2, box, x, types=types, ntypes=ntypes, newton=newton, extra=computes)
+        lmp.command("run 0 post no")
+        results.append((
+            np.array(lmp.numpy.extract_compute("satom", STYLE_ATOM, TYPE_ARRAY)[:n]),
+            np.array(lmp.numpy.extract_compute("peatom", STYLE_ATOM, TYPE_VECTOR)[:n]),
+            np.array(lmp.numpy.extract_compute("pvir", STYLE_GLOBAL, TYPE_VECTOR)[:6]),
+            total_pe(lmp)))
+    (s1, e1, p1, pe1), (s2, e2, p2, pe2) = results
+    assert np.abs(s1 - s2).max() <= 1e-13 * np.abs(s2).max()
+    assert np.abs(e1 - e2).max() <= 1e-13 * np.abs(e2).max()
+    assert np.abs(p1 - p2).max() <= 1e-13 * np.abs(p2).max()
+    assert pe1 == pytest.approx(pe2, rel=1e-13)
+
+
 def test_single_agrees_with_compute(make_lammps, tmp_path):
     """compute pair/local and pair_write (both via single()) against compute() and the formula."""
     dim, box, n = 2, (10.0, 10.0, 1.0), 200
