@@ -74,3 +74,45 @@ def test_point_folders_differ_for_every_trajectory_parameter():
         {"M": 9}, {"thermostat": "N"}, {"T": 0.54})]
     names = {point_folder("root", v).name for v in variants}
     assert len(names) == len(variants) and default.name not in names
+
+
+def test_replicas_run_side_by_side_merge_and_resume(tmp_path):
+    """--replicas 2: replica1 is the single run's trajectory, replica2 another seed; the
+    merged kappa.json pools both; the same command again finds both finished."""
+    out, single = tmp_path / "replicas", tmp_path / "single"
+    variables = ["N=6", "M=6", "equil=20", "run=100"]
+    code, stdout, stderr = cli("run", f"out={out}", *variables, "--replicas", "2")
+    assert code == 0, stderr
+    assert "in 2 replicas" in stdout
+    merged = json.loads((out / "kappa.json").read_text())
+    assert merged["replicas"]["count"] == 2 and merged["replicas"]["seeds"] == [2024, 2034]
+    assert merged["production_blocks"] == 2 * 10
+    assert merged["core_seconds"] > 0
+    code, _, stderr = cli("run", f"out={single}", *variables)
+    assert code == 0, stderr
+    one = json.loads((single / "kappa.json").read_text())
+    assert merged["replicas"]["kappa"][0]["value"] == pytest.approx(one["kappa"], rel=1e-12)
+    assert merged["replicas"]["kappa"][1]["value"] != pytest.approx(one["kappa"], rel=1e-6)
+
+    meta = [json.loads((out / f"replica{k}" / "meta.json").read_text()) for k in (1, 2)]
+    code, _, stderr = cli("run", f"out={out}", *variables, "--replicas", "2")
+    assert code == 0, stderr
+    again = [json.loads((out / f"replica{k}" / "meta.json").read_text()) for k in (1, 2)]
+    assert [len(m["segments"]) for m in again] == [len(m["segments"]) + 1 for m in meta]
+    assert json.loads((out / "kappa.json").read_text())["kappa"] == merged["kappa"]
+
+
+def test_replica_folders_are_kept_apart_from_single_runs(tmp_path):
+    out = tmp_path / "replicas"
+    variables = ["N=6", "M=6", "equil=20", "run=100"]
+    assert cli("run", f"out={out}", *variables, "--replicas", "2")[0] == 0
+    code, _, stderr = cli("run", f"out={out}", *variables)
+    assert code == 1
+    assert f"output folder {out} holds replicas of a state point" in stderr
+    code, _, stderr = cli("run", f"out={out}", *variables, "--replicas", "1")
+    assert code == 1 and "holds replicas" in stderr
+    code, _, stderr = cli("run", f"out={out / 'replica1'}", *variables, "--replicas", "2")
+    assert code == 2
+    assert "holds a single run, not replicas" in stderr
+    code, _, stderr = cli("run", f"out={out}", *variables, "--replicas", "2", "--np", "2")
+    assert code == 2 and "replicas run on one rank each" in stderr

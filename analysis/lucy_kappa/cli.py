@@ -98,18 +98,19 @@ def cmd_figure(args):
 
 
 def cmd_run(args):
-    from .runner import run_deck, run_to_target
+    from .runner import run_point, run_to_target
     variables = dict(args.var)
     if args.target:
         result = run_to_target(variables, args.target, chunk=args.chunk,
-                               max_run=args.max_run, ranks=args.np)
+                               max_run=args.max_run, ranks=args.np, replicas=args.replicas)
         cost = result["cost"]
         print(f"{'reached' if cost['reached'] else 'NOT reached'}: relative error "
-              f"{cost['relative_error']:.3f} (target {cost['target']}) after run {cost['run']:g}, "
-              f"{cost['steps']} steps, {cost['particle_steps']:.3g} particle-steps, "
+              f"{cost['relative_error']:.3f} (target {cost['target']}) after run {cost['run']:g}"
+              f"{f' in each of {args.replicas} replicas' if args.replicas > 1 else ''}, "
+              f"{cost['particle_steps']:.3g} particle-steps, "
               f"{cost['wall_seconds_total']:.0f} s wall time in all")
     else:
-        result = run_deck(variables, args.np)
+        result = run_point(variables, args.np, args.replicas)
     from .kappa import summary_line
     print(summary_line(result))
 
@@ -119,7 +120,7 @@ def cmd_sweep(args):
     from .runner import sweep, write_table
     rows, failures = sweep(args.points, args.root, ranks=args.np, jobs=args.jobs,
                            run_scale=args.run_scale, extra=dict(args.var), target=args.target,
-                           max_run_scale=args.max_run_scale)
+                           max_run_scale=args.max_run_scale, replicas=args.replicas)
     table = args.table or Path(args.root) / "table.csv"
     write_table(rows, table)
     print(f"wrote {table} ({len(rows)} state points)")
@@ -172,6 +173,9 @@ def build_parser():
     run.add_argument("var", nargs="+", type=_deck_variable, metavar="NAME=VALUE",
                      help="deck variables; out=FOLDER is required")
     run.add_argument("--np", type=_positive_int, default=1, help="MPI ranks")
+    run.add_argument("--replicas", type=_positive_int, default=1,
+                     help="independent single-rank copies run side by side and merged "
+                     "(folders out/replica1, ...; seeds seed, seed + 10, ...)")
     run.add_argument("--target", type=_fraction, help="relative standard error to reach")
     run.add_argument("--chunk", type=_positive, default=1000.0,
                      help="smallest extension, time units (default 1000)")
@@ -184,7 +188,10 @@ def build_parser():
     sweep.add_argument("--root", default="runs/sweep", help="folder for the runs' output folders")
     sweep.add_argument("--table", help="results CSV (default <root>/table.csv)")
     sweep.add_argument("--np", type=_positive_int, default=1, help="MPI ranks per run")
-    sweep.add_argument("--jobs", type=_positive_int, default=1, help="runs at the same time")
+    sweep.add_argument("--jobs", type=_positive_int, default=1,
+                       help="state points at the same time")
+    sweep.add_argument("--replicas", type=_positive_int, default=1,
+                       help="single-rank replicas per state point, run side by side")
     sweep.add_argument("--run-scale", type=_positive, default=1.0,
                        help="multiplies every run_length (e.g. 0.1 for a quick look)")
     sweep.add_argument("--target", type=_fraction, help="extend runs to this relative error")

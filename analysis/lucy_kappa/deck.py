@@ -31,8 +31,9 @@ from lammps import lammps
 
 from . import fluid_params
 from . import params as deck_params
-from .runfolder import (RESULT_FILES, FolderInUse, acquire_lock, find_restart,
-                        parameter_conflicts, read_meta, release_lock, segment_files, write_meta)
+from .runfolder import (REPLICA_PREFIX, RESULT_FILES, FolderInUse, acquire_lock, find_restart,
+                        parameter_conflicts, read_meta, release_lock, replica_folders,
+                        segment_files, write_meta)
 
 # deck kind -> (parameter module, analysis module name)
 KINDS = {"kappa": (deck_params, "kappa"), "fluid": (fluid_params, "fluid")}
@@ -168,6 +169,10 @@ def _prepare(lmp, params_text, kind, rank):
                 f"cannot create output folder {folder}: {error.strerror}") from None
         if not os.access(folder, os.W_OK | os.X_OK):
             raise deck_params.ParameterError(f"output folder {folder} is not writable")
+        if replica_folders(folder):
+            raise deck_params.ParameterError(
+                f"output folder {folder} holds replicas of a state point ({REPLICA_PREFIX}1, "
+                "...): continue them with lucy-kappa run --replicas, or choose another -var out")
         if rank == 0:
             acquire_lock(folder)  # held until finish(), or until this process ends
     except (deck_params.ParameterError, FolderInUse, OSError, ValueError) as error:

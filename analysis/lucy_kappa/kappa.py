@@ -457,22 +457,12 @@ def load_folder(folder):
     return flux, energy, profile, p, meta
 
 
-REPLICA_PREFIX = "replica"  # replicas of a state point: <out>/replica1, <out>/replica2, ...
-
-
-def replica_folders(folder):
-    """The replica subfolders of a state point's folder, in order (empty for a plain run)."""
-    found = [child for child in Path(folder).glob(REPLICA_PREFIX + "*")
-             if child.is_dir() and child.name[len(REPLICA_PREFIX):].isdigit()]
-    return sorted(found, key=lambda child: int(child.name[len(REPLICA_PREFIX):]))
-
-
 def analyse_folder(folder, write=False, exclude=None):
     """Analyse an output folder; with write=True also write <folder>/kappa.json.
 
     A folder of replicas (replica_folders) is analysed as one state point.
     """
-    replicas = replica_folders(folder)
+    replicas = runfolder.replica_folders(folder)
     runs = [load_folder(f) for f in (replicas or [folder])]
     try:
         result = analyse_replicas([run[:4] for run in runs], exclude=exclude)

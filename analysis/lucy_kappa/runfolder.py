@@ -13,6 +13,10 @@ record of earlier segments after step S (those came from a trajectory that was
 interrupted and recomputed).  Segment k, starting at S_k, keeps the records with
 S_k < step <= S_{k+1}; nothing is counted twice.
 
+Replicas: independent copies of one state point (other seeds) live in
+<folder>/replica1, <folder>/replica2, ..., each a run folder of its own; the
+state point's result file sits in <folder> itself.
+
 Lock: one process at a time writes a folder (acquire_lock); the lock of a
 process that died (killed, or stopped by a LAMMPS ERROR) is gone with it.
 """
@@ -35,6 +39,21 @@ DECK_FILES = {"kappa": "inputs/kappa.in", "fluid": "inputs/fluid.in"}
 # the files a run segment writes from its start step on (restart files are not segments)
 RECORD_KINDS = ("flux", "energy", "profile", "series", "traj")
 _SEGMENT_FILE = re.compile(r"^(?P<kind>[a-z]+)\.(?P<step>\d+)(\.dat|\.lammpstrj)?$")
+
+
+REPLICA_PREFIX = "replica"
+
+
+def replica_folder(folder, number):
+    """The folder of replica `number` (1, 2, ...) of a state point."""
+    return Path(folder) / f"{REPLICA_PREFIX}{number}"
+
+
+def replica_folders(folder):
+    """The replica folders of a state point, in order (empty for a plain run)."""
+    found = [child for child in Path(folder).glob(REPLICA_PREFIX + "*")
+             if child.is_dir() and child.name[len(REPLICA_PREFIX):].isdigit()]
+    return sorted(found, key=lambda child: int(child.name[len(REPLICA_PREFIX):]))
 
 
 class RecordError(ValueError):

@@ -34,7 +34,7 @@ from . import fluid_params
 from . import params as deck_params
 from .plugin import REPO_ROOT
 from .runfolder import (DECK_FILES, RESULT_FILES, latest_record_step, parameter_conflicts,
-                        read_meta)
+                        read_meta, replica_folder, replica_folders)
 
 INPUTS = REPO_ROOT / "inputs"
 DECK = REPO_ROOT / DECK_FILES["kappa"]
@@ -44,6 +44,11 @@ MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
 # variables of a running MPI job: a child mpirun that inherits them believes it runs inside
 # that job and fails
 _LAUNCHER_PREFIXES = ("OMPI_MCA_", "PMIX_", "OMPI_APP_", "OMPI_COMM_", "ORTE_")
+
+
+# replica k of a state point runs with seed + SEED_STRIDE (k - 1): the deck seeds the four
+# strips' velocities with seed ... seed + 3
+SEED_STRIDE = 10
 
 
 class RunError(RuntimeError):
@@ -164,13 +169,64 @@ def is_finished(folder, variables, kind="kappa"):
     return meta["finished_step"] >= spec.derived(p)["nsteps"]
 
 
-def run_to_target(variables, target, chunk, max_run, ranks=1, log=say):
-    """Extend a run until kappa's relative standard error is at most target.
+def replica_variables(variables, replicas):
+    """Deck variables of each of `replicas` independent copies of a state point.
+
+    Replica k runs in <out>/replica<k> with seed + SEED_STRIDE (k - 1), so replica 1
+    is the trajectory a single run with these variables would follow.
+    """
+    seed = int(variables.get("seed", deck_params.DEFAULTS["seed"][1]))
+    return [dict(variables, out=str(replica_folder(variables["out"], k)),
+                 seed=seed + SEED_STRIDE * (k - 1)) for k in range(1, replicas + 1)]
+
+
+def run_point(variables, ranks=1, replicas=1, label="", log=say):
+    """Run one state point; return its kappa.json as a dict.
+
+    replicas = 1: one run of `ranks` MPI ranks in variables['out'] (run_deck).
+    replicas > 1: that many single-rank replicas side by side (replica_variables),
+    each resumable on its own, merged into <out>/kappa.json (kappa.analyse_folder).
+    """
+    if replicas == 1:
+        return run_deck(variables, ranks, label=label)
+    from .kappa import analyse_folder
+    folder = Path(variables["out"])
+    if ranks != 1:
+        raise ValueError(f"replicas run on one rank each: got {ranks} ranks and {replicas} "
+                         "replicas")
+    if read_meta(folder):
+        raise ValueError(f"output folder {folder} holds a single run, not replicas: choose "
+                         "another out")
+    existing = len(replica_folders(folder))
+    if existing > replicas:
+        raise ValueError(f"output folder {folder} holds {existing} replicas: ask for at least "
+                         f"{existing}")
+    tasks = [(f"replica {k}", partial(run_deck, replica, 1,
+                                      label=f"{label or folder} replica {k}"))
+             for k, replica in enumerate(replica_variables(variables, replicas), start=1)]
+    _, failures = run_all(tasks, jobs=replicas, log=log)
+    if failures:
+        raise RunError("; ".join(failures))
+    return analyse_folder(folder, write=True)
+
+
+def point_is_finished(variables, replicas=1):
+    """True if the state point's run (or every one of its replicas) is finished."""
+    if replicas == 1:
+        return is_finished(variables["out"], variables)
+    return ((Path(variables["out"]) / RESULT_FILES["kappa"]).is_file()
+            and all(is_finished(replica["out"], replica)
+                    for replica in replica_variables(variables, replicas)))
+
+
+def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=say):
+    """Extend a state point until kappa's relative standard error is at most target.
 
     Starts with variables['run'] time units of production (default of the
-    deck if absent), then extends in steps of at least `chunk` time units,
-    aiming at the length that the error's 1/sqrt(t) fall predicts, never
-    beyond max_run.  Returns the final kappa.json dict with a 'cost' entry.
+    deck if absent) in each replica, then extends every replica in steps of
+    at least `chunk` time units, aiming at the length that the error's
+    1/sqrt(t) fall predicts, never beyond max_run.  Returns the final
+    kappa.json dict with a 'cost' entry.
     """
     if not 0 < target < 1:
         raise ValueError(f"target relative error must be in (0, 1), got {target}")
@@ -179,7 +235,7 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, log=say):
     started = time.time()
     while True:
         variables["run"] = run
-        result = run_deck(variables, ranks, label=f"run {run:g}")
+        result = run_point(variables, ranks, replicas, label=f"run {run:g}", log=log)
         relative = result["kappa_err"] / abs(result["kappa"]) if result["kappa"] else float("inf")
         log(f"run {run:g}: kappa = {result['kappa']:.4g} +/- {result['kappa_err']:.2g} "
             f"(relative {relative:.3f}, target {target})")
@@ -195,10 +251,12 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, log=say):
         "target": target,
         "run": result["run"],
         "steps": steps,
-        "particle_steps": steps * atoms,
+        "particle_steps": steps * atoms * replicas,
         "wall_seconds_this_call": round(time.time() - started, 1),
         "wall_seconds_total": result.get("wall_seconds"),
+        "core_seconds_total": result.get("core_seconds"),
         "mpi_ranks": ranks,
+        "replicas": replicas,
     }
     Path(variables["out"], "kappa.json").write_text(json.dumps(result, indent=1) + "\n")
     return result
@@ -279,11 +337,12 @@ def table_row(row, result, folder):
 
 
 def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=None,
-          max_run_scale=4.0, log=say):
+          max_run_scale=4.0, replicas=1, log=say):
     """Run every state point of points_csv, skipping finished ones; return table rows.
 
-    ranks: MPI ranks per run; jobs: runs at the same time (jobs * ranks should
-    not exceed the cores).  run_scale multiplies each row's run_length; with a
+    ranks: MPI ranks per run; replicas: single-rank replicas per state point
+    (run_point); jobs: state points at the same time (jobs * ranks * replicas
+    should not exceed the cores).  run_scale multiplies each row's run_length; with a
     target relative error, runs are extended up to max_run_scale times it.
     extra: further deck variables for every point (e.g. dt, equil).
     """
@@ -300,17 +359,18 @@ def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=N
         label = (f"[{index}/{len(rows)}] 4({variables['N']}x{variables['M']}) "
                  f"{variables['thermostat']} T={variables['T']:g} run {variables['run']:g}")
         folder = Path(variables["out"])
-        if is_finished(folder, variables):
+        if point_is_finished(variables, replicas):
             log(f"{label}: finished before, skipped")
             return table_row(row, json.loads((folder / "kappa.json").read_text()), folder)
-        resumed = " (resuming)" if read_meta(folder) else ""
+        resumed = " (resuming)" if read_meta(folder) or replica_folders(folder) else ""
         log(f"{label}: running{resumed} in {folder}")
         if target:
             result = run_to_target(variables, target, chunk=variables["run"] / 2,
                                    max_run=variables["run"] * max_run_scale, ranks=ranks,
+                                   replicas=replicas,
                                    log=lambda message: log(f"{label}: {message}"))
         else:
-            result = run_deck(variables, ranks, label=label)
+            result = run_point(variables, ranks, replicas, label=label, log=log)
         log(f"{label}: kappa = {result['kappa']:.4g} +/- {result['kappa_err']:.2g} "
             f"({result.get('wall_seconds', 0):.0f} s)")
         return table_row(row, result, folder)
