@@ -20,7 +20,6 @@ neighbour list builds.
 
 import argparse
 import json
-import re
 import statistics
 import subprocess
 import sys
@@ -31,23 +30,9 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "analysis"))
 from lucy_kappa.runner import deck_command, deck_environment  # noqa: E402
-SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
+from timing import parse_timing  # noqa: E402  (bench/timing.py)
+
 DEFAULT_CASES = ("T007:1", "T054:1", "T007:2", "T054:2")
-
-
-def parse_timing(output):
-    """Loop time, steps, simulated time, breakdown percentages and list builds of a LAMMPS log."""
-    seconds, steps = re.findall(r"Loop time of ([\d.e+-]+) on \d+ procs for (\d+) steps", output)[-1]
-    tau_per_day = float(re.findall(r"Performance: ([\d.e+-]+) tau/day", output)[-1])
-    table = output[output.rindex("MPI task timing breakdown"):]
-    timing = {"loop_seconds": float(seconds), "steps": int(steps),
-              "loop_seconds_per_time_unit": 86400.0 / tau_per_day,
-              "list_builds": int(re.findall(r"Neighbor list builds = (\d+)", output)[-1]),
-              "dangerous_builds": int(re.findall(r"Dangerous builds = (\d+)", output)[-1])}
-    for section in SECTIONS:
-        match = re.search(rf"^{section}\s*\|.*\|\s*([\d.]+)\s*$", table, re.M)
-        timing[section + "_percent"] = float(match.group(1)) if match else 0.0
-    return timing
 
 
 def run_case(checkout, case, variables, workdir):
