@@ -1,7 +1,7 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Wall time per time unit and timing breakdown of the default kappa decks, for several checkouts.
 
-  /usr/bin/python3 bench/deck_breakdown.py NAME=CHECKOUT [NAME=CHECKOUT ...] [--repeat 3]
+  .venv/bin/python bench/deck_breakdown.py NAME=CHECKOUT [NAME=CHECKOUT ...] [--repeat 3]
       [--case T007:1 --case T054:2 ...] [--var NAME=VALUE ...]
       [--out results/performance/deck_breakdown.json]
 
@@ -23,14 +23,12 @@ import json
 import re
 import statistics
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "analysis"))
-from lucy_kappa.runner import deck_command, deck_environment  # noqa: E402
+from lucy_kappa.runner import deck_command, deck_environment
 SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
 DEFAULT_CASES = ("T007:1", "T054:1", "T007:2", "T054:2")
 

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """kappa's standard error against run length, from the records of one long run.
 
 The production blocks of an output folder are cut to their first t time units for a ladder of
@@ -6,22 +6,20 @@ t, and each prefix is analysed as a run of that length. Also reported: the error
 estimators (microscopic flux, reservoir heat), of their plain mean (the deck's kappa), and of
 their minimum-variance combination with the covariance taken from the blocks.
 
-  /usr/bin/python3 bench/error_vs_length.py runs/calib_T0.07_G_N18_M18 \
+  .venv/bin/python bench/error_vs_length.py runs/calib_T0.07_G_N18_M18 \
       [--out results/performance/error_vs_length.json] [--figure docs/figures/error_vs_length.png]
 """
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "analysis"))
+from lucy_kappa import records
+from lucy_kappa.kappa import analyse, load_folder
 
-from lucy_kappa import records  # noqa: E402
-from lucy_kappa.kappa import analyse, load_folder  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 
 def prefix(flux, energy, profile, nblocks):

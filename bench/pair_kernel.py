@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Time one force evaluation of several pair styles on the same frozen 2d Lucy-fluid configuration.
 
 Every style runs `run STEPS` with no integrator: positions never change, so each step is one force
@@ -7,7 +7,7 @@ time per step, ns per neighbour pair, and steps/s, medians of REPEAT rounds; wit
 styles run one after another, so that each ratio to lj/cut compares runs taken side by side under
 the same machine load (these machines are noisy: quote the ratios).
 
-  /usr/bin/python3 bench/pair_kernel.py [--repeat 5] [--out results/performance/pair_kernel.json]
+  .venv/bin/python bench/pair_kernel.py [--repeat 5] [--out results/performance/pair_kernel.json]
 """
 
 import argparse

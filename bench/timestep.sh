@@ -9,4 +9,4 @@ for dt in ${DTS:-0.0025 0.005 0.01 0.02 0.04}; do
   bin/lucy-kappa sweep bench/timestep_points.csv --root runs/timestep \
     --table runs/timestep/table_dt$dt.csv --var dt=$dt --jobs "${JOBS:-1}" "$@"
 done
-/usr/bin/python3 bench/timestep_report.py runs/timestep
+.venv/bin/python bench/timestep_report.py runs/timestep

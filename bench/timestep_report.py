@@ -1,7 +1,7 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Summarise the timestep study: kappa and its error, conserved-quantity drift and cost against dt.
 
-  /usr/bin/python3 bench/timestep_report.py runs/timestep
+  .venv/bin/python bench/timestep_report.py runs/timestep
       [--out results/performance/timestep.json] [--figure docs/figures/timestep.png]
 
 The conserved quantity of a run with Gaussian reservoirs is etotal plus the energy the
@@ -13,17 +13,15 @@ simulated time unit, beside the paper's integrator (RK4 at dt = 0.01: 4 force ev
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "analysis"))
+from lucy_kappa import records
+from lucy_kappa.runfolder import read_meta
+from lucy_kappa.kappa import conserved_energy
 
-from lucy_kappa import records  # noqa: E402
-from lucy_kappa.runfolder import read_meta  # noqa: E402
-from lucy_kappa.kappa import conserved_energy  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 
 def conserved_drift(folder, meta):

@@ -1,7 +1,7 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """kappa against strip length N: fits of kappa_inf + b/N, a + c ln N and 1/kappa = 1/kappa_inf + r/N.
 
-  /usr/bin/python3 reproduce/length_fit.py results/table1.csv results/long_strips_T007.csv
+  .venv/bin/python reproduce/length_fit.py results/table1.csv results/long_strips_T007.csv
       [--T 0.07] [--out results/length_fit_T007.json] [--figure results/length_fit_T007.png]
       [--green-kubo results/transport.json]
 
@@ -19,13 +19,11 @@ import csv
 import json
 from pathlib import Path
 
-import sys
 
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "analysis"))
-from lucy_kappa.stats import weighted_line_fit  # noqa: E402
+from lucy_kappa.stats import weighted_line_fit
 
 
 def main():

@@ -1,7 +1,7 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Re-analyse the Table I runs and write results/table1.csv, its figures and a Markdown table.
 
-  /usr/bin/python3 reproduce/table1_report.py [--root runs/table1]
+  .venv/bin/python reproduce/table1_report.py [--root runs/table1]
 
 Every state point of shared/reference/table1_rows.csv is looked up in its output folder
 (lucy_kappa.runner.point_folder), analysed again with the current analysis, and written with
@@ -12,16 +12,14 @@ results/table1_kappa_vs_N.png and results/profile_T0.07_G_N18_M18.png.
 import argparse
 import os
 import csv
-import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "analysis"))
 
-from lucy_kappa.runfolder import read_meta  # noqa: E402
-from lucy_kappa.figures import kappa_vs_length_figure, profile_figure  # noqa: E402
-from lucy_kappa.kappa import analyse, load_folder  # noqa: E402
-from lucy_kappa.runner import point_folder, read_state_points, table_row, write_table  # noqa: E402
+from lucy_kappa.runfolder import read_meta
+from lucy_kappa.figures import kappa_vs_length_figure, profile_figure
+from lucy_kappa.kappa import analyse, load_folder
+from lucy_kappa.runner import point_folder, read_state_points, table_row, write_table
 
 POINTS = REPO.parent / "shared" / "reference" / "table1_rows.csv"
 

@@ -2,7 +2,7 @@
 # Shear viscosity and heat conductivity of the periodic Lucy fluid: every row of
 # reproduce/transport_points.csv is one inputs/fluid.in run in runs/transport/, JOBS (default 2)
 # single-rank runs at a time (lucy_kappa.runner.sweep_fluid).  Rerunning resumes interrupted
-# runs and skips finished ones.  Then: /usr/bin/python3 reproduce/transport_report.py
+# runs and skips finished ones.  Then: .venv/bin/python reproduce/transport_report.py
 set -e
 cd "$(dirname "$0")/.."
 exec bin/lucy-kappa sweep-fluid reproduce/transport_points.csv --root runs/transport \

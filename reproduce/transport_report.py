@@ -1,7 +1,7 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Shear viscosity (Green-Kubo and SLLOD), Green-Kubo heat conductivity and the Prandtl number.
 
-  /usr/bin/python3 reproduce/transport_report.py [--root runs/transport]
+  .venv/bin/python reproduce/transport_report.py [--root runs/transport]
 
 Reads the finished inputs/fluid.in folders under --root (reproduce/transport.sh makes them)
 and results/table1.csv (the strips' kappa), writes results/transport_runs.csv (one row per
@@ -13,16 +13,15 @@ results/viscosity_shear.png.
 import argparse
 import csv
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 
+from lucy_kappa import fluid
+from lucy_kappa.runfolder import read_meta
+from lucy_kappa.stats import weighted_line_fit
+
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "analysis"))
-from lucy_kappa import fluid  # noqa: E402
-from lucy_kappa.runfolder import read_meta  # noqa: E402
-from lucy_kappa.stats import weighted_line_fit  # noqa: E402
 
 COLUMNS = ("T", "L", "method", "shear_rate", "shear_dynamics", "run", "dt", "T_mean", "eta",
            "eta_err", "eta_t_cut", "heat_balance", "kappa", "kappa_err", "kappa_t_cut",

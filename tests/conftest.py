@@ -25,7 +25,6 @@ which keeps the in-process LAMMPS screen output (and so its ERROR line).
 import os
 import re
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -40,8 +39,7 @@ INCLUDE_PLUGIN = f"include {PLUGIN_LMP}"
 LMP = os.environ.get("LUCY_LMP", "lmp")
 MPIRUN = os.environ.get("LUCY_MPIRUN", "mpirun")
 
-sys.path.insert(0, str(REPO_ROOT / "analysis"))
-from lucy_kappa.runner import deck_environment as subprocess_env  # noqa: E402
+from lucy_kappa.runner import deck_environment as subprocess_env
 
 
 def _build_plugin():

@@ -17,7 +17,6 @@ the deck's layout), so no case needs a simulation.
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -25,10 +24,9 @@ import pytest
 
 from conftest import LMP, PLUGIN_LMP, REPO_ROOT, error_lines, subprocess_env
 
-sys.path.insert(0, str(REPO_ROOT / "analysis"))
-from lucy_kappa import params as deck_params  # noqa: E402
-from lucy_kappa import cli, records  # noqa: E402
-from synthetic import write_ave_chunk, write_ave_time  # noqa: E402
+from lucy_kappa import params as deck_params
+from lucy_kappa import cli, records
+from synthetic import write_ave_chunk, write_ave_time
 
 DECK = REPO_ROOT / "inputs" / "kappa.in"
 CLI = [str(REPO_ROOT / "bin" / "lucy-kappa")]

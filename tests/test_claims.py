@@ -1,15 +1,13 @@
 """The claims ledger (docs/claims.md) and its verdict rule; no LAMMPS."""
 
 import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "analysis"))
-from lucy_kappa.claims import (Claim, Interval, Measurement, Status, around,  # noqa: E402
+from lucy_kappa.claims import (Claim, Interval, Measurement, Status, around,
                                at_least, between, rounded, verdict)
 
 
@@ -29,7 +27,7 @@ def test_ledger_is_up_to_date():
     """Regenerating docs/claims.md from the committed results changes nothing."""
     ledger = load_ledger()
     assert (REPO / "docs/claims.md").read_text() == ledger.render(ledger.load_results()), \
-        "docs/claims.md is stale: run /usr/bin/python3 studies/claims/ledger.py"
+        "docs/claims.md is stale: run .venv/bin/python studies/claims/ledger.py"
 
 
 def test_ledger_covers_the_issue():

@@ -1,15 +1,14 @@
 """analysis/lucy_kappa/equilibrium.py on synthetic series; no LAMMPS."""
 
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy import integrate
 
+from lucy_kappa import equilibrium, theory
+
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "analysis"))
-from lucy_kappa import equilibrium, theory  # noqa: E402
 
 
 def ar1(rng, n, phi, sigma):

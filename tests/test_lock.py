@@ -6,6 +6,7 @@ in use are refused with an ERROR line naming the holder, and a deck edited under
 a running job changes nothing in it.
 """
 
+import os
 import shutil
 import subprocess
 import sys
@@ -18,8 +19,7 @@ from conftest import LMP, REPO_ROOT, error_lines, run_command, subprocess_env
 from lucy_kappa import runfolder, runner
 
 HOLD = """
-import sys, time
-sys.path.insert(0, {analysis!r})
+import time
 from lucy_kappa import runfolder
 runfolder.acquire_lock({folder!r})
 print("locked", flush=True)
@@ -29,9 +29,9 @@ time.sleep(120)
 
 def hold_lock(folder):
     """A Python process that takes folder's lock and sleeps; returns it once it holds it."""
-    proc = subprocess.Popen([sys.executable, "-c", HOLD.format(analysis=str(REPO_ROOT / "analysis"),
-                                                               folder=str(folder))],
-                            stdout=subprocess.PIPE, text=True)
+    proc = subprocess.Popen([sys.executable, "-c", HOLD.format(folder=str(folder))],
+                            stdout=subprocess.PIPE, text=True,
+                            env=dict(os.environ, PYTHONPATH=str(REPO_ROOT / "analysis")))
     assert proc.stdout.readline().strip() == "locked"
     return proc
 

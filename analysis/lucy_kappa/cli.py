@@ -1,6 +1,6 @@
 """Command line: python3 -m lucy_kappa {analyse,figure,run,sweep,sweep-fluid,audit} ...
 
-Run from anywhere with PYTHONPATH=<repo>/analysis, or through bin/lucy-kappa.
+The console script lucy-kappa of `pip install .`, or bin/lucy-kappa in a checkout.
 User mistakes (missing folders, malformed files, bad values) end with a
 one-line 'lucy-kappa: error: ...' and exit status 2, not a traceback.
 """

@@ -31,6 +31,7 @@ from lammps import lammps
 
 from . import fluid_params
 from . import params as deck_params
+from .plugin import REPO_ROOT
 from .runfolder import (RESULT_FILES, FolderInUse, acquire_lock, find_restart,
                         parameter_conflicts, read_meta, release_lock, segment_files, write_meta)
 
@@ -204,10 +205,9 @@ def _start_segment(lmp, p, spec, kind, folder, rank):
     _set(lmp, resume=int(bool(restart)), restart=str(restart[1]) if restart else "none",
          start=start, **spec.deck_variables(d))
 
-    repo = Path(__file__).resolve().parents[2]
     meta = read_meta(folder)
     meta.update(deck=kind, params=p, derived=d, lammps_version=lmp.version(),
-                git_commit=git_commit(repo))
+                git_commit=git_commit(REPO_ROOT))
     meta.pop("finished_step", None)
     meta.setdefault("segments", []).append({
         "start_step": start,

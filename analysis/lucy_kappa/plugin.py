@@ -9,7 +9,24 @@ import ctypes
 import os
 from pathlib import Path
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
+
+
+def find_repo(package_dir, environ, cwd):
+    """The lucy-kappa checkout whose decks (inputs/) and build/ the package uses.
+
+    $LUCY_KAPPA_REPO if set; else the checkout the package lies in (a source
+    tree or an editable install); else cwd, for a package installed with
+    `pip install .` and used from the repository root.
+    """
+    if environ.get("LUCY_KAPPA_REPO"):
+        return Path(environ["LUCY_KAPPA_REPO"]).resolve()
+    checkout = Path(package_dir).resolve().parents[1]
+    if (checkout / "inputs" / "deck_python.in").is_file():
+        return checkout
+    return Path(cwd).resolve()
+
+
+REPO_ROOT = find_repo(Path(__file__).parent, os.environ, Path.cwd())
 
 
 def plugin_path():

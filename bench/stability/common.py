@@ -15,14 +15,12 @@ import json
 import os
 import shutil
 import subprocess
-import sys
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO / "analysis"))
+from lucy_kappa import records, runner
 
-from lucy_kappa import records, runner  # noqa: E402
+REPO = Path(__file__).resolve().parents[2]
 
 PLUGIN = os.environ.get("LUCY_PLUGIN", str(REPO / "build" / "lucyplugin.lmp"))
 RUNS = Path(os.environ.get("LUCY_RUNS", "/tmp/lucy-stability-runs"))

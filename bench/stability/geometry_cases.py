@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Small and degenerate geometries of the 4(N x M) system, and 1 / 2 / 4 MPI ranks.
 
 Cases (Gaussian reservoirs unless named N, T = 0.07, h = 3, dt = 0.01):
@@ -12,7 +12,7 @@ Cases (Gaussian reservoirs unless named N, T = 0.07, h = 3, dt = 0.01):
                           round-off and kappa agrees within errors
 Each run: equil 100 + run 500 time units (MPI cases: equil 50 + run 300).
 
-  /usr/bin/python3 bench/stability/geometry_cases.py
+  .venv/bin/python bench/stability/geometry_cases.py
 
 Writes results/stability/geometry_cases.json and .csv.
 """

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Temperatures far above the studied range, and a large hot/cold ratio.
 
 4(18x18), equil 100 + run 500 time units, Gaussian (G) and Nose-Hoover (N) reservoirs:
@@ -10,7 +10,7 @@ energies) relative to the heat current, the reservoir temperatures (mean, std, t
 the strip temperatures, the wall-collision rate against the ideal-gas rate (confinement),
 LAMMPS's ERROR line if it stopped, and kappa.json's warnings.
 
-  /usr/bin/python3 bench/stability/hot_cases.py
+  .venv/bin/python bench/stability/hot_cases.py
 
 Writes results/stability/hot_cases.json and .csv.
 """

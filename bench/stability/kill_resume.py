@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """SIGKILL at random moments, then resume: the results must equal an uninterrupted run's.
 
 One uninterrupted reference run of 4(12x12), T = 0.07, Gaussian reservoirs, equil 50 + run
@@ -21,7 +21,7 @@ kill: the newest restart file cut to half its size, the records after its step r
 and a half line appended to each record file of the segment (as if the kill had come
 while the restart was being written); the resumed run must pass over both.
 
-  /usr/bin/python3 bench/stability/kill_resume.py [--trials 6] [--seed 1]
+  .venv/bin/python bench/stability/kill_resume.py [--trials 6] [--seed 1]
 
 Writes results/stability/kill_resume.json.
 """

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """A long run: 10^6 steps of 4(18x18) with zero lost atoms, zero wall escapes, bounded drift.
 
 4(18x18), Gaussian reservoirs, dt = 0.01, equil 200 + run 9800 time units = 1 000 000
@@ -13,7 +13,7 @@ trajectory frame every 10 000 steps for the audit.  Checked:
                   records), against the heat current and per atom in units of k T;
   reservoirs      Gaussian: exact; kappa.json's warnings.
 
-  /usr/bin/python3 bench/stability/long_run.py [--T 0.07] [--segments 3]
+  .venv/bin/python bench/stability/long_run.py [--T 0.07] [--segments 3]
 
 Writes results/stability/long_run_T<T>.json.
 """

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Nose-Hoover reservoirs with tau far from the paper's K_eq tau^2 = 1 (deck variable tau_scale).
 
 4(9x9) (a Nose-Hoover size of Table I), T = 0.07 and 0.54, tau_scale from 0.01 to 100
@@ -7,7 +7,7 @@ run 2000 time units.  Each run is summed up by the reservoir temperatures (mean 
 fluctuation against the target), the drift of the conserved quantity etotal + E_tstat
 (fix nvt's own energy), kappa with its error, and kappa.json's warnings.
 
-  /usr/bin/python3 bench/stability/tau_scan.py
+  .venv/bin/python bench/stability/tau_scan.py
 
 Writes results/stability/tau_scan.json and .csv.
 """

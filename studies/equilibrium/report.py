@@ -1,8 +1,8 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Equilibrium properties of the Lucy fluid across the temperature scan of points.csv.
 
 Usage, from the repository root, after studies/equilibrium/run.py:
-    /usr/bin/python3 studies/equilibrium/report.py [--root runs/equilibrium]
+    .venv/bin/python studies/equilibrium/report.py [--root runs/equilibrium]
 
 Writes results/equilibrium/points.csv (one row per temperature), results/equilibrium/
 equilibrium.json (those rows, c_v by both routes and the temperature derivatives of pressure
@@ -20,11 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
+from lucy_kappa import equilibrium
+from run import folder_name, read_points
+
 REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO / "analysis"))
-sys.path.insert(0, str(Path(__file__).parent))
-from lucy_kappa import equilibrium  # noqa: E402
-from run import folder_name, read_points  # noqa: E402
 
 OUT = REPO / "results/equilibrium"
 STATE_POINTS = (0.07, 0.54)   # the paper's two mean temperatures

@@ -1,8 +1,8 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Run the canonical points of studies/equilibrium/points.csv, one LAMMPS process at a time.
 
 Usage, from the repository root:
-    /usr/bin/python3 studies/equilibrium/run.py [--root runs/equilibrium] [--plugin PATH]
+    .venv/bin/python studies/equilibrium/run.py [--root runs/equilibrium] [--plugin PATH]
 
 Each point runs ``nice -n 19 lmp -in inputs/equilibrium.in`` in ROOT/T<T>_L<L>/ and, when LAMMPS
 exits cleanly, writes point.json there (the point's parameters, atoms, area, CPU seconds).
