@@ -39,15 +39,20 @@ INCLUDE_PLUGIN = f"include {PLUGIN_LMP}"
 LMP = os.environ.get("LUCY_LMP", "lmp")
 MPIRUN = os.environ.get("LUCY_MPIRUN", "mpirun")
 
+# a current LAMMPS without PYTHON (PyPI's lammps, README section "On a current LAMMPS") and
+# the plugin built for it; the tests of it skip, saying why, where it is not installed
+CURRENT_VENV = Path(os.environ.get("LUCY_CURRENT_LAMMPS", REPO_ROOT / ".venv-lammps"))
+CURRENT_BUILD = REPO_ROOT / "build-lammps2025"
+
 from lucy_kappa.runner import deck_environment as subprocess_env
 
 
-def _build_plugin():
+def _build_plugin(build_dir=BUILD_DIR, options=()):
     """Configure (if needed) and build the plugin; return an error text or None."""
     steps = []
-    if not (BUILD_DIR / "CMakeCache.txt").is_file():
-        steps.append(["cmake", "-S", str(REPO_ROOT), "-B", str(BUILD_DIR)])
-    steps.append(["cmake", "--build", str(BUILD_DIR)])
+    if not (build_dir / "CMakeCache.txt").is_file():
+        steps.append(["cmake", "-S", str(REPO_ROOT), "-B", str(build_dir), *options])
+    steps.append(["cmake", "--build", str(build_dir)])
     for cmd in steps:
         try:
             proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True, timeout=600)
@@ -76,6 +81,23 @@ def repo_root():
     return REPO_ROOT
 
 
+@pytest.fixture(scope="session")
+def current_lammps():
+    """The current LAMMPS's lmp, and the plugin built for it (built here if needed).
+
+    Skips if that LAMMPS is not installed in CURRENT_VENV.
+    """
+    lmp = CURRENT_VENV / "bin" / "lmp"
+    if not lmp.is_file():
+        pytest.skip(f"no current LAMMPS in {CURRENT_VENV} (pip install lammps==2025.7.22.4.0 "
+                    "mpich into it, README section 'On a current LAMMPS')")
+    error = _build_plugin(CURRENT_BUILD, ["-D", f"LAMMPS_ROOT={CURRENT_VENV}"])
+    if error is not None:
+        pytest.fail(f"the plugin does not build for {CURRENT_VENV}: {error}")
+    return {"lmp": str(lmp), "build": CURRENT_BUILD, "plugin": CURRENT_BUILD / "lucyplugin.lmp",
+            "venv": CURRENT_VENV}
+
+
 @pytest.fixture
 def make_lammps():
     """Factory of LAMMPS instances (-log none -screen none) with the plugin registered."""
@@ -99,8 +121,8 @@ def make_lammps():
         lmp.close()
 
 
-def run_lmp(args, input_text, np=1, timeout=120, cwd=None):
-    """Run ``lmp`` (or ``mpirun -np NP lmp``) on ``input_text``.
+def run_lmp(args, input_text, np=1, timeout=120, cwd=None, lmp=None):
+    """Run ``lmp`` (another lmp executable if given, or ``mpirun -np NP lmp``) on ``input_text``.
 
     The input is written to a file in ``cwd`` (a fresh temporary directory if
     not given) and passed with ``-in``; LAMMPS runs with ``-log none`` in that
@@ -116,7 +138,7 @@ def run_lmp(args, input_text, np=1, timeout=120, cwd=None):
     cwd = Path(cwd)
     deck = cwd / "in.test"
     deck.write_text(input_text)
-    cmd = [LMP, "-in", str(deck), "-log", "none", *args]
+    cmd = [lmp or LMP, "-in", str(deck), "-log", "none", *args]
     if np > 1:
         cmd = [MPIRUN, "-np", str(np), "--oversubscribe", *cmd]
     try:

@@ -2,7 +2,11 @@
 
 Debian's LAMMPS has no PLUGIN package, so the plugin's plain C entry point
 ``lucy_register(void *lmp)`` inserts the styles into the style maps of a
-running instance.  Decks do the same through ``include build/lucyplugin.lmp``.
+running instance.  Decks load the plugin through ``include build/lucyplugin.lmp``.
+
+A plugin built for another LAMMPS version is refused before it is opened:
+lucyversion.so, built next to it against LAMMPS's C library interface only,
+says which version that was.
 """
 
 import ctypes
@@ -40,11 +44,27 @@ def plugin_path():
     return path
 
 
+class PluginVersionError(RuntimeError):
+    """The plugin was built for another LAMMPS version than the one running."""
+
+
+def version_refusal(path, built_for, running):
+    """The one line that refuses a plugin built for LAMMPS built_for in LAMMPS running
+    (versions as YYYYMMDD); the same advice as build/lucyplugin.lmp gives decks."""
+    return (f"{path} was built for LAMMPS {built_for} but this is LAMMPS {running}: rebuild it "
+            f"for this LAMMPS with  cmake -B build-{running} -D LAMMPS_ROOT=<its install prefix> "
+            f"&& cmake --build build-{running}  and use build-{running}/lucyplugin.so")
+
+
 def register(lmp, path=None):
     """Register the plugin's styles into ``lmp``, a ``lammps.lammps`` instance.
 
+    Raises PluginVersionError if the plugin was built for another LAMMPS.
     Returns ``lmp`` so that ``lmp = register(lammps())`` reads naturally.
     """
-    library = ctypes.CDLL(str(path or plugin_path()))
-    library.lucy_register(lmp.lmp)
+    path = Path(path or plugin_path())
+    built_for = ctypes.CDLL(str(path.with_name("lucyversion.so"))).lucy_built_for()
+    if built_for != lmp.version():
+        raise PluginVersionError(version_refusal(path, built_for, lmp.version()))
+    ctypes.CDLL(str(path)).lucy_register(lmp.lmp)
     return lmp

@@ -1,0 +1,65 @@
+"""A plugin built for another LAMMPS stops decks and loaders at once, with one ERROR line naming
+both versions and the rebuild command; the plugin loads where it was built for (Debian's
+29 Sep 2021 through PYTHON, the current LAMMPS of CURRENT_VENV through `plugin load`)."""
+
+import lammps
+import pytest
+from conftest import PLUGIN_LMP, PLUGIN_SO, error_lines, run_command, run_lmp
+
+from lucy_kappa.plugin import PluginVersionError, register
+
+pytestmark = pytest.mark.slow
+
+LOADED = """include {plugin}
+variable loaded equal is_available(pair,lucy)+is_available(fix,reflect/internal)
+print "styles loaded: ${{loaded}}"
+"""
+
+
+def refusal(output, built_for, running):
+    """The single ERROR line of output; asserts it names both versions and the rebuild."""
+    lines = error_lines(output)
+    assert len(lines) == 1, output
+    assert f"built for LAMMPS {built_for}" in lines[0] and f"this is LAMMPS {running}" in lines[0]
+    assert f"cmake -B build-{running} -D LAMMPS_ROOT=" in lines[0]
+    assert "Unrecognized" not in output and "Unknown" not in output
+    return lines[0]
+
+
+def test_each_build_loads_into_its_own_lammps(current_lammps):
+    code, output = run_lmp([], LOADED.format(plugin=PLUGIN_LMP))
+    assert code == 0 and "styles loaded: 2" in output, output
+    code, output = run_lmp([], LOADED.format(plugin=current_lammps["plugin"]),
+                           lmp=current_lammps["lmp"])
+    assert code == 0 and "styles loaded: 2" in output, output
+
+
+def test_a_build_for_the_other_lammps_stops_the_include_at_once(current_lammps):
+    code, output = run_lmp([], LOADED.format(plugin=current_lammps["plugin"]))
+    assert code == 1 and "styles loaded" not in output
+    refusal(output, 20250722, 20210929)
+    code, output = run_lmp([], LOADED.format(plugin=PLUGIN_LMP), lmp=current_lammps["lmp"])
+    assert code == 1 and "styles loaded" not in output
+    refusal(output, 20210929, 20250722)
+
+
+def test_the_kappa_deck_stops_at_once_on_a_build_for_another_lammps(current_lammps, tmp_path):
+    code, output = run_command(["lmp", "-in", "inputs/kappa_T007.in", "-log", "none",
+                                "-var", "plugin", str(current_lammps["plugin"]),
+                                "-var", "out", str(tmp_path / "run")])
+    assert code == 1
+    refusal(output, 20250722, 20210929)
+    assert not (tmp_path / "run").exists()
+
+
+def test_the_python_loader_refuses_a_build_for_another_lammps(current_lammps):
+    lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none"])
+    try:
+        with pytest.raises(PluginVersionError, match="built for LAMMPS 20250722 but this is "
+                           "LAMMPS 20210929: rebuild it for this LAMMPS with  cmake -B "
+                           "build-20210929"):
+            register(lmp, current_lammps["build"] / "lucyplugin.so")
+        register(lmp, PLUGIN_SO)
+        lmp.command("pair_style lucy 3.0")
+    finally:
+        lmp.close()
