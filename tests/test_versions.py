@@ -2,9 +2,11 @@
 both versions and the rebuild command; the plugin loads where it was built for (Debian's
 29 Sep 2021 through PYTHON, the current LAMMPS of CURRENT_VENV through `plugin load`)."""
 
+import json
+
 import lammps
 import pytest
-from conftest import PLUGIN_LMP, PLUGIN_SO, error_lines, run_command, run_lmp
+from conftest import PLUGIN_LMP, PLUGIN_SO, REPO_ROOT, error_lines, run_command, run_lmp
 
 from lucy_kappa.plugin import PluginVersionError, register
 
@@ -63,3 +65,50 @@ def test_the_python_loader_refuses_a_build_for_another_lammps(current_lammps):
         lmp.command("pair_style lucy 3.0")
     finally:
         lmp.close()
+
+
+TINY = ["N=6", "M=6", "equil=20", "run=100"]
+
+
+def lucy_kappa_run(*arguments):
+    code, output = run_command([str(REPO_ROOT / "bin" / "lucy-kappa"), "run", *arguments])
+    assert code == 0, output
+    return output
+
+
+def test_kappa_through_lucy_kappa_run_on_the_current_lammps(current_lammps, tmp_path):
+    """Same folder layout and the same kappa as Debian's LAMMPS with its embedded Python;
+    a longer run resumes from the newest restart file."""
+    debian, current = tmp_path / "debian", tmp_path / "current"
+    lucy_kappa_run(f"out={debian}", *TINY)
+    output = lucy_kappa_run("--lmp", current_lammps["lmp"], f"plugin={current_lammps['plugin']}",
+                            f"out={current}", *TINY)
+    assert "kappa = " in output.splitlines()[-1]
+    assert sorted(p.name for p in debian.iterdir()) == sorted(p.name for p in current.iterdir())
+    expected, got = (json.loads((folder / "kappa.json").read_text()) for folder in (debian, current))
+    assert got["kappa"] == pytest.approx(expected["kappa"], rel=1e-9)
+    meta = json.loads((current / "meta.json").read_text())
+    assert meta["lammps_version"] == 20250722 and meta["finished_step"] == 12000
+    lucy_kappa_run("--lmp", current_lammps["lmp"], f"plugin={current_lammps['plugin']}",
+                   f"out={current}", *TINY[:3], "run=140")
+    meta = json.loads((current / "meta.json").read_text())
+    assert [s["start_step"] for s in meta["segments"]] == [0, 12000]
+    assert meta["finished_step"] == 16000
+
+
+def test_fluid_through_lucy_kappa_run_on_the_current_lammps(current_lammps, tmp_path):
+    output = lucy_kappa_run("--deck", "fluid", "--lmp", current_lammps["lmp"],
+                            f"plugin={current_lammps['plugin']}", f"out={tmp_path}",
+                            "L=8", "equil=10", "run=100", "block=10")
+    assert (tmp_path / "transport.json").is_file(), output
+
+
+@pytest.mark.parametrize("deck", ["inputs/kappa_T007.in", "inputs/fluid.in"])
+def test_a_plain_lmp_without_python_says_what_to_run(current_lammps, deck, tmp_path):
+    code, output = run_command([current_lammps["lmp"], "-in", deck, "-log", "none",
+                                "-var", "plugin", str(current_lammps["plugin"]),
+                                "-var", "out", str(tmp_path / "run")])
+    assert code == 1
+    (line,) = error_lines(output)
+    assert "this LAMMPS has no PYTHON package" in line and "lucy-kappa run --lmp" in line
+    assert not (tmp_path / "run").exists()

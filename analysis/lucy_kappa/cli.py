@@ -11,6 +11,7 @@ import math
 import sys
 from pathlib import Path
 
+from . import fluid_params
 from . import params as deck_params
 from .runfolder import RecordError
 
@@ -54,7 +55,7 @@ FILE_VARIABLES = ("plugin",)
 
 def _deck_variable(text):
     name, sep, value = text.partition("=")
-    names = tuple(deck_params.DEFAULTS) + FILE_VARIABLES
+    names = tuple(dict.fromkeys((*deck_params.DEFAULTS, *fluid_params.DEFAULTS))) + FILE_VARIABLES
     if not sep or name not in names:
         raise argparse.ArgumentTypeError(
             f"expected NAME=VALUE with NAME one of {', '.join(names)}, got '{text}'")
@@ -98,8 +99,11 @@ def cmd_figure(args):
 
 
 def cmd_run(args):
+    import importlib
     from .runner import run_deck, run_to_target
     variables = dict(args.var)
+    if args.deck == "fluid" and args.target:
+        raise ValueError("--target extends inputs/kappa.in runs, not inputs/fluid.in ones")
     if args.target:
         result = run_to_target(variables, args.target, chunk=args.chunk,
                                max_run=args.max_run, ranks=args.np)
@@ -109,9 +113,8 @@ def cmd_run(args):
               f"{cost['steps']} steps, {cost['particle_steps']:.3g} particle-steps, "
               f"{cost['wall_seconds_total']:.0f} s wall time in all")
     else:
-        result = run_deck(variables, args.np)
-    from .kappa import summary_line
-    print(summary_line(result))
+        result = run_deck(variables, args.np, kind=args.deck, lmp=args.lmp)
+    print(importlib.import_module(f"{__package__}.{args.deck}").summary_line(result))
 
 
 def cmd_sweep(args):
@@ -168,10 +171,15 @@ def build_parser():
     figure.add_argument("--exclude", type=_band)
     figure.set_defaults(func=cmd_figure)
 
-    run = sub.add_parser("run", help="run inputs/kappa.in, optionally until a target error")
+    run = sub.add_parser("run", help="run inputs/kappa.in (or inputs/fluid.in), optionally "
+                         "until a target error")
     run.add_argument("var", nargs="+", type=_deck_variable, metavar="NAME=VALUE",
                      help="deck variables; out=FOLDER is required")
     run.add_argument("--np", type=_positive_int, default=1, help="MPI ranks")
+    run.add_argument("--deck", choices=("kappa", "fluid"), default="kappa",
+                     help="inputs/kappa.in (default) or inputs/fluid.in")
+    run.add_argument("--lmp", default="lmp", help="LAMMPS executable (default lmp); one without "
+                     "PYTHON needs plugin=<its build>/lucyplugin.lmp")
     run.add_argument("--target", type=_fraction, help="relative standard error to reach")
     run.add_argument("--chunk", type=_positive, default=1000.0,
                      help="smallest extension, time units (default 1000)")

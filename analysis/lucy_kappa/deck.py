@@ -14,6 +14,10 @@ finish()      records the end of the segment, runs the analysis, writes
               kappa.json, unlocks the folder and hands the summary line back
               to the deck.
 
+prepare_outside() and finish_outside() do the same work for a LAMMPS without
+PYTHON, from the process that runs lmp (runner.run_deck): the deck then reads
+the lk_* variables from the file prepare_outside() returns (-var lk_setup).
+
 Reading an output folder needs no LAMMPS: that is runfolder.py and records.py.
 
 Every rank runs these functions (the deck needs the same answers on all of
@@ -25,9 +29,8 @@ import os
 import subprocess
 import tempfile
 import time
+from functools import partial
 from pathlib import Path
-
-from lammps import lammps
 
 from . import fluid_params
 from . import params as deck_params
@@ -42,6 +45,13 @@ KEEP_RESTARTS = 2
 # -var names the deck reads besides its parameters: files, not physics
 FILE_VARIABLES = ("repo", "plugin")
 _segment = {}  # state of the running segment: folder, start time, meta
+
+
+def _lammps(lmp_capsule):
+    """The running LAMMPS as a lammps.lammps instance (the module is imported only here:
+    prepare_outside() and finish_outside() run where it may be missing)."""
+    from lammps import lammps
+    return lammps(ptr=lmp_capsule)
 
 
 def command_line_variables(argv=None):
@@ -116,12 +126,12 @@ def git_commit(repo):
         return "unknown"
 
 
-def _set(lmp, **values):
+def _set(lmp, values=None, **more):
     """Set the deck's lk_* string variables (each must be declared in the deck).
 
     Values go as strings: lammps.set_variable() silently skips a falsy value such as 0 or "".
     """
-    for name, value in values.items():
+    for name, value in dict(values or {}, **more).items():
         if lmp.set_variable("lk_" + name, str(value) if str(value) else " ") != 0:
             raise RuntimeError(f"the deck declares no string variable lk_{name}")
 
@@ -134,12 +144,34 @@ def prepare(lmp_capsule, params_text, kind="kappa"):
     commands setting lk_ok and lk_message that the deck includes, and include
     is read by rank 0 and broadcast, so all ranks stop or go on together.
     """
-    lmp = lammps(ptr=lmp_capsule)
+    lmp = _lammps(lmp_capsule)
     rank = lmp.extract_setting("world_rank")
-    refusal = _prepare(lmp, params_text, kind, rank)
+    try:
+        check_command_line(command_line_variables(), KINDS[kind][0].DEFAULTS)
+        refusal = _prepare(partial(_set, lmp), params_text, kind, rank, lmp.version(),
+                           lmp.extract_setting("world_size"))
+    except deck_params.ParameterError as error:
+        refusal = error
     message = _printable(refusal) if refusal else "none"
     _set(lmp, ok=int(refusal is None), message=message,
          verdict=_write_verdict(refusal is None, message) if rank == 0 else "rank0")
+
+
+def prepare_outside(params_text, kind, lammps_version, ranks):
+    """prepare() for a LAMMPS without PYTHON, run before lmp by the process that starts it.
+
+    Takes the folder's lock for this process; returns the LAMMPS commands that
+    set the deck's lk_* variables and print the warnings of warn().  Raises
+    ParameterError with the reason a run is refused.
+    """
+    values = {}
+    refusal = _prepare(values.update, params_text, kind, 0, lammps_version, ranks)
+    if refusal is not None:
+        raise deck_params.ParameterError(str(refusal))
+    return "".join([f"variable lk_{name} string '{_printable(value)}'\n"
+                    for name, value in values.items()]
+                   + [f'print """WARNING: {_printable(message)}"""\n'
+                      for message in _segment["warnings"]])
 
 
 def _write_verdict(ok, message):
@@ -151,11 +183,13 @@ def _write_verdict(ok, message):
     return path
 
 
-def _prepare(lmp, params_text, kind, rank):
-    """The work of prepare(); returns why the run is refused, or None if it goes on."""
+def _prepare(setter, params_text, kind, rank, lammps_version, ranks):
+    """The work of prepare(); returns why the run is refused, or None if it goes on.
+
+    setter(dict) sets the deck's lk_* variables (names without lk_).
+    """
     spec = KINDS[kind][0]
     try:
-        check_command_line(command_line_variables(), spec.DEFAULTS)
         p = spec.parse(params_text)
         folder = Path(p["out"])
         if folder.exists() and not folder.is_dir():
@@ -173,13 +207,13 @@ def _prepare(lmp, params_text, kind, rank):
             acquire_lock(folder)  # held until finish(), or until this process ends
     except (deck_params.ParameterError, FolderInUse, OSError, ValueError) as error:
         return error
-    refusal = _start_segment(lmp, p, spec, kind, folder, rank)
+    refusal = _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks)
     if refusal is not None and rank == 0:
         release_lock(folder)
     return refusal
 
 
-def _start_segment(lmp, p, spec, kind, folder, rank):
+def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
     """Check the folder's earlier run, choose the restart, write meta.json (rank 0).
 
     Returns why the run is refused, or None.
@@ -202,17 +236,17 @@ def _start_segment(lmp, p, spec, kind, folder, rank):
     if restart and start > d["nsteps"]:
         return (f"{folder} is already at step {start}, beyond the {d['nsteps']} steps that "
                 "equil + run ask for")
-    _set(lmp, resume=int(bool(restart)), restart=str(restart[1]) if restart else "none",
-         start=start, **spec.deck_variables(d))
+    setter(dict(resume=int(bool(restart)), restart=str(restart[1]) if restart else "none",
+                start=start, **spec.deck_variables(d)))
 
     meta = read_meta(folder)
-    meta.update(deck=kind, params=p, derived=d, lammps_version=lmp.version(),
+    meta.update(deck=kind, params=p, derived=d, lammps_version=lammps_version,
                 git_commit=git_commit(REPO_ROOT))
     meta.pop("finished_step", None)
     meta.setdefault("segments", []).append({
         "start_step": start,
         "restart_file": str(restart[1]) if restart else None,
-        "mpi_ranks": lmp.extract_setting("world_size"),
+        "mpi_ranks": ranks,
         "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "wall_seconds": 0.0,
     })
@@ -236,7 +270,7 @@ def _print_warnings(lmp, messages):
 
 def warn(lmp_capsule):
     """Print the warnings of prepare()."""
-    _print_warnings(lammps(ptr=lmp_capsule), _segment.get("warnings", []))
+    _print_warnings(_lammps(lmp_capsule), _segment.get("warnings", []))
 
 
 def _record_wall_time():
@@ -257,21 +291,44 @@ def checkpoint(lmp_capsule):
 
 def finish(lmp_capsule):
     """Close the segment, analyse the whole run, set lk_summary for the deck."""
-    lmp = lammps(ptr=lmp_capsule)
+    lmp = _lammps(lmp_capsule)
     if _segment.get("rank") != 0:
         _set(lmp, summary="")
         return
+    summary, warnings = _finish(int(lmp.get_thermo("step")))
+    _print_warnings(lmp, warnings)
+    _set(lmp, summary=_printable(summary))
+
+
+def finish_outside():
+    """finish() for a LAMMPS without PYTHON, after lmp has ended; returns (summary, warnings).
+
+    The deck's final restart file, written after its last step, marks that step.
+    """
+    restarts = segment_files(_segment["folder"], "restart")
+    return _finish(restarts[-1][0] if restarts else 0)
+
+
+def abandon_outside():
+    """Unlock the folder of a segment whose lmp stopped with an error (lucy-kappa run)."""
+    if _segment.get("folder") is not None:
+        release_lock(_segment["folder"])
+
+
+def _finish(step):
+    """Record the end of the segment at step, analyse the run, unlock the folder.
+
+    Returns (summary line, warnings); the summary is a WARNING line if there is no result.
+    """
     folder = _segment["folder"]
-    _segment["meta"]["finished_step"] = int(lmp.get_thermo("step"))
-    checkpoint(lmp_capsule)  # prunes restarts, records the wall time, writes meta.json
+    _segment["meta"]["finished_step"] = step
+    checkpoint(None)  # prunes restarts, records the wall time, writes meta.json
     analysis = importlib.import_module(f"{__package__}.{KINDS[_segment['kind']][1]}")
     result_file = RESULT_FILES[_segment["kind"]]
     try:
         result = analysis.analyse_folder(folder, write=True)
     except ValueError as error:
-        _set(lmp, summary=_printable(f"WARNING: no result for {folder}: {error}"))
-        return
+        return f"WARNING: no result for {folder}: {error}", []
     finally:
         release_lock(folder)
-    _print_warnings(lmp, result["warnings"])
-    _set(lmp, summary=_printable(analysis.summary_line(result) + f"  [{folder}/{result_file}]"))
+    return analysis.summary_line(result) + f"  [{folder}/{result_file}]", result["warnings"]

@@ -12,12 +12,17 @@ This module is the one place that builds deck command lines (deck_command)
 and their environment (deck_environment).  Runs start from a snapshot of the
 decks (deck_snapshot): LAMMPS reads a deck line by line as it runs, so editing
 inputs/ under a running job would otherwise change the job midway.
+
+A LAMMPS without the PYTHON package (lammps_features) cannot run the decks'
+Python side; run_deck then does its work itself before and after lmp
+(deck.prepare_outside, deck.finish_outside), with the same folder and files.
 """
 
 import csv
 import json
 import math
 import os
+import re
 import shlex
 import shutil
 import subprocess
@@ -30,6 +35,7 @@ from contextlib import contextmanager
 from functools import partial
 from pathlib import Path
 
+from . import deck as deck_side
 from . import fluid_params
 from . import params as deck_params
 from .plugin import REPO_ROOT
@@ -62,6 +68,33 @@ def deck_environment(base=None):
     env = {k: v for k, v in base.items() if not k.startswith(_LAUNCHER_PREFIXES)}
     env.setdefault("OMP_NUM_THREADS", "1")
     return dict(env, **MPI_ENV)
+
+
+MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
+
+
+def lammps_features(help_text):
+    """(version as YYYYMMDD, installed packages) from the output of `lmp -h`."""
+    date = re.search(r"Simulator - (\d{1,2}) (\w{3}) (\d{4})", help_text)
+    packages = re.search(r"Installed packages:\s*\n\s*\n(.*?)(\n\s*\n|\Z)", help_text, re.S)
+    if not date or date.group(2) not in MONTHS or not packages:
+        raise RunError("not the help text of a LAMMPS executable (no version or no "
+                       "'Installed packages:')")
+    day, month, year = int(date.group(1)), MONTHS.index(date.group(2)) + 1, int(date.group(3))
+    return year * 10000 + month * 100 + day, set(packages.group(1).split())
+
+
+def lammps_of(lmp):
+    """(version, packages) of the lmp executable lmp (see lammps_features)."""
+    try:
+        result = subprocess.run([lmp, "-h"], capture_output=True, text=True, timeout=60,
+                                env=deck_environment(), stdin=subprocess.DEVNULL)
+    except OSError as error:
+        raise RunError(f"cannot run {lmp}: {error}") from None
+    try:
+        return lammps_features(result.stdout)
+    except RunError as error:
+        raise RunError(f"{lmp} -h: {error}") from None
 
 
 def deck_command(variables, ranks=1, lmp="lmp", mpirun="mpirun", deck=DECK):
@@ -109,15 +142,20 @@ def _progress_reporter(folder, nsteps, label, stop, every=15.0):
             say(f"  {label}: {100.0 * step / nsteps:5.1f} % (step {step} of {nsteps})")
 
 
-def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, inputs=INPUTS):
+def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, inputs=INPUTS,
+             lmp="lmp"):
     """Run a deck once, to completion, from a snapshot of inputs; return its result file.
 
     variables: deck variables, 'out' required (repo is set to the snapshot);
     kind: "kappa" (inputs/kappa.in, kappa.json) or "fluid" (inputs/fluid.in,
-    transport.json).  Raises RunError with LAMMPS's ERROR line.
+    transport.json); lmp: the LAMMPS executable (one without PYTHON needs
+    variables['plugin'], a plugin build for it).  Raises RunError with LAMMPS's
+    ERROR line.
     """
     folder = Path(variables["out"])
     nsteps = PARAMETERS[kind].derived(_parameters(variables, kind))["nsteps"]
+    version, packages = lammps_of(lmp)
+    outside = "PYTHON" not in packages
     stop = threading.Event()
     reporter = threading.Thread(target=_progress_reporter,
                                 args=(folder, nsteps, label or str(folder), stop, progress_every),
@@ -125,13 +163,26 @@ def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, in
     reporter.start()
     try:
         with deck_snapshot(inputs) as snapshot:
-            command = deck_command(dict(variables, repo=snapshot), ranks,
+            deck_variables = dict(variables, repo=snapshot)
+            if outside:
+                deck_variables["lk_setup"] = _prepare_outside(variables, kind, version, ranks,
+                                                              snapshot)
+            command = deck_command(deck_variables, ranks, lmp=lmp,
                                    deck=snapshot / DECK_FILES[kind])
-            result = subprocess.run(command, cwd=REPO_ROOT, capture_output=True, text=True,
-                                    env=deck_environment(), stdin=subprocess.DEVNULL)
+            result = None
+            try:
+                result = subprocess.run(command, cwd=REPO_ROOT, capture_output=True, text=True,
+                                        env=deck_environment(), stdin=subprocess.DEVNULL)
+            finally:
+                errors = [line for line in (result.stdout + result.stderr).splitlines()
+                          if "ERROR" in line] if result else ["interrupted"]
+                if outside and (result is None or result.returncode != 0 or errors):
+                    deck_side.abandon_outside()
+                elif outside:
+                    for message in deck_side.finish_outside()[1]:
+                        say(f"WARNING: {message}")
     finally:
         stop.set()
-    errors = [line for line in (result.stdout + result.stderr).splitlines() if "ERROR" in line]
     if result.returncode != 0 or errors:
         detail = errors[0] if errors else (result.stderr.strip().splitlines() or ["no output"])[-1]
         raise RunError(f"{shlex.join(command)} failed (exit {result.returncode}): {detail}")
@@ -142,12 +193,30 @@ def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, in
     return json.loads(result_file.read_text())
 
 
-def _parameters(variables, kind="kappa"):
-    """The deck's parsed parameters for these variables (the deck's defaults elsewhere)."""
+def _parameters_text(variables, kind="kappa"):
+    """The deck's lk_params text for these variables (the deck's defaults elsewhere)."""
     spec = PARAMETERS[kind]
     p = {name: default for name, (_, default) in spec.DEFAULTS.items()}
     p.update((name, value) for name, value in variables.items() if name in spec.DEFAULTS)
-    return spec.parse(" ".join(f"{name}={p[name]}" for name in spec.DEFAULTS))
+    return " ".join(f"{name}={p[name]}" for name in spec.DEFAULTS)
+
+
+def _parameters(variables, kind="kappa"):
+    """The deck's parsed parameters for these variables (the deck's defaults elsewhere)."""
+    return PARAMETERS[kind].parse(_parameters_text(variables, kind))
+
+
+def _prepare_outside(variables, kind, version, ranks, snapshot):
+    """The deck's Python side before lmp, for a LAMMPS without PYTHON; returns the -var
+    lk_setup file."""
+    try:
+        commands = deck_side.prepare_outside(_parameters_text(variables, kind), kind, version,
+                                             ranks)
+    except deck_params.ParameterError as error:
+        raise RunError(f"ERROR: {error}") from None
+    setup = snapshot / "lk_setup.in"
+    setup.write_text(commands)
+    return setup
 
 
 def is_finished(folder, variables, kind="kappa"):
