@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Figure of merit 1 / (relative error^2 x core-seconds) of kappa for every Table I state point.
 
   /usr/bin/python3 bench/figure_of_merit.py OLD_CHECKOUT [--table results/table1.csv]
@@ -25,14 +25,13 @@ import csv
 import json
 import statistics
 import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
+from lucy_kappa.runner import deck_command, deck_environment
+from timing import parse_timing  # bench/timing.py
+
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO / "analysis"))
-from lucy_kappa.runner import deck_command, deck_environment  # noqa: E402
-from timing import parse_timing  # noqa: E402  (bench/timing.py)
 
 EQUIL = 200.0      # equilibration of every Table I run, time units
 PAPER_DT = 0.0025  # Verlet timestep that costs what RK4 at dt = 0.01 costs

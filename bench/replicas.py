@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Wall time to a target error on 2 cores: 2 replicas against 2 MPI ranks against 1 rank.
 
   /usr/bin/python3 bench/replicas.py [--sizes 6x6,9x9,18x18,36x18] [--target 0.05]

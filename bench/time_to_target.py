@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Wall time of `lucy-kappa run ... --target` from an empty folder, for several checkouts.
 
   /usr/bin/python3 bench/time_to_target.py NAME=CHECKOUT [NAME=CHECKOUT ...] [--repeat 2]

@@ -2,14 +2,35 @@
 
 Debian's LAMMPS has no PLUGIN package, so the plugin's plain C entry point
 ``lucy_register(void *lmp)`` inserts the styles into the style maps of a
-running instance.  Decks do the same through ``include build/lucyplugin.lmp``.
+running instance.  Decks load the plugin through ``include build/lucyplugin.lmp``.
+
+A plugin built for another LAMMPS version is refused before it is opened:
+lucyversion.so, built next to it against LAMMPS's C library interface only,
+says which version that was.
 """
 
 import ctypes
 import os
 from pathlib import Path
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
+
+
+def find_repo(package_dir, environ, cwd):
+    """The lucy-kappa checkout whose decks (inputs/) and build/ the package uses.
+
+    $LUCY_KAPPA_REPO if set; else the checkout the package lies in (a source
+    tree or an editable install); else cwd, for a package installed with
+    `pip install .` and used from the repository root.
+    """
+    if environ.get("LUCY_KAPPA_REPO"):
+        return Path(environ["LUCY_KAPPA_REPO"]).resolve()
+    checkout = Path(package_dir).resolve().parents[1]
+    if (checkout / "inputs" / "deck_python.in").is_file():
+        return checkout
+    return Path(cwd).resolve()
+
+
+REPO_ROOT = find_repo(Path(__file__).parent, os.environ, Path.cwd())
 
 
 def plugin_path():
@@ -23,11 +44,27 @@ def plugin_path():
     return path
 
 
+class PluginVersionError(RuntimeError):
+    """The plugin was built for another LAMMPS version than the one running."""
+
+
+def version_refusal(path, built_for, running):
+    """The one line that refuses a plugin built for LAMMPS built_for in LAMMPS running
+    (versions as YYYYMMDD); the same advice as build/lucyplugin.lmp gives decks."""
+    return (f"{path} was built for LAMMPS {built_for} but this is LAMMPS {running}: rebuild it "
+            f"for this LAMMPS with  cmake -B build-{running} -D LAMMPS_ROOT=<its install prefix> "
+            f"&& cmake --build build-{running}  and use build-{running}/lucyplugin.so")
+
+
 def register(lmp, path=None):
     """Register the plugin's styles into ``lmp``, a ``lammps.lammps`` instance.
 
+    Raises PluginVersionError if the plugin was built for another LAMMPS.
     Returns ``lmp`` so that ``lmp = register(lammps())`` reads naturally.
     """
-    library = ctypes.CDLL(str(path or plugin_path()))
-    library.lucy_register(lmp.lmp)
+    path = Path(path or plugin_path())
+    built_for = ctypes.CDLL(str(path.with_name("lucyversion.so"))).lucy_built_for()
+    if built_for != lmp.version():
+        raise PluginVersionError(version_refusal(path, built_for, lmp.version()))
+    ctypes.CDLL(str(path)).lucy_register(lmp.lmp)
     return lmp
