@@ -144,20 +144,25 @@ run 1
 # restart files, folders and sweeps
 
 
+def restart_file(path, complete=True):
+    """A stand-in restart file: write_restart's marker at its start, and at its end if complete."""
+    body = runfolder.RESTART_MAGIC + b"\1" * 100
+    path.write_bytes(body + runfolder.RESTART_MAGIC if complete else body)
+
+
 def test_half_written_restart_is_not_trusted(tmp_path):
-    """A kill during write_restart leaves the newest restart file cut short; with no record
-    of a later step it is passed over for the one before."""
-    for step in (2000, 3000):
-        (tmp_path / f"restart.{step}").write_bytes(b"\0" * 100)
-    lines = "".join(f"{s} 1 2 3 4 5 6 7\n" for s in range(0, 3001, 1000))
-    (tmp_path / "energy.0.dat").write_text("# header\n" + lines + "4000 1 2")  # cut short too
+    """A kill during write_restart leaves the newest restart file cut short (no end marker):
+    it is passed over for the one before, whatever records follow it."""
+    runfolder.write_meta(tmp_path, {"params": {}, "derived": {"blocksteps": 1000}})
+    restart_file(tmp_path / "restart.2000")
+    restart_file(tmp_path / "restart.3000", complete=False)
+    lines = "".join(f"{s} 1 2 3 4 5 6 7\n" for s in range(0, 4001, 1000))
+    (tmp_path / "energy.0.dat").write_text("# TimeStep a b c d e f g\n" + lines + "5000 1 2")
     assert runfolder.find_restart(tmp_path) == (2000, tmp_path / "restart.2000")
-    (tmp_path / "energy.0.dat").write_text("# header\n" + lines + "4000 1 2 3 4 5 6 7\n")
+    restart_file(tmp_path / "restart.3000")
     assert runfolder.find_restart(tmp_path) == (3000, tmp_path / "restart.3000")
-    # the final restart of a finished run has no later record, but meta.json vouches for it
-    (tmp_path / "restart.4000").write_bytes(b"\0" * 100)
-    assert runfolder.find_restart(tmp_path)[0] == 3000
-    runfolder.write_meta(tmp_path, {"finished_step": 4000})
+    # the final restart of a finished run: its step's records are there
+    restart_file(tmp_path / "restart.4000")
     assert runfolder.find_restart(tmp_path)[0] == 4000
 
 

@@ -17,11 +17,12 @@ error naming the file and the column, so a reordered or edited deck cannot be
 analysed silently wrong.
 
 A kill can leave a half-written last line (or, in a profile file, a last
-block with fewer bins than its header says).  In a superseded segment that
-tail lies after the step the next segment resumed from (the deck resumes
-only from a restart file older than a complete record), so it is dropped
-with the rest of the superseded records; in the newest segment it is an
-error naming the file.
+block with fewer bins than its header says), and a full disk a gap, half
+lines or garbled lines anywhere after the first failed write.  In a
+superseded segment all that lies after the step the next segment resumed
+from (the deck resumes only from a step up to which every kind of record is
+complete, runfolder.find_restart), so a superseded file is read only up to
+that step's record; in the newest segment it is an error naming the file.
 """
 
 import math
@@ -66,14 +67,16 @@ class Profile:
     temperature: np.ndarray
 
 
-def _data_lines(path, partial_tail=False):
+def _data_lines(path, until=None):
     """(line number, tokens) of the non-comment lines of a LAMMPS output file.
 
-    partial_tail: drop an incomplete last line instead of raising RecordError.
+    until: the step of the last record wanted (None: all); an incomplete last
+    line is then dropped instead of raising RecordError (the caller stops
+    before it).
     """
-    text = Path(path).read_text()
+    text = Path(path).read_text(errors="replace")
     if text and not text.endswith("\n"):
-        if not partial_tail:
+        if until is None:
             raise RecordError(f"{path}: last line is incomplete (file truncated while being "
                               "written?)")
         text = text[:text.rfind("\n") + 1]
@@ -126,39 +129,41 @@ def column_indices(path, header, expected):
     return {name: header.index(word) for name, word in expected.items()}
 
 
-def read_table(path, columns, partial_tail=False):
+def read_table(path, columns, until=None):
     """Rows of an ave/time file, columns matched by its header line.
 
-    columns: name -> header word (e.g. FLUX_COLUMNS).  Returns a dict name ->
-    (nrows,) float array.
+    columns: name -> header word (e.g. FLUX_COLUMNS); until: the step of the
+    last row read (None: all rows).  Returns a dict name -> (nrows,) float array.
     """
     header = header_columns(path, "TimeStep")
     index = column_indices(path, header, columns)
     rows = []
-    for number, tokens in _data_lines(path, partial_tail):
+    for number, tokens in _data_lines(path, until):
         if len(tokens) != len(header):
             raise RecordError(
                 f"{path}, line {number}: expected {len(header)} columns, found {len(tokens)}")
         rows.append(_to_floats(path, number, tokens))
+        if until is not None and rows[-1][0] >= until:
+            break
     table = np.array(rows, dtype=float).reshape(-1, len(header))
     return {name: table[:, j] for name, j in index.items()}
 
 
-def read_chunks(path, values, partial_tail=False):
+def read_chunks(path, values, until=None):
     """Blocks of an ave/chunk file: (steps, x, [nblocks, nbins, len(values)] values).
 
     Each block starts with 'step nchunks total', its rows are the columns of the
     '# Chunk Coord1 Ncount ...' header line; values: name -> header word of the
-    per-bin values wanted, in the order returned.  partial_tail: drop an
-    incomplete last line and an incomplete last block instead of raising
-    RecordError.
+    per-bin values wanted, in the order returned.  until: the step of the last
+    block read (None: all); an incomplete last block is then dropped instead of
+    raising RecordError.
     """
     header = header_columns(path, "Chunk")
     index = column_indices(path, header, {"chunk": "Chunk", "x": "Coord1", "count": "Ncount",
                                           **values})
     wanted = [index[name] for name in values]
     steps, blocks, coords = [], [], None
-    lines = list(_data_lines(path, partial_tail))
+    lines = list(_data_lines(path, until))
     i = 0
     while i < len(lines):
         number, tokens = lines[i]
@@ -169,7 +174,7 @@ def read_chunks(path, values, partial_tail=False):
         if nchunks < 1:
             raise RecordError(f"{path}, line {number}: block of step {step} has no bins")
         rows = lines[i + 1:i + 1 + nchunks]
-        if len(rows) < nchunks and partial_tail:
+        if len(rows) < nchunks and until is not None:
             break
         if len(rows) < nchunks:
             raise RecordError(f"{path}: block of step {step} has {len(rows)} of {nchunks} bins")
@@ -185,6 +190,8 @@ def read_chunks(path, values, partial_tail=False):
         steps.append(step)
         blocks.append(table[:, wanted])
         i += 1 + nchunks
+        if until is not None and step >= until:
+            break
     if coords is None:
         return np.zeros(0, dtype=int), np.zeros(0), np.zeros((0, 0, len(values)))
     return np.array(steps), coords, np.array(blocks)
@@ -193,17 +200,17 @@ def read_chunks(path, values, partial_tail=False):
 def _merged(folder, kind, reader):
     """The records of each <kind> segment that no later segment superseded.
 
-    reader(path, partial_tail) returns (steps, per-record values, extra); returns
-    the list of (steps, per-record values, extra) kept by runfolder.kept.  Only
-    the newest segment's file must end cleanly: a superseded file's cut-short
-    tail lies after the step the next segment resumed from.
+    reader(path, until) returns (steps, per-record values, extra) up to step
+    until (None: all); returns the list of (steps, per-record values, extra)
+    kept by runfolder.kept.  Only the newest segment's file is read to its end:
+    a superseded file is read up to the step the next segment resumed from.
     """
     pieces = segments(folder, kind)
     if not pieces:
         raise RecordError(f"{folder}: no {kind}.<step>.dat files")
     merged = []
     for path, start, end in pieces:
-        steps, values, extra = reader(path, end is not None)
+        steps, values, extra = reader(path, end)
         keep = kept(steps, start, end)
         merged.append((steps[keep], values[keep], extra))
     return merged
@@ -226,8 +233,8 @@ def read_series(folder, kind, columns, blocksteps):
     columns: name -> header word, including "step": "TimeStep"; the steps come
     back as int64.
     """
-    def reader(path, partial_tail):
-        table = read_table(path, columns, partial_tail)
+    def reader(path, until):
+        table = read_table(path, columns, until)
         return (table["step"].astype(np.int64),
                 np.column_stack([table[name] for name in columns]), None)
     table = np.concatenate([piece[1] for piece in _merged(folder, kind, reader)])
@@ -238,8 +245,8 @@ def read_series(folder, kind, columns, blocksteps):
 
 def read_profile(folder, blocksteps):
     """Merged ave/chunk profile records as a Profile."""
-    def reader(path, partial_tail):
-        steps, x, values = read_chunks(path, PROFILE_COLUMNS, partial_tail)
+    def reader(path, until):
+        steps, x, values = read_chunks(path, PROFILE_COLUMNS, until)
         return steps, values, x
     pieces = [p for p in _merged(folder, "profile", reader) if p[0].size]
     if not pieces:

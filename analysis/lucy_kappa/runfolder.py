@@ -6,17 +6,27 @@ the step at which the run segment that wrote them started,
     flux.<start>.dat  energy.<start>.dat  profile.<start>.dat  series.<start>.dat
     traj.<start>.lammpstrj  restart.<step>
 
-and, while a run is active, the lock file of the process that writes it.
+and, while a run is active, the lock file of the process that writes it, and the
+deck's two verdict files continue.in and stop.in and its reserve file (deck.py).
 
 Merge rule: a run resumed from the restart file of step S supersedes every
 record of earlier segments after step S (those came from a trajectory that was
 interrupted and recomputed).  Segment k, starting at S_k, keeps the records with
 S_k < step <= S_{k+1}; nothing is counted twice.
 
+Completeness: a kill, a full disk or an I/O error can cut any file short or leave
+a gap in it (LAMMPS's fix ave/time and ave/chunk go on writing after a failed
+write, and say nothing).  record_steps reads the records of a file up to the
+first one that is cut short or malformed, records_reach the unbroken run of a
+kind's records over the segments, restart_is_complete checks a restart file's
+end marker; find_restart resumes only from a complete restart file whose step
+every kind of record reaches.
+
 Lock: one process at a time writes a folder (acquire_lock); the lock of a
 process that died (killed, or stopped by a LAMMPS ERROR) is gone with it.
 """
 
+import errno
 import fcntl
 import json
 import os
@@ -35,6 +45,12 @@ DECK_FILES = {"kappa": "inputs/kappa.in", "fluid": "inputs/fluid.in"}
 # the files a run segment writes from its start step on (restart files are not segments)
 RECORD_KINDS = ("flux", "energy", "profile", "series", "traj")
 _SEGMENT_FILE = re.compile(r"^(?P<kind>[a-z]+)\.(?P<step>\d+)(\.dat|\.lammpstrj)?$")
+# how each kind of record file is laid out: fix ave/time (a line per record), fix ave/chunk
+# (a line 'step nchunks total', then a row per bin) or dump custom (frames)
+RECORD_LAYOUTS = {"flux": "time", "energy": "time", "series": "time", "profile": "chunk",
+                  "traj": "dump"}
+# write_restart (29Sep2021) begins and ends every restart file with this string
+RESTART_MAGIC = b"LammpS RestartT\0"
 
 
 class RecordError(ValueError):
@@ -67,10 +83,17 @@ def read_meta(folder):
 
 
 def write_meta(folder, meta):
-    """Write meta.json atomically, so that a reader never sees half a file."""
+    """Write meta.json atomically, so that a reader never sees half a file.
+
+    A write that fails (full disk) leaves meta.json as it was and no temporary file.
+    """
     path = Path(folder) / META
     tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")
+    try:
+        tmp.write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")
+    except OSError:
+        tmp.unlink(missing_ok=True)
+        raise
     os.replace(tmp, path)
 
 
@@ -163,9 +186,7 @@ def kept(steps, start, end):
 def latest_record_step(folder):
     """Largest step in a complete line of any ave/time record file, or -1.
 
-    Used to tell whether a restart file was written completely: LAMMPS
-    writes the restart of step S after the records of step S, so a record
-    of a later step proves the restart file finished.
+    How far a running deck has got (runner's progress lines).
     """
     latest = -1
     for kind in ("flux", "energy", "series"):
@@ -178,22 +199,215 @@ def latest_record_step(folder):
     return latest
 
 
-def find_restart(folder):
-    """Newest restart file known to be complete, as (step, path), or None.
+# ---------------------------------------------------------------- completeness
 
-    The newest file may have been cut short by a kill while it was written;
-    it is trusted only if a record of a later step exists, or if it is the
-    final restart of a finished run (meta.json says so).
+def restart_is_complete(path):
+    """True if a restart file begins and ends with write_restart's marker.
+
+    A write cut short (kill, full disk, I/O error) lacks the marker at the end.
+    """
+    marker = len(RESTART_MAGIC)
+    try:
+        with open(path, "rb") as handle:
+            head = handle.read(marker)
+            handle.seek(0, os.SEEK_END)
+            if handle.tell() < 2 * marker:
+                return False
+            handle.seek(-marker, os.SEEK_END)
+            return head == RESTART_MAGIC and handle.read(marker) == RESTART_MAGIC
+    except OSError:
+        return False
+
+
+def _is_number(token):
+    try:
+        float(token)
+    except ValueError:
+        return False
+    return True
+
+
+def _row_ok(line, width):
+    tokens = line.split()
+    return len(tokens) == width and all(_is_number(t) for t in tokens)
+
+
+def _header_width(path, first):
+    """Number of words of a file's comment line '# <first> ...' (its columns), or None."""
+    with open(path, "rb") as handle:
+        for line in handle:
+            if not line.startswith(b"#"):
+                return None
+            words = line[1:].split()
+            if words[:1] == [first.encode()]:
+                return len(words)
+    return None
+
+
+def _ave_time_records(lines, width):
+    """(step, lines) of each record of fix ave/time lines (comment lines: step None)."""
+    for line in lines:
+        if line.startswith(b"#"):
+            yield None, 1
+        elif _row_ok(line, width) and line.split()[0].isdigit():
+            yield int(line.split()[0]), 1
+        else:
+            return
+
+
+def _ave_chunk_records(lines, width):
+    """(step, lines) of each block of fix ave/chunk lines (comment lines: step None)."""
+    i = 0
+    while i < len(lines):
+        if lines[i].startswith(b"#"):
+            yield None, 1
+            i += 1
+            continue
+        head = lines[i].split()
+        if len(head) != 3 or not all(t.isdigit() for t in head):
+            return
+        nchunks = int(head[1])
+        rows = lines[i + 1:i + 1 + nchunks]
+        if len(rows) < nchunks or not all(_row_ok(row, width) for row in rows):
+            return
+        yield int(head[0]), 1 + nchunks
+        i += 1 + nchunks
+
+
+def _dump_records(lines, width=None):
+    """(step, lines) of each frame of dump custom lines (9 lines of items, then the atoms)."""
+    i = 0
+    while i + 9 <= len(lines):
+        item = lines[i:i + 9]
+        if not (item[0] == b"ITEM: TIMESTEP" and item[1].strip().isdigit()
+                and item[2] == b"ITEM: NUMBER OF ATOMS" and item[3].strip().isdigit()
+                and item[4].startswith(b"ITEM: BOX BOUNDS")
+                and item[8].startswith(b"ITEM: ATOMS")):
+            return
+        natoms, columns = int(item[3]), len(item[8].split()) - 2
+        rows = lines[i + 9:i + 9 + natoms]
+        if len(rows) < natoms or not all(_row_ok(row, columns) for row in rows):
+            return
+        yield int(item[1]), 9 + natoms
+        i += 9 + natoms
+
+
+_RECORD_READERS = {"time": (_ave_time_records, "TimeStep"),
+                   "chunk": (_ave_chunk_records, "Chunk"), "dump": (_dump_records, None)}
+
+
+def record_steps(path, kind, offset=0):
+    """(steps, offset) of the complete records of a <kind> file, read from byte offset on.
+
+    Reading stops before the first record that is cut short or malformed: a
+    write that failed leaves one, and what follows it is not contiguous.
+    offset comes back as the byte after the last complete record, for a later
+    call to go on from.  steps is a list of ints.
+    """
+    reader, first = _RECORD_READERS[RECORD_LAYOUTS[kind]]
+    width = _header_width(path, first) if first else None
+    if first and width is None:
+        return [], offset
+    with open(path, "rb") as handle:
+        handle.seek(offset)
+        data = handle.read()
+    lines = data[:data.rfind(b"\n") + 1].split(b"\n")[:-1]
+    steps, i = [], 0
+    for step, count in reader(lines, width):
+        offset += sum(len(line) + 1 for line in lines[i:i + count])
+        i += count
+        if step is not None:
+            steps.append(step)
+    return steps, offset
+
+
+def contiguous_reach(steps, interval, start):
+    """Last step of the unbroken sequence of records that continues from step start.
+
+    steps: record steps in order; records come at the multiples of interval, so
+    the record after step s is due at the next multiple of interval above s.
+    Steps up to start are passed over (a segment's record at its start step
+    repeats the last record of the segment before).  Returns start if the
+    first record after start is missing.
+    """
+    reach = start
+    for step in steps:
+        if step <= reach:
+            continue
+        if step != (reach // interval + 1) * interval:
+            break
+        reach = step
+    return reach
+
+
+def record_interval(meta, kind):
+    """Steps between two <kind> records of the run meta.json describes (0: none written)."""
+    if kind == "series":
+        return int(meta["params"]["sample"])
+    if kind == "traj":
+        return int(meta["params"].get("dump_every", 0))
+    return int(meta["derived"]["blocksteps"])
+
+
+def records_reach(folder, kind, interval):
+    """Last step up to which the <kind> records, merged over the segments, are unbroken."""
+    pieces = segments(folder, kind)
+    merged = []
+    for path, start, end in pieces:
+        steps = np.array(record_steps(path, kind)[0], dtype=np.int64)
+        merged.extend(steps[kept(steps, start, end)].tolist())
+    return contiguous_reach(merged, interval, pieces[0][1] if pieces else 0)
+
+
+def find_restart(folder):
+    """Newest restart file to resume from, as (step, path), or None.
+
+    A restart file qualifies if it is complete (restart_is_complete) and every
+    kind of record of the folder is unbroken up to its step (records_reach):
+    a kill or a full disk can cut either short.  Records after the chosen step
+    are superseded by the resumed segment (the merge rule).
     """
     candidates = segment_files(folder, "restart")
     if not candidates:
         return None
-    latest = latest_record_step(folder)
-    finished_at = read_meta(folder).get("finished_step")
+    meta = read_meta(folder)
+    intervals = {kind: record_interval(meta, kind) for kind in RECORD_KINDS
+                 if segment_files(folder, kind)}
+    reach = {kind: records_reach(folder, kind, interval)
+             for kind, interval in intervals.items() if interval > 0}
     for step, path in reversed(candidates):
-        if step < latest or step == finished_at:
+        if restart_is_complete(path) and all(
+                r >= step - step % intervals[kind] for kind, r in reach.items()):
             return step, path
     return None
+
+
+def write_error(folder):
+    """Why a write into folder fails now, as 'No space left on device (ENOSPC)', or None.
+
+    A probe of 64 KiB, removed again: LAMMPS does not report why its writes
+    failed, so the cause is asked of the file system directly.
+    """
+    probe = Path(folder) / ".write-probe"
+    try:
+        with open(probe, "wb") as handle:
+            handle.write(b"\0" * 65536)
+            handle.flush()
+            os.fsync(handle.fileno())
+    except OSError as error:
+        return os_error_text(error)
+    finally:
+        try:
+            probe.unlink()
+        except OSError:
+            pass
+    return None
+
+
+def os_error_text(error):
+    """An OSError's cause as 'No space left on device (ENOSPC)'."""
+    name = errno.errorcode.get(error.errno, str(error.errno))
+    return f"{error.strerror or error} ({name})"
 
 
 # ---------------------------------------------------------------- lock
