@@ -8,11 +8,17 @@ prepare()     validates the parameters (and the -var names of lmp's command
               restart file to resume from, writes meta.json and hands step
               counts back to the deck;
 warn()        prints the warnings prepare() found into the folder's log;
-checkpoint()  runs with every restart file (fix python/invoke): keeps the two
+checkpoint()  runs with every restart file (fix python/invoke): checks that
+              every file written since the segment started is complete up to
+              this step and that the next restart file fits, keeps the two
               newest restart files and the wall time in meta.json current;
-finish()      records the end of the segment, runs the analysis, writes
-              kappa.json, unlocks the folder and hands the summary line back
-              to the deck.
+finish()      checks the last writes, records the end of the segment, runs the
+              analysis, writes kappa.json, unlocks the folder and hands the
+              summary line back to the deck.
+
+A write that failed (full disk, quota, I/O error: LAMMPS itself goes on
+silently) stops the run at the next checkpoint, on every rank at the same
+step, with one ERROR line (_stop and inputs/deck_check.in).
 
 Reading an output folder needs no LAMMPS: that is runfolder.py and records.py.
 
@@ -31,13 +37,24 @@ from lammps import lammps
 
 from . import fluid_params
 from . import params as deck_params
-from .runfolder import (RESULT_FILES, FolderInUse, acquire_lock, find_restart,
-                        parameter_conflicts, read_meta, release_lock, segment_files, write_meta)
+from .runfolder import (META, RECORD_KINDS, RESULT_FILES, FolderInUse, acquire_lock,
+                        contiguous_reach, find_restart, os_error_text, parameter_conflicts,
+                        read_meta, record_interval, record_steps, release_lock,
+                        restart_is_complete, segment_files, write_error, write_meta)
 
 # deck kind -> (parameter module, analysis module name)
 KINDS = {"kappa": (deck_params, "kappa"), "fluid": (fluid_params, "fluid")}
 
 KEEP_RESTARTS = 2
+# the verdict files in the output folder, include files that set lk_failed for
+# inputs/deck_check.in; the deck's fix halt stops the run once CONTINUE is gone
+CONTINUE, STOP = "continue.in", "stop.in"
+# space kept free in the output folder while a segment runs, given back when a write fails so
+# that the restart file LAMMPS writes at that step (and its log) still fit: LAMMPS stops at a
+# failed restart write by itself, with a message that names neither the file nor the cause
+RESERVE = "reserve"
+RESERVE_BYTES_PER_ATOM = 256  # a restart file of the decks' atom style holds ~100 per atom
+RESERVE_BYTES_MIN = 1 << 16
 # -var names the deck reads besides its parameters: files, not physics
 FILE_VARIABLES = ("repo", "plugin")
 _segment = {}  # state of the running segment: folder, start time, meta
@@ -217,9 +234,16 @@ def _start_segment(lmp, p, spec, kind, folder, rank):
         "wall_seconds": 0.0,
     })
     _segment.update(folder=folder, t0=time.time(), meta=meta, kind=kind, rank=rank,
-                    warnings=spec.warnings(p))
+                    start=start, warnings=spec.warnings(p), failed=None,
+                    scanned={kind: (0, start) for kind in RECORD_KINDS})
     if rank == 0:
-        write_meta(folder, meta)
+        try:
+            write_meta(folder, meta)
+            for name, failed in ((CONTINUE, 0), (STOP, 1)):
+                (folder / name).write_text(f"variable lk_failed string {failed}\n")
+        except OSError as error:
+            return f"cannot write into {folder}: {os_error_text(error)}"
+        _set(lmp, go_on=folder / CONTINUE, checked=folder / CONTINUE)
     return None
 
 
@@ -245,14 +269,128 @@ def _record_wall_time():
     meta["wall_seconds"] = round(sum(s["wall_seconds"] for s in meta["segments"]), 3)
 
 
+def _reach(kind, path, interval):
+    """Last step up to which this segment's <kind> file is unbroken (read on from the last call)."""
+    offset, reach = _segment["scanned"][kind]
+    steps, offset = record_steps(path, kind, offset)
+    reach = contiguous_reach(steps, interval, reach)
+    _segment["scanned"][kind] = (offset, reach)
+    return reach
+
+
+def failed_write(step, final=False):
+    """The first write of this segment that is missing or cut short at step, as text, or None.
+
+    Every checkpoint checks what was due since the last one, so a failed
+    write is found within one restart interval.  At a checkpoint (end of
+    step) the records of the step are written (the record fixes come first
+    in the deck), its dump frame and restart file not yet (LAMMPS's output
+    follows); final: after the last write_restart, everything is due.
+    """
+    folder, start, meta = _segment["folder"], _segment["start"], _segment["meta"]
+    found = []  # (step of the write, order of the writes within a step, what is wrong)
+    for order, kind in enumerate(RECORD_KINDS):
+        files = dict(segment_files(folder, kind))
+        if start not in files or record_interval(meta, kind) == 0:
+            continue
+        interval = record_interval(meta, kind)
+        due = step if final or kind != "traj" else step - 1
+        due -= due % interval
+        reach = _reach(kind, files[start], interval)
+        if reach < due:
+            found.append((reach - reach % interval + interval, order,
+                          f"{files[start]} holds records up to step {reach} of {due}"))
+    for restart_step, path in segment_files(folder, "restart"):
+        if start < restart_step and (restart_step < step or final) \
+                and not restart_is_complete(path):
+            found.append((restart_step, len(RECORD_KINDS),
+                          f"{path} is cut short ({path.stat().st_size} bytes, no end marker)"))
+    if not found:
+        return None
+    at, _, what = min(found)
+    return f"a write failed at step {at}: {what}"
+
+
+def _prune_and_record():
+    """Remove all but the newest restart files, write meta.json; why that failed, or None."""
+    folder = _segment["folder"]
+    try:
+        for _, path in segment_files(folder, "restart")[:-KEEP_RESTARTS]:
+            path.unlink(missing_ok=True)
+        _record_wall_time()
+        write_meta(folder, _segment["meta"])
+    except OSError:
+        return f"a write failed: {folder / META}"
+    return None
+
+
+def _make_reserve(natoms):
+    """Write the reserve file (RESERVE_BYTES_PER_ATOM per atom); why that failed, or None."""
+    folder = _segment["folder"]
+    try:
+        with open(folder / RESERVE, "wb") as handle:
+            handle.write(b"\0" * max(RESERVE_BYTES_MIN, RESERVE_BYTES_PER_ATOM * natoms))
+            handle.flush()
+            os.fsync(handle.fileno())
+    except OSError:
+        return f"a write failed: {folder / RESERVE} (space kept for a failed write)"
+    return None
+
+
+def room_for_restart(step):
+    """Why the restart file LAMMPS writes after this checkpoint would not fit, or None.
+
+    It needs as many bytes as the newest restart file of the folder (the same
+    atoms); the free space is what statvfs reports (a quota is not seen).
+    """
+    folder = _segment["folder"]
+    restarts = segment_files(folder, "restart")
+    if step <= _segment["start"] or not restarts:
+        return None
+    need = restarts[-1][1].stat().st_size
+    disk = os.statvfs(folder)
+    free = disk.f_bavail * disk.f_frsize
+    if free >= need:
+        return None
+    return (f"a write would fail at step {step}: {folder / f'restart.{step}'} needs {need} "
+            f"bytes, {free} are free")
+
+
+def _stop(lmp, failure):
+    """Stop every rank: the deck's fix halt sees continue.in gone, deck_check.in prints failure.
+
+    The message gets the cause (asked of the file system before the reserve
+    is given back) and the way on.  If continue.in cannot be removed, the
+    OSError goes up to LAMMPS, which then stops all ranks through its "Python
+    function evaluation failed".
+    """
+    folder = _segment["folder"]
+    cause = write_error(folder) or "the file system accepts writes again"
+    (folder / RESERVE).unlink(missing_ok=True)
+    restart = find_restart(folder)
+    resume = (f"it resumes from {restart[1].name}" if restart else "it starts afresh")
+    message = (f"{failure} ({cause}); the run stops: free space, then rerun the same "
+               f"command and {resume}")
+    _segment["failed"] = message
+    _set(lmp, failure=_printable(message), checked=folder / STOP)
+    (folder / CONTINUE).unlink(missing_ok=True)
+
+
 def checkpoint(lmp_capsule):
-    """Prune old restart files and keep meta.json's wall time current (rank 0)."""
-    if _segment.get("rank") != 0:
+    """Check the writes since the segment started, prune old restart files, update meta.json.
+
+    Rank 0 only; a failed write stops the run (_stop) and leaves the restart
+    files alone.
+    """
+    if _segment.get("rank") != 0 or _segment["failed"]:
         return
-    for _, path in segment_files(_segment["folder"], "restart")[:-KEEP_RESTARTS]:
-        path.unlink(missing_ok=True)
-    _record_wall_time()
-    write_meta(_segment["folder"], _segment["meta"])
+    lmp = lammps(ptr=lmp_capsule)
+    step = int(lmp.get_thermo("step"))
+    reserve = None if (_segment["folder"] / RESERVE).is_file() else \
+        _make_reserve(lmp.get_natoms())
+    failure = reserve or failed_write(step) or room_for_restart(step) or _prune_and_record()
+    if failure:
+        _stop(lmp, failure)
 
 
 def finish(lmp_capsule):
@@ -262,14 +400,24 @@ def finish(lmp_capsule):
         _set(lmp, summary="")
         return
     folder = _segment["folder"]
-    _segment["meta"]["finished_step"] = int(lmp.get_thermo("step"))
-    checkpoint(lmp_capsule)  # prunes restarts, records the wall time, writes meta.json
-    analysis = importlib.import_module(f"{__package__}.{KINDS[_segment['kind']][1]}")
+    step = int(lmp.get_thermo("step"))
     result_file = RESULT_FILES[_segment["kind"]]
+    analysis = importlib.import_module(f"{__package__}.{KINDS[_segment['kind']][1]}")
     try:
+        failure = failed_write(step, final=True)
+        _segment["meta"]["finished_step"] = step
+        failure = failure or _prune_and_record()
+        if failure:
+            _stop(lmp, failure)
+            return
+        (folder / RESERVE).unlink(missing_ok=True)
         result = analysis.analyse_folder(folder, write=True)
     except ValueError as error:
         _set(lmp, summary=_printable(f"WARNING: no result for {folder}: {error}"))
+        return
+    except OSError:
+        (folder / result_file).unlink(missing_ok=True)  # a cut-short result file is no result
+        _stop(lmp, f"a write failed: {folder / result_file}")
         return
     finally:
         release_lock(folder)
