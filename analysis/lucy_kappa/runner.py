@@ -285,7 +285,10 @@ def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=N
     ranks: MPI ranks per run; jobs: runs at the same time (jobs * ranks should
     not exceed the cores).  run_scale multiplies each row's run_length; with a
     target relative error, runs are extended up to max_run_scale times it.
-    extra: further deck variables for every point (e.g. dt, equil).
+    extra: further deck variables for every point (e.g. dt, equil).  A point
+    whose run stops with an ERROR line (a refused parameter, a full disk) is
+    logged as failed with that line and the others go on (run_all); rerunning
+    the sweep resumes it.
     """
     rows = read_state_points(points_csv)
     todo = []
