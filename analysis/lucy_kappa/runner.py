@@ -184,7 +184,10 @@ def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, in
                 if outside and (result is None or result.returncode != 0 or errors):
                     deck_side.abandon_outside()
                 elif outside:
-                    for message in deck_side.finish_outside()[1]:
+                    _, warnings, failure = deck_side.finish_outside()
+                    if failure:
+                        raise RunError(f"ERROR: {failure}")
+                    for message in warnings:
                         say(f"WARNING: {message}")
     finally:
         stop.set()
@@ -414,7 +417,10 @@ def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=N
     (run_point); jobs: state points at the same time (jobs * ranks * replicas
     should not exceed the cores).  run_scale multiplies each row's run_length; with a
     target relative error, runs are extended up to max_run_scale times it.
-    extra: further deck variables for every point (e.g. dt, equil).
+    extra: further deck variables for every point (e.g. dt, equil).  A point
+    whose run stops with an ERROR line (a refused parameter, a full disk) is
+    logged as failed with that line and the others go on (run_all); rerunning
+    the sweep resumes it.
     """
     rows = read_state_points(points_csv)
     todo = []
