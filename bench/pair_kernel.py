@@ -66,7 +66,7 @@ STYLES = {
 }
 
 
-def run_style(style, data, steps, workdir):
+def run_style(style, data, steps, workdir, skin=0.3):
     deck = f"""
 include {REPO}/build/lucyplugin.lmp
 units lj
@@ -74,7 +74,7 @@ dimension 2
 atom_style atomic
 read_data {data}
 {STYLES[style].format(table=workdir / 'lucy.table')}
-neighbor 0.3 bin
+neighbor {skin} bin
 neigh_modify every 1 delay 0 check yes
 thermo_style custom step pe press
 thermo {steps}
@@ -166,6 +166,7 @@ def main():
                         help="boxes LxxLy: 36x36 -> 1296 atoms, 144x72 -> 10368")
     parser.add_argument("--temperatures", default="0.07,0.54")
     parser.add_argument("--styles", default="lucy,lj/cut,table,python")
+    parser.add_argument("--skin", type=float, default=0.3, help="neighbour skin")
     parser.add_argument("--out", default=str(REPO / "results" / "performance" / "pair_kernel.json"))
     args = parser.parse_args()
     results = []
@@ -183,12 +184,12 @@ def main():
                                 "-var", "T", str(T),
                                 "-var", "data", str(data), "-var", "repo", str(REPO)], check=True)
                 styles = args.styles.split(",")
-                rounds = [{style: run_style(style, data, steps_for(style, atoms), work)
+                rounds = [{style: run_style(style, data, steps_for(style, atoms), work, args.skin)
                            for style in styles} for _ in range(args.repeat)]
                 for style in styles:
                     runs = [r[style] for r in rounds]
                     ok = [r for r in runs if "error" not in r]
-                    entry = {"style": style, "atoms": atoms, "T": T,
+                    entry = {"style": style, "atoms": atoms, "T": T, "skin": args.skin,
                              "steps": steps_for(style, atoms), "repeat": args.repeat}
                     if ok:
                         for key in ("pair_seconds_per_step", "ns_per_pair", "steps_per_second"):

@@ -67,3 +67,25 @@ def test_deck_command_is_built_in_one_place():
     assert command[:4] == ["mpirun", "-np", "2", "--oversubscribe"]
     assert command[4:] == ["lmp", "-in", str(runner.DECK), "-log", "none", "-var", "N", "6",
                            "-var", "out", "x"]
+
+
+@pytest.mark.parametrize("target, ranks, cores, expected", [
+    (0.05, None, 2, 2),    # a run to a target on 2 cores: two replicas
+    (0.05, None, 8, 2),    # more cores were not measured: still two
+    (0.05, None, 1, 1),    # one core: one run
+    (0.05, 2, 2, 1),       # ranks asked for: one run on them
+    (None, None, 2, 1),    # no target: one run of the length asked for
+])
+def test_automatic_replicas(monkeypatch, target, ranks, cores, expected):
+    from lucy_kappa import runner
+    monkeypatch.setattr(runner.os, "sched_getaffinity", lambda pid: set(range(cores)))
+    assert runner.automatic_replicas(target, ranks) == expected
+
+
+def test_replica_variables_name_folders_and_seeds():
+    from lucy_kappa.runner import replica_variables
+    replicas = replica_variables({"out": "runs/p", "seed": 7, "N": 6}, 3)
+    assert [r["out"] for r in replicas] == ["runs/p/replica1", "runs/p/replica2",
+                                            "runs/p/replica3"]
+    assert [r["seed"] for r in replicas] == [7, 17, 27]
+    assert all(r["N"] == 6 for r in replicas)

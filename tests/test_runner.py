@@ -49,7 +49,8 @@ def test_sweep_runs_points_gathers_a_table_and_skips_finished_points(tmp_path):
 def test_run_to_target_error_extends_until_reached(tmp_path):
     out = tmp_path / "target"
     code, stdout, stderr = cli("run", f"out={out}", "N=12", "M=12", "equil=20", "run=100",
-                               "--target", "0.5", "--chunk", "100", "--max-run", "1500")
+                               "--target", "0.5", "--chunk", "100", "--max-run", "1500",
+                               "--replicas", "1")
     assert code == 0, stderr
     result = json.loads((out / "kappa.json").read_text())
     cost = result["cost"]

@@ -42,6 +42,10 @@ def _positive_int(text):
     return int(text)
 
 
+def _replicas(text):
+    return text if text == "auto" else _positive_int(text)
+
+
 def _fraction(text):
     value = _positive(text)
     if value >= 1:
@@ -100,8 +104,12 @@ def cmd_figure(args):
 
 def cmd_run(args):
     import importlib
-    from .runner import run_deck, run_point, run_to_target
+    from .runner import automatic_replicas, run_deck, run_point, run_to_target
     variables = dict(args.var)
+    if args.replicas == "auto":
+        args.replicas = automatic_replicas(args.target, args.np) if args.deck == "kappa" else 1
+    if args.np is None:
+        args.np = 1
     if args.deck == "fluid" and args.target:
         raise ValueError("--target extends inputs/kappa.in runs, not inputs/fluid.in ones")
     if args.target:
@@ -181,10 +189,11 @@ def build_parser():
                          "until a target error")
     run.add_argument("var", nargs="+", type=_deck_variable, metavar="NAME=VALUE",
                      help="deck variables; out=FOLDER is required")
-    run.add_argument("--np", type=_positive_int, default=1, help="MPI ranks")
-    run.add_argument("--replicas", type=_positive_int, default=1,
+    run.add_argument("--np", type=_positive_int, help="MPI ranks (default 1)")
+    run.add_argument("--replicas", type=_replicas, default="auto",
                      help="independent single-rank copies run side by side and merged "
-                     "(folders out/replica1, ...; seeds seed, seed + 10, ...)")
+                     "(folders out/replica1, ...; seeds seed, seed + 10, ...); default auto: "
+                     "with --target and no --np one per core (at most 2), else 1")
     run.add_argument("--deck", choices=("kappa", "fluid"), default="kappa",
                      help="inputs/kappa.in (default) or inputs/fluid.in")
     run.add_argument("--lmp", default="lmp", help="LAMMPS executable (default lmp); one without "

@@ -283,6 +283,24 @@ def run_point(variables, ranks=1, replicas=1, label="", log=say, lmp="lmp"):
     return analyse_folder(folder, write=True)
 
 
+# automatic_replicas: measured on 2 cores only (docs/performance.md), so it uses at most these
+AUTO_REPLICAS_MAX = 2
+
+
+def automatic_replicas(target, ranks):
+    """Replicas `lucy-kappa run` uses when not told how many.
+
+    A run to a target error that names no MPI rank count runs one single-rank
+    replica per core, up to AUTO_REPLICAS_MAX: on 2 cores two replicas reached
+    5 % sooner than two ranks or one rank for every strip size measured
+    (docs/performance.md).  Anything else is one run.
+    """
+    cores = len(os.sched_getaffinity(0))
+    if target and ranks is None and cores >= 2:
+        return min(cores, AUTO_REPLICAS_MAX)
+    return 1
+
+
 def point_is_finished(variables, replicas=1):
     """True if the state point's run (or every one of its replicas) is finished."""
     if replicas == 1:
