@@ -167,6 +167,9 @@ def main():
     parser.add_argument("--temperatures", default="0.07,0.54")
     parser.add_argument("--styles", default="lucy,lj/cut,table,python")
     parser.add_argument("--skin", type=float, default=0.3, help="neighbour skin")
+    parser.add_argument("--dynamics", action=argparse.BooleanOptionalAction, default=True,
+                        help="also the closest approach in dynamics and pair_style table's "
+                        "abort (default: yes)")
     parser.add_argument("--out", default=str(REPO / "results" / "performance" / "pair_kernel.json"))
     args = parser.parse_args()
     results = []
@@ -205,9 +208,11 @@ def main():
                         entry["error"] = runs[0]["error"]
                     results.append(entry)
                     print(json.dumps(entry), flush=True)
-        dynamics = {"lucy_closest_approach": closest_approach(work),
-                    "table": [table_in_dynamics(work, rlo) for rlo in (0.1, 0.01, 1e-4)]}
-        print(json.dumps(dynamics), flush=True)
+        dynamics = None
+        if args.dynamics:
+            dynamics = {"lucy_closest_approach": closest_approach(work),
+                        "table": [table_in_dynamics(work, rlo) for rlo in (0.1, 0.01, 1e-4)]}
+            print(json.dumps(dynamics), flush=True)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps({"styles": results, "dynamics": dynamics}, indent=1) + "\n")
 

@@ -283,6 +283,8 @@ def run_point(variables, ranks=1, replicas=1, label="", log=say, lmp="lmp"):
     return analyse_folder(folder, write=True)
 
 
+GROWTH = 4.0  # run_to_target's largest extension, a multiple of the run so far
+
 # automatic_replicas: measured on 2 cores only (docs/performance.md), so it uses at most these
 AUTO_REPLICAS_MAX = 2
 
@@ -316,7 +318,8 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=sa
     Starts with variables['run'] time units of production (default of the
     deck if absent) in each replica, then extends every replica in steps of
     at least `chunk` time units, aiming at the length that the error's
-    1/sqrt(t) fall predicts, never beyond max_run.  Returns the final
+    1/sqrt(t) fall predicts but at most GROWTH times the current length,
+    never beyond max_run.  Returns the final
     kappa.json dict with a 'cost' entry.
     """
     if not 0 < target < 1:
@@ -332,7 +335,9 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=sa
             f"(relative {relative:.3f}, target {target})")
         if relative <= target or run >= max_run:
             break
-        predicted = run * (relative / target) ** 2 * 1.1
+        # an early error estimate is itself noisy: grow at most GROWTH-fold per extension,
+        # so that one bad estimate cannot run far past the target
+        predicted = min(run * (relative / target) ** 2 * 1.1, GROWTH * run)
         run = min(max_run, max(run + chunk, chunk * round(predicted / chunk + 0.5)))
     atoms = 4 * result["N"] * result["M"]
     steps = round((result["equil"] + result["run"]) / result["dt"])

@@ -1,0 +1,173 @@
+#!/usr/bin/env python3
+"""Markdown tables of the throughput benchmarks, from their JSON results.
+
+  python3 bench/performance_report.py [--results results/performance]
+      [--out results/performance/throughput.md]
+
+Reads deck_breakdown.json (bench/deck_breakdown.py), replicas.json (bench/replicas.py),
+time_to_target.json (bench/time_to_target.py), figure_of_merit.json
+(bench/figure_of_merit.py) and pair_kernel_skin*.json (bench/pair_kernel.py --skin), each
+if present, and writes one markdown file that docs/performance.md links to.  The physical
+limit of a step is computed here from the measured pieces (see limit_rows).
+"""
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+SECTIONS = ("Pair", "Neigh", "Comm", "Modify", "Other")
+H = 3.0  # kernel range of the decks
+DEFAULT_ATOMS = 4 * 18 * 18  # the default decks: 4(18x18)
+
+
+def ratio_text(ratio):
+    return f"{ratio['median']:.3f} [{ratio['min']:.3f}, {ratio['max']:.3f}]"
+
+
+def breakdown_table(results):
+    """Goal 1: loop and whole-process wall time per time unit, old against new, and sections."""
+    names = list(results["checkouts"])
+    old, new = names[0], names[1]
+    lines = [f"Medians of {results['repeat']} rounds, {old} and {new} alternating; ratio "
+             "new/old per round: median [min, max].", "",
+             "| case | s per time unit, old | new | loop ratio | whole-process ratio | "
+             "list builds old / new |", "|---|---|---|---|---|---|"]
+    for case, entry in results["cases"].items():
+        a, b = entry[old], entry[new]
+        lines.append(
+            f"| {case} | {a['loop_seconds_per_time_unit']:.4f} | "
+            f"{b['loop_seconds_per_time_unit']:.4f} | "
+            f"{ratio_text(b[f'loop_seconds_per_time_unit_ratio_to_{old}'])} | "
+            f"{ratio_text(b[f'wall_seconds_ratio_to_{old}'])} | "
+            f"{a['list_builds']} / {b['list_builds']} |")
+    lines += ["", "Timing breakdown, percent of the loop time (old / new):", "",
+              "| case | " + " | ".join(SECTIONS) + " |", "|---" * (len(SECTIONS) + 1) + "|"]
+    for case, entry in results["cases"].items():
+        lines.append(f"| {case} | " + " | ".join(
+            f"{entry[old][s + '_percent']:.1f} / {entry[new][s + '_percent']:.1f}"
+            for s in SECTIONS) + " |")
+    return lines
+
+
+def limit_rows(breakdown, kernels):
+    """Goal 2: where a step's time goes, against the cost of its pairs alone.
+
+    Per atom and step, from the new checkout's single-rank cases: the measured time of
+    each section, and the pair kernel's ns per listed pair on a frozen configuration at
+    the same skin times the pairs a list holds (pi (h + skin)^2 / 2) and times the pairs
+    that interact (pi h^2 / 2, the floor with no skin).
+    """
+    name = list(breakdown["checkouts"])[1]
+    lines = ["| case | ns per atom-step | Pair | Neigh | Modify | Comm + Other | "
+             "kernel on frozen list (ns/pair) | listed pairs x that | interacting pairs x "
+             "that |", "|---|---|---|---|---|---|---|---|---|"]
+    for case, entry in breakdown["cases"].items():
+        deck, ranks = case.split(":")
+        kernel = kernels.get(deck)
+        if ranks != "1" or kernel is None:
+            continue
+        b = entry[name]
+        atoms = DEFAULT_ATOMS
+        per_step = 1e9 * b["loop_seconds"] / b["steps"] / atoms
+        part = {s: per_step * b[s + "_percent"] / 100 for s in SECTIONS}
+        listed = 0.5 * math.pi * (H + kernel["skin"]) ** 2
+        interacting = 0.5 * math.pi * H ** 2
+        lines.append(
+            f"| {case} | {per_step:.1f} | {part['Pair']:.1f} | {part['Neigh']:.1f} | "
+            f"{part['Modify']:.1f} | {part['Comm'] + part['Other']:.1f} | "
+            f"{kernel['ns_per_pair']:.2f} (skin {kernel['skin']:g}) | "
+            f"{listed * kernel['ns_per_pair']:.1f} | {interacting * kernel['ns_per_pair']:.1f} |")
+    return lines
+
+
+def replicas_table(results):
+    """Goal 3: wall time to the target with 1 rank, 2 ranks and 2 replicas."""
+    lines = [f"Target relative error {results['target']}, {' '.join(results['state'])}, "
+             "one run of each from an empty folder:", "",
+             "| strips | 1 rank (s) | 2 ranks (s) | 2 replicas (s) | fastest | "
+             "kappa (2 replicas) |", "|---|---|---|---|---|---|"]
+    by_size = {}
+    for row in results["rows"]:
+        by_size.setdefault(row["size"], {})[row["mode"]] = row
+    for size, modes in by_size.items():
+        fastest = min(modes, key=lambda mode: modes[mode]["wall_seconds"])
+        rep = modes.get("2 replicas", {})
+        lines.append(f"| 4({size}) | " + " | ".join(
+            f"{modes[m]['wall_seconds']:.0f}" if m in modes else "-"
+            for m in ("1 rank", "2 ranks", "2 replicas")) + f" | {fastest} | "
+            + (f"{rep['kappa']:.3f} +/- {rep['kappa_err']:.3f}" if rep else "-") + " |")
+    return lines
+
+
+def time_to_target_table(results):
+    """Goal 4: time to the target error, old command against new command, per round."""
+    names = list(results["checkouts"])
+    lines = [f"`lucy-kappa run out=... {' '.join(results['variables'])} --target "
+             f"{results['target']}` from an empty folder:", "",
+             "| round | " + " | ".join(f"{n}: wall s (kappa, replicas)" for n in names) + " |",
+             "|---" * (len(names) + 1) + "|"]
+    for number, entry in enumerate(results["rounds"], start=1):
+        lines.append(f"| {number} | " + " | ".join(
+            f"{entry[n]['wall_seconds']:.0f} ({entry[n]['kappa']:.3f} +/- "
+            f"{entry[n]['kappa_err']:.3f}, {entry[n]['replicas']})" for n in names) + " |")
+    summary = results[f"wall_seconds_ratio_to_{names[0]}"]
+    lines += [""] + [f"Ratio {name}/{names[0]}: {ratio_text(r)}" for name, r in summary.items()]
+    return lines
+
+
+def figure_of_merit_table(results):
+    """Goal 4: 1 / (relative error^2 x core-seconds) per Table I state point."""
+    ways = ("main_e54dcec", "new", "paper_rk4")
+    lines = ["| 4(N x M) | thermostat | T | relative error (Table I) | "
+             + " | ".join(f"{w}: s/time unit, merit" for w in ways) + " | new / main |",
+             "|---" * (len(ways) + 5) + "|"]
+    for row in results["rows"]:
+        lines.append(
+            f"| 4({row['N']}x{row['M']}) | {row['thermostat']} | {row['T']:g} | "
+            f"{row['relative_error']:.3f} | " + " | ".join(
+                f"{row[f'{w}_seconds_per_time_unit']:.4f}, {row[f'{w}_figure_of_merit']:.3g}"
+                for w in ways) + f" | "
+            f"{row['new_figure_of_merit'] / row['main_e54dcec_figure_of_merit']:.2f} |")
+    return lines
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--results", default=str(REPO / "results" / "performance"))
+    parser.add_argument("--out", default=str(REPO / "results" / "performance" / "throughput.md"))
+    args = parser.parse_args()
+    folder = Path(args.results)
+
+    def load(name):
+        path = folder / name
+        return json.loads(path.read_text()) if path.is_file() else None
+
+    kernels = {}
+    for deck, skin_file in (("T007", "pair_kernel_skin0.71.json"),
+                            ("T054", "pair_kernel_skin0.98.json")):
+        data = load(skin_file)
+        if data:
+            T = 0.07 if deck == "T007" else 0.54
+            kernels[deck] = next(s for s in data["styles"]
+                                 if s["style"] == "lucy" and s["T"] == T and s["atoms"] == 1296)
+    parts = ["# Throughput of the kappa deck (generated by bench/performance_report.py)", ""]
+    sections = (("## Wall time per time unit, before and after", "deck_breakdown.json",
+                 breakdown_table),
+                ("## Replicas against ranks", "replicas.json", replicas_table),
+                ("## Time to a target error", "time_to_target.json", time_to_target_table),
+                ("## Figure of merit of every Table I state point", "figure_of_merit.json",
+                 figure_of_merit_table))
+    for title, name, table in sections:
+        data = load(name)
+        if data:
+            parts += [title, ""] + table(data) + [""]
+            if name == "deck_breakdown.json" and kernels:
+                parts += ["## Where a step's time goes", ""] + limit_rows(data, kernels) + [""]
+    Path(args.out).write_text("\n".join(parts))
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
