@@ -83,21 +83,19 @@ def limit_rows(breakdown, kernels):
 
 
 def replicas_table(results):
-    """Goal 3: wall time to the target with 1 rank, 2 ranks and 2 replicas."""
-    lines = [f"Target relative error {results['target']}, {' '.join(results['state'])}, "
-             "one run of each from an empty folder:", "",
-             "| strips | 1 rank (s) | 2 ranks (s) | 2 replicas (s) | fastest | "
-             "kappa (2 replicas) |", "|---|---|---|---|---|---|"]
-    by_size = {}
+    """Goal 3: wall time to the target with 1 rank, 2 ranks and 2 replicas (bench/replicas.py)."""
+    modes = ("1 rank", "2 ranks", "2 replicas")
+    lines = [f"Target relative error {results['target']}, Gaussian T = 0.07, dt = 0.02; "
+             f"equilibration {results['equil']:g} per run or replica; costs are medians of "
+             f"{results['repeat']} rounds.", "",
+             "| strips | production needed | s per time unit: 1 rank / 2 ranks / 2 replicas "
+             "(each) | wall s to target: 1 rank | 2 ranks | 2 replicas | fastest |",
+             "|---|---|---|---|---|---|---|"]
     for row in results["rows"]:
-        by_size.setdefault(row["size"], {})[row["mode"]] = row
-    for size, modes in by_size.items():
-        fastest = min(modes, key=lambda mode: modes[mode]["wall_seconds"])
-        rep = modes.get("2 replicas", {})
-        lines.append(f"| 4({size}) | " + " | ".join(
-            f"{modes[m]['wall_seconds']:.0f}" if m in modes else "-"
-            for m in ("1 rank", "2 ranks", "2 replicas")) + f" | {fastest} | "
-            + (f"{rep['kappa']:.3f} +/- {rep['kappa_err']:.3f}" if rep else "-") + " |")
+        cost, wall = row["seconds_per_time_unit"], row["wall_seconds_to_target"]
+        lines.append(f"| 4({row['size']}) | {row['production_needed']:.0f} | "
+                     + " / ".join(f"{cost[m]:.5f}" for m in modes) + " | "
+                     + " | ".join(f"{wall[m]:.0f}" for m in modes) + f" | {row['fastest']} |")
     return lines
 
 
