@@ -44,7 +44,7 @@ def main():
     t = 250.0
     while t <= (total_blocks - equil_blocks) * block + 1e-9:
         n = equil_blocks + int(round(t / block))
-        r = analyse(*prefix(flux, energy, profile, n), p)
+        r = analyse(*prefix(flux, energy, profile, n), p).to_json()
         rows.append({"run": t, "kappa": r["kappa"], "kappa_err": r["kappa_err"],
                      "kappa_flux_err": r["kappa_flux_err"],
                      "kappa_reservoir_err": r["kappa_reservoir_err"],
@@ -52,7 +52,7 @@ def main():
                      "converged": r["error_converged"],
                      "wall_seconds": seconds_per_block * n})
         t *= 2
-    full = analyse(flux, energy, profile, p)
+    full = analyse(flux, energy, profile, p).to_json()
     # t^-1/2 fit of the converged part, and the cost of 5 % and 2 %
     fit_rows = [r for r in rows if r["run"] >= 1000]
     amplitude = np.exp(np.mean([np.log(r["relative_error"]) + 0.5 * np.log(r["run"]) for r in fit_rows]))

@@ -18,7 +18,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 from lucy_kappa.runfolder import read_meta
 from lucy_kappa.figures import kappa_vs_length_figure, profile_figure
-from lucy_kappa.kappa import analyse, load_folder
+from lucy_kappa.kappa import analyse_folder, load_folder
 from lucy_kappa.runner import point_folder, read_state_points, table_row, write_table
 
 POINTS = REPO.parent / "shared" / "reference" / "table1_rows.csv"
@@ -41,14 +41,10 @@ def main():
         if "finished_step" not in meta or meta["finished_step"] < meta["derived"]["nsteps"]:
             missing.append(str(folder))
             continue
-        flux, energy, profile, p, meta = load_folder(folder)
-        result = analyse(flux, energy, profile, p)
-        result.update(wall_seconds=meta.get("wall_seconds"),
-                      mpi_ranks=sorted({s["mpi_ranks"] for s in meta["segments"]}))
-        out = table_row(row, result, os.path.relpath(folder, REPO))
-        out["jumps"] = result["strips"]
-        rows.append(out)
-        if (p["N"], p["M"], p["thermostat"], p["T"]) == (18, 18, "G", 0.07):
+        result = analyse_folder(folder)
+        rows.append(table_row(row, result, os.path.relpath(folder, REPO)))
+        if (result.N, result.M, result.thermostat, result.T) == (18, 18, "G", 0.07):
+            _, _, profile, p, _ = load_folder(folder)
             profile_figure(profile, result, p, results / "profile_T0.07_G_N18_M18.png")
     write_table(rows, results / "table1.csv")
     kappa_vs_length_figure(rows, results / "table1_kappa_vs_N.png")

@@ -14,10 +14,12 @@ import argparse
 import csv
 import json
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from lucy_kappa import fluid
+from lucy_kappa.results import TransportResult
 from lucy_kappa.runfolder import read_meta
 from lucy_kappa.stats import weighted_line_fit
 
@@ -31,26 +33,33 @@ KINETIC_THEORY_PRANDTL = 0.25
 PAPER_ETA = {0.07: 0.6, 0.54: 12.0}
 
 
+class FinishedRun(NamedTuple):
+    """A finished inputs/fluid.in folder: its TransportResult, its name and its run length."""
+
+    result: TransportResult
+    folder: str
+    run: float
+
+
 def finished_runs(root):
-    """transport results of every finished inputs/fluid.in folder under root, sorted."""
-    results = []
+    """FinishedRun of every finished inputs/fluid.in folder under root, sorted."""
+    runs = []
     for meta_path in sorted(Path(root).glob("*/meta.json")):
         folder = meta_path.parent
         meta = read_meta(folder)
         if meta.get("deck") != "fluid" or "finished_step" not in meta:
             continue
-        result = fluid.analyse_folder(folder)
-        result["folder"] = str(folder.relative_to(REPO) if folder.is_relative_to(REPO)
-                               else folder)
-        result["run"] = meta["params"]["run"]
-        results.append(result)
-    return sorted(results, key=lambda r: (r["T"], r["method"], r["shear_dynamics"], r["L"],
-                                          r["shear_rate"]))
+        runs.append(FinishedRun(fluid.analyse_folder(folder),
+                                str(folder.relative_to(REPO) if folder.is_relative_to(REPO)
+                                    else folder), meta["params"]["run"]))
+    return sorted(runs, key=lambda run: (run.result.T, run.result.method,
+                                         run.result.shear_dynamics, run.result.L,
+                                         run.result.shear_rate))
 
 
 def integral_at(result, name, t):
     """(value, error) of a Green-Kubo running integral at time t (nearest stored point)."""
-    curve = result[f"{name}_curve"]
+    curve = getattr(result, name).curve
     times = np.asarray(curve["t"])
     if t > times[-1]:
         return None
@@ -61,18 +70,17 @@ def integral_at(result, name, t):
 def correlation_length(result):
     """Heat-flux correlation time tau = kappa / (its integrand at t = 0), and the distance
     tau sqrt(pi T / 2) a particle of mean 2d speed covers in it: a mean free path of heat."""
-    integrand_at_zero = result["kappa_curve"]["acf"][0] / (result["L"] ** 2
-                                                         * result["T_mean"] ** 2)
-    tau = result["kappa"] / integrand_at_zero
+    integrand_at_zero = result.kappa.curve["acf"][0] / (result.L ** 2 * result.T_mean ** 2)
+    tau = result.kappa.value / integrand_at_zero
     return {"heat_flux_correlation_time": tau,
-            "heat_mean_free_path": tau * np.sqrt(np.pi * result["T_mean"] / 2.0)}
+            "heat_mean_free_path": tau * np.sqrt(np.pi * result.T_mean / 2.0)}
 
 
 def extrapolate(rows):
     """eta(rate) -> rate 0 by weighted fits linear in rate and in sqrt(rate)."""
-    rate = np.array([r["shear_rate"] for r in rows])
-    eta = np.array([r["eta"] for r in rows])
-    err = np.array([r["eta_err"] for r in rows])
+    rate = np.array([r.shear_rate for r in rows])
+    eta = np.array([r.eta.value for r in rows])
+    err = np.array([r.eta.error for r in rows])
     fits = {}
     for name, x in (("linear", rate), ("sqrt", np.sqrt(rate))):
         params, cov, chi2 = weighted_line_fit(x, eta, err)
@@ -99,27 +107,28 @@ def strip_kappa(T, N=36):
 
 
 def summarise(results, main_L, max_rate):
+    """results/transport.json from the TransportResults: per T, shear fits, Green-Kubo, Prandtl."""
     summary = {}
-    for T in sorted({r["T"] for r in results}):
-        at_T = [r for r in results if r["T"] == T]
-        gk = {r["L"]: r for r in at_T if r["method"] == "green-kubo"}
+    for T in sorted({r.T for r in results}):
+        at_T = [r for r in results if r.T == T]
+        gk = {r.L: r for r in at_T if r.method == "green-kubo"}
         entry = {"L": main_L, "paper_eta": PAPER_ETA.get(T)}
         for dynamics in ("newton", "sllod"):
-            runs = [r for r in at_T if r["method"] == "nemd" and r["shear_dynamics"] == dynamics]
+            runs = [r for r in at_T if r.method == "nemd" and r.shear_dynamics == dynamics]
             if not runs:
                 continue
-            main = [r for r in runs if r["L"] == main_L and r["shear_rate"] <= max_rate]
+            main = [r for r in runs if r.L == main_L and r.shear_rate <= max_rate]
             entry[f"shear_{dynamics}"] = {
-                "points": [{k: r[k] for k in ("L", "shear_rate", "eta", "eta_err", "T_mean",
-                                              "heat_balance", "wall_seconds")} for r in runs],
+                "points": [_pick(r, ("L", "shear_rate", "eta", "eta_err", "T_mean",
+                                     "heat_balance", "wall_seconds")) for r in runs],
                 "fit_max_rate": max_rate,
                 "fits": extrapolate(main) if len(main) >= 3 else None}
         entry["green_kubo"] = {
             str(L): {
-                **{k: r[k] for k in ("eta", "eta_err", "eta_t_cut", "eta_cut_shift",
-                                     "eta_plateau_reached", "kappa", "kappa_err",
-                                     "kappa_t_cut", "kappa_cut_shift", "kappa_plateau_reached",
-                                     "T_mean", "production_time", "t_max", "wall_seconds")},
+                **_pick(r, ("eta", "eta_err", "eta_t_cut", "eta_cut_shift",
+                            "eta_plateau_reached", "kappa", "kappa_err", "kappa_t_cut",
+                            "kappa_cut_shift", "kappa_plateau_reached", "T_mean",
+                            "production_time", "t_max", "wall_seconds")),
                 **correlation_length(r),
                 "at_fixed_times": {f"{t:g}": {"eta": integral_at(r, "eta", t),
                                               "kappa": integral_at(r, "kappa", t)}
@@ -128,29 +137,37 @@ def summarise(results, main_L, max_rate):
         prandtl = {}
         if main_L in gk:
             g = gk[main_L]
-            prandtl["eta_gk_over_kappa_gk"] = ratio(g["eta"], g["eta_err"],
-                                                    g["kappa"], g["kappa_err"])
+            prandtl["eta_gk_over_kappa_gk"] = ratio(g.eta.value, g.eta.error,
+                                                    g.kappa.value, g.kappa.error)
             fits = entry.get("shear_newton", {}).get("fits")
             if fits:
                 fit = fits["linear"]
                 prandtl["eta_shear_over_kappa_gk"] = ratio(fit["eta0"], fit["eta0_err"],
-                                                           g["kappa"], g["kappa_err"])
+                                                           g.kappa.value, g.kappa.error)
         strips = strip_kappa(T)
         if strips and main_L in gk:
-            prandtl["eta_gk_over_kappa_strips36"] = ratio(gk[main_L]["eta"],
-                                                          gk[main_L]["eta_err"], *strips)
+            prandtl["eta_gk_over_kappa_strips36"] = ratio(gk[main_L].eta.value,
+                                                          gk[main_L].eta.error, *strips)
         entry["prandtl"] = prandtl
         entry["kinetic_theory_prandtl"] = KINETIC_THEORY_PRANDTL
         summary[f"{T:g}"] = entry
     return summary
 
 
-def write_runs(results, path):
+def _pick(result, keys):
+    """The entries keys of a result's JSON object (results/transport.json copies them)."""
+    data = result.to_json()
+    return {k: data[k] for k in keys}
+
+
+def write_runs(runs, path):
+    """results/transport_runs.csv: COLUMNS of every FinishedRun."""
     with open(path, "w", newline="") as handle:
         writer = csv.DictWriter(handle, COLUMNS, extrasaction="ignore")
         writer.writeheader()
-        for r in results:
-            writer.writerow({k: r.get(k, "") for k in COLUMNS})
+        for run in runs:
+            row = dict(run.result.to_json(), folder=run.folder, run=run.run)
+            writer.writerow({k: row.get(k, "") for k in COLUMNS})
 
 
 def figures(results, summary, gk_path, sllod_path):
@@ -158,19 +175,19 @@ def figures(results, summary, gk_path, sllod_path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    temperatures = sorted({r["T"] for r in results})
+    temperatures = sorted({r.T for r in results})
     fig, axes = plt.subplots(2, len(temperatures), figsize=(5 * len(temperatures), 7),
                              squeeze=False)
     for column, T in enumerate(temperatures):
         for row, name in enumerate(("eta", "kappa")):
             ax = axes[row, column]
-            for r in (r for r in results if r["T"] == T and r["method"] == "green-kubo"):
-                c = r[f"{name}_curve"]
-                t, y, e = (np.asarray(c[k]) for k in ("t", "integral", "integral_err"))
-                line, = ax.plot(t[1:], y[1:], label=f"Green-Kubo, L = {r['L']}")
+            for r in (r for r in results if r.T == T and r.method == "green-kubo"):
+                integral = getattr(r, name)
+                t, y, e = (np.asarray(integral.curve[k]) for k in ("t", "integral", "integral_err"))
+                line, = ax.plot(t[1:], y[1:], label=f"Green-Kubo, L = {r.L}")
                 ax.fill_between(t[1:], (y - e)[1:], (y + e)[1:], color=line.get_color(),
                                 alpha=0.25)
-                ax.axvline(r[f"{name}_t_cut"], color=line.get_color(), ls=":", lw=1)
+                ax.axvline(integral.t_cut, color=line.get_color(), ls=":", lw=1)
             if name == "eta" and PAPER_ETA.get(T):
                 ax.axhline(PAPER_ETA[T], color="k", ls="--", lw=1, label="paper's eta")
             if name == "kappa":
@@ -226,26 +243,27 @@ def _pm(value, error, digits=3):
     return f"{value:.{digits}g} +/- {error:.2g}"
 
 
-def markdown(results, summary):
-    """results/transport.md: the tables docs/transport.md discusses."""
+def markdown(runs, summary):
+    """results/transport.md: the tables docs/transport.md discusses (runs: FinishedRun)."""
     lines = ["# Transport coefficients of the periodic Lucy fluid (reproduce/transport_report.py)",
              "", "## Runs", "",
              "| T | L | method | shear rate | run | T measured | eta | kappa (Green-Kubo) "
              "| heat balance | wall s |", "|---|---|---|---|---|---|---|---|---|---|"]
-    for r in results:
-        method = "Green-Kubo" if r["method"] == "green-kubo" else (
-            "fix nvt/sllod" if r["shear_dynamics"] == "sllod" else "Lees-Edwards, Newton")
-        eta = _pm(r["eta"], r["eta_err"])
+    for run in runs:
+        r = run.result
+        method = "Green-Kubo" if r.method == "green-kubo" else (
+            "fix nvt/sllod" if r.shear_dynamics == "sllod" else "Lees-Edwards, Newton")
+        eta = _pm(r.eta.value, r.eta.error)
         kappa = ""
-        if r["method"] == "green-kubo":
-            eta += f" (t_cut {r['eta_t_cut']:.3g}, {r['eta_cut_shift']:+.2g} by 2 t_cut)"
-            kappa = (f"{_pm(r['kappa'], r['kappa_err'])} (t_cut {r['kappa_t_cut']:.3g}, "
-                     f"{r['kappa_cut_shift']:+.2g} by 2 t_cut)")
-        balance = f"{r['heat_balance']:.3f}" if r["method"] == "nemd" else ""
-        rate = f"{r['shear_rate']:g}" if r["method"] == "nemd" else "0"
-        lines.append(f"| {r['T']:g} | {r['L']} | {method} | {rate} | {r['run']:g} | "
-                     f"{r['T_mean']:.4g} | {eta} | {kappa} | {balance} | "
-                     f"{r['wall_seconds']:.0f} |")
+        if r.method == "green-kubo":
+            eta += f" (t_cut {r.eta.t_cut:.3g}, {r.eta.cut_shift:+.2g} by 2 t_cut)"
+            kappa = (f"{_pm(r.kappa.value, r.kappa.error)} (t_cut {r.kappa.t_cut:.3g}, "
+                     f"{r.kappa.cut_shift:+.2g} by 2 t_cut)")
+        balance = f"{r.heat_balance:.3f}" if r.method == "nemd" else ""
+        rate = f"{r.shear_rate:g}" if r.method == "nemd" else "0"
+        lines.append(f"| {r.T:g} | {r.L} | {method} | {rate} | {run.run:g} | "
+                     f"{r.T_mean:.4g} | {eta} | {kappa} | {balance} | "
+                     f"{r.wall_seconds:.0f} |")
     lines += ["", "## Summary", "",
               "| T | eta Green-Kubo (L) | eta Lees-Edwards, rate -> 0 (linear / sqrt fit) "
               "| paper's eta | kappa Green-Kubo (L) | Pr = eta/kappa (Green-Kubo, L) |",
@@ -260,8 +278,8 @@ def markdown(results, summary):
         pr = "; ".join(f"{_pm(*ratio(g['eta'], g['eta_err'], g['kappa'], g['kappa_err']), 2)} "
                        f"({L})" for L, g in gk.items())
         lines.append(f"| {T} | {eta_gk} | {shear} | {entry['paper_eta']} | {kappa_gk} | {pr} |")
-    total = sum(r["wall_seconds"] or 0 for r in results)
-    lines += ["", f"Compute: {total / 3600:.2f} core-hours in {len(results)} runs "
+    total = sum(run.result.wall_seconds or 0 for run in runs)
+    lines += ["", f"Compute: {total / 3600:.2f} core-hours in {len(runs)} runs "
               "(wall seconds of single-rank runs, two at a time)."]
     return "\n".join(lines) + "\n"
 
@@ -275,14 +293,15 @@ def main():
                         help="largest shear rate in the fits to zero rate (the response is "
                              "nonlinear above it)")
     args = parser.parse_args()
-    results = finished_runs(args.root)
-    if not results:
+    runs = finished_runs(args.root)
+    if not runs:
         raise SystemExit(f"no finished inputs/fluid.in runs under {args.root}")
+    results = [run.result for run in runs]
     out = Path(args.out)
-    write_runs(results, out / "transport_runs.csv")
+    write_runs(runs, out / "transport_runs.csv")
     summary = summarise(results, args.L, args.max_rate)
     (out / "transport.json").write_text(json.dumps(summary, indent=1) + "\n")
-    (out / "transport.md").write_text(markdown(results, summary))
+    (out / "transport.md").write_text(markdown(runs, summary))
     figures(results, summary, out / "transport_green_kubo.png", out / "viscosity_shear.png")
     print(json.dumps(summary, indent=1))
 

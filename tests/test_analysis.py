@@ -86,16 +86,16 @@ def test_analysis_recovers_kappa_with_calibrated_errors():
     truth, replicas = 1.3, 200
     results = [analyse(*synthetic_run(rng, kappa=truth)) for _ in range(replicas)]
     for key in ("kappa", "kappa_flux", "kappa_reservoir"):
-        values = np.array([r[key] for r in results])
-        errors = np.array([r[key + "_err"] for r in results])
+        values = np.array([getattr(r, key).value for r in results])
+        errors = np.array([getattr(r, key).error for r in results])
         coverage = np.mean(np.abs(values - truth) <= errors)
         assert 0.58 <= coverage <= 0.78, (key, coverage)
         assert values.mean() == pytest.approx(truth, abs=3 * values.std() / np.sqrt(replicas))
     one = results[0]
-    assert one["strips"]["newt1"]["fit_bins"] == 24
-    assert one["potential_fraction"]["value"] == pytest.approx(0.3, abs=1e-9)
-    assert one["virial_fraction"]["value"] == pytest.approx(0.1, abs=1e-9)
-    assert one["kinetic_fraction"]["value"] == pytest.approx(0.7, abs=1e-9)
+    assert one.strips["newt1"].fit_bins == 24
+    assert one.potential_fraction.value == pytest.approx(0.3, abs=1e-9)
+    assert one.virial_fraction.value == pytest.approx(0.1, abs=1e-9)
+    assert one.kinetic_fraction.value == pytest.approx(0.7, abs=1e-9)
 
 
 def test_block_mean_of_replicas_is_calibrated_and_never_spans_two():
@@ -133,16 +133,16 @@ def test_replicas_merge_into_one_calibrated_kappa():
         second[3].update(seed=2, out="synthetic2")
         merged.append(analyse_replicas([first, second]))
         single.append(analyse(*first))
-    values = np.array([r["kappa"] for r in merged])
-    errors = np.array([r["kappa_err"] for r in merged])
+    values = np.array([r.kappa.value for r in merged])
+    errors = np.array([r.kappa.error for r in merged])
     assert 0.58 <= np.mean(np.abs(values - truth) <= errors) <= 0.78
-    ratio = np.median(errors) / np.median([r["kappa_err"] for r in single])
+    ratio = np.median(errors) / np.median([r.kappa.error for r in single])
     assert ratio == pytest.approx(1 / np.sqrt(2), rel=0.1)
     one = merged[0]
-    assert one["production_blocks"] == 2 * 240
-    assert one["replicas"]["count"] == 2 and one["replicas"]["seeds"] == [1, 2]
-    assert one["replicas"]["kappa"][0]["value"] == pytest.approx(single[0]["kappa"])
-    p_values = np.array([r["replicas"]["p_value"] for r in merged])
+    assert one.production_blocks == 2 * 240
+    assert one.replicas.count == 2 and one.replicas.seeds == (1, 2)
+    assert one.replicas.kappa[0].value == pytest.approx(single[0].kappa.value)
+    p_values = np.array([r.replicas.p_value for r in merged])
     assert 0.4 <= np.mean(p_values > 0.32) <= 0.8  # uniform for agreeing replicas
 
 
@@ -156,16 +156,16 @@ def test_replicas_of_different_state_points_are_refused():
 
 def test_short_strip_narrows_the_excluded_band():
     result = analyse(*synthetic_run(np.random.default_rng(5), N=6, M=6))
-    assert result["exclude_narrowed"]
-    assert result["exclude"] == 2.0
-    assert result["strips"]["newt1"]["fit_bins"] == 4
-    assert result["strips"]["newt1"]["fit_range"] == [8.0, 10.0]
+    assert result.exclude_narrowed
+    assert result.exclude == 2.0
+    assert result.strips["newt1"].fit_bins == 4
+    assert result.strips["newt1"].fit_range == (8.0, 10.0)
 
 
 def test_equilibration_blocks_are_left_out():
     flux, energy, profile, p = synthetic_run(np.random.default_rng(6))
     p["equil"] = 400.0
-    assert analyse(flux, energy, profile, p)["production_blocks"] == 240 - 40
+    assert analyse(flux, energy, profile, p).production_blocks == 240 - 40
 
 
 # ---- reading and merging the segment files

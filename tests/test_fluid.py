@@ -83,9 +83,9 @@ def test_nemd_viscosity_from_a_synthetic_stress_series():
     n = 4000
     series = {"pxy": -0.006 + 0.001 * ar1(rng, n, 0.9, 1.0),
               "nxy": np.zeros(n), "temp": np.full(n, 0.07)}
-    result = fluid.sheared_viscosity(series, p, np.ones(n, bool))
-    assert result["eta"] == pytest.approx(0.6, abs=4 * result["eta_err"])
-    assert 0 < result["eta_err"] < 0.05
+    eta = fluid.sheared_viscosity(series, p, np.ones(n, bool))["eta"]
+    assert eta.value == pytest.approx(0.6, abs=4 * eta.error)
+    assert 0 < eta.error < 0.05
 
 
 # ---- the deck

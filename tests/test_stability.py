@@ -270,7 +270,7 @@ def conserving_run(seed=3):
 
 
 def test_clean_synthetic_run_has_no_warnings():
-    assert analyse(*conserving_run())["warnings"] == []
+    assert analyse(*conserving_run()).warnings == ()
 
 
 def test_energy_drift_is_warned_about():
@@ -278,15 +278,15 @@ def test_energy_drift_is_warned_about():
     heat = 2 * p["M"] * 1.3 * 0.002  # the run's heat current
     energy["etotal"] = energy["etotal"] + 0.05 * heat * energy["step"] * p["dt"]
     result = analyse(flux, energy, profile, p)
-    assert result["conserved_energy"]["drift_fraction_of_heat_current"] == pytest.approx(0.05, rel=0.2)
-    assert any("drifts at" in w and "% of the heat current" in w for w in result["warnings"])
+    assert result.conserved_energy.drift_fraction_of_heat_current == pytest.approx(0.05, rel=0.2)
+    assert any("drifts at" in w and "% of the heat current" in w for w in result.warnings)
 
 
 def test_overheated_strips_and_missing_reflections_are_warned_about():
     flux, energy, profile, p = conserving_run()
     flux["T_newt1"] = flux["T_newt1"] * 10
     energy["reflections_hot"] = energy["reflections_hot"] * 0
-    warnings = analyse(flux, energy, profile, p)["warnings"]
+    warnings = analyse(flux, energy, profile, p).warnings
     assert any("strip newt1: mean temperature 0.7 lies outside" in w for w in warnings), warnings
     assert any("strip hot: 0 times the ideal-gas rate of wall collisions" in w
                for w in warnings), warnings

@@ -83,8 +83,8 @@ def cmd_analyse(args):
             raise ValueError(f"{args.folder} is an inputs/kappa.in folder: --t-max and "
                              "--t-cut are for the Green-Kubo runs of inputs/fluid.in")
         result = analyse_folder(args.folder, write=not args.no_write, exclude=args.exclude)
-    print(json.dumps(result, indent=1) if args.json else summary_line(result))
-    for message in result["warnings"]:
+    print(json.dumps(result.to_json(), indent=1) if args.json else summary_line(result))
+    for message in result.warnings:
         print(f"lucy-kappa: warning: {message}", file=sys.stderr)
 
 
@@ -107,12 +107,12 @@ def cmd_run(args):
     if args.target:
         result = run_to_target(variables, args.target, chunk=args.chunk,
                                max_run=args.max_run, ranks=args.np, replicas=args.replicas)
-        cost = result["cost"]
-        print(f"{'reached' if cost['reached'] else 'NOT reached'}: relative error "
-              f"{cost['relative_error']:.3f} (target {cost['target']}) after run {cost['run']:g}"
+        cost = result.cost
+        print(f"{'reached' if cost.reached else 'NOT reached'}: relative error "
+              f"{cost.relative_error:.3f} (target {cost.target}) after run {cost.run:g}"
               f"{f' in each of {args.replicas} replicas' if args.replicas > 1 else ''}, "
-              f"{cost['particle_steps']:.3g} particle-steps, "
-              f"{cost['wall_seconds_total']:.0f} s wall time in all")
+              f"{cost.particle_steps:.3g} particle-steps, "
+              f"{cost.wall_seconds_total:.0f} s wall time in all")
     else:
         if args.deck == "kappa":
             result = run_point(variables, args.np, args.replicas, lmp=args.lmp)

@@ -336,4 +336,4 @@ def _finish(step):
         return f"WARNING: no result for {folder}: {error}", []
     finally:
         release_lock(folder)
-    return analysis.summary_line(result) + f"  [{folder}/{result_file}]", result["warnings"]
+    return analysis.summary_line(result) + f"  [{folder}/{result_file}]", list(result.warnings)

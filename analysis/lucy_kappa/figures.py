@@ -15,14 +15,14 @@ def profile_figure(profile, result, p, path):
 
     Walls are dashed lines, the bands left out of the fits are shaded, and
     the fitted straight lines are drawn over the Newtonian strips.
-    profile: records.Profile; result: kappa.analyse() output; p: run parameters.
+    profile: records.Profile; result: its KappaResult; p: run parameters.
     """
     N, block = p["N"], p["block"]
     production = profile.steps * p["dt"] - block >= p["equil"] - 1e-9 * block
     temperature = profile.temperature[production]
     mean = temperature.mean(axis=0)
     error = np.array([block_mean(column).error for column in temperature.T])
-    band = result["exclude"]
+    band = result.exclude
 
     fig, ax = plt.subplots(figsize=(8, 4.2))
     ax.errorbar(profile.x, mean, yerr=error, fmt=".", ms=3, lw=0.8, color="k",
@@ -44,7 +44,7 @@ def profile_figure(profile, result, p, path):
     ax.set_xlabel("x")
     ax.set_ylabel("kT")
     ax.set_title(f"4({N}x{p['M']}) {p['thermostat']}, T = {p['T']:g}: "
-                 f"kappa = {result['kappa']:.3g} +/- {result['kappa_err']:.2g}", pad=16)
+                 f"kappa = {result.kappa.value:.3g} +/- {result.kappa.error:.2g}", pad=16)
     ax.legend(loc="lower center", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=130)

@@ -22,12 +22,13 @@ over viscous heat) checks that the dynamics dissipate what the measured
 stress says they should.
 """
 
-import json
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 
 from . import fluid_params, records, runfolder, stats
+from .results import Estimate, GreenKuboIntegral, TransportResult
 
 # name -> column of the record file's header line: the fix ave/time arguments of inputs/fluid.in
 SERIES_COLUMNS = {"step": "TimeStep", "pxy": "c_P[4]", "nxy": "v_nxy", "Jx": "c_flux[1]",
@@ -107,53 +108,61 @@ def green_kubo(series, p, production, t_max, t_cut=None, segments=SEGMENTS):
 
     series: dict of SERIES_COLUMNS arrays; production: boolean mask of the
     samples after equilibration; t_max: longest lag, time units; t_cut: upper
-    limit of the integrals (None: plateau_time of each).  Returns a dict
-    with, for eta, kappa and kappa_convective: the value at t_cut, its error,
-    t_cut, whether the plateau was reached, the cut shift (integral at 2 t_cut
-    minus that at t_cut) and the running integral on a coarse grid.
+    limit of the integrals (None: plateau_time of each).  Returns a dict of
+    TransportResult fields: T_mean, t_max, segments, segment_time and, for
+    eta, kappa and kappa_convective, a GreenKuboIntegral.
     """
     sample_time = p["sample"] * p["dt"]
     max_lag = int(round(t_max / sample_time))
     area = float(p["L"]) ** 2
     temperature = float(series["temp"][production].mean())
-    stress = np.column_stack([series["pxy"][production], series["nxy"][production]])
-    flux = np.column_stack([series["Jx"][production], series["Jy"][production]])
-    convective = np.column_stack([series["Jconv_x"][production],
-                                  series["Jconv_y"][production]])
+
+    def components(*names):
+        return np.column_stack([series[name][production] for name in names])
+
     result = {"T_mean": temperature, "t_max": t_max, "segments": segments,
               "segment_time": float(production.sum() // segments * sample_time)}
     scales = {"eta": area / temperature, "kappa": 1.0 / (area * temperature**2)}
-    for name, x in (("eta", stress), ("kappa", flux), ("kappa_convective", convective)):
+    for name, x in (("eta", components("pxy", "nxy")), ("kappa", components("Jx", "Jy")),
+                    ("kappa_convective", components("Jconv_x", "Jconv_y"))):
         t, acf, integrals = running_integrals(x, sample_time, max_lag, segments)
         scale = scales["eta" if name == "eta" else "kappa"]
-        integral, error = segment_mean(integrals * scale)
-        acf_mean, acf_error = segment_mean(acf)
-        if t_cut is None:
-            cut, reached = plateau_time(t, integral, error)
-        else:
-            cut, reached = float(t_cut), None
-        i = min(int(round(cut / sample_time)), max_lag)
-        # what the integral still gains from t_cut to 2 t_cut: the size of the cut's bias
-        shift = float(integral[min(2 * i, max_lag)] - integral[i])
-        stride = max(1, max_lag // 400)
-        result.update({
-            name: float(integral[i]), f"{name}_err": float(error[i]), f"{name}_t_cut": cut,
-            f"{name}_plateau_reached": reached, f"{name}_cut_shift": shift,
-            f"{name}_curve": {"t": t[::stride].tolist(),
-                              "integral": integral[::stride].tolist(),
-                              "integral_err": error[::stride].tolist(),
-                              "acf": acf_mean[::stride].tolist(),
-                              "acf_err": acf_error[::stride].tolist()},
-        })
+        result[name] = cut_integral(t, acf, integrals * scale, sample_time, t_cut)
     return result
 
 
+def cut_integral(t, acf, integrals, sample_time, t_cut=None):
+    """The GreenKuboIntegral of per-segment running integrals, cut at t_cut or at the plateau.
+
+    t, acf, integrals: as running_integrals returns them (integrals scaled to the
+    coefficient); sample_time: the spacing of t.
+    """
+    max_lag = len(t) - 1
+    integral, error = segment_mean(integrals)
+    acf_mean, acf_error = segment_mean(acf)
+    if t_cut is None:
+        cut, reached = plateau_time(t, integral, error)
+    else:
+        cut, reached = float(t_cut), None
+    i = min(int(round(cut / sample_time)), max_lag)
+    # what the integral still gains from t_cut to 2 t_cut: the size of the cut's bias
+    shift = float(integral[min(2 * i, max_lag)] - integral[i])
+    stride = max(1, max_lag // 400)
+    return GreenKuboIntegral(
+        value=float(integral[i]), error=float(error[i]), t_cut=cut, plateau_reached=reached,
+        cut_shift=shift,
+        curve={"t": t[::stride].tolist(), "integral": integral[::stride].tolist(),
+               "integral_err": error[::stride].tolist(), "acf": acf_mean[::stride].tolist(),
+               "acf_err": acf_error[::stride].tolist()})
+
+
 def sheared_viscosity(series, p, production):
-    """eta(shear_rate) = -<P_xy> / shear_rate with its block-averaging error."""
+    """eta(shear_rate) = -<P_xy> / shear_rate with its block-averaging error, as
+    TransportResult fields."""
     rate = p["shear_rate"]
     stress = stats.block_mean(series["pxy"][production])
     return {"T_mean": float(series["temp"][production].mean()),
-            "eta": -stress.value / rate, "eta_err": stress.error / rate,
+            "eta": Estimate(-stress.value / rate, stress.error / rate),
             "eta_error_converged": stress.converged,
             "normal_stress_difference": float(-2.0 * series["nxy"][production].mean())}
 
@@ -179,7 +188,7 @@ def energy_drift(energy, p, production_start):
 
 
 def analyse(series, energy, p, t_max=None, t_cut=None):
-    """Transport coefficients of one run folder's records, as a JSON-ready dict.
+    """Transport coefficients of one run folder's records, as a TransportResult.
 
     t_max (Green-Kubo only): longest lag, default a fifth of a segment (the plateau
     search reaches half of it); t_cut: see green_kubo.
@@ -188,43 +197,48 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
     production = series["step"] > d["equilsteps"]
     if production.sum() < MIN_SEGMENTS * 10:
         raise records.RecordError(f"only {production.sum()} production samples: run longer")
-    warnings = list(fluid_params.warnings(p))
-    result = {"deck": "fluid", "T": p["T"], "L": p["L"], "h": p["h"], "dt": p["dt"],
-              "shear_rate": p["shear_rate"], "shear_dynamics": p["shear_dynamics"],
-              "atoms": d["atoms"],
-              "production_time": float(production.sum() * p["sample"] * p["dt"])}
+    fields = {name: p[name] for name in ("T", "L", "h", "dt", "shear_rate", "shear_dynamics")}
+    fields.update(atoms=d["atoms"],
+                  production_time=float(production.sum() * p["sample"] * p["dt"]))
     if p["shear_rate"] > 0:
-        result["method"] = "nemd"
-        result.update(sheared_viscosity(series, p, production))
-        balance = heat_balance(energy, p, d["equilsteps"], -result["eta"] * p["shear_rate"])
-        result["heat_balance"] = balance
-        if abs(balance - 1) > MAX_HEAT_IMBALANCE:
-            warnings.append(f"the thermostat removes {balance:.3g} times the viscous heat "
-                            "-<P_xy> rate A: the equations of motion do not produce the "
-                            "imposed shear flow's dissipation, and eta is not the fluid's "
-                            "(docs/transport.md)")
+        fields.update(method="nemd", **sheared_viscosity(series, p, production))
+        fields["heat_balance"] = heat_balance(energy, p, d["equilsteps"],
+                                              -fields["eta"].value * p["shear_rate"])
     else:
-        result["method"] = "green-kubo"
         if t_max is None:
-            t_max = 0.2 * result["production_time"] / SEGMENTS
-        result.update(green_kubo(series, p, production, t_max, t_cut))
+            t_max = 0.2 * fields["production_time"] / SEGMENTS
+        fields.update(method="green-kubo", **green_kubo(series, p, production, t_max, t_cut))
+        # only NVE conserves energy: sheared runs take up the work of the shear
+        fields["energy_drift_per_atom"] = energy_drift(energy, p, d["equilsteps"])
+    return TransportResult(warnings=tuple(checks(p, fields)), **fields)
+
+
+def checks(p, r):
+    """Warnings that the transport coefficients cannot be trusted as they stand.
+
+    p: the run's parameters; r: the TransportResult's fields (a dict).
+    """
+    warnings = list(fluid_params.warnings(p))
+    if r["method"] == "nemd" and abs(r["heat_balance"] - 1) > MAX_HEAT_IMBALANCE:
+        warnings.append(f"the thermostat removes {r['heat_balance']:.3g} times the viscous heat "
+                        "-<P_xy> rate A: the equations of motion do not produce the "
+                        "imposed shear flow's dissipation, and eta is not the fluid's "
+                        "(docs/transport.md)")
+    if r["method"] == "green-kubo":
         for name in ("eta", "kappa"):
-            if result[f"{name}_plateau_reached"] is False:
+            if r[name].plateau_reached is False:
                 warnings.append(
                     f"the Green-Kubo integral of {name} still rises at t = "
-                    f"{result[f'{name}_t_cut']:g}, half the longest lag: {name} is a lower "
+                    f"{r[name].t_cut:g}, half the longest lag: {name} is a lower "
                     "bound (run longer, or give t_max / t_cut)")
-        # only NVE conserves energy: sheared runs take up the work of the shear
-        drift = energy_drift(energy, p, d["equilsteps"])
-        result["energy_drift_per_atom"] = drift
+        drift = r["energy_drift_per_atom"]
         if abs(drift) > MAX_DRIFT_PER_ATOM:
             warnings.append(f"the conserved energy changed by {drift:.3g} T per atom over "
                             "the production run: the timestep is too large")
-    if abs(result["T_mean"] / p["T"] - 1) > 0.05:
-        warnings.append(f"mean temperature {result['T_mean']:.4g} is more than 5 % from "
+    if abs(r["T_mean"] / p["T"] - 1) > 0.05:
+        warnings.append(f"mean temperature {r['T_mean']:.4g} is more than 5 % from "
                         f"T = {p['T']:g}")
-    result["warnings"] = warnings
-    return result
+    return warnings
 
 
 def load_folder(folder):
@@ -239,24 +253,24 @@ def load_folder(folder):
 def analyse_folder(folder, write=False, t_max=None, t_cut=None):
     """Analyse an output folder; with write=True also write <folder>/transport.json."""
     series, energy, p, meta = load_folder(folder)
-    result = analyse(series, energy, p, t_max=t_max, t_cut=t_cut)
-    result["wall_seconds"] = meta.get("wall_seconds")
-    result["mpi_ranks"] = sorted({s["mpi_ranks"] for s in meta.get("segments", [])})
+    result = dataclasses.replace(
+        analyse(series, energy, p, t_max=t_max, t_cut=t_cut),
+        wall_seconds=meta.get("wall_seconds"),
+        mpi_ranks=tuple(sorted({s["mpi_ranks"] for s in meta.get("segments", [])})))
     if write:
-        (Path(folder) / "transport.json").write_text(json.dumps(result, indent=1) + "\n")
+        result.write(Path(folder) / runfolder.RESULT_FILES["fluid"])
     return result
 
 
 def summary_line(result):
-    """One line: eta (and kappa for Green-Kubo) with errors."""
-    head = f"L={result['L']} T={result['T']:g} (measured {result['T_mean']:.4g})"
-    if result["method"] == "nemd":
-        return (f"eta = {result['eta']:.4g} +/- {result['eta_err']:.2g} at shear rate "
-                f"{result['shear_rate']:g} ({result['shear_dynamics']}; heat balance "
-                f"{result['heat_balance']:.3f}), {head}, {result['production_time']:g} "
-                "time units")
-    parts = [f"{name} = {result[name]:.4g} +/- {result[f'{name}_err']:.2g} (t_cut "
-             f"{result[f'{name}_t_cut']:.3g}; {result[f'{name}_cut_shift']:+.2g} more by 2 t_cut)"
-             for name in ("eta", "kappa")]
-    return (f"Green-Kubo: {', '.join(parts)}, {head}, {result['production_time']:g} "
-            "time units")
+    """One line of a TransportResult: eta (and kappa for Green-Kubo) with errors."""
+    r = result
+    head = f"L={r.L} T={r.T:g} (measured {r.T_mean:.4g})"
+    if r.method == "nemd":
+        return (f"eta = {r.eta.value:.4g} +/- {r.eta.error:.2g} at shear rate "
+                f"{r.shear_rate:g} ({r.shear_dynamics}; heat balance "
+                f"{r.heat_balance:.3f}), {head}, {r.production_time:g} time units")
+    parts = [f"{name} = {i.value:.4g} +/- {i.error:.2g} (t_cut {i.t_cut:.3g}; "
+             f"{i.cut_shift:+.2g} more by 2 t_cut)"
+             for name, i in (("eta", r.eta), ("kappa", r.kappa))]
+    return f"Green-Kubo: {', '.join(parts)}, {head}, {r.production_time:g} time units"

@@ -19,7 +19,7 @@ series after the equilibration stretch, propagated through ratios by
 linearisation.  Units: Lucy-fluid reduced units, m = k = 1, density 1.
 """
 
-import json
+import dataclasses
 import math
 from pathlib import Path
 
@@ -28,6 +28,9 @@ from scipy import stats as scipy_stats
 
 from . import params as deck_params
 from . import records, runfolder, theory
+from .results import (ConservedEnergy, EquilibrationCheck, Estimate, KappaResult,
+                      MinimumVarianceEstimate, ReplicaAgreement, ReservoirTemperature,
+                      StripResult)
 from .stats import block_mean, linearised_ratio, minimum_variance, ratio_of_means
 
 MIN_FIT_BINS = 4  # fewest profile bins a strip's straight-line fit may use
@@ -83,8 +86,9 @@ def line_fits(x, temperature, mask):
     return slopes, intercepts
 
 
-def _value(estimate):
-    return {"value": estimate.value, "error": estimate.error}
+def _estimate(mean):
+    """The Estimate of a stats.MeanWithError (its value and error)."""
+    return Estimate(mean.value, mean.error)
 
 
 def conserved_energy(energy, dt, production):
@@ -130,7 +134,7 @@ def analyse(flux, energy, profile, p, exclude=None):
     flux, energy: dicts of per-block arrays (records.read_series);
     profile: records.Profile; p: the run's parameters (params.parse).
     exclude: band next to each wall left out of the fit (None = the run's).
-    Returns a JSON-ready dict.
+    Returns a KappaResult.
     """
     return analyse_replicas([(flux, energy, profile, p)], exclude=exclude)
 
@@ -210,12 +214,12 @@ def production_series(flux, energy, profile, p, band):
     _, h_values, drift = conserved_energy(energy, dt, production)
     return {
         "p": p, "nprod": nprod, "series": series, "strips": strips, "reservoir_T": reservoir_T,
-        "conserved_energy": {
-            "drift_rate": drift,
-            "drift_fraction_of_heat_current": (drift / heat_current if heat_current != 0
-                                               else float("inf")),
-            "change_per_atom_kT": float(h_values[-1] - h_values[0]) / (atoms * p["T"]),
-            "heat_current": heat_current},
+        "conserved_energy": ConservedEnergy(
+            drift_rate=drift,
+            drift_fraction_of_heat_current=(drift / heat_current if heat_current != 0
+                                            else float("inf")),
+            change_per_atom_kT=float(h_values[-1] - h_values[0]) / (atoms * p["T"]),
+            heat_current=heat_current),
         "wall_rates": wall_collision_rates(flux, energy, p, production),
         "newtonian_T": {s: float(np.mean(flux[f"T_{s}"][production])) for s in STRIPS},
     }
@@ -232,6 +236,85 @@ def _same_state_point(runs):
                                       f"in {', '.join(differ)}")
 
 
+class _Pool:
+    """The production blocks of all replicas of a state point, end to end.
+
+    Means and ratios of means over the pooled series take their errors from
+    the blocks of every replica (stats: no block spans two replicas).
+    """
+
+    def __init__(self, runs):
+        self.runs = runs
+        self.lengths = [run["nprod"] for run in runs] if len(runs) > 1 else None
+        self.series = {k: self.joined(lambda run, k=k: run["series"][k]) for k in runs[0]["series"]}
+
+    def joined(self, pick):
+        """pick(run) of every replica, concatenated."""
+        return np.concatenate([pick(run) for run in self.runs])
+
+    def mean(self, x):
+        return _estimate(block_mean(x, self.lengths))
+
+    def ratio(self, numerator, denominator):
+        return ratio_of_means(numerator, denominator, self.lengths)
+
+    def defined_ratio(self, numerator, denominator):
+        """The ratio's Estimate, None if the denominator averages to zero."""
+        if np.mean(denominator) == 0.0:
+            return None
+        return _estimate(self.ratio(numerator, denominator))
+
+
+def strip_result(pool, strip):
+    """One Newtonian strip's gradient, flux, own kappa estimates and wall jumps."""
+    first = pool.runs[0]["strips"][strip]
+    g, j, jump_lo, jump_hi = (pool.joined(lambda run, k=k: run["strips"][strip][k])
+                              for k in ("g", "j", "jump_lo", "jump_hi"))
+    orientation, (left, right) = first["orientation"], first["walls"]
+    q = pool.series
+    jumps = {f"temperature_jump_{left}": pool.mean(jump_lo),
+             f"temperature_jump_{right}": pool.mean(jump_hi)}
+    return StripResult(
+        gradient=pool.mean(g), flux=pool.mean(j),
+        kappa_flux=pool.defined_ratio(-j, g),
+        kappa_reservoir_hot=pool.defined_ratio(orientation * q["q_hot"], g),
+        kappa_reservoir_cold=pool.defined_ratio(orientation * q["q_cold"], g),
+        kappa_reservoir=pool.defined_ratio(orientation * q["q"], g),
+        fit_bins=first["fit_bins"], fit_range=tuple(first["fit_range"]), **jumps)
+
+
+def flux_fractions(pool):
+    """The parts of the heat flux J: potential (its convective part and the virial), kinetic."""
+    s = pool.series
+    potential_convective = s["convective"] - s["kinetic"]
+    virial = s["J"] - s["convective"]
+    return {"potential_fraction": pool.defined_ratio(potential_convective + virial, s["J"]),
+            "potential_convective_fraction": pool.defined_ratio(potential_convective, s["J"]),
+            "virial_fraction": pool.defined_ratio(virial, s["J"]),
+            "kinetic_fraction": pool.defined_ratio(s["kinetic"], s["J"])}
+
+
+def minimum_variance_kappa(pool):
+    """The flux and reservoir estimators share the gradient's noise: their best combination."""
+    s = pool.series
+    (flux_value, flux_series), (res_value, res_series) = (linearised_ratio(s["J"], s["G"]),
+                                                          linearised_ratio(s["q"], s["G"]))
+    kappa_mv, weights = minimum_variance([flux_value, res_value], [flux_series, res_series],
+                                         pool.lengths)
+    return MinimumVarianceEstimate(kappa_mv.value, kappa_mv.error,
+                                   tuple(float(w) for w in weights))
+
+
+def equilibration_check(pool):
+    """kappa of the first and second halves of the production blocks."""
+    s = pool.series
+    first, second = _halves(0.5 * (s["J"] + s["q"]), s["G"], [run["nprod"] for run in pool.runs])
+    sigma = (float((second.value - first.value) / np.hypot(first.error, second.error))
+             if first.error > 0 or second.error > 0 else 0.0)
+    return EquilibrationCheck(kappa_first_half=_estimate(first),
+                              kappa_second_half=_estimate(second), difference_in_sigma=sigma)
+
+
 def analyse_replicas(records_of_runs, exclude=None):
     """kappa and its companions from one run or from independent replicas of it.
 
@@ -239,133 +322,54 @@ def analyse_replicas(records_of_runs, exclude=None):
     (the same state point, other seeds).  Every estimate is a ratio of the
     means over all production blocks of all replicas; its error comes from
     their block series together (stats: no block spans two replicas).
-    Returns a JSON-ready dict; with several replicas it also holds each
+    Returns a KappaResult; with several replicas it also holds each
     replica's kappa and their agreement.
     """
     band, narrowed = exclusion_band(records_of_runs[0][3], exclude)
     runs = [production_series(*run, band) for run in records_of_runs]
     _same_state_point(runs)
     p = runs[0]["p"]
-    N, M, block = p["N"], p["M"], p["block"]
-    lengths = [run["nprod"] for run in runs] if len(runs) > 1 else None
-    nprod = sum(run["nprod"] for run in runs)
-
-    def joined(pick):
-        return np.concatenate([pick(run) for run in runs])
-
-    series = {k: joined(lambda run, k=k: run["series"][k]) for k in runs[0]["series"]}
-    G, J, q = series["G"], series["J"], series["q"]
-    reservoir_T = {k: joined(lambda run, k=k: run["reservoir_T"][k]) for k in ("cold", "hot")}
-
-    def mean_of(x):
-        return block_mean(x, lengths)
-
-    def ratio(numerator, denominator):
-        return ratio_of_means(numerator, denominator, lengths)
-
-    def ratio_value(numerator, denominator):
-        if np.mean(denominator) == 0.0:
-            return {"value": None, "error": None}
-        return _value(ratio(numerator, denominator))
-
-    strips = {}
-    for strip in STRIPS:
-        first = runs[0]["strips"][strip]
-        g, j = (joined(lambda run, k=k: run["strips"][strip][k]) for k in ("g", "j"))
-        orientation, (left, right) = first["orientation"], first["walls"]
-        strips[strip] = {
-            "gradient": _value(mean_of(g)),
-            "flux": _value(mean_of(j)),
-            "kappa_flux": ratio_value(-j, g),
-            "kappa_reservoir_hot": ratio_value(orientation * series["q_hot"], g),
-            "kappa_reservoir_cold": ratio_value(orientation * series["q_cold"], g),
-            "kappa_reservoir": ratio_value(orientation * q, g),
-            "temperature_jump_" + left: _value(mean_of(
-                joined(lambda run: run["strips"][strip]["jump_lo"]))),
-            "temperature_jump_" + right: _value(mean_of(
-                joined(lambda run: run["strips"][strip]["jump_hi"]))),
-            "fit_bins": first["fit_bins"],
-            "fit_range": first["fit_range"],
-        }
-
-    potential_convective = series["convective"] - series["kinetic"]
-    virial = J - series["convective"]
-
-    if G.mean() == 0.0:
+    pool = _Pool(runs)
+    s = pool.series
+    if s["G"].mean() == 0.0:
         raise records.RecordError("the mean temperature gradient is exactly zero: no kappa")
-    kappa_flux = ratio(J, G)
-    kappa_reservoir = ratio(q, G)
-    kappa = ratio(0.5 * (J + q), G)
-    # the two estimators share the gradient's noise: their best combination, for comparison
-    (flux_value, flux_series), (res_value, res_series) = (linearised_ratio(J, G),
-                                                          linearised_ratio(q, G))
-    kappa_mv, mv_weights = minimum_variance([flux_value, res_value], [flux_series, res_series],
-                                            lengths)
-    first, second = _halves(0.5 * (J + q), G, [run["nprod"] for run in runs])
-    agreement = mean_of(J - q)
-    hot_cold = mean_of(series["q_hot"] - series["q_cold"])
-    halves_sigma = (float((second.value - first.value) / np.hypot(first.error, second.error))
-                    if first.error > 0 or second.error > 0 else 0.0)
-
+    kappa = pool.ratio(0.5 * (s["J"] + s["q"]), s["G"])
+    reservoir_T = {k: pool.joined(lambda run, k=k: run["reservoir_T"][k]) for k in ("cold", "hot")}
     # whole-run checks: the worst replica's drift, the replicas' mean rates and temperatures
     drifts = [run["conserved_energy"] for run in runs]
-    conserved = max(drifts, key=lambda d: abs(d["drift_fraction_of_heat_current"]))
-    rates = {s: float(np.mean([run["wall_rates"][s] for run in runs]))
-             for s in runs[0]["wall_rates"]}
-    newtonian_T = {s: float(np.mean([run["newtonian_T"][s] for run in runs])) for s in STRIPS}
-    warnings = checks(p, kappa, mean_of(G), agreement, hot_cold, halves_sigma, conserved,
-                      max(drifts, key=lambda d: abs(d["change_per_atom_kT"])), rates,
-                      reservoir_T, newtonian_T)
-
-    result = {
-        "kappa": kappa.value,
-        "kappa_err": kappa.error,
-        "kappa_flux": kappa_flux.value,
-        "kappa_flux_err": kappa_flux.error,
-        "kappa_reservoir": kappa_reservoir.value,
-        "kappa_reservoir_err": kappa_reservoir.error,
-        "kappa_reservoir_hot": _value(ratio(series["q_hot"], G)),
-        "kappa_reservoir_cold": _value(ratio(series["q_cold"], G)),
-        "kappa_minimum_variance": dict(_value(kappa_mv),
-                                       weights_flux_reservoir=[float(w) for w in mv_weights]),
-        "kappa_enskog": theory.kappa_enskog(p["T"], p["h"]),
-        "error_converged": bool(kappa.converged),
-        "error_block_size": kappa.block_size,
-        "flux_minus_reservoir": _value(agreement),
-        "hot_in_minus_cold_out": _value(hot_cold),
-        "heat_in_hot": _value(mean_of(series["q_hot"])),
-        "heat_out_cold": _value(mean_of(series["q_cold"])),
-        "potential_fraction": ratio_value(potential_convective + virial, J),
-        "potential_convective_fraction": ratio_value(potential_convective, J),
-        "virial_fraction": ratio_value(virial, J),
-        "kinetic_fraction": ratio_value(series["kinetic"], J),
-        "gradient": _value(mean_of(G)),
-        "reservoir_temperature": {k: {"mean": float(v.mean()), "std": float(v.std()),
-                                      "target": p["derived"]["T_" + k]}
-                                  for k, v in reservoir_T.items()},
-        "warnings": warnings,
-        "conserved_energy": conserved,
-        "wall_collision_rate_vs_ideal_gas": rates,
-        "strip_temperature": newtonian_T,
-        "equilibration_check": {
-            "kappa_first_half": _value(first), "kappa_second_half": _value(second),
-            "difference_in_sigma": halves_sigma,
-        },
-        "strips": strips,
-        "exclude": band,
-        "exclude_narrowed": bool(narrowed),
-        "production_blocks": nprod,
-        "production_time": nprod * block,
-        "N": N, "M": M, "thermostat": p["thermostat"], "T": p["T"], "ratio": p["ratio"],
-        "h": p["h"], "dt": p["dt"], "run": p["run"], "equil": p["equil"], "block": block,
-    }
-    if len(runs) > 1:
-        result["replicas"] = replica_agreement(runs, kappa)
-        if result["replicas"]["p_value"] < REPLICA_P_VALUE:
-            warnings.append(f"the {len(runs)} replicas' kappa values disagree beyond their "
-                            f"errors (chi2 {result['replicas']['chi2']:.3g} for "
-                            f"{len(runs) - 1} degrees of freedom)")
-    return result
+    replicas = replica_agreement(runs, kappa) if len(runs) > 1 else None
+    fields = dict(
+        kappa=_estimate(kappa), kappa_flux=_estimate(pool.ratio(s["J"], s["G"])),
+        kappa_reservoir=_estimate(pool.ratio(s["q"], s["G"])),
+        kappa_reservoir_hot=_estimate(pool.ratio(s["q_hot"], s["G"])),
+        kappa_reservoir_cold=_estimate(pool.ratio(s["q_cold"], s["G"])),
+        kappa_minimum_variance=minimum_variance_kappa(pool),
+        kappa_enskog=theory.kappa_enskog(p["T"], p["h"]),
+        error_converged=bool(kappa.converged), error_block_size=kappa.block_size,
+        flux_minus_reservoir=pool.mean(s["J"] - s["q"]),
+        hot_in_minus_cold_out=pool.mean(s["q_hot"] - s["q_cold"]),
+        heat_in_hot=pool.mean(s["q_hot"]), heat_out_cold=pool.mean(s["q_cold"]),
+        **flux_fractions(pool), gradient=pool.mean(s["G"]),
+        reservoir_temperature={k: ReservoirTemperature(mean=float(v.mean()), std=float(v.std()),
+                                                       target=p["derived"]["T_" + k])
+                               for k, v in reservoir_T.items()},
+        conserved_energy=max(drifts, key=lambda d: abs(d.drift_fraction_of_heat_current)),
+        wall_collision_rate_vs_ideal_gas={
+            strip: float(np.mean([run["wall_rates"][strip] for run in runs]))
+            for strip in runs[0]["wall_rates"]},
+        strip_temperature={strip: float(np.mean([run["newtonian_T"][strip] for run in runs]))
+                           for strip in STRIPS},
+        equilibration_check=equilibration_check(pool),
+        strips={strip: strip_result(pool, strip) for strip in STRIPS},
+        exclude=band, exclude_narrowed=bool(narrowed),
+        production_blocks=sum(run["nprod"] for run in runs),
+        production_time=sum(run["nprod"] for run in runs) * p["block"],
+        replicas=replicas,
+        **{name: p[name] for name in ("N", "M", "thermostat", "T", "ratio", "h", "dt", "run",
+                                      "equil", "block")})
+    warnings = checks(p, fields, max(drifts, key=lambda d: abs(d.change_per_atom_kT)),
+                      reservoir_T, kappa.converged)
+    return KappaResult(warnings=tuple(warnings), **fields)
 
 
 def _halves(numerator, denominator, lengths):
@@ -389,34 +393,42 @@ def replica_agreement(runs, kappa):
         s = run["series"]
         own.append(ratio_of_means(0.5 * (s["J"] + s["q"]), s["G"]))
     chi2 = float(sum(((r.value - kappa.value) / r.error) ** 2 for r in own if r.error > 0))
-    return {"count": len(runs), "seeds": [run["p"]["seed"] for run in runs],
-            "folders": [run["p"]["out"] for run in runs],
-            "kappa": [_value(r) for r in own], "chi2": chi2,
-            "p_value": float(scipy_stats.chi2.sf(chi2, len(runs) - 1))}
+    return ReplicaAgreement(count=len(runs), seeds=tuple(run["p"]["seed"] for run in runs),
+                            folders=tuple(run["p"]["out"] for run in runs),
+                            kappa=tuple(_estimate(r) for r in own), chi2=chi2,
+                            p_value=float(scipy_stats.chi2.sf(chi2, len(runs) - 1)))
 
 
-def checks(p, kappa, gradient, agreement, hot_cold, halves_sigma, conserved, change, rates,
-           reservoir_T, newtonian_T):
-    """Warnings that kappa cannot be trusted as it stands (docs/stability.md)."""
+def checks(p, r, change, reservoir_T, converged):
+    """Warnings that kappa cannot be trusted as it stands (docs/stability.md).
+
+    p: the run's parameters; r: the KappaResult's fields (a dict); change: the
+    ConservedEnergy of the replica whose energy changed most; reservoir_T:
+    the reservoirs' pooled temperature series; converged: kappa's blocking
+    error converged.
+    """
     warnings = list(deck_params.warnings(p))
-    drift_fraction = conserved["drift_fraction_of_heat_current"]
+    conserved = r["conserved_energy"]
+    drift_fraction = conserved.drift_fraction_of_heat_current
     if abs(drift_fraction) > MAX_DRIFT_FRACTION:
         warnings.append(f"the conserved energy (etotal + thermostat energies) drifts at "
-                        f"{conserved['drift_rate']:.3g} per time unit, "
+                        f"{conserved.drift_rate:.3g} per time unit, "
                         f"{100 * drift_fraction:.3g} % of the heat current "
-                        f"{conserved['heat_current']:.3g}: the integration is not accurate "
+                        f"{conserved.heat_current:.3g}: the integration is not accurate "
                         f"enough (dt = {p['dt']:g} too large?) and the reservoir estimate is "
                         "biased")
-    if abs(change["change_per_atom_kT"]) > MAX_DRIFT_PER_ATOM:
-        warnings.append(f"the conserved energy changed by {change['change_per_atom_kT']:.3g} "
+    if abs(change.change_per_atom_kT) > MAX_DRIFT_PER_ATOM:
+        warnings.append(f"the conserved energy changed by {change.change_per_atom_kT:.3g} "
                         "k T per atom over the production run (dt too large?)")
-    for strip, ratio in rates.items():
+    for strip, ratio in r["wall_collision_rate_vs_ideal_gas"].items():
         if not WALL_RATE_RANGE[0] <= ratio <= WALL_RATE_RANGE[1]:
             warnings.append(f"strip {strip}: {ratio:.3g} times the ideal-gas rate of wall "
                             "collisions; implausible for a fluid of density 1")
-    if not kappa.converged:
+    if not converged:
         warnings.append("the block-averaging error of kappa did not converge (too few "
                         "blocks for the correlation time): kappa_err is a lower bound")
+    gradient, agreement, hot_cold = (r[k] for k in ("gradient", "flux_minus_reservoir",
+                                                    "hot_in_minus_cold_out"))
     if not _significant(gradient, 2.0):
         warnings.append(f"the temperature gradient {gradient.value:.3g} is within two "
                         "standard errors of zero: kappa and its error are unreliable (run "
@@ -435,14 +447,20 @@ def checks(p, kappa, gradient, agreement, hot_cold, halves_sigma, conserved, cha
                                               else MAX_NH_TEMPERATURE_OFFSET):
             warnings.append(f"{k} reservoir: mean temperature {values.mean():.4g} is not its "
                             f"target {target:.4g}")
+    halves_sigma = r["equilibration_check"].difference_in_sigma
     if abs(halves_sigma) > SIGNIFICANT:
         warnings.append(f"kappa of the first and second half of the production run differ "
                         f"by {halves_sigma:.2g} sigma: equilibration too short?")
     lo_T, hi_T = sorted((p["derived"]["T_cold"], p["derived"]["T_hot"]))
-    for strip, value in newtonian_T.items():
+    for strip, value in r["strip_temperature"].items():
         if not lo_T <= value <= hi_T:
             warnings.append(f"strip {strip}: mean temperature {value:.4g} lies outside the "
                             f"reservoirs' [{lo_T:.4g}, {hi_T:.4g}]")
+    replicas = r["replicas"]
+    if replicas is not None and replicas.p_value < REPLICA_P_VALUE:
+        warnings.append(f"the {replicas.count} replicas' kappa values disagree beyond their "
+                        f"errors (chi2 {replicas.chi2:.3g} for {replicas.count - 1} degrees "
+                        "of freedom)")
     return warnings
 
 
@@ -473,25 +491,28 @@ def analyse_folder(folder, write=False, exclude=None):
     metas = [run[4] for run in runs]
     # replicas run side by side: the wall time is the longest one's, the cost their sum
     walls = [m.get("wall_seconds") for m in metas]
-    result["wall_seconds"] = walls[0] if len(walls) == 1 else max(w or 0.0 for w in walls)
-    result["core_seconds"] = round(sum(seg.get("wall_seconds", 0.0) * seg.get("mpi_ranks", 1)
-                                       for m in metas for seg in m.get("segments", [])), 3)
-    result["mpi_ranks"] = sorted({s["mpi_ranks"] for m in metas for s in m.get("segments", [])})
-    result["segments"] = sum(len(m.get("segments", [])) for m in metas)
+    segments = [seg for m in metas for seg in m.get("segments", [])]
+    result = dataclasses.replace(
+        result,
+        wall_seconds=walls[0] if len(walls) == 1 else max(w or 0.0 for w in walls),
+        core_seconds=round(sum(seg.get("wall_seconds", 0.0) * seg.get("mpi_ranks", 1)
+                               for seg in segments), 3),
+        mpi_ranks=tuple(sorted({seg["mpi_ranks"] for seg in segments})),
+        segments=len(segments))
     if write:
-        path = Path(folder) / "kappa.json"
-        path.write_text(json.dumps(result, indent=1) + "\n")
+        result.write(Path(folder) / runfolder.RESULT_FILES["kappa"])
     return result
 
 
 def summary_line(result):
-    """One line: kappa with its error, both estimators and the Enskog value."""
-    count = len(result.get("warnings", []))
+    """One line of a KappaResult: kappa with its error, both estimators and the Enskog value."""
+    count = len(result.warnings)
     flag = f" [{count} warning{'s' if count > 1 else ''}: see kappa.json]" if count else ""
-    return (f"kappa = {result['kappa']:.4g} +/- {result['kappa_err']:.2g}"
-            f" (flux {result['kappa_flux']:.4g} +/- {result['kappa_flux_err']:.2g},"
-            f" reservoir {result['kappa_reservoir']:.4g} +/- {result['kappa_reservoir_err']:.2g};"
-            f" Enskog {result['kappa_enskog']:.3g}) 4({result['N']}x{result['M']})"
-            f" {result['thermostat']} T={result['T']:g}, {result['production_time']:g} time units"
-            + (f" in {result['replicas']['count']} replicas" if "replicas" in result else "")
+    r = result
+    return (f"kappa = {r.kappa.value:.4g} +/- {r.kappa.error:.2g}"
+            f" (flux {r.kappa_flux.value:.4g} +/- {r.kappa_flux.error:.2g},"
+            f" reservoir {r.kappa_reservoir.value:.4g} +/- {r.kappa_reservoir.error:.2g};"
+            f" Enskog {r.kappa_enskog:.3g}) 4({r.N}x{r.M})"
+            f" {r.thermostat} T={r.T:g}, {r.production_time:g} time units"
+            + (f" in {r.replicas.count} replicas" if r.replicas else "")
             + flag)

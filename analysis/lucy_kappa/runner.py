@@ -19,7 +19,7 @@ Python side; run_deck then does its work itself before and after lmp
 """
 
 import csv
-import json
+import dataclasses
 import math
 import os
 import re
@@ -39,6 +39,7 @@ from . import deck as deck_side
 from . import fluid_params
 from . import params as deck_params
 from .plugin import REPO_ROOT
+from .results import RunCost, read_result
 from .runfolder import (DECK_FILES, RESULT_FILES, latest_record_step, parameter_conflicts,
                         read_meta, replica_folder, replica_folders)
 
@@ -195,7 +196,7 @@ def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, in
     if not result_file.is_file():
         warnings = [line for line in result.stdout.splitlines() if "WARNING: no result" in line]
         raise RunError(warnings[0] if warnings else f"{folder}: the run wrote no {result_file.name}")
-    return json.loads(result_file.read_text())
+    return read_result(folder, kind)
 
 
 def _parameters_text(variables, kind="kappa"):
@@ -250,7 +251,7 @@ def replica_variables(variables, replicas):
 
 
 def run_point(variables, ranks=1, replicas=1, label="", log=say, lmp="lmp"):
-    """Run one state point; return its kappa.json as a dict.
+    """Run one state point; return its KappaResult.
 
     replicas = 1: one run of `ranks` MPI ranks in variables['out'] (run_deck).
     replicas > 1: that many single-rank replicas side by side (replica_variables),
@@ -296,7 +297,7 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=sa
     deck if absent) in each replica, then extends every replica in steps of
     at least `chunk` time units, aiming at the length that the error's
     1/sqrt(t) fall predicts, never beyond max_run.  Returns the final
-    kappa.json dict with a 'cost' entry.
+    KappaResult with its cost.
     """
     if not 0 < target < 1:
         raise ValueError(f"target relative error must be in (0, 1), got {target}")
@@ -306,29 +307,22 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=sa
     while True:
         variables["run"] = run
         result = run_point(variables, ranks, replicas, label=f"run {run:g}", log=log)
-        relative = result["kappa_err"] / abs(result["kappa"]) if result["kappa"] else float("inf")
-        log(f"run {run:g}: kappa = {result['kappa']:.4g} +/- {result['kappa_err']:.2g} "
+        relative = result.kappa.relative_error()
+        log(f"run {run:g}: kappa = {result.kappa.value:.4g} +/- {result.kappa.error:.2g} "
             f"(relative {relative:.3f}, target {target})")
         if relative <= target or run >= max_run:
             break
         predicted = run * (relative / target) ** 2 * 1.1
         run = min(max_run, max(run + chunk, chunk * round(predicted / chunk + 0.5)))
-    atoms = 4 * result["N"] * result["M"]
-    steps = round((result["equil"] + result["run"]) / result["dt"])
-    result["cost"] = {
-        "reached": relative <= target,
-        "relative_error": relative,
-        "target": target,
-        "run": result["run"],
-        "steps": steps,
-        "particle_steps": steps * atoms * replicas,
-        "wall_seconds_this_call": round(time.time() - started, 1),
-        "wall_seconds_total": result.get("wall_seconds"),
-        "core_seconds_total": result.get("core_seconds"),
-        "mpi_ranks": ranks,
-        "replicas": replicas,
-    }
-    Path(variables["out"], "kappa.json").write_text(json.dumps(result, indent=1) + "\n")
+    atoms = 4 * result.N * result.M
+    steps = round((result.equil + result.run) / result.dt)
+    result = dataclasses.replace(result, cost=RunCost(
+        reached=relative <= target, relative_error=relative, target=target, run=result.run,
+        steps=steps, particle_steps=steps * atoms * replicas,
+        wall_seconds_this_call=round(time.time() - started, 1),
+        wall_seconds_total=result.wall_seconds, core_seconds_total=result.core_seconds,
+        mpi_ranks=ranks, replicas=replicas))
+    result.write(Path(variables["out"], RESULT_FILES["kappa"]))
     return result
 
 
@@ -396,14 +390,20 @@ TABLE_COLUMNS = ("N", "M", "thermostat", "T", "run_length", "dt", "kappa", "kapp
 
 
 def table_row(row, result, folder):
-    """One results-table row from a state point's CSV row and its kappa.json."""
-    out = {name: result.get(name) for name in TABLE_COLUMNS}
-    out.update(run_length=result["run"], kappa_paper=row.get("kappa_paper", ""),
-               potential_fraction=result["potential_fraction"]["value"],
-               potential_fraction_err=result["potential_fraction"]["error"],
-               mpi_ranks=" ".join(str(r) for r in result.get("mpi_ranks", [])),
-               folder=str(folder))
-    return out
+    """One results-table row from a state point's CSV row and its KappaResult."""
+    r = result
+    fraction = r.potential_fraction
+    return {"N": r.N, "M": r.M, "thermostat": r.thermostat, "T": r.T, "run_length": r.run,
+            "dt": r.dt, "kappa": r.kappa.value, "kappa_err": r.kappa.error,
+            "kappa_flux": r.kappa_flux.value, "kappa_flux_err": r.kappa_flux.error,
+            "kappa_reservoir": r.kappa_reservoir.value,
+            "kappa_reservoir_err": r.kappa_reservoir.error, "kappa_enskog": r.kappa_enskog,
+            "kappa_paper": row.get("kappa_paper", ""),
+            "potential_fraction": fraction.value if fraction else None,
+            "potential_fraction_err": fraction.error if fraction else None,
+            "error_converged": r.error_converged, "wall_seconds": r.wall_seconds,
+            "mpi_ranks": " ".join(str(ranks) for ranks in r.mpi_ranks or ()),
+            "folder": str(folder)}
 
 
 def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=None,
@@ -431,7 +431,7 @@ def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=N
         folder = Path(variables["out"])
         if point_is_finished(variables, replicas):
             log(f"{label}: finished before, skipped")
-            return table_row(row, json.loads((folder / "kappa.json").read_text()), folder)
+            return table_row(row, read_result(folder, "kappa"), folder)
         resumed = " (resuming)" if read_meta(folder) or replica_folders(folder) else ""
         log(f"{label}: running{resumed} in {folder}")
         if target:
@@ -441,8 +441,8 @@ def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=N
                                    log=lambda message: log(f"{label}: {message}"))
         else:
             result = run_point(variables, ranks, replicas, label=label, log=log)
-        log(f"{label}: kappa = {result['kappa']:.4g} +/- {result['kappa_err']:.2g} "
-            f"({result.get('wall_seconds', 0):.0f} s)")
+        log(f"{label}: kappa = {result.kappa.value:.4g} +/- {result.kappa.error:.2g} "
+            f"({result.wall_seconds or 0:.0f} s)")
         return table_row(row, result, folder)
 
     tasks = [(f"state point {index}", partial(one, index, row, variables))
@@ -484,7 +484,7 @@ def sweep_fluid(points_csv, root, ranks=1, jobs=1, extra=None, log=say):
 
     points_csv: columns T, L, shear_rate, run, dt, shear_dynamics ('#' lines are
     comments), as reproduce/transport_points.csv; extra: further deck variables
-    for every point (e.g. plugin).  Returns (transport.json dicts, failures).
+    for every point (e.g. plugin).  Returns (TransportResults, failures).
     """
     from .fluid import summary_line
     with open(points_csv, newline="") as handle:
@@ -498,7 +498,7 @@ def sweep_fluid(points_csv, root, ranks=1, jobs=1, extra=None, log=say):
         label = f"[{index}/{len(rows)}] {Path(variables['out']).name}"
         if is_finished(variables["out"], variables, "fluid"):
             log(f"{label}: finished before, skipped")
-            return json.loads((Path(variables["out"]) / RESULT_FILES["fluid"]).read_text())
+            return read_result(variables["out"], "fluid")
         log(f"{label}: running in {variables['out']}")
         result = run_deck(variables, ranks, kind="fluid", label=label)
         log(f"{label}: {summary_line(result)}")

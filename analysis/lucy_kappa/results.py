@@ -1,0 +1,412 @@
+"""Result types of the analyses: kappa.json (KappaResult) and transport.json (TransportResult).
+
+Every result is a frozen dataclass with typed attributes; ``to_json()`` gives the
+JSON object the analysis writes and ``from_json()`` reads it back.  The files
+carry ``schema_version``; a file without it was written before versions were
+recorded, in the layout of version 1.
+
+The JSON layout follows the field types:
+  - an Estimate is {"value": v, "error": e}; a field marked ``flat`` writes its
+    value under its own name and its other attributes as <name>_<attribute>
+    (error as <name>_err): "kappa", "kappa_err";
+  - a required Estimate that is undefined (None: a ratio whose denominator
+    averages to zero) is written as value and error null;
+  - a field whose default is None is left out while it is None;
+  - nested result types, tuples and dicts are written as objects and lists.
+
+Units: Lucy-fluid reduced units (m = k = 1, density 1), as the analyses.
+"""
+
+import dataclasses
+import json
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional, Union
+
+from .runfolder import RESULT_FILES, RecordError
+
+SCHEMA_VERSION = 1
+SCHEMA_KEY = "schema_version"
+
+
+def flat(**options):
+    """Field marker: write the attributes of this nested result at the top level (see module)."""
+    return field(metadata={"flat": True}, **options)
+
+
+# ---------------------------------------------------------------- generic JSON mapping
+
+def _flat_key(name, attribute):
+    return name if attribute == "value" else f"{name}_{'err' if attribute == 'error' else attribute}"
+
+
+def _encode(value):
+    if dataclasses.is_dataclass(value):
+        return _encode_fields(value)
+    if isinstance(value, (tuple, list)):
+        return [_encode(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _encode(v) for k, v in value.items()}
+    return value
+
+
+def _encode_fields(obj):
+    out = {}
+    hints = typing.get_type_hints(type(obj))
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if value is None and f.default is None:
+            continue
+        if value is None and Estimate in _alternatives(hints[f.name]):
+            value = {"value": None, "error": None}
+        if f.metadata.get("flat"):
+            out.update((_flat_key(f.name, k), v) for k, v in _encode(value).items())
+        else:
+            out[f.name] = _encode(value)
+    return out
+
+
+def _alternatives(hint):
+    """The types a hint allows, None left out: Optional[X] -> (X,), Union[X, Y] -> (X, Y)."""
+    if typing.get_origin(hint) in (Union, types.UnionType):
+        return tuple(a for a in typing.get_args(hint) if a is not type(None))
+    return (hint,)
+
+
+def _decode(hint, data):
+    if data is None:
+        return None
+    if isinstance(data, dict) and set(data) == {"value", "error"} and data["value"] is None:
+        return None  # an undefined Estimate
+    kinds = _alternatives(hint)
+    for kind in kinds:
+        if dataclasses.is_dataclass(kind) and _has_fields(kind, data):
+            return _decode_fields(kind, data)
+    kind = kinds[0]
+    origin = typing.get_origin(kind)
+    if origin is tuple:
+        args = typing.get_args(kind)
+        item = args[0]
+        return tuple(_decode(item if args[-1] is Ellipsis else args[i], v)
+                     for i, v in enumerate(data))
+    if origin is dict:
+        value_hint = typing.get_args(kind)[1]
+        return {k: _decode(value_hint, v) for k, v in data.items()}
+    return data
+
+
+def _has_fields(kind, data):
+    return all(f.name in data for f in dataclasses.fields(kind)
+               if f.default is dataclasses.MISSING and not f.metadata.get("flat"))
+
+
+def _flat_part(kind, name, data):
+    """The attributes of the flat field `name` of type kind, gathered from data's keys."""
+    for alternative in sorted(_alternatives(kind), key=lambda k: -len(dataclasses.fields(k))):
+        keys = {f.name: _flat_key(name, f.name) for f in dataclasses.fields(alternative)}
+        if all(key in data for key in keys.values()):
+            return alternative, {attribute: data[key] for attribute, key in keys.items()}
+    return None, None
+
+
+def _decode_fields(kind, data):
+    hints = typing.get_type_hints(kind)
+    values = {}
+    for f in dataclasses.fields(kind):
+        if f.metadata.get("flat"):
+            alternative, part = _flat_part(hints[f.name], f.name, data)
+            if part is not None:
+                values[f.name] = _decode_fields(alternative, part)
+        elif f.name in data:
+            values[f.name] = _decode(hints[f.name], data[f.name])
+    try:
+        return kind(**values)
+    except TypeError as error:
+        raise RecordError(f"not a {kind.__name__}: {error}") from None
+
+
+class _JSONResult:
+    """to_json / from_json / write / read for a result type (see the module docstring)."""
+
+    def to_json(self):
+        """The JSON object of this result, with its schema_version first."""
+        return {SCHEMA_KEY: SCHEMA_VERSION, **_encode_fields(self)}
+
+    @classmethod
+    def from_json(cls, data):
+        """The result of a JSON object written by to_json (any schema version this code reads)."""
+        version = data.get(SCHEMA_KEY, 1)
+        if version != SCHEMA_VERSION:
+            raise RecordError(f"{cls.__name__} of schema version {version}: this lucy_kappa "
+                              f"reads version {SCHEMA_VERSION}")
+        return _decode_fields(cls, {k: v for k, v in data.items() if k != SCHEMA_KEY})
+
+    def write(self, path):
+        """Write the result as indented JSON to path."""
+        Path(path).write_text(json.dumps(self.to_json(), indent=1) + "\n")
+
+    @classmethod
+    def read(cls, path):
+        """The result in the JSON file at path; RecordError names the file if it is not one."""
+        try:
+            return cls.from_json(json.loads(Path(path).read_text()))
+        except (json.JSONDecodeError, UnicodeDecodeError, RecordError) as error:
+            raise RecordError(f"{path}: {error}") from None
+
+
+# ---------------------------------------------------------------- shared types
+
+@dataclass(frozen=True)
+class Estimate:
+    """A measured value and its one-sigma standard error, in the units of the quantity."""
+
+    value: float
+    error: float
+
+    def relative_error(self):
+        """error / |value| (inf for a zero value)."""
+        return self.error / abs(self.value) if self.value else float("inf")
+
+
+# ---------------------------------------------------------------- kappa.json
+
+@dataclass(frozen=True)
+class MinimumVarianceEstimate:
+    """kappa from the weighted combination of both estimators with the least variance."""
+
+    value: float
+    error: float
+    weights_flux_reservoir: tuple[float, float]
+
+
+@dataclass(frozen=True, kw_only=True)
+class StripResult:
+    """One Newtonian strip (newt1 or newt2): its own fit and estimates.
+
+    gradient: dT/dx of the fitted line (temperature per length); flux: J_x of
+    compute heat/flux per unit area; kappa_*: kappa of this strip alone (None
+    if its gradient averages to zero); temperature_jump_cold/_hot: fitted line
+    at the wall minus the reservoir temperature; fit_bins, fit_range: the
+    profile bins and the x interval the fit used.
+    """
+
+    gradient: Estimate
+    flux: Estimate
+    kappa_flux: Optional[Estimate]
+    kappa_reservoir_hot: Optional[Estimate]
+    kappa_reservoir_cold: Optional[Estimate]
+    kappa_reservoir: Optional[Estimate]
+    temperature_jump_cold: Estimate
+    temperature_jump_hot: Estimate
+    fit_bins: int
+    fit_range: tuple[float, float]
+
+
+@dataclass(frozen=True, kw_only=True)
+class ConservedEnergy:
+    """Drift of etotal + the thermostats' energies over the production run.
+
+    drift_rate: energy per time unit; drift_fraction_of_heat_current: drift_rate
+    over heat_current, the heat per time unit through each reservoir;
+    change_per_atom_kT: whole change per atom in units of k T.
+    """
+
+    drift_rate: float
+    drift_fraction_of_heat_current: float
+    change_per_atom_kT: float
+    heat_current: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class ReservoirTemperature:
+    """Mean and standard deviation of a reservoir's kinetic temperature, and its target."""
+
+    mean: float
+    std: float
+    target: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class EquilibrationCheck:
+    """kappa of the first and second half of the production blocks and their difference."""
+
+    kappa_first_half: Estimate
+    kappa_second_half: Estimate
+    difference_in_sigma: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class ReplicaAgreement:
+    """Independent replicas of one state point: each one's kappa and their chi-square.
+
+    chi2: sum of ((kappa_i - kappa) / error_i)^2 about the merged kappa, with
+    count - 1 degrees of freedom; p_value: its chi-square probability.
+    """
+
+    count: int
+    seeds: tuple[int, ...]
+    folders: tuple[str, ...]
+    kappa: tuple[Estimate, ...]
+    chi2: float
+    p_value: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class RunCost:
+    """What lucy-kappa run --target spent to reach (or not) its target relative error.
+
+    relative_error: kappa's at the end; run: production time units of each
+    replica; steps: timesteps of one run; particle_steps: atoms x steps x
+    replicas; wall_seconds_this_call: this call's wall time; wall_seconds_total,
+    core_seconds_total: the state point's from meta.json; mpi_ranks, replicas:
+    the layout.
+    """
+
+    reached: bool
+    relative_error: float
+    target: float
+    run: float
+    steps: int
+    particle_steps: int
+    wall_seconds_this_call: float
+    wall_seconds_total: Optional[float]
+    core_seconds_total: Optional[float]
+    mpi_ranks: int
+    replicas: int
+
+
+@dataclass(frozen=True, kw_only=True)
+class KappaResult(_JSONResult):
+    """kappa of a 4(N x M) run of inputs/kappa.in (or of replicas of it): kappa.json.
+
+    Conductivities are energy per (time x temperature), per unit length in 2d.
+    kappa: the mean of the flux and reservoir estimates, kappa_flux from
+    compute heat/flux, kappa_reservoir from the thermostats' heat (and its
+    hot/cold halves); kappa_enskog: the Enskog value at T and h.
+    error_converged, error_block_size: the blocking analysis of kappa's error.
+    flux_minus_reservoir, hot_in_minus_cold_out: differences of heat fluxes
+    (energy per time and wall length); heat_in_hot, heat_out_cold likewise.
+    *_fraction: parts of the heat flux J (dimensionless).  gradient: the
+    combined dT/dx.  warnings: reasons kappa may not be trusted (kappa.checks).
+    exclude: band fitted out next to each wall (length), exclude_narrowed: it
+    was narrowed for a short strip.  production_time: time units of all
+    production blocks.  N ... block: the run's parameters.  wall_seconds,
+    core_seconds, mpi_ranks, segments: the cost recorded in meta.json;
+    replicas: with several replicas; cost: after lucy-kappa run --target.
+    """
+
+    kappa: Estimate = flat()
+    kappa_flux: Estimate = flat()
+    kappa_reservoir: Estimate = flat()
+    kappa_reservoir_hot: Estimate
+    kappa_reservoir_cold: Estimate
+    kappa_minimum_variance: MinimumVarianceEstimate
+    kappa_enskog: float
+    error_converged: bool
+    error_block_size: int
+    flux_minus_reservoir: Estimate
+    hot_in_minus_cold_out: Estimate
+    heat_in_hot: Estimate
+    heat_out_cold: Estimate
+    potential_fraction: Optional[Estimate]
+    potential_convective_fraction: Optional[Estimate]
+    virial_fraction: Optional[Estimate]
+    kinetic_fraction: Optional[Estimate]
+    gradient: Estimate
+    reservoir_temperature: dict[str, ReservoirTemperature]
+    warnings: tuple[str, ...]
+    conserved_energy: ConservedEnergy
+    wall_collision_rate_vs_ideal_gas: dict[str, float]
+    strip_temperature: dict[str, float]
+    equilibration_check: EquilibrationCheck
+    strips: dict[str, StripResult]
+    exclude: float
+    exclude_narrowed: bool
+    production_blocks: int
+    production_time: float
+    N: int
+    M: int
+    thermostat: str
+    T: float
+    ratio: float
+    h: float
+    dt: float
+    run: float
+    equil: float
+    block: float
+    replicas: Optional[ReplicaAgreement] = None
+    wall_seconds: Optional[float] = None
+    core_seconds: Optional[float] = None
+    mpi_ranks: Optional[tuple[int, ...]] = None
+    segments: Optional[int] = None
+    cost: Optional[RunCost] = None
+
+
+# ---------------------------------------------------------------- transport.json
+
+@dataclass(frozen=True, kw_only=True)
+class GreenKuboIntegral:
+    """A Green-Kubo running integral cut at t_cut, with its error and its curve.
+
+    value, error: the integral at t_cut (eta: energy time per area; kappa as in
+    KappaResult); t_cut: time units; plateau_reached: the plateau search found
+    t_cut (None if t_cut was given); cut_shift: what the integral still gains
+    from t_cut to 2 t_cut; curve: t, integral, integral_err, acf, acf_err on
+    a coarse grid.
+    """
+
+    value: float
+    error: float
+    t_cut: float
+    plateau_reached: Optional[bool]
+    cut_shift: float
+    curve: dict[str, list[float]]
+
+
+@dataclass(frozen=True, kw_only=True)
+class TransportResult(_JSONResult):
+    """eta (and at rest kappa) of a run of inputs/fluid.in: transport.json.
+
+    method "green-kubo" (shear_rate 0): eta, kappa and kappa_convective are
+    GreenKuboIntegral, with t_max (longest lag), segments, segment_time and
+    energy_drift_per_atom (units of T).  method "nemd": eta is -<P_xy> /
+    shear_rate (Estimate), with eta_error_converged, normal_stress_difference
+    and heat_balance (thermostat heat / viscous heat).  T_mean: measured
+    temperature; atoms, production_time; warnings; wall_seconds and mpi_ranks
+    from meta.json.
+    """
+
+    deck: str = "fluid"
+    T: float
+    L: int
+    h: float
+    dt: float
+    shear_rate: float
+    shear_dynamics: str
+    atoms: int
+    production_time: float
+    method: str
+    T_mean: float
+    t_max: Optional[float] = None
+    segments: Optional[int] = None
+    segment_time: Optional[float] = None
+    eta: Union[GreenKuboIntegral, Estimate] = flat()
+    eta_error_converged: Optional[bool] = None
+    normal_stress_difference: Optional[float] = None
+    kappa: Optional[GreenKuboIntegral] = flat(default=None)
+    kappa_convective: Optional[GreenKuboIntegral] = flat(default=None)
+    heat_balance: Optional[float] = None
+    energy_drift_per_atom: Optional[float] = None
+    warnings: tuple[str, ...]
+    wall_seconds: Optional[float] = None
+    mpi_ranks: Optional[tuple[int, ...]] = None
+
+
+RESULT_TYPES = {"kappa": KappaResult, "fluid": TransportResult}
+
+
+def read_result(folder, kind):
+    """The result file of a run folder of deck kind ("kappa" or "fluid") as its result type."""
+    return RESULT_TYPES[kind].read(Path(folder) / RESULT_FILES[kind])

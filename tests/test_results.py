@@ -1,0 +1,88 @@
+"""The result types: JSON layout, schema version, and reading back what was written."""
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+from test_analysis import synthetic_run
+
+from lucy_kappa import fluid, fluid_params
+from lucy_kappa.kappa import analyse, analyse_replicas
+from lucy_kappa.results import (SCHEMA_VERSION, Estimate, GreenKuboIntegral, KappaResult,
+                                TransportResult)
+from lucy_kappa.runfolder import RecordError
+from synthetic import ar1
+
+
+def replicas_result():
+    first = synthetic_run(np.random.default_rng(21))
+    second = synthetic_run(np.random.default_rng(22))
+    second[3].update(seed=2, out="synthetic2")
+    return analyse_replicas([first, second])
+
+
+def green_kubo_result():
+    p = fluid_params.parse("T=0.07 L=8 h=3 dt=0.02 shear_rate=0 shear_dynamics=newton tdamp=2 "
+                           "equil=0 run=400 seed=1 sample=5 block=10 restart_every=100 out=x")
+    rng = np.random.default_rng(23)
+    n = 4000
+    series = {name: ar1(rng, n, 0.8, 0.01) for name in
+              ("pxy", "nxy", "Jx", "Jy", "Jconv_x", "Jconv_y")}
+    series.update(step=np.arange(1, n + 1) * 5, temp=np.full(n, 0.07))
+    energy = {"step": np.arange(1, 401) * 500, "etotal": np.zeros(400)}
+    return fluid.analyse(series, energy, p)
+
+
+def test_kappa_json_keeps_its_flat_layout_with_a_schema_version():
+    data = analyse(*synthetic_run(np.random.default_rng(20))).to_json()
+    assert list(data)[:3] == ["schema_version", "kappa", "kappa_err"]
+    assert data["schema_version"] == SCHEMA_VERSION
+    assert {"kappa_flux", "kappa_flux_err", "kappa_reservoir_err"} <= set(data)
+    assert set(data["gradient"]) == {"value", "error"}
+    assert set(data["strips"]["newt2"]) >= {"temperature_jump_hot", "temperature_jump_cold"}
+    assert "replicas" not in data and "cost" not in data  # optional parts left out
+    json.dumps(data)  # only JSON types
+
+
+@pytest.mark.parametrize("make", [lambda: analyse(*synthetic_run(np.random.default_rng(20))),
+                                  replicas_result], ids=["one run", "replicas"])
+def test_kappa_result_reads_back_equal_through_json(make):
+    result = make()
+    assert KappaResult.from_json(json.loads(json.dumps(result.to_json()))) == result
+
+
+def test_transport_results_read_back_as_their_own_kind(tmp_path):
+    gk = green_kubo_result()
+    assert isinstance(gk.eta, GreenKuboIntegral) and gk.method == "green-kubo"
+    assert {"eta", "eta_err", "eta_t_cut", "kappa_curve"} <= set(gk.to_json())
+    gk.write(tmp_path / "transport.json")
+    assert TransportResult.read(tmp_path / "transport.json") == gk
+    nemd = dataclasses.replace(gk, method="nemd", eta=Estimate(0.6, 0.01), kappa=None,
+                               kappa_convective=None, heat_balance=1.0)
+    back = TransportResult.from_json(nemd.to_json())
+    assert type(back.eta) is Estimate and back.kappa is None and back == nemd
+
+
+def test_an_undefined_ratio_is_written_as_null_and_read_back_as_none():
+    result = dataclasses.replace(analyse(*synthetic_run(np.random.default_rng(20))),
+                                 potential_fraction=None)
+    data = result.to_json()
+    assert data["potential_fraction"] == {"value": None, "error": None}
+    assert KappaResult.from_json(data).potential_fraction is None
+
+
+def test_result_files_of_another_schema_are_refused_by_name(tmp_path):
+    data = analyse(*synthetic_run(np.random.default_rng(20))).to_json()
+    path = tmp_path / "kappa.json"
+    path.write_text(json.dumps(dict(data, schema_version=SCHEMA_VERSION + 1)))
+    with pytest.raises(RecordError, match=f"{path}: .*schema version {SCHEMA_VERSION + 1}"):
+        KappaResult.read(path)
+    del data["schema_version"]  # written before versions: the layout of version 1
+    assert KappaResult.from_json(data).kappa.value == data["kappa"]
+
+
+def test_results_are_frozen():
+    result = analyse(*synthetic_run(np.random.default_rng(20)))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        result.kappa = Estimate(0.0, 0.0)
