@@ -4,23 +4,22 @@ No LAMMPS here: the records are made with numpy in the layout the deck writes,
 so that the estimator and its error bars are tested against the truth.
 """
 
+import dataclasses
+
 import numpy as np
 import pytest
 
-from lucy_kappa import params, records, runfolder
+from lucy_kappa import records, runfolder
 from lucy_kappa.kappa import analyse, analyse_replicas
+from lucy_kappa.params import KappaParams
 from lucy_kappa.stats import block_mean, blocking_levels, ratio_of_means
 from synthetic import ar1, write_ave_time
 
 
 def synthetic_run(rng, kappa=1.3, nblocks=240, phi=0.6, N=18, M=18, gradient=0.002):
     """Records of a 4(N x M) run whose every estimator has expectation kappa."""
-    p = params.parse(" ".join(f"{k}={v}" for k, v in {
-        "N": N, "M": M, "thermostat": "G", "T": 0.07, "ratio": 3, "h": 3, "dt": 0.01,
-        "equil": 0, "run": nblocks * 10, "seed": 1, "block": 10, "sample": 10,
-        "binwidth": 0.5, "exclude": "auto", "tau_scale": 1, "skin": "auto", "restart_every": 100,
-        "dump_every": 0, "out": "synthetic"}.items()))
-    p["derived"] = params.derived(p)
+    p = KappaParams(N=N, M=M, dt=0.01, equil=0.0, run=nblocks * 10.0, seed=1, sample="10",
+                    out="synthetic")
     steps = np.arange(1, nblocks + 1) * 1000
     x = np.arange(0.25, 4 * N, 0.5)
     base = np.where(x < N, 0.035, 0.105)
@@ -47,6 +46,11 @@ def synthetic_run(rng, kappa=1.3, nblocks=240, phi=0.6, N=18, M=18, gradient=0.0
     profile = records.Profile(steps=steps, x=x, density=np.ones((nblocks, x.size)),
                               temperature=temperature)
     return flux, energy, profile, p
+
+
+def with_params(run, **changes):
+    """A synthetic run's records with other parameters."""
+    return (*run[:3], dataclasses.replace(run[3], **changes))
 
 
 def test_block_mean_error_is_calibrated_for_ar1():
@@ -129,8 +133,7 @@ def test_replicas_merge_into_one_calibrated_kappa():
     merged, single = [], []
     for _ in range(trials):
         first = synthetic_run(rng, kappa=truth)
-        second = synthetic_run(rng, kappa=truth)
-        second[3].update(seed=2, out="synthetic2")
+        second = with_params(synthetic_run(rng, kappa=truth), seed=2, out="synthetic2")
         merged.append(analyse_replicas([first, second]))
         single.append(analyse(*first))
     values = np.array([r.kappa.value for r in merged])
@@ -148,8 +151,7 @@ def test_replicas_merge_into_one_calibrated_kappa():
 
 def test_replicas_of_different_state_points_are_refused():
     first = synthetic_run(np.random.default_rng(13))
-    other = synthetic_run(np.random.default_rng(14), M=9)
-    other[3].update(seed=2, out="synthetic2")
+    other = with_params(synthetic_run(np.random.default_rng(14), M=9), seed=2, out="synthetic2")
     with pytest.raises(records.RecordError, match="differ in M"):
         analyse_replicas([first, other])
 
@@ -163,9 +165,8 @@ def test_short_strip_narrows_the_excluded_band():
 
 
 def test_equilibration_blocks_are_left_out():
-    flux, energy, profile, p = synthetic_run(np.random.default_rng(6))
-    p["equil"] = 400.0
-    assert analyse(flux, energy, profile, p).production_blocks == 240 - 40
+    run = with_params(synthetic_run(np.random.default_rng(6)), equil=400.0)
+    assert analyse(*run).production_blocks == 240 - 40
 
 
 # ---- reading and merging the segment files

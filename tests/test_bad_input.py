@@ -24,7 +24,7 @@ import pytest
 
 from conftest import LMP, PLUGIN_LMP, REPO_ROOT, error_lines, subprocess_env
 
-from lucy_kappa import params as deck_params
+from lucy_kappa.params import KappaParams
 from lucy_kappa import cli, records
 from synthetic import write_ave_chunk, write_ave_time
 
@@ -159,9 +159,8 @@ def _folder_fixtures(tmp):
     (tmp / "foreign").mkdir()
     (tmp / "foreign" / "meta.json").write_text('["a list, not an object"]\n')
     (tmp / "other").mkdir()
-    text = " ".join(f"{n}={d}" for n, (_, d) in deck_params.DEFAULTS.items() if n != "out")
-    p = deck_params.parse(text + f" out={tmp / 'other'}")
-    (tmp / "other" / "meta.json").write_text(json.dumps({"params": p}) + "\n")
+    p = KappaParams(out=str(tmp / "other"))
+    (tmp / "other" / "meta.json").write_text(json.dumps({"params": p.as_dict()}) + "\n")
 
 
 def test_deck_case_count():
@@ -201,11 +200,9 @@ N, M, BLOCKS = 4, 4, 20
 def write_folder(folder, nblocks=BLOCKS):
     """A synthetic 4(4x4) output folder: meta.json and flux/energy/profile records."""
     folder.mkdir(parents=True, exist_ok=True)
-    text = " ".join(f"{n}={d}" for n, (_, d) in deck_params.DEFAULTS.items() if n != "out")
-    p = deck_params.parse(text + f" out={folder}").copy()
-    p.update(N=N, M=M, equil=0.0, run=nblocks * 10.0)
-    p = deck_params.parse(" ".join(f"{k}={v}" for k, v in p.items()))
-    (folder / "meta.json").write_text(json.dumps({"params": p, "derived": deck_params.derived(p),
+    p = KappaParams(N=N, M=M, equil=0.0, run=nblocks * 10.0, out=str(folder))
+    (folder / "meta.json").write_text(json.dumps({"params": p.as_dict(),
+                                                  "derived": p.derived.as_dict(),
                                                   "segments": []}) + "\n")
     rng = np.random.default_rng(5)
     steps = np.arange(0, nblocks + 1) * 1000

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from conftest import LMP, MPIRUN, REPO_ROOT, error_lines, run_command
 
-from lucy_kappa import fluid, fluid_params, runner
+from lucy_kappa import fluid, runner
+from lucy_kappa.fluid_params import FluidParams
 from synthetic import ar1
 
 DECK = REPO_ROOT / "inputs" / "fluid.in"
@@ -77,7 +78,7 @@ def test_running_integrals_refuse_too_short_series():
 
 def test_nemd_viscosity_from_a_synthetic_stress_series():
     rng = np.random.default_rng(3)
-    p = fluid_params.parse("T=0.07 L=36 h=3 dt=0.02 shear_rate=0.01 shear_dynamics=newton "
+    p = FluidParams.parse("T=0.07 L=36 h=3 dt=0.02 shear_rate=0.01 shear_dynamics=newton "
                            "tdamp=2 equil=0 "
                            "run=100 seed=1 sample=5 block=10 restart_every=100 out=x")
     n = 4000
@@ -112,8 +113,8 @@ def test_equilibrium_run_conserves_energy_and_keeps_its_temperature(equilibrium_
 @pytest.mark.slow
 def test_series_are_contiguous_and_start_after_the_equilibration(equilibrium_run):
     series, energy, p, _ = fluid.load_folder(equilibrium_run)
-    assert np.all(np.diff(series["step"]) == p["sample"])
-    assert series["step"][-1] == fluid_params.derived(p)["nsteps"]
+    assert np.all(np.diff(series["step"]) == p.sample)
+    assert series["step"][-1] == p.derived.nsteps
     assert energy["step"][-1] == series["step"][-1]
 
 

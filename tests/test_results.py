@@ -5,9 +5,10 @@ import json
 
 import numpy as np
 import pytest
-from test_analysis import synthetic_run
+from test_analysis import synthetic_run, with_params
 
-from lucy_kappa import fluid, fluid_params
+from lucy_kappa import fluid
+from lucy_kappa.fluid_params import FluidParams
 from lucy_kappa.kappa import analyse, analyse_replicas
 from lucy_kappa.results import (SCHEMA_VERSION, Estimate, GreenKuboIntegral, KappaResult,
                                 TransportResult)
@@ -17,14 +18,12 @@ from synthetic import ar1
 
 def replicas_result():
     first = synthetic_run(np.random.default_rng(21))
-    second = synthetic_run(np.random.default_rng(22))
-    second[3].update(seed=2, out="synthetic2")
+    second = with_params(synthetic_run(np.random.default_rng(22)), seed=2, out="synthetic2")
     return analyse_replicas([first, second])
 
 
 def green_kubo_result():
-    p = fluid_params.parse("T=0.07 L=8 h=3 dt=0.02 shear_rate=0 shear_dynamics=newton tdamp=2 "
-                           "equil=0 run=400 seed=1 sample=5 block=10 restart_every=100 out=x")
+    p = FluidParams(L=8, equil=0.0, run=400.0, seed=1, restart_every=100.0, out="x")
     rng = np.random.default_rng(23)
     n = 4000
     series = {name: ar1(rng, n, 0.8, 0.01) for name in

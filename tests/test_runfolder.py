@@ -4,7 +4,8 @@ import json
 
 import pytest
 
-from lucy_kappa import params, runfolder, runner
+from lucy_kappa import runfolder, runner
+from lucy_kappa.params import KappaParams
 
 
 def touch(folder, *names):
@@ -32,10 +33,10 @@ def test_a_segment_ends_where_the_next_one_of_any_kind_starts(tmp_path):
 def test_meta_json_is_read_and_checked_in_one_place(tmp_path):
     assert runfolder.read_meta(tmp_path) == {}
     with pytest.raises(runfolder.RecordError, match="no meta.json"):
-        runfolder.read_params(tmp_path, params)
+        runfolder.read_params(tmp_path, KappaParams)
     runfolder.write_meta(tmp_path, {"deck": "fluid", "params": {}})
     with pytest.raises(runfolder.RecordError, match="not an output folder of inputs/kappa.in"):
-        runfolder.read_params(tmp_path, params)
+        runfolder.read_params(tmp_path, KappaParams)
     (tmp_path / "meta.json").write_text("{")
     with pytest.raises(runfolder.RecordError, match="meta.json: not valid JSON"):
         runfolder.read_meta(tmp_path)

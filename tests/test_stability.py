@@ -6,7 +6,7 @@
 - half-written restart files are passed over; every trajectory parameter is compared
   when a folder is reused; sweep folders are kept apart; an interrupted sweep resumes
   without redoing finished points;
-- the warnings of params.warnings() and of kappa.json.
+- the warnings of KappaParams.warnings() and of kappa.json.
 """
 
 import csv
@@ -22,7 +22,8 @@ import pytest
 from conftest import INCLUDE_PLUGIN, REPO_ROOT, error_lines, parse_thermo, run_lmp, subprocess_env
 from test_analysis import synthetic_run
 
-from lucy_kappa import params, records, runfolder, runner
+from lucy_kappa import records, runfolder, runner
+from lucy_kappa.params import KappaParams
 from lucy_kappa.kappa import analyse
 
 # ---------------------------------------------------------------------------
@@ -161,16 +162,15 @@ def test_half_written_restart_is_not_trusted(tmp_path):
     assert runfolder.find_restart(tmp_path)[0] == 4000
 
 
-@pytest.mark.parametrize("name", [n for n in params.DEFAULTS
-                                  if n not in params.RESUMABLE_CHANGES + ("out",)])
+@pytest.mark.parametrize("name", [n for n in KappaParams.names()
+                                  if n not in KappaParams.RESUMABLE_CHANGES + ("out",)])
 def test_reused_folder_compares_every_trajectory_parameter(name):
-    base = params.parse(" ".join(f"{n}={d}" for n, (_, d) in params.DEFAULTS.items()
-                                 if n != "out") + " out=x")
+    base = KappaParams(out="x").as_dict()
     other = dict(base)
     other[name] = {"thermostat": "N", "exclude": "1.0"}.get(name, None)
     if other[name] is None:
         other[name] = base[name] * 2 if name != "block" else 20.0
-    assert runfolder.parameter_conflicts(base, other, params.RESUMABLE_CHANGES) == [name]
+    assert runfolder.parameter_conflicts(base, other, KappaParams.RESUMABLE_CHANGES) == [name]
 
 
 def test_sweep_folders_are_named_by_their_parameters(tmp_path):
@@ -237,10 +237,7 @@ def test_interrupted_sweep_resumes_without_redoing_finished_points(tmp_path):
 
 
 def _params(**changes):
-    text = " ".join(f"{n}={d}" for n, (_, d) in params.DEFAULTS.items() if n != "out")
-    p = params.parse(text + " out=x")
-    p.update(changes)
-    return params.parse(" ".join(f"{k}={v}" for k, v in p.items()))
+    return KappaParams(**dict(dict(out="x"), **changes))
 
 
 @pytest.mark.parametrize("changes, text", [
@@ -253,13 +250,13 @@ def _params(**changes):
     (dict(thermostat="N", T=50), "Nose-Hoover tau of the hot reservoir"),
 ])
 def test_parameters_that_make_kappa_doubtful_are_warned_about(changes, text):
-    assert any(text in w for w in params.warnings(_params(**changes))), params.warnings(_params(**changes))
+    assert any(text in w for w in _params(**changes).warnings()), _params(**changes).warnings()
 
 
 def test_defaults_and_table_one_points_have_no_warnings():
-    assert params.warnings(_params()) == []
+    assert _params().warnings() == []
     for N, M, thermostat, T in ((6, 6, "N", 0.07), (12, 12, "N", 0.54), (36, 18, "G", 0.54)):
-        assert params.warnings(_params(N=N, M=M, thermostat=thermostat, T=T)) == []
+        assert _params(N=N, M=M, thermostat=thermostat, T=T).warnings() == []
 
 
 def conserving_run(seed=3):
@@ -275,8 +272,8 @@ def test_clean_synthetic_run_has_no_warnings():
 
 def test_energy_drift_is_warned_about():
     flux, energy, profile, p = conserving_run()
-    heat = 2 * p["M"] * 1.3 * 0.002  # the run's heat current
-    energy["etotal"] = energy["etotal"] + 0.05 * heat * energy["step"] * p["dt"]
+    heat = 2 * p.M * 1.3 * 0.002  # the run's heat current
+    energy["etotal"] = energy["etotal"] + 0.05 * heat * energy["step"] * p.dt
     result = analyse(flux, energy, profile, p)
     assert result.conserved_energy.drift_fraction_of_heat_current == pytest.approx(0.05, rel=0.2)
     assert any("drifts at" in w and "% of the heat current" in w for w in result.warnings)

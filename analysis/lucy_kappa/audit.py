@@ -48,7 +48,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import params as deck_params
+from .params import KappaParams
 from . import records
 from .runfolder import RecordError, kept, read_params, segments
 from .stats import block_mean, ratio_of_means
@@ -496,10 +496,10 @@ def audit_folder(folder, equil=None):
     production comparison restricted to bins free of edge rounding.
     """
     folder = Path(folder)
-    p, _ = read_params(folder, deck_params, "kappa")
-    N, M, dt, block, binwidth = p["N"], p["M"], p["dt"], p["block"], p["binwidth"]
-    blocksteps, sample = (deck_params.derived(p)[k] for k in ("blocksteps", "sample"))
-    equil = p["equil"] if equil is None else float(equil)
+    p, _ = read_params(folder, KappaParams, "kappa")
+    N, M, dt, block, binwidth = p.N, p.M, p.dt, p.block, p.binwidth
+    blocksteps, sample = p.derived.blocksteps, p.derived.sample
+    equil = p.equil if equil is None else float(equil)
 
     steps, positions, velocities, box = read_frames(folder)
     Lx, Ly = float(box[0]), float(box[1])
@@ -539,7 +539,7 @@ def audit_folder(folder, equil=None):
 
     return {
         "folder": str(folder),
-        "dump_every": p.get("dump_every"),
+        "dump_every": p.dump_every,
         "sample": sample,
         "frames": int(steps.size),
         "atoms": int(positions.shape[1]),

@@ -11,8 +11,8 @@ import math
 import sys
 from pathlib import Path
 
-from . import fluid_params
 from . import params as deck_params
+from .fluid_params import FluidParams
 from .runfolder import RecordError
 
 
@@ -55,7 +55,7 @@ FILE_VARIABLES = ("plugin",)
 
 def _deck_variable(text):
     name, sep, value = text.partition("=")
-    names = tuple(dict.fromkeys((*deck_params.DEFAULTS, *fluid_params.DEFAULTS))) + FILE_VARIABLES
+    names = tuple(dict.fromkeys((*deck_params.KappaParams.names(), *FluidParams.names()))) + FILE_VARIABLES
     if not sep or name not in names:
         raise argparse.ArgumentTypeError(
             f"expected NAME=VALUE with NAME one of {', '.join(names)}, got '{text}'")

@@ -1,6 +1,6 @@
 """The Python side of inputs/kappa.in and inputs/fluid.in, called through LAMMPS's python command.
 
-Each deck names its kind ("kappa" or "fluid", see KINDS): the module that parses its
+Each deck names its kind ("kappa" or "fluid", see KINDS): the type of its
 parameters and the module that analyses its output folder.
 
 prepare()     validates the parameters (and the -var names of lmp's command
@@ -32,15 +32,16 @@ import time
 from functools import partial
 from pathlib import Path
 
-from . import fluid_params
 from . import params as deck_params
+from .fluid_params import FluidParams
+from .params import KappaParams
 from .plugin import REPO_ROOT
 from .runfolder import (REPLICA_PREFIX, RESULT_FILES, FolderInUse, acquire_lock, find_restart,
                         parameter_conflicts, read_meta, release_lock, replica_folders,
                         segment_files, write_meta)
 
-# deck kind -> (parameter module, analysis module name)
-KINDS = {"kappa": (deck_params, "kappa"), "fluid": (fluid_params, "fluid")}
+# deck kind -> (parameter type, analysis module name)
+KINDS = {"kappa": (KappaParams, "kappa"), "fluid": (FluidParams, "fluid")}
 
 KEEP_RESTARTS = 2
 # -var names the deck reads besides its parameters: files, not physics
@@ -89,7 +90,7 @@ def command_line_variables(argv=None):
     return found
 
 
-def check_command_line(variables, defaults=deck_params.DEFAULTS):
+def check_command_line(variables, names=KappaParams.names()):
     """Refuse -var options LAMMPS would accept silently but the deck would not use.
 
     variables: list of (name, values) from command_line_variables().  LAMMPS
@@ -97,7 +98,7 @@ def check_command_line(variables, defaults=deck_params.DEFAULTS):
     keeps only the first of a repeated -var, and makes -var N 6 9 an index
     variable of which the deck reads the first value.
     """
-    known = tuple(defaults) + FILE_VARIABLES
+    known = tuple(names) + FILE_VARIABLES
     seen = {}
     for name, values in variables:
         if name not in known:
@@ -148,7 +149,7 @@ def prepare(lmp_capsule, params_text, kind="kappa"):
     lmp = _lammps(lmp_capsule)
     rank = lmp.extract_setting("world_rank")
     try:
-        check_command_line(command_line_variables(), KINDS[kind][0].DEFAULTS)
+        check_command_line(command_line_variables(), KINDS[kind][0].names())
         refusal = _prepare(partial(_set, lmp), params_text, kind, rank, lmp.version(),
                            lmp.extract_setting("world_size"))
     except deck_params.ParameterError as error:
@@ -192,7 +193,7 @@ def _prepare(setter, params_text, kind, rank, lammps_version, ranks):
     spec = KINDS[kind][0]
     try:
         p = spec.parse(params_text)
-        folder = Path(p["out"])
+        folder = Path(p.out)
         if folder.exists() and not folder.is_dir():
             raise deck_params.ParameterError(f"out = {folder} exists and is not a folder")
         # every rank tries (the answer must be the same on all of them); exist_ok makes
@@ -226,26 +227,26 @@ def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
     try:
         old = read_meta(folder).get("params")
         if old is not None:
-            conflicts = parameter_conflicts(old, p, spec.RESUMABLE_CHANGES)
+            conflicts = parameter_conflicts(old, p.as_dict(), spec.RESUMABLE_CHANGES)
             if conflicts:
                 raise deck_params.ParameterError(
                     f"output folder {folder} holds a run with different parameters "
-                    f"({', '.join(f'{n}: {old.get(n)} vs {p[n]}' for n in conflicts)}); "
+                    f"({', '.join(f'{n}: {old.get(n)} vs {getattr(p, n)}' for n in conflicts)}); "
                     "choose another -var out")
         restart = find_restart(folder)
     except (deck_params.ParameterError, OSError, ValueError) as error:
         return error
 
-    d = spec.derived(p)
+    d = p.derived
     start = restart[0] if restart else 0
-    if restart and start > d["nsteps"]:
-        return (f"{folder} is already at step {start}, beyond the {d['nsteps']} steps that "
+    if restart and start > d.nsteps:
+        return (f"{folder} is already at step {start}, beyond the {d.nsteps} steps that "
                 "equil + run ask for")
     setter(dict(resume=int(bool(restart)), restart=str(restart[1]) if restart else "none",
-                start=start, **spec.deck_variables(d)))
+                start=start, **d.deck_variables()))
 
     meta = read_meta(folder)
-    meta.update(deck=kind, params=p, derived=d, lammps_version=lammps_version,
+    meta.update(deck=kind, params=p.as_dict(), derived=d.as_dict(), lammps_version=lammps_version,
                 git_commit=git_commit(REPO_ROOT))
     meta.pop("finished_step", None)
     meta.setdefault("segments", []).append({
@@ -256,7 +257,7 @@ def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
         "wall_seconds": 0.0,
     })
     _segment.update(folder=folder, t0=time.time(), meta=meta, kind=kind, rank=rank,
-                    warnings=spec.warnings(p))
+                    warnings=p.warnings())
     if rank == 0:
         write_meta(folder, meta)
     return None

@@ -17,8 +17,8 @@ def profile_figure(profile, result, p, path):
     the fitted straight lines are drawn over the Newtonian strips.
     profile: records.Profile; result: its KappaResult; p: run parameters.
     """
-    N, block = p["N"], p["block"]
-    production = profile.steps * p["dt"] - block >= p["equil"] - 1e-9 * block
+    N, block = p.N, p.block
+    production = profile.steps * p.dt - block >= p.equil - 1e-9 * block
     temperature = profile.temperature[production]
     mean = temperature.mean(axis=0)
     error = np.array([block_mean(column).error for column in temperature.T])
@@ -34,7 +34,7 @@ def profile_figure(profile, result, p, path):
         if name.startswith("newt"):
             ax.axvspan(lo, lo + band, color="0.85", lw=0)
             ax.axvspan(hi - band, hi, color="0.85", lw=0)
-            mask = fit_mask(profile.x, lo, hi, band, p["binwidth"])
+            mask = fit_mask(profile.x, lo, hi, band, p.binwidth)
             slope, intercept = line_fits(profile.x, mean[None, :], mask)
             xs = np.array([lo, hi])
             ax.plot(xs, slope[0] * xs + intercept[0], color="C3", lw=1.5)
@@ -43,7 +43,7 @@ def profile_figure(profile, result, p, path):
     ax.set_xlim(0, 4 * N)
     ax.set_xlabel("x")
     ax.set_ylabel("kT")
-    ax.set_title(f"4({N}x{p['M']}) {p['thermostat']}, T = {p['T']:g}: "
+    ax.set_title(f"4({N}x{p.M}) {p.thermostat}, T = {p.T:g}: "
                  f"kappa = {result.kappa.value:.3g} +/- {result.kappa.error:.2g}", pad=16)
     ax.legend(loc="lower center", fontsize=8)
     fig.tight_layout()

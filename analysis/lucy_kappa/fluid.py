@@ -27,7 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import fluid_params, records, runfolder, stats
+from . import records, runfolder, stats
+from .fluid_params import FluidParams
 from .results import Estimate, GreenKuboIntegral, TransportResult
 
 # name -> column of the record file's header line: the fix ave/time arguments of inputs/fluid.in
@@ -112,9 +113,9 @@ def green_kubo(series, p, production, t_max, t_cut=None, segments=SEGMENTS):
     TransportResult fields: T_mean, t_max, segments, segment_time and, for
     eta, kappa and kappa_convective, a GreenKuboIntegral.
     """
-    sample_time = p["sample"] * p["dt"]
+    sample_time = p.sample * p.dt
     max_lag = int(round(t_max / sample_time))
-    area = float(p["L"]) ** 2
+    area = float(p.L) ** 2
     temperature = float(series["temp"][production].mean())
 
     def components(*names):
@@ -159,7 +160,7 @@ def cut_integral(t, acf, integrals, sample_time, t_cut=None):
 def sheared_viscosity(series, p, production):
     """eta(shear_rate) = -<P_xy> / shear_rate with its block-averaging error, as
     TransportResult fields."""
-    rate = p["shear_rate"]
+    rate = p.shear_rate
     stress = stats.block_mean(series["pxy"][production])
     return {"T_mean": float(series["temp"][production].mean()),
             "eta": Estimate(-stress.value / rate, stress.error / rate),
@@ -174,8 +175,8 @@ def heat_balance(energy, p, production_start, mean_pxy):
     energy, fitted against time over the production run.
     """
     keep = energy["step"] > production_start
-    slope = np.polyfit(energy["step"][keep] * p["dt"], energy["E_thermostat"][keep], 1)[0]
-    return float(slope / (-mean_pxy * p["shear_rate"] * p["L"] ** 2))
+    slope = np.polyfit(energy["step"][keep] * p.dt, energy["E_thermostat"][keep], 1)[0]
+    return float(slope / (-mean_pxy * p.shear_rate * p.L ** 2))
 
 
 def energy_drift(energy, p, production_start):
@@ -184,7 +185,7 @@ def energy_drift(energy, p, production_start):
     conserved = energy["etotal"][keep]
     if conserved.size < 2:
         return 0.0
-    return float((conserved[-1] - conserved[0]) / (p["L"] ** 2 * p["T"]))
+    return float((conserved[-1] - conserved[0]) / (p.L ** 2 * p.T))
 
 
 def analyse(series, energy, p, t_max=None, t_cut=None):
@@ -193,23 +194,24 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
     t_max (Green-Kubo only): longest lag, default a fifth of a segment (the plateau
     search reaches half of it); t_cut: see green_kubo.
     """
-    d = fluid_params.derived(p)
-    production = series["step"] > d["equilsteps"]
+    d = p.derived
+    production = series["step"] > d.equilsteps
     if production.sum() < MIN_SEGMENTS * 10:
         raise records.RecordError(f"only {production.sum()} production samples: run longer")
-    fields = {name: p[name] for name in ("T", "L", "h", "dt", "shear_rate", "shear_dynamics")}
-    fields.update(atoms=d["atoms"],
-                  production_time=float(production.sum() * p["sample"] * p["dt"]))
-    if p["shear_rate"] > 0:
+    fields = {name: getattr(p, name) for name in ("T", "L", "h", "dt", "shear_rate",
+                                                  "shear_dynamics")}
+    fields.update(atoms=d.atoms,
+                  production_time=float(production.sum() * p.sample * p.dt))
+    if p.shear_rate > 0:
         fields.update(method="nemd", **sheared_viscosity(series, p, production))
-        fields["heat_balance"] = heat_balance(energy, p, d["equilsteps"],
-                                              -fields["eta"].value * p["shear_rate"])
+        fields["heat_balance"] = heat_balance(energy, p, d.equilsteps,
+                                              -fields["eta"].value * p.shear_rate)
     else:
         if t_max is None:
             t_max = 0.2 * fields["production_time"] / SEGMENTS
         fields.update(method="green-kubo", **green_kubo(series, p, production, t_max, t_cut))
         # only NVE conserves energy: sheared runs take up the work of the shear
-        fields["energy_drift_per_atom"] = energy_drift(energy, p, d["equilsteps"])
+        fields["energy_drift_per_atom"] = energy_drift(energy, p, d.equilsteps)
     return TransportResult(warnings=tuple(checks(p, fields)), **fields)
 
 
@@ -218,7 +220,7 @@ def checks(p, r):
 
     p: the run's parameters; r: the TransportResult's fields (a dict).
     """
-    warnings = list(fluid_params.warnings(p))
+    warnings = p.warnings()
     if r["method"] == "nemd" and abs(r["heat_balance"] - 1) > MAX_HEAT_IMBALANCE:
         warnings.append(f"the thermostat removes {r['heat_balance']:.3g} times the viscous heat "
                         "-<P_xy> rate A: the equations of motion do not produce the "
@@ -235,18 +237,18 @@ def checks(p, r):
         if abs(drift) > MAX_DRIFT_PER_ATOM:
             warnings.append(f"the conserved energy changed by {drift:.3g} T per atom over "
                             "the production run: the timestep is too large")
-    if abs(r["T_mean"] / p["T"] - 1) > 0.05:
+    if abs(r["T_mean"] / p.T - 1) > 0.05:
         warnings.append(f"mean temperature {r['T_mean']:.4g} is more than 5 % from "
-                        f"T = {p['T']:g}")
+                        f"T = {p.T:g}")
     return warnings
 
 
 def load_folder(folder):
     """(series, energy, p, meta) of an inputs/fluid.in output folder."""
-    p, meta = runfolder.read_params(folder, fluid_params, "fluid")
-    d = fluid_params.derived(p)
-    series = records.read_series(folder, "series", SERIES_COLUMNS, p["sample"])
-    energy = records.read_series(folder, "energy", ENERGY_COLUMNS, d["blocksteps"])
+    p, meta = runfolder.read_params(folder, FluidParams, "fluid")
+    d = p.derived
+    series = records.read_series(folder, "series", SERIES_COLUMNS, p.sample)
+    energy = records.read_series(folder, "energy", ENERGY_COLUMNS, d.blocksteps)
     return series, energy, p, meta
 
 

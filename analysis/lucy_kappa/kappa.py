@@ -26,8 +26,8 @@ from pathlib import Path
 import numpy as np
 from scipy import stats as scipy_stats
 
-from . import params as deck_params
 from . import records, runfolder, theory
+from .params import KappaParams
 from .results import (ConservedEnergy, EquilibrationCheck, Estimate, KappaResult,
                       MinimumVarianceEstimate, ReplicaAgreement, ReservoirTemperature,
                       StripResult)
@@ -113,10 +113,10 @@ def wall_collision_rates(flux, energy, p, production):
     (m = k = 1).  Returns {strip: ratio}.
     """
     rates = {}
-    M = p["M"]
+    M = p.M
     for strip in ("cold", "newt1", "hot", "newt2"):
         counts = energy[f"reflections_{strip}"][production]
-        t = energy["step"][production] * p["dt"]
+        t = energy["step"][production] * p.dt
         observed = (counts[-1] - counts[0]) / (t[-1] - t[0]) / (2.0 * M)
         temperature = float(np.mean(flux[f"T_{strip}"][production]))
         expected = math.sqrt(max(temperature, 0.0) / (2.0 * math.pi))
@@ -141,11 +141,11 @@ def analyse(flux, energy, profile, p, exclude=None):
 
 def exclusion_band(p, exclude=None):
     """(band, narrowed): the band next to each wall left out of the fits (choose_exclude)."""
-    automatic = p.get("exclude", "auto") == "auto"
-    band = p["h"] if automatic else float(p["exclude"])
+    automatic = p.exclude == "auto"
+    band = p.h if automatic else float(p.exclude)
     if exclude is not None:
         band, automatic = float(exclude), False
-    return choose_exclude(p["N"], p["h"], p["binwidth"], band, automatic)
+    return choose_exclude(p.N, p.h, p.binwidth, band, automatic)
 
 
 def production_series(flux, energy, profile, p, band):
@@ -158,7 +158,7 @@ def production_series(flux, energy, profile, p, band):
     wall collision rates, strip temperatures).  All per unit area or wall
     length as in the module docstring.
     """
-    N, M, dt, block = p["N"], p["M"], p["dt"], p["block"]
+    N, M, dt, block = p.N, p.M, p.dt, p.block
     if not (np.array_equal(flux["step"], energy["step"])
             and np.array_equal(flux["step"], profile.steps)):
         spans = ", ".join(f"{name} {len(s)} blocks to step {s[-1] if len(s) else '-'}"
@@ -168,14 +168,14 @@ def production_series(flux, energy, profile, p, band):
                                   f"({spans})")
     steps = flux["step"]
     t_end = steps * dt
-    production = t_end - block >= p["equil"] - 1e-9 * block
+    production = t_end - block >= p.equil - 1e-9 * block
     nprod = int(production.sum())
     if nprod < 2 * 4:
         raise records.RecordError(
-            f"only {nprod} production blocks after equil = {p['equil']}: need at least 8")
+            f"only {nprod} production blocks after equil = {p.equil}: need at least 8")
 
     # reservoir heat per block from the thermostats' cumulative energy (energy removed)
-    start_step = steps[0] - p["derived"]["blocksteps"]
+    start_step = steps[0] - p.derived.blocksteps
     previous = {k: np.concatenate([[0.0 if start_step == 0 else np.nan], energy[k][:-1]])
                 for k in ("E_tstat_cold", "E_tstat_hot")}
     q_hot = -(energy["E_tstat_hot"] - previous["E_tstat_hot"]) / block / (2.0 * M)
@@ -191,7 +191,7 @@ def production_series(flux, energy, profile, p, band):
     for strip, orientation, (left, right) in (("newt1", 1.0, ("cold", "hot")),
                                               ("newt2", -1.0, ("hot", "cold"))):
         lo, hi = bounds[strip]
-        mask = fit_mask(profile.x, lo, hi, band, p["binwidth"])
+        mask = fit_mask(profile.x, lo, hi, band, p.binwidth)
         if mask.sum() < 2:
             raise records.RecordError(f"strip {strip}: fewer than 2 bins left after excluding "
                                       f"{band} next to each wall")
@@ -218,7 +218,7 @@ def production_series(flux, energy, profile, p, band):
             drift_rate=drift,
             drift_fraction_of_heat_current=(drift / heat_current if heat_current != 0
                                             else float("inf")),
-            change_per_atom_kT=float(h_values[-1] - h_values[0]) / (atoms * p["T"]),
+            change_per_atom_kT=float(h_values[-1] - h_values[0]) / (atoms * p.T),
             heat_current=heat_current),
         "wall_rates": wall_collision_rates(flux, energy, p, production),
         "newtonian_T": {s: float(np.mean(flux[f"T_{s}"][production])) for s in STRIPS},
@@ -229,10 +229,10 @@ def _same_state_point(runs):
     """Refuse replicas that differ in anything but their seed and folder."""
     first = runs[0]["p"]
     for run in runs[1:]:
-        differ = sorted(k for k in first if k not in ("seed", "out", "run", "derived", "dump_every")
-                        and run["p"].get(k) != first[k])
+        differ = sorted(k for k in first.names() if k not in ("seed", "out", "run", "dump_every")
+                        and getattr(run["p"], k) != getattr(first, k))
         if differ:
-            raise records.RecordError(f"replicas {first['out']} and {run['p']['out']} differ "
+            raise records.RecordError(f"replicas {first.out} and {run['p'].out} differ "
                                       f"in {', '.join(differ)}")
 
 
@@ -344,14 +344,14 @@ def analyse_replicas(records_of_runs, exclude=None):
         kappa_reservoir_hot=_estimate(pool.ratio(s["q_hot"], s["G"])),
         kappa_reservoir_cold=_estimate(pool.ratio(s["q_cold"], s["G"])),
         kappa_minimum_variance=minimum_variance_kappa(pool),
-        kappa_enskog=theory.kappa_enskog(p["T"], p["h"]),
+        kappa_enskog=theory.kappa_enskog(p.T, p.h),
         error_converged=bool(kappa.converged), error_block_size=kappa.block_size,
         flux_minus_reservoir=pool.mean(s["J"] - s["q"]),
         hot_in_minus_cold_out=pool.mean(s["q_hot"] - s["q_cold"]),
         heat_in_hot=pool.mean(s["q_hot"]), heat_out_cold=pool.mean(s["q_cold"]),
         **flux_fractions(pool), gradient=pool.mean(s["G"]),
         reservoir_temperature={k: ReservoirTemperature(mean=float(v.mean()), std=float(v.std()),
-                                                       target=p["derived"]["T_" + k])
+                                                       target=getattr(p.derived, "T_" + k))
                                for k, v in reservoir_T.items()},
         conserved_energy=max(drifts, key=lambda d: abs(d.drift_fraction_of_heat_current)),
         wall_collision_rate_vs_ideal_gas={
@@ -363,10 +363,10 @@ def analyse_replicas(records_of_runs, exclude=None):
         strips={strip: strip_result(pool, strip) for strip in STRIPS},
         exclude=band, exclude_narrowed=bool(narrowed),
         production_blocks=sum(run["nprod"] for run in runs),
-        production_time=sum(run["nprod"] for run in runs) * p["block"],
+        production_time=sum(run["nprod"] for run in runs) * p.block,
         replicas=replicas,
-        **{name: p[name] for name in ("N", "M", "thermostat", "T", "ratio", "h", "dt", "run",
-                                      "equil", "block")})
+        **{name: getattr(p, name) for name in ("N", "M", "thermostat", "T", "ratio", "h", "dt",
+                                               "run", "equil", "block")})
     warnings = checks(p, fields, max(drifts, key=lambda d: abs(d.change_per_atom_kT)),
                       reservoir_T, kappa.converged)
     return KappaResult(warnings=tuple(warnings), **fields)
@@ -393,8 +393,8 @@ def replica_agreement(runs, kappa):
         s = run["series"]
         own.append(ratio_of_means(0.5 * (s["J"] + s["q"]), s["G"]))
     chi2 = float(sum(((r.value - kappa.value) / r.error) ** 2 for r in own if r.error > 0))
-    return ReplicaAgreement(count=len(runs), seeds=tuple(run["p"]["seed"] for run in runs),
-                            folders=tuple(run["p"]["out"] for run in runs),
+    return ReplicaAgreement(count=len(runs), seeds=tuple(run["p"].seed for run in runs),
+                            folders=tuple(run["p"].out for run in runs),
                             kappa=tuple(_estimate(r) for r in own), chi2=chi2,
                             p_value=float(scipy_stats.chi2.sf(chi2, len(runs) - 1)))
 
@@ -407,7 +407,7 @@ def checks(p, r, change, reservoir_T, converged):
     the reservoirs' pooled temperature series; converged: kappa's blocking
     error converged.
     """
-    warnings = list(deck_params.warnings(p))
+    warnings = p.warnings()
     conserved = r["conserved_energy"]
     drift_fraction = conserved.drift_fraction_of_heat_current
     if abs(drift_fraction) > MAX_DRIFT_FRACTION:
@@ -415,7 +415,7 @@ def checks(p, r, change, reservoir_T, converged):
                         f"{conserved.drift_rate:.3g} per time unit, "
                         f"{100 * drift_fraction:.3g} % of the heat current "
                         f"{conserved.heat_current:.3g}: the integration is not accurate "
-                        f"enough (dt = {p['dt']:g} too large?) and the reservoir estimate is "
+                        f"enough (dt = {p.dt:g} too large?) and the reservoir estimate is "
                         "biased")
     if abs(change.change_per_atom_kT) > MAX_DRIFT_PER_ATOM:
         warnings.append(f"the conserved energy changed by {change.change_per_atom_kT:.3g} "
@@ -441,9 +441,9 @@ def checks(p, r, change, reservoir_T, converged):
                         f"{hot_cold.value:.3g} +/- {hot_cold.error:.2g} per unit wall length "
                         "and time: not a steady state, or energy not conserved")
     for k, values in reservoir_T.items():
-        target = p["derived"]["T_" + k]
+        target = getattr(p.derived, "T_" + k)
         # Gaussian: exact, up to the 6 digits fix ave/time prints
-        if abs(values.mean() / target - 1) > (1e-5 if p["thermostat"] == "G"
+        if abs(values.mean() / target - 1) > (1e-5 if p.thermostat == "G"
                                               else MAX_NH_TEMPERATURE_OFFSET):
             warnings.append(f"{k} reservoir: mean temperature {values.mean():.4g} is not its "
                             f"target {target:.4g}")
@@ -451,7 +451,7 @@ def checks(p, r, change, reservoir_T, converged):
     if abs(halves_sigma) > SIGNIFICANT:
         warnings.append(f"kappa of the first and second half of the production run differ "
                         f"by {halves_sigma:.2g} sigma: equilibration too short?")
-    lo_T, hi_T = sorted((p["derived"]["T_cold"], p["derived"]["T_hot"]))
+    lo_T, hi_T = sorted((p.derived.T_cold, p.derived.T_hot))
     for strip, value in r["strip_temperature"].items():
         if not lo_T <= value <= hi_T:
             warnings.append(f"strip {strip}: mean temperature {value:.4g} lies outside the "
@@ -466,9 +466,8 @@ def checks(p, r, change, reservoir_T, converged):
 
 def load_folder(folder):
     """(flux, energy, profile, params) of an output folder of inputs/kappa.in."""
-    p, meta = runfolder.read_params(folder, deck_params, "kappa")
-    p["derived"] = deck_params.derived(p)
-    blocksteps = p["derived"]["blocksteps"]
+    p, meta = runfolder.read_params(folder, KappaParams, "kappa")
+    blocksteps = p.derived.blocksteps
     flux = records.read_series(folder, "flux", records.FLUX_COLUMNS, blocksteps)
     energy = records.read_series(folder, "energy", records.ENERGY_COLUMNS, blocksteps)
     profile = records.read_profile(folder, blocksteps)

@@ -1,33 +1,20 @@
-"""Parameters of inputs/kappa.in: parsing, validation and derived step counts."""
+"""Parameters of inputs/kappa.in: their type, defaults, parsing, validation and derived values.
 
+KappaParams is the one place the deck's parameters are declared: a frozen
+dataclass whose field defaults are the deck's `index` defaults (a test checks
+inputs/kappa.in and the README against them).  DeckParameters holds what both
+decks' types share (parsing 'name=value ...', the field names and defaults).
+"""
+
+import dataclasses
 import math
 import re
+import typing
+from dataclasses import dataclass
+from functools import cached_property
+from typing import ClassVar, Optional
 
-# name -> (type, default); defaults match inputs/kappa.in
-DEFAULTS = {
-    "N": (int, 18),
-    "M": (int, 18),
-    "thermostat": (str, "G"),
-    "T": (float, 0.07),
-    "ratio": (float, 3.0),
-    "h": (float, 3.0),
-    "dt": (float, 0.01),
-    "equil": (float, 200.0),
-    "run": (float, 1000.0),
-    "seed": (int, 2024),
-    "block": (float, 10.0),
-    "sample": (str, "auto"),
-    "binwidth": (float, 0.5),
-    "exclude": (str, "auto"),
-    "tau_scale": (float, 1.0),
-    "skin": (str, "auto"),
-    "restart_every": (float, 100.0),
-    "dump_every": (int, 0),
-    "out": (str, None),
-}
 THERMOSTATS = {"G": "Gaussian (fix temp/rescale)", "N": "Nose-Hoover (fix nvt, tchain 1)"}
-# parameters that may change when a run is resumed: they do not alter the trajectory
-RESUMABLE_CHANGES = ("run", "dump_every")
 MAX_STEPS = 2**62
 # step counts the deck hands to LAMMPS commands that take a 32-bit int (fix ave/time
 # Nevery/Nfreq, thermo, restart, dump, fix python/invoke)
@@ -94,22 +81,15 @@ def _convert(name, text, kind):
         raise ParameterError(f"parameter {name} must be {what}{hint}, got '{text}'") from None
 
 
-def parse(text):
-    """Parse 'name=value name=value ...' (the deck's lk_params) into a validated dict."""
-    params = parse_assignments(text, DEFAULTS)
-    validate(params)
-    return params
+def parse_assignments(text, kinds):
+    """'name=value ...' into a dict converted by kinds (name -> int, float or str).
 
-
-def parse_assignments(text, defaults):
-    """'name=value ...' into a dict converted by defaults' types (name -> (type, default)).
-
-    Every name of defaults must be given once; validation is left to the caller.
+    Every name of kinds must be given once; validation is left to the caller.
     """
     items = []
     for word in text.split():
         name, sep, _ = word.partition("=")
-        if sep and name in defaults:
+        if sep and name in kinds:
             items.append(word)
         elif items:  # a value with whitespace in it: "out=a b" arrives as two words
             raise ParameterError(f"parameter {items[-1].partition('=')[0]} must be one word, "
@@ -122,8 +102,8 @@ def parse_assignments(text, defaults):
         name, _, value = item.partition("=")
         if name in params:
             raise ParameterError(f"parameter {name} is given twice")
-        params[name] = _convert(name, value, defaults[name][0])
-    missing = [n for n in defaults if n not in params]
+        params[name] = _convert(name, value, kinds[name])
+    missing = [n for n in kinds if n not in params]
     if missing:
         raise ParameterError(f"missing deck parameters: {', '.join(missing)}")
     return params
@@ -134,90 +114,25 @@ def require(condition, message):
         raise ParameterError(message)
 
 
-def validate(p):
-    """Raise ParameterError naming the first parameter that is out of range."""
-    require(p["N"] >= 1, f"N (strip length) must be >= 1, got {p['N']}")
-    require(p["M"] >= 1, f"M (strip height) must be >= 1, got {p['M']}")
-    require(p["N"] * p["M"] >= 2,
-             f"N x M = {p['N']} x {p['M']} puts one particle in each strip: velocity create "
-             "removes a strip's momentum, which leaves a single particle at rest and the "
-             "reservoir without a temperature; use N M >= 2")
-    require(p["thermostat"] in THERMOSTATS,
-             f"thermostat must be G (Gaussian) or N (Nose-Hoover), got '{p['thermostat']}'")
-    require(p["T"] > 0, f"T (mean temperature) must be > 0, got {p['T']}")
-    require(p["ratio"] > 0, f"ratio (T_hot/T_cold) must be > 0, got {p['ratio']}")
-    require(p["h"] > 0, f"h (kernel range) must be > 0, got {p['h']}")
-    require(p["dt"] > 0, f"dt must be > 0, got {p['dt']}")
-    require(p["equil"] >= 0, f"equil must be >= 0, got {p['equil']}")
-    require(p["run"] > 0, f"run must be > 0, got {p['run']}")
-    require(1 <= p["seed"] < 2**31, f"seed must be an integer in [1, 2^31), got {p['seed']}")
-    require(p["tau_scale"] > 0, f"tau_scale must be > 0, got {p['tau_scale']}")
-    require(p["dump_every"] >= 0, f"dump_every must be >= 0, got {p['dump_every']}")
-    if p["sample"] != "auto":
-        sample = _convert("sample", p["sample"], int)
-        require(sample >= 1, f"sample must be >= 1 step, got {sample}")
-    if p["skin"] != "auto":
-        skin = _convert("skin", p["skin"], float)
-        require(skin > 0, f"skin must be 'auto' or > 0, got {p['skin']}")
-    require(0 < p["binwidth"] <= 1, f"binwidth must be in (0, 1], got {p['binwidth']}")
-    bins_per_strip = p["N"] / p["binwidth"]
-    require(abs(bins_per_strip - round(bins_per_strip)) < 1e-9,
-             f"binwidth {p['binwidth']} must divide the strip length N = {p['N']}")
-    if p["exclude"] != "auto":
-        exclude = _convert("exclude", p["exclude"], float)
-        require(exclude >= 0, f"exclude must be 'auto' or >= 0, got {p['exclude']}")
-        left = fit_bins(p["N"], p["binwidth"], exclude)
-        require(left >= 2,
-                 f"exclude {p['exclude']} leaves {max(left, 0)} bin(s) of width "
-                 f"{p['binwidth']} in a strip of length N = {p['N']}; the straight-line fit "
-                 "needs at least 2")
-    require(bool(p["out"]), "out (output folder) must not be empty")
-    require_step_intervals(dict(p, sample=sample_steps(p)))
-    require(p["dump_every"] <= MAX_INT,
-             f"dump_every must be at most {MAX_INT} steps, got {p['dump_every']}")
-    require(not any(c.isspace() for c in p["out"]),
-             f"out (output folder) must not contain whitespace, got '{p['out']}'")
-    # fix reflect/internal stops a run in which an atom crosses its whole strip in one
-    # step; refuse runs in which a 5-sigma atom of the hot reservoir would
-    t_hot = hot_temperature(p)
-    require(5.0 * math.sqrt(t_hot) * p["dt"] < p["N"],
-             f"T_hot = {t_hot:.3g} with dt = {p['dt']}: a thermal atom (5 sigma) would move "
-             f"{5.0 * math.sqrt(t_hot) * p['dt']:.3g} per step, more than the strip length "
-             f"N = {p['N']}; choose a smaller dt")
-    if p["thermostat"] == "N":
-        tau = p["tau_scale"] / math.sqrt(p["N"] * p["M"] * t_hot)
-        require(tau >= MIN_TAU_STEPS * p["dt"],
-                 f"Nose-Hoover tau of the hot reservoir = tau_scale / sqrt(K_eq) = {tau:.3g} "
-                 f"is {tau / p['dt']:.2g} timesteps: below {MIN_TAU_STEPS} steps the "
-                 "thermostat is unstable; raise tau_scale or lower dt")
-    memory = estimated_memory(p)
-    require(memory <= MAX_MEMORY_BYTES,
-             f"4(N x M) = 4({p['N']} x {p['M']}) with h = {p['h']} would need about "
-             f"{memory / 2**30:.3g} GiB ({4 * p['N'] * p['M']:.3g} atoms and "
-             f"{ghost_atoms(p, neighbour_skin(p)):.3g} ghost atoms within h + skin of the "
-             f"box, about {neighbours_per_atom(p['h'], neighbour_skin(p)):.3g} neighbours "
-             "each); the limit is "
-             f"{MAX_MEMORY_BYTES / 2**30:g} GiB")
-
-
-def require_step_intervals(p):
+def require_step_intervals(p, sample):
     """Check block, sample, restart_every, equil and run against dt and LAMMPS's int limits.
 
-    Shared by the decks' validators; p needs dt, block, sample, restart_every, equil, run.
+    Shared by the decks' validators; p has dt, block, restart_every, equil, run;
+    sample: steps between samples.
     """
-    blocksteps = p["block"] / p["dt"]
-    require(p["block"] > 0 and abs(blocksteps - round(blocksteps)) < 1e-6 * blocksteps,
-            f"block ({p['block']}) must be a positive whole number of timesteps dt = {p['dt']}")
+    blocksteps = p.block / p.dt
+    require(p.block > 0 and abs(blocksteps - round(blocksteps)) < 1e-6 * blocksteps,
+            f"block ({p.block}) must be a positive whole number of timesteps dt = {p.dt}")
     require(round(blocksteps) <= MAX_INT,
             f"block / dt = {blocksteps:.3g} steps is more than LAMMPS's largest step "
             f"interval {MAX_INT}")
-    require(round(blocksteps) % p["sample"] == 0,
-            f"sample ({p['sample']}) must divide the {round(blocksteps)} steps of a block")
-    require(p["restart_every"] >= p["block"],
-            f"restart_every ({p['restart_every']}) must be at least one block ({p['block']})")
-    require((p["equil"] + p["run"]) / p["dt"] < MAX_STEPS, "equil + run is too many steps")
-    require(round(p["restart_every"] / p["block"]) * round(blocksteps) <= MAX_INT,
-            f"restart_every / dt = {p['restart_every'] / p['dt']:.3g} steps is more than "
+    require(round(blocksteps) % sample == 0,
+            f"sample ({sample}) must divide the {round(blocksteps)} steps of a block")
+    require(p.restart_every >= p.block,
+            f"restart_every ({p.restart_every}) must be at least one block ({p.block})")
+    require((p.equil + p.run) / p.dt < MAX_STEPS, "equil + run is too many steps")
+    require(round(p.restart_every / p.block) * round(blocksteps) <= MAX_INT,
+            f"restart_every / dt = {p.restart_every / p.dt:.3g} steps is more than "
             f"LAMMPS's largest step interval {MAX_INT}")
 
 
@@ -227,12 +142,12 @@ def sample_steps(p):
     p's sample, or for sample = auto the largest divisor of the block's steps
     that spans at most SAMPLE_TIME time units (at least 1 step).
     """
-    if p["sample"] != "auto":
-        return int(p["sample"])
-    blocksteps = round(p["block"] / p["dt"])
+    if p.sample != "auto":
+        return int(p.sample)
+    blocksteps = round(p.block / p.dt)
     if not 1 <= blocksteps <= MAX_INT:
         return 1  # require_step_intervals refuses such a block
-    limit = max(1, int(SAMPLE_TIME / p["dt"] + 1e-9))
+    limit = max(1, int(SAMPLE_TIME / p.dt + 1e-9))
     divisors = set()
     for d in range(1, math.isqrt(blocksteps) + 1):
         if blocksteps % d == 0:
@@ -242,17 +157,17 @@ def sample_steps(p):
 
 def hot_temperature(p):
     """T_hot = 2 T ratio / (1 + ratio): the reservoirs' mean is T."""
-    return 2.0 * p["T"] * p["ratio"] / (1.0 + p["ratio"])
+    return 2.0 * p.T * p.ratio / (1.0 + p.ratio)
 
 
 def neighbour_skin(p):
     """Neighbour skin, length units: p's skin, or for skin = auto the distance that the
     fastest atom of the hot reservoir covers in 2 SKIN_LIFE_STEPS steps (one list then
     serves about SKIN_LIFE_STEPS steps), within [MIN_SKIN, h]."""
-    if p["skin"] != "auto":
-        return float(p["skin"])
-    skin = 2.0 * SKIN_LIFE_STEPS * FAST_SPEED * math.sqrt(hot_temperature(p)) * p["dt"]
-    return round(min(max(skin, MIN_SKIN), p["h"]), 2)
+    if p.skin != "auto":
+        return float(p.skin)
+    skin = 2.0 * SKIN_LIFE_STEPS * FAST_SPEED * math.sqrt(hot_temperature(p)) * p.dt
+    return round(min(max(skin, MIN_SKIN), p.h), 2)
 
 
 def fit_bins(N, binwidth, exclude):
@@ -268,93 +183,262 @@ def neighbours_per_atom(h, skin=SKIN):
 
 def ghost_atoms(p, skin=SKIN):
     """Ghost atoms of one rank owning the whole 4N x M box: all images within h + skin."""
-    c = p["h"] + skin
-    lx, ly = 4.0 * p["N"], float(p["M"])
+    c = p.h + skin
+    lx, ly = 4.0 * p.N, float(p.M)
     return (lx + 2 * c) * (ly + 2 * c) - lx * ly
 
 
 def estimated_memory(p):
     """Rough memory of a run in bytes: atoms, ghost atoms and the half neighbour list."""
-    atoms = 4.0 * p["N"] * p["M"]
+    atoms = 4.0 * p.N * p.M
     skin = neighbour_skin(p)
-    return (atoms * (BYTES_PER_ATOM + BYTES_PER_NEIGHBOUR * neighbours_per_atom(p["h"], skin))
+    return (atoms * (BYTES_PER_ATOM + BYTES_PER_NEIGHBOUR * neighbours_per_atom(p.h, skin))
             + BYTES_PER_GHOST * ghost_atoms(p, skin))
 
 
-def derived(p):
-    """Step counts and reservoir settings that follow from the parameters.
+class MetaRecord:
+    """A dataclass that meta.json records: as_dict() gives its fields by name."""
 
-    Returns a dict: blocksteps, sample (steps between samples), nrepeat
-    (samples per block), skin (neighbour skin), nsteps (total
-    steps, a whole number of blocks), restartsteps (a whole number of blocks),
-    T_cold, T_hot, tau_cold, tau_hot (Nose-Hoover, K_eq tau^2 = tau_scale^2
-    with K_eq = n k T of an N*M-particle reservoir in 2d), exclude (the
-    fitted-out band next to each wall, auto = h).
+    def as_dict(self):
+        """name -> value, for meta.json."""
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class DeckParameters(MetaRecord):
+    """What the decks' parameter types share: their fields are the deck's variables.
+
+    An instance is validated when it is made (ParameterError names the first
+    parameter out of range); parse() reads the deck's lk_params text.
     """
-    blocksteps = int(round(p["block"] / p["dt"]))
-    sample = sample_steps(p)
-    nblocks = math.ceil((p["equil"] + p["run"]) / p["block"] - 1e-9)
-    restart_blocks = max(1, int(round(p["restart_every"] / p["block"])))
-    t_cold = 2.0 * p["T"] / (1.0 + p["ratio"])
-    t_hot = p["ratio"] * t_cold
-    n_reservoir = p["N"] * p["M"]
-    return {
-        "blocksteps": blocksteps,
-        "sample": sample,
-        "nrepeat": blocksteps // sample,
-        "skin": neighbour_skin(p),
-        "nsteps": nblocks * blocksteps,
-        "restartsteps": restart_blocks * blocksteps,
-        "T_cold": t_cold,
-        "T_hot": t_hot,
-        "tau_cold": p["tau_scale"] / math.sqrt(n_reservoir * t_cold),
-        "tau_hot": p["tau_scale"] / math.sqrt(n_reservoir * t_hot),
-        "exclude": p["h"] if p["exclude"] == "auto" else float(p["exclude"]),
-    }
+
+    RESUMABLE_CHANGES: ClassVar[tuple[str, ...]] = ()
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self):
+        """Raise ParameterError naming the first parameter that is out of range."""
+        raise NotImplementedError
+
+    @classmethod
+    def names(cls):
+        """The parameters' names, in the order of the deck."""
+        return tuple(f.name for f in dataclasses.fields(cls))
+
+    @classmethod
+    def defaults(cls):
+        """name -> default value, as in the deck's `index` lines (out: None, the deck names it)."""
+        return {f.name: f.default for f in dataclasses.fields(cls)}
+
+    @classmethod
+    def kinds(cls):
+        """name -> int, float or str: how parse() converts each parameter's text."""
+        hints = typing.get_type_hints(cls)
+        return {name: next(a for a in typing.get_args(hints[name]) or (hints[name],)
+                           if a is not type(None)) for name in cls.names()}
+
+    @classmethod
+    def parse(cls, text):
+        """Parse 'name=value name=value ...' (the deck's lk_params; every name once)."""
+        return cls(**parse_assignments(text, cls.kinds()))
+
+    @classmethod
+    def from_mapping(cls, values):
+        """The parameters of a dict such as meta.json's 'params', checked as parse() does."""
+        return cls.parse(" ".join(f"{name}={values[name]}" for name in cls.names()))
 
 
-def deck_variables(d):
-    """The lk_* values inputs/kappa.in reads besides ok/resume/restart/start."""
-    return {"nsteps": d["nsteps"], "blocksteps": d["blocksteps"], "sample": d["sample"],
-            "nrepeat": d["nrepeat"], "skin": repr(d["skin"]),
-            "restartsteps": d["restartsteps"], "Tcold": repr(d["T_cold"]),
-            "Thot": repr(d["T_hot"]), "tau_cold": repr(d["tau_cold"]),
-            "tau_hot": repr(d["tau_hot"])}
+@dataclass(frozen=True)
+class KappaDerived(MetaRecord):
+    """Values that follow from KappaParams (KappaParams.derived).
 
-
-def warnings(p):
-    """Settings that run but make kappa doubtful, as messages (docs/stability.md).
-
-    The deck prints them when a segment starts and kappa.json lists them.
+    blocksteps: steps per block; sample: steps between samples; nrepeat:
+    samples per block; skin: neighbour skin (length); nsteps: total steps, a
+    whole number of blocks; restartsteps: steps between restart files, whole
+    blocks; T_cold, T_hot: reservoir temperatures (mean T, ratio T_hot/T_cold);
+    tau_cold, tau_hot: Nose-Hoover times, K_eq tau^2 = tau_scale^2 with K_eq =
+    n k T of an N*M-particle reservoir in 2d; exclude: the band fitted out next
+    to each wall (length; auto = h).
     """
-    found = []
-    blocks = math.ceil((p["equil"] + p["run"]) / p["block"] - 1e-9)
-    production = blocks - math.ceil(p["equil"] / p["block"] - 1e-9)
-    if production < MIN_PRODUCTION_BLOCKS:
-        found.append(f"run = {p['run']:g} gives {production} production block(s) of "
-                     f"{p['block']:g}: kappa needs at least {MIN_PRODUCTION_BLOCKS} "
-                     f"(run >= {MIN_PRODUCTION_BLOCKS * p['block']:g}); no kappa at the end")
-    if p["N"] < 2 * p["h"]:
-        found.append(f"strip length N = {p['N']} is shorter than 2h = {2 * p['h']:g}: "
-                     "particles in the middle of a strip interact across both its walls, the "
-                     "profile inside a strip is not linear and kappa is not the fluid's bulk "
-                     "conductivity")
-    if p["M"] < 2 * p["h"]:
-        found.append(f"strip height M = {p['M']} is less than 2h = {2 * p['h']:g}: every "
-                     "particle interacts with its own periodic images in y")
-    t_hot = hot_temperature(p)
-    step_fraction = p["dt"] * math.sqrt(t_hot) / p["h"]
-    if step_fraction > MAX_STEP_FRACTION:
-        found.append(f"dt sqrt(T_hot) / h = {step_fraction:.3g} is above {MAX_STEP_FRACTION}: "
-                     "the energy drift of the integration may bias kappa (kappa.json reports "
-                     "the measured drift); a smaller dt is safer")
-    if p["thermostat"] == "N":
-        tau = p["tau_scale"] / math.sqrt(p["N"] * p["M"] * t_hot)
-        if tau < WARN_TAU_STEPS * p["dt"]:
-            found.append(f"Nose-Hoover tau of the hot reservoir = {tau:.3g} is only "
-                         f"{tau / p['dt']:.2g} timesteps: the thermostat's oscillation is "
-                         "poorly resolved; a larger tau_scale or a smaller dt is safer")
-    if p["ratio"] == 1:
-        found.append("ratio = 1: both reservoirs at the same temperature, no gradient; "
-                     "kappa is 0/0 (an equilibrium run)")
-    return found
+
+    blocksteps: int
+    sample: int
+    nrepeat: int
+    skin: float
+    nsteps: int
+    restartsteps: int
+    T_cold: float
+    T_hot: float
+    tau_cold: float
+    tau_hot: float
+    exclude: float
+
+    def deck_variables(self):
+        """The lk_* values inputs/kappa.in reads besides ok/resume/restart/start."""
+        return {"nsteps": self.nsteps, "blocksteps": self.blocksteps, "sample": self.sample,
+                "nrepeat": self.nrepeat, "skin": repr(self.skin),
+                "restartsteps": self.restartsteps, "Tcold": repr(self.T_cold),
+                "Thot": repr(self.T_hot), "tau_cold": repr(self.tau_cold),
+                "tau_hot": repr(self.tau_hot)}
+
+
+@dataclass(frozen=True)
+class KappaParams(DeckParameters):
+    """The variables of inputs/kappa.in (reduced units: m = k = 1, density 1).
+
+    N, M: strip length along x and height along y, lattice spacings;
+    thermostat: G (Gaussian, fix temp/rescale) or N (Nose-Hoover, fix nvt);
+    T: mean temperature (T_hot + T_cold) / 2; ratio: T_hot / T_cold; h: range
+    of Lucy's kernel; dt: timestep; equil, run: equilibration (discarded) and
+    production, time units; seed: velocity seed; block: averaging block, time
+    units; sample: steps between samples inside a block ('auto': one per
+    SAMPLE_TIME); binwidth: profile bin width; exclude: band fitted out next to
+    each wall ('auto' = h); tau_scale: Nose-Hoover K_eq tau^2 = tau_scale^2;
+    skin: neighbour skin ('auto': a list lasts ~SKIN_LIFE_STEPS steps);
+    restart_every: time units between restart files; dump_every: steps between
+    trajectory frames (0: none); out: output folder.
+    """
+
+    # parameters that may change when a run is resumed: they do not alter the trajectory
+    RESUMABLE_CHANGES: ClassVar[tuple[str, ...]] = ("run", "dump_every")
+
+    N: int = 18
+    M: int = 18
+    thermostat: str = "G"
+    T: float = 0.07
+    ratio: float = 3.0
+    h: float = 3.0
+    dt: float = 0.01
+    equil: float = 200.0
+    run: float = 1000.0
+    seed: int = 2024
+    block: float = 10.0
+    sample: str = "auto"
+    binwidth: float = 0.5
+    exclude: str = "auto"
+    tau_scale: float = 1.0
+    skin: str = "auto"
+    restart_every: float = 100.0
+    dump_every: int = 0
+    out: Optional[str] = None
+
+    def validate(self):
+        """Raise ParameterError naming the first parameter that is out of range."""
+        require(self.N >= 1, f"N (strip length) must be >= 1, got {self.N}")
+        require(self.M >= 1, f"M (strip height) must be >= 1, got {self.M}")
+        require(self.N * self.M >= 2,
+                 f"N x M = {self.N} x {self.M} puts one particle in each strip: velocity create "
+                 "removes a strip's momentum, which leaves a single particle at rest and the "
+                 "reservoir without a temperature; use N M >= 2")
+        require(self.thermostat in THERMOSTATS,
+                 f"thermostat must be G (Gaussian) or N (Nose-Hoover), got '{self.thermostat}'")
+        require(self.T > 0, f"T (mean temperature) must be > 0, got {self.T}")
+        require(self.ratio > 0, f"ratio (T_hot/T_cold) must be > 0, got {self.ratio}")
+        require(self.h > 0, f"h (kernel range) must be > 0, got {self.h}")
+        require(self.dt > 0, f"dt must be > 0, got {self.dt}")
+        require(self.equil >= 0, f"equil must be >= 0, got {self.equil}")
+        require(self.run > 0, f"run must be > 0, got {self.run}")
+        require(1 <= self.seed < 2**31, f"seed must be an integer in [1, 2^31), got {self.seed}")
+        require(self.tau_scale > 0, f"tau_scale must be > 0, got {self.tau_scale}")
+        require(self.dump_every >= 0, f"dump_every must be >= 0, got {self.dump_every}")
+        if self.sample != "auto":
+            sample = _convert("sample", self.sample, int)
+            require(sample >= 1, f"sample must be >= 1 step, got {sample}")
+        if self.skin != "auto":
+            skin = _convert("skin", self.skin, float)
+            require(skin > 0, f"skin must be 'auto' or > 0, got {self.skin}")
+        require(0 < self.binwidth <= 1, f"binwidth must be in (0, 1], got {self.binwidth}")
+        bins_per_strip = self.N / self.binwidth
+        require(abs(bins_per_strip - round(bins_per_strip)) < 1e-9,
+                 f"binwidth {self.binwidth} must divide the strip length N = {self.N}")
+        if self.exclude != "auto":
+            exclude = _convert("exclude", self.exclude, float)
+            require(exclude >= 0, f"exclude must be 'auto' or >= 0, got {self.exclude}")
+            left = fit_bins(self.N, self.binwidth, exclude)
+            require(left >= 2,
+                     f"exclude {self.exclude} leaves {max(left, 0)} bin(s) of width "
+                     f"{self.binwidth} in a strip of length N = {self.N}; the straight-line fit "
+                     "needs at least 2")
+        require(bool(self.out), "out (output folder) must not be empty")
+        require_step_intervals(self, sample_steps(self))
+        require(self.dump_every <= MAX_INT,
+                 f"dump_every must be at most {MAX_INT} steps, got {self.dump_every}")
+        require(not any(c.isspace() for c in self.out),
+                 f"out (output folder) must not contain whitespace, got '{self.out}'")
+        # fix reflect/internal stops a run in which an atom crosses its whole strip in one
+        # step; refuse runs in which a 5-sigma atom of the hot reservoir would
+        t_hot = hot_temperature(self)
+        require(5.0 * math.sqrt(t_hot) * self.dt < self.N,
+                 f"T_hot = {t_hot:.3g} with dt = {self.dt}: a thermal atom (5 sigma) would move "
+                 f"{5.0 * math.sqrt(t_hot) * self.dt:.3g} per step, more than the strip length "
+                 f"N = {self.N}; choose a smaller dt")
+        if self.thermostat == "N":
+            tau = self.tau_scale / math.sqrt(self.N * self.M * t_hot)
+            require(tau >= MIN_TAU_STEPS * self.dt,
+                     f"Nose-Hoover tau of the hot reservoir = tau_scale / sqrt(K_eq) = {tau:.3g} "
+                     f"is {tau / self.dt:.2g} timesteps: below {MIN_TAU_STEPS} steps the "
+                     "thermostat is unstable; raise tau_scale or lower dt")
+        memory = estimated_memory(self)
+        require(memory <= MAX_MEMORY_BYTES,
+                 f"4(N x M) = 4({self.N} x {self.M}) with h = {self.h} would need about "
+                 f"{memory / 2**30:.3g} GiB ({4 * self.N * self.M:.3g} atoms and "
+                 f"{ghost_atoms(self, neighbour_skin(self)):.3g} ghost atoms within h + skin of the "
+                 f"box, about {neighbours_per_atom(self.h, neighbour_skin(self)):.3g} neighbours "
+                 "each); the limit is "
+                 f"{MAX_MEMORY_BYTES / 2**30:g} GiB")
+
+    def warnings(self):
+        """Settings that run but make kappa doubtful, as messages (docs/stability.md).
+
+        The deck prints them when a segment starts and kappa.json lists them.
+        """
+        found = []
+        blocks = math.ceil((self.equil + self.run) / self.block - 1e-9)
+        production = blocks - math.ceil(self.equil / self.block - 1e-9)
+        if production < MIN_PRODUCTION_BLOCKS:
+            found.append(f"run = {self.run:g} gives {production} production block(s) of "
+                         f"{self.block:g}: kappa needs at least {MIN_PRODUCTION_BLOCKS} "
+                         f"(run >= {MIN_PRODUCTION_BLOCKS * self.block:g}); no kappa at the end")
+        if self.N < 2 * self.h:
+            found.append(f"strip length N = {self.N} is shorter than 2h = {2 * self.h:g}: "
+                         "particles in the middle of a strip interact across both its walls, the "
+                         "profile inside a strip is not linear and kappa is not the fluid's bulk "
+                         "conductivity")
+        if self.M < 2 * self.h:
+            found.append(f"strip height M = {self.M} is less than 2h = {2 * self.h:g}: every "
+                         "particle interacts with its own periodic images in y")
+        t_hot = hot_temperature(self)
+        step_fraction = self.dt * math.sqrt(t_hot) / self.h
+        if step_fraction > MAX_STEP_FRACTION:
+            found.append(f"dt sqrt(T_hot) / h = {step_fraction:.3g} is above {MAX_STEP_FRACTION}: "
+                         "the energy drift of the integration may bias kappa (kappa.json reports "
+                         "the measured drift); a smaller dt is safer")
+        if self.thermostat == "N":
+            tau = self.tau_scale / math.sqrt(self.N * self.M * t_hot)
+            if tau < WARN_TAU_STEPS * self.dt:
+                found.append(f"Nose-Hoover tau of the hot reservoir = {tau:.3g} is only "
+                             f"{tau / self.dt:.2g} timesteps: the thermostat's oscillation is "
+                             "poorly resolved; a larger tau_scale or a smaller dt is safer")
+        if self.ratio == 1:
+            found.append("ratio = 1: both reservoirs at the same temperature, no gradient; "
+                         "kappa is 0/0 (an equilibrium run)")
+        return found
+
+    @cached_property
+    def derived(self):
+        """The KappaDerived of these parameters."""
+        blocksteps = int(round(self.block / self.dt))
+        sample = sample_steps(self)
+        nblocks = math.ceil((self.equil + self.run) / self.block - 1e-9)
+        restart_blocks = max(1, int(round(self.restart_every / self.block)))
+        t_cold = 2.0 * self.T / (1.0 + self.ratio)
+        t_hot = self.ratio * t_cold
+        n_reservoir = self.N * self.M
+        return KappaDerived(
+            blocksteps=blocksteps, sample=sample, nrepeat=blocksteps // sample,
+            skin=neighbour_skin(self), nsteps=nblocks * blocksteps,
+            restartsteps=restart_blocks * blocksteps, T_cold=t_cold, T_hot=t_hot,
+            tau_cold=self.tau_scale / math.sqrt(n_reservoir * t_cold),
+            tau_hot=self.tau_scale / math.sqrt(n_reservoir * t_hot),
+            exclude=self.h if self.exclude == "auto" else float(self.exclude))

@@ -31,6 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .params import ParameterError
+
 META = "meta.json"
 LOCK = "lock"
 # deck kind -> the result file its final analysis writes
@@ -96,7 +98,7 @@ def write_meta(folder, meta):
 def read_params(folder, spec, kind="kappa"):
     """(params, meta) of an output folder: meta.json, its params validated by spec.parse.
 
-    spec: the deck's parameter module (params or fluid_params); kind: the deck
+    spec: the deck's parameter type (KappaParams or FluidParams); kind: the deck
     ("kappa" or "fluid") whose folder it must be (meta.json's 'deck'; folders of
     inputs/kappa.in from before inputs/fluid.in existed have none).  A missing, damaged
     or foreign meta.json, or parameters the deck would refuse, raise RecordError
@@ -114,12 +116,12 @@ def read_params(folder, spec, kind="kappa"):
     if meta.get("deck", "kappa") != kind:
         raise RecordError(f"{folder}: not an output folder of {deck_name} (meta.json has no "
                           f"deck = {kind})")
-    missing = [name for name in spec.DEFAULTS if name not in meta["params"]]
+    missing = [name for name in spec.names() if name not in meta["params"]]
     if missing:
         raise RecordError(f"{path}: params lack {', '.join(missing)}")
     try:
-        params = spec.parse(" ".join(f"{name}={meta['params'][name]}" for name in spec.DEFAULTS))
-    except spec.ParameterError as error:
+        params = spec.from_mapping(meta["params"])
+    except ParameterError as error:
         raise RecordError(f"{path}: {error}") from None
     return params, meta
 

@@ -36,8 +36,9 @@ from functools import partial
 from pathlib import Path
 
 from . import deck as deck_side
-from . import fluid_params
 from . import params as deck_params
+from .fluid_params import FluidParams
+from .params import KappaParams
 from .plugin import REPO_ROOT
 from .results import RunCost, read_result
 from .runfolder import (DECK_FILES, RESULT_FILES, latest_record_step, parameter_conflicts,
@@ -45,7 +46,7 @@ from .runfolder import (DECK_FILES, RESULT_FILES, latest_record_step, parameter_
 
 INPUTS = REPO_ROOT / "inputs"
 DECK = REPO_ROOT / DECK_FILES["kappa"]
-PARAMETERS = {"kappa": deck_params, "fluid": fluid_params}
+PARAMETERS = {"kappa": KappaParams, "fluid": FluidParams}
 # Open MPI refuses to run as root without these (CI containers run as root)
 MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
 # variables of a running MPI job: a child mpirun that inherits them believes it runs inside
@@ -159,7 +160,7 @@ def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, in
     ERROR line.
     """
     folder = Path(variables["out"])
-    nsteps = PARAMETERS[kind].derived(_parameters(variables, kind))["nsteps"]
+    nsteps = _parameters(variables, kind).derived.nsteps
     version, packages = lammps_of(lmp)
     outside = "PYTHON" not in packages
     stop = threading.Event()
@@ -202,9 +203,9 @@ def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, in
 def _parameters_text(variables, kind="kappa"):
     """The deck's lk_params text for these variables (the deck's defaults elsewhere)."""
     spec = PARAMETERS[kind]
-    p = {name: default for name, (_, default) in spec.DEFAULTS.items()}
-    p.update((name, value) for name, value in variables.items() if name in spec.DEFAULTS)
-    return " ".join(f"{name}={p[name]}" for name in spec.DEFAULTS)
+    p = spec.defaults()
+    p.update((name, value) for name, value in variables.items() if name in p)
+    return " ".join(f"{name}={p[name]}" for name in spec.names())
 
 
 def _parameters(variables, kind="kappa"):
@@ -234,9 +235,9 @@ def is_finished(folder, variables, kind="kappa"):
     spec = PARAMETERS[kind]
     # a finished run of other parameters (e.g. another ratio, which point_folder does not
     # name) is not this point's: the deck then refuses the folder, loudly
-    if parameter_conflicts(meta.get("params", {}), p, spec.RESUMABLE_CHANGES):
+    if parameter_conflicts(meta.get("params", {}), p.as_dict(), spec.RESUMABLE_CHANGES):
         return False
-    return meta["finished_step"] >= spec.derived(p)["nsteps"]
+    return meta["finished_step"] >= p.derived.nsteps
 
 
 def replica_variables(variables, replicas):
@@ -245,7 +246,7 @@ def replica_variables(variables, replicas):
     Replica k runs in <out>/replica<k> with seed + SEED_STRIDE (k - 1), so replica 1
     is the trajectory a single run with these variables would follow.
     """
-    seed = int(variables.get("seed", deck_params.DEFAULTS["seed"][1]))
+    seed = int(variables.get("seed", KappaParams.defaults()["seed"]))
     return [dict(variables, out=str(replica_folder(variables["out"], k)),
                  seed=seed + SEED_STRIDE * (k - 1)) for k in range(1, replicas + 1)]
 
@@ -302,7 +303,7 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=sa
     if not 0 < target < 1:
         raise ValueError(f"target relative error must be in (0, 1), got {target}")
     variables = dict(variables)
-    run = float(variables.get("run", deck_params.DEFAULTS["run"][1]))
+    run = float(variables.get("run", KappaParams.defaults()["run"]))
     started = time.time()
     while True:
         variables["run"] = run
@@ -373,11 +374,11 @@ def point_folder(root, variables):
     T, thermostat, N, M, dt and seed always appear; the others only when they differ from
     the deck's defaults, so that the usual folders keep short names.
     """
-    p = {name: default for name, (_, default) in deck_params.DEFAULTS.items()}
-    p.update(variables)
+    defaults = KappaParams.defaults()
+    p = dict(defaults, **variables)
     name = f"T{p['T']}_{p['thermostat']}_N{p['N']}_M{p['M']}_dt{p['dt']}_seed{p['seed']}"
     for key in NAMED_WHEN_CHANGED:
-        default = deck_params.DEFAULTS[key][1]
+        default = defaults[key]
         if str(p[key]) != str(default) and float(p[key]) != float(default):
             name += f"_{key}{p[key]}"
     return Path(root) / name
