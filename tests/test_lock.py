@@ -127,7 +127,7 @@ def test_a_folder_in_use_refuses_a_second_runner_and_a_plain_lmp(tmp_path):
         (inputs / "deck_python.in").write_text("quit 3\n")
         assert not first.done()
         result = first.result(timeout=300)
-    assert result["production_blocks"] > 0
+    assert result.production_blocks > 0
     meta = runfolder.read_meta(out)
     assert len(meta["segments"]) == 1 and meta["finished_step"] == meta["derived"]["nsteps"]
     assert (out / runfolder.LOCK).read_text() == ""  # released by the finished run

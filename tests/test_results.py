@@ -81,6 +81,15 @@ def test_result_files_of_another_schema_are_refused_by_name(tmp_path):
     assert KappaResult.from_json(data).kappa.value == data["kappa"]
 
 
+def test_entries_a_result_type_does_not_have_are_refused():
+    data = analyse(*synthetic_run(np.random.default_rng(20))).to_json()
+    with pytest.raises(RecordError, match="not a KappaResult: unknown entries kappa_typo"):
+        KappaResult.from_json(dict(data, kappa_typo=1.0))
+    data["strips"]["newt1"].pop("fit_bins")
+    with pytest.raises(RecordError, match="not a StripResult: .*fit_bins"):
+        KappaResult.from_json(data)
+
+
 def test_results_are_frozen():
     result = analyse(*synthetic_run(np.random.default_rng(20)))
     with pytest.raises(dataclasses.FrozenInstanceError):

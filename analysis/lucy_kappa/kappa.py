@@ -148,17 +148,8 @@ def exclusion_band(p, exclude=None):
     return choose_exclude(p.N, p.h, p.binwidth, band, automatic)
 
 
-def production_series(flux, energy, profile, p, band):
-    """Per-block series of one run's production blocks, and its whole-run checks.
-
-    Returns a dict: the combined gradient G, flux J, reservoir heat q (and its
-    hot/cold halves q_hot, q_cold), flux parts (kinetic, convective), per
-    strip its gradient g, flux j and wall temperature jumps, the reservoir
-    temperatures, and the checks that need the whole run (conserved energy,
-    wall collision rates, strip temperatures).  All per unit area or wall
-    length as in the module docstring.
-    """
-    N, M, dt, block = p.N, p.M, p.dt, p.block
+def aligned_steps(flux, energy, profile):
+    """The blocks' end steps, which the flux, energy and profile records must share."""
     if not (np.array_equal(flux["step"], energy["step"])
             and np.array_equal(flux["step"], profile.steps)):
         spans = ", ".join(f"{name} {len(s)} blocks to step {s[-1] if len(s) else '-'}"
@@ -166,27 +157,41 @@ def production_series(flux, energy, profile, p, band):
                                           ("profile", profile.steps)))
         raise records.RecordError(f"flux, energy and profile records cover different blocks "
                                   f"({spans})")
-    steps = flux["step"]
-    t_end = steps * dt
-    production = t_end - block >= p.equil - 1e-9 * block
-    nprod = int(production.sum())
-    if nprod < 2 * 4:
-        raise records.RecordError(
-            f"only {nprod} production blocks after equil = {p.equil}: need at least 8")
+    return flux["step"]
 
-    # reservoir heat per block from the thermostats' cumulative energy (energy removed)
+
+def production_blocks(steps, p):
+    """Mask of the blocks after the equilibration stretch; at least 8 of them."""
+    production = steps * p.dt - p.block >= p.equil - 1e-9 * p.block
+    if production.sum() < 2 * 4:
+        raise records.RecordError(f"only {int(production.sum())} production blocks after "
+                                  f"equil = {p.equil}: need at least 8")
+    return production
+
+
+def reservoir_heat(energy, steps, p, production):
+    """Heat per unit time and wall length into the hot reservoir and out of the cold one.
+
+    From the thermostats' cumulative energy (the energy they removed), per
+    production block: returns (q_hot, q_cold).
+    """
     start_step = steps[0] - p.derived.blocksteps
     previous = {k: np.concatenate([[0.0 if start_step == 0 else np.nan], energy[k][:-1]])
                 for k in ("E_tstat_cold", "E_tstat_hot")}
-    q_hot = -(energy["E_tstat_hot"] - previous["E_tstat_hot"]) / block / (2.0 * M)
-    q_cold = (energy["E_tstat_cold"] - previous["E_tstat_cold"]) / block / (2.0 * M)
+    q_hot = -(energy["E_tstat_hot"] - previous["E_tstat_hot"]) / p.block / (2.0 * p.M)
+    q_cold = (energy["E_tstat_cold"] - previous["E_tstat_cold"]) / p.block / (2.0 * p.M)
     if np.isnan(q_hot[production]).any():
         raise records.RecordError("the first production block has no energy record before it")
+    return q_hot[production], q_cold[production]
 
-    bounds = strip_bounds(N)
+
+def strip_series(flux, profile, p, band, production, reservoir_T):
+    """Per Newtonian strip: its fitted gradient g, flux j and wall jumps per production block.
+
+    Also its orientation (+1 for newt1, -1 for newt2), walls, fit_bins and fit_range.
+    """
+    bounds = strip_bounds(p.N)
     temperature = profile.temperature[production]
-    reservoir_T = {"cold": flux["T_cold"][production], "hot": flux["T_hot"][production]}
-    area = N * M
     strips = {}
     for strip, orientation, (left, right) in (("newt1", 1.0, ("cold", "hot")),
                                               ("newt2", -1.0, ("hot", "cold"))):
@@ -197,29 +202,50 @@ def production_series(flux, energy, profile, p, band):
                                       f"{band} next to each wall")
         g, c = line_fits(profile.x, temperature, mask)
         strips[strip] = {"orientation": orientation, "walls": (left, right), "g": g,
-                         "j": flux[f"J_{strip}"][production] / area,
+                         "j": flux[f"J_{strip}"][production] / (p.N * p.M),
                          "jump_lo": g * lo + c - reservoir_T[left],
                          "jump_hi": g * hi + c - reservoir_T[right],
                          "fit_bins": int(mask.sum()), "fit_range": [lo + band, hi - band]}
+    return strips
 
+
+def energy_conservation(energy, p, production, heat_current):
+    """The ConservedEnergy of one run (conserved_energy), against its heat current."""
+    _, h_values, drift = conserved_energy(energy, p.dt, production)
+    return ConservedEnergy(
+        drift_rate=drift,
+        drift_fraction_of_heat_current=(drift / heat_current if heat_current != 0
+                                        else float("inf")),
+        change_per_atom_kT=float(h_values[-1] - h_values[0]) / (4 * p.N * p.M * p.T),
+        heat_current=heat_current)
+
+
+def production_series(flux, energy, profile, p, band):
+    """Per-block series of one run's production blocks, and its whole-run checks.
+
+    Returns a dict: the combined gradient G, flux J, reservoir heat q (and its
+    hot/cold halves q_hot, q_cold), flux parts (kinetic, convective), per
+    strip its gradient g, flux j and wall temperature jumps (strip_series),
+    the reservoir temperatures, and the checks that need the whole run
+    (conserved energy, wall collision rates, strip temperatures).  All per
+    unit area or wall length as in the module docstring.
+    """
+    steps = aligned_steps(flux, energy, profile)
+    production = production_blocks(steps, p)
+    q_hot, q_cold = reservoir_heat(energy, steps, p, production)
+    reservoir_T = {"cold": flux["T_cold"][production], "hot": flux["T_hot"][production]}
+    strips = strip_series(flux, profile, p, band, production, reservoir_T)
     series = {"G": 0.5 * (strips["newt1"]["g"] - strips["newt2"]["g"]),
               "J": 0.5 * (-strips["newt1"]["j"] + strips["newt2"]["j"]),
-              "q": 0.5 * (q_hot + q_cold)[production],
-              "q_hot": q_hot[production], "q_cold": q_cold[production]}
+              "q": 0.5 * (q_hot + q_cold), "q_hot": q_hot, "q_cold": q_cold}
     for part, column in (("kinetic", "Jkin"), ("convective", "Jconv")):
-        series[part] = 0.5 * (-flux[f"{column}_newt1"] + flux[f"{column}_newt2"])[production] / area
-
-    atoms = 4 * N * M
-    heat_current = 2.0 * M * float(np.mean(series["q"]))  # per unit time through each reservoir
-    _, h_values, drift = conserved_energy(energy, dt, production)
+        series[part] = (0.5 * (-flux[f"{column}_newt1"] + flux[f"{column}_newt2"])[production]
+                        / (p.N * p.M))
+    heat_current = 2.0 * p.M * float(np.mean(series["q"]))  # per unit time through each reservoir
     return {
-        "p": p, "nprod": nprod, "series": series, "strips": strips, "reservoir_T": reservoir_T,
-        "conserved_energy": ConservedEnergy(
-            drift_rate=drift,
-            drift_fraction_of_heat_current=(drift / heat_current if heat_current != 0
-                                            else float("inf")),
-            change_per_atom_kT=float(h_values[-1] - h_values[0]) / (atoms * p.T),
-            heat_current=heat_current),
+        "p": p, "nprod": int(production.sum()), "series": series, "strips": strips,
+        "reservoir_T": reservoir_T,
+        "conserved_energy": energy_conservation(energy, p, production, heat_current),
         "wall_rates": wall_collision_rates(flux, energy, p, production),
         "newtonian_T": {s: float(np.mean(flux[f"T_{s}"][production])) for s in STRIPS},
     }

@@ -81,9 +81,9 @@ def _decode(hint, data):
     if isinstance(data, dict) and set(data) == {"value", "error"} and data["value"] is None:
         return None  # an undefined Estimate
     kinds = _alternatives(hint)
-    for kind in kinds:
-        if dataclasses.is_dataclass(kind) and _has_fields(kind, data):
-            return _decode_fields(kind, data)
+    classes = [kind for kind in kinds if dataclasses.is_dataclass(kind)]
+    if classes:  # the first whose fields are all there, else the first (which says what lacks)
+        return _decode_fields(([k for k in classes if _has_fields(k, data)] or classes)[0], data)
     kind = kinds[0]
     origin = typing.get_origin(kind)
     if origin is tuple:
@@ -112,15 +112,23 @@ def _flat_part(kind, name, data):
 
 
 def _decode_fields(kind, data):
+    """An instance of the result type kind from its JSON object; RecordError if it is not one."""
+    if not isinstance(data, dict):
+        raise RecordError(f"not a {kind.__name__}: {data!r} is not an object")
     hints = typing.get_type_hints(kind)
-    values = {}
+    values, used = {}, set()
     for f in dataclasses.fields(kind):
         if f.metadata.get("flat"):
             alternative, part = _flat_part(hints[f.name], f.name, data)
             if part is not None:
                 values[f.name] = _decode_fields(alternative, part)
+                used.update(_flat_key(f.name, attribute) for attribute in part)
         elif f.name in data:
             values[f.name] = _decode(hints[f.name], data[f.name])
+            used.add(f.name)
+    unknown = sorted(set(data) - used)
+    if unknown:
+        raise RecordError(f"not a {kind.__name__}: unknown entries {', '.join(unknown)}")
     try:
         return kind(**values)
     except TypeError as error:
