@@ -36,7 +36,7 @@ def main():
     parser.add_argument("--figure", default=str(REPO / "docs" / "figures" / "error_vs_length.png"))
     args = parser.parse_args()
     flux, energy, profile, p, meta = load_folder(args.folder)
-    block, equil = p["block"], p["equil"]
+    block, equil = p.block, p.equil
     total_blocks = len(flux["step"])
     equil_blocks = int(round(equil / block))
     seconds_per_block = meta["wall_seconds"] / total_blocks
@@ -62,8 +62,8 @@ def main():
     cost = {f"{int(100 * target)}%": {"run": (amplitude / target) ** 2,
                                       "wall_seconds_one_core": (amplitude / target) ** 2 * per_unit + equil * per_unit}
             for target in (0.05, 0.02)}
-    result = {"folder": str(args.folder), "N": p["N"], "M": p["M"], "T": p["T"],
-              "thermostat": p["thermostat"], "dt": p["dt"], "rows": rows,
+    result = {"folder": str(args.folder), "N": p.N, "M": p.M, "T": p.T,
+              "thermostat": p.thermostat, "dt": p.dt, "rows": rows,
               "fitted_exponent": float(slope), "relative_error_at_unit_time": float(amplitude),
               "cost": cost, "wall_seconds_per_time_unit": per_unit,
               "full_run": {"kappa": full["kappa"], "kappa_err": full["kappa_err"],
@@ -90,7 +90,7 @@ def main():
     ax.loglog(runs, amplitude * full["kappa"] / np.sqrt(runs), "k:", label="t^-1/2")
     ax.set_xlabel("production run length (time units)")
     ax.set_ylabel("standard error of kappa")
-    ax.set_title(f"4({p['N']}x{p['M']}) {p['thermostat']}, T = {p['T']:g}, dt = {p['dt']:g}")
+    ax.set_title(f"4({p.N}x{p.M}) {p.thermostat}, T = {p.T:g}, dt = {p.dt:g}")
     ax.legend(fontsize=8)
     fig.tight_layout()
     Path(args.figure).parent.mkdir(parents=True, exist_ok=True)
