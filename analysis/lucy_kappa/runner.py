@@ -186,7 +186,10 @@ def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, in
                 if outside and (result is None or result.returncode != 0 or errors):
                     deck_side.abandon_outside()
                 elif outside:
-                    for message in deck_side.finish_outside()[1]:
+                    _, warnings, failure = deck_side.finish_outside()
+                    if failure:
+                        raise RunError(f"ERROR: {failure}")
+                    for message in warnings:
                         say(f"WARNING: {message}")
     finally:
         stop.set()
@@ -282,6 +285,26 @@ def run_point(variables, ranks=1, replicas=1, label="", log=say, lmp="lmp"):
     return analyse_folder(folder, write=True)
 
 
+GROWTH = 4.0  # run_to_target's largest extension, a multiple of the run so far
+
+# automatic_replicas: measured on 2 cores only (docs/performance.md), so it uses at most these
+AUTO_REPLICAS_MAX = 2
+
+
+def automatic_replicas(target, ranks):
+    """Replicas `lucy-kappa run` uses when not told how many.
+
+    A run to a target error that names no MPI rank count runs one single-rank
+    replica per core, up to AUTO_REPLICAS_MAX: on 2 cores two replicas reached
+    5 % sooner than two ranks or one rank for every strip size measured
+    (docs/performance.md).  Anything else is one run.
+    """
+    cores = len(os.sched_getaffinity(0))
+    if target and ranks is None and cores >= 2:
+        return min(cores, AUTO_REPLICAS_MAX)
+    return 1
+
+
 def point_is_finished(variables, replicas=1):
     """True if the state point's run (or every one of its replicas) is finished."""
     if replicas == 1:
@@ -297,8 +320,8 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=sa
     Starts with variables['run'] time units of production (default of the
     deck if absent) in each replica, then extends every replica in steps of
     at least `chunk` time units, aiming at the length that the error's
-    1/sqrt(t) fall predicts, never beyond max_run.  Returns the final
-    KappaResult with its cost.
+    1/sqrt(t) fall predicts but at most GROWTH times the current length,
+    never beyond max_run.  Returns the final KappaResult with its cost.
     """
     if not 0 < target < 1:
         raise ValueError(f"target relative error must be in (0, 1), got {target}")
@@ -313,7 +336,9 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=sa
             f"(relative {relative:.3f}, target {target})")
         if relative <= target or run >= max_run:
             break
-        predicted = run * (relative / target) ** 2 * 1.1
+        # an early error estimate is itself noisy: grow at most GROWTH-fold per extension,
+        # so that one bad estimate cannot run far past the target
+        predicted = min(run * (relative / target) ** 2 * 1.1, GROWTH * run)
         run = min(max_run, max(run + chunk, chunk * round(predicted / chunk + 0.5)))
     atoms = 4 * result.N * result.M
     steps = round((result.equil + result.run) / result.dt)
@@ -415,7 +440,10 @@ def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=N
     (run_point); jobs: state points at the same time (jobs * ranks * replicas
     should not exceed the cores).  run_scale multiplies each row's run_length; with a
     target relative error, runs are extended up to max_run_scale times it.
-    extra: further deck variables for every point (e.g. dt, equil).
+    extra: further deck variables for every point (e.g. dt, equil).  A point
+    whose run stops with an ERROR line (a refused parameter, a full disk) is
+    logged as failed with that line and the others go on (run_all); rerunning
+    the sweep resumes it.
     """
     rows = read_state_points(points_csv)
     todo = []
