@@ -36,7 +36,7 @@ def main():
     parser.add_argument("--figure", default=str(REPO / "docs" / "figures" / "error_vs_length.png"))
     args = parser.parse_args()
     flux, energy, profile, p, meta = load_folder(args.folder)
-    block, equil = p["block"], p["equil"]
+    block, equil = p.block, p.equil
     total_blocks = len(flux["step"])
     equil_blocks = int(round(equil / block))
     seconds_per_block = meta["wall_seconds"] / total_blocks
@@ -44,7 +44,7 @@ def main():
     t = 250.0
     while t <= (total_blocks - equil_blocks) * block + 1e-9:
         n = equil_blocks + int(round(t / block))
-        r = analyse(*prefix(flux, energy, profile, n), p)
+        r = analyse(*prefix(flux, energy, profile, n), p).to_json()
         rows.append({"run": t, "kappa": r["kappa"], "kappa_err": r["kappa_err"],
                      "kappa_flux_err": r["kappa_flux_err"],
                      "kappa_reservoir_err": r["kappa_reservoir_err"],
@@ -52,7 +52,7 @@ def main():
                      "converged": r["error_converged"],
                      "wall_seconds": seconds_per_block * n})
         t *= 2
-    full = analyse(flux, energy, profile, p)
+    full = analyse(flux, energy, profile, p).to_json()
     # t^-1/2 fit of the converged part, and the cost of 5 % and 2 %
     fit_rows = [r for r in rows if r["run"] >= 1000]
     amplitude = np.exp(np.mean([np.log(r["relative_error"]) + 0.5 * np.log(r["run"]) for r in fit_rows]))
@@ -62,8 +62,8 @@ def main():
     cost = {f"{int(100 * target)}%": {"run": (amplitude / target) ** 2,
                                       "wall_seconds_one_core": (amplitude / target) ** 2 * per_unit + equil * per_unit}
             for target in (0.05, 0.02)}
-    result = {"folder": str(args.folder), "N": p["N"], "M": p["M"], "T": p["T"],
-              "thermostat": p["thermostat"], "dt": p["dt"], "rows": rows,
+    result = {"folder": str(args.folder), "N": p.N, "M": p.M, "T": p.T,
+              "thermostat": p.thermostat, "dt": p.dt, "rows": rows,
               "fitted_exponent": float(slope), "relative_error_at_unit_time": float(amplitude),
               "cost": cost, "wall_seconds_per_time_unit": per_unit,
               "full_run": {"kappa": full["kappa"], "kappa_err": full["kappa_err"],
@@ -90,7 +90,7 @@ def main():
     ax.loglog(runs, amplitude * full["kappa"] / np.sqrt(runs), "k:", label="t^-1/2")
     ax.set_xlabel("production run length (time units)")
     ax.set_ylabel("standard error of kappa")
-    ax.set_title(f"4({p['N']}x{p['M']}) {p['thermostat']}, T = {p['T']:g}, dt = {p['dt']:g}")
+    ax.set_title(f"4({p.N}x{p.M}) {p.thermostat}, T = {p.T:g}, dt = {p.dt:g}")
     ax.legend(fontsize=8)
     fig.tight_layout()
     Path(args.figure).parent.mkdir(parents=True, exist_ok=True)

@@ -4,23 +4,22 @@ No LAMMPS here: the records are made with numpy in the layout the deck writes,
 so that the estimator and its error bars are tested against the truth.
 """
 
+import dataclasses
+
 import numpy as np
 import pytest
 
-from lucy_kappa import params, records, runfolder
+from lucy_kappa import records, runfolder
 from lucy_kappa.kappa import analyse, analyse_replicas
+from lucy_kappa.params import KappaParams
 from lucy_kappa.stats import block_mean, blocking_levels, ratio_of_means
 from synthetic import ar1, write_ave_time
 
 
 def synthetic_run(rng, kappa=1.3, nblocks=240, phi=0.6, N=18, M=18, gradient=0.002):
     """Records of a 4(N x M) run whose every estimator has expectation kappa."""
-    p = params.parse(" ".join(f"{k}={v}" for k, v in {
-        "N": N, "M": M, "thermostat": "G", "T": 0.07, "ratio": 3, "h": 3, "dt": 0.01,
-        "equil": 0, "run": nblocks * 10, "seed": 1, "block": 10, "sample": 10,
-        "binwidth": 0.5, "exclude": "auto", "tau_scale": 1, "skin": "auto", "restart_every": 100,
-        "dump_every": 0, "out": "synthetic"}.items()))
-    p["derived"] = params.derived(p)
+    p = KappaParams(N=N, M=M, dt=0.01, equil=0.0, run=nblocks * 10.0, seed=1, sample="10",
+                    out="synthetic")
     steps = np.arange(1, nblocks + 1) * 1000
     x = np.arange(0.25, 4 * N, 0.5)
     base = np.where(x < N, 0.035, 0.105)
@@ -47,6 +46,11 @@ def synthetic_run(rng, kappa=1.3, nblocks=240, phi=0.6, N=18, M=18, gradient=0.0
     profile = records.Profile(steps=steps, x=x, density=np.ones((nblocks, x.size)),
                               temperature=temperature)
     return flux, energy, profile, p
+
+
+def with_params(run, **changes):
+    """A synthetic run's records with other parameters."""
+    return (*run[:3], dataclasses.replace(run[3], **changes))
 
 
 def test_block_mean_error_is_calibrated_for_ar1():
@@ -86,16 +90,16 @@ def test_analysis_recovers_kappa_with_calibrated_errors():
     truth, replicas = 1.3, 200
     results = [analyse(*synthetic_run(rng, kappa=truth)) for _ in range(replicas)]
     for key in ("kappa", "kappa_flux", "kappa_reservoir"):
-        values = np.array([r[key] for r in results])
-        errors = np.array([r[key + "_err"] for r in results])
+        values = np.array([getattr(r, key).value for r in results])
+        errors = np.array([getattr(r, key).error for r in results])
         coverage = np.mean(np.abs(values - truth) <= errors)
         assert 0.58 <= coverage <= 0.78, (key, coverage)
         assert values.mean() == pytest.approx(truth, abs=3 * values.std() / np.sqrt(replicas))
     one = results[0]
-    assert one["strips"]["newt1"]["fit_bins"] == 24
-    assert one["potential_fraction"]["value"] == pytest.approx(0.3, abs=1e-9)
-    assert one["virial_fraction"]["value"] == pytest.approx(0.1, abs=1e-9)
-    assert one["kinetic_fraction"]["value"] == pytest.approx(0.7, abs=1e-9)
+    assert one.strips["newt1"].fit_bins == 24
+    assert one.potential_fraction.value == pytest.approx(0.3, abs=1e-9)
+    assert one.virial_fraction.value == pytest.approx(0.1, abs=1e-9)
+    assert one.kinetic_fraction.value == pytest.approx(0.7, abs=1e-9)
 
 
 def test_block_mean_of_replicas_is_calibrated_and_never_spans_two():
@@ -129,43 +133,40 @@ def test_replicas_merge_into_one_calibrated_kappa():
     merged, single = [], []
     for _ in range(trials):
         first = synthetic_run(rng, kappa=truth)
-        second = synthetic_run(rng, kappa=truth)
-        second[3].update(seed=2, out="synthetic2")
+        second = with_params(synthetic_run(rng, kappa=truth), seed=2, out="synthetic2")
         merged.append(analyse_replicas([first, second]))
         single.append(analyse(*first))
-    values = np.array([r["kappa"] for r in merged])
-    errors = np.array([r["kappa_err"] for r in merged])
+    values = np.array([r.kappa.value for r in merged])
+    errors = np.array([r.kappa.error for r in merged])
     assert 0.58 <= np.mean(np.abs(values - truth) <= errors) <= 0.78
-    ratio = np.median(errors) / np.median([r["kappa_err"] for r in single])
+    ratio = np.median(errors) / np.median([r.kappa.error for r in single])
     assert ratio == pytest.approx(1 / np.sqrt(2), rel=0.1)
     one = merged[0]
-    assert one["production_blocks"] == 2 * 240
-    assert one["replicas"]["count"] == 2 and one["replicas"]["seeds"] == [1, 2]
-    assert one["replicas"]["kappa"][0]["value"] == pytest.approx(single[0]["kappa"])
-    p_values = np.array([r["replicas"]["p_value"] for r in merged])
+    assert one.production_blocks == 2 * 240
+    assert one.replicas.count == 2 and one.replicas.seeds == (1, 2)
+    assert one.replicas.kappa[0].value == pytest.approx(single[0].kappa.value)
+    p_values = np.array([r.replicas.p_value for r in merged])
     assert 0.4 <= np.mean(p_values > 0.32) <= 0.8  # uniform for agreeing replicas
 
 
 def test_replicas_of_different_state_points_are_refused():
     first = synthetic_run(np.random.default_rng(13))
-    other = synthetic_run(np.random.default_rng(14), M=9)
-    other[3].update(seed=2, out="synthetic2")
+    other = with_params(synthetic_run(np.random.default_rng(14), M=9), seed=2, out="synthetic2")
     with pytest.raises(records.RecordError, match="differ in M"):
         analyse_replicas([first, other])
 
 
 def test_short_strip_narrows_the_excluded_band():
     result = analyse(*synthetic_run(np.random.default_rng(5), N=6, M=6))
-    assert result["exclude_narrowed"]
-    assert result["exclude"] == 2.0
-    assert result["strips"]["newt1"]["fit_bins"] == 4
-    assert result["strips"]["newt1"]["fit_range"] == [8.0, 10.0]
+    assert result.exclude_narrowed
+    assert result.exclude == 2.0
+    assert result.strips["newt1"].fit_bins == 4
+    assert result.strips["newt1"].fit_range == (8.0, 10.0)
 
 
 def test_equilibration_blocks_are_left_out():
-    flux, energy, profile, p = synthetic_run(np.random.default_rng(6))
-    p["equil"] = 400.0
-    assert analyse(flux, energy, profile, p)["production_blocks"] == 240 - 40
+    run = with_params(synthetic_run(np.random.default_rng(6)), equil=400.0)
+    assert analyse(*run).production_blocks == 240 - 40
 
 
 # ---- reading and merging the segment files

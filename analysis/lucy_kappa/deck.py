@@ -1,6 +1,6 @@
 """The Python side of inputs/kappa.in and inputs/fluid.in, called through LAMMPS's python command.
 
-Each deck names its kind ("kappa" or "fluid", see KINDS): the module that parses its
+Each deck names its kind ("kappa" or "fluid", see KINDS): the type of its
 parameters and the module that analyses its output folder.
 
 prepare()     validates the parameters (and the -var names of lmp's command
@@ -38,8 +38,9 @@ import time
 from functools import partial
 from pathlib import Path
 
-from . import fluid_params
 from . import params as deck_params
+from .fluid_params import FluidParams
+from .params import KappaParams
 from .plugin import REPO_ROOT
 from .runfolder import (META, RECORD_KINDS, REPLICA_PREFIX, RESULT_FILES, FolderInUse,
                         acquire_lock, contiguous_reach, find_restart, os_error_text,
@@ -47,8 +48,8 @@ from .runfolder import (META, RECORD_KINDS, REPLICA_PREFIX, RESULT_FILES, Folder
                         release_lock, replica_folders, restart_is_complete, segment_files,
                         write_error, write_meta)
 
-# deck kind -> (parameter module, analysis module name)
-KINDS = {"kappa": (deck_params, "kappa"), "fluid": (fluid_params, "fluid")}
+# deck kind -> (parameter type, analysis module name)
+KINDS = {"kappa": (KappaParams, "kappa"), "fluid": (FluidParams, "fluid")}
 
 KEEP_RESTARTS = 2
 # the verdict files in the output folder, include files that set lk_failed for
@@ -106,7 +107,7 @@ def command_line_variables(argv=None):
     return found
 
 
-def check_command_line(variables, defaults=deck_params.DEFAULTS):
+def check_command_line(variables, names=KappaParams.names()):
     """Refuse -var options LAMMPS would accept silently but the deck would not use.
 
     variables: list of (name, values) from command_line_variables().  LAMMPS
@@ -114,7 +115,7 @@ def check_command_line(variables, defaults=deck_params.DEFAULTS):
     keeps only the first of a repeated -var, and makes -var N 6 9 an index
     variable of which the deck reads the first value.
     """
-    known = tuple(defaults) + FILE_VARIABLES
+    known = tuple(names) + FILE_VARIABLES
     seen = {}
     for name, values in variables:
         if name not in known:
@@ -165,7 +166,7 @@ def prepare(lmp_capsule, params_text, kind="kappa"):
     lmp = _lammps(lmp_capsule)
     rank = lmp.extract_setting("world_rank")
     try:
-        check_command_line(command_line_variables(), KINDS[kind][0].DEFAULTS)
+        check_command_line(command_line_variables(), KINDS[kind][0].names())
         refusal = _prepare(partial(_set, lmp), params_text, kind, rank, lmp.version(),
                            lmp.extract_setting("world_size"))
     except deck_params.ParameterError as error:
@@ -209,7 +210,7 @@ def _prepare(setter, params_text, kind, rank, lammps_version, ranks):
     spec = KINDS[kind][0]
     try:
         p = spec.parse(params_text)
-        folder = Path(p["out"])
+        folder = Path(p.out)
         if folder.exists() and not folder.is_dir():
             raise deck_params.ParameterError(f"out = {folder} exists and is not a folder")
         # every rank tries (the answer must be the same on all of them); exist_ok makes
@@ -243,26 +244,26 @@ def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
     try:
         old = read_meta(folder).get("params")
         if old is not None:
-            conflicts = parameter_conflicts(old, p, spec.RESUMABLE_CHANGES)
+            conflicts = parameter_conflicts(old, p.as_dict(), spec.RESUMABLE_CHANGES)
             if conflicts:
                 raise deck_params.ParameterError(
                     f"output folder {folder} holds a run with different parameters "
-                    f"({', '.join(f'{n}: {old.get(n)} vs {p[n]}' for n in conflicts)}); "
+                    f"({', '.join(f'{n}: {old.get(n)} vs {getattr(p, n)}' for n in conflicts)}); "
                     "choose another -var out")
         restart = find_restart(folder)
     except (deck_params.ParameterError, OSError, ValueError) as error:
         return error
 
-    d = spec.derived(p)
+    d = p.derived
     start = restart[0] if restart else 0
-    if restart and start > d["nsteps"]:
-        return (f"{folder} is already at step {start}, beyond the {d['nsteps']} steps that "
+    if restart and start > d.nsteps:
+        return (f"{folder} is already at step {start}, beyond the {d.nsteps} steps that "
                 "equil + run ask for")
     setter(dict(resume=int(bool(restart)), restart=str(restart[1]) if restart else "none",
-                start=start, **spec.deck_variables(d)))
+                start=start, **d.deck_variables()))
 
     meta = read_meta(folder)
-    meta.update(deck=kind, params=p, derived=d, lammps_version=lammps_version,
+    meta.update(deck=kind, params=p.as_dict(), derived=d.as_dict(), lammps_version=lammps_version,
                 git_commit=git_commit(REPO_ROOT))
     meta.pop("finished_step", None)
     meta.setdefault("segments", []).append({
@@ -273,7 +274,7 @@ def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
         "wall_seconds": 0.0,
     })
     _segment.update(folder=folder, t0=time.time(), meta=meta, kind=kind, rank=rank,
-                    start=start, warnings=spec.warnings(p), failed=None,
+                    start=start, warnings=p.warnings(), failed=None,
                     scanned={kind: (0, start) for kind in RECORD_KINDS})
     if rank == 0:
         try:
@@ -496,5 +497,5 @@ def _finish(step):
         return None, [], f"a write failed: {folder / result_file}"
     finally:
         release_lock(folder)
-    return (analysis.summary_line(result) + f"  [{folder}/{result_file}]", result["warnings"],
-            None)
+    return (analysis.summary_line(result) + f"  [{folder}/{result_file}]",
+            list(result.warnings), None)

@@ -19,7 +19,7 @@ Python side; run_deck then does its work itself before and after lmp
 """
 
 import csv
-import json
+import dataclasses
 import math
 import os
 import re
@@ -36,15 +36,17 @@ from functools import partial
 from pathlib import Path
 
 from . import deck as deck_side
-from . import fluid_params
 from . import params as deck_params
+from .fluid_params import FluidParams
+from .params import KappaParams
 from .plugin import REPO_ROOT
+from .results import RunCost, read_result
 from .runfolder import (DECK_FILES, RESULT_FILES, latest_record_step, parameter_conflicts,
                         read_meta, replica_folder, replica_folders)
 
 INPUTS = REPO_ROOT / "inputs"
 DECK = REPO_ROOT / DECK_FILES["kappa"]
-PARAMETERS = {"kappa": deck_params, "fluid": fluid_params}
+PARAMETERS = {"kappa": KappaParams, "fluid": FluidParams}
 # Open MPI refuses to run as root without these (CI containers run as root)
 MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
 # variables of a running MPI job: a child mpirun that inherits them believes it runs inside
@@ -158,7 +160,7 @@ def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, in
     ERROR line.
     """
     folder = Path(variables["out"])
-    nsteps = PARAMETERS[kind].derived(_parameters(variables, kind))["nsteps"]
+    nsteps = _parameters(variables, kind).derived.nsteps
     version, packages = lammps_of(lmp)
     outside = "PYTHON" not in packages
     stop = threading.Event()
@@ -198,15 +200,15 @@ def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, in
     if not result_file.is_file():
         warnings = [line for line in result.stdout.splitlines() if "WARNING: no result" in line]
         raise RunError(warnings[0] if warnings else f"{folder}: the run wrote no {result_file.name}")
-    return json.loads(result_file.read_text())
+    return read_result(folder, kind)
 
 
 def _parameters_text(variables, kind="kappa"):
     """The deck's lk_params text for these variables (the deck's defaults elsewhere)."""
     spec = PARAMETERS[kind]
-    p = {name: default for name, (_, default) in spec.DEFAULTS.items()}
-    p.update((name, value) for name, value in variables.items() if name in spec.DEFAULTS)
-    return " ".join(f"{name}={p[name]}" for name in spec.DEFAULTS)
+    p = spec.defaults()
+    p.update((name, value) for name, value in variables.items() if name in p)
+    return " ".join(f"{name}={p[name]}" for name in spec.names())
 
 
 def _parameters(variables, kind="kappa"):
@@ -236,9 +238,9 @@ def is_finished(folder, variables, kind="kappa"):
     spec = PARAMETERS[kind]
     # a finished run of other parameters (e.g. another ratio, which point_folder does not
     # name) is not this point's: the deck then refuses the folder, loudly
-    if parameter_conflicts(meta.get("params", {}), p, spec.RESUMABLE_CHANGES):
+    if parameter_conflicts(meta.get("params", {}), p.as_dict(), spec.RESUMABLE_CHANGES):
         return False
-    return meta["finished_step"] >= spec.derived(p)["nsteps"]
+    return meta["finished_step"] >= p.derived.nsteps
 
 
 def replica_variables(variables, replicas):
@@ -247,13 +249,13 @@ def replica_variables(variables, replicas):
     Replica k runs in <out>/replica<k> with seed + SEED_STRIDE (k - 1), so replica 1
     is the trajectory a single run with these variables would follow.
     """
-    seed = int(variables.get("seed", deck_params.DEFAULTS["seed"][1]))
+    seed = int(variables.get("seed", KappaParams.defaults()["seed"]))
     return [dict(variables, out=str(replica_folder(variables["out"], k)),
                  seed=seed + SEED_STRIDE * (k - 1)) for k in range(1, replicas + 1)]
 
 
 def run_point(variables, ranks=1, replicas=1, label="", log=say, lmp="lmp"):
-    """Run one state point; return its kappa.json as a dict.
+    """Run one state point; return its KappaResult.
 
     replicas = 1: one run of `ranks` MPI ranks in variables['out'] (run_deck).
     replicas > 1: that many single-rank replicas side by side (replica_variables),
@@ -319,19 +321,18 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=sa
     deck if absent) in each replica, then extends every replica in steps of
     at least `chunk` time units, aiming at the length that the error's
     1/sqrt(t) fall predicts but at most GROWTH times the current length,
-    never beyond max_run.  Returns the final
-    kappa.json dict with a 'cost' entry.
+    never beyond max_run.  Returns the final KappaResult with its cost.
     """
     if not 0 < target < 1:
         raise ValueError(f"target relative error must be in (0, 1), got {target}")
     variables = dict(variables)
-    run = float(variables.get("run", deck_params.DEFAULTS["run"][1]))
+    run = float(variables.get("run", KappaParams.defaults()["run"]))
     started = time.time()
     while True:
         variables["run"] = run
         result = run_point(variables, ranks, replicas, label=f"run {run:g}", log=log)
-        relative = result["kappa_err"] / abs(result["kappa"]) if result["kappa"] else float("inf")
-        log(f"run {run:g}: kappa = {result['kappa']:.4g} +/- {result['kappa_err']:.2g} "
+        relative = result.kappa.relative_error()
+        log(f"run {run:g}: kappa = {result.kappa.value:.4g} +/- {result.kappa.error:.2g} "
             f"(relative {relative:.3f}, target {target})")
         if relative <= target or run >= max_run:
             break
@@ -339,22 +340,15 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=sa
         # so that one bad estimate cannot run far past the target
         predicted = min(run * (relative / target) ** 2 * 1.1, GROWTH * run)
         run = min(max_run, max(run + chunk, chunk * round(predicted / chunk + 0.5)))
-    atoms = 4 * result["N"] * result["M"]
-    steps = round((result["equil"] + result["run"]) / result["dt"])
-    result["cost"] = {
-        "reached": relative <= target,
-        "relative_error": relative,
-        "target": target,
-        "run": result["run"],
-        "steps": steps,
-        "particle_steps": steps * atoms * replicas,
-        "wall_seconds_this_call": round(time.time() - started, 1),
-        "wall_seconds_total": result.get("wall_seconds"),
-        "core_seconds_total": result.get("core_seconds"),
-        "mpi_ranks": ranks,
-        "replicas": replicas,
-    }
-    Path(variables["out"], "kappa.json").write_text(json.dumps(result, indent=1) + "\n")
+    atoms = 4 * result.N * result.M
+    steps = round((result.equil + result.run) / result.dt)
+    result = dataclasses.replace(result, cost=RunCost(
+        reached=relative <= target, relative_error=relative, target=target, run=result.run,
+        steps=steps, particle_steps=steps * atoms * replicas,
+        wall_seconds_this_call=round(time.time() - started, 1),
+        wall_seconds_total=result.wall_seconds, core_seconds_total=result.core_seconds,
+        mpi_ranks=ranks, replicas=replicas))
+    result.write(Path(variables["out"], RESULT_FILES["kappa"]))
     return result
 
 
@@ -405,11 +399,11 @@ def point_folder(root, variables):
     T, thermostat, N, M, dt and seed always appear; the others only when they differ from
     the deck's defaults, so that the usual folders keep short names.
     """
-    p = {name: default for name, (_, default) in deck_params.DEFAULTS.items()}
-    p.update(variables)
+    defaults = KappaParams.defaults()
+    p = dict(defaults, **variables)
     name = f"T{p['T']}_{p['thermostat']}_N{p['N']}_M{p['M']}_dt{p['dt']}_seed{p['seed']}"
     for key in NAMED_WHEN_CHANGED:
-        default = deck_params.DEFAULTS[key][1]
+        default = defaults[key]
         if str(p[key]) != str(default) and float(p[key]) != float(default):
             name += f"_{key}{p[key]}"
     return Path(root) / name
@@ -422,14 +416,20 @@ TABLE_COLUMNS = ("N", "M", "thermostat", "T", "run_length", "dt", "kappa", "kapp
 
 
 def table_row(row, result, folder):
-    """One results-table row from a state point's CSV row and its kappa.json."""
-    out = {name: result.get(name) for name in TABLE_COLUMNS}
-    out.update(run_length=result["run"], kappa_paper=row.get("kappa_paper", ""),
-               potential_fraction=result["potential_fraction"]["value"],
-               potential_fraction_err=result["potential_fraction"]["error"],
-               mpi_ranks=" ".join(str(r) for r in result.get("mpi_ranks", [])),
-               folder=str(folder))
-    return out
+    """One results-table row from a state point's CSV row and its KappaResult."""
+    r = result
+    fraction = r.potential_fraction
+    return {"N": r.N, "M": r.M, "thermostat": r.thermostat, "T": r.T, "run_length": r.run,
+            "dt": r.dt, "kappa": r.kappa.value, "kappa_err": r.kappa.error,
+            "kappa_flux": r.kappa_flux.value, "kappa_flux_err": r.kappa_flux.error,
+            "kappa_reservoir": r.kappa_reservoir.value,
+            "kappa_reservoir_err": r.kappa_reservoir.error, "kappa_enskog": r.kappa_enskog,
+            "kappa_paper": row.get("kappa_paper", ""),
+            "potential_fraction": fraction.value if fraction else None,
+            "potential_fraction_err": fraction.error if fraction else None,
+            "error_converged": r.error_converged, "wall_seconds": r.wall_seconds,
+            "mpi_ranks": " ".join(str(ranks) for ranks in r.mpi_ranks or ()),
+            "folder": str(folder)}
 
 
 def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=None,
@@ -460,7 +460,7 @@ def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=N
         folder = Path(variables["out"])
         if point_is_finished(variables, replicas):
             log(f"{label}: finished before, skipped")
-            return table_row(row, json.loads((folder / "kappa.json").read_text()), folder)
+            return table_row(row, read_result(folder, "kappa"), folder)
         resumed = " (resuming)" if read_meta(folder) or replica_folders(folder) else ""
         log(f"{label}: running{resumed} in {folder}")
         if target:
@@ -470,8 +470,8 @@ def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=N
                                    log=lambda message: log(f"{label}: {message}"))
         else:
             result = run_point(variables, ranks, replicas, label=label, log=log)
-        log(f"{label}: kappa = {result['kappa']:.4g} +/- {result['kappa_err']:.2g} "
-            f"({result.get('wall_seconds', 0):.0f} s)")
+        log(f"{label}: kappa = {result.kappa.value:.4g} +/- {result.kappa.error:.2g} "
+            f"({result.wall_seconds or 0:.0f} s)")
         return table_row(row, result, folder)
 
     tasks = [(f"state point {index}", partial(one, index, row, variables))
@@ -513,7 +513,7 @@ def sweep_fluid(points_csv, root, ranks=1, jobs=1, extra=None, log=say):
 
     points_csv: columns T, L, shear_rate, run, dt, shear_dynamics ('#' lines are
     comments), as reproduce/transport_points.csv; extra: further deck variables
-    for every point (e.g. plugin).  Returns (transport.json dicts, failures).
+    for every point (e.g. plugin).  Returns (TransportResults, failures).
     """
     from .fluid import summary_line
     with open(points_csv, newline="") as handle:
@@ -527,7 +527,7 @@ def sweep_fluid(points_csv, root, ranks=1, jobs=1, extra=None, log=say):
         label = f"[{index}/{len(rows)}] {Path(variables['out']).name}"
         if is_finished(variables["out"], variables, "fluid"):
             log(f"{label}: finished before, skipped")
-            return json.loads((Path(variables["out"]) / RESULT_FILES["fluid"]).read_text())
+            return read_result(variables["out"], "fluid")
         log(f"{label}: running in {variables['out']}")
         result = run_deck(variables, ranks, kind="fluid", label=label)
         log(f"{label}: {summary_line(result)}")
