@@ -20,6 +20,14 @@ test that expects an error therefore runs ``lmp`` as a subprocess
 If a run stops without pytest's summary line, an in-process deck failed:
 rerun with ``-v`` (the last test named is the culprit) and LUCY_TEST_SCREEN=1,
 which keeps the in-process LAMMPS screen output (and so its ERROR line).
+
+The tests marked ``styles`` test the plugin's styles alone (no deck, no embedded Python)
+and run on any LAMMPS.  With LUCY_LAMMPS=current they run on the current LAMMPS of
+CURRENT_VENV instead of Debian's, in-process through that LAMMPS's own Python module and in
+subprocesses through its lmp and MPICH's mpirun, with the plugin built for it
+(tested_lammps.py):
+
+    LUCY_LAMMPS=current /usr/bin/python3 -m pytest -q -m styles tests
 """
 
 import os
@@ -29,20 +37,11 @@ from pathlib import Path
 
 import pytest
 
-REPO_ROOT = Path(__file__).resolve().parents[1]
-BUILD_DIR = REPO_ROOT / "build"
-PLUGIN_SO = BUILD_DIR / "lucyplugin.so"
-PLUGIN_LMP = BUILD_DIR / "lucyplugin.lmp"
+from tested_lammps import (BUILD_DIR, BUILD_OPTIONS, CURRENT_BUILD, CURRENT_VENV, LMP, MPIRUN,
+                           ON_CURRENT, OVERSUBSCRIBE, PLUGIN_LMP, PLUGIN_SO, REPO_ROOT)
+
 # the line every subprocess deck starts with to get pair lucy and fix reflect/internal
 INCLUDE_PLUGIN = f"include {PLUGIN_LMP}"
-
-LMP = os.environ.get("LUCY_LMP", "lmp")
-MPIRUN = os.environ.get("LUCY_MPIRUN", "mpirun")
-
-# a current LAMMPS without PYTHON (PyPI's lammps, README section "On a current LAMMPS") and
-# the plugin built for it; the tests of it skip, saying why, where it is not installed
-CURRENT_VENV = Path(os.environ.get("LUCY_CURRENT_LAMMPS", REPO_ROOT / ".venv-lammps"))
-CURRENT_BUILD = REPO_ROOT / "build-lammps2025"
 
 from lucy_kappa.runner import deck_environment as subprocess_env
 
@@ -65,13 +64,14 @@ def _build_plugin(build_dir=BUILD_DIR, options=()):
 
 def pytest_sessionstart(session):
     # an existing build is brought up to date (a no-op when it is), a missing one is built
-    error = _build_plugin()
+    error = _build_plugin(BUILD_DIR, BUILD_OPTIONS)
     if error is None and not (PLUGIN_SO.is_file() and PLUGIN_LMP.is_file()):
         error = f"the build did not produce {PLUGIN_SO} and {PLUGIN_LMP}"
     if error is not None:
         pytest.exit(
-            "LUCY plugin could not be built; the tests need build/lucyplugin.so.\n"
-            "Build it by hand with 'cmake -B build && cmake --build build'.\n" + error,
+            f"LUCY plugin could not be built; the tests need {PLUGIN_SO}.\n"
+            f"Build it by hand with 'cmake -B {BUILD_DIR} {' '.join(BUILD_OPTIONS)} && "
+            f"cmake --build {BUILD_DIR}'.\n" + error,
             returncode=1,
         )
 
@@ -140,7 +140,7 @@ def run_lmp(args, input_text, np=1, timeout=120, cwd=None, lmp=None):
     deck.write_text(input_text)
     cmd = [lmp or LMP, "-in", str(deck), "-log", "none", *args]
     if np > 1:
-        cmd = [MPIRUN, "-np", str(np), "--oversubscribe", *cmd]
+        cmd = [MPIRUN, "-np", str(np), *OVERSUBSCRIBE, *cmd]
     try:
         proc = subprocess.run(
             cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout,
@@ -202,3 +202,17 @@ def pytest_configure(config):
         "markers", "slow: runs LAMMPS (plugin and deck tests, long runs); "
         "-m 'not slow' is the unit layer: no LAMMPS, under 30 s"
     )
+    config.addinivalue_line(
+        "markers", "styles: tests of pair lucy and fix reflect/internal alone, for any LAMMPS; "
+        "LUCY_LAMMPS=current runs them on the current LAMMPS"
+    )
+
+
+def pytest_collection_modifyitems(config, items):
+    if not ON_CURRENT:
+        return
+    skip = pytest.mark.skip(reason="LUCY_LAMMPS=current runs the style tests only; the others "
+                            "run with Debian's LAMMPS (those of the current one among them)")
+    for item in items:
+        if item.get_closest_marker("styles") is None:
+            item.add_marker(skip)

@@ -2,15 +2,20 @@
 
 Each case runs `lmp` as a subprocess (Debian's LAMMPS has no C++ exceptions, so an error
 ends the process): it must exit with a non-zero status, not by a signal, and print an ERROR
-line containing the case's text, raised from the expected source file.
+line containing the case's text, raised from the expected source file.  Where LAMMPS itself
+checks a command (its numbers, its pair_coeff checks), a current LAMMPS words some messages
+differently: CURRENT_LAMMPS_TEXTS.
 """
+
+import re
+from pathlib import Path
 
 import pytest
 
-from conftest import INCLUDE_PLUGIN, error_lines, run_lmp
+from conftest import INCLUDE_PLUGIN, ON_CURRENT, error_lines, run_lmp
 
-# every test here runs LAMMPS (in-process or lmp subprocesses): the deck layer
-pytestmark = pytest.mark.slow
+# every test here runs LAMMPS (in-process or lmp subprocesses), on any LAMMPS: the style layer
+pytestmark = [pytest.mark.slow, pytest.mark.styles]
 
 BOX_2D = """units lj
 dimension 2
@@ -136,6 +141,29 @@ CASES = {
                       "does not support triclinic boxes", FIX_SRC),
 }
 
+# the expected text on the current LAMMPS (LUCY_LAMMPS=current) where it differs: its
+# utils::numeric() refuses out-of-range numbers itself, and its input.cpp words two checks anew
+OUT_OF_RANGE = "Floating point number {} in input script or data file is out of range"
+CURRENT_LAMMPS_TEXTS = {
+    "pair_style-h-overflow": OUT_OF_RANGE.format("1e400"),
+    "pair_coeff-scale-overflow": OUT_OF_RANGE.format("-1e999"),
+    "pair_coeff-h-overflow": OUT_OF_RANGE.format("1e400"),
+    "fix-hi-overflow": OUT_OF_RANGE.format("1e400"),
+    "fix-lo-overflow": OUT_OF_RANGE.format("-1e999"),
+    "pair_coeff-before-style": "Pair_coeff command without a pair style",
+    "pair_coeff-too-few": "Illegal pair_coeff command: missing argument(s)",
+}
+
+# "(path/file.cpp:123)": where LAMMPS says an ERROR was raised
+RAISED_AT = re.compile(r"\((\S+\.cpp):\d+\)")
+
+
+def raised_from(output, line):
+    """The source file named by the ERROR line of output: on that line, or (current LAMMPS,
+    after a link to the error's explanation or a table of pair coefficients) further on."""
+    found = RAISED_AT.search(output, output.index(line))
+    return found and Path(found.group(1)).name
+
 
 def deck_for(case):
     commands, _, _ = CASES[case]
@@ -152,11 +180,14 @@ def test_there_are_enough_cases():
 @pytest.mark.parametrize("case", list(CASES))
 def test_malformed_command(case):
     _, expected, source = CASES[case]
+    if ON_CURRENT:
+        expected = CURRENT_LAMMPS_TEXTS.get(case, expected)
     rc, out = run_lmp([], deck_for(case), timeout=60)
     assert rc != 0, f"LAMMPS accepted it:\n{out}"
     assert rc > 0 and rc not in (134, 136, 139), f"LAMMPS died by a signal (rc {rc}):\n{out}"
     errors = error_lines(out)
     assert errors, f"no ERROR line:\n{out}"
-    assert any(expected in line for line in errors), f"expected {expected!r} in {errors}"
-    assert any(expected in line and f"/{source}:" in line for line in errors), errors
+    matching = [line for line in errors if expected in line]
+    assert matching, f"expected {expected!r} in {errors}"
+    assert raised_from(out, matching[0]) == source, out
     assert "Segmentation fault" not in out and "Signal" not in out

@@ -14,8 +14,8 @@ import pytest
 
 from conftest import INCLUDE_PLUGIN, parse_thermo, run_lmp
 
-# every test here runs LAMMPS (in-process or lmp subprocesses): the deck layer
-pytestmark = pytest.mark.slow
+# every test here runs LAMMPS (in-process or lmp subprocesses), on any LAMMPS: the style layer
+pytestmark = [pytest.mark.slow, pytest.mark.styles]
 
 # LAMMPS library constants (lammps.constants in newer modules)
 STYLE_GLOBAL, STYLE_ATOM, STYLE_LOCAL = 0, 1, 2

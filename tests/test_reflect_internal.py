@@ -9,8 +9,8 @@ import pytest
 
 from conftest import INCLUDE_PLUGIN, error_lines, parse_thermo, run_lmp
 
-# every test here runs LAMMPS (in-process or lmp subprocesses): the deck layer
-pytestmark = pytest.mark.slow
+# every test here runs LAMMPS (in-process or lmp subprocesses), on any LAMMPS: the style layer
+pytestmark = [pytest.mark.slow, pytest.mark.styles]
 
 STYLE_GLOBAL, TYPE_SCALAR = 0, 0
 
