@@ -5,6 +5,6 @@
 # PLUGIN=/path/lucyplugin.lmp uses a separate build, so rebuilding build/ cannot disturb the runs.
 set -e
 cd "$(dirname "$0")/.."
-bin/lucy-kappa sweep ../shared/reference/table1_rows.csv --root runs/table1 \
+bin/lucy-kappa sweep reproduce/table1_rows.csv --root runs/table1 \
   --table results/table1.csv --jobs "${JOBS:-1}" --np "${NP:-1}" \
   --var plugin="${PLUGIN:-$PWD/build/lucyplugin.lmp}" "$@"

@@ -3,7 +3,7 @@
 
   .venv/bin/python reproduce/table1_report.py [--root runs/table1]
 
-Every state point of shared/reference/table1_rows.csv is looked up in its output folder
+Every state point of reproduce/table1_rows.csv is looked up in its output folder
 (lucy_kappa.runner.point_folder), analysed again with the current analysis, and written with
 the calibration value beside it: results/table1.csv, results/table1.md (for docs/results.md),
 results/table1_kappa_vs_N.png and results/profile_T0.07_G_N18_M18.png.
@@ -21,7 +21,7 @@ from lucy_kappa.figures import kappa_vs_length_figure, profile_figure
 from lucy_kappa.kappa import analyse, load_folder
 from lucy_kappa.runner import point_folder, read_state_points, table_row, write_table
 
-POINTS = REPO.parent / "shared" / "reference" / "table1_rows.csv"
+POINTS = REPO / "reproduce" / "table1_rows.csv"
 
 
 def main():

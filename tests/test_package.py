@@ -1,5 +1,6 @@
 """The Python package: `pip install .` into a virtual environment, the repository it uses, and
-no sys.path insertions in scripts, benchmarks or tests; no LAMMPS."""
+no sys.path insertions in scripts, benchmarks or tests; reproduce/ needs nothing outside the
+checkout; no LAMMPS."""
 
 import re
 import shutil
@@ -9,6 +10,7 @@ import sys
 from conftest import REPO_ROOT
 
 from lucy_kappa.plugin import find_repo
+from lucy_kappa.runner import read_state_points
 
 
 def test_find_repo_prefers_the_environment_then_the_checkout_then_cwd(tmp_path):
@@ -55,3 +57,17 @@ def test_no_sys_path_insertions():
                  if re.search(r"sys\.path\.(insert|append)", path.read_text())
                  and path.name != "test_package.py"]
     assert not offenders
+
+
+def test_reproduce_needs_nothing_outside_the_checkout():
+    """Table I's state points are in reproduce/table1_rows.csv, so a fresh clone reruns it."""
+    points = REPO_ROOT / "reproduce" / "table1_rows.csv"
+    rows = read_state_points(points)
+    assert len(rows) == 14 and sum(bool(row["kappa_paper"]) for row in rows) == 2
+    assert "reproduce/table1_rows.csv" in (REPO_ROOT / "reproduce" / "table1.sh").read_text()
+    assert 'REPO / "reproduce" / "table1_rows.csv"' in (
+        REPO_ROOT / "reproduce" / "table1_report.py").read_text()
+    outside = [path.name for path in (REPO_ROOT / "reproduce").iterdir()
+               if path.suffix in (".py", ".sh")
+               and re.search(r"\.\./|REPO\.parent", path.read_text())]
+    assert not outside

@@ -126,6 +126,8 @@ def cmd_run(args):
 def cmd_sweep(args):
     from .figures import kappa_vs_length_figure
     from .runner import sweep, write_table
+    if args.slurm and not slurm_job_array(args):
+        return
     rows, failures = sweep(args.points, args.root, ranks=args.np, jobs=args.jobs,
                            run_scale=args.run_scale, extra=dict(args.var), target=args.target,
                            max_run_scale=args.max_run_scale, replicas=args.replicas)
@@ -138,6 +140,29 @@ def cmd_sweep(args):
         print(f"wrote {figure}")
     if failures:
         raise SystemExit(1)
+
+
+def slurm_job_array(args):
+    """sweep --slurm: write (and with --submit submit) the job array of the unfinished state
+    points; True if there are none, so that the table is gathered."""
+    from .slurm import submit, write_job_array
+    if args.replicas > 1 or args.target or args.jobs > 1:
+        raise ValueError("--slurm runs each state point as one array task of --np ranks: "
+                         "--replicas, --target and --jobs do not apply")
+    script, unfinished, total = write_job_array(args.points, args.root, ranks=args.np,
+                                                run_scale=args.run_scale, extra=dict(args.var),
+                                                sbatch_options=args.sbatch)
+    if script is None:
+        print(f"all {total} state points are finished: gathering the table")
+        return True
+    print(f"{unfinished} of {total} state points are not finished: wrote the job array {script}")
+    if args.submit:
+        print(f"submitted it as Slurm job {submit(script)}")
+    else:
+        print(f"submit it with  sbatch {script}  (or give --submit)")
+    print("when its tasks have ended, the same command gathers the table, or writes a job "
+          "array of the points still unfinished (they resume)")
+    return False
 
 
 def cmd_sweep_fluid(args):
@@ -212,6 +237,13 @@ def build_parser():
                        help="with --target: longest run as a multiple of run_length")
     sweep.add_argument("--var", action="append", default=[], type=_deck_variable,
                        metavar="NAME=VALUE", help="deck variable for every point (repeatable)")
+    sweep.add_argument("--slurm", action="store_true",
+                       help="write <root>/sweep.slurm, a Slurm job array of the unfinished "
+                       "points, instead of running them; with every point finished, gather")
+    sweep.add_argument("--submit", action="store_true", help="with --slurm: submit it (sbatch)")
+    sweep.add_argument("--sbatch", action="append", default=[], metavar="OPTION",
+                       help="with --slurm: an #SBATCH option for the job array, e.g. "
+                       "--sbatch=--time=12:00:00 (repeatable)")
     sweep.set_defaults(func=cmd_sweep)
 
     sweep_fluid = sub.add_parser("sweep-fluid", help="run the inputs/fluid.in points of a CSV "
@@ -238,6 +270,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.command == "run" and "out" not in dict(args.var):
         parser.error("run needs out=FOLDER among the deck variables")
+    if args.command == "sweep" and (args.submit or args.sbatch) and not args.slurm:
+        parser.error("--submit and --sbatch go with --slurm")
     try:
         args.func(args)
     except (RecordError, deck_params.ParameterError, ValueError, OSError) as error:

@@ -333,7 +333,7 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=sa
 
 
 def read_state_points(path):
-    """Rows of a CSV in the layout of shared/reference/table1_rows.csv ('#' lines are comments)."""
+    """Rows of a CSV in the layout of reproduce/table1_rows.csv ('#' lines are comments)."""
     with open(path, newline="") as handle:
         lines = [line for line in handle if line.strip() and not line.lstrip().startswith("#")]
     rows = list(csv.DictReader(lines))
@@ -406,6 +406,19 @@ def table_row(row, result, folder):
     return out
 
 
+def sweep_points(points_csv, root, run_scale=1.0, extra=None):
+    """(number, CSV row, deck variables) of every state point of points_csv: its run_length
+    times run_scale, the extra deck variables, and its folder in root (point_folder)."""
+    points = []
+    for index, row in enumerate(read_state_points(points_csv), start=1):
+        variables = dict(extra or {}, N=int(row["N"]), M=int(row["M"]),
+                         thermostat=row["thermostat"], T=float(row["T"]),
+                         run=float(row["run_length"]) * run_scale)
+        variables["out"] = str(point_folder(root, variables))
+        points.append((index, row, variables))
+    return points
+
+
 def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=None,
           max_run_scale=4.0, replicas=1, log=say):
     """Run every state point of points_csv, skipping finished ones; return table rows.
@@ -416,17 +429,10 @@ def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=N
     target relative error, runs are extended up to max_run_scale times it.
     extra: further deck variables for every point (e.g. dt, equil).
     """
-    rows = read_state_points(points_csv)
-    todo = []
-    for index, row in enumerate(rows, start=1):
-        variables = dict(extra or {}, N=int(row["N"]), M=int(row["M"]),
-                         thermostat=row["thermostat"], T=float(row["T"]),
-                         run=float(row["run_length"]) * run_scale)
-        variables["out"] = str(point_folder(root, variables))
-        todo.append((index, row, variables))
+    todo = sweep_points(points_csv, root, run_scale, extra)
 
     def one(index, row, variables):
-        label = (f"[{index}/{len(rows)}] 4({variables['N']}x{variables['M']}) "
+        label = (f"[{index}/{len(todo)}] 4({variables['N']}x{variables['M']}) "
                  f"{variables['thermostat']} T={variables['T']:g} run {variables['run']:g}")
         folder = Path(variables["out"])
         if point_is_finished(variables, replicas):

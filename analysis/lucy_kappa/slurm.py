@@ -1,0 +1,72 @@
+"""Sweeps on a Slurm cluster: one job array for the state points that are not finished.
+
+`lucy-kappa sweep POINTS --root ROOT --slurm` writes ROOT/sweep.slurm, a batch script whose
+array task k runs the plain deck command (runner.deck_command) of the k-th unfinished state
+point with its output folder; `--submit` also hands it to sbatch.  The deck resumes from its
+newest restart file, so a task that Slurm stopped at its time limit continues where it was
+when the same command writes and submits the array again (finished points are left out).
+When every point is finished, the same command gathers the table as a local sweep does.
+"""
+
+import shlex
+import subprocess
+from pathlib import Path
+
+from .runner import MPI_ENV, RunError, deck_command, point_is_finished, sweep_points
+
+SCRIPT_NAME = "sweep.slurm"
+LOG_FOLDER = "slurm"  # in the sweep's root: one output file per array task, <job>_<task>.out
+
+
+def job_array_script(commands, workdir, logs, ranks=1, sbatch_options=()):
+    """Text of a Slurm batch script whose array task k runs commands[k - 1] in workdir, with
+    `ranks` tasks (MPI ranks) each, its output in logs; sbatch_options become #SBATCH lines."""
+    lines = ["#!/bin/bash",
+             "#SBATCH --job-name=lucy-kappa-sweep",
+             f"#SBATCH --array=1-{len(commands)}",
+             f"#SBATCH --ntasks={ranks}",
+             f"#SBATCH --chdir={workdir}",
+             f"#SBATCH --output={logs}/%A_%a.out",
+             *(f"#SBATCH {option}" for option in sbatch_options),
+             "# written by lucy-kappa sweep --slurm: one state point per array task, its deck",
+             "# command with its output folder; a task stopped early resumes when the same",
+             "# sweep command writes and submits the array again",
+             *(f"export {name}={value}" for name, value in MPI_ENV.items()),
+             'case "$SLURM_ARRAY_TASK_ID" in']
+    lines += [f"  {task}) exec {shlex.join(command)} ;;"
+              for task, command in enumerate(commands, start=1)]
+    lines += ["esac",
+              'echo "lucy-kappa: no state point for array task $SLURM_ARRAY_TASK_ID" >&2',
+              "exit 1"]
+    return "\n".join(lines) + "\n"
+
+
+def write_job_array(points_csv, root, ranks=1, run_scale=1.0, extra=None, sbatch_options=()):
+    """Write <root>/sweep.slurm for the state points of points_csv that are not finished.
+
+    Returns (the script's path, or None when every point is finished; the number of
+    unfinished points; the number of points).
+    """
+    points = sweep_points(points_csv, root, run_scale, extra)
+    unfinished = [variables for _, _, variables in points if not point_is_finished(variables)]
+    if not unfinished:
+        return None, 0, len(points)
+    logs = (Path(root) / LOG_FOLDER).resolve()
+    logs.mkdir(parents=True, exist_ok=True)
+    script = Path(root) / SCRIPT_NAME
+    commands = [deck_command(variables, ranks) for variables in unfinished]
+    script.write_text(job_array_script(commands, Path.cwd(), logs, ranks, sbatch_options))
+    return script, len(unfinished), len(points)
+
+
+def submit(script):
+    """Submit a batch script with sbatch; returns the job ID."""
+    try:
+        proc = subprocess.run(["sbatch", "--parsable", str(script)], capture_output=True,
+                              text=True, stdin=subprocess.DEVNULL)
+    except FileNotFoundError:
+        raise RunError("--submit needs Slurm's sbatch, which is not on PATH; submit "
+                       f"{script} on the cluster") from None
+    if proc.returncode != 0:
+        raise RunError(f"sbatch {script} failed: {proc.stderr.strip() or proc.stdout.strip()}")
+    return proc.stdout.strip().split(";")[0]  # --parsable: <job ID>[;<cluster>]
