@@ -34,7 +34,8 @@ import tested_lammps
 
 DIRECTORY = Path(__file__).resolve().parent / "force-styles"
 REFERENCES = ("pair-lucy", "fix-timestep-reflect_internal")
-# steps of fix nve after `run 0`, as in LAMMPS's pair-style and fix tests
+# steps of fix nve after `run 0`: 4 for the pair style, as LAMMPS's pair-style tests run;
+# 25 for the fix (LAMMPS's fix tests run 8), so that atoms reach its walls
 PAIR_RUN_STEPS, FIX_RUN_STEPS = 4, 25
 
 COMMAND_FIELDS = ("prerequisites", "pre_commands", "post_commands", "input_file", "pair_style",
@@ -165,7 +166,7 @@ def result_field(key, value):
         return f"{key}: ! |2-\n  " + " ".join(f"{v:23.16e}" for v in value) + "\n"
     if key in PER_ATOM_FIELDS:
         return f"{key}: ! |2\n" + "".join(
-            f"  {atom:5d} " + " ".join(f"{v:23.16e}" for v in row) + "\n"
+            f"  {atom:3d} " + " ".join(f"{v:23.16e}" for v in row) + "\n"
             for atom, row in enumerate(value, start=1))
     return f"{key}: {value:.15g}\n" if isinstance(value, float) else f"{key}: {value}\n"
 
