@@ -59,6 +59,16 @@ def test_profile_block_with_missing_bins_ends_the_records(tmp_path):
     assert runfolder.record_steps(path, "profile")[0] == [500]
 
 
+def test_profile_blocks_with_a_float_total_count_are_read(tmp_path):
+    """LAMMPS 22 Jul 2025 writes fix ave/chunk's total count as a float."""
+    path = tmp_path / "profile.0.dat"
+    head = "# Chunk-averaged data\n# Timestep Number-of-chunks Total-count\n" \
+           "# Chunk Coord1 Ncount density/number v_tkin\n"
+    block = "{} 2 71.99999999999999\n  1 0.25 36 1 0.1\n  2 0.75 36 1 0.1\n"
+    path.write_text(head + block.format(500) + block.format(1000))
+    assert runfolder.record_steps(path, "profile")[0] == [500, 1000]
+
+
 def test_dump_frame_cut_short_ends_the_frames(tmp_path):
     frame = ("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n"
              "0 1\n0 1\n-0.5 0.5\nITEM: ATOMS id type x y z vx vy vz\n"

@@ -284,8 +284,10 @@ def _ave_chunk_records(lines, width):
             yield None, 1
             i += 1
             continue
+        # 'step nchunks total-count': LAMMPS 2025 prints the count as a float (1295.9999999999998)
         head = lines[i].split()
-        if len(head) != 3 or not all(t.isdigit() for t in head):
+        if len(head) != 3 or not (head[0].isdigit() and head[1].isdigit()
+                                  and _is_number(head[2])):
             return
         nchunks = int(head[1])
         rows = lines[i + 1:i + 1 + nchunks]
