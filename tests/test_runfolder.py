@@ -64,10 +64,26 @@ def test_run_all_keeps_the_order_and_reports_failures_without_stopping():
 
 
 def test_deck_command_is_built_in_one_place():
-    command = runner.deck_command({"N": 6, "out": "x"}, ranks=2)
-    assert command[:4] == ["mpirun", "-np", "2", "--oversubscribe"]
-    assert command[4:] == ["lmp", "-in", str(runner.DECK), "-log", "none", "-var", "N", "6",
-                           "-var", "out", "x"]
+    command = runner.deck_command({"N": 6, "out": "x"}, ranks=2, mpirun="mpirun")
+    assert command[:3] == ["mpirun", "-np", "2"]
+    assert command[-11:] == ["lmp", "-in", str(runner.DECK), "-log", "none", "-var", "N", "6",
+                             "-var", "out", "x"]
+
+
+def test_mpirun_is_the_one_beside_lmp_and_only_open_mpi_oversubscribes(tmp_path):
+    from lucy_kappa import runner
+    for name, version in (("openmpi", "mpirun (Open MPI) 4.1.4"),
+                          ("mpich", "HYDRA build details:\n    Version: 4.1.2")):
+        folder = tmp_path / name
+        folder.mkdir()
+        for tool, text in (("lmp", ""), ("mpirun", version)):
+            script = folder / tool
+            script.write_text(f"#!/bin/sh\necho '{text}'\n")
+            script.chmod(0o755)
+        command = runner.deck_command({"out": "x"}, ranks=2, lmp=str(folder / "lmp"))
+        expected = ["--oversubscribe"] if name == "openmpi" else []
+        assert command[:3 + len(expected)] == [str(folder / "mpirun"), "-np", "2", *expected]
+        assert command[3 + len(expected)] == str(folder / "lmp")
 
 
 @pytest.mark.parametrize("target, ranks, cores, expected", [

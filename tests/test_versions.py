@@ -96,6 +96,15 @@ def test_kappa_through_lucy_kappa_run_on_the_current_lammps(current_lammps, tmp_
     assert meta["finished_step"] == 16000
 
 
+def test_two_ranks_through_lucy_kappa_run_on_the_current_lammps(current_lammps, tmp_path):
+    """--np 2 starts the MPICH mpirun beside PyPI's lmp, without Open MPI's --oversubscribe."""
+    lucy_kappa_run("--np", "2", "--lmp", current_lammps["lmp"],
+                   f"plugin={current_lammps['plugin']}", f"out={tmp_path}", *TINY)
+    meta = json.loads((tmp_path / "meta.json").read_text())
+    assert [s["mpi_ranks"] for s in meta["segments"]] == [2]
+    assert (tmp_path / "kappa.json").is_file()
+
+
 def test_fluid_through_lucy_kappa_run_on_the_current_lammps(current_lammps, tmp_path):
     output = lucy_kappa_run("--deck", "fluid", "--lmp", current_lammps["lmp"],
                             f"plugin={current_lammps['plugin']}", f"out={tmp_path}",

@@ -32,7 +32,7 @@ import threading
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from contextlib import contextmanager
-from functools import partial
+from functools import lru_cache, partial
 from pathlib import Path
 
 from . import deck as deck_side
@@ -104,13 +104,37 @@ def lammps_of(lmp):
         raise RunError(f"{lmp} -h: {error}") from None
 
 
-def deck_command(variables, ranks=1, lmp="lmp", mpirun="mpirun", deck=DECK):
-    """Command line that runs a deck (default inputs/kappa.in) with -var NAME VALUE each."""
+def mpirun_of(lmp):
+    """The mpirun of the MPI that lmp was built with: the one in lmp's own folder (Debian's
+    /usr/bin, or the virtual environment of PyPI's LAMMPS with its MPICH), else PATH's."""
+    found = shutil.which(lmp)
+    beside = Path(found).parent / "mpirun" if found else None
+    return str(beside) if beside is not None and beside.is_file() else "mpirun"
+
+
+@lru_cache(maxsize=None)
+def oversubscribe_options(mpirun):
+    """Open MPI refuses more ranks than cores unless told --oversubscribe; MPICH's mpirun
+    (hydra) knows no such option and needs none."""
+    try:
+        version = subprocess.run([mpirun, "--version"], capture_output=True, text=True,
+                                 timeout=60, stdin=subprocess.DEVNULL).stdout
+    except (OSError, subprocess.SubprocessError):
+        return ()
+    return ("--oversubscribe",) if "Open MPI" in version or "OpenRTE" in version else ()
+
+
+def deck_command(variables, ranks=1, lmp="lmp", mpirun=None, deck=DECK):
+    """Command line that runs a deck (default inputs/kappa.in) with -var NAME VALUE each.
+
+    With ranks > 1 it starts under mpirun (default: mpirun_of(lmp)).
+    """
     command = [lmp, "-in", str(deck), "-log", "none"]
     for name, value in variables.items():
         command += ["-var", name, str(value)]
     if ranks > 1:
-        command = [mpirun, "-np", str(ranks), "--oversubscribe"] + command
+        mpirun = mpirun or mpirun_of(lmp)
+        command = [mpirun, "-np", str(ranks), *oversubscribe_options(mpirun)] + command
     return command
 
 
