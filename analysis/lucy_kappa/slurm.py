@@ -54,7 +54,8 @@ def write_job_array(points_csv, root, ranks=1, run_scale=1.0, extra=None, sbatch
     logs = (Path(root) / LOG_FOLDER).resolve()
     logs.mkdir(parents=True, exist_ok=True)
     script = Path(root) / SCRIPT_NAME
-    commands = [deck_command(variables, ranks) for variables in unfinished]
+    # a task runs on a compute node: the mpirun of its own PATH, not this node's
+    commands = [deck_command(variables, ranks, mpirun="mpirun") for variables in unfinished]
     script.write_text(job_array_script(commands, Path.cwd(), logs, ranks, sbatch_options))
     return script, len(unfinished), len(points)
 
