@@ -17,6 +17,7 @@
 #include "force.h"
 #include "memory.h"
 #include "neigh_list.h"
+#include "neighbor.h"
 
 #include <climits>
 #include <cmath>
@@ -329,13 +330,6 @@ template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
   if (ONETYPE && !EVFLAG) {
     // without newton_pair the forces on ghost neighbors are not accumulated
     const int jlimit = NEWTON_PAIR ? INT_MAX : nlocal;
-    int jnum_max = 0;
-    for (int ii = 0; ii < inum; ii++) jnum_max = MAX(jnum_max, numneigh[ilist[ii]]);
-    if (jnum_max > maxpairbuf) {
-      maxpairbuf = jnum_max;
-      memory->grow(fxbuf, maxpairbuf, "pair:fxbuf");
-      memory->grow(fybuf, maxpairbuf, "pair:fybuf");
-    }
     lucy_kernel_2d.forces(x, f, {ilist, inum, numneigh, firstneigh}, jlimit, hinv[1][1],
                           fcoeff[1][1], fxbuf, fybuf);
     return;
@@ -412,7 +406,7 @@ bool PairLucy::one_type_2d() const
 }
 
 /* ----------------------------------------------------------------------
-   the default half list; say which kernel the 2d one-type case runs
+   the default half list, the fast path's scratch; say which kernel the 2d one-type case runs
 ------------------------------------------------------------------------- */
 
 void PairLucy::init_style()
@@ -424,6 +418,14 @@ void PairLucy::init_style()
                std::string("pair_style lucy: environment variable LUCY_SIMD = '") + requested +
                    "' is not one of avx512, avx2, generic");
   Pair::init_style();
+
+  // scratch of the avx2 and generic kernels, one slot per neighbor of an atom: no list holds
+  // more than neighbor->oneatom (LAMMPS stops with a list overflow error beyond)
+  if (neighbor->oneatom > maxpairbuf) {
+    maxpairbuf = neighbor->oneatom;
+    memory->grow(fxbuf, maxpairbuf, "pair:fxbuf");
+    memory->grow(fybuf, maxpairbuf, "pair:fybuf");
+  }
   if (one_type_2d() && comm->me == 0)
     utils::logmesg(lmp, std::string("pair lucy: 2d one-type kernel ") + lucy_kernel_2d.name +
                        "\n");
