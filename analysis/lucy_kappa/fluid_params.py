@@ -118,8 +118,7 @@ class FluidParams(DeckParameters):
     def warnings(self):
         """Settings that run but make the transport coefficients doubtful, as messages."""
         found = []
-        blocks = math.ceil((self.equil + self.run) / self.block - 1e-9)
-        production = blocks - math.ceil(self.equil / self.block - 1e-9)
+        production = self.total_blocks() - self.equilibration_blocks()
         if production < MIN_PRODUCTION_BLOCKS:
             found.append(f"run = {self.run:g} gives {production} production block(s) of "
                          f"{self.block:g}: the analysis needs at least {MIN_PRODUCTION_BLOCKS}")
@@ -133,10 +132,8 @@ class FluidParams(DeckParameters):
     def derived(self):
         """The FluidDerived of these parameters."""
         blocksteps = int(round(self.block / self.dt))
-        equil_blocks = math.ceil(self.equil / self.block - 1e-9)
-        nblocks = math.ceil((self.equil + self.run) / self.block - 1e-9)
         return FluidDerived(
-            blocksteps=blocksteps, equilsteps=equil_blocks * blocksteps,
-            nsteps=nblocks * blocksteps,
+            blocksteps=blocksteps, equilsteps=self.equilibration_blocks() * blocksteps,
+            nsteps=self.total_blocks() * blocksteps,
             restartsteps=max(1, int(round(self.restart_every / self.block))) * blocksteps,
             area=float(self.L) ** 2, atoms=self.L ** 2)

@@ -243,6 +243,14 @@ class DeckParameters(MetaRecord):
         """Parse 'name=value name=value ...' (the deck's lk_params; every name once)."""
         return cls(**parse_assignments(text, cls.kinds()))
 
+    def total_blocks(self):
+        """Blocks of equil + run: the deck runs a whole number of them."""
+        return math.ceil((self.equil + self.run) / self.block - 1e-9)
+
+    def equilibration_blocks(self):
+        """Blocks that equil covers (the analysis discards them)."""
+        return math.ceil(self.equil / self.block - 1e-9)
+
     @classmethod
     def from_mapping(cls, values):
         """The parameters of a dict such as meta.json's 'params', checked as parse() does."""
@@ -394,8 +402,7 @@ class KappaParams(DeckParameters):
         The deck prints them when a segment starts and kappa.json lists them.
         """
         found = []
-        blocks = math.ceil((self.equil + self.run) / self.block - 1e-9)
-        production = blocks - math.ceil(self.equil / self.block - 1e-9)
+        production = self.total_blocks() - self.equilibration_blocks()
         if production < MIN_PRODUCTION_BLOCKS:
             found.append(f"run = {self.run:g} gives {production} production block(s) of "
                          f"{self.block:g}: kappa needs at least {MIN_PRODUCTION_BLOCKS} "
@@ -430,14 +437,13 @@ class KappaParams(DeckParameters):
         """The KappaDerived of these parameters."""
         blocksteps = int(round(self.block / self.dt))
         sample = sample_steps(self)
-        nblocks = math.ceil((self.equil + self.run) / self.block - 1e-9)
         restart_blocks = max(1, int(round(self.restart_every / self.block)))
         t_cold = 2.0 * self.T / (1.0 + self.ratio)
         t_hot = self.ratio * t_cold
         n_reservoir = self.N * self.M
         return KappaDerived(
             blocksteps=blocksteps, sample=sample, nrepeat=blocksteps // sample,
-            skin=neighbour_skin(self), nsteps=nblocks * blocksteps,
+            skin=neighbour_skin(self), nsteps=self.total_blocks() * blocksteps,
             restartsteps=restart_blocks * blocksteps, T_cold=t_cold, T_hot=t_hot,
             tau_cold=self.tau_scale / math.sqrt(n_reservoir * t_cold),
             tau_hot=self.tau_scale / math.sqrt(n_reservoir * t_hot),
