@@ -88,11 +88,13 @@ def lammps_features(help_text):
         raise RunError("not the help text of a LAMMPS executable (no version or no "
                        "'Installed packages:')")
     day, month, year = int(date.group(1)), MONTHS.index(date.group(2)) + 1, int(date.group(3))
-    return year * 10000 + month * 100 + day, set(packages.group(1).split())
+    return year * 10000 + month * 100 + day, frozenset(packages.group(1).split())
 
 
+@lru_cache(maxsize=None)
 def lammps_of(lmp):
-    """(version, packages) of the lmp executable lmp (see lammps_features)."""
+    """(version, packages) of the lmp executable lmp (see lammps_features), asked once per
+    process: a sweep or a run to a target error starts it many times."""
     try:
         result = subprocess.run([lmp, "-h"], capture_output=True, text=True, timeout=60,
                                 env=deck_environment(), stdin=subprocess.DEVNULL)
