@@ -20,14 +20,14 @@ neighbour list builds.
 
 import argparse
 import json
+import shutil
 import statistics
-import subprocess
 import tempfile
 import time
 from pathlib import Path
 
-from lucy_kappa.runner import deck_command, deck_environment
-from timing import parse_timing  # bench/timing.py
+from lucy_kappa.runner import deck_command
+from timing import parse_timing, run_side_by_side  # bench/timing.py
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_CASES = ("T007:1", "T054:1", "T007:2", "T054:2")
@@ -39,13 +39,12 @@ def run_case(checkout, case, variables, workdir):
     command = deck_command(dict(variables, out=workdir / "out"), int(ranks),
                            deck=f"inputs/kappa_{deck}.in")
     started = time.monotonic()
-    result = subprocess.run(command, cwd=checkout, capture_output=True, text=True,
-                            env=deck_environment(), check=True)
+    output, = run_side_by_side([command], checkout)
     wall = time.monotonic() - started
-    subprocess.run(["rm", "-rf", str(workdir / "out")], check=True)
-    timing = parse_timing(result.stdout)
+    shutil.rmtree(workdir / "out")
+    timing = parse_timing(output)
     timing["wall_seconds"] = wall
-    summary = [line for line in result.stdout.splitlines() if line.startswith("kappa = ")]
+    summary = [line for line in output.splitlines() if line.startswith("kappa = ")]
     timing["summary"] = summary[-1] if summary else None
     return timing
 

@@ -23,13 +23,13 @@ depend on the run length chosen.
 import argparse
 import csv
 import json
+import shutil
 import statistics
-import subprocess
 import tempfile
 from pathlib import Path
 
-from lucy_kappa.runner import deck_command, deck_environment
-from timing import parse_timing  # bench/timing.py
+from lucy_kappa.runner import deck_command
+from timing import parse_timing, run_side_by_side  # bench/timing.py
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -46,10 +46,8 @@ def seconds_per_time_unit(checkout, point, dt, steps, workdir):
     """Loop seconds per simulated time unit of one short single-rank run."""
     variables = dict(N=point["N"], M=point["M"], thermostat=point["thermostat"], T=point["T"],
                      dt=dt, equil=0, run=steps * dt, out=workdir / "out")
-    command = deck_command(variables, deck="inputs/kappa.in")
-    output = subprocess.run(command, cwd=checkout, capture_output=True, text=True,
-                            env=deck_environment(), check=True).stdout
-    subprocess.run(["rm", "-rf", str(workdir / "out")], check=True)
+    output, = run_side_by_side([deck_command(variables, deck="inputs/kappa.in")], checkout)
+    shutil.rmtree(workdir / "out")
     return parse_timing(output)["loop_seconds_per_time_unit"]
 
 

@@ -22,13 +22,13 @@ early, noisy error estimate could make them run twice past the target (section 5
 import argparse
 import csv
 import json
+import shutil
 import statistics
-import subprocess
 import tempfile
 from pathlib import Path
 
-from lucy_kappa.runner import deck_command, deck_environment
-from timing import parse_timing  # bench/timing.py
+from lucy_kappa.runner import deck_command
+from timing import parse_timing, run_side_by_side  # bench/timing.py
 
 REPO = Path(__file__).resolve().parents[1]
 STATE = {"thermostat": "G", "T": 0.07, "dt": 0.02}
@@ -44,12 +44,9 @@ def seconds_per_time_unit(size, mode, run, workdir):
                                   out=workdir / f"out{k}"),
                              ranks=2 if mode == "2 ranks" else 1, deck="inputs/kappa.in")
                 for k in range(copies)]
-    processes = [subprocess.Popen(command, cwd=REPO, env=deck_environment(),
-                                  stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
-                 for command in commands]
-    outputs = [process.communicate()[0] for process in processes]
-    subprocess.run(["rm", "-rf"] + [str(workdir / f"out{k}") for k in range(copies)],
-                   check=True)
+    outputs = run_side_by_side(commands, REPO)
+    for k in range(copies):
+        shutil.rmtree(workdir / f"out{k}")
     return max(parse_timing(output)["loop_seconds_per_time_unit"] for output in outputs)
 
 

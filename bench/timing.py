@@ -1,6 +1,9 @@
 """The timing figures of a LAMMPS run's output (shared by the benchmarks in bench/)."""
 
 import re
+import subprocess
+
+from lucy_kappa.runner import deck_environment
 
 SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
 
@@ -25,3 +28,18 @@ def parse_timing(output):
         match = re.search(rf"^{section}\s*\|.*\|\s*([\d.]+)\s*$", table, re.M)
         timing[section + "_percent"] = float(match.group(1)) if match else 0.0
     return timing
+
+
+def run_side_by_side(commands, cwd):
+    """Run deck commands at the same time from cwd; their standard outputs, in order.
+
+    A command that fails raises CalledProcessError, as subprocess.run(check=True) does.
+    """
+    processes = [subprocess.Popen(command, cwd=cwd, env=deck_environment(),
+                                  stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+                 for command in commands]
+    outputs = [process.communicate()[0] for process in processes]
+    for process, command in zip(processes, commands):
+        if process.returncode != 0:
+            raise subprocess.CalledProcessError(process.returncode, command)
+    return outputs
