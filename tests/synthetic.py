@@ -6,6 +6,7 @@ readers and estimators can be tested against the truth.
 """
 
 import numpy as np
+from scipy.signal import lfilter
 
 
 def ar1(rng, n, phi, sigma, shape=()):
@@ -16,11 +17,21 @@ def ar1(rng, n, phi, sigma, shape=()):
     samples).
     """
     noise = rng.normal(size=(n,) + shape) * sigma * np.sqrt(1.0 - phi**2)
-    out = np.empty_like(noise)
-    out[0] = rng.normal(size=shape) * sigma
-    for i in range(1, n):
-        out[i] = phi * out[i - 1] + noise[i]
-    return out
+    noise[0] = rng.normal(size=shape) * sigma
+    return lfilter([1.0], [1.0, -phi], noise, axis=0)
+
+
+def two_exponential(rng, n, timestep, times, weights, shape=()):
+    """A sum of two AR(1) series sampled every timestep, and its Green-Kubo integral.
+
+    The autocorrelation is sum_i weights[i] exp(-t / times[i]) at the sampled
+    lags; the integral returned is STACIE's discrete one, timestep (c_0 / 2 +
+    sum_k>0 c_k), i.e. timestep sum_i weights[i] (1 + phi_i) / (2 (1 - phi_i)).
+    """
+    phis = [np.exp(-timestep / time) for time in times]
+    x = sum(ar1(rng, n, phi, np.sqrt(weight), shape) for phi, weight in zip(phis, weights))
+    integral = timestep * sum(w * (1 + phi) / (2 * (1 - phi)) for phi, w in zip(phis, weights))
+    return x, integral
 
 
 def write_ave_time(path, columns, rows, fix="records"):

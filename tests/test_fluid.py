@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from conftest import LMP, MPIRUN, REPO_ROOT, error_lines, run_command
 
-from lucy_kappa import fluid, runner
+from lucy_kappa import fluid, green_kubo, runner
 from lucy_kappa.fluid_params import FluidParams
 from synthetic import ar1
 
@@ -35,7 +35,7 @@ def test_autocorrelation_matches_the_direct_sum():
     x = rng.normal(size=(500, 2))
     direct = [np.mean([(x[:500 - k] * x[k:]).sum(axis=0).mean() / (500 - k)])
               for k in range(30)]
-    assert np.allclose(fluid.autocorrelation(x, 29), direct, rtol=1e-12, atol=1e-14)
+    assert np.allclose(green_kubo.autocorrelation(x, 29), direct, rtol=1e-12, atol=1e-14)
 
 
 def test_running_integral_and_its_error_cover_the_known_integral():
@@ -48,8 +48,9 @@ def test_running_integral_and_its_error_cover_the_known_integral():
     inside, estimates, errors = 0, [], []
     for _ in range(100):
         x = ar1(rng, 20000, phi, sigma, shape=(2,))
-        t, _, integrals = fluid.running_integrals(x, dt, max_lag=100, segments=20)
-        value, error = fluid.segment_mean(integrals[:, -1])
+        t, _, integrals = green_kubo.running_integrals(green_kubo.segments(x, 20), dt,
+                                                       max_lag=100)
+        value, error = green_kubo.segment_mean(integrals[:, -1])
         inside += abs(value - exact) < error
         estimates.append(value)
         errors.append(error)
@@ -64,16 +65,19 @@ def test_plateau_time_finds_where_the_integral_stops_rising():
     t = np.linspace(0, 100, 1001)
     integral = 1 - np.exp(-t / 5)
     error = np.full_like(t, 0.01)
-    cut, reached = fluid.plateau_time(t, integral, error)
+    cut, reached = green_kubo.plateau_time(t, integral, error)
     # exp(-t/5) - exp(-2t/5) < 0.01 first near t = 23
     assert 20 < cut < 26 and reached
     # an integral that keeps rising: the longest cut the lags allow, flagged
-    assert fluid.plateau_time(t, np.log1p(t), error) == (pytest.approx(50.0), False)
+    assert green_kubo.plateau_time(t, np.log1p(t), error) == (pytest.approx(50.0), False)
 
 
 def test_running_integrals_refuse_too_short_series():
     with pytest.raises(ValueError, match="segments"):
-        fluid.running_integrals(np.zeros((100, 2)), 0.1, max_lag=50, segments=20)
+        green_kubo.running_integrals(green_kubo.segments(np.zeros((100, 2)), 20), 0.1,
+                                     max_lag=50)
+    with pytest.raises(ValueError, match="segments"):
+        green_kubo.segments(np.zeros((10, 2)), 20)
 
 
 def test_nemd_viscosity_from_a_synthetic_stress_series():
@@ -209,7 +213,7 @@ def test_cli_analyses_a_fluid_folder_with_a_chosen_cut(equilibrium_run):
     cli = [str(REPO_ROOT / "bin" / "lucy-kappa"), "analyse", str(equilibrium_run), "--no-write"]
     code, output = run_command(cli + ["--t-cut", "0.5"], timeout=60)
     assert code == 0, output
-    assert "Green-Kubo: eta = " in output and "(t_cut 0.5;" in output
+    assert "Green-Kubo: eta = " in output and "at t_cut 0.5)" in output
     code, output = run_command(cli + ["--exclude", "2"], timeout=60)
     assert code == 2
     assert "--exclude is for the strips" in output and "Traceback" not in output

@@ -10,7 +10,7 @@ from test_analysis import synthetic_run, with_params
 from lucy_kappa import fluid
 from lucy_kappa.fluid_params import FluidParams
 from lucy_kappa.kappa import analyse, analyse_replicas
-from lucy_kappa.results import (SCHEMA_VERSION, Estimate, GreenKuboIntegral, KappaResult,
+from lucy_kappa.results import (Estimate, GreenKuboIntegral, KappaResult,
                                 TransportResult)
 from lucy_kappa.runfolder import RecordError
 from synthetic import ar1
@@ -36,7 +36,7 @@ def green_kubo_result():
 def test_kappa_json_keeps_its_flat_layout_with_a_schema_version():
     data = analyse(*synthetic_run(np.random.default_rng(20))).to_json()
     assert list(data)[:3] == ["schema_version", "kappa", "kappa_err"]
-    assert data["schema_version"] == SCHEMA_VERSION
+    assert data["schema_version"] == KappaResult.schema_version == 1
     assert {"kappa_flux", "kappa_flux_err", "kappa_reservoir_err"} <= set(data)
     assert set(data["gradient"]) == {"value", "error"}
     assert set(data["strips"]["newt2"]) >= {"temperature_jump_hot", "temperature_jump_cold"}
@@ -54,7 +54,10 @@ def test_kappa_result_reads_back_equal_through_json(make):
 def test_transport_results_read_back_as_their_own_kind(tmp_path):
     gk = green_kubo_result()
     assert isinstance(gk.eta, GreenKuboIntegral) and gk.method == "green-kubo"
-    assert {"eta", "eta_err", "eta_t_cut", "kappa_curve"} <= set(gk.to_json())
+    data = gk.to_json()
+    assert data["schema_version"] == TransportResult.schema_version == 2
+    assert {"eta", "eta_err", "eta_corrtime_exp", "kappa_neff", "stacie_version"} <= set(data)
+    assert set(data["kappa_running"]) >= {"value", "error", "t_cut", "curve"}
     gk.write(tmp_path / "transport.json")
     assert TransportResult.read(tmp_path / "transport.json") == gk
     nemd = dataclasses.replace(gk, method="nemd", eta=Estimate(0.6, 0.01), kappa=None,
@@ -74,8 +77,8 @@ def test_an_undefined_ratio_is_written_as_null_and_read_back_as_none():
 def test_result_files_of_another_schema_are_refused_by_name(tmp_path):
     data = analyse(*synthetic_run(np.random.default_rng(20))).to_json()
     path = tmp_path / "kappa.json"
-    path.write_text(json.dumps(dict(data, schema_version=SCHEMA_VERSION + 1)))
-    with pytest.raises(RecordError, match=f"{path}: .*schema version {SCHEMA_VERSION + 1}"):
+    path.write_text(json.dumps(dict(data, schema_version=2)))
+    with pytest.raises(RecordError, match=f"{path}: .*schema version 2"):
         KappaResult.read(path)
     del data["schema_version"]  # written before versions: the layout of version 1
     assert KappaResult.from_json(data).kappa.value == data["kappa"]

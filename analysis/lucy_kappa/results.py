@@ -2,8 +2,9 @@
 
 Every result is a frozen dataclass with typed attributes; ``to_json()`` gives the
 JSON object the analysis writes and ``from_json()`` reads it back.  The files
-carry ``schema_version``; a file without it was written before versions were
-recorded, in the layout of version 1.
+carry ``schema_version``, one per result type (``schema_version`` of the class:
+TransportResult is at 2 since its Green-Kubo integrals are STACIE's); a file
+without it was written before versions were recorded, in the layout of version 1.
 
 The JSON layout follows the field types:
   - an Estimate is {"value": v, "error": e}; a field marked ``flat`` writes its
@@ -27,7 +28,6 @@ from typing import Optional, Union
 
 from .runfolder import RESULT_FILES, RecordError
 
-SCHEMA_VERSION = 1
 SCHEMA_KEY = "schema_version"
 
 
@@ -138,17 +138,19 @@ def _decode_fields(kind, data):
 class _JSONResult:
     """to_json / from_json / write / read for a result type (see the module docstring)."""
 
+    schema_version: typing.ClassVar[int] = 1
+
     def to_json(self):
         """The JSON object of this result, with its schema_version first."""
-        return {SCHEMA_KEY: SCHEMA_VERSION, **_encode_fields(self)}
+        return {SCHEMA_KEY: self.schema_version, **_encode_fields(self)}
 
     @classmethod
     def from_json(cls, data):
         """The result of a JSON object written by to_json (any schema version this code reads)."""
         version = data.get(SCHEMA_KEY, 1)
-        if version != SCHEMA_VERSION:
+        if version != cls.schema_version:
             raise RecordError(f"{cls.__name__} of schema version {version}: this lucy_kappa "
-                              f"reads version {SCHEMA_VERSION}")
+                              f"reads version {cls.schema_version}")
         return _decode_fields(cls, {k: v for k, v in data.items() if k != SCHEMA_KEY})
 
     def write(self, path):
@@ -355,14 +357,15 @@ class KappaResult(_JSONResult):
 # ---------------------------------------------------------------- transport.json
 
 @dataclass(frozen=True, kw_only=True)
-class GreenKuboIntegral:
-    """A Green-Kubo running integral cut at t_cut, with its error and its curve.
+class RunningIntegral:
+    """The running Green-Kubo integral cut by the plateau rule: a diagnostic.
 
-    value, error: the integral at t_cut (eta: energy time per area; kappa as in
-    KappaResult); t_cut: time units; plateau_reached: the plateau search found
-    t_cut (None if t_cut was given); cut_shift: what the integral still gains
-    from t_cut to 2 t_cut; curve: t, integral, integral_err, acf, acf_err on
-    a coarse grid.
+    value, error: the segments' mean integral at t_cut and their Student-t
+    spread (units of the coefficient); t_cut: time units; plateau_reached: the
+    plateau search found t_cut (None if t_cut was given); cut_shift: what the
+    integral still gains from t_cut to 2 t_cut; curve: t, integral,
+    integral_err, acf, acf_err (the autocorrelation times the prefactor) on a
+    coarse grid.
     """
 
     value: float
@@ -373,18 +376,49 @@ class GreenKuboIntegral:
     curve: dict[str, list[float]]
 
 
+@dataclass(frozen=True)
+class GreenKuboIntegral:
+    """A Green-Kubo coefficient: STACIE's spectral estimate (green_kubo.spectral_integral).
+
+    value, error: the Lorentz-model integral and its standard error (eta:
+    energy time per area; kappa as in KappaResult), the cutoff marginalised;
+    corrtime_exp, corrtime_exp_err: the exponential correlation time (time
+    units); cutoff_frequency (1 / time), neff (effective spectrum points of the
+    fit), parameters (of the model), cost_zscore and criterion_zscore: STACIE's
+    sanity figures (neff > 20 parameters, Z-scores < 2); sequences: independent
+    sequences (segments times components) of sequence_time each; running: the
+    plateau rule's RunningIntegral, for comparison only.
+    """
+
+    value: float
+    error: float
+    corrtime_exp: float
+    corrtime_exp_err: float
+    cutoff_frequency: float
+    neff: float
+    parameters: int
+    cost_zscore: float
+    criterion_zscore: float
+    sequences: int
+    sequence_time: float
+    running: RunningIntegral
+
+
 @dataclass(frozen=True, kw_only=True)
 class TransportResult(_JSONResult):
     """eta (and at rest kappa) of a run of inputs/fluid.in: transport.json.
 
     method "green-kubo" (shear_rate 0): eta, kappa and kappa_convective are
-    GreenKuboIntegral, with t_max (longest lag), segments, segment_time and
-    energy_drift_per_atom (units of T).  method "nemd": eta is -<P_xy> /
+    GreenKuboIntegral, with stacie_version, segments and segment_time (the
+    production cut into that many pieces), t_max (longest lag of the running
+    integrals) and energy_drift_per_atom (units of T).  method "nemd": eta is -<P_xy> /
     shear_rate (Estimate), with eta_error_converged, normal_stress_difference
     and heat_balance (thermostat heat / viscous heat).  T_mean: measured
     temperature; atoms, production_time; warnings; wall_seconds and mpi_ranks
     from meta.json.
     """
+
+    schema_version: typing.ClassVar[int] = 2
 
     deck: str = "fluid"
     T: float
@@ -397,6 +431,7 @@ class TransportResult(_JSONResult):
     production_time: float
     method: str
     T_mean: float
+    stacie_version: Optional[str] = None
     t_max: Optional[float] = None
     segments: Optional[int] = None
     segment_time: Optional[float] = None

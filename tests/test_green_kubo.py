@@ -1,0 +1,64 @@
+"""lucy_kappa.green_kubo: STACIE's spectral Green-Kubo estimate, as the fluid analysis calls it.
+
+On synthetic series of known integral, two-exponential correlations like the heat flux and
+stress of inputs/fluid.in (a fast decay and a slower one), cut into segments the way
+fluid.green_kubo cuts a production run.
+"""
+
+import numpy as np
+import pytest
+from synthetic import two_exponential
+
+from lucy_kappa import green_kubo
+from lucy_kappa.fluid import SEGMENTS
+
+# correlation times and weights in samples; 20 segments of 8000 samples each hold ~500
+# of the slower correlation time, as the production runs of studies/green_kubo do
+TIMES, WEIGHTS = (2.0, 15.0), (0.6, 0.4)
+SAMPLES = SEGMENTS * 8000
+
+
+def estimate(rng, samples=SAMPLES, times=TIMES):
+    x, truth = two_exponential(rng, samples, 1.0, times, WEIGHTS, shape=(2,))
+    pieces = green_kubo.segments(x, SEGMENTS)
+    max_lag = min(int(20 * max(times)), pieces.shape[1] - 1)
+    running = green_kubo.running_integral(pieces, 1.0, 1.0, max_lag)
+    return green_kubo.spectral_integral(pieces, 1.0, 1.0, running), truth
+
+
+def test_segments_cut_each_component_into_equal_pieces():
+    x = np.arange(21 * 2, dtype=float).reshape(21, 2)
+    pieces = green_kubo.segments(x, 4)
+    assert pieces.shape == (4, 5, 2)
+    assert pieces[1, 0].tolist() == x[5].tolist()  # the 21st sample is dropped
+
+
+def test_spectral_integral_records_stacie_sanity_figures():
+    result, truth = estimate(np.random.default_rng(3))
+    assert result.sequences == 2 * SEGMENTS and result.sequence_time == 8000
+    assert result.parameters == 3  # the Lorentz model
+    assert abs(result.value - truth) < 4 * result.error
+    assert result.corrtime_exp == pytest.approx(max(TIMES), rel=0.3)
+    assert green_kubo.integral_warnings("kappa", result) == []
+    assert green_kubo.stacie_version() == "1.3.0"
+
+
+def test_too_short_sequences_are_flagged():
+    result, _ = estimate(np.random.default_rng(4), samples=SEGMENTS * 200, times=(2.0, 40.0))
+    warnings = " ".join(green_kubo.integral_warnings("kappa", result))
+    assert "run longer" in warnings
+
+
+@pytest.mark.slow
+def test_quoted_errors_cover_the_known_integral_about_68_percent_of_the_time():
+    rng = np.random.default_rng(11)
+    z_spectral, z_plateau = [], []
+    for _ in range(40):
+        result, truth = estimate(rng)
+        z_spectral.append((result.value - truth) / result.error)
+        z_plateau.append((result.running.value - truth) / result.running.error)
+    z_spectral, z_plateau = np.array(z_spectral), np.array(z_plateau)
+    assert 0.5 <= np.mean(abs(z_spectral) < 1) <= 0.88
+    assert 0.7 <= z_spectral.std() <= 1.35 and abs(z_spectral.mean()) < 0.6
+    # the plateau rule, kept as a diagnostic, is biased low and overconfident
+    assert np.mean(abs(z_plateau) < 1) < 0.5 and z_plateau.mean() < -0.5
