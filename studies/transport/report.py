@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
 """Shear viscosity (Green-Kubo and SLLOD), Green-Kubo heat conductivity and the Prandtl number.
 
-  .venv/bin/python reproduce/transport_report.py [--root runs/transport]
+  .venv/bin/python studies/transport/report.py [--runs runs/transport]
 
-Reads the finished inputs/fluid.in folders under --root (reproduce/transport.sh makes them)
-and results/table1.csv (the strips' kappa), writes results/transport_runs.csv (one row per
-run), results/transport.json (extrapolations, Green-Kubo integrals at fixed times, Prandtl
-numbers), results/transport.md (the tables), results/transport_green_kubo.png and
-results/viscosity_shear.png.
+With --runs, reads the finished inputs/fluid.in folders under RUNS (studies/transport/run.sh
+makes them) and results/table1/table1.csv (the strips' kappa), and writes to results/transport/
+transport_runs.csv (one row per run), transport.json (extrapolations, Green-Kubo integrals at
+fixed times, Prandtl numbers), transport_green_kubo.png and viscosity_shear.png.  Then, from
+transport_runs.csv and transport.json as they stand (committed or just written):
+transport.md (the tables docs/transport.md discusses).
 """
 
 import argparse
@@ -23,7 +24,8 @@ from lucy_kappa.results import TransportResult
 from lucy_kappa.runfolder import read_meta
 from lucy_kappa.stats import weighted_line_fit
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
+OUT = REPO / "results" / "transport"
 
 COLUMNS = ("T", "L", "method", "shear_rate", "shear_dynamics", "run", "dt", "T_mean", "eta",
            "eta_err", "eta_t_cut", "heat_balance", "kappa", "kappa_err", "kappa_t_cut",
@@ -98,8 +100,8 @@ def ratio(a, a_err, b, b_err):
 
 
 def strip_kappa(T, N=36):
-    """kappa of the Gaussian 4(N x 18) strips at T from results/table1.csv."""
-    with open(REPO / "results" / "table1.csv") as handle:
+    """kappa of the Gaussian 4(N x 18) strips at T from results/table1/table1.csv."""
+    with open(REPO / "results" / "table1" / "table1.csv") as handle:
         for row in csv.DictReader(handle):
             if (row["thermostat"] == "G" and float(row["T"]) == T and int(row["N"]) == N):
                 return float(row["kappa"]), float(row["kappa_err"])
@@ -107,7 +109,7 @@ def strip_kappa(T, N=36):
 
 
 def summarise(results, main_L, max_rate):
-    """results/transport.json from the TransportResults: per T, shear fits, Green-Kubo, Prandtl."""
+    """transport.json from the TransportResults: per T, shear fits, Green-Kubo, Prandtl."""
     summary = {}
     for T in sorted({r.T for r in results}):
         at_T = [r for r in results if r.T == T]
@@ -155,13 +157,13 @@ def summarise(results, main_L, max_rate):
 
 
 def _pick(result, keys):
-    """The entries keys of a result's JSON object (results/transport.json copies them)."""
+    """The entries keys of a result's JSON object (transport.json copies them)."""
     data = result.to_json()
     return {k: data[k] for k in keys}
 
 
 def write_runs(runs, path):
-    """results/transport_runs.csv: COLUMNS of every FinishedRun."""
+    """transport_runs.csv: COLUMNS of every FinishedRun."""
     with open(path, "w", newline="") as handle:
         writer = csv.DictWriter(handle, COLUMNS, extrasaction="ignore")
         writer.writeheader()
@@ -243,27 +245,30 @@ def _pm(value, error, digits=3):
     return f"{value:.{digits}g} +/- {error:.2g}"
 
 
-def markdown(runs, summary):
-    """results/transport.md: the tables docs/transport.md discusses (runs: FinishedRun)."""
-    lines = ["# Transport coefficients of the periodic Lucy fluid (reproduce/transport_report.py)",
+def markdown(rows, summary):
+    """transport.md: the tables docs/transport.md discusses, from transport_runs.csv's rows
+    (text, as the CSV holds them) and transport.json's summary (the Green-Kubo cut shifts)."""
+    lines = ["# Transport coefficients of the periodic Lucy fluid (studies/transport/report.py)",
              "", "## Runs", "",
              "| T | L | method | shear rate | run | T measured | eta | kappa (Green-Kubo) "
              "| heat balance | wall s |", "|---|---|---|---|---|---|---|---|---|---|"]
-    for run in runs:
-        r = run.result
-        method = "Green-Kubo" if r.method == "green-kubo" else (
-            "fix nvt/sllod" if r.shear_dynamics == "sllod" else "Lees-Edwards, Newton")
-        eta = _pm(r.eta.value, r.eta.error)
+    for r in rows:
+        T, green_kubo = float(r["T"]), r["method"] == "green-kubo"
+        method = "Green-Kubo" if green_kubo else (
+            "fix nvt/sllod" if r["shear_dynamics"] == "sllod" else "Lees-Edwards, Newton")
+        eta = _pm(float(r["eta"]), float(r["eta_err"]))
         kappa = ""
-        if r.method == "green-kubo":
-            eta += f" (t_cut {r.eta.t_cut:.3g}, {r.eta.cut_shift:+.2g} by 2 t_cut)"
-            kappa = (f"{_pm(r.kappa.value, r.kappa.error)} (t_cut {r.kappa.t_cut:.3g}, "
-                     f"{r.kappa.cut_shift:+.2g} by 2 t_cut)")
-        balance = f"{r.heat_balance:.3f}" if r.method == "nemd" else ""
-        rate = f"{r.shear_rate:g}" if r.method == "nemd" else "0"
-        lines.append(f"| {r.T:g} | {r.L} | {method} | {rate} | {run.run:g} | "
-                     f"{r.T_mean:.4g} | {eta} | {kappa} | {balance} | "
-                     f"{r.wall_seconds:.0f} |")
+        if green_kubo:
+            shifts = summary[f"{T:g}"]["green_kubo"][r["L"]]
+            eta += f" (t_cut {float(r['eta_t_cut']):.3g}, {shifts['eta_cut_shift']:+.2g} by 2 t_cut)"
+            kappa = (f"{_pm(float(r['kappa']), float(r['kappa_err']))} "
+                     f"(t_cut {float(r['kappa_t_cut']):.3g}, "
+                     f"{shifts['kappa_cut_shift']:+.2g} by 2 t_cut)")
+        balance = "" if green_kubo else f"{float(r['heat_balance']):.3f}"
+        rate = "0" if green_kubo else f"{float(r['shear_rate']):g}"
+        lines.append(f"| {T:g} | {r['L']} | {method} | {rate} | {float(r['run']):g} | "
+                     f"{float(r['T_mean']):.4g} | {eta} | {kappa} | {balance} | "
+                     f"{float(r['wall_seconds']):.0f} |")
     lines += ["", "## Summary", "",
               "| T | eta Green-Kubo (L) | eta Lees-Edwards, rate -> 0 (linear / sqrt fit) "
               "| paper's eta | kappa Green-Kubo (L) | Pr = eta/kappa (Green-Kubo, L) |",
@@ -278,32 +283,35 @@ def markdown(runs, summary):
         pr = "; ".join(f"{_pm(*ratio(g['eta'], g['eta_err'], g['kappa'], g['kappa_err']), 2)} "
                        f"({L})" for L, g in gk.items())
         lines.append(f"| {T} | {eta_gk} | {shear} | {entry['paper_eta']} | {kappa_gk} | {pr} |")
-    total = sum(run.result.wall_seconds or 0 for run in runs)
-    lines += ["", f"Compute: {total / 3600:.2f} core-hours in {len(runs)} runs "
+    total = sum(float(r["wall_seconds"] or 0) for r in rows)
+    lines += ["", f"Compute: {total / 3600:.2f} core-hours in {len(rows)} runs "
               "(wall seconds of single-rank runs, two at a time)."]
     return "\n".join(lines) + "\n"
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--root", default=str(REPO / "runs" / "transport"))
+    parser.add_argument("--runs", help="root of the run folders (runs/transport)")
     parser.add_argument("--L", type=int, default=36, help="box of the main runs")
-    parser.add_argument("--out", default=str(REPO / "results"))
     parser.add_argument("--max-rate", type=float, default=0.01,
                         help="largest shear rate in the fits to zero rate (the response is "
                              "nonlinear above it)")
     args = parser.parse_args()
-    runs = finished_runs(args.root)
-    if not runs:
-        raise SystemExit(f"no finished inputs/fluid.in runs under {args.root}")
-    results = [run.result for run in runs]
-    out = Path(args.out)
-    write_runs(runs, out / "transport_runs.csv")
-    summary = summarise(results, args.L, args.max_rate)
-    (out / "transport.json").write_text(json.dumps(summary, indent=1) + "\n")
-    (out / "transport.md").write_text(markdown(runs, summary))
-    figures(results, summary, out / "transport_green_kubo.png", out / "viscosity_shear.png")
-    print(json.dumps(summary, indent=1))
+    if args.runs:
+        runs = finished_runs(args.runs)
+        if not runs:
+            raise SystemExit(f"no finished inputs/fluid.in runs under {args.runs}")
+        results = [run.result for run in runs]
+        OUT.mkdir(parents=True, exist_ok=True)
+        write_runs(runs, OUT / "transport_runs.csv")
+        summary = summarise(results, args.L, args.max_rate)
+        (OUT / "transport.json").write_text(json.dumps(summary, indent=1) + "\n")
+        figures(results, summary, OUT / "transport_green_kubo.png", OUT / "viscosity_shear.png")
+    summary = json.loads((OUT / "transport.json").read_text())
+    with open(OUT / "transport_runs.csv", newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    (OUT / "transport.md").write_text(markdown(rows, summary))
+    print(f"wrote {OUT / 'transport.md'}")
 
 
 if __name__ == "__main__":
