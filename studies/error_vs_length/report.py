@@ -6,8 +6,14 @@ t, and each prefix is analysed as a run of that length. Also reported: the error
 estimators (microscopic flux, reservoir heat), of their plain mean (the deck's kappa), and of
 their minimum-variance combination with the covariance taken from the blocks.
 
-  .venv/bin/python bench/error_vs_length.py runs/calib_T0.07_G_N18_M18 \
-      [--out results/performance/error_vs_length.json] [--figure docs/figures/error_vs_length.png]
+  .venv/bin/python studies/error_vs_length/report.py [--runs runs/error_vs_length]
+
+With --runs, the run RUNS/calib_T0.07_G_N18_M18 (studies/error_vs_length/run.sh makes it) is
+analysed into results/error_vs_length/error_vs_length.json, and its own result, the
+calibration run of 4(18x18) G T = 0.07 at 16 000 time units, into
+calibration_T0.07_G_N18_M18_run16000.json (docs/results.md, the claims ledger).  Then, from
+error_vs_length.json as it stands (committed or just written): error_vs_length.md (the table
+docs/performance.md includes) and error_vs_length.png.
 """
 
 import argparse
@@ -19,7 +25,10 @@ import numpy as np
 from lucy_kappa import records
 from lucy_kappa.kappa import analyse, load_folder
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
+OUT = REPO / "results" / "error_vs_length"
+RUN = "calib_T0.07_G_N18_M18"   # folder of the run under --runs (studies/error_vs_length/run.sh)
+CALIBRATION = OUT / "calibration_T0.07_G_N18_M18_run16000.json"
 
 
 def prefix(flux, energy, profile, nblocks):
@@ -29,13 +38,9 @@ def prefix(flux, energy, profile, nblocks):
                                   profile.temperature[:nblocks]),)
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("folder")
-    parser.add_argument("--out", default=str(REPO / "results" / "performance" / "error_vs_length.json"))
-    parser.add_argument("--figure", default=str(REPO / "docs" / "figures" / "error_vs_length.png"))
-    args = parser.parse_args()
-    flux, energy, profile, p, meta = load_folder(args.folder)
+def error_against_length(folder):
+    """error_vs_length.json of one long run, and the run's own KappaResult."""
+    flux, energy, profile, p, meta = load_folder(folder)
     block, equil = p.block, p.equil
     total_blocks = len(flux["step"])
     equil_blocks = int(round(equil / block))
@@ -52,7 +57,8 @@ def main():
                      "converged": r["error_converged"],
                      "wall_seconds": seconds_per_block * n})
         t *= 2
-    full = analyse(flux, energy, profile, p).to_json()
+    whole = analyse(flux, energy, profile, p)
+    full = whole.to_json()
     # t^-1/2 fit of the converged part, and the cost of 5 % and 2 %
     fit_rows = [r for r in rows if r["run"] >= 1000]
     amplitude = np.exp(np.mean([np.log(r["relative_error"]) + 0.5 * np.log(r["run"]) for r in fit_rows]))
@@ -62,39 +68,64 @@ def main():
     cost = {f"{int(100 * target)}%": {"run": (amplitude / target) ** 2,
                                       "wall_seconds_one_core": (amplitude / target) ** 2 * per_unit + equil * per_unit}
             for target in (0.05, 0.02)}
-    result = {"folder": str(args.folder), "N": p.N, "M": p.M, "T": p.T,
-              "thermostat": p.thermostat, "dt": p.dt, "rows": rows,
-              "fitted_exponent": float(slope), "relative_error_at_unit_time": float(amplitude),
-              "cost": cost, "wall_seconds_per_time_unit": per_unit,
-              "full_run": {"kappa": full["kappa"], "kappa_err": full["kappa_err"],
-                           "kappa_flux": full["kappa_flux"], "kappa_flux_err": full["kappa_flux_err"],
-                           "kappa_reservoir": full["kappa_reservoir"],
-                           "kappa_reservoir_err": full["kappa_reservoir_err"],
-                           "minimum_variance": full["kappa_minimum_variance"]}}
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
-    print(json.dumps({k: v for k, v in result.items() if k != "rows"}, indent=1))
-    for r in rows:
-        print(f"run {r['run']:8.0f}: kappa {r['kappa']:.3f} +/- {r['kappa_err']:.3f} "
-              f"({100 * r['relative_error']:.1f} %), flux {r['kappa_flux_err']:.3f}, "
-              f"reservoir {r['kappa_reservoir_err']:.3f}")
+    study = {"folder": str(folder), "N": p.N, "M": p.M, "T": p.T,
+             "thermostat": p.thermostat, "dt": p.dt, "rows": rows,
+             "fitted_exponent": float(slope), "relative_error_at_unit_time": float(amplitude),
+             "cost": cost, "wall_seconds_per_time_unit": per_unit,
+             "full_run": {"kappa": full["kappa"], "kappa_err": full["kappa_err"],
+                          "kappa_flux": full["kappa_flux"], "kappa_flux_err": full["kappa_flux_err"],
+                          "kappa_reservoir": full["kappa_reservoir"],
+                          "kappa_reservoir_err": full["kappa_reservoir_err"],
+                          "minimum_variance": full["kappa_minimum_variance"]}}
+    return study, whole
 
+
+def markdown(study):
+    """The table of error_vs_length.json's rows."""
+    lines = ["| production run | kappa | error | relative | flux estimator error | reservoir estimator error |",
+             "|---|---|---|---|---|---|"]
+    lines += [f"| {r['run']:g} | {r['kappa']:.3f} | {r['kappa_err']:.3f} | "
+              f"{100 * r['relative_error']:.1f} % | {r['kappa_flux_err']:.3f} | "
+              f"{r['kappa_reservoir_err']:.3f} |" for r in study["rows"]]
+    return "\n".join(lines) + "\n"
+
+
+def figure(study, path):
+    """The errors of kappa and of both estimators against run length, with t^-1/2."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    rows = study["rows"]
     fig, ax = plt.subplots(figsize=(5.5, 4))
     runs = np.array([r["run"] for r in rows])
     for key, label in (("kappa_err", "kappa (mean of both)"), ("kappa_flux_err", "microscopic flux"),
                        ("kappa_reservoir_err", "reservoir heat")):
         ax.loglog(runs, [r[key] for r in rows], "o-", label=label)
-    ax.loglog(runs, amplitude * full["kappa"] / np.sqrt(runs), "k:", label="t^-1/2")
+    ax.loglog(runs, study["relative_error_at_unit_time"] * study["full_run"]["kappa"] / np.sqrt(runs),
+              "k:", label="t^-1/2")
     ax.set_xlabel("production run length (time units)")
     ax.set_ylabel("standard error of kappa")
-    ax.set_title(f"4({p.N}x{p.M}) {p.thermostat}, T = {p.T:g}, dt = {p.dt:g}")
+    ax.set_title(f"4({study['N']}x{study['M']}) {study['thermostat']}, T = {study['T']:g}, "
+                 f"dt = {study['dt']:g}")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    Path(args.figure).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(args.figure, dpi=130)
+    fig.savefig(path, dpi=130)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=Path, help="root of the run folder (runs/error_vs_length)")
+    args = parser.parse_args()
+    OUT.mkdir(parents=True, exist_ok=True)
+    if args.runs:
+        study, whole = error_against_length(args.runs / RUN)
+        (OUT / "error_vs_length.json").write_text(json.dumps(study, indent=1) + "\n")
+        whole.write(CALIBRATION)
+        print(json.dumps({k: v for k, v in study.items() if k != "rows"}, indent=1))
+    study = json.loads((OUT / "error_vs_length.json").read_text())
+    (OUT / "error_vs_length.md").write_text(markdown(study))
+    figure(study, OUT / "error_vs_length.png")
+    print(markdown(study), end="")
 
 
 if __name__ == "__main__":

@@ -1,8 +1,12 @@
 #!/usr/bin/env python3
 """Summarise the timestep study: kappa and its error, conserved-quantity drift and cost against dt.
 
-  .venv/bin/python bench/timestep_report.py runs/timestep
-      [--out results/performance/timestep.json] [--figure docs/figures/timestep.png]
+  .venv/bin/python studies/timestep/report.py [--runs runs/timestep]
+
+With --runs, every finished run folder under RUNS (studies/timestep/run.sh makes them) is
+summed up into results/timestep/timestep.json.  Then, from timestep.json as it stands
+(committed or just written): timestep.md (the table docs/performance.md includes) and
+timestep.png.
 
 The conserved quantity of a run with Gaussian reservoirs is etotal plus the energy the
 thermostats removed (f_tstat_cold + f_tstat_hot); its drift over the run, relative to the
@@ -21,7 +25,8 @@ from lucy_kappa import records
 from lucy_kappa.runfolder import read_meta
 from lucy_kappa.kappa import conserved_energy
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
+OUT = REPO / "results" / "timestep"
 
 
 def conserved_drift(folder, meta):
@@ -35,14 +40,10 @@ def conserved_drift(folder, meta):
     return float(np.max(np.abs(conserved - conserved[0])) / (atoms * p["T"]))
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("root")
-    parser.add_argument("--out", default=str(REPO / "results" / "performance" / "timestep.json"))
-    parser.add_argument("--figure", default=str(REPO / "docs" / "figures" / "timestep.png"))
-    args = parser.parse_args()
+def summarise_runs(root):
+    """timestep.json's rows (one per finished run under root, by T and dt) and summary."""
     rows = []
-    for folder in sorted(Path(args.root).iterdir()):
+    for folder in sorted(Path(root).iterdir()):
         if not (folder / "kappa.json").is_file():
             continue
         meta = read_meta(folder)
@@ -66,12 +67,21 @@ def main():
                            "largest_dt_agreeing_within_2_sigma": largest,
                            "rk4_cost_equivalent_wall_seconds_per_time_unit":
                                rk4[0]["wall_seconds_per_time_unit"] if rk4 else None}
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps({"rows": rows, "summary": summary}, indent=1) + "\n")
-    for r in rows:
-        print(json.dumps(r))
-    print(json.dumps(summary, indent=1))
+    return {"rows": rows, "summary": summary}
 
+
+def markdown(rows):
+    """The table of timestep.json's rows."""
+    lines = ["| T | dt | kappa | conserved-energy drift (max, per atom, in kT) | wall s per time unit |",
+             "|---|---|---|---|---|"]
+    lines += [f"| {r['T']:g} | {r['dt']:g} | {r['kappa']:.3f} +/- {r['kappa_err']:.3f} | "
+              f"{r['conserved_drift_per_atom_over_T']:.2g} | {r['wall_seconds_per_time_unit']:.4f} |"
+              for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def figure(rows, path):
+    """kappa relative to the smallest dt, and the conserved-energy drift, against dt."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -92,8 +102,22 @@ def main():
     for ax in axes:
         ax.legend(fontsize=8)
     fig.tight_layout()
-    Path(args.figure).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(args.figure, dpi=130)
+    fig.savefig(path, dpi=130)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=Path, help="root of the run folders (runs/timestep)")
+    args = parser.parse_args()
+    OUT.mkdir(parents=True, exist_ok=True)
+    if args.runs:
+        study = summarise_runs(args.runs)
+        (OUT / "timestep.json").write_text(json.dumps(study, indent=1) + "\n")
+        print(json.dumps(study["summary"], indent=1))
+    rows = json.loads((OUT / "timestep.json").read_text())["rows"]
+    (OUT / "timestep.md").write_text(markdown(rows))
+    figure(rows, OUT / "timestep.png")
+    print(markdown(rows), end="")
 
 
 if __name__ == "__main__":
