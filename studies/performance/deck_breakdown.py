@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Wall time per time unit and timing breakdown of the default kappa decks, for several checkouts.
 
-  .venv/bin/python bench/deck_breakdown.py NAME=CHECKOUT [NAME=CHECKOUT ...] [--repeat 3]
+  .venv/bin/python studies/performance/deck_breakdown.py NAME=CHECKOUT [NAME=CHECKOUT ...] [--repeat 3]
       [--case T007:1 --case T054:2 ...] [--var NAME=VALUE ...]
       [--out results/performance/deck_breakdown.json]
 
@@ -27,9 +27,9 @@ import time
 from pathlib import Path
 
 from lucy_kappa.runner import deck_command
-from timing import parse_timing, run_side_by_side  # bench/timing.py
+from timing import parse_timing, run_side_by_side  # studies/performance/timing.py
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 DEFAULT_CASES = ("T007:1", "T054:1", "T007:2", "T054:2")
 
 

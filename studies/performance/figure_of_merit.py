@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Figure of merit 1 / (relative error^2 x core-seconds) of kappa for every Table I state point.
 
-  /usr/bin/python3 bench/figure_of_merit.py OLD_CHECKOUT [--table results/table1.csv]
+  /usr/bin/python3 studies/performance/figure_of_merit.py OLD_CHECKOUT [--table results/table1/table1.csv]
       [--repeat 3] [--steps 10000] [--out results/performance/figure_of_merit.json]
 
 Three ways to run each state point of the Table I results:
@@ -15,7 +15,7 @@ single-rank runs of `steps` steps, the three ways run one after another in each 
 rounds).  The error is not: a run's relative error falls as 1/sqrt(production time) and, per
 time unit, is the same for all three ways (the sampling interval and the timestep leave it
 unchanged within its own error: docs/performance.md), so it is taken from the Table I run of the
-state point (results/table1.csv, dt = 0.01, its run length L).  The figure of merit is then
+state point (results/table1/table1.csv, dt = 0.01, its run length L).  The figure of merit is then
 1 / (relative error^2 x core-seconds per time unit x (L + 200 equilibration)), and it does not
 depend on the run length chosen.
 """
@@ -29,9 +29,9 @@ import tempfile
 from pathlib import Path
 
 from lucy_kappa.runner import deck_command
-from timing import parse_timing, run_side_by_side  # bench/timing.py
+from timing import parse_timing, run_side_by_side  # studies/performance/timing.py
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 EQUIL = 200.0      # equilibration of every Table I run, time units
 PAPER_DT = 0.0025  # Verlet timestep that costs what RK4 at dt = 0.01 costs
@@ -54,7 +54,7 @@ def seconds_per_time_unit(checkout, point, dt, steps, workdir):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("old", help="checkout of the old main, plugin built")
-    parser.add_argument("--table", default=str(REPO / "results" / "table1.csv"))
+    parser.add_argument("--table", default=str(REPO / "results" / "table1" / "table1.csv"))
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--steps", type=int, default=10000)
     parser.add_argument("--out", default=str(REPO / "results" / "performance" /

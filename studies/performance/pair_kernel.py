@@ -7,7 +7,7 @@ time per step, ns per neighbour pair, and steps/s, medians of REPEAT rounds; wit
 styles run one after another, so that each ratio to lj/cut compares runs taken side by side under
 the same machine load (these machines are noisy: quote the ratios).
 
-  .venv/bin/python bench/pair_kernel.py [--repeat 5] [--out results/performance/pair_kernel.json]
+  .venv/bin/python studies/performance/pair_kernel.py [--repeat 5] [--out results/performance/pair_kernel.json]
 """
 
 import argparse
@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 H = 3.0
 
 
@@ -182,7 +182,7 @@ def main():
             atoms = lx * ly
             for T in map(float, args.temperatures.split(",")):
                 data = work / f"config_T{T}_{size}.data"
-                subprocess.run(["lmp", "-in", str(REPO / "bench" / "make_config.in"), "-log", "none",
+                subprocess.run(["lmp", "-in", str(REPO / "studies" / "performance" / "make_config.in"), "-log", "none",
                                 "-screen", "none", "-var", "Lx", str(lx), "-var", "Ly", str(ly),
                                 "-var", "T", str(T),
                                 "-var", "data", str(data), "-var", "repo", str(REPO)], check=True)

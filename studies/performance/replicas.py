@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Wall time to 5 % on 2 cores: 2 replicas against 2 MPI ranks against 1 rank.
 
-  python3 bench/replicas.py [--sizes 6x6,9x9,18x18,36x18] [--repeat 2]
-      [--errors results/table1.csv] [--out results/performance/replicas.json]
+  python3 studies/performance/replicas.py [--sizes 6x6,9x9,18x18,36x18] [--repeat 2]
+      [--errors results/table1/table1.csv] [--out results/performance/replicas.json]
 
 The wall time to a target error is the production time the state point needs, spread over
 the replicas, plus each replica's equilibration, times the wall seconds per time unit of the
@@ -14,7 +14,7 @@ no equilibration) from empty folders, the three ways in turn in every round (med
 rounds), LAMMPS's loop time per time unit.  The production T that 5 % needs follows from a
 run's relative error e at production t, T = t (e / 0.05)^2 (the error falls as 1/sqrt(t):
 docs/performance.md, section 3), taken from the Gaussian T = 0.07 rows of the errors CSV
-(results/table1.csv), or from --measured SIZE=ERROR@TIME for a size that CSV lacks.  The
+(results/table1/table1.csv), or from --measured SIZE=ERROR@TIME for a size that CSV lacks.  The
 direct runs of `lucy-kappa run --target` that this replaces are in replicas_runs.jsonl: one
 early, noisy error estimate could make them run twice past the target (section 5).
 """
@@ -28,9 +28,9 @@ import tempfile
 from pathlib import Path
 
 from lucy_kappa.runner import deck_command
-from timing import parse_timing, run_side_by_side  # bench/timing.py
+from timing import parse_timing, run_side_by_side  # studies/performance/timing.py
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 STATE = {"thermostat": "G", "T": 0.07, "dt": 0.02}
 EQUIL = 200.0  # time units, the deck's default
 MODES = ("1 rank", "2 ranks", "2 replicas")
@@ -73,7 +73,7 @@ def main():
     parser.add_argument("--run", type=float, default=200.0,
                         help="production of each timing run, time units")
     parser.add_argument("--target", type=float, default=0.05)
-    parser.add_argument("--errors", default=str(REPO / "results" / "table1.csv"))
+    parser.add_argument("--errors", default=str(REPO / "results" / "table1" / "table1.csv"))
     parser.add_argument("--measured", action="append", default=[],
                         metavar="SIZE=ERROR@TIME", help="relative error after TIME time units")
     parser.add_argument("--out", default=str(REPO / "results" / "performance" / "replicas.json"))

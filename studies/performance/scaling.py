@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """MPI scaling of the kappa deck on this machine: 1 vs 2 ranks, and 2 runs at once vs one 2-rank run.
 
-  .venv/bin/python bench/scaling.py [--sizes 6x6,9x9,18x18,36x18,144x18] [--repeat 3]
+  .venv/bin/python studies/performance/scaling.py [--sizes 6x6,9x9,18x18,36x18,144x18] [--repeat 3]
       [--out results/performance/scaling.json]
 
 Strong scaling: the loop time of the same deck (4(N x M), T = 0.07, Gaussian, dt = 0.01) on 1 and
@@ -19,7 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 from lucy_kappa.runner import deck_command, deck_environment
 
 ENV = deck_environment()

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Wall time of `lucy-kappa run ... --target` from an empty folder, for several checkouts.
 
-  /usr/bin/python3 bench/time_to_target.py NAME=CHECKOUT [NAME=CHECKOUT ...] [--repeat 2]
+  /usr/bin/python3 studies/performance/time_to_target.py NAME=CHECKOUT [NAME=CHECKOUT ...] [--repeat 2]
       [--var T=0.07 ...] [--target 0.05] [--out results/performance/time_to_target.json]
 
 Each checkout runs its own bin/lucy-kappa with its own defaults (whatever `run` chooses on
@@ -18,7 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def time_to_target(checkout, variables, target, out):

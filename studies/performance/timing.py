@@ -1,4 +1,4 @@
-"""The timing figures of a LAMMPS run's output (shared by the benchmarks in bench/)."""
+"""The timing figures of a LAMMPS run's output (shared by the benchmarks of studies/performance/)."""
 
 import re
 import subprocess

@@ -1,4 +1,4 @@
-"""Helpers of the stability benchmarks (bench/stability/*.py): run inputs/kappa.in, sum it up.
+"""Helpers of the stability benchmarks (studies/stability/*.py): run inputs/kappa.in, sum it up.
 
 Every benchmark runs the deck itself through `lmp` (or `mpirun -np K lmp`) from the
 repository root, one run at a time, and keeps from each run a small summary (kappa, the

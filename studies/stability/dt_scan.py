@@ -7,7 +7,7 @@ summed up: kappa, the drift of the conserved quantity etotal + E_tstat_cold + E_
 relative to the heat current, the reservoir and strip temperatures, the wall-collision
 rate, LAMMPS's ERROR line if it stopped, and the warnings of kappa.json.
 
-  .venv/bin/python bench/stability/dt_scan.py [--T 0.07 0.54] [--dt 0.01 0.02 ...]
+  .venv/bin/python studies/stability/dt_scan.py [--T 0.07 0.54] [--dt 0.01 0.02 ...]
 
 Writes results/stability/dt_scan.json and .csv.
 """

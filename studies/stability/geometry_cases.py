@@ -12,7 +12,7 @@ Cases (Gaussian reservoirs unless named N, T = 0.07, h = 3, dt = 0.01):
                           round-off and kappa agrees within errors
 Each run: equil 100 + run 500 time units (MPI cases: equil 50 + run 300).
 
-  .venv/bin/python bench/stability/geometry_cases.py
+  .venv/bin/python studies/stability/geometry_cases.py
 
 Writes results/stability/geometry_cases.json and .csv.
 """

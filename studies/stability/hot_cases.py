@@ -10,7 +10,7 @@ energies) relative to the heat current, the reservoir temperatures (mean, std, t
 the strip temperatures, the wall-collision rate against the ideal-gas rate (confinement),
 LAMMPS's ERROR line if it stopped, and kappa.json's warnings.
 
-  .venv/bin/python bench/stability/hot_cases.py
+  .venv/bin/python studies/stability/hot_cases.py
 
 Writes results/stability/hot_cases.json and .csv.
 """

@@ -21,7 +21,7 @@ kill: the newest restart file cut to half its size, the records after its step r
 and a half line appended to each record file of the segment (as if the kill had come
 while the restart was being written); the resumed run must pass over both.
 
-  .venv/bin/python bench/stability/kill_resume.py [--trials 6] [--seed 1]
+  .venv/bin/python studies/stability/kill_resume.py [--trials 6] [--seed 1]
 
 Writes results/stability/kill_resume.json.
 """

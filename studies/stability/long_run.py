@@ -13,7 +13,7 @@ trajectory frame every 10 000 steps for the audit.  Checked:
                   records), against the heat current and per atom in units of k T;
   reservoirs      Gaussian: exact; kappa.json's warnings.
 
-  .venv/bin/python bench/stability/long_run.py [--T 0.07] [--segments 3]
+  .venv/bin/python studies/stability/long_run.py [--T 0.07] [--segments 3]
 
 Writes results/stability/long_run_T<T>.json.
 """

@@ -7,7 +7,7 @@ run 2000 time units.  Each run is summed up by the reservoir temperatures (mean 
 fluctuation against the target), the drift of the conserved quantity etotal + E_tstat
 (fix nvt's own energy), kappa with its error, and kappa.json's warnings.
 
-  .venv/bin/python bench/stability/tau_scan.py
+  .venv/bin/python studies/stability/tau_scan.py
 
 Writes results/stability/tau_scan.json and .csv.
 """
