@@ -33,6 +33,10 @@ ORDER_UNITY = 2.0    # "of order unity" set against 0.25: within a factor 2 of 1
 SEVERAL = 3.0        # "several times"
 NEGLIGIBLE = 0.05    # "negligibly small": below the paper's smallest uncertainty, 5 %
 REFERENCE_BOX = "36"  # Green-Kubo box side used for bulk numbers (docs/transport.md)
+# the committed files the ledger reads, as its sources name them
+TABLE1 = "results/table1/table1.csv"
+TRANSPORT = "results/transport/transport.json"
+CALIBRATION = "results/error_vs_length/calibration_T0.07_G_N18_M18_run16000.json"
 
 
 @dataclass(frozen=True)
@@ -49,15 +53,14 @@ class Results:
 def load_results(repo=REPO):
     """Parse the committed result files."""
     results = Path(repo) / "results"
-    with open(results / "table1.csv") as f:
+    with open(Path(repo) / TABLE1) as f:
         table1 = list(csv.DictReader(f))
     return Results(
-        transport=json.loads((results / "transport.json").read_text()),
+        transport=json.loads((Path(repo) / TRANSPORT).read_text()),
         table1=table1,
         length_fit={"0.07": json.loads((results / "length_fit_T007.json").read_text()),
                     "0.54": json.loads((results / "length_fit_T054.json").read_text())},
-        calibration=json.loads(
-            (results / "calibration_T0.07_G_N18_M18_run16000.json").read_text()),
+        calibration=json.loads((Path(repo) / CALIBRATION).read_text()),
         equilibrium=json.loads((results / "equilibrium/equilibrium.json").read_text()),
     )
 
@@ -89,17 +92,17 @@ def green_kubo(r, T, name):
     """Green-Kubo eta or kappa of the reference box at T (docs/transport.md)."""
     gk = r.transport[T]["green_kubo"][REFERENCE_BOX]
     return Measurement(gk[name], gk[f"{name}_err"],
-                       f"results/transport.json [{T}][green_kubo][{REFERENCE_BOX}][{name}]")
+                       f"{TRANSPORT} [{T}][green_kubo][{REFERENCE_BOX}][{name}]")
 
 
 def shear_eta(r, T):
     fit = r.transport[T]["shear_newton"]["fits"]["linear"]
     return Measurement(fit["eta0"], fit["eta0_err"],
-                       f"results/transport.json [{T}][shear_newton][fits][linear][eta0]")
+                       f"{TRANSPORT} [{T}][shear_newton][fits][linear][eta0]")
 
 
 def prandtl(r, T, key="eta_gk_over_kappa_gk"):
-    return pair(r.transport[T]["prandtl"][key], f"results/transport.json [{T}][prandtl][{key}]")
+    return pair(r.transport[T]["prandtl"][key], f"{TRANSPORT} [{T}][prandtl][{key}]")
 
 
 def cv_fluctuation(r, T):
@@ -108,7 +111,7 @@ def cv_fluctuation(r, T):
 
 
 def table1_row(r, N, M, thermostat, T):
-    """The row of results/table1.csv for one state point."""
+    """The row of results/table1/table1.csv for one state point."""
     return next(row for row in r.table1 if (int(row["N"]), int(row["M"]), row["thermostat"],
                                             float(row["T"])) == (N, M, thermostat, T))
 
@@ -151,7 +154,7 @@ def potential_and_viscosity_claims(r):
               "kappa_Enskog ~ 4 eta; kinetic-theory Prandtl number k eta / (m kappa) = 0.25",
               "4", exactly(4.0),
               ratio(green_kubo(r, T, "kappa"), green_kubo(r, T, "eta"),
-                    f"results/transport.json [{T}][green_kubo][{REFERENCE_BOX}] kappa / eta"),
+                    f"{TRANSPORT} [{T}][green_kubo][{REFERENCE_BOX}] kappa / eta"),
               note="both Green-Kubo in one box; errors combined as independent")
         for T in ("0.07", "0.54")
     ]
@@ -211,7 +214,7 @@ def strip_claims(r):
         Claim("wall jumps reduce the interior gradient",
               "the wall discontinuities reduce the interior gradient by a factor of 3 or 4",
               "3-4", between(3.0, 4.0, "factor"),
-              ratio(no_jump, gradient, "results/calibration_T0.07_G_N18_M18_run16000.json: "
+              ratio(no_jump, gradient, f"{CALIBRATION}: "
                     "(T_hot - T_cold) / N over [gradient]"),
               note="4(18x18) Gaussian, T = 0.07"),
         Claim("nonlinear band within h of the reservoirs",
@@ -227,7 +230,7 @@ def strip_claims(r):
             "accurate within several percent for systems of several hundred particles",
             "several %", at_most(APPROXIMATE, "relative error of kappa"),
             computed(relative_error(row),
-                     f"results/table1.csv 4({N}x{M}) {thermostat} T = {T}: kappa_err / kappa"),
+                     f"{TABLE1} 4({N}x{M}) {thermostat} T = {T}: kappa_err / kappa"),
             note=f"{4 * N * M} particles at the paper's run length {float(row['run_length']):g}"))
     for T in (0.07, 0.54):
         rows = [row for row in r.table1 if float(row["T"]) == T]
@@ -235,7 +238,7 @@ def strip_claims(r):
             f"uncertainties of order 5-10 %, T = {T}", "uncertainties of order 5-10 %", "5-10 %",
             between(0.05, 0.10, "median relative error of kappa"),
             computed(float(np.median([relative_error(row) for row in rows])),
-                     f"results/table1.csv T = {T}: median of kappa_err / kappa"),
+                     f"{TABLE1} T = {T}: median of kappa_err / kappa"),
             note=f"{len(rows)} rows at the paper's run lengths, range "
                  + f"{min(map(relative_error, rows)):.1%}-{max(map(relative_error, rows)):.1%}"))
     for N, M, T in ((18, 18, 0.07), (36, 18, 0.54)):
@@ -245,7 +248,7 @@ def strip_claims(r):
             "the potential part of the heat flux is negligibly small", "negligible",
             at_most(NEGLIGIBLE, "fraction of the flux that is not kinetic"),
             Measurement(float(row["potential_fraction"]), float(row["potential_fraction_err"]),
-                        f"results/table1.csv 4({N}x{M}) G T = {T}: potential_fraction")))
+                        f"{TABLE1} 4({N}x{M}) G T = {T}: potential_fraction")))
     for T in ("0.07", "0.54"):
         fit = r.length_fit[T]["fits"]["log_N"]
         claims.append(Claim(
@@ -276,13 +279,13 @@ def conductivity_claims(r):
         "at T = 0.07 the conductivity is several times the Enskog value", "several",
         at_least(SEVERAL, "kappa / kappa_Enskog, several"),
         ratio(green_kubo(r, "0.07", "kappa"), enskog["0.07"],
-              f"results/transport.json [0.07][green_kubo][{REFERENCE_BOX}][kappa] / Enskog")))
+              f"{TRANSPORT} [0.07][green_kubo][{REFERENCE_BOX}][kappa] / Enskog")))
     claims.append(Claim(
         "well below Enskog, T = 0.54",
         "at T = 0.54 it extrapolates to about 8, well below Enskog's 23", "< 1",
         at_most(1.0, "kappa / kappa_Enskog, below"),
         ratio(green_kubo(r, "0.54", "kappa"), enskog["0.54"],
-              f"results/transport.json [0.54][green_kubo][{REFERENCE_BOX}][kappa] / Enskog"),
+              f"{TRANSPORT} [0.54][green_kubo][{REFERENCE_BOX}][kappa] / Enskog"),
         note="the strips of Table I (N <= 36) are below Enskog; the bulk fluid is not"))
     return claims
 
@@ -308,12 +311,12 @@ def prandtl_claims(r):
             "Pr about 0.25 at low and of order unity at high temperature, with the measured "
             "c_v: nu / D_T = c_v eta / kappa", "0.25" if T == "0.07" else "~1", asserted,
             product(prandtl(r, T), cv_fluctuation(r, T),
-                    f"results/transport.json [{T}][prandtl] x c_v of "
+                    f"{TRANSPORT} [{T}][prandtl] x c_v of "
                     "results/equilibrium/equilibrium.json")))
     for T in ("0.07", "0.54"):
         diffusivity_over_viscosity = ratio(
             computed(1.0, ""), product(prandtl(r, T), cv_fluctuation(r, T), ""),
-            f"1 / (Pr c_v), results/transport.json [{T}][prandtl] and "
+            f"1 / (Pr c_v), {TRANSPORT} [{T}][prandtl] and "
             "results/equilibrium/equilibrium.json")
         claims.append(Claim(
             f"thermal diffusivity comparable to kinematic viscosity, T = {T}",
@@ -330,7 +333,7 @@ def mean_free_path_claim(r):
                   "the mean free path exceeds the interparticle spacing at T = 0.54", "> 1",
                   at_least(1.0, "heat-current travel sqrt(pi T / 2) tau over the spacing"),
                   computed(gk["heat_mean_free_path"],
-                           f"results/transport.json [0.54][green_kubo][{REFERENCE_BOX}]"
+                           f"{TRANSPORT} [0.54][green_kubo][{REFERENCE_BOX}]"
                            "[heat_mean_free_path]"),
                   note="tau: the Green-Kubo heat-flux correlation time")]
 
@@ -341,7 +344,7 @@ def table1_claims(r):
     for row in r.table1:
         label = f"Table I 4({row['N']}x{row['M']}) {row['thermostat']} T = {float(row['T']):g}"
         measured = Measurement(float(row["kappa"]), float(row["kappa_err"]),
-                               f"results/table1.csv 4({row['N']}x{row['M']}) {row['thermostat']}"
+                               f"{TABLE1} 4({row['N']}x{row['M']}) {row['thermostat']}"
                                f" T = {float(row['T']):g}")
         if row["kappa_paper"]:
             paper = float(row["kappa_paper"])
