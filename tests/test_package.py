@@ -1,5 +1,5 @@
 """The Python package: `pip install .` into a virtual environment, the repository it uses, and
-no sys.path insertions in scripts, benchmarks or tests; reproduce/ needs nothing outside the
+no sys.path insertions in scripts, studies or tests; the studies need nothing outside the
 checkout; no LAMMPS."""
 
 import re
@@ -51,7 +51,7 @@ def test_pip_install_into_a_system_site_packages_venv(tmp_path):
 
 
 def test_no_sys_path_insertions():
-    scripts = [path for folder in ("bench", "reproduce", "studies", "tests", "analysis")
+    scripts = [path for folder in ("reproduce", "studies", "tests", "analysis")
                for path in (REPO_ROOT / folder).rglob("*.py")]
     offenders = [str(path.relative_to(REPO_ROOT)) for path in scripts
                  if re.search(r"sys\.path\.(insert|append)", path.read_text())
@@ -59,15 +59,17 @@ def test_no_sys_path_insertions():
     assert not offenders
 
 
-def test_reproduce_needs_nothing_outside_the_checkout():
-    """Table I's state points are in reproduce/table1_rows.csv, so a fresh clone reruns it."""
-    points = REPO_ROOT / "reproduce" / "table1_rows.csv"
+def test_studies_need_nothing_outside_the_checkout():
+    """Table I's state points are in studies/table1/points.csv, so a fresh clone reruns it; no
+    script of a study (studies/<name>/) climbs more than two folders, out of the checkout."""
+    points = REPO_ROOT / "studies" / "table1" / "points.csv"
     rows = read_state_points(points)
     assert len(rows) == 14 and sum(bool(row["kappa_paper"]) for row in rows) == 2
-    assert "reproduce/table1_rows.csv" in (REPO_ROOT / "reproduce" / "table1.sh").read_text()
-    assert 'REPO / "reproduce" / "table1_rows.csv"' in (
-        REPO_ROOT / "reproduce" / "table1_report.py").read_text()
-    outside = [path.name for path in (REPO_ROOT / "reproduce").iterdir()
-               if path.suffix in (".py", ".sh")
-               and re.search(r"\.\./|REPO\.parent", path.read_text())]
+    assert "studies/table1/points.csv" in (REPO_ROOT / "studies" / "table1" / "run.sh").read_text()
+    assert 'REPO / "studies" / "table1" / "points.csv"' in (
+        REPO_ROOT / "studies" / "table1" / "report.py").read_text()
+    scripts = [path for folder in ("reproduce", "studies")
+               for path in (REPO_ROOT / folder).rglob("*") if path.suffix in (".py", ".sh")]
+    outside = [str(path.relative_to(REPO_ROOT)) for path in scripts
+               if re.search(r"\.\.(/\.\.){2}|REPO\.parent\b|parents\[[3-9]\]", path.read_text())]
     assert not outside

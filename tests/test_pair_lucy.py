@@ -1,6 +1,6 @@
 """Tests of pair_style lucy: energy, forces, virial, single(), newton, MPI, NVE, restart, data files.
 
-The reference for everything is the formula of doc/pair_lucy.rst, evaluated here in numpy:
+The reference for everything is the formula of docs/styles/pair_lucy.rst, evaluated here in numpy:
     phi(r) = scale C_d (1 + 3 s)(1 - s)^3,  s = r/h < 1,   C_2 = 5/(pi h^2),  C_3 = 105/(16 pi h^3)
     -phi'(r)/r = 12 scale C_d (1 - s)^2 / h^2   (the "fpair" of LAMMPS: F_i = fpair * (x_i - x_j))
 """

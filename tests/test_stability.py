@@ -1,4 +1,4 @@
-"""Hard cases and faults that are quick to check (the long ones are in bench/stability/).
+"""Hard cases and faults that are quick to check (the long ones are in studies/stability/).
 
 - coincident (r = 0) and nearly coincident (r = 1e-12) atoms, atoms started exactly on wall
   planes, walls on the periodic boundary and on MPI subdomain boundaries, 1 / 2 / 4 ranks;

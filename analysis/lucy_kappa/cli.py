@@ -230,7 +230,8 @@ def build_parser():
                      help="longest production run, time units (default 50000)")
     run.set_defaults(func=cmd_run)
 
-    sweep = sub.add_parser("sweep", help="run the state points of a CSV (table1_rows.csv layout)")
+    sweep = sub.add_parser("sweep", help="run the state points of a CSV "
+                                          "(studies/table1/points.csv layout)")
     sweep.add_argument("points", help="CSV with N,M,thermostat,T,run_length[,kappa_paper]")
     sweep.add_argument("--root", default="runs/sweep", help="folder for the runs' output folders")
     sweep.add_argument("--table", help="results CSV (default <root>/table.csv)")
@@ -256,7 +257,7 @@ def build_parser():
     sweep.set_defaults(func=cmd_sweep)
 
     sweep_fluid = sub.add_parser("sweep-fluid", help="run the inputs/fluid.in points of a CSV "
-                                 "(reproduce/transport_points.csv layout)")
+                                 "(studies/transport/points.csv layout)")
     sweep_fluid.add_argument("points", help="CSV with T,L,shear_rate,run,dt,shear_dynamics")
     sweep_fluid.add_argument("--root", default="runs/transport",
                              help="folder for the runs' output folders")

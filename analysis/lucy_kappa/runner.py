@@ -379,7 +379,7 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=sa
 
 
 def read_state_points(path):
-    """Rows of a CSV in the layout of reproduce/table1_rows.csv ('#' lines are comments)."""
+    """Rows of a CSV in the layout of studies/table1/points.csv ('#' lines are comments)."""
     with open(path, newline="") as handle:
         lines = [line for line in handle if line.strip() and not line.lstrip().startswith("#")]
     rows = list(csv.DictReader(lines))
@@ -544,7 +544,7 @@ def sweep_fluid(points_csv, root, ranks=1, jobs=1, extra=None, log=say):
     """Run every inputs/fluid.in point of points_csv, skipping finished ones.
 
     points_csv: columns T, L, shear_rate, run, dt, shear_dynamics ('#' lines are
-    comments), as reproduce/transport_points.csv; extra: further deck variables
+    comments), as studies/transport/points.csv; extra: further deck variables
     for every point (e.g. plugin).  Returns (TransportResults, failures).
     """
     from .fluid import summary_line

@@ -7,7 +7,7 @@ checks of kappa.json, LAMMPS's ERROR line if it stopped) for results/stability/.
 Environment:
   LUCY_PLUGIN   include file that loads the plugin (default build/lucyplugin.lmp); point it
                 at a separate build to keep benchmarks apart from rebuilds of build/
-  LUCY_RUNS     folder for the runs' output folders (default /tmp/lucy-stability-runs)
+  LUCY_RUNS     folder for the runs' output folders (default runs/stability)
   LUCY_REUSE    1: re-analyse runs already in LUCY_RUNS instead of repeating them
 """
 
@@ -23,7 +23,7 @@ from lucy_kappa import records, runner
 REPO = Path(__file__).resolve().parents[2]
 
 PLUGIN = os.environ.get("LUCY_PLUGIN", str(REPO / "build" / "lucyplugin.lmp"))
-RUNS = Path(os.environ.get("LUCY_RUNS", "/tmp/lucy-stability-runs"))
+RUNS = Path(os.environ.get("LUCY_RUNS", REPO / "runs" / "stability"))
 RESULTS = REPO / "results" / "stability"
 
 
