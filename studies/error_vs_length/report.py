@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from lucy_kappa import records
-from lucy_kappa.kappa import analyse, load_folder
+from lucy_kappa.kappa import analyse, analyse_folder, load_folder
 
 REPO = Path(__file__).resolve().parents[2]
 OUT = REPO / "results" / "error_vs_length"
@@ -39,7 +39,7 @@ def prefix(flux, energy, profile, nblocks):
 
 
 def error_against_length(folder):
-    """error_vs_length.json of one long run, and the run's own KappaResult."""
+    """error_vs_length.json of one long run."""
     flux, energy, profile, p, meta = load_folder(folder)
     block, equil = p.block, p.equil
     total_blocks = len(flux["step"])
@@ -57,8 +57,7 @@ def error_against_length(folder):
                      "converged": r["error_converged"],
                      "wall_seconds": seconds_per_block * n})
         t *= 2
-    whole = analyse(flux, energy, profile, p)
-    full = whole.to_json()
+    full = analyse(flux, energy, profile, p).to_json()
     # t^-1/2 fit of the converged part, and the cost of 5 % and 2 %
     fit_rows = [r for r in rows if r["run"] >= 1000]
     amplitude = np.exp(np.mean([np.log(r["relative_error"]) + 0.5 * np.log(r["run"]) for r in fit_rows]))
@@ -77,7 +76,7 @@ def error_against_length(folder):
                           "kappa_reservoir": full["kappa_reservoir"],
                           "kappa_reservoir_err": full["kappa_reservoir_err"],
                           "minimum_variance": full["kappa_minimum_variance"]}}
-    return study, whole
+    return study
 
 
 def markdown(study):
@@ -118,9 +117,9 @@ def main():
     args = parser.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     if args.runs:
-        study, whole = error_against_length(args.runs / RUN)
+        study = error_against_length(args.runs / RUN)
         (OUT / "error_vs_length.json").write_text(json.dumps(study, indent=1) + "\n")
-        whole.write(CALIBRATION)
+        analyse_folder(args.runs / RUN).write(CALIBRATION)   # the run's kappa.json
         print(json.dumps({k: v for k, v in study.items() if k != "rows"}, indent=1))
     study = json.loads((OUT / "error_vs_length.json").read_text())
     (OUT / "error_vs_length.md").write_text(markdown(study))

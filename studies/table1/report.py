@@ -73,7 +73,10 @@ def main():
     args = parser.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
     if args.runs:
-        write_table(analyse_runs(args.runs), OUT / "table1.csv")
+        rows = analyse_runs(args.runs)
+        if not rows:
+            raise SystemExit(f"no finished Table I runs under {args.runs}")
+        write_table(rows, OUT / "table1.csv")
     with open(OUT / "table1.csv", newline="") as handle:
         rows = list(csv.DictReader(handle))
     (OUT / "table1.md").write_text(markdown(rows))

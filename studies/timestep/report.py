@@ -112,6 +112,8 @@ def main():
     OUT.mkdir(parents=True, exist_ok=True)
     if args.runs:
         study = summarise_runs(args.runs)
+        if not study["rows"]:
+            raise SystemExit(f"no finished runs under {args.runs}")
         (OUT / "timestep.json").write_text(json.dumps(study, indent=1) + "\n")
         print(json.dumps(study["summary"], indent=1))
     rows = json.loads((OUT / "timestep.json").read_text())["rows"]
