@@ -13,12 +13,16 @@ Units follow the caller: sequences in their own units sampled every timestep,
 times a prefactor, give the integral prefactor * integral_0^inf <x(0) x(t)> dt.
 """
 
+import importlib
 import importlib.metadata
 import math
+import site
+import sys
 
 import numpy as np
 
 from . import stats
+from .plugin import REPO_ROOT
 from .results import GreenKuboIntegral, RunningIntegral
 
 # STACIE's own sanity thresholds (stacie.estimate.summarize_results and the
@@ -29,8 +33,31 @@ MAX_ZSCORE = 2.0
 MIN_SEGMENTS = 4
 
 
+STACIE_INSTALL = ".venv/bin/pip install --no-deps stacie==1.3.0"
+
+
+def import_stacie():
+    """The stacie module, from this interpreter's path or from the repository's .venv.
+
+    The README installs STACIE into .venv without its declared numpy >= 2 (it runs on
+    Debian's numpy 1.24), so Debian's Python outside the venv (bin/lucy-kappa, the
+    decks' embedded Python, the tests) finds it there.
+    """
+    try:
+        return importlib.import_module("stacie")
+    except ImportError:
+        version = f"python{sys.version_info.major}.{sys.version_info.minor}"
+        site.addsitedir(str(REPO_ROOT / ".venv" / "lib" / version / "site-packages"))
+    try:
+        return importlib.import_module("stacie")
+    except ImportError as error:
+        raise ImportError(f"the Green-Kubo analysis needs STACIE ({error}); install it "
+                          f"from the repository root with: {STACIE_INSTALL}") from None
+
+
 def stacie_version():
     """The installed STACIE's version string."""
+    import_stacie()
     return importlib.metadata.version("stacie")
 
 
@@ -57,8 +84,7 @@ def spectral_integral(pieces, prefactor, timestep, running):
     the samples (time units); running: the plateau rule's RunningIntegral of the
     same pieces, kept as a diagnostic.
     """
-    import stacie
-
+    stacie = import_stacie()
     sequences = np.ascontiguousarray(np.moveaxis(np.asarray(pieces, dtype=float), 2, 1)
                                      ).reshape(-1, pieces.shape[1])
     spectrum = stacie.compute_spectrum(sequences, prefactors=prefactor, timestep=timestep)
