@@ -13,6 +13,7 @@ transport.md (the tables docs/transport.md discusses).
 
 import argparse
 import csv
+import dataclasses
 import json
 from pathlib import Path
 from typing import NamedTuple
@@ -28,7 +29,7 @@ REPO = Path(__file__).resolve().parents[2]
 OUT = REPO / "results" / "transport"
 
 COLUMNS = ("T", "L", "method", "shear_rate", "shear_dynamics", "run", "dt", "T_mean", "eta",
-           "eta_err", "eta_t_cut", "heat_balance", "kappa", "kappa_err", "kappa_t_cut",
+           "eta_err", "heat_balance", "kappa", "kappa_err",
            "wall_seconds", "folder")
 FIXED_TIMES = (10.0, 30.0, 100.0, 300.0)   # Green-Kubo integrals reported at these cuts
 KINETIC_THEORY_PRANDTL = 0.25
@@ -61,7 +62,7 @@ def finished_runs(root):
 
 def integral_at(result, name, t):
     """(value, error) of a Green-Kubo running integral at time t (nearest stored point)."""
-    curve = getattr(result, name).curve
+    curve = getattr(result, name).running.curve
     times = np.asarray(curve["t"])
     if t > times[-1]:
         return None
@@ -72,8 +73,7 @@ def integral_at(result, name, t):
 def correlation_length(result):
     """Heat-flux correlation time tau = kappa / (its integrand at t = 0), and the distance
     tau sqrt(pi T / 2) a particle of mean 2d speed covers in it: a mean free path of heat."""
-    integrand_at_zero = result.kappa.curve["acf"][0] / (result.L ** 2 * result.T_mean ** 2)
-    tau = result.kappa.value / integrand_at_zero
+    tau = result.kappa.value / result.kappa.running.curve["acf"][0]
     return {"heat_flux_correlation_time": tau,
             "heat_mean_free_path": tau * np.sqrt(np.pi * result.T_mean / 2.0)}
 
@@ -127,10 +127,12 @@ def summarise(results, main_L, max_rate):
                 "fits": extrapolate(main) if len(main) >= 3 else None}
         entry["green_kubo"] = {
             str(L): {
-                **_pick(r, ("eta", "eta_err", "eta_t_cut", "eta_cut_shift",
-                            "eta_plateau_reached", "kappa", "kappa_err", "kappa_t_cut",
-                            "kappa_cut_shift", "kappa_plateau_reached", "T_mean",
-                            "production_time", "t_max", "wall_seconds")),
+                **_pick(r, ("eta", "eta_err", "eta_corrtime_exp", "eta_neff", "kappa",
+                            "kappa_err", "kappa_corrtime_exp", "kappa_neff", "stacie_version",
+                            "T_mean", "production_time", "t_max", "wall_seconds")),
+                **{f"{name}_plateau_rule": _pick(getattr(r, name).running,
+                                                 ("value", "error", "t_cut", "cut_shift"))
+                   for name in ("eta", "kappa")},
                 **correlation_length(r),
                 "at_fixed_times": {f"{t:g}": {"eta": integral_at(r, "eta", t),
                                               "kappa": integral_at(r, "kappa", t)}
@@ -157,8 +159,9 @@ def summarise(results, main_L, max_rate):
 
 
 def _pick(result, keys):
-    """The entries keys of a result's JSON object (transport.json copies them)."""
-    data = result.to_json()
+    """The entries keys of a result's JSON object, or of a nested result's fields
+    (transport.json copies them)."""
+    data = result.to_json() if hasattr(result, "to_json") else dataclasses.asdict(result)
     return {k: data[k] for k in keys}
 
 
@@ -185,11 +188,13 @@ def figures(results, summary, gk_path, sllod_path):
             ax = axes[row, column]
             for r in (r for r in results if r.T == T and r.method == "green-kubo"):
                 integral = getattr(r, name)
-                t, y, e = (np.asarray(integral.curve[k]) for k in ("t", "integral", "integral_err"))
+                t, y, e = (np.asarray(integral.running.curve[k])
+                           for k in ("t", "integral", "integral_err"))
                 line, = ax.plot(t[1:], y[1:], label=f"Green-Kubo, L = {r.L}")
                 ax.fill_between(t[1:], (y - e)[1:], (y + e)[1:], color=line.get_color(),
                                 alpha=0.25)
-                ax.axvline(integral.t_cut, color=line.get_color(), ls=":", lw=1)
+                ax.axvline(integral.running.t_cut, color=line.get_color(), ls=":", lw=1)
+                ax.axhline(integral.value, color=line.get_color(), ls="--", lw=1)
             if name == "eta" and PAPER_ETA.get(T):
                 ax.axhline(PAPER_ETA[T], color="k", ls="--", lw=1, label="paper's eta")
             if name == "kappa":
@@ -259,11 +264,12 @@ def markdown(rows, summary):
         eta = _pm(float(r["eta"]), float(r["eta_err"]))
         kappa = ""
         if green_kubo:
-            shifts = summary[f"{T:g}"]["green_kubo"][r["L"]]
-            eta += f" (t_cut {float(r['eta_t_cut']):.3g}, {shifts['eta_cut_shift']:+.2g} by 2 t_cut)"
-            kappa = (f"{_pm(float(r['kappa']), float(r['kappa_err']))} "
-                     f"(t_cut {float(r['kappa_t_cut']):.3g}, "
-                     f"{shifts['kappa_cut_shift']:+.2g} by 2 t_cut)")
+            plateau = summary[f"{T:g}"]["green_kubo"][r["L"]]
+            eta += " (plateau rule {})".format(_pm(plateau["eta_plateau_rule"]["value"],
+                                                   plateau["eta_plateau_rule"]["error"]))
+            kappa = "{} (plateau rule {})".format(
+                _pm(float(r["kappa"]), float(r["kappa_err"])),
+                _pm(plateau["kappa_plateau_rule"]["value"], plateau["kappa_plateau_rule"]["error"]))
         balance = "" if green_kubo else f"{float(r['heat_balance']):.3f}"
         rate = "0" if green_kubo else f"{float(r['shear_rate']):g}"
         lines.append(f"| {T:g} | {r['L']} | {method} | {rate} | {float(r['run']):g} | "
