@@ -8,12 +8,16 @@
 #                   tables included in docs/*.md and docs/claims.md
 #
 # The order is that of the data: transport reads Table I's kappa of the 4(36x18) strips
-# (results/table1/table1.csv), the performance benchmarks replicas.py and figure_of_merit.py
-# read Table I's errors, and the claims ledger reads every study's results, so it comes last.
+# (results/table1/table1.csv); long_strips reads Table I and green_kubo's mean free path and
+# box-size values (results/green_kubo/green_kubo.json), and is a campaign of many core-hours
+# that continues across sessions from results/long_strips/state/ (studies/long_strips/README.md);
+# the performance benchmarks replicas.py and figure_of_merit.py read Table I's errors, and the
+# claims ledger reads every study's results, so it comes last.
 # A study's runs take from minutes (stability) to hours (table1, transport) of one core.
 
 PYTHON ?= .venv/bin/python
-STUDIES = equilibrium table1 transport timestep error_vs_length performance stability
+STUDIES = equilibrium table1 transport green_kubo long_strips timestep error_vs_length \
+  performance stability
 # old checkout, plugin built, that the throughput benchmarks compare this one with
 # (docs/performance.md, section 5)
 OLD ?= /tmp/old
@@ -31,6 +35,17 @@ equilibrium:
 table1 transport timestep error_vs_length:
 	studies/$@/run.sh
 	$(MAKE) report-$@
+
+green_kubo:
+	bin/lucy-kappa sweep-fluid studies/green_kubo/points.csv --root runs/green_kubo --jobs 2
+	$(PYTHON) studies/green_kubo/coverage.py
+	$(MAKE) report-green_kubo
+
+# runs (or resumes) every point, then saves each folder's continuation and the ledger
+long_strips:
+	$(PYTHON) studies/long_strips/campaign.py run --jobs 2
+	$(PYTHON) studies/long_strips/campaign.py save
+	$(MAKE) report-long_strips
 
 performance:
 	$(PYTHON) studies/performance/pair_kernel.py --repeat 5
@@ -61,7 +76,8 @@ reports: $(addprefix report-,$(STUDIES)) docs
 report-equilibrium:
 	$(if $(wildcard runs/equilibrium),$(PYTHON) studies/equilibrium/report.py)
 
-report-table1 report-transport report-timestep report-error_vs_length:
+report-table1 report-transport report-green_kubo report-long_strips report-timestep \
+  report-error_vs_length:
 	$(PYTHON) studies/$(@:report-%=%)/report.py $(call runs_of,$(@:report-%=%))
 
 report-performance:

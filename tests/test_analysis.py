@@ -13,7 +13,8 @@ from lucy_kappa import records, runfolder
 from lucy_kappa.kappa import analyse, analyse_replicas
 from lucy_kappa.params import KappaParams
 from lucy_kappa.stats import block_mean, blocking_levels, ratio_of_means
-from synthetic import ar1, write_ave_time
+from lucy_kappa.synthetic import ar1
+from synthetic import write_ave_time
 
 
 def synthetic_run(rng, kappa=1.3, nblocks=240, phi=0.6, N=18, M=18, gradient=0.002):

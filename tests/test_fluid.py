@@ -12,7 +12,7 @@ from conftest import LMP, MPIRUN, REPO_ROOT, error_lines, run_command
 
 from lucy_kappa import fluid, green_kubo, runner
 from lucy_kappa.fluid_params import FluidParams
-from synthetic import ar1
+from lucy_kappa.synthetic import ar1
 
 DECK = REPO_ROOT / "inputs" / "fluid.in"
 # 64 particles at T = 0.07: seconds per run

@@ -7,7 +7,7 @@ fluid.green_kubo cuts a production run.
 
 import numpy as np
 import pytest
-from synthetic import two_exponential
+from lucy_kappa.synthetic import two_exponential
 
 from lucy_kappa import green_kubo
 from lucy_kappa.fluid import SEGMENTS

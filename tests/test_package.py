@@ -26,9 +26,9 @@ def test_find_repo_prefers_the_environment_then_the_checkout_then_cwd(tmp_path):
 
 
 def test_pip_install_into_a_system_site_packages_venv(tmp_path):
-    """A plain (not editable) install, offline: Debian's setuptools builds it, Debian's numpy
-    serves it; the console script runs and the package finds the decks of the directory it
-    runs from."""
+    """A plain (not editable) install, offline and with --no-deps as the README's (which
+    installs STACIE beside it): Debian's setuptools builds it, Debian's numpy serves it; the
+    console script runs and the package finds the decks of the directory it runs from."""
     source = tmp_path / "source"
     source.mkdir()
     for name in ("pyproject.toml", "README.md", "LICENSE"):
@@ -38,7 +38,7 @@ def test_pip_install_into_a_system_site_packages_venv(tmp_path):
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
     install = subprocess.run([str(venv / "bin" / "pip"), "install", "-q", "--no-build-isolation",
-                              "--no-index", str(source)], capture_output=True, text=True)
+                              "--no-index", "--no-deps", str(source)], capture_output=True, text=True)
     assert install.returncode == 0, install.stdout + install.stderr
     shutil.rmtree(source)  # nothing may still come from the source tree
     assert "usage: lucy-kappa" in subprocess.run([str(venv / "bin" / "lucy-kappa"), "--help"],

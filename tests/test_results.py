@@ -13,7 +13,7 @@ from lucy_kappa.kappa import analyse, analyse_replicas
 from lucy_kappa.results import (Estimate, GreenKuboIntegral, KappaResult,
                                 TransportResult)
 from lucy_kappa.runfolder import RecordError
-from synthetic import ar1
+from lucy_kappa.synthetic import ar1
 
 
 def replicas_result():

@@ -36,6 +36,7 @@ REFERENCE_BOX = "36"  # Green-Kubo box side used for bulk numbers (docs/transpor
 # the committed files the ledger reads, as its sources name them
 TABLE1 = "results/table1/table1.csv"
 TRANSPORT = "results/transport/transport.json"
+LENGTH_FITS = "results/long_strips/fits.json"
 CALIBRATION = "results/error_vs_length/calibration_T0.07_G_N18_M18_run16000.json"
 
 
@@ -45,7 +46,7 @@ class Results:
 
     transport: dict
     table1: list
-    length_fit: dict        # {"0.07": ..., "0.54": ...}
+    length_fit: dict        # {"0.07": ..., "0.54": ...}: results/long_strips/fits.json
     calibration: dict
     equilibrium: dict
 
@@ -58,8 +59,7 @@ def load_results(repo=REPO):
     return Results(
         transport=json.loads((Path(repo) / TRANSPORT).read_text()),
         table1=table1,
-        length_fit={"0.07": json.loads((results / "length_fit_T007.json").read_text()),
-                    "0.54": json.loads((results / "length_fit_T054.json").read_text())},
+        length_fit=json.loads((Path(repo) / LENGTH_FITS).read_text()),
         calibration=json.loads((Path(repo) / CALIBRATION).read_text()),
         equilibrium=json.loads((results / "equilibrium/equilibrium.json").read_text()),
     )
@@ -255,7 +255,7 @@ def strip_claims(r):
             f"kappa grows with N, T = {T}", "kappa grows with the strip length N", "> 0",
             at_least(0.0, "d kappa / d ln N"),
             Measurement(fit["slope"], fit["slope_err"],
-                        f"results/length_fit_T{T.replace('.', '')}.json [fits][log_N][slope]"),
+                        f"{LENGTH_FITS} [{T}][fits][log_N][slope]"),
             note=f"Gaussian strips N >= 12, chi2 {fit['chi2']:.1f} for {fit['dof']}"))
     return claims
 

@@ -1,0 +1,213 @@
+#!/usr/bin/env python3
+"""Green-Kubo eta and kappa of the periodic Lucy fluid by box side L (STACIE), and Pr.
+
+Usage, from the repository root:
+    .venv/bin/python studies/green_kubo/report.py [--runs runs/green_kubo]
+
+With --runs every finished inputs/fluid.in folder at rest under it is analysed
+(lucy_kappa.fluid: STACIE's Lorentz-model estimate, the plateau rule beside it) into
+results/green_kubo/runs.csv; without it the committed runs.csv stands.  For each
+temperature: kappa(L) and eta(L) fitted as a constant and as a + c ln L (the 2d long-time
+tail of the heat current makes kappa grow like ln L), with chi-square and p-value;
+Pr = eta / kappa per box (errors combined as independent); the heat mean free path
+tau sqrt(pi T / 2) (tau: the heat flux's integrated correlation time, kappa over its
+integrand at t = 0) of the largest box.  Writes results/green_kubo/{runs.csv,
+green_kubo.json, green_kubo.md, green_kubo.png}.
+"""
+
+import argparse
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+from scipy import stats as scipy_stats
+
+from lucy_kappa import fluid
+from lucy_kappa.runfolder import read_meta
+from lucy_kappa.stats import weighted_line_fit
+
+REPO = Path(__file__).resolve().parents[2]
+OUT = REPO / "results" / "green_kubo"
+RUNS_CSV = OUT / "runs.csv"
+COLUMNS = ("T", "L", "production_time", "T_mean", "eta", "eta_err", "kappa", "kappa_err",
+           "kappa_convective", "kappa_convective_err", "eta_corrtime_exp",
+           "kappa_corrtime_exp", "kappa_neff", "heat_flux_correlation_time",
+           "eta_plateau_rule", "eta_plateau_rule_err", "kappa_plateau_rule",
+           "kappa_plateau_rule_err", "stacie_version", "wall_seconds", "warnings", "folder")
+
+
+def run_row(result, folder):
+    """One runs.csv row of a Green-Kubo TransportResult."""
+    r = result
+    return {"T": r.T, "L": r.L, "production_time": r.production_time, "T_mean": r.T_mean,
+            "eta": r.eta.value, "eta_err": r.eta.error, "kappa": r.kappa.value,
+            "kappa_err": r.kappa.error, "kappa_convective": r.kappa_convective.value,
+            "kappa_convective_err": r.kappa_convective.error,
+            "eta_corrtime_exp": r.eta.corrtime_exp, "kappa_corrtime_exp": r.kappa.corrtime_exp,
+            "kappa_neff": r.kappa.neff,
+            # the running autocorrelation is scaled by the prefactor: kappa's integrand
+            "heat_flux_correlation_time": r.kappa.value / r.kappa.running.curve["acf"][0],
+            "eta_plateau_rule": r.eta.running.value, "eta_plateau_rule_err": r.eta.running.error,
+            "kappa_plateau_rule": r.kappa.running.value,
+            "kappa_plateau_rule_err": r.kappa.running.error,
+            "stacie_version": r.stacie_version, "wall_seconds": r.wall_seconds,
+            "warnings": " | ".join(r.warnings), "folder": folder.name}
+
+
+def analyse_runs(root):
+    """runs.csv rows of every finished Green-Kubo folder under root, by T and L."""
+    rows = []
+    for meta_path in sorted(Path(root).glob("*/meta.json")):
+        meta = read_meta(meta_path.parent)
+        if (meta.get("deck") != "fluid" or "finished_step" not in meta
+                or float(meta["params"]["shear_rate"]) != 0):
+            continue
+        rows.append(run_row(fluid.analyse_folder(meta_path.parent), meta_path.parent))
+    return sorted(rows, key=lambda row: (row["T"], row["L"]))
+
+
+def read_runs(path=RUNS_CSV):
+    with open(path) as handle:
+        rows = list(csv.DictReader(handle))
+    numeric = set(COLUMNS) - {"stacie_version", "warnings", "folder"}
+    return [{k: (float(v) if k in numeric and v != "" else v) for k, v in row.items()}
+            for row in rows]
+
+
+def fit_in_L(L, value, error):
+    """Constant and a + c ln L fits with chi-square and p-value."""
+    weights = 1.0 / error**2
+    mean = float(np.sum(weights * value) / weights.sum())
+    chi2 = float(np.sum(((value - mean) / error) ** 2))
+    fits = {"constant": {"value": mean, "error": float(1 / math.sqrt(weights.sum())),
+                         "chi2": chi2, "dof": len(L) - 1,
+                         "p_value": float(scipy_stats.chi2.sf(chi2, len(L) - 1))}}
+    if len(L) >= 3:
+        params, cov, chi2 = weighted_line_fit(np.log(L), value, error)
+        fits["log_L"] = {"intercept": float(params[0]), "intercept_err": float(np.sqrt(cov[0, 0])),
+                         "slope": float(params[1]), "slope_err": float(np.sqrt(cov[1, 1])),
+                         "chi2": chi2, "dof": len(L) - 2,
+                         "p_value": float(scipy_stats.chi2.sf(chi2, len(L) - 2))}
+    return fits
+
+
+def summary(rows):
+    """green_kubo.json: per temperature the values by L, fits, Pr and the mean free path."""
+    out = {}
+    for T in sorted({row["T"] for row in rows}):
+        at_T = [row for row in rows if row["T"] == T]
+        L = np.array([row["L"] for row in at_T])
+        entry = {"kappa_by_L": {}, "eta_by_L": {}, "prandtl_by_L": {}, "fits": {}}
+        for row in at_T:
+            key = str(int(row["L"]))
+            entry["kappa_by_L"][key] = {"kappa": row["kappa"], "kappa_err": row["kappa_err"]}
+            entry["eta_by_L"][key] = {"eta": row["eta"], "eta_err": row["eta_err"]}
+            pr = row["eta"] / row["kappa"]
+            entry["prandtl_by_L"][key] = {"Pr": pr, "Pr_err": pr * math.hypot(
+                row["eta_err"] / row["eta"], row["kappa_err"] / row["kappa"])}
+        for name in ("kappa", "eta"):
+            entry["fits"][name] = fit_in_L(L, np.array([row[name] for row in at_T]),
+                                           np.array([row[f"{name}_err"] for row in at_T]))
+        largest = at_T[-1]
+        entry["heat_flux_correlation_time"] = largest["heat_flux_correlation_time"]
+        entry["heat_mean_free_path"] = (largest["heat_flux_correlation_time"]
+                                        * math.sqrt(math.pi * largest["T_mean"] / 2.0))
+        entry["mean_free_path_from_L"] = int(largest["L"])
+        out[f"{T:g}"] = entry
+    return {"stacie_version": rows[0]["stacie_version"] if rows else None,
+            "temperatures": out}
+
+
+def _pm(value, error):
+    return f"{value:.4g} +/- {error:.2g}"
+
+
+def write_markdown(rows, data, path):
+    lines = ["# Green-Kubo transport of the periodic Lucy fluid by box side "
+             "(studies/green_kubo/report.py)", "",
+             f"STACIE {data['stacie_version']}, Lorentz model; the plateau rule's running "
+             "integral beside it for comparison.", "",
+             "| T | L | production | eta | kappa | Pr = eta / kappa | tau_exp (kappa) "
+             "| plateau rule: eta, kappa | core-hours |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for row in rows:
+        pr = data["temperatures"][f"{row['T']:g}"]["prandtl_by_L"][str(int(row["L"]))]
+        lines.append(
+            f"| {row['T']:g} | {int(row['L'])} | {row['production_time']:g} | "
+            f"{_pm(row['eta'], row['eta_err'])} | {_pm(row['kappa'], row['kappa_err'])} "
+            f"({100 * row['kappa_err'] / row['kappa']:.1f} %) | {_pm(pr['Pr'], pr['Pr_err'])} | "
+            f"{row['kappa_corrtime_exp']:.3g} | "
+            f"{_pm(row['eta_plateau_rule'], row['eta_plateau_rule_err'])}, "
+            f"{_pm(row['kappa_plateau_rule'], row['kappa_plateau_rule_err'])} | "
+            f"{row['wall_seconds'] / 3600:.2f} |")
+    lines += ["", "Fits in L:", "", "| T | quantity | constant (chi2 / dof, p) "
+              "| a + c ln L: c (chi2 / dof, p) |", "|---|---|---|---|"]
+    for T, entry in data["temperatures"].items():
+        for name, fits in entry["fits"].items():
+            c = fits["constant"]
+            log = fits.get("log_L")
+            log_text = (f"{_pm(log['slope'], log['slope_err'])} ({log['chi2']:.1f} / "
+                        f"{log['dof']}, {log['p_value']:.2g})") if log else "too few boxes"
+            lines.append(f"| {T} | {name} | {_pm(c['value'], c['error'])} ({c['chi2']:.1f} / "
+                         f"{c['dof']}, {c['p_value']:.2g}) | {log_text} |")
+    lines += ["", "Heat mean free path tau sqrt(pi T / 2): " + "; ".join(
+        f"T = {T}: {e['heat_mean_free_path']:.3g} (tau = {e['heat_flux_correlation_time']:.3g}, "
+        f"L = {e['mean_free_path_from_L']})" for T, e in data["temperatures"].items()), ""]
+    Path(path).write_text("\n".join(lines))
+
+
+def figure(rows, data, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    temperatures = list(data["temperatures"])
+    fig, axes = plt.subplots(2, len(temperatures), figsize=(5 * len(temperatures), 6),
+                             squeeze=False)
+    for column, T in enumerate(temperatures):
+        at_T = [row for row in rows if f"{row['T']:g}" == T]
+        L = np.array([row["L"] for row in at_T])
+        for line, name in enumerate(("kappa", "eta")):
+            ax = axes[line, column]
+            ax.errorbar(L, [row[name] for row in at_T], yerr=[row[f"{name}_err"] for row in at_T],
+                        fmt="o", capsize=3, label="STACIE")
+            ax.errorbar(L * 1.03, [row[f"{name}_plateau_rule"] for row in at_T],
+                        yerr=[row[f"{name}_plateau_rule_err"] for row in at_T], fmt="x",
+                        capsize=3, color="0.5", label="plateau rule")
+            log = data["temperatures"][T]["fits"][name].get("log_L")
+            if log:
+                grid = np.geomspace(L.min(), L.max(), 50)
+                ax.plot(grid, log["intercept"] + log["slope"] * np.log(grid), "C1-", lw=1,
+                        label=f"a + c ln L, chi2 {log['chi2']:.1f}/{log['dof']}")
+            ax.set_xscale("log")
+            ax.set_xlabel("box side L")
+            ax.set_ylabel(name)
+            ax.set_title(f"T = {T}")
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", help="folder of the Green-Kubo run folders (default: the "
+                        "committed results/green_kubo/runs.csv)")
+    args = parser.parse_args(argv)
+    OUT.mkdir(parents=True, exist_ok=True)
+    if args.runs:
+        rows = analyse_runs(args.runs)
+        with open(RUNS_CSV, "w", newline="") as handle:
+            writer = csv.DictWriter(handle, COLUMNS)
+            writer.writeheader()
+            writer.writerows(rows)
+    rows = read_runs()
+    data = summary(rows)
+    (OUT / "green_kubo.json").write_text(json.dumps(data, indent=1) + "\n")
+    write_markdown(rows, data, OUT / "green_kubo.md")
+    figure(rows, data, OUT / "green_kubo.png")
+    print(f"wrote {OUT / 'green_kubo.md'}")
+
+
+if __name__ == "__main__":
+    main()

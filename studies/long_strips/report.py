@@ -1,0 +1,224 @@
+#!/usr/bin/env python3
+"""kappa of Gaussian strips against their length N, in units of the heat mean free path.
+
+Usage, from the repository root:
+    .venv/bin/python studies/long_strips/report.py [--runs runs/long_strips]
+
+Points: the Gaussian rows of Table I (results/table1/table1.csv), the earlier long strips
+(results/long_strips/earlier_T0xx.csv, blocks of 10 time units) and the campaign's folders
+(studies/long_strips/points.csv; with --runs their folders are analysed, else the committed
+results/long_strips/campaign.csv stands).  A point measured by several independent runs is
+their inverse-variance mean.  For each temperature, with the strips of N >= MIN_N:
+
+    inverse_N   kappa = kappa_inf + b / N
+    log_N       kappa = a + c ln N                (2d: the long-time tail of the heat current)
+    series      1 / kappa = 1 / kappa_inf + r / N (a wall resistance in series with the bulk)
+    power_N     kappa = a N^alpha                 (quasi-1d: alpha = 1/3 for a long narrow strip)
+
+weighted least squares with the runs' errors, chi-square and its p-value.  The heat mean free
+path lambda = tau sqrt(pi T / 2), with tau the heat flux's integrated correlation time, and the
+periodic fluid's Green-Kubo kappa by box side L come from results/green_kubo/green_kubo.json.
+Writes results/long_strips/{kappa_vs_N.csv, fits.json, kappa_vs_N.md, kappa_vs_N.png}.
+"""
+
+import argparse
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+from scipy import stats as scipy_stats
+
+from lucy_kappa.kappa import analyse_folder
+from lucy_kappa.runfolder import RecordError
+from lucy_kappa.stats import weighted_line_fit
+
+REPO = Path(__file__).resolve().parents[2]
+OUT = REPO / "results" / "long_strips"
+TABLE1 = REPO / "results" / "table1" / "table1.csv"
+EARLIER = [OUT / "earlier_T007.csv", OUT / "earlier_T054.csv"]
+CAMPAIGN = OUT / "campaign.csv"
+GREEN_KUBO = REPO / "results" / "green_kubo" / "green_kubo.json"
+MIN_N = 12  # strips shorter than 4h are left out of the fits
+COLUMNS = ("T", "N", "M", "kappa", "kappa_err", "runs", "production_time", "source")
+CAMPAIGN_COLUMNS = ("T", "N", "M", "kappa", "kappa_err", "kappa_flux", "kappa_flux_err",
+                    "kappa_reservoir", "kappa_reservoir_err", "run_length", "wall_seconds",
+                    "warnings", "folder")
+
+
+def read_rows(path, **fixed):
+    """Gaussian rows of a results CSV as (T, N, M, kappa, kappa_err, run_length, source)."""
+    with open(path) as handle:
+        rows = [r for r in csv.DictReader(handle) if r.get("thermostat", "G") == "G"]
+    return [{"T": float(r["T"]), "N": int(r["N"]), "M": int(r["M"]),
+             "kappa": float(r["kappa"]), "kappa_err": float(r["kappa_err"]),
+             "production_time": float(r["run_length"]),
+             "source": str(Path(path).relative_to(REPO)), **fixed} for r in rows]
+
+
+def campaign_rows(runs):
+    """Analyse every finished-or-resumable campaign folder under runs (CAMPAIGN_COLUMNS)."""
+    rows = []
+    for folder in sorted(Path(runs).glob("*/meta.json")):
+        try:
+            result = analyse_folder(folder.parent)
+        except RecordError as error:  # e.g. still equilibrating: fewer than 8 blocks
+            print(f"{folder.parent.name}: not analysed ({error})")
+            continue
+        rows.append({"T": result.T, "N": result.N, "M": result.M,
+                     "kappa": result.kappa.value, "kappa_err": result.kappa.error,
+                     "kappa_flux": result.kappa_flux.value,
+                     "kappa_flux_err": result.kappa_flux.error,
+                     "kappa_reservoir": result.kappa_reservoir.value,
+                     "kappa_reservoir_err": result.kappa_reservoir.error,
+                     "run_length": result.production_time,
+                     "wall_seconds": result.wall_seconds,
+                     "warnings": " | ".join(result.warnings),
+                     "folder": folder.parent.name})
+    return rows
+
+
+def combined(rows):
+    """One row per (T, N, M): the inverse-variance mean of independent runs."""
+    groups = {}
+    for row in rows:
+        groups.setdefault((row["T"], row["N"], row["M"]), []).append(row)
+    out = []
+    for (T, N, M), group in sorted(groups.items()):
+        weights = np.array([1.0 / r["kappa_err"] ** 2 for r in group])
+        values = np.array([r["kappa"] for r in group])
+        out.append({"T": T, "N": N, "M": M,
+                    "kappa": float(np.sum(weights * values) / weights.sum()),
+                    "kappa_err": float(1.0 / math.sqrt(weights.sum())), "runs": len(group),
+                    "production_time": sum(r["production_time"] for r in group),
+                    "source": " + ".join(sorted({r["source"] for r in group}))})
+    return out
+
+
+def fit_forms(N, kappa, error):
+    """The four fits of kappa(N) (module docstring) with chi-square, dof and p-value."""
+    forms = {"inverse_N": (1.0 / N, kappa, error), "log_N": (np.log(N), kappa, error),
+             "series": (1.0 / N, 1.0 / kappa, error / kappa**2),
+             "power_N": (np.log(N), np.log(kappa), error / kappa)}
+    fits = {}
+    dof = len(N) - 2
+    for name, (x, y, sigma) in forms.items():
+        params, cov, chi2 = weighted_line_fit(x, y, sigma)
+        fits[name] = {"intercept": float(params[0]), "intercept_err": float(np.sqrt(cov[0, 0])),
+                      "slope": float(params[1]), "slope_err": float(np.sqrt(cov[1, 1])),
+                      "chi2": chi2, "dof": dof,
+                      "p_value": float(scipy_stats.chi2.sf(chi2, dof)) if dof > 0 else None}
+    series = fits["series"]
+    series["kappa_infinite"] = 1.0 / series["intercept"] if series["intercept"] > 0 else None
+    series["kappa_infinite_err"] = series["intercept_err"] / series["intercept"] ** 2
+    return fits
+
+
+def curve(name, fit, grid):
+    a, b = fit["intercept"], fit["slope"]
+    return {"inverse_N": lambda n: a + b / n, "log_N": lambda n: a + b * np.log(n),
+            "series": lambda n: 1.0 / (a + b / n),
+            "power_N": lambda n: np.exp(a) * n ** b}[name](grid)
+
+
+def write_markdown(points, fits, green_kubo, path):
+    lines = ["# kappa of Gaussian strips 4(N x M) against N (studies/long_strips/report.py)", ""]
+    for T in sorted(fits):
+        mfp = green_kubo.get(T, {}).get("heat_mean_free_path")
+        lines += [f"## T = {T:g}" + (f" (heat mean free path {mfp:.3g})" if mfp else ""), "",
+                  "| N | M | N / mean free path | kappa | runs | production | source |",
+                  "|---|---|---|---|---|---|---|"]
+        for p in (p for p in points if p["T"] == T):
+            ratio = f"{p['N'] / mfp:.3g}" if mfp else ""
+            lines.append(f"| {p['N']} | {p['M']} | {ratio} | {p['kappa']:.4g} +/- "
+                         f"{p['kappa_err']:.2g} ({100 * p['kappa_err'] / p['kappa']:.0f} %) | "
+                         f"{p['runs']} | {p['production_time']:g} | {p['source']} |")
+        gk = green_kubo.get(T, {}).get("kappa_by_L", {})
+        if gk:
+            lines += ["", "Green-Kubo kappa of the periodic fluid, box side L: " + "; ".join(
+                f"L = {L}: {v['kappa']:.4g} +/- {v['kappa_err']:.2g}" for L, v in gk.items())]
+        lines += ["", f"Fits to N >= {MIN_N}:", "", "| form | intercept | slope | chi2 / dof "
+                  "| p |", "|---|---|---|---|---|"]
+        for name, f in fits[T].items():
+            p_value = "" if f["p_value"] is None else f"{f['p_value']:.2g}"
+            lines.append(f"| {name} | {f['intercept']:.4g} +/- {f['intercept_err']:.2g} | "
+                         f"{f['slope']:.4g} +/- {f['slope_err']:.2g} | "
+                         f"{f['chi2']:.1f} / {f['dof']} | {p_value} |")
+        lines.append("")
+    Path(path).write_text("\n".join(lines))
+
+
+def figure(points, fits, green_kubo, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for color, T in zip(("C0", "C3"), sorted(fits)):
+        gk = green_kubo.get(T, {})
+        mfp = gk.get("heat_mean_free_path") or 1.0
+        at_T = [p for p in points if p["T"] == T]
+        N = np.array([p["N"] for p in at_T], dtype=float)
+        ax.errorbar(N / mfp, [p["kappa"] for p in at_T], yerr=[p["kappa_err"] for p in at_T],
+                    fmt="o", color=color, capsize=3, label=f"strips, T = {T:g}")
+        grid = np.geomspace(MIN_N, max(N.max(), 300), 100)
+        ax.plot(grid / mfp, curve("log_N", fits[T]["log_N"], grid), "-", color=color, lw=1,
+                label=f"a + c ln N, T = {T:g}")
+        for L, v in gk.get("kappa_by_L", {}).items():
+            ax.errorbar([int(L) / mfp], [v["kappa"]], yerr=[v["kappa_err"]], fmt="s",
+                        mfc="none", color=color, capsize=3)
+    ax.plot([], [], "ks", mfc="none", label="Green-Kubo, periodic L x L (x = L / mean free path)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("N / heat mean free path")
+    ax.set_ylabel("kappa")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def green_kubo_summary():
+    """{T: {"heat_mean_free_path", "kappa_by_L"}} from the Green-Kubo study, if it ran."""
+    if not GREEN_KUBO.exists():
+        return {}
+    data = json.loads(GREEN_KUBO.read_text())
+    return {float(T): entry for T, entry in data["temperatures"].items()}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", help="campaign run folders (default: the committed "
+                        "results/long_strips/campaign.csv)")
+    args = parser.parse_args(argv)
+    if args.runs:
+        rows = campaign_rows(args.runs)
+        with open(CAMPAIGN, "w", newline="") as handle:
+            writer = csv.DictWriter(handle, CAMPAIGN_COLUMNS)
+            writer.writeheader()
+            writer.writerows(rows)
+    sources = [read_rows(TABLE1)] + [read_rows(path) for path in EARLIER if path.exists()]
+    if CAMPAIGN.exists():
+        sources.append(read_rows(CAMPAIGN))
+    points = combined([row for rows in sources for row in rows])
+    with open(OUT / "kappa_vs_N.csv", "w", newline="") as handle:
+        writer = csv.DictWriter(handle, COLUMNS)
+        writer.writeheader()
+        writer.writerows(points)
+    fits = {}
+    for T in sorted({p["T"] for p in points}):
+        used = [p for p in points if p["T"] == T and p["N"] >= MIN_N]
+        N, kappa, error = (np.array([p[k] for p in used], dtype=float)
+                           for k in ("N", "kappa", "kappa_err"))
+        fits[T] = fit_forms(N, kappa, error)
+    green_kubo = green_kubo_summary()
+    (OUT / "fits.json").write_text(json.dumps(
+        {f"{T:g}": {"min_N": MIN_N, "fits": f,
+                    "heat_mean_free_path": green_kubo.get(T, {}).get("heat_mean_free_path")}
+         for T, f in fits.items()}, indent=1) + "\n")
+    write_markdown(points, fits, green_kubo, OUT / "kappa_vs_N.md")
+    figure(points, fits, green_kubo, OUT / "kappa_vs_N.png")
+    print(f"wrote {OUT / 'kappa_vs_N.md'}")
+
+
+if __name__ == "__main__":
+    main()
