@@ -15,7 +15,8 @@ are chosen to keep it that small).  `run` first restores a folder that runs/ lac
 file, then resumes it (the deck's own resume: records after the restart's step are
 superseded), so what a killed session computed up to its last `save` is kept.  `save` also
 appends to results/long_strips/ledger.csv the production time and core-hours of each
-folder (from meta.json's segments), the campaign's ledger of cost per point.
+folder (from meta.json's segments; one row per point and day), the campaign's ledger of
+cost per point.
 """
 
 import argparse
@@ -123,24 +124,30 @@ def cmd_run(args):
 
 def cmd_save(args):
     today = datetime.date.today().isoformat()
-    new_file = not LEDGER.exists()
+    saved = []
+    for name, variables in read_points():
+        folder = variables["out"]
+        if not (REPO / folder / runfolder.META).exists():
+            continue
+        step = save(folder)
+        reached, core_hours = cost(folder)
+        saved.append({"date": today, "folder": Path(folder).name, "N": variables["N"],
+                      "M": variables["M"], "T": variables["T"],
+                      "production_time": f"{reached:g}", "core_hours": f"{core_hours:.3f}"})
+        print(f"{name}: saved at step {step}: {reached:g} time units of production, "
+              f"{core_hours:.2f} core-hours so far")
+    # one row per point and day: a later save of the same day replaces the earlier one
+    kept = []
+    if LEDGER.exists():
+        with open(LEDGER, newline="") as handle:
+            kept = [row for row in csv.DictReader(handle)
+                    if (row["date"], row["folder"]) not in
+                    {(s["date"], s["folder"]) for s in saved}]
     RESULTS.mkdir(parents=True, exist_ok=True)
-    with open(LEDGER, "a", newline="") as handle:
+    with open(LEDGER, "w", newline="") as handle:
         writer = csv.DictWriter(handle, LEDGER_COLUMNS)
-        if new_file:
-            writer.writeheader()
-        for name, variables in read_points():
-            folder = variables["out"]
-            if not (REPO / folder / runfolder.META).exists():
-                continue
-            step = save(folder)
-            reached, core_hours = cost(folder)
-            writer.writerow({"date": today, "folder": Path(folder).name, "N": variables["N"],
-                             "M": variables["M"], "T": variables["T"],
-                             "production_time": f"{reached:g}",
-                             "core_hours": f"{core_hours:.3f}"})
-            print(f"{name}: saved at step {step}: {reached:g} time units of production, "
-                  f"{core_hours:.2f} core-hours so far")
+        writer.writeheader()
+        writer.writerows(kept + saved)
 
 
 def cmd_status(args):
