@@ -125,10 +125,8 @@ def _pm(value, error):
 
 
 def write_markdown(rows, data, path):
-    lines = ["# Green-Kubo transport of the periodic Lucy fluid by box side "
-             "(studies/green_kubo/report.py)", "",
-             f"STACIE {data['stacie_version']}, Lorentz model; the plateau rule's running "
-             "integral beside it for comparison.", "",
+    lines = [f"STACIE {data['stacie_version']}, Lorentz model (studies/green_kubo/report.py); the "
+             "plateau rule's running integral beside it for comparison.", "",
              "| T | L | production | eta | kappa | Pr = eta / kappa | tau_exp (kappa) "
              "| plateau rule: eta, kappa | core-hours |",
              "|---|---|---|---|---|---|---|---|---|"]

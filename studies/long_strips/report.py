@@ -123,10 +123,10 @@ def curve(name, fit, grid):
 
 
 def write_markdown(points, fits, green_kubo, path):
-    lines = ["# kappa of Gaussian strips 4(N x M) against N (studies/long_strips/report.py)", ""]
+    lines = []
     for T in sorted(fits):
         mfp = green_kubo.get(T, {}).get("heat_mean_free_path")
-        lines += [f"## T = {T:g}" + (f" (heat mean free path {mfp:.3g})" if mfp else ""), "",
+        lines += [f"**T = {T:g}**" + (f" (heat mean free path {mfp:.3g})" if mfp else ""), "",
                   "| N | M | N / mean free path | kappa | runs | production | source |",
                   "|---|---|---|---|---|---|---|"]
         for p in (p for p in points if p["T"] == T):
