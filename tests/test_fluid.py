@@ -84,7 +84,7 @@ def test_nemd_viscosity_from_a_synthetic_stress_series():
     rng = np.random.default_rng(3)
     p = FluidParams.parse("T=0.07 L=36 h=3 dt=0.02 shear_rate=0.01 shear_dynamics=newton "
                            "tdamp=2 equil=0 "
-                           "run=100 seed=1 sample=5 block=10 restart_every=100 out=x")
+                           "run=100 seed=1 sample=5 block=10 restart_every=100 skin=auto out=x")
     n = 4000
     series = {"pxy": -0.006 + 0.001 * ar1(rng, n, 0.9, 1.0),
               "nxy": np.zeros(n), "temp": np.full(n, 0.07)}
@@ -110,7 +110,8 @@ def test_equilibrium_run_conserves_energy_and_keeps_its_temperature(equilibrium_
     assert abs(result["energy_drift_per_atom"]) < 1e-3
     assert result["T_mean"] == pytest.approx(0.07, rel=0.15)
     # the shear-stress and heat-flux autocorrelations start positive
-    assert result["eta_curve"]["acf"][0] > 0 and result["kappa_curve"]["acf"][0] > 0
+    assert (result["eta_running"]["curve"]["acf"][0] > 0
+            and result["kappa_running"]["curve"]["acf"][0] > 0)
     assert result["eta"] > 0 and result["kappa"] > 0
 
 
@@ -155,7 +156,8 @@ def test_two_ranks_follow_the_one_rank_trajectory(tmp_path):
 @pytest.mark.slow
 def test_sheared_run_gives_a_positive_viscosity_at_the_set_temperature(tmp_path):
     out = tmp_path / "sheared"
-    code, output = run_deck(out, **dict(SMALL, L=12, shear_rate=0.02, run=300))
+    # 1200 time units: the heat balance of 300 scatters by about 0.05 from run to run
+    code, output = run_deck(out, **dict(SMALL, L=12, shear_rate=0.02, run=1200))
     assert code == 0, output
     result = transport_json(out)
     assert result["method"] == "nemd"
@@ -180,7 +182,8 @@ def test_sllod_of_this_lammps_is_caught_removing_twice_the_viscous_heat(tmp_path
 
 @pytest.mark.slow
 @pytest.mark.parametrize("words, expected", [
-    (["-var", "L", "6"], "box side L = 6 is below 6.6"),
+    (["-var", "L", "6"], "box side L = 6 is below 7.16"),
+    (["-var", "L", "7", "-var", "skin", "0"], "skin must be 'auto' or > 0"),
     (["-var", "L", "7", "-var", "shear_rate", "0.01"], "x sqrt(1.25) for the tilted box"),
     (["-var", "shear_rate", "-0.01"], "shear_rate must be >= 0"),
     (["-var", "tdamp", "0.1", "-var", "shear_rate", "0.01", "-var", "shear_dynamics", "sllod"],

@@ -13,9 +13,10 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import ClassVar, Optional
 
-from .params import (BYTES_PER_ATOM, BYTES_PER_NEIGHBOUR, MAX_MEMORY_BYTES, MAX_STEP_FRACTION,
-                     MIN_PRODUCTION_BLOCKS, SKIN, DeckParameters, MetaRecord, ParameterError,
-                     neighbours_per_atom, require, require_step_intervals)
+from .params import (BYTES_PER_ATOM, BYTES_PER_NEIGHBOUR, FAST_SPEED, MAX_MEMORY_BYTES,
+                     MAX_STEP_FRACTION, MIN_PRODUCTION_BLOCKS, SKIN, DeckParameters, MetaRecord,
+                     ParameterError, _convert, neighbour_skin, neighbours_per_atom, require,
+                     require_step_intervals)
 
 SHEAR_DYNAMICS = {"newton": "fix nve + fix temp/rescale on temp/deform",
                   "sllod": "fix nvt/sllod"}
@@ -30,7 +31,7 @@ class FluidDerived(MetaRecord):
 
     blocksteps: steps per energy record; equilsteps, nsteps: equilibration and
     total steps, whole blocks; restartsteps: steps between restart files;
-    area: box area L^2; atoms: L^2 (density 1).
+    area: box area L^2; atoms: L^2 (density 1); skin: neighbour skin (length).
     """
 
     blocksteps: int
@@ -39,11 +40,13 @@ class FluidDerived(MetaRecord):
     restartsteps: int
     area: float
     atoms: int
+    skin: float
 
     def deck_variables(self):
         """The lk_* values inputs/fluid.in reads besides ok/resume/restart/start."""
         return {"nsteps": self.nsteps, "equilsteps": self.equilsteps,
-                "blocksteps": self.blocksteps, "restartsteps": self.restartsteps}
+                "blocksteps": self.blocksteps, "restartsteps": self.restartsteps,
+                "skin": repr(self.skin)}
 
 
 @dataclass(frozen=True)
@@ -56,8 +59,13 @@ class FluidParams(DeckParameters):
     nvt/sllod damping time; equil, run: equilibration (discarded) and
     production, time units; seed: velocity seed; sample: steps between samples
     of the stress and flux series; block: time units between energy records;
-    restart_every: time units between restart files; out: output folder.
+    restart_every: time units between restart files; skin: neighbour skin
+    ('auto': a list lasts ~SKIN_LIFE_STEPS steps for the fastest atom, thermal
+    plus the flow's largest speed shear_rate L / 2); out: output folder.
     """
+
+    # runs made before skin = auto ran at the fixed skin SKIN
+    ADDED_PARAMETERS: ClassVar[dict[str, str]] = {"skin": repr(SKIN)}
 
     # parameters that may change when a run is resumed: they do not alter the trajectory
     RESUMABLE_CHANGES: ClassVar[tuple[str, ...]] = ("run",)
@@ -75,6 +83,7 @@ class FluidParams(DeckParameters):
     sample: int = 5
     block: float = 10.0
     restart_every: float = 500.0
+    skin: str = "auto"
     out: Optional[str] = None
 
     def validate(self):
@@ -97,14 +106,19 @@ class FluidParams(DeckParameters):
         require(self.sample >= 1, f"sample must be >= 1 step, got {self.sample}")
         require(bool(self.out) and not any(c.isspace() for c in self.out),
                 f"out (output folder) must be one word, got '{self.out}'")
+        if self.skin != "auto":
+            require(_convert("skin", self.skin, float) > 0,
+                    f"skin must be 'auto' or > 0, got {self.skin}")
         # a pair must see at most one periodic image of a partner: the box (its x faces
         # under the largest tilt) at least twice the neighbour range
-        reach = 2.0 * (self.h + SKIN) * (MAX_TILT_STRETCH if self.shear_rate > 0 else 1.0)
+        reach = 2.0 * (self.h + self.neighbour_skin()) * (
+            MAX_TILT_STRETCH if self.shear_rate > 0 else 1.0)
         require(self.L >= reach,
                 f"box side L = {self.L} is below {reach:.3g} = 2 (h + skin)"
                 f"{' x sqrt(1.25) for the tilted box' if self.shear_rate > 0 else ''}: a particle "
                 "would interact with several images of one partner")
-        memory = self.L ** 2 * (BYTES_PER_ATOM + BYTES_PER_NEIGHBOUR * neighbours_per_atom(self.h))
+        memory = self.L ** 2 * (BYTES_PER_ATOM + BYTES_PER_NEIGHBOUR
+                                * neighbours_per_atom(self.h, self.neighbour_skin()))
         require(memory <= MAX_MEMORY_BYTES,
                 f"L = {self.L} with h = {self.h} would need about {memory / 2**30:.3g} GiB; the "
                 f"limit is {MAX_MEMORY_BYTES / 2**30:g} GiB")
@@ -128,6 +142,12 @@ class FluidParams(DeckParameters):
                          "the energy drift may bias the result (the analysis reports it)")
         return found
 
+    def neighbour_skin(self):
+        """The skin (params.neighbour_skin), for skin = auto from the fastest thermal atom
+        plus the largest flow speed of a sheared box."""
+        return neighbour_skin(self, FAST_SPEED * math.sqrt(self.T)
+                              + self.shear_rate * self.L / 2.0)
+
     @cached_property
     def derived(self):
         """The FluidDerived of these parameters."""
@@ -136,4 +156,4 @@ class FluidParams(DeckParameters):
             blocksteps=blocksteps, equilsteps=self.equilibration_blocks() * blocksteps,
             nsteps=self.total_blocks() * blocksteps,
             restartsteps=max(1, int(round(self.restart_every / self.block))) * blocksteps,
-            area=float(self.L) ** 2, atoms=self.L ** 2)
+            area=float(self.L) ** 2, atoms=self.L ** 2, skin=self.neighbour_skin())

@@ -24,7 +24,7 @@ MAX_MEMORY_BYTES = 16 * 2**30
 BYTES_PER_ATOM = 1000          # LAMMPS per-atom arrays, computes and fixes: generous
 BYTES_PER_GHOST = 200          # coordinates, type, tag, per-atom compute slots of a ghost
 BYTES_PER_NEIGHBOUR = 4        # one int per pair of the half list
-SKIN = 0.3                     # neighbor skin of inputs/fluid.in
+SKIN = 0.3                     # neighbor skin of inputs/fluid.in runs made before skin = auto
 # skin = auto: a neighbour list lasts about SKIN_LIFE_STEPS steps for the fastest atom of
 # the hot reservoir, taken at FAST_SPEED sqrt(k T_hot / m) (the largest of a few hundred
 # 2d Maxwell speeds).  The deck's cost is flat within +-30 % of this skin at both studied
@@ -160,13 +160,16 @@ def hot_temperature(p):
     return 2.0 * p.T * p.ratio / (1.0 + p.ratio)
 
 
-def neighbour_skin(p):
+def neighbour_skin(p, fastest_speed=None):
     """Neighbour skin, length units: p's skin, or for skin = auto the distance that the
-    fastest atom of the hot reservoir covers in 2 SKIN_LIFE_STEPS steps (one list then
-    serves about SKIN_LIFE_STEPS steps), within [MIN_SKIN, h]."""
+    fastest atom covers in 2 SKIN_LIFE_STEPS steps (one list then serves about
+    SKIN_LIFE_STEPS steps), within [MIN_SKIN, h].  fastest_speed: default FAST_SPEED
+    sqrt(k T_hot / m), the hot reservoir's fastest atom in inputs/kappa.in."""
     if p.skin != "auto":
         return float(p.skin)
-    skin = 2.0 * SKIN_LIFE_STEPS * FAST_SPEED * math.sqrt(hot_temperature(p)) * p.dt
+    if fastest_speed is None:
+        fastest_speed = FAST_SPEED * math.sqrt(hot_temperature(p))
+    skin = 2.0 * SKIN_LIFE_STEPS * fastest_speed * p.dt
     return round(min(max(skin, MIN_SKIN), p.h), 2)
 
 
@@ -251,9 +254,14 @@ class DeckParameters(MetaRecord):
         """Blocks that equil covers (the analysis discards them)."""
         return math.ceil(self.equil / self.block - 1e-9)
 
+    # parameters added to a deck after runs were made with it: name -> the value those
+    # runs used, for a meta.json that lacks the name
+    ADDED_PARAMETERS: ClassVar[dict[str, str]] = {}
+
     @classmethod
     def from_mapping(cls, values):
         """The parameters of a dict such as meta.json's 'params', checked as parse() does."""
+        values = {**cls.ADDED_PARAMETERS, **values}
         return cls.parse(" ".join(f"{name}={values[name]}" for name in cls.names()))
 
 
