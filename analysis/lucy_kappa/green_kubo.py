@@ -1,13 +1,13 @@
 """Green-Kubo integrals of equilibrium time series.
 
-The estimate is STACIE's (Toraman et al., J. Chem. Theory Comput. 2025): the
-power spectrum of the sequences, fitted near zero frequency with a Lorentz
+The estimate is STACIE's (G. Toraman and T. Verstraelen, molmod.github.io/stacie):
+the power spectrum of the sequences, fitted near zero frequency with a Lorentz
 model (one exponential correlation time) over a cutoff that STACIE chooses and
 marginalises, so the error includes the uncertainty of the cutoff.  The running
 integral of the autocorrelation function, cut where it stops rising (the
-plateau rule), is kept as a diagnostic: on series of known integral it is 5-15 %
-low and its error covers the truth far less often than 68 %
-(tests/test_green_kubo.py).
+plateau rule), is kept as a diagnostic: on series of known integral it is
+biased low and its error covers the truth far less often than 68 %
+(tests/test_green_kubo.py, studies/green_kubo/coverage.py).
 
 Units follow the caller: sequences in their own units sampled every timestep,
 times a prefactor, give the integral prefactor * integral_0^inf <x(0) x(t)> dt.
@@ -31,8 +31,6 @@ MIN_NEFF_PER_PARAMETER = 20
 SEQUENCE_TIMES_PER_CORRTIME = 20 * math.pi
 MAX_ZSCORE = 2.0
 MIN_SEGMENTS = 4
-
-
 STACIE_INSTALL = ".venv/bin/pip install --no-deps stacie==1.3.0"
 
 
