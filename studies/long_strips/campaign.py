@@ -15,8 +15,9 @@ are chosen to keep it that small).  `run` first restores a folder that runs/ lac
 file, then resumes it (the deck's own resume: records after the restart's step are
 superseded), so what a killed session computed up to its last `save` is kept.  `save` also
 appends to results/long_strips/ledger.csv the production time and core-hours of each
-folder (from meta.json's segments; one row per point and day), the campaign's ledger of
-cost per point.
+folder (from meta.json's segments; one row per point and day), kappa so far and the
+production and core-hours at which its error would reach TARGET: the campaign's ledger
+and plan.
 """
 
 import argparse
@@ -29,6 +30,8 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from lucy_kappa import runfolder
+from lucy_kappa.kappa import analyse_folder
+from lucy_kappa.runfolder import RecordError
 from lucy_kappa.runner import point_folder
 
 REPO = Path(__file__).resolve().parents[2]
@@ -37,7 +40,9 @@ RUNS = REPO / "runs" / "long_strips"
 RESULTS = REPO / "results" / "long_strips"
 STATE = RESULTS / "state"
 LEDGER = RESULTS / "ledger.csv"
-LEDGER_COLUMNS = ("date", "folder", "N", "M", "T", "production_time", "core_hours")
+LEDGER_COLUMNS = ("date", "folder", "N", "M", "T", "production_time", "core_hours", "kappa",
+                  "kappa_err", "projected_time_to_target", "projected_core_hours_to_target")
+TARGET = 0.10  # relative error each point is run to
 # deck variables a row may set; the others keep inputs/kappa.in's defaults
 ROW_VARIABLES = ("N", "M", "T", "thermostat", "dt", "equil", "block", "restart_every",
                  "binwidth", "seed")
@@ -105,6 +110,19 @@ def cost(folder):
     return max(reached, 0.0), core_seconds / 3600.0
 
 
+def projection(folder):
+    """kappa's Estimate so far and, with the error falling as 1/sqrt(production), the
+    production time and core-hours at which it reaches TARGET; Nones if it cannot yet be
+    analysed (fewer than 8 production blocks)."""
+    reached, core_hours = cost(folder)
+    try:
+        kappa = analyse_folder(REPO / folder).kappa
+    except RecordError:
+        return None, None, None
+    needed = reached * (kappa.error / abs(kappa.value) / TARGET) ** 2
+    return kappa, needed, core_hours / reached * needed if reached else None
+
+
 def run_point(name, variables):
     """Restore, then run or resume one point to its run length with lucy-kappa run."""
     restored = restore(variables["out"])
@@ -131,9 +149,15 @@ def cmd_save(args):
             continue
         step = save(folder)
         reached, core_hours = cost(folder)
+        kappa, needed, needed_core_hours = projection(folder)
         saved.append({"date": today, "folder": Path(folder).name, "N": variables["N"],
                       "M": variables["M"], "T": variables["T"],
-                      "production_time": f"{reached:g}", "core_hours": f"{core_hours:.3f}"})
+                      "production_time": f"{reached:g}", "core_hours": f"{core_hours:.3f}",
+                      "kappa": f"{kappa.value:.5g}" if kappa else "",
+                      "kappa_err": f"{kappa.error:.3g}" if kappa else "",
+                      "projected_time_to_target": f"{needed:.3g}" if kappa else "",
+                      "projected_core_hours_to_target":
+                          f"{needed_core_hours:.3g}" if needed_core_hours else ""})
         print(f"{name}: saved at step {step}: {reached:g} time units of production, "
               f"{core_hours:.2f} core-hours so far")
     # one row per point and day: a later save of the same day replaces the earlier one
@@ -153,14 +177,18 @@ def cmd_save(args):
 def cmd_status(args):
     for name, variables in read_points():
         folder = variables["out"]
-        if (REPO / folder / runfolder.META).exists():
-            reached, core_hours = cost(folder)
-            where = "runs/"
-        else:
-            reached, core_hours, where = 0.0, 0.0, (
-                "saved state" if state_file(folder).exists() else "not started")
-        print(f"{name}: {reached:g} of {variables['run']} time units, {core_hours:.2f} "
-              f"core-hours ({where})")
+        if not (REPO / folder / runfolder.META).exists():
+            where = "saved state" if state_file(folder).exists() else "not started"
+            print(f"{name}: {where}")
+            continue
+        reached, core_hours = cost(folder)
+        line = (f"{name}: {reached:g} of {variables['run']} time units, {core_hours:.2f} "
+                "core-hours")
+        kappa, needed, needed_core_hours = projection(folder)
+        if kappa:
+            line += (f"; kappa {kappa.value:.4g} +/- {kappa.error:.2g}: {TARGET:.0%} at about "
+                     f"{needed:.3g} time units, {needed_core_hours:.3g} core-hours")
+        print(line)
 
 
 def main(argv=None):
