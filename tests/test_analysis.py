@@ -187,6 +187,19 @@ def test_segments_supersede_records_after_their_start(tmp_path):
     assert list(series["J_newt1"]) == [1.0] * 5 + [2.0] * 7
 
 
+def test_a_just_resumed_segment_that_wrote_nothing_yet_is_read_as_no_records(tmp_path):
+    """LAMMPS writes a file's header with its first record: a live folder right after a
+    resume has an empty newest file, and the records so far are still readable."""
+    write_flux(tmp_path / "flux.0.dat", range(1000, 6001, 1000))
+    (tmp_path / "flux.6000.dat").write_text("")
+    series = records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
+    assert list(series["step"]) == list(range(1000, 6001, 1000))
+    # an empty file that a later segment follows is damage, not a segment in progress
+    write_flux(tmp_path / "flux.7000.dat", range(8000, 9001, 1000))
+    with pytest.raises(records.RecordError, match=r"flux\.6000\.dat: no header line"):
+        records.read_series(tmp_path, "flux", records.FLUX_COLUMNS, 1000)
+
+
 def test_columns_are_found_by_the_header_not_by_position(tmp_path):
     """A deck that lists its fix ave/time values in another order is read the same."""
     columns = dict(records.FLUX_COLUMNS)

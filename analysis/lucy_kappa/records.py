@@ -203,9 +203,13 @@ def _merged(folder, kind, reader):
     reader(path, until) returns (steps, per-record values, extra) up to step
     until (None: all); returns the list of (steps, per-record values, extra)
     kept by runfolder.kept.  Only the newest segment's file is read to its end:
-    a superseded file is read up to the step the next segment resumed from.
+    a superseded file is read up to the step the next segment resumed from.  The
+    newest file may still be empty: LAMMPS writes its header with its first record,
+    so a segment that has just started has written nothing yet.
     """
     pieces = segments(folder, kind)
+    if pieces and pieces[-1][0].stat().st_size == 0:
+        pieces = pieces[:-1]
     if not pieces:
         raise RecordError(f"{folder}: no {kind}.<step>.dat files")
     merged = []
