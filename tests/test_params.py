@@ -77,3 +77,14 @@ def test_auto_values_are_resolved_in_derived():
 def test_meta_json_params_read_back_as_the_same_parameters():
     p = KappaParams(N=6, M=6, run=100.0, out="x")
     assert KappaParams.from_mapping(p.as_dict()) == p
+
+
+def test_fluid_skin_is_auto_from_the_fastest_atom_and_older_runs_read_as_skin_0_3():
+    still = FluidParams(out="x")  # T = 0.07, dt = 0.02
+    assert still.derived.skin == round(2 * 16 * 3.4 * 0.07**0.5 * 0.02, 2)
+    # a sheared box adds the flow's largest speed, shear_rate L / 2
+    sheared = FluidParams(out="x", shear_rate=0.01)
+    assert sheared.derived.skin == round(2 * 16 * (3.4 * 0.07**0.5 + 0.18) * 0.02, 2)
+    # a meta.json written before the deck had a skin variable ran at 0.3
+    older = {k: v for k, v in still.as_dict().items() if k != "skin"}
+    assert FluidParams.from_mapping(older).derived.skin == 0.3

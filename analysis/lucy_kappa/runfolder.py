@@ -139,7 +139,8 @@ def read_params(folder, spec, kind="kappa"):
     if meta.get("deck", "kappa") != kind:
         raise RecordError(f"{folder}: not an output folder of {deck_name} (meta.json has no "
                           f"deck = {kind})")
-    missing = [name for name in spec.names() if name not in meta["params"]]
+    missing = [name for name in spec.names()
+               if name not in meta["params"] and name not in spec.ADDED_PARAMETERS]
     if missing:
         raise RecordError(f"{path}: params lack {', '.join(missing)}")
     try:
