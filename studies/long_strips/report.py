@@ -14,6 +14,8 @@ their inverse-variance mean.  For each temperature, with the strips of N >= MIN_
     log_N       kappa = a + c ln N                (2d: the long-time tail of the heat current)
     series      1 / kappa = 1 / kappa_inf + r / N (a wall resistance in series with the bulk)
     power_N     kappa = a N^alpha                 (quasi-1d: alpha = 1/3 for a long narrow strip)
+    series_log  1 / kappa = 1 / (a + c ln N) + r / N  (the wall resistance in series with a
+                bulk that grows like ln N: Knudsen layers plus the 2d tail; three parameters)
 
 weighted least squares with the runs' errors, chi-square and its p-value.  The heat mean free
 path lambda = tau sqrt(pi T / 2), with tau the heat flux's integrated correlation time, and the
@@ -29,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 from scipy import stats as scipy_stats
+from scipy.optimize import curve_fit
 
 from lucy_kappa.kappa import analyse_folder
 from lucy_kappa.runfolder import RecordError
@@ -112,7 +115,30 @@ def fit_forms(N, kappa, error):
     series = fits["series"]
     series["kappa_infinite"] = 1.0 / series["intercept"] if series["intercept"] > 0 else None
     series["kappa_infinite_err"] = series["intercept_err"] / series["intercept"] ** 2
+    if len(N) > 3:
+        fits["series_log"] = series_log_fit(N, kappa, error, fits["log_N"])
     return fits
+
+
+def series_log(n, a, c, r):
+    return 1.0 / (1.0 / (a + c * np.log(n)) + r / n)
+
+
+def series_log_fit(N, kappa, error, log_fit):
+    """The three-parameter series_log form, started from the ln N fit and no wall term."""
+    start = (log_fit["intercept"], log_fit["slope"], 0.0)
+    try:
+        params, cov = curve_fit(series_log, N, kappa, p0=start, sigma=error,
+                                absolute_sigma=True, maxfev=20000)
+    except RuntimeError as failure:  # no convergence: say so rather than invent a fit
+        return {"failed": str(failure)}
+    chi2 = float(np.sum(((kappa - series_log(N, *params)) / error) ** 2))
+    dof = len(N) - 3
+    errors = np.sqrt(np.diag(cov))
+    return {"a": float(params[0]), "a_err": float(errors[0]), "c": float(params[1]),
+            "c_err": float(errors[1]), "r": float(params[2]), "r_err": float(errors[2]),
+            "chi2": chi2, "dof": dof,
+            "p_value": float(scipy_stats.chi2.sf(chi2, dof)) if dof > 0 else None}
 
 
 def curve(name, fit, grid):
@@ -141,10 +167,20 @@ def write_markdown(points, fits, green_kubo, path):
         lines += ["", f"Fits to N >= {MIN_N}:", "", "| form | intercept | slope | chi2 / dof "
                   "| p |", "|---|---|---|---|---|"]
         for name, f in fits[T].items():
+            if name == "series_log":
+                continue
             p_value = "" if f["p_value"] is None else f"{f['p_value']:.2g}"
             lines.append(f"| {name} | {f['intercept']:.4g} +/- {f['intercept_err']:.2g} | "
                          f"{f['slope']:.4g} +/- {f['slope_err']:.2g} | "
                          f"{f['chi2']:.1f} / {f['dof']} | {p_value} |")
+        f = fits[T].get("series_log")
+        if f and "failed" not in f:
+            p_value = "" if f["p_value"] is None else f", p = {f['p_value']:.2g}"
+            lines += ["", f"series_log: a = {f['a']:.4g} +/- {f['a_err']:.2g}, c = "
+                      f"{f['c']:.4g} +/- {f['c_err']:.2g}, r = {f['r']:.4g} +/- {f['r_err']:.2g}"
+                      f" (chi2 {f['chi2']:.1f} / {f['dof']}{p_value})"]
+        elif f:
+            lines += ["", f"series_log: the fit did not converge ({f['failed']})"]
         lines.append("")
     Path(path).write_text("\n".join(lines))
 
