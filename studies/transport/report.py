@@ -158,6 +158,16 @@ def summarise(results, main_L, max_rate):
     return summary
 
 
+def plateau_note(entry, row, name):
+    """The plateau rule beside a Green-Kubo value: STACIE's runs carry it as a diagnostic;
+    in runs analysed before STACIE (transport.json without it) it is the value itself."""
+    rule = entry.get(f"{name}_plateau_rule")
+    if rule:
+        return f" (plateau rule {_pm(rule['value'], rule['error'])})"
+    return (f" (t_cut {float(row[f'{name}_t_cut']):.3g}, {entry[f'{name}_cut_shift']:+.2g} "
+            "by 2 t_cut)")
+
+
 def _pick(result, keys):
     """The entries keys of a result's JSON object, or of a nested result's fields
     (transport.json copies them)."""
@@ -264,12 +274,9 @@ def markdown(rows, summary):
         eta = _pm(float(r["eta"]), float(r["eta_err"]))
         kappa = ""
         if green_kubo:
-            plateau = summary[f"{T:g}"]["green_kubo"][r["L"]]
-            eta += " (plateau rule {})".format(_pm(plateau["eta_plateau_rule"]["value"],
-                                                   plateau["eta_plateau_rule"]["error"]))
-            kappa = "{} (plateau rule {})".format(
-                _pm(float(r["kappa"]), float(r["kappa_err"])),
-                _pm(plateau["kappa_plateau_rule"]["value"], plateau["kappa_plateau_rule"]["error"]))
+            entry = summary[f"{T:g}"]["green_kubo"][r["L"]]
+            eta += plateau_note(entry, r, "eta")
+            kappa = _pm(float(r["kappa"]), float(r["kappa_err"])) + plateau_note(entry, r, "kappa")
         balance = "" if green_kubo else f"{float(r['heat_balance']):.3f}"
         rate = "0" if green_kubo else f"{float(r['shear_rate']):g}"
         lines.append(f"| {T:g} | {r['L']} | {method} | {rate} | {float(r['run']):g} | "
