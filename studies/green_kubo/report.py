@@ -93,15 +93,23 @@ def fit_in_L(L, value, error):
     return fits
 
 
+def mean_free_path(row):
+    """tau sqrt(pi T / 2): how far a particle of the mean 2d speed travels while the heat
+    current of the run's row keeps its memory (lattice spacings)."""
+    return row["heat_flux_correlation_time"] * math.sqrt(math.pi * row["T_mean"] / 2.0)
+
+
 def summary(rows):
     """green_kubo.json: per temperature the values by L, fits, Pr and the mean free path."""
     out = {}
     for T in sorted({row["T"] for row in rows}):
         at_T = [row for row in rows if row["T"] == T]
         L = np.array([row["L"] for row in at_T])
-        entry = {"kappa_by_L": {}, "eta_by_L": {}, "prandtl_by_L": {}, "fits": {}}
+        entry = {"kappa_by_L": {}, "eta_by_L": {}, "prandtl_by_L": {},
+                 "heat_mean_free_path_by_L": {}, "fits": {}}
         for row in at_T:
             key = str(int(row["L"]))
+            entry["heat_mean_free_path_by_L"][key] = mean_free_path(row)
             entry["kappa_by_L"][key] = {"kappa": row["kappa"], "kappa_err": row["kappa_err"]}
             entry["eta_by_L"][key] = {"eta": row["eta"], "eta_err": row["eta_err"]}
             pr = row["eta"] / row["kappa"]
@@ -112,8 +120,7 @@ def summary(rows):
                                            np.array([row[f"{name}_err"] for row in at_T]))
         largest = at_T[-1]
         entry["heat_flux_correlation_time"] = largest["heat_flux_correlation_time"]
-        entry["heat_mean_free_path"] = (largest["heat_flux_correlation_time"]
-                                        * math.sqrt(math.pi * largest["T_mean"] / 2.0))
+        entry["heat_mean_free_path"] = mean_free_path(largest)
         entry["mean_free_path_from_L"] = int(largest["L"])
         out[f"{T:g}"] = entry
     return {"stacie_version": rows[0]["stacie_version"] if rows else None,
