@@ -11,7 +11,8 @@ run's sampling, segment length and number of sequences, and analysed as fluid.gr
 analyses a run (green_kubo.segments, spectral_integral with the plateau rule's running
 integral beside it).  Reported per shape: the mean and spread of (estimate - truth) / error
 and the fraction of trials whose 1-sigma interval holds the truth, for STACIE and for the
-plateau rule.  Writes results/green_kubo/coverage.json.
+plateau rule.  Writes results/green_kubo/coverage.{json,md}; --trials 0 only rewrites
+coverage.md from the committed coverage.json.
 """
 
 import argparse
@@ -74,11 +75,28 @@ def summarise(z):
             "plateau_mean_relative_bias": float(z[:, 3].mean()), "trials": len(z)}
 
 
+def write_markdown(report, path):
+    lines = ["| shape (measured heat flux of) | weights, correlation times | trials "
+             "| STACIE: coverage, mean z, spread of z, bias "
+             "| plateau rule: coverage, mean z, spread of z, bias |", "|---|---|---|---|---|"]
+    for name, r in report["shapes"].items():
+        lines.append(
+            f"| {name} | {r['weights'][0]:.2f} x {r['times'][0]:.3g}, {r['weights'][1]:.2f} x "
+            f"{r['times'][1]:.3g} | {r['trials']} | {r['coverage']:.0%}, {r['mean_z']:+.2f}, "
+            f"{r['spread_z']:.2f}, {r['mean_relative_bias']:+.1%} | "
+            f"{r['plateau_coverage']:.0%}, {r['plateau_mean_z']:+.2f}, "
+            f"{r['plateau_spread_z']:.2f}, {r['plateau_mean_relative_bias']:+.1%} |")
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=100)
     parser.add_argument("--runs", default=str(REPO / "runs" / "green_kubo"))
     args = parser.parse_args(argv)
+    if args.trials == 0:
+        write_markdown(json.loads(OUT.read_text()), OUT.with_suffix(".md"))
+        return
     rng = np.random.default_rng(2026)
     report = {"stacie_version": gk.stacie_version(), "segments": fluid.SEGMENTS, "shapes": {}}
     for name in SHAPES:
@@ -95,6 +113,7 @@ def main(argv=None):
         print(name, json.dumps(report["shapes"][name]))
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(report, indent=1) + "\n")
+    write_markdown(report, OUT.with_suffix(".md"))
 
 
 if __name__ == "__main__":
