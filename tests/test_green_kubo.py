@@ -49,6 +49,17 @@ def test_too_short_sequences_are_flagged():
     assert "run longer" in warnings
 
 
+def test_a_run_too_short_for_a_fit_gives_no_estimate_and_says_so():
+    x, _ = two_exponential(np.random.default_rng(5), SEGMENTS * 50, 1.0, TIMES, WEIGHTS, (2,))
+    pieces = green_kubo.segments(x, SEGMENTS)
+    running = green_kubo.running_integral(pieces, 1.0, 1.0, max_lag=10)
+    result = green_kubo.spectral_integral(pieces, 1.0, 1.0, running)
+    assert result.fit_failure and result.value is None and result.error is None
+    assert result.running is running and result.sequences == 2 * SEGMENTS
+    (warning,) = green_kubo.integral_warnings("kappa", result)
+    assert "no Green-Kubo estimate of kappa" in warning and "run longer" in warning
+
+
 @pytest.mark.slow
 def test_quoted_errors_cover_the_known_integral_about_68_percent_of_the_time():
     rng = np.random.default_rng(11)

@@ -184,7 +184,8 @@ def summary_line(result):
         return (f"eta = {r.eta.value:.4g} +/- {r.eta.error:.2g} at shear rate "
                 f"{r.shear_rate:g} ({r.shear_dynamics}; heat balance "
                 f"{r.heat_balance:.3f}), {head}, {r.production_time:g} time units")
-    parts = [f"{name} = {i.value:.4g} +/- {i.error:.2g} (plateau rule {i.running.value:.4g} "
+    parts = [(f"{name} = {i.value:.4g} +/- {i.error:.2g}" if i.fit_failure is None
+              else f"{name}: no STACIE estimate") + f" (plateau rule {i.running.value:.4g} "
              f"+/- {i.running.error:.2g} at t_cut {i.running.t_cut:.3g})"
              for name, i in (("eta", r.eta), ("kappa", r.kappa))]
     return f"Green-Kubo: {', '.join(parts)}, {head}, {r.production_time:g} time units"

@@ -32,6 +32,9 @@ SEQUENCE_TIMES_PER_CORRTIME = 20 * math.pi
 MAX_ZSCORE = 2.0
 MIN_SEGMENTS = 4
 STACIE_INSTALL = ".venv/bin/pip install --no-deps stacie==1.3.0"
+# GreenKuboIntegral's fields that STACIE's fit gives (None when it finds none)
+STACIE_FIELDS = ("value", "error", "corrtime_exp", "corrtime_exp_err", "cutoff_frequency",
+                 "neff", "parameters", "cost_zscore", "criterion_zscore")
 
 
 def import_stacie():
@@ -85,9 +88,15 @@ def spectral_integral(pieces, prefactor, timestep, running):
     stacie = import_stacie()
     sequences = np.ascontiguousarray(np.moveaxis(np.asarray(pieces, dtype=float), 2, 1)
                                      ).reshape(-1, pieces.shape[1])
+    layout = {"sequences": len(sequences), "sequence_time": float(pieces.shape[1] * timestep),
+              "running": running}
     spectrum = stacie.compute_spectrum(sequences, prefactors=prefactor, timestep=timestep)
-    result = stacie.estimate_acint(spectrum, stacie.LorentzModel(),
-                                   rng=np.random.default_rng(0))
+    try:
+        result = stacie.estimate_acint(spectrum, stacie.LorentzModel(),
+                                       rng=np.random.default_rng(0))
+    except ValueError as failure:  # no cutoff frequency with a usable fit
+        return GreenKuboIntegral(**dict.fromkeys(STACIE_FIELDS), fit_failure=str(failure),
+                                 **layout)
     props = result.props
     return GreenKuboIntegral(
         value=float(result.acint), error=float(result.acint_std),
@@ -95,12 +104,15 @@ def spectral_integral(pieces, prefactor, timestep, running):
         corrtime_exp_err=float(props["corrtime_exp_std"]),
         cutoff_frequency=float(result.fcut), neff=float(result.neff),
         parameters=len(props["pars"]), cost_zscore=float(props["cost_zscore"]),
-        criterion_zscore=float(props["criterion_zscore"]), sequences=len(sequences),
-        sequence_time=float(pieces.shape[1] * timestep), running=running)
+        criterion_zscore=float(props["criterion_zscore"]), fit_failure=None, **layout)
 
 
 def integral_warnings(name, integral):
     """What STACIE's sanity checks say against the integral `name` (a list of sentences)."""
+    if integral.fit_failure:
+        r = integral.running
+        return [f"STACIE found no Green-Kubo estimate of {name} ({integral.fit_failure}): "
+                f"run longer; the plateau rule gives {r.value:.4g} +/- {r.error:.2g}"]
     found = []
     needed = MIN_NEFF_PER_PARAMETER * integral.parameters
     if integral.neff < needed:

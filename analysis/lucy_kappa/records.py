@@ -205,10 +205,11 @@ def _merged(folder, kind, reader):
     kept by runfolder.kept.  Only the newest segment's file is read to its end:
     a superseded file is read up to the step the next segment resumed from.  The
     newest file may still be empty: LAMMPS writes its header with its first record,
-    so a segment that has just started has written nothing yet.
+    so a segment just resumed has written nothing yet and the earlier ones are what
+    there is (a folder whose only file is empty is reported as such).
     """
     pieces = segments(folder, kind)
-    if pieces and pieces[-1][0].stat().st_size == 0:
+    if len(pieces) > 1 and pieces[-1][0].stat().st_size == 0:
         pieces = pieces[:-1]
     if not pieces:
         raise RecordError(f"{folder}: no {kind}.<step>.dat files")

@@ -385,20 +385,23 @@ class GreenKuboIntegral:
     corrtime_exp, corrtime_exp_err: the exponential correlation time (time
     units); cutoff_frequency (1 / time), neff (effective spectrum points of the
     fit), parameters (of the model), cost_zscore and criterion_zscore: STACIE's
-    sanity figures (neff > 20 parameters, Z-scores < 2); sequences: independent
-    sequences (segments times components) of sequence_time each; running: the
-    plateau rule's RunningIntegral, for comparison only.
+    sanity figures (neff > 20 parameters, Z-scores < 2); all None, with
+    fit_failure saying why, when STACIE finds no cutoff to fit (a run too short
+    for it).  sequences: independent sequences (segments times components) of
+    sequence_time each; running: the plateau rule's RunningIntegral, for
+    comparison only.
     """
 
-    value: float
-    error: float
-    corrtime_exp: float
-    corrtime_exp_err: float
-    cutoff_frequency: float
-    neff: float
-    parameters: int
-    cost_zscore: float
-    criterion_zscore: float
+    value: Optional[float]
+    error: Optional[float]
+    corrtime_exp: Optional[float]
+    corrtime_exp_err: Optional[float]
+    cutoff_frequency: Optional[float]
+    neff: Optional[float]
+    parameters: Optional[int]
+    cost_zscore: Optional[float]
+    criterion_zscore: Optional[float]
+    fit_failure: Optional[str]
     sequences: int
     sequence_time: float
     running: RunningIntegral
