@@ -37,6 +37,7 @@ REFERENCE_BOX = "36"  # Green-Kubo box side used for bulk numbers (docs/transpor
 TABLE1 = "results/table1/table1.csv"
 TRANSPORT = "results/transport/transport.json"
 LENGTH_FITS = "results/long_strips/fits.json"
+GREEN_KUBO = "results/green_kubo/green_kubo.json"
 CALIBRATION = "results/error_vs_length/calibration_T0.07_G_N18_M18_run16000.json"
 
 
@@ -45,6 +46,7 @@ class Results:
     """The committed result files the ledger reads (parsed)."""
 
     transport: dict
+    green_kubo: dict        # STACIE's Green-Kubo values by box side, per temperature
     table1: list
     length_fit: dict        # {"0.07": ..., "0.54": ...}: results/long_strips/fits.json
     calibration: dict
@@ -58,6 +60,7 @@ def load_results(repo=REPO):
         table1 = list(csv.DictReader(f))
     return Results(
         transport=json.loads((Path(repo) / TRANSPORT).read_text()),
+        green_kubo=json.loads((Path(repo) / GREEN_KUBO).read_text())["temperatures"],
         table1=table1,
         length_fit=json.loads((Path(repo) / LENGTH_FITS).read_text()),
         calibration=json.loads((Path(repo) / CALIBRATION).read_text()),
@@ -89,10 +92,10 @@ def computed(value, source):
 
 
 def green_kubo(r, T, name):
-    """Green-Kubo eta or kappa of the reference box at T (docs/transport.md)."""
-    gk = r.transport[T]["green_kubo"][REFERENCE_BOX]
+    """STACIE's Green-Kubo eta or kappa of the reference box at T (docs/transport.md)."""
+    gk = r.green_kubo[T][f"{name}_by_L"][REFERENCE_BOX]
     return Measurement(gk[name], gk[f"{name}_err"],
-                       f"{TRANSPORT} [{T}][green_kubo][{REFERENCE_BOX}][{name}]")
+                       f"{GREEN_KUBO} [{T}][{name}_by_L][{REFERENCE_BOX}]")
 
 
 def shear_eta(r, T):
@@ -101,7 +104,12 @@ def shear_eta(r, T):
                        f"{TRANSPORT} [{T}][shear_newton][fits][linear][eta0]")
 
 
-def prandtl(r, T, key="eta_gk_over_kappa_gk"):
+def prandtl(r, T, key=None):
+    """Pr of the reference box, both Green-Kubo (key None), or transport.json's by key."""
+    if key is None:
+        pr = r.green_kubo[T]["prandtl_by_L"][REFERENCE_BOX]
+        return Measurement(pr["Pr"], pr["Pr_err"],
+                           f"{GREEN_KUBO} [{T}][prandtl_by_L][{REFERENCE_BOX}]")
     return pair(r.transport[T]["prandtl"][key], f"{TRANSPORT} [{T}][prandtl][{key}]")
 
 
@@ -154,7 +162,7 @@ def potential_and_viscosity_claims(r):
               "kappa_Enskog ~ 4 eta; kinetic-theory Prandtl number k eta / (m kappa) = 0.25",
               "4", exactly(4.0),
               ratio(green_kubo(r, T, "kappa"), green_kubo(r, T, "eta"),
-                    f"{TRANSPORT} [{T}][green_kubo][{REFERENCE_BOX}] kappa / eta"),
+                    f"{GREEN_KUBO} [{T}] kappa / eta, L = {REFERENCE_BOX}"),
               note="both Green-Kubo in one box; errors combined as independent")
         for T in ("0.07", "0.54")
     ]
@@ -279,13 +287,13 @@ def conductivity_claims(r):
         "at T = 0.07 the conductivity is several times the Enskog value", "several",
         at_least(SEVERAL, "kappa / kappa_Enskog, several"),
         ratio(green_kubo(r, "0.07", "kappa"), enskog["0.07"],
-              f"{TRANSPORT} [0.07][green_kubo][{REFERENCE_BOX}][kappa] / Enskog")))
+              f"{GREEN_KUBO} [0.07][kappa_by_L][{REFERENCE_BOX}] / Enskog")))
     claims.append(Claim(
         "well below Enskog, T = 0.54",
         "at T = 0.54 it extrapolates to about 8, well below Enskog's 23", "< 1",
         at_most(1.0, "kappa / kappa_Enskog, below"),
         ratio(green_kubo(r, "0.54", "kappa"), enskog["0.54"],
-              f"{TRANSPORT} [0.54][green_kubo][{REFERENCE_BOX}][kappa] / Enskog"),
+              f"{GREEN_KUBO} [0.54][kappa_by_L][{REFERENCE_BOX}] / Enskog"),
         note="the strips of Table I (N <= 36) are below Enskog; the bulk fluid is not"))
     return claims
 
@@ -311,12 +319,12 @@ def prandtl_claims(r):
             "Pr about 0.25 at low and of order unity at high temperature, with the measured "
             "c_v: nu / D_T = c_v eta / kappa", "0.25" if T == "0.07" else "~1", asserted,
             product(prandtl(r, T), cv_fluctuation(r, T),
-                    f"{TRANSPORT} [{T}][prandtl] x c_v of "
+                    f"{GREEN_KUBO} [{T}][prandtl_by_L][{REFERENCE_BOX}] x c_v of "
                     "results/equilibrium/equilibrium.json")))
     for T in ("0.07", "0.54"):
         diffusivity_over_viscosity = ratio(
             computed(1.0, ""), product(prandtl(r, T), cv_fluctuation(r, T), ""),
-            f"1 / (Pr c_v), {TRANSPORT} [{T}][prandtl] and "
+            f"1 / (Pr c_v), {GREEN_KUBO} [{T}][prandtl_by_L][{REFERENCE_BOX}] and "
             "results/equilibrium/equilibrium.json")
         claims.append(Claim(
             f"thermal diffusivity comparable to kinematic viscosity, T = {T}",
@@ -328,13 +336,12 @@ def prandtl_claims(r):
 
 
 def mean_free_path_claim(r):
-    gk = r.transport["0.54"]["green_kubo"][REFERENCE_BOX]
+    path = r.green_kubo["0.54"]["heat_mean_free_path_by_L"][REFERENCE_BOX]
     return [Claim("mean free path exceeds the spacing, T = 0.54",
                   "the mean free path exceeds the interparticle spacing at T = 0.54", "> 1",
                   at_least(1.0, "heat-current travel sqrt(pi T / 2) tau over the spacing"),
-                  computed(gk["heat_mean_free_path"],
-                           f"{TRANSPORT} [0.54][green_kubo][{REFERENCE_BOX}]"
-                           "[heat_mean_free_path]"),
+                  computed(path, f"{GREEN_KUBO} [0.54][heat_mean_free_path_by_L]"
+                                 f"[{REFERENCE_BOX}]"),
                   note="tau: the Green-Kubo heat-flux correlation time")]
 
 
