@@ -126,8 +126,8 @@ def projection(folder):
 def run_point(name, variables):
     """Restore, then run or resume one point to its run length with lucy-kappa run."""
     restored = restore(variables["out"])
-    print(f"{name}: {'restored from ' + str(state_file(variables['out'])) if restored else ''}"
-          f" running {variables['out']}", flush=True)
+    origin = f", restored from {state_file(variables['out'])}" if restored else ""
+    print(f"{name}: running {variables['out']}{origin}", flush=True)
     command = [str(REPO / "bin" / "lucy-kappa"), "run"]
     command += [f"{key}={value}" for key, value in variables.items()]
     return name, subprocess.run(command, cwd=REPO).returncode
