@@ -6,7 +6,8 @@ Usage, from the repository root:
 
 With --runs every finished inputs/fluid.in folder at rest under it is analysed
 (lucy_kappa.fluid: STACIE's Lorentz-model estimate, the plateau rule beside it) into
-results/green_kubo/runs.csv; without it the committed runs.csv stands.  For each
+results/green_kubo/runs.csv, replacing the row of the same folder and keeping the rows of
+runs whose folders are gone (earlier sessions); without it the committed runs.csv stands.  For each
 temperature: kappa(L) and eta(L) fitted as a constant and as a + c ln L (the 2d long-time
 tail of the heat current makes kappa grow like ln L), with chi-square and p-value;
 Pr = eta / kappa per box (errors combined as independent); the heat mean free path
@@ -201,7 +202,10 @@ def main(argv=None):
     args = parser.parse_args(argv)
     OUT.mkdir(parents=True, exist_ok=True)
     if args.runs:
-        rows = analyse_runs(args.runs)
+        # runs of earlier sessions whose folders are gone keep their committed rows
+        kept = {row["folder"]: row for row in (read_runs() if RUNS_CSV.exists() else [])}
+        kept.update((row["folder"], row) for row in analyse_runs(args.runs))
+        rows = sorted(kept.values(), key=lambda row: (float(row["T"]), float(row["L"])))
         with open(RUNS_CSV, "w", newline="") as handle:
             writer = csv.DictWriter(handle, COLUMNS)
             writer.writeheader()

@@ -6,8 +6,9 @@ Usage, from the repository root:
 
 Points: the Gaussian rows of Table I (results/table1/table1.csv), the earlier long strips
 (results/long_strips/earlier_T0xx.csv, blocks of 10 time units) and the campaign's folders
-(studies/long_strips/points.csv; with --runs their folders are analysed, else the committed
-results/long_strips/campaign.csv stands).  A point measured by several independent runs is
+(studies/long_strips/points.csv; with --runs their folders are analysed into
+results/long_strips/campaign.csv, replacing the rows of the same folders and keeping the
+others; without it the committed campaign.csv stands).  A point measured by several independent runs is
 their inverse-variance mean.  For each temperature, with the strips of N >= MIN_N:
 
     inverse_N   kappa = kappa_inf + b / N
@@ -227,7 +228,13 @@ def main(argv=None):
                         "results/long_strips/campaign.csv)")
     args = parser.parse_args(argv)
     if args.runs:
-        rows = campaign_rows(args.runs)
+        # points whose folders this session did not restore keep their committed rows
+        kept = {}
+        if CAMPAIGN.exists():
+            with open(CAMPAIGN, newline="") as handle:
+                kept = {row["folder"]: row for row in csv.DictReader(handle)}
+        kept.update((row["folder"], row) for row in campaign_rows(args.runs))
+        rows = [kept[folder] for folder in sorted(kept)]
         with open(CAMPAIGN, "w", newline="") as handle:
             writer = csv.DictWriter(handle, CAMPAIGN_COLUMNS)
             writer.writeheader()
