@@ -199,14 +199,18 @@ def figure(points, fits, green_kubo, path):
         ax.errorbar(N / mfp, [p["kappa"] for p in at_T], yerr=[p["kappa_err"] for p in at_T],
                     fmt="o", color=color, capsize=3, label=f"strips, T = {T:g}")
         grid = np.geomspace(MIN_N, max(N.max(), 300), 100)
-        ax.plot(grid / mfp, curve("log_N", fits[T]["log_N"], grid), "-", color=color, lw=1,
-                label=f"a + c ln N, T = {T:g}")
+        for name, style in (("log_N", "-"), ("series", "--"), ("power_N", ":")):
+            values = curve(name, fits[T][name], grid)
+            shown = values > 0  # the ln N line crosses zero at short N
+            ax.plot(grid[shown] / mfp, values[shown], style, color=color, lw=1,
+                    label=f"{name} (p = {fits[T][name]['p_value']:.2g}), T = {T:g}")
         for L, v in gk.get("kappa_by_L", {}).items():
             ax.errorbar([int(L) / mfp], [v["kappa"]], yerr=[v["kappa_err"]], fmt="s",
                         mfc="none", color=color, capsize=3)
     ax.plot([], [], "ks", mfc="none", label="Green-Kubo, periodic L x L (x = L / mean free path)")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    ax.set_ylim(bottom=0.5 * min(p["kappa"] for p in points))
     ax.set_xlabel("N / heat mean free path")
     ax.set_ylabel("kappa")
     ax.legend(fontsize=7)
