@@ -110,11 +110,10 @@ def cost(folder):
     return max(reached, 0.0), core_seconds / 3600.0
 
 
-def projection(folder):
+def projection(folder, reached, core_hours):
     """kappa's Estimate so far and, with the error falling as 1/sqrt(production), the
     production time and core-hours at which it reaches TARGET; Nones if it cannot yet be
-    analysed (fewer than 8 production blocks)."""
-    reached, core_hours = cost(folder)
+    analysed (fewer than 8 production blocks).  reached, core_hours: cost(folder)."""
     try:
         kappa = analyse_folder(REPO / folder).kappa
     except RecordError:
@@ -149,7 +148,7 @@ def cmd_save(args):
             continue
         step = save(folder)
         reached, core_hours = cost(folder)
-        kappa, needed, needed_core_hours = projection(folder)
+        kappa, needed, needed_core_hours = projection(folder, reached, core_hours)
         saved.append({"date": today, "folder": Path(folder).name, "N": variables["N"],
                       "M": variables["M"], "T": variables["T"],
                       "production_time": f"{reached:g}", "core_hours": f"{core_hours:.3f}",
@@ -184,7 +183,7 @@ def cmd_status(args):
         reached, core_hours = cost(folder)
         line = (f"{name}: {reached:g} of {variables['run']} time units, {core_hours:.2f} "
                 "core-hours")
-        kappa, needed, needed_core_hours = projection(folder)
+        kappa, needed, needed_core_hours = projection(folder, reached, core_hours)
         if kappa:
             line += (f"; kappa {kappa.value:.4g} +/- {kappa.error:.2g}: {TARGET:.0%} at about "
                      f"{needed:.3g} time units, {needed_core_hours:.3g} core-hours")
