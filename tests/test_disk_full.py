@@ -161,7 +161,8 @@ def result(folder, kind):
 
 
 KAPPA = dict(N=6, M=6, T=0.07, dt=0.02)
-FLUID = dict(L=12, T=0.07, dt=0.02, sample=25)
+# every sample recorded: the pages left free below are measured for these records
+FLUID = dict(L=12, T=0.07, dt=0.02, sample=25, average=1)
 # name: deck, variables, run of the first part, run in the end, pages left free, ranks,
 #       what the ERROR line names
 CASES = {

@@ -15,8 +15,9 @@ from lucy_kappa.fluid_params import FluidParams
 from lucy_kappa.synthetic import ar1
 
 DECK = REPO_ROOT / "inputs" / "fluid.in"
-# 64 particles at T = 0.07: seconds per run
-SMALL = {"L": 8, "T": 0.07, "equil": 20, "run": 200, "restart_every": 50}
+# 64 particles at T = 0.07: seconds per run; every sample recorded (a Green-Kubo fit on
+# 200 time units needs them)
+SMALL = {"L": 8, "T": 0.07, "equil": 20, "run": 200, "restart_every": 50, "average": 1}
 
 
 def run_deck(out, np=1, timeout=300, **variables):
@@ -84,7 +85,8 @@ def test_nemd_viscosity_from_a_synthetic_stress_series():
     rng = np.random.default_rng(3)
     p = FluidParams.parse("T=0.07 L=36 h=3 dt=0.02 shear_rate=0.01 shear_dynamics=newton "
                            "tdamp=2 equil=0 "
-                           "run=100 seed=1 sample=5 block=10 restart_every=100 skin=auto out=x")
+                           "run=100 seed=1 sample=5 average=1 block=10 restart_every=100 skin=auto "
+                           "out=x")
     n = 4000
     series = {"pxy": -0.006 + 0.001 * ar1(rng, n, 0.9, 1.0),
               "nxy": np.zeros(n), "temp": np.full(n, 0.07)}
@@ -121,6 +123,24 @@ def test_series_are_contiguous_and_start_after_the_equilibration(equilibrium_run
     assert np.all(np.diff(series["step"]) == p.sample)
     assert series["step"][-1] == p.derived.nsteps
     assert energy["step"][-1] == series["step"][-1]
+
+
+@pytest.mark.slow
+def test_records_are_the_means_of_the_samples_they_average(tmp_path, equilibrium_run):
+    # recording leaves the trajectory alone: the same run recording means of 10 samples
+    # writes the means of the straight run's samples after step 0 (written to 10 digits)
+    out = tmp_path / "averaged"
+    code, output = run_deck(out, **dict(SMALL, average=10))
+    assert code == 0, output
+    samples, _, _, _ = fluid.load_folder(equilibrium_run)
+    records, _, p, _ = fluid.load_folder(out)
+    assert p.derived.recordsteps == 50 and np.all(np.diff(records["step"]) == 50)
+    assert records["step"][-1] == samples["step"][-1]
+    for name in ("pxy", "Jx", "Jconv_y", "temp"):
+        means = samples[name].reshape(-1, 10).mean(axis=1)
+        assert np.allclose(records[name], means, rtol=1e-8,
+                           atol=1e-9 * np.abs(samples[name]).max()), name
+    assert transport_json(out)["production_time"] == pytest.approx(200.0)
 
 
 @pytest.mark.slow
@@ -190,8 +210,9 @@ def test_sllod_of_this_lammps_is_caught_removing_twice_the_viscous_heat(tmp_path
      "fix nvt/sllod needs at least 10"),
     (["-var", "shear_dynamics", "SLLOD"], "shear_dynamics must be newton"),
     (["-var", "T", "0"], "T (temperature) must be > 0"),
-    (["-var", "dt", "2"], "more than h / 10"),
-    (["-var", "sample", "7"], "sample (7) must divide the 500 steps of a block"),
+    (["-var", "dt", "2", "-var", "average", "1"], "more than h / 10"),
+    (["-var", "sample", "7"], "sample x average (7 x 10 = 70 steps) must divide the 500 steps"),
+    (["-var", "average", "0"], "average must be >= 1 sample, got 0"),
     (["-var", "N", "18"], "unknown deck variable -var N"),
     (["-var", "L", "2.5"], "parameter L must be an integer"),
 ])

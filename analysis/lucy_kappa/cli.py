@@ -258,7 +258,8 @@ def build_parser():
 
     sweep_fluid = sub.add_parser("sweep-fluid", help="run the inputs/fluid.in points of a CSV "
                                  "(studies/transport/points.csv layout)")
-    sweep_fluid.add_argument("points", help="CSV with T,L,shear_rate,run,dt,shear_dynamics")
+    sweep_fluid.add_argument("points", help="CSV with T,L,shear_rate,run,dt,shear_dynamics "
+                              "and optionally sample,average,skin")
     sweep_fluid.add_argument("--root", default="runs/transport",
                              help="folder for the runs' output folders")
     sweep_fluid.add_argument("--np", type=_positive_int, default=1, help="MPI ranks per run")

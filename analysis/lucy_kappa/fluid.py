@@ -55,7 +55,7 @@ def green_kubo(series, p, production, t_max, t_cut=None, segments=SEGMENTS):
     segments, segment_time and, for eta, kappa and kappa_convective, a
     GreenKuboIntegral.
     """
-    sample_time = p.sample * p.dt
+    sample_time = p.derived.recordsteps * p.dt
     max_lag = int(round(t_max / sample_time))
     area = float(p.L) ** 2
     temperature = float(series["temp"][production].mean())
@@ -117,7 +117,7 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
     fields = {name: getattr(p, name) for name in ("T", "L", "h", "dt", "shear_rate",
                                                   "shear_dynamics")}
     fields.update(atoms=d.atoms,
-                  production_time=float(production.sum() * p.sample * p.dt))
+                  production_time=float(production.sum() * d.recordsteps * p.dt))
     if p.shear_rate > 0:
         fields.update(method="nemd", **sheared_viscosity(series, p, production))
         fields["heat_balance"] = heat_balance(energy, p, d.equilsteps,
@@ -159,7 +159,7 @@ def load_folder(folder):
     """(series, energy, p, meta) of an inputs/fluid.in output folder."""
     p, meta = runfolder.read_params(folder, FluidParams, "fluid")
     d = p.derived
-    series = records.read_series(folder, "series", SERIES_COLUMNS, p.sample)
+    series = records.read_series(folder, "series", SERIES_COLUMNS, d.recordsteps)
     energy = records.read_series(folder, "energy", ENERGY_COLUMNS, d.blocksteps)
     return series, energy, p, meta
 

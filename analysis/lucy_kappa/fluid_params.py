@@ -29,12 +29,14 @@ MAX_TILT_STRETCH = math.sqrt(1.25)
 class FluidDerived(MetaRecord):
     """Values that follow from FluidParams (FluidParams.derived).
 
-    blocksteps: steps per energy record; equilsteps, nsteps: equilibration and
+    blocksteps: steps per energy record; recordsteps: steps per record of the stress
+    and flux series (sample x average); equilsteps, nsteps: equilibration and
     total steps, whole blocks; restartsteps: steps between restart files;
     area: box area L^2; atoms: L^2 (density 1); skin: neighbour skin (length).
     """
 
     blocksteps: int
+    recordsteps: int
     equilsteps: int
     nsteps: int
     restartsteps: int
@@ -45,7 +47,8 @@ class FluidDerived(MetaRecord):
     def deck_variables(self):
         """The lk_* values inputs/fluid.in reads besides ok/resume/restart/start."""
         return {"nsteps": self.nsteps, "equilsteps": self.equilsteps,
-                "blocksteps": self.blocksteps, "restartsteps": self.restartsteps,
+                "blocksteps": self.blocksteps, "recordsteps": self.recordsteps,
+                "restartsteps": self.restartsteps,
                 "skin": repr(self.skin)}
 
 
@@ -58,14 +61,18 @@ class FluidParams(DeckParameters):
     equilibrium); shear_dynamics: newton or sllod (SHEAR_DYNAMICS); tdamp: fix
     nvt/sllod damping time; equil, run: equilibration (discarded) and
     production, time units; seed: velocity seed; sample: steps between samples
-    of the stress and flux series; block: time units between energy records;
+    of the stress and flux series; average: samples averaged into each record of
+    the series (block averages: they keep the Green-Kubo integral, which is the
+    spectrum at zero frequency, and store a tenth as much); block: time units
+    between energy records;
     restart_every: time units between restart files; skin: neighbour skin
     ('auto': a list lasts ~SKIN_LIFE_STEPS steps for the fastest atom, thermal
     plus the flow's largest speed shear_rate L / 2); out: output folder.
     """
 
-    # runs made before skin = auto ran at the fixed skin SKIN
-    ADDED_PARAMETERS: ClassVar[dict[str, str]] = {"skin": repr(SKIN)}
+    # runs made before skin = auto ran at the fixed skin SKIN, runs made before average
+    # recorded every sample
+    ADDED_PARAMETERS: ClassVar[dict[str, object]] = {"skin": repr(SKIN), "average": 1}
 
     # parameters that may change when a run is resumed: they do not alter the trajectory
     RESUMABLE_CHANGES: ClassVar[tuple[str, ...]] = ("run",)
@@ -81,6 +88,7 @@ class FluidParams(DeckParameters):
     run: float = 2000.0
     seed: int = 2024
     sample: int = 5
+    average: int = 10
     block: float = 10.0
     restart_every: float = 500.0
     skin: str = "auto"
@@ -104,6 +112,7 @@ class FluidParams(DeckParameters):
         require(self.run > 0, f"run must be > 0, got {self.run}")
         require(1 <= self.seed < 2**31, f"seed must be an integer in [1, 2^31), got {self.seed}")
         require(self.sample >= 1, f"sample must be >= 1 step, got {self.sample}")
+        require(self.average >= 1, f"average must be >= 1 sample, got {self.average}")
         require(bool(self.out) and not any(c.isspace() for c in self.out),
                 f"out (output folder) must be one word, got '{self.out}'")
         if self.skin != "auto":
@@ -122,7 +131,9 @@ class FluidParams(DeckParameters):
         require(memory <= MAX_MEMORY_BYTES,
                 f"L = {self.L} with h = {self.h} would need about {memory / 2**30:.3g} GiB; the "
                 f"limit is {MAX_MEMORY_BYTES / 2**30:g} GiB")
-        require_step_intervals(self, self.sample)
+        records = self.sample * self.average
+        require_step_intervals(self, records, f"sample x average ({self.sample} x "
+                                              f"{self.average} = {records} steps)")
         # 5-sigma particles crossing a tenth of the kernel range in one step
         require(5.0 * math.sqrt(self.T) * self.dt < 0.1 * self.h,
                 f"T = {self.T:.3g} with dt = {self.dt}: a thermal particle (5 sigma) would move "
@@ -153,7 +164,8 @@ class FluidParams(DeckParameters):
         """The FluidDerived of these parameters."""
         blocksteps = int(round(self.block / self.dt))
         return FluidDerived(
-            blocksteps=blocksteps, equilsteps=self.equilibration_blocks() * blocksteps,
+            blocksteps=blocksteps, recordsteps=self.sample * self.average,
+            equilsteps=self.equilibration_blocks() * blocksteps,
             nsteps=self.total_blocks() * blocksteps,
             restartsteps=max(1, int(round(self.restart_every / self.block))) * blocksteps,
             area=float(self.L) ** 2, atoms=self.L ** 2, skin=self.neighbour_skin())

@@ -114,11 +114,12 @@ def require(condition, message):
         raise ParameterError(message)
 
 
-def require_step_intervals(p, sample):
+def require_step_intervals(p, sample, label=None):
     """Check block, sample, restart_every, equil and run against dt and LAMMPS's int limits.
 
     Shared by the decks' validators; p has dt, block, restart_every, equil, run;
-    sample: steps between samples.
+    sample: steps between records, which must divide a block; label: how the
+    error message names them (default "sample (<sample>)").
     """
     blocksteps = p.block / p.dt
     require(p.block > 0 and abs(blocksteps - round(blocksteps)) < 1e-6 * blocksteps,
@@ -127,7 +128,8 @@ def require_step_intervals(p, sample):
             f"block / dt = {blocksteps:.3g} steps is more than LAMMPS's largest step "
             f"interval {MAX_INT}")
     require(round(blocksteps) % sample == 0,
-            f"sample ({sample}) must divide the {round(blocksteps)} steps of a block")
+            f"{label or f'sample ({sample})'} must divide the {round(blocksteps)} steps "
+            "of a block")
     require(p.restart_every >= p.block,
             f"restart_every ({p.restart_every}) must be at least one block ({p.block})")
     require((p.equil + p.run) / p.dt < MAX_STEPS, "equil + run is too many steps")
@@ -255,8 +257,8 @@ class DeckParameters(MetaRecord):
         return math.ceil(self.equil / self.block - 1e-9)
 
     # parameters added to a deck after runs were made with it: name -> the value those
-    # runs used, for a meta.json that lacks the name
-    ADDED_PARAMETERS: ClassVar[dict[str, str]] = {}
+    # runs used (as the parameter's type), for a meta.json that lacks the name
+    ADDED_PARAMETERS: ClassVar[dict[str, object]] = {}
 
     @classmethod
     def from_mapping(cls, values):

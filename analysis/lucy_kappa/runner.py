@@ -264,7 +264,8 @@ def is_finished(folder, variables, kind="kappa"):
     spec = PARAMETERS[kind]
     # a finished run of other parameters (e.g. another ratio, which point_folder does not
     # name) is not this point's: the deck then refuses the folder, loudly
-    if parameter_conflicts(meta.get("params", {}), p.as_dict(), spec.RESUMABLE_CHANGES):
+    if parameter_conflicts(meta.get("params", {}), p.as_dict(), spec.RESUMABLE_CHANGES,
+                           spec.ADDED_PARAMETERS):
         return False
     return meta["finished_step"] >= p.derived.nsteps
 
@@ -533,6 +534,21 @@ def run_all(tasks, jobs=1, log=say):
     return results, failures
 
 
+# columns of an inputs/fluid.in points file; the optional ones (empty or absent: the deck's
+# default) let a file keep the settings of runs made before the defaults changed
+FLUID_POINT_COLUMNS = ("T", "L", "shear_rate", "run", "dt", "shear_dynamics")
+FLUID_OPTIONAL_COLUMNS = ("sample", "average", "skin")
+
+
+def fluid_point_variables(row):
+    """Deck variables of one row of an inputs/fluid.in points file (a csv.DictReader row)."""
+    missing = [name for name in FLUID_POINT_COLUMNS if not row.get(name)]
+    if missing:
+        raise ValueError(f"fluid point {row} has no {', '.join(missing)}")
+    return {name: row[name] for name in FLUID_POINT_COLUMNS + FLUID_OPTIONAL_COLUMNS
+            if row.get(name)}
+
+
 def fluid_folder(root, row):
     """Output folder of an inputs/fluid.in point, named by its CSV values as written."""
     rate = row["shear_rate"]
@@ -543,8 +559,8 @@ def fluid_folder(root, row):
 def sweep_fluid(points_csv, root, ranks=1, jobs=1, extra=None, log=say):
     """Run every inputs/fluid.in point of points_csv, skipping finished ones.
 
-    points_csv: columns T, L, shear_rate, run, dt, shear_dynamics ('#' lines are
-    comments), as studies/transport/points.csv; extra: further deck variables
+    points_csv: columns FLUID_POINT_COLUMNS and optionally FLUID_OPTIONAL_COLUMNS
+    ('#' lines are comments), as studies/transport/points.csv; extra: further deck variables
     for every point (e.g. plugin).  Returns (TransportResults, failures).
     """
     from .fluid import summary_line
@@ -553,8 +569,7 @@ def sweep_fluid(points_csv, root, ranks=1, jobs=1, extra=None, log=say):
                                    if line.strip() and not line.lstrip().startswith("#")))
 
     def one(index, row):
-        variables = dict(extra or {}, **{name: row[name] for name in (
-            "T", "L", "shear_rate", "run", "dt", "shear_dynamics")})
+        variables = dict(extra or {}, **fluid_point_variables(row))
         variables["out"] = str(fluid_folder(root, row))
         label = f"[{index}/{len(rows)}] {Path(variables['out']).name}"
         if is_finished(variables["out"], variables, "fluid"):
