@@ -1,8 +1,8 @@
-"""studies/long_strips/campaign.py: a run folder survives a lost runs/ through its saved state.
+"""lucy_kappa.campaign: a run folder survives a lost runs/ through its saved state.
 
-A short real run (lmp) is saved, its folder deleted, restored from the archive and resumed
-to a longer run: the resumed run continues from the saved restart file and its analysis
-covers the whole production, as if runs/ had never been lost.
+A short real run (lmp) of each deck is saved, its folder deleted, restored from the archive
+and resumed to a longer run: the resumed run continues from the saved restart file and its
+analysis covers the whole production, as if runs/ had never been lost.
 """
 
 import importlib.util
@@ -14,27 +14,35 @@ import pytest
 from conftest import LMP, REPO_ROOT, run_command
 
 from lucy_kappa import runfolder, runner
+from lucy_kappa.campaign import Campaign, Point
+
+# deck, variables of a run of seconds, its restart step at run = 100, result file
+DECKS = {
+    "kappa": ({"N": 6, "M": 6, "T": 0.07, "dt": 0.02, "equil": 20, "block": 10,
+               "restart_every": 10}, 6000, "kappa.json"),
+    "fluid": ({"L": 8, "T": 0.07, "dt": 0.02, "equil": 20, "block": 10, "restart_every": 10,
+               "average": 1}, 6000, "transport.json"),
+}
 
 
-def load_campaign(tmp_path, monkeypatch):
-    spec = importlib.util.spec_from_file_location(
-        "campaign", REPO_ROOT / "studies" / "long_strips" / "campaign.py")
-    campaign = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(campaign)
-    monkeypatch.setattr(campaign, "STATE", tmp_path / "state")
-    return campaign
+def campaign_of(tmp_path, kind, variables):
+    point = Point("point", dict(variables, run=100), {"T": variables["T"]})
+    return Campaign((point,), tmp_path / "results", kind=kind, target=0.1), point
 
 
 @pytest.mark.slow
-def test_saved_state_restores_a_lost_folder_and_the_run_resumes(tmp_path, monkeypatch):
-    campaign = load_campaign(tmp_path, monkeypatch)
-    folder = tmp_path / "runs" / "T0.07_G_N6_M6"
-    variables = {"N": 6, "M": 6, "T": 0.07, "dt": 0.02, "equil": 20, "run": 100,
-                 "block": 10, "restart_every": 10, "out": folder}
-    code, output = run_command(runner.deck_command(variables, lmp=LMP), timeout=300)
+@pytest.mark.parametrize("kind", list(DECKS))
+def test_saved_state_restores_a_lost_folder_and_the_run_resumes(tmp_path, kind):
+    variables, restart_step, result_file = DECKS[kind]
+    folder = tmp_path / "runs" / "point"
+    variables = dict(variables, out=folder)
+    campaign, point = campaign_of(tmp_path, kind, variables)
+    command = runner.deck_command(dict(variables, run=100), lmp=LMP,
+                                  deck=runner.INPUTS / f"{kind}.in")
+    code, output = run_command(command, timeout=300)
     assert code == 0, output
     step = campaign.save(folder)
-    assert step == runfolder.find_restart(folder)[0] == 6000
+    assert step == runfolder.find_restart(folder)[0] == restart_step
     with tarfile.open(campaign.state_file(folder)) as archive:
         names = archive.getnames()
     assert "meta.json" in names and f"restart.{step}" in names
@@ -42,21 +50,27 @@ def test_saved_state_restores_a_lost_folder_and_the_run_resumes(tmp_path, monkey
     shutil.rmtree(folder)
 
     assert campaign.restore(folder) and not campaign.restore(folder)  # once only
-    code, output = run_command(runner.deck_command(dict(variables, run=200), lmp=LMP),
-                               timeout=300)
+    command = runner.deck_command(dict(variables, run=200), lmp=LMP,
+                                  deck=runner.INPUTS / f"{kind}.in")
+    code, output = run_command(command, timeout=300)
     assert code == 0, output
     meta = json.loads((folder / "meta.json").read_text())
-    assert [s["start_step"] for s in meta["segments"]] == [0, 6000]
-    result = json.loads((folder / "kappa.json").read_text())
+    assert [s["start_step"] for s in meta["segments"]] == [0, restart_step]
+    result = json.loads((folder / result_file).read_text())
     assert result["production_time"] == pytest.approx(200.0)
     reached, core_hours = campaign.cost(folder)
     assert reached == pytest.approx(200.0) and core_hours > 0
+    row = campaign.ledger_row(point, "2026-12-15")
+    assert row["production_time"] == "200" and float(row["kappa"]) > 0
+    campaign.write_ledger([row])
+    campaign.write_ledger([dict(row, core_hours="1")])  # the same day: replaced, not added
+    assert campaign.ledger.read_text().count("2026-12-15") == 1
 
 
-def test_a_state_file_with_paths_is_refused(tmp_path, monkeypatch):
-    campaign = load_campaign(tmp_path, monkeypatch)
+def test_a_state_file_with_paths_is_refused(tmp_path):
+    campaign, _ = campaign_of(tmp_path, "kappa", {"T": 0.07, "out": "runs/point"})
     folder = tmp_path / "runs" / "point"
-    campaign.STATE.mkdir()
+    campaign.state.mkdir(parents=True)
     evil = tmp_path / "evil.txt"
     evil.write_text("x")
     with tarfile.open(campaign.state_file(folder), "w:xz") as archive:
@@ -64,3 +78,16 @@ def test_a_state_file_with_paths_is_refused(tmp_path, monkeypatch):
     with pytest.raises(SystemExit, match="not a state file"):
         campaign.restore(folder)
     assert not folder.exists()
+
+
+@pytest.mark.parametrize("study, kind", [("long_strips", "kappa"), ("green_kubo", "fluid")])
+def test_the_studies_campaigns_name_distinct_folders_in_their_runs(study, kind):
+    spec = importlib.util.spec_from_file_location(
+        f"{study}_campaign", REPO_ROOT / "studies" / study / "campaign.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    campaign = module.CAMPAIGN
+    folders = [p.variables["out"] for p in campaign.points]
+    assert campaign.kind == kind and len(set(folders)) == len(folders) > 0
+    assert all(f.startswith(f"runs/{study}/") for f in folders)
+    assert len({p.name for p in campaign.points}) == len(folders)

@@ -1,0 +1,261 @@
+"""Campaigns: deck runs that outlive a working session, their saved states and ledger.
+
+A campaign is a list of run folders in runs/<study>/ (not committed), one per point of a
+study's points file (studies/long_strips, studies/green_kubo).  A folder outlives a
+session through results/<study>/state/<folder>.tar.xz, which `save` writes: meta.json,
+every record file and the newest restart file that find_restart would resume from.  The
+study keeps that small by its choice of blocks and bins (the long strips) or of block
+averages of the series (Green-Kubo).  `run` first restores a folder that runs/ lacks from
+its state, then resumes it (the deck's own resume: records after the restart's step are
+superseded), so what a killed session computed up to its last `save` is kept.  `save`
+also writes to results/<study>/ledger.csv, one row per point and day, the production
+time and core-hours of each folder (meta.json's segments), kappa so far, and the
+production and core-hours at which kappa's error would reach the campaign's target: the
+campaign's ledger and plan.
+
+A study's campaign.py builds its Campaign and calls main(campaign).
+"""
+
+import argparse
+import csv
+import datetime
+import subprocess
+import tarfile
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+from . import runfolder
+from .plugin import REPO_ROOT
+from .runfolder import RecordError
+
+LEDGER_TAIL = ("production_time", "core_hours", "kappa", "kappa_err",
+               "projected_time_to_target", "projected_core_hours_to_target")
+
+
+@dataclass(frozen=True)
+class Point:
+    """One run of a campaign.
+
+    name: what `--only` selects (e.g. T0.54_N288); variables: deck variables, with run
+    (the production to reach, time units) and out (the run folder, relative to the
+    repository); labels: the ledger's columns naming the point (e.g. T, N, M).
+    """
+
+    name: str
+    variables: dict
+    labels: dict
+
+
+@dataclass(frozen=True)
+class Projection:
+    """kappa so far and where its error reaches the target, the error falling as
+    1 / sqrt(production): production time (time units) and core-hours."""
+
+    kappa: float
+    kappa_err: float
+    time_to_target: float
+    core_hours_to_target: Optional[float]
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """The points of one study's campaign.
+
+    points: Points; results: the study's results folder (state/ and ledger.csv go
+    there); kind: the deck, "kappa" (inputs/kappa.in) or "fluid" (inputs/fluid.in);
+    target: relative error of kappa each point is planned to; repo: repository root.
+    """
+
+    points: tuple
+    results: Path
+    kind: str
+    target: float
+    repo: Path = REPO_ROOT
+
+    @property
+    def state(self):
+        return self.results / "state"
+
+    @property
+    def ledger(self):
+        return self.results / "ledger.csv"
+
+    def folder(self, point):
+        return self.repo / point.variables["out"]
+
+    def state_file(self, folder):
+        return self.state / f"{Path(folder).name}.tar.xz"
+
+    def restore(self, folder):
+        """Unpack the saved state of folder if runs/ lacks it; True if it did."""
+        folder, saved = self.repo / folder, self.state_file(folder)
+        if (folder / runfolder.META).exists() or not saved.exists():
+            return False
+        with tarfile.open(saved) as archive:
+            members = archive.getmembers()
+            # save() writes plain files by their bare names; anything else is not its archive
+            if any(not m.isfile() or Path(m.name).name != m.name for m in members):
+                raise SystemExit(f"{saved}: not a state file of this campaign (paths or links)")
+            folder.mkdir(parents=True)
+            archive.extractall(folder, members)
+        return True
+
+    def save(self, folder):
+        """Write folder's continuation (meta.json, records, newest usable restart) to the
+        state folder; returns the restart's step (None: nothing to save yet)."""
+        folder = self.repo / folder
+        restart = runfolder.find_restart(folder)
+        if restart is None:
+            return None
+        members = [folder / runfolder.META, restart[1]]
+        members += [path for kind in runfolder.RECORD_KINDS
+                    for _, path in runfolder.segment_files(folder, kind)]
+        self.state.mkdir(parents=True, exist_ok=True)
+        partial = self.state_file(folder).with_suffix(".partial")
+        with tarfile.open(partial, "w:xz") as archive:
+            for path in members:
+                archive.add(path, arcname=path.name)
+        partial.replace(self.state_file(folder))  # a save cut short leaves the last good one
+        return restart[0]
+
+    def cost(self, folder):
+        """(production time units reached, core-hours) of a run folder, from meta.json."""
+        meta = runfolder.read_meta(self.repo / folder)
+        p = meta["params"]
+        core_seconds = sum(s.get("wall_seconds", 0.0) * s.get("mpi_ranks", 1)
+                           for s in meta.get("segments", []))
+        restart = runfolder.find_restart(self.repo / folder)
+        reached = (restart[0] * float(p["dt"]) - float(p["equil"])) if restart else 0.0
+        return max(reached, 0.0), core_seconds / 3600.0
+
+    def kappa(self, folder):
+        """kappa's (value, error) so far, or None if the records cannot be analysed yet."""
+        if self.kind == "kappa":
+            from .kappa import analyse_folder
+        else:
+            from .fluid import analyse_folder
+        try:
+            kappa = analyse_folder(self.repo / folder).kappa
+        except (RecordError, ValueError):  # too few blocks, samples or segments so far
+            return None
+        return None if kappa.value is None else (kappa.value, kappa.error)
+
+    def projection(self, folder, reached, core_hours):
+        """The Projection of folder, None if it cannot be analysed yet; reached and
+        core_hours as cost(folder) gives them."""
+        kappa = self.kappa(folder)
+        if kappa is None:
+            return None
+        value, error = kappa
+        needed = reached * (error / abs(value) / self.target) ** 2
+        return Projection(value, error, needed,
+                          core_hours / reached * needed if reached else None)
+
+    def run_point(self, point, ranks=1):
+        """Restore, then run or resume one point to its run length with lucy-kappa run;
+        returns lucy-kappa's exit code."""
+        folder = point.variables["out"]
+        restored = self.restore(folder)
+        origin = f", restored from {self.state_file(folder)}" if restored else ""
+        print(f"{point.name}: running {folder}{origin}", flush=True)
+        command = [str(self.repo / "bin" / "lucy-kappa"), "run", "--deck", self.kind,
+                   "--np", str(ranks)]
+        command += [f"{key}={value}" for key, value in point.variables.items()]
+        return subprocess.run(command, cwd=self.repo).returncode
+
+    def ledger_row(self, point, date):
+        """The ledger's row of a point that has a folder in runs/."""
+        folder = point.variables["out"]
+        reached, core_hours = self.cost(folder)
+        plan = self.projection(folder, reached, core_hours)
+        row = {"date": date, "folder": Path(folder).name, **point.labels,
+               "production_time": f"{reached:g}", "core_hours": f"{core_hours:.3f}"}
+        if plan:
+            row.update(kappa=f"{plan.kappa:.5g}", kappa_err=f"{plan.kappa_err:.3g}",
+                       projected_time_to_target=f"{plan.time_to_target:.3g}")
+            if plan.core_hours_to_target:
+                row["projected_core_hours_to_target"] = f"{plan.core_hours_to_target:.3g}"
+        return row
+
+    def write_ledger(self, rows):
+        """Add rows to the ledger; a later save of the same point and day replaces the
+        earlier row."""
+        replaced = {(row["date"], row["folder"]) for row in rows}
+        kept = []
+        if self.ledger.exists():
+            with open(self.ledger, newline="") as handle:
+                kept = [row for row in csv.DictReader(handle)
+                        if (row["date"], row["folder"]) not in replaced]
+        columns = ("date", "folder", *self.points[0].labels, *LEDGER_TAIL)
+        self.results.mkdir(parents=True, exist_ok=True)
+        with open(self.ledger, "w", newline="") as handle:
+            writer = csv.DictWriter(handle, columns)
+            writer.writeheader()
+            writer.writerows(kept + rows)
+
+    def status_line(self, point):
+        """One line on how far a point has come."""
+        folder = point.variables["out"]
+        if not (self.repo / folder / runfolder.META).exists():
+            where = "saved state" if self.state_file(folder).exists() else "not started"
+            return f"{point.name}: {where}"
+        reached, core_hours = self.cost(folder)
+        line = (f"{point.name}: {reached:g} of {point.variables['run']} time units, "
+                f"{core_hours:.2f} core-hours")
+        plan = self.projection(folder, reached, core_hours)
+        if plan:
+            line += (f"; kappa {plan.kappa:.4g} +/- {plan.kappa_err:.2g}: {self.target:.0%} "
+                     f"at about {plan.time_to_target:.3g} time units")
+            if plan.core_hours_to_target:
+                line += f", {plan.core_hours_to_target:.3g} core-hours"
+        return line
+
+
+def cmd_run(campaign, args):
+    points = [p for p in campaign.points if not args.only or p.name in args.only]
+    unknown = set(args.only or ()) - {p.name for p in campaign.points}
+    if unknown:
+        raise SystemExit(f"no such point: {', '.join(sorted(unknown))} (points: "
+                         f"{', '.join(p.name for p in campaign.points)})")
+    with ThreadPoolExecutor(args.jobs) as pool:
+        codes = pool.map(lambda point: campaign.run_point(point, args.np), points)
+        for point, code in zip(points, codes):
+            print(f"{point.name}: lucy-kappa run exited with {code}", flush=True)
+
+
+def cmd_save(campaign, args):
+    today = datetime.date.today().isoformat()
+    rows = []
+    for point in campaign.points:
+        folder = point.variables["out"]
+        if not (campaign.repo / folder / runfolder.META).exists():
+            continue
+        step = campaign.save(folder)
+        rows.append(campaign.ledger_row(point, today))
+        print(f"{point.name}: saved at step {step}: {rows[-1]['production_time']} time units "
+              f"of production, {rows[-1]['core_hours']} core-hours so far")
+    campaign.write_ledger(rows)
+
+
+def cmd_status(campaign, args):
+    for point in campaign.points:
+        print(campaign.status_line(point))
+
+
+def main(campaign, argv=None, description=None):
+    """The command line of a study's campaign.py: run, save, status."""
+    parser = argparse.ArgumentParser(description=description)
+    commands = parser.add_subparsers(dest="command", required=True)
+    run = commands.add_parser("run", help="restore and run or resume the points")
+    run.add_argument("--jobs", type=int, default=2, help="points at a time")
+    run.add_argument("--np", type=int, default=1, help="MPI ranks of each point (default 1)")
+    run.add_argument("--only", nargs="*", help="point names, e.g. T0.54_N288")
+    run.set_defaults(handler=cmd_run)
+    commands.add_parser("save", help="write each folder's continuation and the ledger"
+                        ).set_defaults(handler=cmd_save)
+    commands.add_parser("status", help="production reached per point"
+                        ).set_defaults(handler=cmd_status)
+    args = parser.parse_args(argv)
+    args.handler(campaign, args)

@@ -1,0 +1,46 @@
+#!/usr/bin/env python3
+"""Green-Kubo runs longer than a working session: run, save, restore, ledger.
+
+Usage, from the repository root:
+    .venv/bin/python studies/green_kubo/campaign.py run [--jobs 2] [--np 1] [--only T0.54_L72]
+    .venv/bin/python studies/green_kubo/campaign.py save
+    .venv/bin/python studies/green_kubo/campaign.py status
+
+Every row of studies/green_kubo/campaign.csv is one inputs/fluid.in run folder in
+runs/green_kubo/ (named as lucy-kappa sweep-fluid names them), run to its run length and
+planned to an error of TARGET on kappa; lucy_kappa.campaign saves, restores and keeps the
+ledger (results/green_kubo/state/, results/green_kubo/ledger.csv).  report.py --runs
+runs/green_kubo analyses these folders with the others.
+"""
+
+import csv
+import sys
+from pathlib import Path
+
+from lucy_kappa.campaign import Campaign, Point, main
+from lucy_kappa.runner import fluid_folder, fluid_point_variables
+
+REPO = Path(__file__).resolve().parents[2]
+POINTS = Path(__file__).with_name("campaign.csv")
+RUNS = REPO / "runs" / "green_kubo"
+RESULTS = REPO / "results" / "green_kubo"
+TARGET = 0.05  # relative error of kappa the points are planned to
+
+
+def read_points(path=POINTS):
+    """The campaign's Points, one per row of the points file ('#' lines are comments)."""
+    with open(path) as handle:
+        rows = list(csv.DictReader(line for line in handle if not line.startswith("#")))
+    points = []
+    for row in rows:
+        variables = fluid_point_variables(row)
+        variables["out"] = str(fluid_folder(RUNS, row).relative_to(REPO))
+        points.append(Point(f"T{row['T']}_L{row['L']}", variables,
+                            {name: row[name] for name in ("T", "L")}))
+    return tuple(points)
+
+
+CAMPAIGN = Campaign(read_points(), RESULTS, kind="fluid", target=TARGET)
+
+if __name__ == "__main__":
+    sys.exit(main(CAMPAIGN, description=__doc__.splitlines()[0]))
