@@ -9,8 +9,8 @@
 #
 # The order is that of the data: transport reads Table I's kappa of the 4(36x18) strips
 # (results/table1/table1.csv); long_strips reads Table I and green_kubo's mean free path and
-# box-size values (results/green_kubo/green_kubo.json), and is a campaign of many core-hours
-# that continues across sessions from results/long_strips/state/ (studies/long_strips/README.md);
+# box-size values (results/green_kubo/green_kubo.json).  Both are campaigns of many core-hours
+# that continue across sessions from results/<study>/state/ (lucy_kappa.campaign);
 # the performance benchmarks replicas.py and figure_of_merit.py read Table I's errors, and the
 # claims ledger reads every study's results, so it comes last.
 # A study's runs take from minutes (stability) to hours (table1, transport) of one core.
@@ -38,6 +38,8 @@ table1 transport timestep error_vs_length:
 
 green_kubo:
 	bin/lucy-kappa sweep-fluid studies/green_kubo/points.csv --root runs/green_kubo --jobs 2
+	$(PYTHON) studies/green_kubo/campaign.py run --jobs 2
+	$(PYTHON) studies/green_kubo/campaign.py save
 	$(PYTHON) studies/green_kubo/coverage.py
 	$(MAKE) report-green_kubo
 
