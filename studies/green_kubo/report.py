@@ -4,9 +4,9 @@
 Usage, from the repository root:
     .venv/bin/python studies/green_kubo/report.py [--runs runs/green_kubo]
 
-With --runs every finished inputs/fluid.in folder at rest under it is analysed
-(lucy_kappa.fluid: STACIE's Lorentz-model estimate, the plateau rule beside it) into
-results/green_kubo/runs.csv, replacing the row of the same folder and keeping the rows of
+With --runs every inputs/fluid.in folder at rest under it is analysed (lucy_kappa.fluid:
+STACIE's Lorentz-model estimate, the plateau rule beside it) into results/green_kubo/runs.csv,
+a campaign run that has not reached its run length with what it has so far (finished = no), replacing the row of the same folder and keeping the rows of
 runs whose folders are gone (earlier sessions); without it the committed runs.csv stands.  For each
 temperature: kappa(L) and eta(L) fitted as a constant and as a + c ln L (the 2d long-time
 tail of the heat current makes kappa grow like ln L), with chi-square and p-value;
@@ -26,7 +26,8 @@ import numpy as np
 from scipy import stats as scipy_stats
 
 from lucy_kappa import fluid
-from lucy_kappa.runfolder import read_meta
+from lucy_kappa.fluid_params import FluidParams
+from lucy_kappa.runfolder import RecordError, read_meta
 from lucy_kappa.stats import weighted_line_fit
 
 REPO = Path(__file__).resolve().parents[2]
@@ -36,11 +37,13 @@ COLUMNS = ("T", "L", "production_time", "T_mean", "eta", "eta_err", "kappa", "ka
            "kappa_convective", "kappa_convective_err", "eta_corrtime_exp",
            "kappa_corrtime_exp", "kappa_neff", "heat_flux_correlation_time",
            "eta_plateau_rule", "eta_plateau_rule_err", "kappa_plateau_rule",
-           "kappa_plateau_rule_err", "stacie_version", "wall_seconds", "warnings", "folder")
+           "kappa_plateau_rule_err", "stacie_version", "wall_seconds", "finished", "warnings",
+           "folder")
 
 
-def run_row(result, folder):
-    """One runs.csv row of a Green-Kubo TransportResult."""
+def run_row(result, folder, finished):
+    """One runs.csv row of a Green-Kubo TransportResult; finished: the run reached its
+    run length."""
     r = result
     return {"T": r.T, "L": r.L, "production_time": r.production_time, "T_mean": r.T_mean,
             "eta": r.eta.value, "eta_err": r.eta.error, "kappa": r.kappa.value,
@@ -54,25 +57,37 @@ def run_row(result, folder):
             "kappa_plateau_rule": r.kappa.running.value,
             "kappa_plateau_rule_err": r.kappa.running.error,
             "stacie_version": r.stacie_version, "wall_seconds": r.wall_seconds,
+            "finished": "yes" if finished else "no",
             "warnings": " | ".join(r.warnings), "folder": folder.name}
 
 
 def analyse_runs(root):
-    """runs.csv rows of every finished Green-Kubo folder under root, by T and L."""
+    """runs.csv rows of every Green-Kubo folder under root that can be analysed, by T and L."""
     rows = []
     for meta_path in sorted(Path(root).glob("*/meta.json")):
-        meta = read_meta(meta_path.parent)
-        if (meta.get("deck") != "fluid" or "finished_step" not in meta
-                or float(meta["params"]["shear_rate"]) != 0):
+        folder = meta_path.parent
+        meta = read_meta(folder)
+        if meta.get("deck") != "fluid" or float(meta["params"]["shear_rate"]) != 0:
             continue
-        rows.append(run_row(fluid.analyse_folder(meta_path.parent), meta_path.parent))
+        try:
+            result = fluid.analyse_folder(folder)
+        except (RecordError, ValueError) as too_short:  # a campaign run only just begun
+            print(f"{folder}: not analysed yet ({too_short})")
+            continue
+        finished = meta.get("finished_step", 0) >= result_steps(meta)
+        rows.append(run_row(result, folder, finished))
     return sorted(rows, key=lambda row: (row["T"], row["L"]))
+
+
+def result_steps(meta):
+    """The last step of the run meta.json describes."""
+    return FluidParams.from_mapping(meta["params"]).derived.nsteps
 
 
 def read_runs(path=RUNS_CSV):
     with open(path) as handle:
         rows = list(csv.DictReader(handle))
-    numeric = set(COLUMNS) - {"stacie_version", "warnings", "folder"}
+    numeric = set(COLUMNS) - {"stacie_version", "finished", "warnings", "folder"}
     return [{k: (float(v) if k in numeric and v != "" else v) for k, v in row.items()}
             for row in rows]
 
@@ -140,14 +155,16 @@ def write_markdown(rows, data, path):
              "|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         pr = data["temperatures"][f"{row['T']:g}"]["prandtl_by_L"][str(int(row["L"]))]
+        hours = f"{row['wall_seconds'] / 3600:.2f}" if row["wall_seconds"] not in ("", None) else ""
         lines.append(
-            f"| {row['T']:g} | {int(row['L'])} | {row['production_time']:g} | "
+            f"| {row['T']:g} | {int(row['L'])} | {row['production_time']:g}"
+            f"{'' if row.get('finished', 'yes') != 'no' else ' (so far)'} | "
             f"{_pm(row['eta'], row['eta_err'])} | {_pm(row['kappa'], row['kappa_err'])} "
             f"({100 * row['kappa_err'] / row['kappa']:.1f} %) | {_pm(pr['Pr'], pr['Pr_err'])} | "
             f"{row['kappa_corrtime_exp']:.3g} | "
             f"{_pm(row['eta_plateau_rule'], row['eta_plateau_rule_err'])}, "
             f"{_pm(row['kappa_plateau_rule'], row['kappa_plateau_rule_err'])} | "
-            f"{row['wall_seconds'] / 3600:.2f} |")
+            f"{hours} |")
     lines += ["", "Fits in L:", "", "| T | quantity | constant (chi2 / dof, p) "
               "| a + c ln L: c (chi2 / dof, p) |", "|---|---|---|---|"]
     for T, entry in data["temperatures"].items():
