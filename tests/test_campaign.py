@@ -7,8 +7,8 @@ analysis covers the whole production, as if runs/ had never been lost.
 
 import importlib.util
 import json
+import os
 import shutil
-import tarfile
 
 import pytest
 from conftest import LMP, REPO_ROOT, run_command
@@ -43,10 +43,13 @@ def test_saved_state_restores_a_lost_folder_and_the_run_resumes(tmp_path, kind):
     assert code == 0, output
     step = campaign.save(folder)
     assert step == runfolder.find_restart(folder)[0] == restart_step
-    with tarfile.open(campaign.state_file(folder)) as archive:
-        names = archive.getnames()
-    assert "meta.json" in names and f"restart.{step}" in names
+    saved = campaign.state_of(folder)
+    names = sorted(path.name for path in saved.iterdir())
+    assert "meta.json" in names and f"restart.{step}.xz" in names
     assert len([n for n in names if n.startswith("restart.")]) == 1  # only the newest
+    first_save = {name: (saved / name).stat().st_mtime_ns for name in names}
+    assert campaign.save(folder) == step  # nothing new: no file rewritten
+    assert {name: (saved / name).stat().st_mtime_ns for name in names} == first_save
     shutil.rmtree(folder)
 
     assert campaign.restore(folder) and not campaign.restore(folder)  # once only
@@ -66,16 +69,20 @@ def test_saved_state_restores_a_lost_folder_and_the_run_resumes(tmp_path, kind):
     campaign.write_ledger([dict(row, core_hours="1")])  # the same day: replaced, not added
     assert campaign.ledger.read_text().count("2026-12-15") == 1
 
+    # the resumed segment's records are new files: the first segment's stay as saved
+    campaign.save(folder)
+    assert all((saved / name).stat().st_mtime_ns == first_save[name]
+               for name in names if name.endswith(".0.dat.xz"))
 
-def test_a_state_file_with_paths_is_refused(tmp_path):
+
+def test_a_state_with_links_is_refused(tmp_path):
     campaign, _ = campaign_of(tmp_path, "kappa", {"T": 0.07, "out": "runs/point"})
     folder = tmp_path / "runs" / "point"
-    campaign.state.mkdir(parents=True)
-    evil = tmp_path / "evil.txt"
-    evil.write_text("x")
-    with tarfile.open(campaign.state_file(folder), "w:xz") as archive:
-        archive.add(evil, arcname="../evil.txt")
-    with pytest.raises(SystemExit, match="not a state file"):
+    saved = campaign.state_of(folder)
+    saved.mkdir(parents=True)
+    (saved / "meta.json").write_text("{}")
+    os.symlink("/etc/passwd", saved / "energy.0.dat.xz")
+    with pytest.raises(SystemExit, match="not a saved state"):
         campaign.restore(folder)
     assert not folder.exists()
 

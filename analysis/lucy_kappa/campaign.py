@@ -2,8 +2,10 @@
 
 A campaign is a list of run folders in runs/<study>/ (not committed), one per point of a
 study's points file (studies/long_strips, studies/green_kubo).  A folder outlives a
-session through results/<study>/state/<folder>.tar.xz, which `save` writes: meta.json,
-every record file and the newest restart file that find_restart would resume from.  The
+session through results/<study>/state/<folder>/, which `save` writes: meta.json, and
+xz-compressed every record file and the newest restart file that find_restart would resume
+from (a record file of an earlier segment never changes, so the saves of later sessions add
+only what is new).  The
 study keeps that small by its choice of blocks and bins (the long strips) or of block
 averages of the series (Green-Kubo).  `run` first restores a folder that runs/ lacks from
 its state, then resumes it (the deck's own resume: records after the restart's step are
@@ -19,8 +21,9 @@ A study's campaign.py builds its Campaign and calls main(campaign).
 import argparse
 import csv
 import datetime
+import lzma
+import shutil
 import subprocess
-import tarfile
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -85,39 +88,54 @@ class Campaign:
     def folder(self, point):
         return self.repo / point.variables["out"]
 
-    def state_file(self, folder):
-        return self.state / f"{Path(folder).name}.tar.xz"
+    def state_of(self, folder):
+        """The folder of folder's saved state: results/<study>/state/<folder name>/."""
+        return self.state / Path(folder).name
 
     def restore(self, folder):
         """Unpack the saved state of folder if runs/ lacks it; True if it did."""
-        folder, saved = self.repo / folder, self.state_file(folder)
-        if (folder / runfolder.META).exists() or not saved.exists():
+        folder, saved = self.repo / folder, self.state_of(folder)
+        if (folder / runfolder.META).exists() or not (saved / runfolder.META).exists():
             return False
-        with tarfile.open(saved) as archive:
-            members = archive.getmembers()
-            # save() writes plain files by their bare names; anything else is not its archive
-            if any(not m.isfile() or Path(m.name).name != m.name for m in members):
-                raise SystemExit(f"{saved}: not a state file of this campaign (paths or links)")
-            folder.mkdir(parents=True)
-            archive.extractall(folder, members)
+        files = sorted(saved.iterdir())
+        # save() writes plain files only; anything else is not a state of this campaign
+        if any(path.is_symlink() or not path.is_file() for path in files):
+            raise SystemExit(f"{saved}: not a saved state of this campaign (links or folders)")
+        folder.mkdir(parents=True, exist_ok=True)
+        for path in files:
+            if path.suffix == ".xz":
+                (folder / path.stem).write_bytes(lzma.decompress(path.read_bytes()))
+            else:
+                shutil.copyfile(path, folder / path.name)
         return True
 
     def save(self, folder):
-        """Write folder's continuation (meta.json, records, newest usable restart) to the
-        state folder; returns the restart's step (None: nothing to save yet)."""
+        """Write folder's continuation to its state folder: meta.json, every record file
+        and the newest usable restart file, each xz-compressed.  Returns the restart's
+        step (None: nothing to save yet).
+
+        A record file of an earlier segment no longer changes, so its compressed copy
+        stays the same bytes (and the same git object).  The order keeps a save that is
+        cut short usable: records first (longer records beside an older restart are
+        superseded on resume), then the restart, then meta.json, then the old restart
+        goes.
+        """
         folder = self.repo / folder
         restart = runfolder.find_restart(folder)
         if restart is None:
             return None
-        members = [folder / runfolder.META, restart[1]]
-        members += [path for kind in runfolder.RECORD_KINDS
-                    for _, path in runfolder.segment_files(folder, kind)]
-        self.state.mkdir(parents=True, exist_ok=True)
-        partial = self.state_file(folder).with_suffix(".partial")
-        with tarfile.open(partial, "w:xz") as archive:
-            for path in members:
-                archive.add(path, arcname=path.name)
-        partial.replace(self.state_file(folder))  # a save cut short leaves the last good one
+        saved = self.state_of(folder)
+        saved.mkdir(parents=True, exist_ok=True)
+        records = [path for kind in runfolder.RECORD_KINDS
+                   for _, path in runfolder.segment_files(folder, kind)]
+        for path in records + [restart[1]]:
+            _write_if_changed(saved / f"{path.name}.xz",
+                              lzma.compress(path.read_bytes(), preset=6))
+        _write_if_changed(saved / runfolder.META, (folder / runfolder.META).read_bytes())
+        kept = {runfolder.META} | {f"{path.name}.xz" for path in records + [restart[1]]}
+        for path in saved.iterdir():
+            if path.name not in kept:  # an older restart, or a record file the deck dropped
+                path.unlink()
         return restart[0]
 
     def cost(self, folder):
@@ -158,7 +176,7 @@ class Campaign:
         returns lucy-kappa's exit code."""
         folder = point.variables["out"]
         restored = self.restore(folder)
-        origin = f", restored from {self.state_file(folder)}" if restored else ""
+        origin = f", restored from {self.state_of(folder)}" if restored else ""
         print(f"{point.name}: running {folder}{origin}", flush=True)
         command = [str(self.repo / "bin" / "lucy-kappa"), "run", "--deck", self.kind,
                    "--np", str(ranks)]
@@ -199,7 +217,8 @@ class Campaign:
         """One line on how far a point has come."""
         folder = point.variables["out"]
         if not (self.repo / folder / runfolder.META).exists():
-            where = "saved state" if self.state_file(folder).exists() else "not started"
+            where = ("saved state" if (self.state_of(folder) / runfolder.META).exists()
+                     else "not started")
             return f"{point.name}: {where}"
         reached, core_hours = self.cost(folder)
         line = (f"{point.name}: {reached:g} of {point.variables['run']} time units, "
@@ -211,6 +230,15 @@ class Campaign:
             if plan.core_hours_to_target:
                 line += f", {plan.core_hours_to_target:.3g} core-hours"
         return line
+
+
+def _write_if_changed(path, data):
+    """Write data to path through a temporary file, unless path holds it already."""
+    if path.exists() and path.read_bytes() == data:
+        return
+    partial = path.with_name(path.name + ".partial")
+    partial.write_bytes(data)
+    partial.replace(path)
 
 
 def cmd_run(campaign, args):

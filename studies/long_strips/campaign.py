@@ -9,7 +9,7 @@ Usage, from the repository root:
 Every row of studies/long_strips/points.csv is one inputs/kappa.in run folder in
 runs/long_strips/ (named as lucy-kappa sweep names them), run to its run_length, planned to
 an error of TARGET; lucy_kappa.campaign saves, restores and keeps the ledger.  The saved
-state of a folder (results/long_strips/state/<folder>.tar.xz) is about 0.4 MB for 4(288x9)
+state of a folder (results/long_strips/state/<folder>/) is about 0.4 MB for 4(288x9)
 plus about 8 kB per block of 1000 time units: blocks and 1-spacing bins keep it that small.
 """
 
