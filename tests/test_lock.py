@@ -66,7 +66,7 @@ def test_a_released_lock_can_be_taken_again(tmp_path):
     holder.wait()
 
 
-def test_the_snapshot_copies_the_decks_and_links_the_rest(tmp_path):
+def test_the_snapshot_copies_the_decks_and_the_package_and_links_the_build(tmp_path):
     inputs = tmp_path / "inputs"
     shutil.copytree(REPO_ROOT / "inputs", inputs)
     with runner.deck_snapshot(inputs) as root:
@@ -74,7 +74,16 @@ def test_the_snapshot_copies_the_decks_and_links_the_rest(tmp_path):
         assert (root / "inputs" / "kappa.in").read_text() == \
             (REPO_ROOT / "inputs" / "kappa.in").read_text()
         assert (root / "build").resolve() == (REPO_ROOT / "build").resolve()
-        assert (root / "analysis" / "lucy_kappa" / "runfolder.py").is_file()
+        package = root / "analysis" / "lucy_kappa"
+        assert not package.is_symlink() and (package / "runfolder.py").read_text() == \
+            (REPO_ROOT / "analysis" / "lucy_kappa" / "runfolder.py").read_text()
+        assert not (package / "__pycache__").exists()
+        # the copy finds the checkout, not the snapshot, as its repository
+        env = dict(runner.snapshot_environment(), PYTHONPATH=str(root / "analysis"))
+        code = "import lucy_kappa.plugin as p; print(p.__file__); print(p.REPO_ROOT)"
+        found = subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path,
+                               capture_output=True, text=True, check=True).stdout.split()
+        assert found == [str(package / "plugin.py"), str(REPO_ROOT)]
     assert not root.exists()
 
 

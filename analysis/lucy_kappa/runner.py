@@ -10,8 +10,9 @@ ERROR line naming the holder.
 
 This module is the one place that builds deck command lines (deck_command)
 and their environment (deck_environment).  Runs start from a snapshot of the
-decks (deck_snapshot): LAMMPS reads a deck line by line as it runs, so editing
-inputs/ under a running job would otherwise change the job midway.
+decks and the package (deck_snapshot): LAMMPS reads a deck line by line as it
+runs, so editing inputs/ or analysis/ under a running job would otherwise change
+the job midway.
 
 A LAMMPS without the PYTHON package (lammps_features) cannot run the decks'
 Python side; run_deck then does its work itself before and after lmp
@@ -144,18 +145,30 @@ def deck_command(variables, ranks=1, lmp="lmp", mpirun=None, deck=DECK):
 def deck_snapshot(inputs=INPUTS):
     """A temporary copy of the decks to run from; yields its root, to be given as -var repo.
 
-    The root is the repository in miniature: inputs/*.in copied from inputs,
-    analysis/ and build/ linked to the repository's (the deck finds its Python
-    side and the plugin through ${repo}).  Removed when the block ends.
+    The root is the repository in miniature: inputs/*.in copied from inputs, the
+    package copied to analysis/lucy_kappa (the deck imports its Python side from
+    ${repo}/analysis, and imports some modules only at the end of the run: a package
+    edited meanwhile would otherwise finish the run with other code than it began
+    with), build/ linked to the repository's (the plugin is loaded once, at the
+    start).  Removed when the block ends.
     """
     with tempfile.TemporaryDirectory(prefix="lucy-kappa-decks-") as root:
         root = Path(root)
         (root / "inputs").mkdir()
         for deck in Path(inputs).glob("*.in"):
             shutil.copy2(deck, root / "inputs" / deck.name)
-        for name in ("analysis", "build"):
-            (root / name).symlink_to(REPO_ROOT / name)
+        shutil.copytree(Path(__file__).parent, root / "analysis" / __package__,
+                        ignore=shutil.ignore_patterns("__pycache__"))
+        (root / "build").symlink_to(REPO_ROOT / "build")
         yield root
+
+
+def snapshot_environment():
+    """deck_environment() for a deck run from a deck_snapshot: its package copy finds this
+    checkout (its .venv, build/ and git commit) through LUCY_KAPPA_REPO."""
+    env = deck_environment()
+    env.setdefault("LUCY_KAPPA_REPO", str(REPO_ROOT))
+    return env
 
 
 def say(line):
@@ -205,7 +218,7 @@ def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, in
             result = None
             try:
                 result = subprocess.run(command, cwd=REPO_ROOT, capture_output=True, text=True,
-                                        env=deck_environment(), stdin=subprocess.DEVNULL)
+                                        env=snapshot_environment(), stdin=subprocess.DEVNULL)
             finally:
                 errors = [line for line in (result.stdout + result.stderr).splitlines()
                           if "ERROR" in line] if result else ["interrupted"]
