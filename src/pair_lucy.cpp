@@ -19,12 +19,14 @@
 #include "neigh_list.h"
 #include "neighbor.h"
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #if defined(__x86_64__)
 #include <immintrin.h>
@@ -42,11 +44,353 @@ static std::string gstr(double value)
   return buf;
 }
 
+/* ----------------------------------------------------------------------
+   LucyNeighList: the half neighbor list of "pair_style lucy h neigh own",
+   built by the pair style from the owned and ghost atoms whenever LAMMPS
+   has reneighbored (exchange, borders, Neighbor::build(), which with no list
+   requested only stores the positions for the distance check).
+
+   Which pairs: those of a LAMMPS half list for the same cutoffs (rsq <=
+   neighbor->cutneighsq[itype][jtype], the force cutoff plus the skin), and
+   with newton_pair on each of them once over all processors:
+   - j is taken into i's list if it lies "above" i: higher z, or equal z and
+     higher y, or equal z and y and higher x (LAMMPS's rule for ghosts, in
+     npair_half_bin_newton*.cpp); for coordinates equal in all three, a ghost
+     j is taken (as LAMMPS does) and an owned j if j > i.  For a pair of
+     owned atoms that is one of the two orders; a pair of owned atom A and
+     ghost B' (an image of B, owned here or elsewhere) is seen elsewhere as B
+     and ghost A', at the opposite separation, so exactly one side keeps it,
+     whatever the shape of the box and the processor grid;
+   - with newton_pair off, as LAMMPS's newtoff half list: pairs of owned
+     atoms once (j > i), and every owned-ghost pair on both sides.
+   How: the owned and ghost atoms are sorted into cubic cells (a counting
+   sort, cells in x-fastest order) over their bounding box, in Cartesian
+   coordinates, so orthogonal and triclinic boxes are the same to it.  For
+   an atom i, the atoms j above it lie in its own row of cells (2d; its own
+   layer in 3d), where the rule is tested pair by pair, or in the rows
+   (layers) above, where every atom is above i (a cell's index grows with
+   the coordinate) and only the distance is tested.  The cells of one row
+   that the cutoff sphere can reach are one contiguous stretch of the sorted
+   coordinates: each is scanned as one loop over contiguous arrays, the
+   accepted j written without a branch.
+------------------------------------------------------------------------- */
+
+namespace LAMMPS_NS {
+
+class LucyNeighList {
+ public:
+  // the list in the layout of LAMMPS's NeighList: ilist[0 .. inum) the owned
+  // atoms (in cell order), numneigh[i] and firstneigh[i] per atom index i
+  int inum = 0;
+  std::vector<int> ilist, numneigh;
+  std::vector<int *> firstneigh;
+  int maxneigh = 0;           // longest list of one atom
+  double npairs = 0.0;        // pairs in the list (last build)
+  double ncandidates = 0.0;   // pairs whose distance was tested (last build)
+  int built_nlocal = -1, built_nall = -1;
+  bool valid = false;
+
+  // false if a coordinate is not finite (nothing built)
+  bool build(const double *x, const int *type, int nlocal, int nall, int dimension, int newton,
+             int ntypes, double cutmax, double *const *cutneighsq, double binsize_user);
+  double memory_usage() const;
+
+ private:
+  enum { ALL, ABOVE, NEWTOFF };    // which pairs of a stretch of cells are taken
+
+  std::vector<int> pairs;              // every list, atom after atom
+  std::vector<int> offset;             // where atom i's list starts in pairs
+  std::vector<double> sx, sy, sz;      // coordinates of the atoms in cell order
+  std::vector<int> sidx, stype;        // their atom indices and types
+  std::vector<int> cellof;             // the cell of each atom (by atom index)
+  std::vector<int> cstart, cursor;     // first sorted slot of each cell (ncell + 1)
+  double lo[3] = {0.0, 0.0, 0.0};      // lower corner of the cells
+  double binsize = 1.0, bininv = 1.0;
+  int nb[3] = {1, 1, 1};               // cells along x, y, z
+  double reach = 0.0;                  // cutmax with a margin for the cell arithmetic
+
+  // cell coordinate of v along d, clamped to the grid (monotonic in v)
+  int bin(double v, int d) const
+  {
+    const double t = (v - lo[d]) * bininv;
+    if (!(t > 0.0)) return 0;
+    if (t >= nb[d] - 1) return nb[d] - 1;
+    return static_cast<int>(t);
+  }
+  // distance along d from v (in cell cv) to cell c
+  double gap(double v, int cv, int c, int d) const
+  {
+    double g = 0.0;
+    if (c > cv) g = lo[d] + c * binsize - v;
+    else if (c < cv) g = v - (lo[d] + (c + 1) * binsize);
+    return g > 0.0 ? g : 0.0;
+  }
+
+  template <int DIM, int NEWTON, int ONETYPE>
+  void build_lists(int nlocal, int nall, double cutsq, double *const *cutneighsq);
+  template <int DIM, int NEWTON, int ONETYPE>
+  int atom_list(int p, int nlocal, double cutsq, const double *cutsqi, int *out);
+  template <int DIM, int ONETYPE, int MODE>
+  int scan(int k0, int k1, double xi, double yi, double zi, int i, int nlocal, double cutsq,
+           const double *cutsqi, int *out) const;
+};
+
 /* ---------------------------------------------------------------------- */
 
-PairLucy::PairLucy(LAMMPS *lmp) : Pair(lmp), maxpairbuf(0), fxbuf(nullptr), fybuf(nullptr)
+bool LucyNeighList::build(const double *x, const int *type, int nlocal, int nall,
+                          int dimension, int newton, int ntypes, double cutmax,
+                          double *const *cutneighsq, double binsize_user)
+{
+  valid = false;
+  built_nlocal = nlocal;
+  built_nall = nall;
+  inum = 0;
+  maxneigh = 0;
+  npairs = ncandidates = 0.0;
+  const size_t nown = nlocal > 0 ? nlocal : 1;
+  if (ilist.size() < nown) {
+    ilist.resize(nown);
+    numneigh.resize(nown);
+    firstneigh.resize(nown);
+    offset.resize(nown);
+  }
+  if (nlocal == 0) {
+    valid = true;
+    return true;
+  }
+
+  // bounding box of the owned and ghost atoms
+
+  const int dim = dimension;
+  double hi[3];
+  for (int d = 0; d < 3; d++) lo[d] = hi[d] = x[d];
+  for (int k = 0; k < nall; k++)
+    for (int d = 0; d < dim; d++) {
+      const double v = x[3 * k + d];
+      lo[d] = v < lo[d] ? v : lo[d];
+      hi[d] = v > hi[d] ? v : hi[d];
+    }
+  double span = 0.0;
+  for (int d = 0; d < dim; d++) {
+    if (!std::isfinite(lo[d]) || !std::isfinite(hi[d])) return false;
+    span = std::max(span, std::max(std::fabs(lo[d]), std::fabs(hi[d])));
+  }
+  // every cell range is computed for a slightly longer cutoff: no pair within
+  // the cutoff is lost to the rounding of cell edges (longer ranges only add
+  // candidates, which the distance test rejects)
+  reach = cutmax + 1e-9 * (cutmax + span);
+
+  // cubic cells of a quarter of the cutoff in 2d, half in 3d (neigh_modify binsize if
+  // given), coarser where the bounding box would need more than about 4 cells per atom
+
+  binsize = binsize_user > 0.0 ? binsize_user : cutmax / (dim == 2 ? 4.0 : 2.0);
+  const double maxcell = 4.0 * nall + 1024.0;
+  for (int attempt = 0; attempt < 64; attempt++) {
+    double ncell = 1.0;
+    for (int d = 0; d < dim; d++) ncell *= std::floor((hi[d] - lo[d]) / binsize) + 1.0;
+    if (ncell <= maxcell) break;
+    binsize *= 1.01 * std::pow(ncell / maxcell, 1.0 / dim);
+  }
+  bininv = 1.0 / binsize;
+  nb[2] = 1;
+  for (int d = 0; d < dim; d++) nb[d] = static_cast<int>((hi[d] - lo[d]) * bininv) + 1;
+  const int ncell = nb[0] * nb[1] * nb[2];
+
+  // counting sort of the atoms into the cells, atom index order within a cell
+
+  if (cellof.size() < (size_t) nall) {
+    cellof.resize(nall);
+    sx.resize(nall);
+    sy.resize(nall);
+    sz.resize(nall);
+    sidx.resize(nall);
+    stype.resize(nall);
+  }
+  cstart.assign(ncell + 1, 0);
+  for (int k = 0; k < nall; k++) {
+    int c = bin(x[3 * k], 0) + nb[0] * bin(x[3 * k + 1], 1);
+    if (dim == 3) c += nb[0] * nb[1] * bin(x[3 * k + 2], 2);
+    cellof[k] = c;
+    cstart[c + 1]++;
+  }
+  for (int c = 0; c < ncell; c++) cstart[c + 1] += cstart[c];
+  cursor.assign(cstart.begin(), cstart.end() - 1);
+  for (int k = 0; k < nall; k++) {
+    const int p = cursor[cellof[k]]++;
+    sx[p] = x[3 * k];
+    sy[p] = x[3 * k + 1];
+    sz[p] = x[3 * k + 2];
+    sidx[p] = k;
+    stype[p] = type[k];
+  }
+
+  const double cutsq = cutneighsq[1][1];
+  const bool onetype = ntypes == 1;
+  if (dim == 2) {
+    if (newton) {
+      if (onetype) build_lists<2, 1, 1>(nlocal, nall, cutsq, cutneighsq);
+      else build_lists<2, 1, 0>(nlocal, nall, cutsq, cutneighsq);
+    } else {
+      if (onetype) build_lists<2, 0, 1>(nlocal, nall, cutsq, cutneighsq);
+      else build_lists<2, 0, 0>(nlocal, nall, cutsq, cutneighsq);
+    }
+  } else {
+    if (newton) {
+      if (onetype) build_lists<3, 1, 1>(nlocal, nall, cutsq, cutneighsq);
+      else build_lists<3, 1, 0>(nlocal, nall, cutsq, cutneighsq);
+    } else {
+      if (onetype) build_lists<3, 0, 1>(nlocal, nall, cutsq, cutneighsq);
+      else build_lists<3, 0, 0>(nlocal, nall, cutsq, cutneighsq);
+    }
+  }
+  valid = true;
+  return true;
+}
+
+/* ----------------------------------------------------------------------
+   the lists of all owned atoms, in cell order
+------------------------------------------------------------------------- */
+
+template <int DIM, int NEWTON, int ONETYPE>
+void LucyNeighList::build_lists(int nlocal, int nall, double cutsq, double *const *cutneighsq)
+{
+  size_t used = 0;
+  for (int p = 0; p < nall; p++) {
+    const int i = sidx[p];
+    if (i >= nlocal) continue;
+    // an atom has at most nall - 1 neighbors: room for them before each atom
+    if (used + nall > pairs.size()) pairs.resize(2 * (used + nall));
+    const int n = atom_list<DIM, NEWTON, ONETYPE>(
+        p, nlocal, cutsq, ONETYPE ? nullptr : cutneighsq[stype[p]], pairs.data() + used);
+    offset[i] = (int) used;
+    numneigh[i] = n;
+    ilist[inum++] = i;
+    maxneigh = n > maxneigh ? n : maxneigh;
+    used += n;
+  }
+  // pairs no longer moves: the lists' addresses
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    firstneigh[i] = pairs.data() + offset[i];
+  }
+  npairs = (double) used;
+}
+
+/* ----------------------------------------------------------------------
+   the neighbors of the atom in sorted slot p, written to out; their number
+------------------------------------------------------------------------- */
+
+template <int DIM, int NEWTON, int ONETYPE>
+int LucyNeighList::atom_list(int p, int nlocal, double cutsq, const double *cutsqi, int *out)
+{
+  const double xi = sx[p], yi = sy[p], zi = DIM == 3 ? sz[p] : 0.0;
+  const int i = sidx[p];
+  const double reach2 = reach * reach;
+  const int cy = bin(yi, 1);
+  const int cz = DIM == 3 ? bin(zi, 2) : 0;
+
+  // newton on: the own layer (3d) or row (2d) of cells and those above; off: all around
+  const int zlo = DIM == 3 ? (NEWTON ? cz : bin(zi - reach, 2)) : 0;
+  const int zhi = DIM == 3 ? bin(zi + reach, 2) : 0;
+  int n = 0;
+  for (int lz = zlo; lz <= zhi; lz++) {
+    const double gz = DIM == 3 ? gap(zi, cz, lz, 2) : 0.0;
+    const double rz2 = reach2 - gz * gz;
+    if (rz2 < 0.0) continue;
+    int ylo, yhi;
+    if (DIM == 2) {
+      ylo = NEWTON ? cy : bin(yi - reach, 1);
+      yhi = bin(yi + reach, 1);
+    } else {
+      const double wz = sqrt(rz2);
+      ylo = bin(yi - wz, 1);
+      yhi = bin(yi + wz, 1);
+    }
+    for (int ly = ylo; ly <= yhi; ly++) {
+      const double gy = gap(yi, cy, ly, 1);
+      const double r2 = rz2 - gy * gy;
+      if (r2 < 0.0) continue;
+      // the stretch of this row within the cutoff's reach of i
+      const double w = sqrt(r2);
+      const int row = (lz * nb[1] + ly) * nb[0];
+      const int k0 = cstart[row + bin(xi - w, 0)];
+      const int k1 = cstart[row + bin(xi + w, 0) + 1];
+      ncandidates += k1 - k0;
+      const bool mixed = DIM == 2 ? ly == cy : lz == cz;    // atoms below i as well
+      if (!NEWTON)
+        n += scan<DIM, ONETYPE, NEWTOFF>(k0, k1, xi, yi, zi, i, nlocal, cutsq, cutsqi, out + n);
+      else if (mixed)
+        n += scan<DIM, ONETYPE, ABOVE>(k0, k1, xi, yi, zi, i, nlocal, cutsq, cutsqi, out + n);
+      else
+        n += scan<DIM, ONETYPE, ALL>(k0, k1, xi, yi, zi, i, nlocal, cutsq, cutsqi, out + n);
+    }
+  }
+  return n;
+}
+
+/* ----------------------------------------------------------------------
+   the atoms of sorted slots k0 .. k1 - 1 that are neighbors of atom i,
+   written to out without a branch; their number.  rsq is LAMMPS's
+   expression, so the cutoff test is that of its list builds.
+------------------------------------------------------------------------- */
+
+template <int DIM, int ONETYPE, int MODE>
+int LucyNeighList::scan(int k0, int k1, double xi, double yi, double zi, int i, int nlocal,
+                        double cutsq, const double *cutsqi, int *out) const
+{
+  const double *const xs = sx.data();
+  const double *const ys = sy.data();
+  const double *const zs = sz.data();
+  const int *const idx = sidx.data();
+  const int *const types = stype.data();
+  int n = 0;
+  for (int k = k0; k < k1; k++) {
+    const double delx = xi - xs[k];
+    const double dely = yi - ys[k];
+    double rsq = delx * delx + dely * dely;
+    if (DIM == 3) {
+      const double delz = zi - zs[k];
+      rsq += delz * delz;
+    }
+    const int j = idx[k];
+    int keep = rsq <= (ONETYPE ? cutsq : cutsqi[types[k]]);
+    if (MODE == ABOVE) {
+      const int tie = (j >= nlocal) | (j > i);
+      const int above_xy = (ys[k] > yi) | ((ys[k] == yi) & ((xs[k] > xi) | ((xs[k] == xi) & tie)));
+      keep &= DIM == 3 ? (zs[k] > zi) | ((zs[k] == zi) & above_xy) : above_xy;
+    } else if (MODE == NEWTOFF) {
+      keep &= (j >= nlocal) | (j > i);
+    }
+    out[n] = j;
+    n += keep;
+  }
+  return n;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double LucyNeighList::memory_usage() const
+{
+  double bytes = 0.0;
+  bytes += (double) (ilist.capacity() + numneigh.capacity() + offset.capacity()) * sizeof(int);
+  bytes += (double) firstneigh.capacity() * sizeof(int *);
+  bytes += (double) pairs.capacity() * sizeof(int);
+  bytes += (double) (sx.capacity() + sy.capacity() + sz.capacity()) * sizeof(double);
+  bytes += (double) (sidx.capacity() + stype.capacity() + cellof.capacity()) * sizeof(int);
+  bytes += (double) (cstart.capacity() + cursor.capacity()) * sizeof(int);
+  return bytes;
+}
+
+}    // namespace LAMMPS_NS
+
+/* ---------------------------------------------------------------------- */
+
+PairLucy::PairLucy(LAMMPS *lmp) :
+    Pair(lmp), maxpairbuf(0), fxbuf(nullptr), fybuf(nullptr), neigh_own(0), ownlist(nullptr),
+    half_inum(0), half_ilist(nullptr), half_numneigh(nullptr), half_firstneigh(nullptr)
 {
   writedata = 1;
+  ownlist = new LucyNeighList;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -55,6 +399,7 @@ PairLucy::~PairLucy()
 {
   if (copymode) return;
 
+  delete ownlist;
   memory->destroy(fxbuf);
   memory->destroy(fybuf);
 
@@ -285,6 +630,7 @@ const Kernel2d lucy_kernel_2d = select_kernel_2d();
 void PairLucy::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
+  use_list();
 
   // the Lucy fluid's case, a 2d system of one atom type without special
   // bonds, makes the coefficients loop constants, the neighbor indices plain
@@ -322,10 +668,10 @@ template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
   const int nlocal = atom->nlocal;
   const double *const special_lj = force->special_lj;
 
-  const int inum = list->inum;
-  const int *const ilist = list->ilist;
-  const int *const numneigh = list->numneigh;
-  int **const firstneigh = list->firstneigh;
+  const int inum = half_inum;
+  const int *const ilist = half_ilist;
+  const int *const numneigh = half_numneigh;
+  int **const firstneigh = half_firstneigh;
 
   if (ONETYPE && !EVFLAG) {
     // without newton_pair the forces on ghost neighbors are not accumulated
@@ -406,7 +752,70 @@ bool PairLucy::one_type_2d() const
 }
 
 /* ----------------------------------------------------------------------
-   the default half list, the fast path's scratch; say which kernel the 2d one-type case runs
+   the half list of this step: LAMMPS's (neigh lammps) or the own one
+   (neigh own), which is rebuilt on the steps LAMMPS has reneighbored on
+   (neighbor->ago == 0: Neighbor::build() sets it on every reneighboring,
+   at the setup of each run or minimization too), and whenever it does not
+   match the atoms (a new run, or a change of the atom counts)
+------------------------------------------------------------------------- */
+
+void PairLucy::use_list()
+{
+  if (!neigh_own) {
+    half_inum = list->inum;
+    half_ilist = list->ilist;
+    half_numneigh = list->numneigh;
+    half_firstneigh = list->firstneigh;
+    return;
+  }
+
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  if (neighbor->ago == 0 || !ownlist->valid || ownlist->built_nlocal != nlocal ||
+      ownlist->built_nall != nall) {
+    const double binsize = neighbor->binsizeflag ? neighbor->binsize_user : 0.0;
+    if (!ownlist->build(atom->x[0], atom->type, nlocal, nall, domain->dimension,
+                        force->newton_pair, atom->ntypes, neighbor->cutneighmax,
+                        neighbor->cutneighsq, binsize))
+      error->one(FLERR,
+                 std::string("pair_style lucy neigh own: an atom coordinate is not finite: "
+                             "cannot build the neighbor list"));
+
+    // the avx2 and generic kernels' scratch holds one atom's neighbors
+    if (ownlist->maxneigh > maxpairbuf) {
+      maxpairbuf = ownlist->maxneigh;
+      memory->grow(fxbuf, maxpairbuf, "pair:fxbuf");
+      memory->grow(fybuf, maxpairbuf, "pair:fybuf");
+    }
+  }
+  half_inum = ownlist->inum;
+  half_ilist = ownlist->ilist.data();
+  half_numneigh = ownlist->numneigh.data();
+  half_firstneigh = ownlist->firstneigh.data();
+}
+
+/* ----------------------------------------------------------------------
+   what the own list cannot do: stop with an error that says so
+------------------------------------------------------------------------- */
+
+void PairLucy::check_own_list()
+{
+  const std::string use = ": use pair_style lucy h neigh lammps";
+  if (force->pair != this)
+    error->all(FLERR, "pair_style lucy neigh own cannot be a sub-style of pair_style hybrid "
+                      "(it would list the pairs of all atom types)" + use);
+  if (atom->molecular != Atom::ATOMIC)
+    error->all(FLERR, "pair_style lucy neigh own supports atomic systems only (no bonds, no "
+                      "special neighbors)" + use);
+  if (neighbor->nex_type || neighbor->nex_group || neighbor->nex_mol)
+    error->all(FLERR, "pair_style lucy neigh own does not support neigh_modify exclude" + use);
+  if (neighbor->includegroup)
+    error->all(FLERR, "pair_style lucy neigh own does not support neigh_modify include" + use);
+}
+
+/* ----------------------------------------------------------------------
+   the half list (LAMMPS's: request it; own: check it can be built), the fast path's
+   scratch; say which kernel the 2d one-type case runs
 ------------------------------------------------------------------------- */
 
 void PairLucy::init_style()
@@ -417,7 +826,14 @@ void PairLucy::init_style()
     error->all(FLERR,
                std::string("pair_style lucy: environment variable LUCY_SIMD = '") + requested +
                    "' is not one of avx512, avx2, generic");
-  Pair::init_style();
+  if (neigh_own) {
+    // no request: LAMMPS still reneighbors (exchange, borders within the ghost cutoff
+    // neighbor->cutneighmax) and sets neighbor->ago, and compute() builds the list
+    check_own_list();
+    ownlist->valid = false;
+  } else {
+    Pair::init_style();
+  }
 
   // scratch of the avx2 and generic kernels, one slot per neighbor of an atom: no list holds
   // more than neighbor->oneatom (LAMMPS stops with a list overflow error beyond)
@@ -429,6 +845,9 @@ void PairLucy::init_style()
   if (one_type_2d() && comm->me == 0)
     utils::logmesg(lmp, std::string("pair lucy: 2d one-type kernel ") + lucy_kernel_2d.name +
                        "\n");
+  if (neigh_own && comm->me == 0)
+    utils::logmesg(lmp, std::string("pair lucy: neigh own: the pair style builds its half "
+                                    "neighbor list\n"));
 }
 
 /* ----------------------------------------------------------------------
@@ -518,10 +937,10 @@ void PairLucy::allocate()
 
 void PairLucy::settings(int narg, char **arg)
 {
-  if (narg != 1)
-    error->all(FLERR,
-               "Illegal pair_style lucy command: expected 1 argument (the kernel range h), got " +
-                   std::to_string(narg));
+  const std::string usage = "pair_style lucy h [neigh lammps|own]";
+  if (narg < 1)
+    error->all(FLERR, "Illegal pair_style lucy command: expected the kernel range h (" + usage +
+                          "), got no arguments");
 
   double h = utils::numeric(FLERR, arg[0], false, lmp);
   if (!std::isfinite(h))
@@ -532,7 +951,30 @@ void PairLucy::settings(int narg, char **arg)
     error->all(FLERR,
                std::string("Illegal pair_style lucy command: kernel range h must be > 0, got ") +
                    arg[0]);
+
+  // keywords; every pair_style command starts from the defaults
+
+  int own = 0;
+  for (int iarg = 1; iarg < narg; iarg += 2) {
+    if (strcmp(arg[iarg], "neigh") == 0) {
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "Illegal pair_style lucy command: keyword neigh needs a value, "
+                          "lammps or own (" + usage + ")");
+      if (strcmp(arg[iarg + 1], "own") == 0)
+        own = 1;
+      else if (strcmp(arg[iarg + 1], "lammps") == 0)
+        own = 0;
+      else
+        error->all(FLERR, std::string("Illegal pair_style lucy command: neigh must be lammps or "
+                                      "own, got ") + arg[iarg + 1]);
+    } else {
+      error->all(FLERR, std::string("Illegal pair_style lucy command: unknown keyword ") +
+                            arg[iarg] + " (" + usage + ")");
+    }
+  }
+
   cut_global = h;
+  neigh_own = own;
 
   // reset the ranges of all pairs set so far to the new global h, as pair lj/cut does
 
@@ -736,4 +1178,16 @@ void *PairLucy::extract(const char *str, int &dim)
   dim = 2;
   if (strcmp(str, "scale") == 0) return (void *) scale;
   return nullptr;
+}
+
+/* ----------------------------------------------------------------------
+   per-atom energy and virial (Pair's), the kernels' scratch, the own list
+------------------------------------------------------------------------- */
+
+double PairLucy::memory_usage()
+{
+  double bytes = Pair::memory_usage();
+  bytes += 2.0 * maxpairbuf * sizeof(double);
+  if (ownlist) bytes += ownlist->memory_usage();
+  return bytes;
 }

@@ -5,6 +5,10 @@
      phi(r) = scale * C_d(h) * (1 + 3 r/h) (1 - r/h)^3   for r < h
    with C_2 = 5/(pi h^2) and C_3 = 105/(16 pi h^3), the normalisation of
    the kernel to unit integral in 2d and 3d.
+
+   pair_style lucy h [neigh lammps|own]: with "neigh own" the style requests
+   no neighbor list from LAMMPS and builds its own half list (LucyNeighList,
+   pair_lucy.cpp) whenever LAMMPS reneighbors.
 ------------------------------------------------------------------------- */
 
 #ifdef PAIR_CLASS
@@ -38,6 +42,7 @@ class PairLucy : public Pair {
   void write_data_all(FILE *) override;
   double single(int, int, int, int, double, double, double, double &) override;
   void *extract(const char *, int &) override;
+  double memory_usage() override;
 
  protected:
   double cut_global;    // global kernel range h
@@ -49,6 +54,17 @@ class PairLucy : public Pair {
 
   int maxpairbuf;         // length of the per-neighbor force buffers
   double *fxbuf, *fybuf;  // pair forces of one atom's neighbors (2d one-type fast path)
+
+  int neigh_own;                   // 1: own half list ("neigh own"), 0: LAMMPS's ("neigh lammps")
+  class LucyNeighList *ownlist;    // the own list, built in compute() after each reneighboring
+
+  // the half list compute() works on this step: LAMMPS's or the own one
+  int half_inum;
+  int *half_ilist, *half_numneigh;
+  int **half_firstneigh;
+
+  void check_own_list();
+  void use_list();
 
   virtual void allocate();
   bool one_type_2d() const;
