@@ -45,377 +45,6 @@ static std::string gstr(double value)
 }
 
 /* ----------------------------------------------------------------------
-   LucyNeighList: the half neighbor list of "pair_style lucy h neigh own",
-   built by the pair style from the owned and ghost atoms whenever LAMMPS
-   has reneighbored (exchange, borders, Neighbor::build(), which with no list
-   requested only stores the positions for the distance check).
-
-   Which pairs: those of a LAMMPS half list for the same cutoffs (rsq <=
-   neighbor->cutneighsq[itype][jtype], the force cutoff plus the skin), and
-   with newton_pair on each of them once over all processors:
-   - j is taken into i's list if it lies "above" i: higher z, or equal z and
-     higher y, or equal z and y and higher x (LAMMPS's rule for ghosts, in
-     npair_half_bin_newton*.cpp); for coordinates equal in all three, a ghost
-     j is taken (as LAMMPS does) and an owned j if j > i.  For a pair of
-     owned atoms that is one of the two orders; a pair of owned atom A and
-     ghost B' (an image of B, owned here or elsewhere) is seen elsewhere as B
-     and ghost A', at the opposite separation, so exactly one side keeps it,
-     whatever the shape of the box and the processor grid;
-   - with newton_pair off, as LAMMPS's newtoff half list: pairs of owned
-     atoms once (j > i), and every owned-ghost pair on both sides.
-   How: the owned and ghost atoms are sorted into cubic cells (a counting
-   sort, cells in x-fastest order) over their bounding box, in Cartesian
-   coordinates, so orthogonal and triclinic boxes are the same to it.  For
-   an atom i, the atoms j above it lie in its own row of cells (2d; its own
-   layer in 3d), where the rule is tested pair by pair, or in the rows
-   (layers) above, where every atom is above i (a cell's index grows with
-   the coordinate) and only the distance is tested.  The cells of one row
-   that the cutoff sphere can reach are one contiguous stretch of the sorted
-   coordinates: each is scanned as one loop over contiguous arrays, the
-   accepted j written without a branch.
-------------------------------------------------------------------------- */
-
-namespace LAMMPS_NS {
-
-class LucyNeighList {
- public:
-  // the list in the layout of LAMMPS's NeighList: ilist[0 .. inum) the owned
-  // atoms (in cell order), numneigh[i] and firstneigh[i] per atom index i
-  int inum = 0;
-  std::vector<int> ilist, numneigh;
-  std::vector<int *> firstneigh;
-  int maxneigh = 0;           // longest list of one atom
-  double npairs = 0.0;        // pairs in the list (last build)
-  double ncandidates = 0.0;   // pairs whose distance was tested (last build)
-  int built_nlocal = -1, built_nall = -1;
-  bool valid = false;
-
-  // false if a coordinate is not finite (nothing built)
-  bool build(const double *x, const int *type, int nlocal, int nall, int dimension, int newton,
-             int ntypes, double cutmax, double *const *cutneighsq, double binsize_user);
-  double memory_usage() const;
-
- private:
-  enum { ALL, ABOVE, NEWTOFF };    // which pairs of a stretch of cells are taken
-
-  std::vector<int> pairs;              // every list, atom after atom
-  std::vector<int> offset;             // where atom i's list starts in pairs
-  std::vector<double> sx, sy, sz;      // coordinates of the atoms in cell order
-  std::vector<int> sidx, stype;        // their atom indices and types
-  std::vector<int> cellof;             // the cell of each atom (by atom index)
-  std::vector<int> cstart, cursor;     // first sorted slot of each cell (ncell + 1)
-  double lo[3] = {0.0, 0.0, 0.0};      // lower corner of the cells
-  double binsize = 1.0, bininv = 1.0;
-  int nb[3] = {1, 1, 1};               // cells along x, y, z
-  double reach = 0.0;                  // cutmax with a margin for the cell arithmetic
-
-  // cell coordinate of v along d, clamped to the grid (monotonic in v)
-  int bin(double v, int d) const
-  {
-    const double t = (v - lo[d]) * bininv;
-    if (!(t > 0.0)) return 0;
-    if (t >= nb[d] - 1) return nb[d] - 1;
-    return static_cast<int>(t);
-  }
-  // distance along d from v (in cell cv) to cell c
-  double gap(double v, int cv, int c, int d) const
-  {
-    double g = 0.0;
-    if (c > cv) g = lo[d] + c * binsize - v;
-    else if (c < cv) g = v - (lo[d] + (c + 1) * binsize);
-    return g > 0.0 ? g : 0.0;
-  }
-
-  template <int DIM, int NEWTON, int ONETYPE>
-  void build_lists(int nlocal, int nall, double cutsq, double *const *cutneighsq);
-  template <int DIM, int NEWTON, int ONETYPE>
-  int atom_list(int p, int nlocal, double cutsq, const double *cutsqi, int *out);
-  template <int DIM, int ONETYPE, int MODE>
-  int scan(int k0, int k1, double xi, double yi, double zi, int i, int nlocal, double cutsq,
-           const double *cutsqi, int *out) const;
-};
-
-/* ---------------------------------------------------------------------- */
-
-bool LucyNeighList::build(const double *x, const int *type, int nlocal, int nall,
-                          int dimension, int newton, int ntypes, double cutmax,
-                          double *const *cutneighsq, double binsize_user)
-{
-  valid = false;
-  built_nlocal = nlocal;
-  built_nall = nall;
-  inum = 0;
-  maxneigh = 0;
-  npairs = ncandidates = 0.0;
-  const size_t nown = nlocal > 0 ? nlocal : 1;
-  if (ilist.size() < nown) {
-    ilist.resize(nown);
-    numneigh.resize(nown);
-    firstneigh.resize(nown);
-    offset.resize(nown);
-  }
-  if (nlocal == 0) {
-    valid = true;
-    return true;
-  }
-
-  // bounding box of the owned and ghost atoms
-
-  const int dim = dimension;
-  double hi[3];
-  for (int d = 0; d < 3; d++) lo[d] = hi[d] = x[d];
-  for (int k = 0; k < nall; k++)
-    for (int d = 0; d < dim; d++) {
-      const double v = x[3 * k + d];
-      lo[d] = v < lo[d] ? v : lo[d];
-      hi[d] = v > hi[d] ? v : hi[d];
-    }
-  double span = 0.0;
-  for (int d = 0; d < dim; d++) {
-    if (!std::isfinite(lo[d]) || !std::isfinite(hi[d])) return false;
-    span = std::max(span, std::max(std::fabs(lo[d]), std::fabs(hi[d])));
-  }
-  // every cell range is computed for a slightly longer cutoff: no pair within
-  // the cutoff is lost to the rounding of cell edges (longer ranges only add
-  // candidates, which the distance test rejects)
-  reach = cutmax + 1e-9 * (cutmax + span);
-
-  // cubic cells of a quarter of the cutoff in 2d, half in 3d (neigh_modify binsize if
-  // given), coarser where the bounding box would need more than about 4 cells per atom
-
-  binsize = binsize_user > 0.0 ? binsize_user : cutmax / (dim == 2 ? 4.0 : 2.0);
-  const double maxcell = 4.0 * nall + 1024.0;
-  for (int attempt = 0; attempt < 64; attempt++) {
-    double ncell = 1.0;
-    for (int d = 0; d < dim; d++) ncell *= std::floor((hi[d] - lo[d]) / binsize) + 1.0;
-    if (ncell <= maxcell) break;
-    binsize *= 1.01 * std::pow(ncell / maxcell, 1.0 / dim);
-  }
-  bininv = 1.0 / binsize;
-  nb[2] = 1;
-  for (int d = 0; d < dim; d++) nb[d] = static_cast<int>((hi[d] - lo[d]) * bininv) + 1;
-  const int ncell = nb[0] * nb[1] * nb[2];
-
-  // counting sort of the atoms into the cells, atom index order within a cell
-
-  if (cellof.size() < (size_t) nall) {
-    cellof.resize(nall);
-    sx.resize(nall);
-    sy.resize(nall);
-    sz.resize(nall);
-    sidx.resize(nall);
-    stype.resize(nall);
-  }
-  cstart.assign(ncell + 1, 0);
-  for (int k = 0; k < nall; k++) {
-    int c = bin(x[3 * k], 0) + nb[0] * bin(x[3 * k + 1], 1);
-    if (dim == 3) c += nb[0] * nb[1] * bin(x[3 * k + 2], 2);
-    cellof[k] = c;
-    cstart[c + 1]++;
-  }
-  for (int c = 0; c < ncell; c++) cstart[c + 1] += cstart[c];
-  cursor.assign(cstart.begin(), cstart.end() - 1);
-  for (int k = 0; k < nall; k++) {
-    const int p = cursor[cellof[k]]++;
-    sx[p] = x[3 * k];
-    sy[p] = x[3 * k + 1];
-    sz[p] = x[3 * k + 2];
-    sidx[p] = k;
-    stype[p] = type[k];
-  }
-
-  const double cutsq = cutneighsq[1][1];
-  const bool onetype = ntypes == 1;
-  if (dim == 2) {
-    if (newton) {
-      if (onetype) build_lists<2, 1, 1>(nlocal, nall, cutsq, cutneighsq);
-      else build_lists<2, 1, 0>(nlocal, nall, cutsq, cutneighsq);
-    } else {
-      if (onetype) build_lists<2, 0, 1>(nlocal, nall, cutsq, cutneighsq);
-      else build_lists<2, 0, 0>(nlocal, nall, cutsq, cutneighsq);
-    }
-  } else {
-    if (newton) {
-      if (onetype) build_lists<3, 1, 1>(nlocal, nall, cutsq, cutneighsq);
-      else build_lists<3, 1, 0>(nlocal, nall, cutsq, cutneighsq);
-    } else {
-      if (onetype) build_lists<3, 0, 1>(nlocal, nall, cutsq, cutneighsq);
-      else build_lists<3, 0, 0>(nlocal, nall, cutsq, cutneighsq);
-    }
-  }
-  valid = true;
-  return true;
-}
-
-/* ----------------------------------------------------------------------
-   the lists of all owned atoms, in cell order
-------------------------------------------------------------------------- */
-
-template <int DIM, int NEWTON, int ONETYPE>
-void LucyNeighList::build_lists(int nlocal, int nall, double cutsq, double *const *cutneighsq)
-{
-  size_t used = 0;
-  for (int p = 0; p < nall; p++) {
-    const int i = sidx[p];
-    if (i >= nlocal) continue;
-    // an atom has at most nall - 1 neighbors: room for them before each atom
-    if (used + nall > pairs.size()) pairs.resize(2 * (used + nall));
-    const int n = atom_list<DIM, NEWTON, ONETYPE>(
-        p, nlocal, cutsq, ONETYPE ? nullptr : cutneighsq[stype[p]], pairs.data() + used);
-    offset[i] = (int) used;
-    numneigh[i] = n;
-    ilist[inum++] = i;
-    maxneigh = n > maxneigh ? n : maxneigh;
-    used += n;
-  }
-  // pairs no longer moves: the lists' addresses
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    firstneigh[i] = pairs.data() + offset[i];
-  }
-  npairs = (double) used;
-}
-
-/* ----------------------------------------------------------------------
-   the neighbors of the atom in sorted slot p, written to out; their number
-------------------------------------------------------------------------- */
-
-template <int DIM, int NEWTON, int ONETYPE>
-int LucyNeighList::atom_list(int p, int nlocal, double cutsq, const double *cutsqi, int *out)
-{
-  const double xi = sx[p], yi = sy[p], zi = DIM == 3 ? sz[p] : 0.0;
-  const int i = sidx[p];
-  const double reach2 = reach * reach;
-  const int cy = bin(yi, 1);
-  const int cz = DIM == 3 ? bin(zi, 2) : 0;
-
-  // newton on: the own layer (3d) or row (2d) of cells and those above; off: all around
-  const int zlo = DIM == 3 ? (NEWTON ? cz : bin(zi - reach, 2)) : 0;
-  const int zhi = DIM == 3 ? bin(zi + reach, 2) : 0;
-  int n = 0;
-  for (int lz = zlo; lz <= zhi; lz++) {
-    const double gz = DIM == 3 ? gap(zi, cz, lz, 2) : 0.0;
-    const double rz2 = reach2 - gz * gz;
-    if (rz2 < 0.0) continue;
-    int ylo, yhi;
-    if (DIM == 2) {
-      ylo = NEWTON ? cy : bin(yi - reach, 1);
-      yhi = bin(yi + reach, 1);
-    } else {
-      const double wz = sqrt(rz2);
-      ylo = bin(yi - wz, 1);
-      yhi = bin(yi + wz, 1);
-    }
-    for (int ly = ylo; ly <= yhi; ly++) {
-      const double gy = gap(yi, cy, ly, 1);
-      const double r2 = rz2 - gy * gy;
-      if (r2 < 0.0) continue;
-      // the stretch of this row within the cutoff's reach of i
-      const double w = sqrt(r2);
-      const int row = (lz * nb[1] + ly) * nb[0];
-      const int k0 = cstart[row + bin(xi - w, 0)];
-      const int k1 = cstart[row + bin(xi + w, 0) + 1];
-      ncandidates += k1 - k0;
-      const bool mixed = DIM == 2 ? ly == cy : lz == cz;    // atoms below i as well
-      if (!NEWTON)
-        n += scan<DIM, ONETYPE, NEWTOFF>(k0, k1, xi, yi, zi, i, nlocal, cutsq, cutsqi, out + n);
-      else if (mixed)
-        n += scan<DIM, ONETYPE, ABOVE>(k0, k1, xi, yi, zi, i, nlocal, cutsq, cutsqi, out + n);
-      else
-        n += scan<DIM, ONETYPE, ALL>(k0, k1, xi, yi, zi, i, nlocal, cutsq, cutsqi, out + n);
-    }
-  }
-  return n;
-}
-
-/* ----------------------------------------------------------------------
-   the atoms of sorted slots k0 .. k1 - 1 that are neighbors of atom i,
-   written to out without a branch; their number.  rsq is LAMMPS's
-   expression, so the cutoff test is that of its list builds.
-------------------------------------------------------------------------- */
-
-template <int DIM, int ONETYPE, int MODE>
-int LucyNeighList::scan(int k0, int k1, double xi, double yi, double zi, int i, int nlocal,
-                        double cutsq, const double *cutsqi, int *out) const
-{
-  const double *const xs = sx.data();
-  const double *const ys = sy.data();
-  const double *const zs = sz.data();
-  const int *const idx = sidx.data();
-  const int *const types = stype.data();
-  int n = 0;
-  for (int k = k0; k < k1; k++) {
-    const double delx = xi - xs[k];
-    const double dely = yi - ys[k];
-    double rsq = delx * delx + dely * dely;
-    if (DIM == 3) {
-      const double delz = zi - zs[k];
-      rsq += delz * delz;
-    }
-    const int j = idx[k];
-    int keep = rsq <= (ONETYPE ? cutsq : cutsqi[types[k]]);
-    if (MODE == ABOVE) {
-      const int tie = (j >= nlocal) | (j > i);
-      const int above_xy = (ys[k] > yi) | ((ys[k] == yi) & ((xs[k] > xi) | ((xs[k] == xi) & tie)));
-      keep &= DIM == 3 ? (zs[k] > zi) | ((zs[k] == zi) & above_xy) : above_xy;
-    } else if (MODE == NEWTOFF) {
-      keep &= (j >= nlocal) | (j > i);
-    }
-    out[n] = j;
-    n += keep;
-  }
-  return n;
-}
-
-/* ---------------------------------------------------------------------- */
-
-double LucyNeighList::memory_usage() const
-{
-  double bytes = 0.0;
-  bytes += (double) (ilist.capacity() + numneigh.capacity() + offset.capacity()) * sizeof(int);
-  bytes += (double) firstneigh.capacity() * sizeof(int *);
-  bytes += (double) pairs.capacity() * sizeof(int);
-  bytes += (double) (sx.capacity() + sy.capacity() + sz.capacity()) * sizeof(double);
-  bytes += (double) (sidx.capacity() + stype.capacity() + cellof.capacity()) * sizeof(int);
-  bytes += (double) (cstart.capacity() + cursor.capacity()) * sizeof(int);
-  return bytes;
-}
-
-}    // namespace LAMMPS_NS
-
-/* ---------------------------------------------------------------------- */
-
-PairLucy::PairLucy(LAMMPS *lmp) :
-    Pair(lmp), maxpairbuf(0), fxbuf(nullptr), fybuf(nullptr), neigh_own(0), ownlist(nullptr),
-    half_inum(0), half_ilist(nullptr), half_numneigh(nullptr), half_firstneigh(nullptr)
-{
-  writedata = 1;
-  ownlist = new LucyNeighList;
-}
-
-/* ---------------------------------------------------------------------- */
-
-PairLucy::~PairLucy()
-{
-  if (copymode) return;
-
-  delete ownlist;
-  memory->destroy(fxbuf);
-  memory->destroy(fybuf);
-
-  if (allocated) {
-    memory->destroy(setflag);
-    memory->destroy(cutsq);
-
-    memory->destroy(cut);
-    memory->destroy(scale);
-    memory->destroy(hinv);
-    memory->destroy(ecoeff);
-    memory->destroy(fcoeff);
-  }
-}
-
-/* ----------------------------------------------------------------------
    with s = r/h and w = 1 - s:
      phi     = ecoeff (1 + 3 s) w^3
      -phi'/r = fcoeff w^2,   fcoeff = 12 ecoeff / h^2
@@ -624,6 +253,495 @@ Kernel2d select_kernel_2d()
 
 const Kernel2d lucy_kernel_2d = select_kernel_2d();
 }    // namespace
+
+/* ----------------------------------------------------------------------
+   LucyNeighList: the half neighbor list of "pair_style lucy h neigh own",
+   built by the pair style from the owned and ghost atoms whenever LAMMPS
+   has reneighbored (exchange, borders, Neighbor::build(), which with no list
+   requested only stores the positions for the distance check).
+
+   Which pairs: those of a LAMMPS half list for the same cutoffs (rsq <=
+   neighbor->cutneighsq[itype][jtype], the force cutoff plus the skin, rsq
+   computed as LAMMPS computes it), each of them once over all processors:
+   - newton_pair on: j is taken into i's list if it lies "above" i: higher
+     z, or equal z and higher y, or equal z and y and higher x (LAMMPS's
+     rule for ghost atoms, npair_half_bin_newton*.cpp), with j > i deciding
+     between atoms at the very same position (a ghost there is taken, since
+     ghosts come after the owned atoms, as LAMMPS takes it).  Of a pair of
+     owned atoms one order is kept; a pair of owned atom A and ghost B' (an
+     image of B, owned here or elsewhere) is seen where B is owned as B and
+     ghost A', at the opposite separation, so exactly one side keeps it,
+     whatever the box shape and the processor grid;
+   - newton_pair off, as LAMMPS's newtoff half list: pairs of owned atoms
+     once (j > i) and every owned-ghost pair, on both sides (j > i again).
+   How: the owned and ghost atoms are sorted into cubic cells over their
+   bounding box (a counting sort; x fastest), in Cartesian coordinates, so
+   orthogonal and triclinic boxes are the same to it.  A cell's stencil is
+   every cell that may hold a j within the cutoff that the rule can take:
+   its own row of cells (2d; own layer in 3d) and the rows (layers) above,
+   or all around with newton_pair off.  The atoms of the stencil, a few
+   contiguous stretches of the sorted coordinates (one per row), are copied
+   once per cell into one padded buffer; each owned atom of the cell then
+   runs one branch-free loop over it, which tests distance and rule
+   together (in the rows above the rule always holds) and writes the
+   accepted j without a branch, 8 at a time with AVX-512 compress stores.
+------------------------------------------------------------------------- */
+
+namespace LAMMPS_NS {
+
+class LucyNeighList {
+ public:
+  // the list in the layout of LAMMPS's NeighList: ilist[0 .. inum) the owned
+  // atoms (in cell order), numneigh[i] and firstneigh[i] per atom index i
+  int inum = 0;
+  std::vector<int> ilist, numneigh;
+  std::vector<int *> firstneigh;
+  int maxneigh = 0;           // longest list of one atom
+  double npairs = 0.0;        // pairs in the list (last build)
+  double ncandidates = 0.0;   // pairs whose distance was tested (last build)
+  int built_nlocal = -1, built_nall = -1;
+  bool valid = false;
+
+  // false if a coordinate is not finite (nothing built)
+  bool build(const double *x, const int *type, int nlocal, int nall, int dimension, int newton,
+             int ntypes, double cutmax, double *const *cutneighsq, double binsize_user);
+  double memory_usage() const;
+
+ private:
+  struct Row {
+    int dz, dy, dx;    // a row of cells of the stencil: dx = -dx .. dx at (dy, dz)
+    bool mixed;        // newton on: holds atoms below i too (own row in 2d, own layer in 3d)
+  };
+
+  std::vector<int> pairs;              // every list, atom after atom
+  std::vector<int> offset;             // where atom i's list starts in pairs
+  std::vector<double> sx, sy, sz;      // coordinates of the atoms in cell order
+  std::vector<int> sidx, stype;        // their atom indices and types
+  std::vector<int> cellof;             // the cell of each atom (by atom index)
+  std::vector<int> cstart, cursor;     // first sorted slot of each cell (ncell + 1)
+  std::vector<Row> stencil;
+  // the stencil's atoms of one cell: coordinates, indices, types, padded to 8
+  std::vector<double> bx, by, bz;
+  std::vector<int> bj, btype;
+  double lo[3] = {0.0, 0.0, 0.0};      // lower corner of the cells
+  double binsize = 1.0, bininv = 1.0;
+  int nb[3] = {1, 1, 1};               // cells along x, y, z
+
+  // cell coordinate of v along d, clamped to the grid (monotonic in v)
+  int bin(double v, int d) const
+  {
+    const double t = (v - lo[d]) * bininv;
+    if (!(t > 0.0)) return 0;
+    if (t >= nb[d] - 1) return nb[d] - 1;
+    return static_cast<int>(t);
+  }
+
+  void make_stencil(int dim, int newton, double reach);
+  template <int DIM, int NEWTON, int ONETYPE>
+  void build_lists(int nlocal, double cutsq, double *const *cutneighsq);
+};
+
+/* ----------------------------------------------------------------------
+   neighbors of atom i (at xi, yi, zi) among the n (a multiple of 8)
+   candidates of a cell, written to out (which has room for n + 8);
+   their number.  MODE: newton on (j above i) or off (j > i).
+------------------------------------------------------------------------- */
+
+namespace {
+enum { HALF_NEWTON, HALF_NEWTOFF };
+
+template <int DIM, int ONETYPE, int MODE>
+inline int scan_generic(const double *bx, const double *by, const double *bz, const int *bj,
+                        const int *btype, int n, int nmixed, double xi, double yi, double zi,
+                        int i, double cutsq, const double *cutsqi, int *out)
+{
+  int m = 0;
+  for (int k = 0; k < n; k++) {
+    // newton on: beyond the own row (2d) or layer (3d) every candidate is above i
+    if (MODE == HALF_NEWTON && k == nmixed) {
+      for (; k < n; k++) {
+        const double delx = xi - bx[k];
+        const double dely = yi - by[k];
+        double rsq = delx * delx + dely * dely;
+        if (DIM == 3) {
+          const double delz = zi - bz[k];
+          rsq += delz * delz;
+        }
+        out[m] = bj[k];
+        m += rsq <= (ONETYPE ? cutsq : cutsqi[btype[k]]);
+      }
+      break;
+    }
+    const double delx = xi - bx[k];
+    const double dely = yi - by[k];
+    double rsq = delx * delx + dely * dely;
+    if (DIM == 3) {
+      const double delz = zi - bz[k];
+      rsq += delz * delz;
+    }
+    const int j = bj[k];
+    int keep = rsq <= (ONETYPE ? cutsq : cutsqi[btype[k]]);
+    if (MODE == HALF_NEWTON) {
+      const int up = (by[k] > yi) | ((by[k] == yi) & ((bx[k] > xi) | ((bx[k] == xi) & (j > i))));
+      keep &= DIM == 3 ? (bz[k] > zi) | ((bz[k] == zi) & up) : up;
+    } else {
+      keep &= j > i;
+    }
+    out[m] = j;
+    m += keep;
+  }
+  return m;
+}
+
+typedef int (*ScanOneType)(const double *, const double *, const double *, const int *, int,
+                           int, double, double, double, int, double, int *);
+
+template <int DIM, int MODE>
+int scan_onetype_generic(const double *bx, const double *by, const double *bz, const int *bj,
+                         int n, int nmixed, double xi, double yi, double zi, int i, double cutsq,
+                         int *out)
+{
+  return scan_generic<DIM, 1, MODE>(bx, by, bz, bj, nullptr, n, nmixed, xi, yi, zi, i, cutsq,
+                                    nullptr, out);
+}
+
+#if defined(__x86_64__)
+// 8 candidates at a time: the accepted indices compressed into the low lanes
+// and stored as a whole (the 8 - popcount lanes beyond are overwritten later)
+template <int DIM, int MODE>
+__attribute__((target("avx512f,avx512vl"))) int scan_onetype_avx512(
+    const double *bx, const double *by, const double *bz, const int *bj, int n, int, double xi,
+    double yi, double zi, int i, double cutsq, int *out)
+{
+  const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vzi = _mm512_set1_pd(zi);
+  const __m512d vcut = _mm512_set1_pd(cutsq);
+  const __m256i vi = _mm256_set1_epi32(i);
+  int m = 0;
+  for (int k = 0; k < n; k += 8) {
+    const __m512d xj = _mm512_loadu_pd(bx + k);
+    const __m512d yj = _mm512_loadu_pd(by + k);
+    const __m512d delx = _mm512_sub_pd(vxi, xj);
+    const __m512d dely = _mm512_sub_pd(vyi, yj);
+    __m512d rsq = _mm512_add_pd(_mm512_mul_pd(delx, delx), _mm512_mul_pd(dely, dely));
+    __m512d zj = vzi;
+    if (DIM == 3) {
+      zj = _mm512_loadu_pd(bz + k);
+      const __m512d delz = _mm512_sub_pd(vzi, zj);
+      rsq = _mm512_add_pd(rsq, _mm512_mul_pd(delz, delz));
+    }
+    const __m256i j = _mm256_loadu_si256((const __m256i *) (bj + k));
+    __mmask8 keep = _mm512_cmp_pd_mask(rsq, vcut, _CMP_LE_OQ);
+    const __mmask8 later = _mm256_cmpgt_epi32_mask(j, vi);
+    if (MODE == HALF_NEWTON) {
+      const __mmask8 xup = _mm512_cmp_pd_mask(xj, vxi, _CMP_GT_OQ) |
+          (_mm512_cmp_pd_mask(xj, vxi, _CMP_EQ_OQ) & later);
+      __mmask8 up = _mm512_cmp_pd_mask(yj, vyi, _CMP_GT_OQ) |
+          (_mm512_cmp_pd_mask(yj, vyi, _CMP_EQ_OQ) & xup);
+      if (DIM == 3)
+        up = _mm512_cmp_pd_mask(zj, vzi, _CMP_GT_OQ) |
+            (_mm512_cmp_pd_mask(zj, vzi, _CMP_EQ_OQ) & up);
+      keep &= up;
+    } else {
+      keep &= later;
+    }
+    _mm256_storeu_si256((__m256i *) (out + m), _mm256_maskz_compress_epi32(keep, j));
+    m += __builtin_popcount((unsigned) keep);
+  }
+  return m;
+}
+#endif
+
+// the scans of the one-type case [dim - 2][newton]: the AVX-512 ones where the
+// 2d kernel is the AVX-512 one (LUCY_SIMD rules both), the plain ones elsewhere
+struct OneTypeScans {
+  ScanOneType scan[2][2];
+};
+
+OneTypeScans select_scans()
+{
+#if defined(__x86_64__)
+  if (strcmp(lucy_kernel_2d.name, "avx512") == 0)
+    return {{{&scan_onetype_avx512<2, HALF_NEWTOFF>, &scan_onetype_avx512<2, HALF_NEWTON>},
+             {&scan_onetype_avx512<3, HALF_NEWTOFF>, &scan_onetype_avx512<3, HALF_NEWTON>}}};
+#endif
+  return {{{&scan_onetype_generic<2, HALF_NEWTOFF>, &scan_onetype_generic<2, HALF_NEWTON>},
+           {&scan_onetype_generic<3, HALF_NEWTOFF>, &scan_onetype_generic<3, HALF_NEWTON>}}};
+}
+
+const OneTypeScans lucy_scans = select_scans();
+}    // namespace
+
+/* ---------------------------------------------------------------------- */
+
+bool LucyNeighList::build(const double *x, const int *type, int nlocal, int nall,
+                          int dimension, int newton, int ntypes, double cutmax,
+                          double *const *cutneighsq, double binsize_user)
+{
+  valid = false;
+  built_nlocal = nlocal;
+  built_nall = nall;
+  inum = 0;
+  maxneigh = 0;
+  npairs = ncandidates = 0.0;
+  const size_t nown = nlocal > 0 ? nlocal : 1;
+  if (ilist.size() < nown) {
+    ilist.resize(nown);
+    numneigh.resize(nown);
+    firstneigh.resize(nown);
+    offset.resize(nown);
+  }
+  if (nlocal == 0) {
+    valid = true;
+    return true;
+  }
+
+  // bounding box of the owned and ghost atoms
+
+  const int dim = dimension;
+  double hi[3];
+  for (int d = 0; d < 3; d++) lo[d] = hi[d] = x[d];
+  for (int k = 0; k < nall; k++)
+    for (int d = 0; d < dim; d++) {
+      const double v = x[3 * k + d];
+      lo[d] = v < lo[d] ? v : lo[d];
+      hi[d] = v > hi[d] ? v : hi[d];
+    }
+  double span = 0.0;
+  for (int d = 0; d < dim; d++) {
+    if (!std::isfinite(lo[d]) || !std::isfinite(hi[d])) return false;
+    span = std::max(span, std::max(std::fabs(lo[d]), std::fabs(hi[d])));
+  }
+  // the stencil is made for a slightly longer cutoff: no pair within the cutoff is lost
+  // to the rounding of cell edges (a longer reach only adds candidates the test rejects)
+  const double reach = cutmax + 1e-9 * (cutmax + span);
+
+  // cubic cells of half the reach (neigh_modify binsize if given), coarser where the
+  // bounding box would need more than about 4 cells per atom
+
+  binsize = binsize_user > 0.0 ? binsize_user : 0.5 * reach;
+  const double maxcell = 4.0 * nall + 1024.0;
+  for (int attempt = 0; attempt < 64; attempt++) {
+    double ncell = 1.0;
+    for (int d = 0; d < dim; d++) ncell *= std::floor((hi[d] - lo[d]) / binsize) + 1.0;
+    if (ncell <= maxcell) break;
+    binsize *= 1.01 * std::pow(ncell / maxcell, 1.0 / dim);
+  }
+  bininv = 1.0 / binsize;
+  nb[2] = 1;
+  for (int d = 0; d < dim; d++) nb[d] = static_cast<int>((hi[d] - lo[d]) * bininv) + 1;
+  const int ncell = nb[0] * nb[1] * nb[2];
+  make_stencil(dim, newton, reach);
+
+  // counting sort of the atoms into the cells, atom index order within a cell
+
+  if (cellof.size() < (size_t) nall) {
+    cellof.resize(nall);
+    sx.resize(nall);
+    sy.resize(nall);
+    sz.resize(nall);
+    sidx.resize(nall);
+    stype.resize(nall);
+    bx.resize(nall + 8);
+    by.resize(nall + 8);
+    bz.resize(nall + 8);
+    bj.resize(nall + 8);
+    btype.resize(nall + 8);
+  }
+  cstart.assign(ncell + 1, 0);
+  for (int k = 0; k < nall; k++) {
+    int c = bin(x[3 * k], 0) + nb[0] * bin(x[3 * k + 1], 1);
+    if (dim == 3) c += nb[0] * nb[1] * bin(x[3 * k + 2], 2);
+    cellof[k] = c;
+    cstart[c + 1]++;
+  }
+  for (int c = 0; c < ncell; c++) cstart[c + 1] += cstart[c];
+  cursor.assign(cstart.begin(), cstart.end() - 1);
+  for (int k = 0; k < nall; k++) {
+    const int p = cursor[cellof[k]]++;
+    sx[p] = x[3 * k];
+    sy[p] = x[3 * k + 1];
+    sz[p] = x[3 * k + 2];
+    sidx[p] = k;
+    stype[p] = type[k];
+  }
+
+  const double cutsq = cutneighsq[1][1];
+  const bool onetype = ntypes == 1;
+  if (dim == 2) {
+    if (newton) {
+      if (onetype) build_lists<2, 1, 1>(nlocal, cutsq, cutneighsq);
+      else build_lists<2, 1, 0>(nlocal, cutsq, cutneighsq);
+    } else {
+      if (onetype) build_lists<2, 0, 1>(nlocal, cutsq, cutneighsq);
+      else build_lists<2, 0, 0>(nlocal, cutsq, cutneighsq);
+    }
+  } else {
+    if (newton) {
+      if (onetype) build_lists<3, 1, 1>(nlocal, cutsq, cutneighsq);
+      else build_lists<3, 1, 0>(nlocal, cutsq, cutneighsq);
+    } else {
+      if (onetype) build_lists<3, 0, 1>(nlocal, cutsq, cutneighsq);
+      else build_lists<3, 0, 0>(nlocal, cutsq, cutneighsq);
+    }
+  }
+  valid = true;
+  return true;
+}
+
+/* ----------------------------------------------------------------------
+   rows of cells a j within reach of an atom of cell (0, 0, 0) may lie in:
+   those whose nearest point is closer than reach, in layers dz >= 0 (3d)
+   or rows dy >= 0 (2d) with newton_pair, all around without; the own
+   layer's (row's) first
+------------------------------------------------------------------------- */
+
+void LucyNeighList::make_stencil(int dim, int newton, double reach)
+{
+  stencil.clear();
+  const int r = static_cast<int>(std::ceil(reach * bininv));
+  const double reachsq = reach * reach;
+  auto gapsq = [this](int dcell) {
+    const double g = (std::abs(dcell) > 1 ? std::abs(dcell) - 1 : 0) * binsize;
+    return g * g;
+  };
+  const int zr = dim == 3 ? r : 0;
+  for (int dz = newton ? 0 : -zr; dz <= zr; dz++)
+    for (int dy = (newton && dim == 2) ? 0 : -r; dy <= r; dy++) {
+      const double gyz = gapsq(dz) + gapsq(dy);
+      if (gyz >= reachsq) continue;
+      int dx = r;
+      while (dx > 0 && gyz + gapsq(dx) >= reachsq) dx--;
+      stencil.push_back({dz, dy, dx, newton && (dim == 2 ? dy == 0 : dz == 0)});
+    }
+}
+
+/* ----------------------------------------------------------------------
+   the lists of all owned atoms, cell after cell
+------------------------------------------------------------------------- */
+
+template <int DIM, int NEWTON, int ONETYPE>
+void LucyNeighList::build_lists(int nlocal, double cutsq, double *const *cutneighsq)
+{
+  const ScanOneType scan_onetype = lucy_scans.scan[DIM - 2][NEWTON];
+  size_t used = 0;
+  for (int cz = 0; cz < nb[2]; cz++)
+    for (int cy = 0; cy < nb[1]; cy++)
+      for (int cx = 0; cx < nb[0]; cx++) {
+        const int c = (cz * nb[1] + cy) * nb[0] + cx;
+        const int p0 = cstart[c], p1 = cstart[c + 1];
+        int p = p0;
+        while (p < p1 && sidx[p] >= nlocal) p++;
+        if (p == p1) continue;    // no owned atom here
+
+        // the atoms of the cell's stencil into the buffer, padded with atoms far away
+
+        int n = 0, nmixed = 0;
+        for (const Row &row : stencil) {
+          const int z = cz + row.dz, y = cy + row.dy;
+          if (z < 0 || z >= nb[2] || y < 0 || y >= nb[1]) continue;
+          const int base = (z * nb[1] + y) * nb[0];
+          const int k0 = cstart[base + (cx - row.dx > 0 ? cx - row.dx : 0)];
+          const int xhi = cx + row.dx < nb[0] - 1 ? cx + row.dx : nb[0] - 1;
+          const int k1 = cstart[base + xhi + 1];
+          for (int k = k0; k < k1; k++, n++) {
+            bx[n] = sx[k];
+            by[n] = sy[k];
+            if (DIM == 3) bz[n] = sz[k];
+            bj[n] = sidx[k];
+            if (!ONETYPE) btype[n] = stype[k];
+          }
+          if (row.mixed) nmixed = n;
+        }
+        const int npad = (n + 7) & ~7;
+        for (int k = n; k < npad; k++) {
+          bx[k] = by[k] = bz[k] = HUGE_VAL;
+          bj[k] = -1;
+          btype[k] = 1;
+        }
+
+        for (; p < p1; p++) {
+          const int i = sidx[p];
+          if (i >= nlocal) continue;
+          if (used + npad + 8 > pairs.size()) pairs.resize(2 * (used + npad + 8));
+          int *const out = pairs.data() + used;
+          int m;
+          if (ONETYPE)
+            m = scan_onetype(bx.data(), by.data(), bz.data(), bj.data(), npad, nmixed, sx[p],
+                             sy[p], sz[p], i, cutsq, out);
+          else if (NEWTON)
+            m = scan_generic<DIM, 0, HALF_NEWTON>(bx.data(), by.data(), bz.data(), bj.data(),
+                                                  btype.data(), npad, nmixed, sx[p], sy[p],
+                                                  sz[p], i, cutsq, cutneighsq[stype[p]], out);
+          else
+            m = scan_generic<DIM, 0, HALF_NEWTOFF>(bx.data(), by.data(), bz.data(), bj.data(),
+                                                   btype.data(), npad, npad, sx[p], sy[p],
+                                                   sz[p], i, cutsq, cutneighsq[stype[p]], out);
+          offset[i] = (int) used;
+          numneigh[i] = m;
+          ilist[inum++] = i;
+          maxneigh = m > maxneigh ? m : maxneigh;
+          used += m;
+          ncandidates += n;
+        }
+      }
+
+  // pairs no longer moves: the lists' addresses
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    firstneigh[i] = pairs.data() + offset[i];
+  }
+  npairs = (double) used;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double LucyNeighList::memory_usage() const
+{
+  double bytes = 0.0;
+  bytes += (double) (ilist.capacity() + numneigh.capacity() + offset.capacity()) * sizeof(int);
+  bytes += (double) firstneigh.capacity() * sizeof(int *);
+  bytes += (double) pairs.capacity() * sizeof(int);
+  bytes += (double) (sx.capacity() + sy.capacity() + sz.capacity()) * sizeof(double);
+  bytes += (double) (bx.capacity() + by.capacity() + bz.capacity()) * sizeof(double);
+  bytes += (double) (sidx.capacity() + stype.capacity() + cellof.capacity()) * sizeof(int);
+  bytes += (double) (bj.capacity() + btype.capacity()) * sizeof(int);
+  bytes += (double) (cstart.capacity() + cursor.capacity()) * sizeof(int);
+  return bytes;
+}
+
+}    // namespace LAMMPS_NS
+
+/* ---------------------------------------------------------------------- */
+
+PairLucy::PairLucy(LAMMPS *lmp) :
+    Pair(lmp), maxpairbuf(0), fxbuf(nullptr), fybuf(nullptr), neigh_own(0), ownlist(nullptr),
+    half_inum(0), half_ilist(nullptr), half_numneigh(nullptr), half_firstneigh(nullptr)
+{
+  writedata = 1;
+  ownlist = new LucyNeighList;
+}
+
+/* ---------------------------------------------------------------------- */
+
+PairLucy::~PairLucy()
+{
+  if (copymode) return;
+
+  delete ownlist;
+  memory->destroy(fxbuf);
+  memory->destroy(fybuf);
+
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+
+    memory->destroy(cut);
+    memory->destroy(scale);
+    memory->destroy(hinv);
+    memory->destroy(ecoeff);
+    memory->destroy(fcoeff);
+  }
+}
 
 /* ---------------------------------------------------------------------- */
 
