@@ -1186,6 +1186,21 @@ double PairLucy::init_one(int i, int j)
                    "): energy prefactor scale C(h) = " + gstr(ecoeff[i][j]) +
                    ", force prefactor 12 C(h)/h^2 = " + gstr(fcoeff[i][j]));
 
+  // the own list bins nothing, so LAMMPS's binning cannot stop a cutoff far beyond the box
+  // ("box size << cutoff", cutoff > 200 bins of one box length) before borders() makes
+  // ghost images by the million: the same limit here
+
+  if (neigh_own) {
+    const double cutneigh = h + neighbor->skin;
+    for (int d = 0; d < domain->dimension; d++)
+      if (domain->periodicity[d] && cutneigh > 200.0 * domain->prd[d])
+        error->all(FLERR,
+                   "pair_style lucy neigh own: cutoff + skin " + gstr(cutneigh) + " of types " +
+                       std::to_string(i) + " " + std::to_string(j) +
+                       " is more than 200 box lengths (" + gstr(domain->prd[d]) + " along " +
+                       "xyz"[d] + "): too many ghost atoms");
+  }
+
   cut[j][i] = cut[i][j];
   scale[j][i] = scale[i][j];
   hinv[j][i] = hinv[i][j];
