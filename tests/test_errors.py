@@ -28,6 +28,15 @@ create_atoms 2 single 6.0 5.0 0.0 units box
 mass * 1.0
 """
 
+MOLECULAR_2D = """units lj
+dimension 2
+atom_style bond
+region box block 0 10 0 10 -0.5 0.5
+create_box 2 box
+create_atoms 1 single 5.0 5.0 0.0 units box
+mass * 1.0
+"""
+
 TRICLINIC_2D = """units lj
 dimension 2
 atom_style atomic
@@ -38,17 +47,41 @@ mass * 1.0
 """
 
 PAIR = "pair_style lucy 3.0\npair_coeff * *\n"
+PAIR_OWN = "pair_style lucy 3.0 neigh own\npair_coeff * *\n"
 FIX_SRC = "fix_reflect_internal.cpp"
 PAIR_SRC = "pair_lucy.cpp"
 USAGE = "usage is fix ID group reflect/internal dim lo hi"
 
 # id: (commands after the box, expected text in the ERROR line, source file named in it)
 CASES = {
-    # pair_style lucy h
-    "pair_style-no-arg": ("pair_style lucy", "expected 1 argument (the kernel range h), got 0",
-                          PAIR_SRC),
-    "pair_style-two-args": ("pair_style lucy 3.0 4.0", "expected 1 argument (the kernel range h), got 2",
-                            PAIR_SRC),
+    # pair_style lucy h [neigh lammps|own]
+    "pair_style-no-arg": ("pair_style lucy", "expected the kernel range h (pair_style lucy h "
+                          "[neigh lammps|own]), got no arguments", PAIR_SRC),
+    "pair_style-two-args": ("pair_style lucy 3.0 4.0", "unknown keyword 4.0 (pair_style lucy h "
+                            "[neigh lammps|own])", PAIR_SRC),
+    "pair_style-unknown-keyword": ("pair_style lucy 3.0 list own", "unknown keyword list "
+                                   "(pair_style lucy h [neigh lammps|own])", PAIR_SRC),
+    "pair_style-neigh-no-value": ("pair_style lucy 3.0 neigh", "keyword neigh needs a value, "
+                                  "lammps or own (pair_style lucy h [neigh lammps|own])",
+                                  PAIR_SRC),
+    "pair_style-neigh-bad-value": ("pair_style lucy 3.0 neigh yes",
+                                   "neigh must be lammps or own, got yes", PAIR_SRC),
+    "pair_style-neigh-bad-value-after-own": ("pair_style lucy 3.0 neigh own neigh LAMMPS",
+                                             "neigh must be lammps or own, got LAMMPS", PAIR_SRC),
+    "pair_style-neigh-own-exclude": (PAIR_OWN + "neigh_modify exclude type 1 2\nrun 0",
+                                     "pair_style lucy neigh own does not support neigh_modify "
+                                     "exclude: use pair_style lucy h neigh lammps", PAIR_SRC),
+    "pair_style-neigh-own-hybrid": ("pair_style hybrid lucy 3.0 neigh own soft 1.0\n"
+                                    "pair_coeff * * lucy\npair_coeff 2 2 soft 1.0\nrun 0",
+                                    "pair_style lucy neigh own cannot be a sub-style of "
+                                    "pair_style hybrid", PAIR_SRC),
+    "pair_style-neigh-own-molecular": (PAIR_OWN + "run 0", "pair_style lucy neigh own supports "
+                                       "atomic systems only (no bonds, no special neighbors): "
+                                       "use pair_style lucy h neigh lammps", PAIR_SRC),
+    "pair_style-neigh-own-h-far-beyond-box": (PAIR_OWN.replace("3.0", "1e5") + "run 0",
+                                              "pair_style lucy neigh own: cutoff + skin 100000 "
+                                              "of types 1 1 is more than 200 box lengths (10 "
+                                              "along x): too many ghost atoms", PAIR_SRC),
     "pair_style-not-number": ("pair_style lucy three",
                               "Expected floating point parameter instead of 'three'", PAIR_SRC),
     "pair_style-h-zero": ("pair_style lucy 0", "kernel range h must be > 0, got 0", PAIR_SRC),
@@ -170,6 +203,8 @@ def deck_for(case):
     box = BOX_2D.format(boundary="f p p" if "nonperiodic" in case else "p p p")
     if case == "fix-triclinic":
         box = TRICLINIC_2D
+    if "molecular" in case:
+        box = MOLECULAR_2D
     return f"{INCLUDE_PLUGIN}\n{box}{commands}\n"
 
 
