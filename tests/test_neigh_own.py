@@ -118,6 +118,58 @@ def test_own_list_gives_what_the_lammps_list_gives(make_lammps, geometry, newton
     assert max(deviation.values()) < 1e-12, deviation
 
 
+@pytest.mark.parametrize("newton", ["on", "off"])
+@pytest.mark.parametrize("geometry", ["2d", "2d-triclinic", "3d-triclinic"])
+def test_own_list_on_two_ranks(geometry, newton, tmp_path):
+    """Two ranks (ghost atoms from the other rank and from periodic images), random atoms:
+    forces, per-atom energy and virial, energy and global virial within 1e-12 of neigh lammps."""
+    dim, region, n, _, _ = GEOMETRIES[geometry]
+    results = {}
+    for neigh in ("lammps", "own"):
+        deck = f"""{INCLUDE_PLUGIN}
+units lj
+dimension {dim}
+atom_style atomic
+newton {newton}
+boundary p p p
+region box {region}
+create_box 1 box
+create_atoms 1 random {n} 4711 NULL
+mass 1 1.0
+pair_style lucy 3.0 neigh {neigh}
+pair_coeff * *
+neighbor 0.6 bin
+compute pea all pe/atom
+compute sta all stress/atom NULL virial
+compute pvir all pressure NULL virial
+thermo_style custom step pe c_pvir[1] c_pvir[2] c_pvir[3] c_pvir[4] c_pvir[5] c_pvir[6]
+thermo_modify norm no format float %20.15g
+dump state all custom 1 {tmp_path}/state.{neigh}.dump id fx fy fz c_pea c_sta[1] c_sta[2] &
+  c_sta[3] c_sta[4] c_sta[5] c_sta[6]
+dump_modify state sort id format float %20.15g
+run 0 post no
+"""
+        code, out = run_lmp([], deck, np=2, cwd=tmp_path)
+        assert code == 0, out
+        grid = re.search(r"(\d+) by (\d+) by (\d+) MPI processor grid", out)
+        assert grid and np.prod([int(g) for g in grid.groups()]) == 2, out
+        _, rows = parse_thermo(out)[-1]
+        results[neigh] = {"per_atom": read_dump(tmp_path / f"state.{neigh}.dump")[:, 1:],
+                          "thermo": np.array(rows[-1][1:])}
+    a, b = results["lammps"], results["own"]
+    virial = [1 + c for c in ([0, 1, 3] if dim == 2 else range(6))]
+    deviation = {
+        "per-atom": float(np.abs(a["per_atom"] - b["per_atom"]).max()
+                          / np.abs(a["per_atom"]).max()),
+        "energy": float(abs(a["thermo"][0] - b["thermo"][0]) / abs(a["thermo"][0])),
+        "virial": float(np.abs(a["thermo"][virial] - b["thermo"][virial]).max()
+                        / np.abs(a["thermo"][virial]).max()),
+    }
+    print(f"\n[neigh own, 2 ranks] {geometry}, newton {newton}: " +
+          ", ".join(f"{key} {value:.1e}" for key, value in deviation.items()))
+    assert max(deviation.values()) < 1e-12, deviation
+
+
 def test_the_log_says_who_builds_the_list(make_lammps, tmp_path):
     """With neigh own the style requests no list from LAMMPS and says so in the log."""
     lmp = make_lammps()
