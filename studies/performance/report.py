@@ -35,26 +35,28 @@ def ratio_text(ratio):
 
 
 def breakdown_table(results):
-    """Goal 1: loop and whole-process wall time per time unit, old against new, and sections."""
+    """Goal 1: loop and whole-process wall time per time unit of every checkout against the
+    first, and the sections of each."""
     names = list(results["checkouts"])
-    old, new = names[0], names[1]
-    lines = [f"Medians of {results['repeat']} rounds, {old} and {new} alternating; ratio "
-             "new/old per round: median [min, max].", "",
-             "| case | s per time unit, old | new | loop ratio | whole-process ratio | "
-             "list builds old / new |", "|---|---|---|---|---|---|"]
+    old, others = names[0], names[1:]
+    lines = [f"Medians of {results['repeat']} rounds, {', '.join(names)} one after another in "
+             f"each; ratio to {old} per round: median [min, max].", "",
+             "| case | checkout | s per time unit | loop ratio | whole-process ratio | "
+             "list builds |", "|---|---|---|---|---|---|"]
     for case, entry in results["cases"].items():
-        a, b = entry[old], entry[new]
-        lines.append(
-            f"| {case} | {a['loop_seconds_per_time_unit']:.4f} | "
-            f"{b['loop_seconds_per_time_unit']:.4f} | "
-            f"{ratio_text(b[f'loop_seconds_per_time_unit_ratio_to_{old}'])} | "
-            f"{ratio_text(b[f'wall_seconds_ratio_to_{old}'])} | "
-            f"{a['list_builds']} / {b['list_builds']} |")
-    lines += ["", "Timing breakdown, percent of the loop time (old / new):", "",
+        lines.append(f"| {case} | {old} | {entry[old]['loop_seconds_per_time_unit']:.4f} | "
+                     f"1 | 1 | {entry[old]['list_builds']} |")
+        for name in others:
+            b = entry[name]
+            lines.append(
+                f"| | {name} | {b['loop_seconds_per_time_unit']:.4f} | "
+                f"{ratio_text(b[f'loop_seconds_per_time_unit_ratio_to_{old}'])} | "
+                f"{ratio_text(b[f'wall_seconds_ratio_to_{old}'])} | {b['list_builds']} |")
+    lines += ["", f"Timing breakdown, percent of the loop time ({' / '.join(names)}):", "",
               "| case | " + " | ".join(SECTIONS) + " |", "|---" * (len(SECTIONS) + 1) + "|"]
     for case, entry in results["cases"].items():
         lines.append(f"| {case} | " + " | ".join(
-            f"{entry[old][s + '_percent']:.1f} / {entry[new][s + '_percent']:.1f}"
+            " / ".join(f"{entry[name][s + '_percent']:.1f}" for name in names)
             for s in SECTIONS) + " |")
     return lines
 
@@ -62,12 +64,12 @@ def breakdown_table(results):
 def limit_rows(breakdown, kernels):
     """Goal 2: where a step's time goes, against the cost of its pairs alone.
 
-    Per atom and step, from the new checkout's single-rank cases: the measured time of
+    Per atom and step, from the last checkout's single-rank cases: the measured time of
     each section, and the pair kernel's ns per listed pair on a frozen configuration at
     the same skin times the pairs a list holds (pi (h + skin)^2 / 2) and times the pairs
     that interact (pi h^2 / 2, the floor with no skin).
     """
-    name = list(breakdown["checkouts"])[1]
+    name = list(breakdown["checkouts"])[-1]
     lines = ["| case | ns per atom-step | Pair | Neigh | Modify | Comm + Other | "
              "kernel on frozen list (ns/pair) | listed pairs x that | interacting pairs x "
              "that |", "|---|---|---|---|---|---|---|---|---|"]
