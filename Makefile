@@ -18,9 +18,10 @@
 PYTHON ?= .venv/bin/python
 STUDIES = equilibrium table1 transport green_kubo long_strips timestep error_vs_length \
   performance stability
-# old checkout, plugin built, that the throughput benchmarks compare this one with
-# (docs/performance.md, section 5)
+# old checkouts, plugin built, that the throughput benchmarks compare this one with
+# (docs/performance.md, section 5): e54dcec, and bea04d7 (the decks before pair lucy's own list)
 OLD ?= /tmp/old
+NEIGH_LAMMPS ?= /tmp/neigh_lammps
 
 .NOTPARALLEL:
 .PHONY: $(STUDIES) reports docs $(addprefix report-,$(STUDIES))
@@ -52,7 +53,8 @@ long_strips:
 performance:
 	$(PYTHON) studies/performance/pair_kernel.py --repeat 5
 	$(PYTHON) studies/performance/scaling.py --repeat 3
-	$(PYTHON) studies/performance/deck_breakdown.py main_e54dcec=$(OLD) new=. --repeat 3
+	$(PYTHON) studies/performance/deck_breakdown.py main_e54dcec=$(OLD) neigh_lammps=$(NEIGH_LAMMPS) \
+	  new=. --repeat 3
 	$(PYTHON) studies/performance/pair_kernel.py --styles lucy,lj/cut --sizes 36x36 \
 	  --temperatures 0.07 --skin 0.71 --no-dynamics --out results/performance/pair_kernel_skin0.71.json
 	$(PYTHON) studies/performance/pair_kernel.py --styles lucy,lj/cut --sizes 36x36 \
