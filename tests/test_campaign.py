@@ -7,6 +7,7 @@ analysis covers the whole production, as if runs/ had never been lost.
 
 import importlib.util
 import json
+import math
 import os
 import shutil
 
@@ -64,7 +65,9 @@ def test_saved_state_restores_a_lost_folder_and_the_run_resumes(tmp_path, kind):
     reached, core_hours = campaign.cost(folder)
     assert reached == pytest.approx(200.0) and core_hours > 0
     row = campaign.ledger_row(point, "2026-12-15")
-    assert row["production_time"] == "200" and float(row["kappa"]) > 0
+    # kappa of 200 time units of a 4(6x6) strip is mostly noise, of either sign
+    assert row["production_time"] == "200" and math.isfinite(float(row["kappa"]))
+    assert float(row["kappa_err"]) > 0
     campaign.write_ledger([row])
     campaign.write_ledger([dict(row, core_hours="1")])  # the same day: replaced, not added
     assert campaign.ledger.read_text().count("2026-12-15") == 1
