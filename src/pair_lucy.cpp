@@ -355,23 +355,8 @@ inline int scan_generic(const double *bx, const double *by, const double *bz, co
                         const int *btype, int n, int nmixed, double xi, double yi, double zi,
                         int i, double cutsq, const double *cutsqi, int *out)
 {
-  int m = 0;
-  for (int k = 0; k < n; k++) {
-    // newton on: beyond the own row (2d) or layer (3d) every candidate is above i
-    if (MODE == HALF_NEWTON && k == nmixed) {
-      for (; k < n; k++) {
-        const double delx = xi - bx[k];
-        const double dely = yi - by[k];
-        double rsq = delx * delx + dely * dely;
-        if (DIM == 3) {
-          const double delz = zi - bz[k];
-          rsq += delz * delz;
-        }
-        out[m] = bj[k];
-        m += rsq <= (ONETYPE ? cutsq : cutsqi[btype[k]]);
-      }
-      break;
-    }
+  // candidate k within the cutoff of i (rsq computed as LAMMPS computes it)
+  auto within = [&](int k) {
     const double delx = xi - bx[k];
     const double dely = yi - by[k];
     double rsq = delx * delx + dely * dely;
@@ -379,8 +364,20 @@ inline int scan_generic(const double *bx, const double *by, const double *bz, co
       const double delz = zi - bz[k];
       rsq += delz * delz;
     }
+    return static_cast<int>(rsq <= (ONETYPE ? cutsq : cutsqi[btype[k]]));
+  };
+  int m = 0;
+  for (int k = 0; k < n; k++) {
+    // newton on: beyond the own row (2d) or layer (3d) every candidate is above i
+    if (MODE == HALF_NEWTON && k == nmixed) {
+      for (; k < n; k++) {
+        out[m] = bj[k];
+        m += within(k);
+      }
+      break;
+    }
     const int j = bj[k];
-    int keep = rsq <= (ONETYPE ? cutsq : cutsqi[btype[k]]);
+    int keep = within(k);
     if (MODE == HALF_NEWTON) {
       const int up = (by[k] > yi) | ((by[k] == yi) & ((bx[k] > xi) | ((bx[k] == xi) & (j > i))));
       keep &= DIM == 3 ? (bz[k] > zi) | ((bz[k] == zi) & up) : up;
