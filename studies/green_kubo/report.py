@@ -74,6 +74,10 @@ def analyse_runs(root):
         except (RecordError, ValueError) as too_short:  # a campaign run only just begun
             print(f"{folder}: not analysed yet ({too_short})")
             continue
+        if result.eta.value is None or result.kappa.value is None:  # too short for a fit
+            failure = result.kappa.fit_failure or result.eta.fit_failure
+            print(f"{folder}: no STACIE estimate yet ({failure})")
+            continue
         finished = meta.get("finished_step", 0) >= result_steps(meta)
         rows.append(run_row(result, folder, finished))
     return sorted(rows, key=lambda row: (row["T"], row["L"]))
