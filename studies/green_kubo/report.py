@@ -124,7 +124,6 @@ def summary(rows):
     out = {}
     for T in sorted({row["T"] for row in rows}):
         at_T = [row for row in rows if row["T"] == T]
-        L = np.array([row["L"] for row in at_T])
         entry = {"kappa_by_L": {}, "eta_by_L": {}, "prandtl_by_L": {},
                  "heat_mean_free_path_by_L": {}, "fits": {}}
         for row in at_T:
@@ -135,10 +134,14 @@ def summary(rows):
             pr = row["eta"] / row["kappa"]
             entry["prandtl_by_L"][key] = {"Pr": pr, "Pr_err": pr * math.hypot(
                 row["eta_err"] / row["eta"], row["kappa_err"] / row["kappa"])}
+        # fits and the mean free path from runs that reached their run length: a campaign
+        # run on its way has short sequences, whose estimates STACIE warns against
+        done = [row for row in at_T if row.get("finished", "yes") != "no"]
+        L = np.array([row["L"] for row in done])
         for name in ("kappa", "eta"):
-            entry["fits"][name] = fit_in_L(L, np.array([row[name] for row in at_T]),
-                                           np.array([row[f"{name}_err"] for row in at_T]))
-        largest = at_T[-1]
+            entry["fits"][name] = fit_in_L(L, np.array([row[name] for row in done]),
+                                           np.array([row[f"{name}_err"] for row in done]))
+        largest = done[-1]
         entry["heat_flux_correlation_time"] = largest["heat_flux_correlation_time"]
         entry["heat_mean_free_path"] = mean_free_path(largest)
         entry["mean_free_path_from_L"] = int(largest["L"])
@@ -169,7 +172,8 @@ def write_markdown(rows, data, path):
             f"{_pm(row['eta_plateau_rule'], row['eta_plateau_rule_err'])}, "
             f"{_pm(row['kappa_plateau_rule'], row['kappa_plateau_rule_err'])} | "
             f"{hours} |")
-    lines += ["", "Fits in L:", "", "| T | quantity | constant (chi2 / dof, p) "
+    lines += ["", "Fits in L (runs that reached their run length):", "",
+              "| T | quantity | constant (chi2 / dof, p) "
               "| a + c ln L: c (chi2 / dof, p) |", "|---|---|---|---|"]
     for T, entry in data["temperatures"].items():
         for name, fits in entry["fits"].items():
