@@ -244,7 +244,7 @@ def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
     try:
         old = read_meta(folder).get("params")
         if old is not None:
-            old = {**spec.ADDED_PARAMETERS, **old}
+            old = spec.completed(old)
             conflicts = parameter_conflicts(old, p.as_dict(), spec.RESUMABLE_CHANGES)
             if conflicts:
                 raise deck_params.ParameterError(

@@ -261,9 +261,14 @@ class DeckParameters(MetaRecord):
     ADDED_PARAMETERS: ClassVar[dict[str, object]] = {}
 
     @classmethod
+    def completed(cls, values):
+        """values (e.g. meta.json's 'params') with the ADDED_PARAMETERS it lacks."""
+        return {**cls.ADDED_PARAMETERS, **values}
+
+    @classmethod
     def from_mapping(cls, values):
         """The parameters of a dict such as meta.json's 'params', checked as parse() does."""
-        values = {**cls.ADDED_PARAMETERS, **values}
+        values = cls.completed(values)
         return cls.parse(" ".join(f"{name}={values[name]}" for name in cls.names()))
 
 

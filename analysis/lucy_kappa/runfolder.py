@@ -150,14 +150,13 @@ def read_params(folder, spec, kind="kappa"):
     return params, meta
 
 
-def parameter_conflicts(old, new, resumable, added=None):
+def parameter_conflicts(old, new, resumable):
     """Names of parameters that differ between a folder's meta.json and this run.
 
-    old, new: parameter dicts; resumable: names that may change when a run is
-    resumed (the deck's RESUMABLE_CHANGES); added: the values that runs older than
-    a parameter used (the deck's ADDED_PARAMETERS), for an old that lacks them.
+    old, new: parameter dicts (old completed with the deck's ADDED_PARAMETERS,
+    DeckParameters.completed); resumable: names that may change when a run is
+    resumed (the deck's RESUMABLE_CHANGES).
     """
-    old = {**(added or {}), **old}
     return sorted(name for name in new if name not in resumable and old.get(name) != new[name])
 
 
@@ -368,8 +367,8 @@ def contiguous_reach(steps, interval, start):
 
 def record_interval(meta, kind):
     """Steps between two <kind> records of the run meta.json describes (0: none written)."""
-    if kind == "series":  # each record the mean of `average` samples (1 before it existed)
-        return int(meta["params"]["sample"]) * int(meta["params"].get("average", 1))
+    if kind == "series":  # runs from before recordsteps recorded every sample
+        return int(meta["derived"].get("recordsteps", meta["params"]["sample"]))
     if kind == "traj":
         return int(meta["params"].get("dump_every", 0))
     return int(meta["derived"]["blocksteps"])

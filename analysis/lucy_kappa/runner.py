@@ -277,8 +277,8 @@ def is_finished(folder, variables, kind="kappa"):
     spec = PARAMETERS[kind]
     # a finished run of other parameters (e.g. another ratio, which point_folder does not
     # name) is not this point's: the deck then refuses the folder, loudly
-    if parameter_conflicts(meta.get("params", {}), p.as_dict(), spec.RESUMABLE_CHANGES,
-                           spec.ADDED_PARAMETERS):
+    if parameter_conflicts(spec.completed(meta.get("params", {})), p.as_dict(),
+                           spec.RESUMABLE_CHANGES):
         return False
     return meta["finished_step"] >= p.derived.nsteps
 
