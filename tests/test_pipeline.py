@@ -67,6 +67,8 @@ def test_outputs_exist_and_are_complete(short_run):
     assert meta["segments"][0]["mpi_ranks"] == 1
     assert meta["finished_step"] == 65000
     assert meta["git_commit"] != "" and meta["wall_seconds"] > 0
+    segment = meta["segments"][0]
+    assert 0 < segment["cpu_seconds"] <= 1.05 * segment["wall_seconds"]
 
 
 def test_kappa_is_positive_and_estimators_agree(short_run):

@@ -106,3 +106,12 @@ def test_replica_variables_name_folders_and_seeds():
                                             "runs/p/replica3"]
     assert [r["seed"] for r in replicas] == [7, 17, 27]
     assert all(r["N"] == 6 for r in replicas)
+
+
+def test_core_seconds_count_cpu_time_and_wall_time_of_older_segments():
+    meta = {"segments": [
+        {"wall_seconds": 100.0, "mpi_ranks": 2},                         # before CPU time
+        {"wall_seconds": 900.0, "cpu_seconds": 300.0, "mpi_ranks": 1},   # stopped 600 s
+        {"wall_seconds": 10.0, "cpu_seconds": 9.5}]}
+    assert runfolder.core_seconds(meta) == 2 * 100.0 + 300.0 + 9.5
+    assert runfolder.core_seconds({}) == 0

@@ -142,11 +142,9 @@ class Campaign:
         """(production time units reached, core-hours) of a run folder, from meta.json."""
         meta = runfolder.read_meta(self.repo / folder)
         p = meta["params"]
-        core_seconds = sum(s.get("wall_seconds", 0.0) * s.get("mpi_ranks", 1)
-                           for s in meta.get("segments", []))
         restart = runfolder.find_restart(self.repo / folder)
         reached = (restart[0] * float(p["dt"]) - float(p["equil"])) if restart else 0.0
-        return max(reached, 0.0), core_seconds / 3600.0
+        return max(reached, 0.0), runfolder.core_seconds(meta) / 3600.0
 
     def kappa(self, folder):
         """kappa's (value, error) so far, or None if the records cannot be analysed yet."""

@@ -274,8 +274,8 @@ def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
         "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "wall_seconds": 0.0,
     })
-    _segment.update(folder=folder, t0=time.time(), meta=meta, kind=kind, rank=rank,
-                    start=start, warnings=p.warnings(), failed=None,
+    _segment.update(folder=folder, t0=time.time(), t0_cpu=time.process_time(), meta=meta,
+                    kind=kind, rank=rank, start=start, warnings=p.warnings(), failed=None,
                     scanned={kind: (0, start) for kind in RECORD_KINDS})
     if rank == 0:
         try:
@@ -304,9 +304,12 @@ def warn(lmp_capsule):
     _print_warnings(_lammps(lmp_capsule), _segment.get("warnings", []))
 
 
-def _record_wall_time():
+def _record_times():
+    # LAMMPS runs in this process (the deck's python commands are embedded), so its CPU time
+    # is the segment's; unlike wall time it leaves out time the run spent stopped (SIGSTOP)
     meta = _segment["meta"]
     meta["segments"][-1]["wall_seconds"] = round(time.time() - _segment["t0"], 3)
+    meta["segments"][-1]["cpu_seconds"] = round(time.process_time() - _segment["t0_cpu"], 3)
     meta["wall_seconds"] = round(sum(s["wall_seconds"] for s in meta["segments"]), 3)
 
 
@@ -358,7 +361,7 @@ def _prune_and_record():
     try:
         for _, path in segment_files(folder, "restart")[:-KEEP_RESTARTS]:
             path.unlink(missing_ok=True)
-        _record_wall_time()
+        _record_times()
         write_meta(folder, _segment["meta"])
     except OSError:
         return f"a write failed: {folder / META}"

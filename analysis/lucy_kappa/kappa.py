@@ -520,8 +520,7 @@ def analyse_folder(folder, write=False, exclude=None):
     result = dataclasses.replace(
         result,
         wall_seconds=walls[0] if len(walls) == 1 else max(w or 0.0 for w in walls),
-        core_seconds=round(sum(seg.get("wall_seconds", 0.0) * seg.get("mpi_ranks", 1)
-                               for seg in segments), 3),
+        core_seconds=round(sum(runfolder.core_seconds(m) for m in metas), 3),
         mpi_ranks=tuple(sorted({seg["mpi_ranks"] for seg in segments})),
         segments=len(segments))
     if write:

@@ -150,6 +150,16 @@ def read_params(folder, spec, kind="kappa"):
     return params, meta
 
 
+def core_seconds(meta):
+    """Core-seconds of a run's segments: rank 0's CPU time times the ranks.
+
+    Segments written before CPU time was recorded count their wall time, which includes
+    any time the run was stopped.
+    """
+    return sum(segment.get("cpu_seconds", segment.get("wall_seconds", 0.0))
+               * segment.get("mpi_ranks", 1) for segment in meta.get("segments", []))
+
+
 def parameter_conflicts(old, new, resumable):
     """Names of parameters that differ between a folder's meta.json and this run.
 

@@ -377,9 +377,11 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=sa
         if relative <= target or run >= max_run:
             break
         # an early error estimate is itself noisy: grow at most GROWTH-fold per extension,
-        # so that one bad estimate cannot run far past the target
-        predicted = min(run * (relative / target) ** 2 * 1.1, GROWTH * run)
-        run = min(max_run, max(run + chunk, chunk * round(predicted / chunk + 0.5)))
+        # so that one bad estimate cannot run far past the target.  The aim is the predicted
+        # length itself, with no margin: an extension costs a LAMMPS start and an analysis,
+        # about 2 s for 4(18x18), where a 10 % margin at 12 000 time units costs about 6 s
+        predicted = min(run * (relative / target) ** 2, GROWTH * run)
+        run = min(max_run, max(run + chunk, chunk * math.ceil(predicted / chunk)))
     atoms = 4 * result.N * result.M
     steps = round((result.equil + result.run) / result.dt)
     result = dataclasses.replace(result, cost=RunCost(
