@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Figure of merit 1 / (relative error^2 x core-seconds) of kappa for every Table I state point.
 
-  /usr/bin/python3 studies/performance/figure_of_merit.py OLD_CHECKOUT [--table results/table1/table1.csv]
+  .venv/bin/python studies/performance/figure_of_merit.py OLD_CHECKOUT [--table results/table1/table1.csv]
       [--repeat 3] [--steps 10000] [--out results/performance/figure_of_merit.json]
 
 Three ways to run each state point of the Table I results:

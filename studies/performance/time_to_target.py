@@ -12,6 +12,7 @@ wall time to the first one's (median, minimum, maximum).
 
 import argparse
 import json
+import re
 import statistics
 import subprocess
 import tempfile
@@ -26,14 +27,18 @@ def time_to_target(checkout, variables, target, out):
     command = [str(Path(checkout) / "bin" / "lucy-kappa"), "run", f"out={out}", *variables,
                "--target", str(target)]
     started = time.monotonic()
-    subprocess.run(command, cwd=checkout, check=True, capture_output=True, text=True)
+    output = subprocess.run(command, cwd=checkout, check=True, capture_output=True,
+                            text=True).stdout
     wall = time.monotonic() - started
+    # run_to_target's log: "run 4000: kappa = ... (relative 0.083, target 0.05)" per extension
+    path = [{"run": float(m[1]), "relative_error": float(m[2])}
+            for m in re.finditer(r"^run ([\d.e+]+): kappa = .*\(relative ([\d.]+)", output, re.M)]
     result = json.loads((Path(out) / "kappa.json").read_text())
     subprocess.run(["rm", "-rf", str(out)], check=True)
     return {"wall_seconds": wall, "kappa": result["kappa"], "kappa_err": result["kappa_err"],
             "production_time": result["production_time"],
             "replicas": result.get("replicas", {}).get("count", 1),
-            "mpi_ranks": result["mpi_ranks"]}
+            "mpi_ranks": result["mpi_ranks"], "extensions": path}
 
 
 def main():
