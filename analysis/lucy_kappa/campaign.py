@@ -5,15 +5,14 @@ study's points file (studies/long_strips, studies/green_kubo).  A folder outlive
 session through results/<study>/state/<folder>/, which `save` writes: meta.json, and
 xz-compressed every record file and the newest restart file that find_restart would resume
 from (a record file of an earlier segment never changes, so the saves of later sessions add
-only what is new).  The
-study keeps that small by its choice of blocks and bins (the long strips) or of block
-averages of the series (Green-Kubo).  `run` first restores a folder that runs/ lacks from
-its state, then resumes it (the deck's own resume: records after the restart's step are
-superseded), so what a killed session computed up to its last `save` is kept.  `save`
-also writes to results/<study>/ledger.csv, one row per point and day, the production
-time and core-hours of each folder (meta.json's segments), kappa so far, and the
-production and core-hours at which kappa's error would reach the campaign's target: the
-campaign's ledger and plan.
+only what is new).  The study keeps that small by its choice of blocks and bins (the long
+strips) or of block averages of the series (Green-Kubo).  `run` first restores a folder
+that runs/ lacks from its state, then resumes it (the deck's own resume: records after the
+restart's step are superseded), so what a killed session computed up to its last `save` is
+kept.  `save` also writes to results/<study>/ledger.csv, one row per point and day, the
+production time and core-hours of each folder (meta.json's segments,
+runfolder.core_seconds), kappa so far, and the production and core-hours at which kappa's
+error would reach the campaign's target: the campaign's ledger and plan.
 
 A study's campaign.py builds its Campaign and calls main(campaign).
 """
