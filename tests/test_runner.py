@@ -117,3 +117,25 @@ def test_replica_folders_are_kept_apart_from_single_runs(tmp_path):
     assert "holds a single run, not replicas" in stderr
     code, _, stderr = cli("run", f"out={out}", *variables, "--replicas", "2", "--np", "2")
     assert code == 2 and "replicas run on one rank each" in stderr
+
+
+def test_sweep_fluid_skips_finished_points_and_reanalyses_an_older_result_file(tmp_path):
+    points = tmp_path / "points.csv"
+    points.write_text("T,L,shear_rate,run,dt,shear_dynamics,sample,average\n"
+                      "0.07,8,0,200,0.02,newton,5,1\n")
+    root = tmp_path / "fluid"
+    code, _, stderr = cli("sweep-fluid", points, "--root", root, "--var", "equil=20")
+    assert code == 0, stderr
+    folder, = [path for path in root.iterdir() if path.is_dir()]
+    result = json.loads((folder / "transport.json").read_text())
+    # a result file that an older version wrote: before the estimates had a fit_failure entry
+    older = {key: value for key, value in result.items() if not key.endswith("_fit_failure")}
+    assert len(older) < len(result)
+    (folder / "transport.json").write_text(json.dumps(older))
+    code, stdout, stderr = cli("sweep-fluid", points, "--root", root, "--var", "equil=20")
+    assert code == 0, stderr
+    assert "finished before, skipped" in stdout and "failed" not in stdout + stderr
+    again = json.loads((folder / "transport.json").read_text())
+    assert set(again) == set(result)
+    for name in ("kappa", "kappa_err", "eta", "eta_err"):
+        assert again[name] == pytest.approx(result[name], rel=1e-12)

@@ -42,8 +42,8 @@ from .fluid_params import FluidParams
 from .params import KappaParams
 from .plugin import REPO_ROOT
 from .results import RunCost, read_result
-from .runfolder import (DECK_FILES, RESULT_FILES, latest_record_step, parameter_conflicts,
-                        read_meta, replica_folder, replica_folders)
+from .runfolder import (DECK_FILES, RESULT_FILES, RecordError, latest_record_step,
+                        parameter_conflicts, read_meta, replica_folder, replica_folders)
 
 INPUTS = REPO_ROOT / "inputs"
 DECK = REPO_ROOT / DECK_FILES["kappa"]
@@ -240,6 +240,23 @@ def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, in
         warnings = [line for line in result.stdout.splitlines() if "WARNING: no result" in line]
         raise RunError(warnings[0] if warnings else f"{folder}: the run wrote no {result_file.name}")
     return read_result(folder, kind)
+
+
+def finished_result(folder, kind):
+    """The result of a finished run folder of deck kind ("kappa" or "fluid").
+
+    Its result file; or, when that file is not one this version reads (written by an
+    older one, with other entries), the folder's records analysed again and the file
+    rewritten.
+    """
+    try:
+        return read_result(folder, kind)
+    except RecordError:
+        if kind == "kappa":
+            from .kappa import analyse_folder
+        else:
+            from .fluid import analyse_folder
+        return analyse_folder(folder, write=True)
 
 
 def _parameters_text(variables, kind="kappa"):
@@ -508,7 +525,7 @@ def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=N
         folder = Path(variables["out"])
         if point_is_finished(variables, replicas):
             log(f"{label}: finished before, skipped")
-            return table_row(row, read_result(folder, "kappa"), folder)
+            return table_row(row, finished_result(folder, "kappa"), folder)
         resumed = " (resuming)" if read_meta(folder) or replica_folders(folder) else ""
         log(f"{label}: running{resumed} in {folder}")
         if target:
@@ -589,7 +606,7 @@ def sweep_fluid(points_csv, root, ranks=1, jobs=1, extra=None, log=say):
         label = f"[{index}/{len(rows)}] {Path(variables['out']).name}"
         if is_finished(variables["out"], variables, "fluid"):
             log(f"{label}: finished before, skipped")
-            return read_result(variables["out"], "fluid")
+            return finished_result(variables["out"], "fluid")
         log(f"{label}: running in {variables['out']}")
         result = run_deck(variables, ranks, kind="fluid", label=label)
         log(f"{label}: {summary_line(result)}")
