@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Optional
 
 from . import runfolder
+from .deck import analysis_of
 from .plugin import REPO_ROOT
 from .runfolder import RecordError
 
@@ -147,12 +148,8 @@ class Campaign:
 
     def kappa(self, folder):
         """kappa's (value, error) so far, or None if the records cannot be analysed yet."""
-        if self.kind == "kappa":
-            from .kappa import analyse_folder
-        else:
-            from .fluid import analyse_folder
         try:
-            kappa = analyse_folder(self.repo / folder).kappa
+            kappa = analysis_of(self.kind).analyse_folder(self.repo / folder).kappa
         except (RecordError, ValueError):  # too few blocks, samples or segments so far
             return None
         return None if kappa.value is None else (kappa.value, kappa.error)

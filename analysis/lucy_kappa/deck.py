@@ -51,6 +51,11 @@ from .runfolder import (META, RECORD_KINDS, REPLICA_PREFIX, RESULT_FILES, Folder
 # deck kind -> (parameter type, analysis module name)
 KINDS = {"kappa": (KappaParams, "kappa"), "fluid": (FluidParams, "fluid")}
 
+
+def analysis_of(kind):
+    """The module that analyses an output folder of deck kind (its analyse_folder)."""
+    return importlib.import_module(f"{__package__}.{KINDS[kind][1]}")
+
 KEEP_RESTARTS = 2
 # the verdict files in the output folder, include files that set lk_failed for
 # inputs/deck_check.in; the deck's fix halt stops the run once CONTINUE is gone
@@ -485,7 +490,7 @@ def _finish(step):
     """
     folder = _segment["folder"]
     result_file = RESULT_FILES[_segment["kind"]]
-    analysis = importlib.import_module(f"{__package__}.{KINDS[_segment['kind']][1]}")
+    analysis = analysis_of(_segment["kind"])
     try:
         failure = failed_write(step, final=True)
         _segment["meta"]["finished_step"] = step

@@ -252,11 +252,7 @@ def finished_result(folder, kind):
     try:
         return read_result(folder, kind)
     except RecordError:
-        if kind == "kappa":
-            from .kappa import analyse_folder
-        else:
-            from .fluid import analyse_folder
-        return analyse_folder(folder, write=True)
+        return deck_side.analysis_of(kind).analyse_folder(folder, write=True)
 
 
 def _parameters_text(variables, kind="kappa"):
