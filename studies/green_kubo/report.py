@@ -138,13 +138,16 @@ def summary(rows):
         # run on its way has short sequences, whose estimates STACIE warns against
         done = [row for row in at_T if row.get("finished", "yes") != "no"]
         L = np.array([row["L"] for row in done])
-        for name in ("kappa", "eta"):
-            entry["fits"][name] = fit_in_L(L, np.array([row[name] for row in done]),
-                                           np.array([row[f"{name}_err"] for row in done]))
-        largest = done[-1]
-        entry["heat_flux_correlation_time"] = largest["heat_flux_correlation_time"]
-        entry["heat_mean_free_path"] = mean_free_path(largest)
-        entry["mean_free_path_from_L"] = int(largest["L"])
+        entry.update(dict.fromkeys(("heat_flux_correlation_time", "heat_mean_free_path",
+                                    "mean_free_path_from_L")))
+        if done:
+            for name in ("kappa", "eta"):
+                entry["fits"][name] = fit_in_L(L, np.array([row[name] for row in done]),
+                                               np.array([row[f"{name}_err"] for row in done]))
+            largest = max(done, key=lambda row: row["L"])
+            entry["heat_flux_correlation_time"] = largest["heat_flux_correlation_time"]
+            entry["heat_mean_free_path"] = mean_free_path(largest)
+            entry["mean_free_path_from_L"] = int(largest["L"])
         out[f"{T:g}"] = entry
     return {"stacie_version": rows[0]["stacie_version"] if rows else None,
             "temperatures": out}
@@ -185,7 +188,8 @@ def write_markdown(rows, data, path):
                          f"{c['dof']}, {c['p_value']:.2g}) | {log_text} |")
     lines += ["", "Heat mean free path tau sqrt(pi T / 2): " + "; ".join(
         f"T = {T}: {e['heat_mean_free_path']:.3g} (tau = {e['heat_flux_correlation_time']:.3g}, "
-        f"L = {e['mean_free_path_from_L']})" for T, e in data["temperatures"].items()), ""]
+        f"L = {e['mean_free_path_from_L']})" if e["heat_mean_free_path"] is not None
+        else f"T = {T}: no finished run yet" for T, e in data["temperatures"].items()), ""]
     Path(path).write_text("\n".join(lines))
 
 

@@ -1,0 +1,44 @@
+"""studies/green_kubo/report.py: the per-temperature summary of the Green-Kubo boxes; no LAMMPS."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def report():
+    spec = importlib.util.spec_from_file_location("green_kubo_report",
+                                                  REPO / "studies/green_kubo/report.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def row(T, L, kappa, finished="yes"):
+    return {"T": T, "L": L, "kappa": kappa, "kappa_err": 0.1 * kappa, "eta": 1.0,
+            "eta_err": 0.05, "heat_flux_correlation_time": 10.0 + L / 10, "T_mean": T,
+            "finished": finished, "stacie_version": "1.3.0", "production_time": 1000.0,
+            "wall_seconds": 60.0, "kappa_corrtime_exp": 12.0, "eta_plateau_rule": 0.9,
+            "eta_plateau_rule_err": 0.05, "kappa_plateau_rule": 0.9 * kappa,
+            "kappa_plateau_rule_err": 0.1 * kappa}
+
+
+def test_fits_and_mean_free_path_come_from_finished_runs_only(report):
+    rows = [row(0.54, 24, 40.0), row(0.54, 72, 47.0), row(0.54, 144, 20.0, finished="no")]
+    entry = report.summary(rows)["temperatures"]["0.54"]
+    assert entry["fits"]["kappa"]["constant"]["dof"] == 1
+    assert entry["mean_free_path_from_L"] == 72
+    assert entry["heat_mean_free_path"] == pytest.approx(report.mean_free_path(rows[1]))
+    assert set(entry["kappa_by_L"]) == {"24", "72", "144"}, "unfinished runs are still listed"
+
+
+def test_a_temperature_with_no_finished_run_is_reported_without_fits(report, tmp_path):
+    rows = [row(0.07, 24, 1.9), row(0.54, 144, 20.0, finished="no")]
+    data = report.summary(rows)
+    hot = data["temperatures"]["0.54"]
+    assert hot["fits"] == {} and hot["heat_mean_free_path"] is None
+    report.write_markdown(rows, data, tmp_path / "green_kubo.md")
+    assert "T = 0.54: no finished run yet" in (tmp_path / "green_kubo.md").read_text()
