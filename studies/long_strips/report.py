@@ -190,7 +190,7 @@ def figure(points, fits, green_kubo, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = plt.subplots(figsize=(9.5, 4.5))
     for color, T in zip(("C0", "C3"), sorted(fits)):
         gk = green_kubo.get(T, {})
         mfp = gk.get("heat_mean_free_path") or 1.0
@@ -213,7 +213,8 @@ def figure(points, fits, green_kubo, path):
     ax.set_ylim(bottom=0.5 * min(p["kappa"] for p in points))
     ax.set_xlabel("N / heat mean free path")
     ax.set_ylabel("kappa")
-    ax.legend(fontsize=7)
+    # outside the axes: inside, it hid the shortest T = 0.07 strip
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(path, dpi=120)
 
