@@ -118,6 +118,14 @@ def test_equilibrium_run_conserves_energy_and_keeps_its_temperature(equilibrium_
 
 
 @pytest.mark.slow
+def test_transport_json_records_the_runs_core_seconds(equilibrium_run):
+    """The Green-Kubo report's core-hours: rank 0's CPU time times the ranks, not wall time."""
+    result = transport_json(equilibrium_run)
+    assert result["mpi_ranks"] == [1]
+    assert 0 < result["core_seconds"] <= 1.05 * result["wall_seconds"]
+
+
+@pytest.mark.slow
 def test_series_are_contiguous_and_start_after_the_equilibration(equilibrium_run):
     series, energy, p, _ = fluid.load_folder(equilibrium_run)
     assert np.all(np.diff(series["step"]) == p.sample)

@@ -21,7 +21,7 @@ def row(T, L, kappa, finished="yes"):
     return {"T": T, "L": L, "kappa": kappa, "kappa_err": 0.1 * kappa, "eta": 1.0,
             "eta_err": 0.05, "heat_flux_correlation_time": 10.0 + L / 10, "T_mean": T,
             "finished": finished, "stacie_version": "1.3.0", "production_time": 1000.0,
-            "wall_seconds": 60.0, "kappa_corrtime_exp": 12.0, "eta_plateau_rule": 0.9,
+            "core_seconds": 60.0, "kappa_corrtime_exp": 12.0, "eta_plateau_rule": 0.9,
             "eta_plateau_rule_err": 0.05, "kappa_plateau_rule": 0.9 * kappa,
             "kappa_plateau_rule_err": 0.1 * kappa}
 

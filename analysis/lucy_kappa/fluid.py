@@ -170,6 +170,7 @@ def analyse_folder(folder, write=False, t_max=None, t_cut=None):
     result = dataclasses.replace(
         analyse(series, energy, p, t_max=t_max, t_cut=t_cut),
         wall_seconds=meta.get("wall_seconds"),
+        core_seconds=round(runfolder.core_seconds(meta), 3),
         mpi_ranks=tuple(sorted({s["mpi_ranks"] for s in meta.get("segments", [])})))
     if write:
         result.write(Path(folder) / runfolder.RESULT_FILES["fluid"])

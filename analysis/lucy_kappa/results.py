@@ -417,8 +417,8 @@ class TransportResult(_JSONResult):
     integrals) and energy_drift_per_atom (units of T).  method "nemd": eta is -<P_xy> /
     shear_rate (Estimate), with eta_error_converged, normal_stress_difference
     and heat_balance (thermostat heat / viscous heat).  T_mean: measured
-    temperature; atoms, production_time; warnings; wall_seconds and mpi_ranks
-    from meta.json.
+    temperature; atoms, production_time; warnings; wall_seconds, core_seconds
+    (runfolder.core_seconds) and mpi_ranks from meta.json.
     """
 
     schema_version: typing.ClassVar[int] = 2
@@ -447,6 +447,7 @@ class TransportResult(_JSONResult):
     energy_drift_per_atom: Optional[float] = None
     warnings: tuple[str, ...]
     wall_seconds: Optional[float] = None
+    core_seconds: Optional[float] = None
     mpi_ranks: Optional[tuple[int, ...]] = None
 
 

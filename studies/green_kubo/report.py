@@ -37,8 +37,8 @@ COLUMNS = ("T", "L", "production_time", "T_mean", "eta", "eta_err", "kappa", "ka
            "kappa_convective", "kappa_convective_err", "eta_corrtime_exp",
            "kappa_corrtime_exp", "kappa_neff", "heat_flux_correlation_time",
            "eta_plateau_rule", "eta_plateau_rule_err", "kappa_plateau_rule",
-           "kappa_plateau_rule_err", "stacie_version", "wall_seconds", "finished", "warnings",
-           "folder")
+           "kappa_plateau_rule_err", "stacie_version", "wall_seconds", "core_seconds", "finished",
+           "warnings", "folder")
 
 
 def run_row(result, folder, finished):
@@ -57,6 +57,7 @@ def run_row(result, folder, finished):
             "kappa_plateau_rule": r.kappa.running.value,
             "kappa_plateau_rule_err": r.kappa.running.error,
             "stacie_version": r.stacie_version, "wall_seconds": r.wall_seconds,
+            "core_seconds": r.core_seconds,
             "finished": "yes" if finished else "no",
             "warnings": " | ".join(r.warnings), "folder": folder.name}
 
@@ -165,7 +166,7 @@ def write_markdown(rows, data, path):
              "|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         pr = data["temperatures"][f"{row['T']:g}"]["prandtl_by_L"][str(int(row["L"]))]
-        hours = f"{row['wall_seconds'] / 3600:.2f}" if row["wall_seconds"] not in ("", None) else ""
+        hours = f"{row['core_seconds'] / 3600:.2f}" if row.get("core_seconds") not in ("", None) else ""
         lines.append(
             f"| {row['T']:g} | {int(row['L'])} | {row['production_time']:g}"
             f"{'' if row.get('finished', 'yes') != 'no' else ' (so far)'} | "
