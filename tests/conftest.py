@@ -30,6 +30,7 @@ subprocesses through its lmp and MPICH's mpirun, with the plugin built for it
     LUCY_LAMMPS=current /usr/bin/python3 -m pytest -q -m styles tests
 """
 
+import importlib.util
 import os
 import re
 import subprocess
@@ -190,6 +191,16 @@ def parse_thermo(output):
             blocks.append((header, rows))
         i += 1
     return blocks
+
+
+def load_study_script(relative_path):
+    """A script of the repository (e.g. "studies/claims/ledger.py") as a module: the studies
+    are scripts, not part of the lucy_kappa package."""
+    path = REPO_ROOT / relative_path
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def error_lines(output):

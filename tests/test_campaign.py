@@ -5,14 +5,13 @@ and resumed to a longer run: the resumed run continues from the saved restart fi
 analysis covers the whole production, as if runs/ had never been lost.
 """
 
-import importlib.util
 import json
 import math
 import os
 import shutil
 
 import pytest
-from conftest import LMP, REPO_ROOT, run_command
+from conftest import LMP, load_study_script, run_command
 
 from lucy_kappa import runfolder, runner
 from lucy_kappa.campaign import Campaign, Point
@@ -92,11 +91,7 @@ def test_a_state_with_links_is_refused(tmp_path):
 
 @pytest.mark.parametrize("study, kind", [("long_strips", "kappa"), ("green_kubo", "fluid")])
 def test_the_studies_campaigns_name_distinct_folders_in_their_runs(study, kind):
-    spec = importlib.util.spec_from_file_location(
-        f"{study}_campaign", REPO_ROOT / "studies" / study / "campaign.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    campaign = module.CAMPAIGN
+    campaign = load_study_script(f"studies/{study}/campaign.py").CAMPAIGN
     folders = [p.variables["out"] for p in campaign.points]
     assert campaign.kind == kind and len(set(folders)) == len(folders) > 0
     assert all(f.startswith(f"runs/{study}/") for f in folders)

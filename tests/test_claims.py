@@ -1,21 +1,15 @@
 """The claims ledger (docs/claims.md) and its verdict rule; no LAMMPS."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
+from conftest import REPO_ROOT, load_study_script
 from lucy_kappa.claims import (Claim, Interval, Measurement, Status, around,
                                at_least, between, rounded, verdict)
 
 
 def load_ledger():
-    spec = importlib.util.spec_from_file_location("ledger", REPO / "studies/claims/ledger.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_study_script("studies/claims/ledger.py")
 
 
 def claim(asserted, value=None, error=0.0):
@@ -26,7 +20,7 @@ def claim(asserted, value=None, error=0.0):
 def test_ledger_is_up_to_date():
     """Regenerating docs/claims.md from the committed results changes nothing."""
     ledger = load_ledger()
-    assert (REPO / "docs/claims.md").read_text() == ledger.render(ledger.load_results()), \
+    assert (REPO_ROOT / "docs/claims.md").read_text() == ledger.render(ledger.load_results()), \
         "docs/claims.md is stale: run .venv/bin/python studies/claims/ledger.py"
 
 

@@ -1,17 +1,11 @@
 """The tables docs/*.md include from the studies' results are current (studies/include_tables.py);
 no LAMMPS."""
 
-import importlib.util
-
-from conftest import REPO_ROOT
+from conftest import load_study_script
 
 
 def load_include_tables():
-    spec = importlib.util.spec_from_file_location("include_tables",
-                                                  REPO_ROOT / "studies/include_tables.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_study_script("studies/include_tables.py")
 
 
 def test_docs_include_the_generated_tables_as_they_are():

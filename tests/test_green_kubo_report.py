@@ -1,20 +1,13 @@
 """studies/green_kubo/report.py: the per-temperature summary of the Green-Kubo boxes; no LAMMPS."""
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
+from conftest import load_study_script
 
 
 @pytest.fixture(scope="module")
 def report():
-    spec = importlib.util.spec_from_file_location("green_kubo_report",
-                                                  REPO / "studies/green_kubo/report.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_study_script("studies/green_kubo/report.py")
 
 
 def row(T, L, kappa, finished="yes"):
