@@ -6,9 +6,9 @@ Usage, from the repository root:
 
 With --runs every inputs/fluid.in folder at rest under it is analysed (lucy_kappa.fluid:
 STACIE's Lorentz-model estimate, the plateau rule beside it) into results/green_kubo/runs.csv,
-a campaign run that has not reached its run length with what it has so far (finished = no), replacing the row of the same folder and keeping the rows of
-runs whose folders are gone (earlier sessions); without it the committed runs.csv stands.  For each
-temperature: kappa(L) and eta(L) fitted as a constant and as a + c ln L (the 2d long-time
+a campaign run that has not reached its run length with what it has so far (finished = no),
+replacing the row of the same folder and keeping the rows of runs whose folders are gone
+(earlier sessions); without it the committed runs.csv stands.  For each temperature: kappa(L) and eta(L) fitted as a constant and as a + c ln L (the 2d long-time
 tail of the heat current makes kappa grow like ln L), with chi-square and p-value;
 Pr = eta / kappa per box (errors combined as independent); the heat mean free path
 tau sqrt(pi T / 2) (tau: the heat flux's integrated correlation time, kappa over its
@@ -138,10 +138,10 @@ def summary(rows):
         # fits and the mean free path from runs that reached their run length: a campaign
         # run on its way has short sequences, whose estimates STACIE warns against
         done = [row for row in at_T if row.get("finished", "yes") != "no"]
-        L = np.array([row["L"] for row in done])
         entry.update(dict.fromkeys(("heat_flux_correlation_time", "heat_mean_free_path",
                                     "mean_free_path_from_L")))
         if done:
+            L = np.array([row["L"] for row in done])
             for name in ("kappa", "eta"):
                 entry["fits"][name] = fit_in_L(L, np.array([row[name] for row in done]),
                                                np.array([row[f"{name}_err"] for row in done]))
@@ -166,7 +166,8 @@ def write_markdown(rows, data, path):
              "|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         pr = data["temperatures"][f"{row['T']:g}"]["prandtl_by_L"][str(int(row["L"]))]
-        hours = f"{row['core_seconds'] / 3600:.2f}" if row.get("core_seconds") not in ("", None) else ""
+        core_seconds = row.get("core_seconds")
+        hours = f"{core_seconds / 3600:.2f}" if core_seconds not in ("", None) else ""
         lines.append(
             f"| {row['T']:g} | {int(row['L'])} | {row['production_time']:g}"
             f"{'' if row.get('finished', 'yes') != 'no' else ' (so far)'} | "
