@@ -275,3 +275,23 @@ def test_minimum_variance_weights_the_precise_estimate_and_is_calibrated():
         weights.append(w)
     assert np.mean(weights, axis=0)[0] == pytest.approx(16 / 17, abs=0.05)  # 1/0.25 vs 1/4
     assert 0.60 <= covered / 300 <= 0.76
+
+
+def test_the_interior_state_is_that_of_the_fitted_bins():
+    # the synthetic strips' lines, 0.05 + g (x - N) and 0.09 - g (x - 3N), averaged over
+    # the fitted bins [N + h, 2N - h]: 0.05 + g N / 2 and 0.09 - g N / 2
+    N, g = 18, 0.002
+    r = analyse(*synthetic_run(np.random.default_rng(31), N=N, gradient=g))
+    newt1, newt2 = (r.strips[s].interior for s in ("newt1", "newt2"))
+    for state, line_mean in ((newt1, 0.05 + g * N / 2), (newt2, 0.09 - g * N / 2)):
+        assert abs(state.temperature.value - line_mean) < 4 * state.temperature.error
+        assert 0 < state.temperature.error < 0.002
+        assert state.density.value == 1.0 and state.density_range == (1.0, 1.0)
+    # the lowest and highest fitted bins, centres 0.25 inside the band's edges
+    low, high = newt1.temperature_range
+    assert abs(low - (0.05 + g * 3.25)) < 0.003 and abs(high - (0.05 + g * 14.75)) < 0.003
+    pooled = r.interior
+    assert pooled.temperature.value == pytest.approx(
+        0.5 * (newt1.temperature.value + newt2.temperature.value))
+    assert pooled.temperature_range == (min(newt1.temperature_range[0], newt2.temperature_range[0]),
+                                        max(newt1.temperature_range[1], newt2.temperature_range[1]))

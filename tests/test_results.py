@@ -36,7 +36,7 @@ def green_kubo_result():
 def test_kappa_json_keeps_its_flat_layout_with_a_schema_version():
     data = analyse(*synthetic_run(np.random.default_rng(20))).to_json()
     assert list(data)[:3] == ["schema_version", "kappa", "kappa_err"]
-    assert data["schema_version"] == KappaResult.schema_version == 1
+    assert data["schema_version"] == KappaResult.schema_version == 2
     assert {"kappa_flux", "kappa_flux_err", "kappa_reservoir_err"} <= set(data)
     assert set(data["gradient"]) == {"value", "error"}
     assert set(data["strips"]["newt2"]) >= {"temperature_jump_hot", "temperature_jump_cold"}
@@ -77,11 +77,12 @@ def test_an_undefined_ratio_is_written_as_null_and_read_back_as_none():
 def test_result_files_of_another_schema_are_refused_by_name(tmp_path):
     data = analyse(*synthetic_run(np.random.default_rng(20))).to_json()
     path = tmp_path / "kappa.json"
-    path.write_text(json.dumps(dict(data, schema_version=2)))
-    with pytest.raises(RecordError, match=f"{path}: .*schema version 2"):
+    path.write_text(json.dumps(dict(data, schema_version=3)))
+    with pytest.raises(RecordError, match=f"{path}: .*schema version 3"):
         KappaResult.read(path)
-    del data["schema_version"]  # written before versions: the layout of version 1
-    assert KappaResult.from_json(data).kappa.value == data["kappa"]
+    del data["schema_version"]  # written before versions: version 1, without interior states
+    with pytest.raises(RecordError, match="schema version 1: this lucy_kappa reads version 2"):
+        KappaResult.from_json(data)
 
 
 def test_entries_a_result_type_does_not_have_are_refused():

@@ -14,7 +14,8 @@ production time and core-hours of each folder (meta.json's segments,
 runfolder.core_seconds), kappa so far, and the production and core-hours at which kappa's
 error would reach the campaign's target: the campaign's ledger and plan.
 
-A study's campaign.py builds its Campaign and calls main(campaign).
+A study's campaign.py builds its Campaign from its points file (kappa_points,
+fluid_points) and calls main(campaign).
 """
 
 import argparse
@@ -33,6 +34,10 @@ from .deck import analysis_of
 from .plugin import REPO_ROOT
 from .runfolder import RecordError
 
+# deck variables a row of a kappa campaign's points file may set; the others keep
+# inputs/kappa.in's defaults
+KAPPA_ROW_VARIABLES = ("N", "M", "T", "thermostat", "dt", "equil", "block", "restart_every",
+                       "binwidth", "seed")
 LEDGER_TAIL = ("production_time", "core_hours", "kappa", "kappa_err",
                "projected_time_to_target", "projected_core_hours_to_target")
 
@@ -41,7 +46,7 @@ LEDGER_TAIL = ("production_time", "core_hours", "kappa", "kappa_err",
 class Point:
     """One run of a campaign.
 
-    name: what `--only` selects (e.g. T0.54_N288); variables: deck variables, with run
+    name: what `--only` selects (e.g. T0.54_N288_M9); variables: deck variables, with run
     (the production to reach, time units) and out (the run folder, relative to the
     repository); labels: the ledger's columns naming the point (e.g. T, N, M).
     """
@@ -226,6 +231,54 @@ class Campaign:
         return line
 
 
+def read_rows(path):
+    """The rows of a points file (CSV whose '#' lines are comments) as dicts."""
+    with open(path, newline="") as handle:
+        return list(csv.DictReader(line for line in handle
+                                   if line.strip() and not line.lstrip().startswith("#")))
+
+
+def kappa_points(path, runs, repo=REPO_ROOT):
+    """The Points of an inputs/kappa.in campaign: one per row of the points file at path.
+
+    A row sets KAPPA_ROW_VARIABLES (empty cells keep the deck's defaults) and run_length
+    (production, time units); its folder is runs/<runner.point_folder name>, its name
+    T<T>_N<N>_M<M>.
+    """
+    from .runner import point_folder
+    points = []
+    for row in read_rows(path):
+        variables = {name: row[name] for name in KAPPA_ROW_VARIABLES if row.get(name)}
+        variables["run"] = row["run_length"]
+        variables["out"] = str(point_folder(runs, variables).relative_to(repo))
+        points.append(Point(f"T{row['T']}_N{row['N']}_M{row['M']}", variables,
+                            {name: row[name] for name in ("N", "M", "T")}))
+    return _distinct(points, path)
+
+
+def fluid_points(path, runs, repo=REPO_ROOT):
+    """The Points of an inputs/fluid.in campaign: one per row of the points file at path
+    (runner.fluid_point_variables); named T<T>_L<L>."""
+    from .runner import fluid_folder, fluid_point_variables
+    points = []
+    for row in read_rows(path):
+        variables = fluid_point_variables(row)
+        variables["out"] = str(fluid_folder(runs, row).relative_to(repo))
+        points.append(Point(f"T{row['T']}_L{row['L']}", variables,
+                            {name: row[name] for name in ("T", "L")}))
+    return _distinct(points, path)
+
+
+def _distinct(points, path):
+    """points, refused when two share a name or a folder."""
+    for what in ("name", "folder"):
+        keys = [p.name if what == "name" else p.variables["out"] for p in points]
+        repeated = sorted({key for key in keys if keys.count(key) > 1})
+        if repeated:
+            raise SystemExit(f"{path}: two rows of one {what}: {', '.join(repeated)}")
+    return tuple(points)
+
+
 def _write_if_changed(path, data):
     """Write data to path through a temporary file, unless path holds it already."""
     if path.exists() and path.read_bytes() == data:
@@ -273,7 +326,7 @@ def main(campaign, argv=None, description=None):
     run = commands.add_parser("run", help="restore and run or resume the points")
     run.add_argument("--jobs", type=int, default=2, help="points at a time")
     run.add_argument("--np", type=int, default=1, help="MPI ranks of each point (default 1)")
-    run.add_argument("--only", nargs="*", help="point names, e.g. T0.54_N288")
+    run.add_argument("--only", nargs="*", help="point names, e.g. T0.54_N288_M9")
     run.set_defaults(handler=cmd_run)
     commands.add_parser("save", help="write each folder's continuation and the ledger"
                         ).set_defaults(handler=cmd_save)

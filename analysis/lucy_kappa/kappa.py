@@ -28,9 +28,9 @@ from scipy import stats as scipy_stats
 
 from . import records, runfolder, theory
 from .params import KappaParams
-from .results import (ConservedEnergy, EquilibrationCheck, Estimate, KappaResult,
-                      MinimumVarianceEstimate, ReplicaAgreement, ReservoirTemperature,
-                      StripResult)
+from .results import (ConservedEnergy, EquilibrationCheck, Estimate, InteriorState,
+                      KappaResult, MinimumVarianceEstimate, ReplicaAgreement,
+                      ReservoirTemperature, StripResult)
 from .stats import block_mean, linearised_ratio, minimum_variance, ratio_of_means
 
 MIN_FIT_BINS = 4  # fewest profile bins a strip's straight-line fit may use
@@ -205,7 +205,9 @@ def strip_series(flux, profile, p, band, production, reservoir_T):
                          "j": flux[f"J_{strip}"][production] / (p.N * p.M),
                          "jump_lo": g * lo + c - reservoir_T[left],
                          "jump_hi": g * hi + c - reservoir_T[right],
-                         "fit_bins": int(mask.sum()), "fit_range": [lo + band, hi - band]}
+                         "fit_bins": int(mask.sum()), "fit_range": [lo + band, hi - band],
+                         "interior_T": temperature[:, mask],
+                         "interior_n": profile.density[production][:, mask]}
     return strips
 
 
@@ -291,6 +293,19 @@ class _Pool:
         return _estimate(self.ratio(numerator, denominator))
 
 
+def interior_state(pool, strips):
+    """The InteriorState of the fitted bins of strips (names in STRIPS), pooled over them."""
+    profiles = {quantity: np.hstack([pool.joined(lambda run, s=s: run["strips"][s][quantity])
+                                     for s in strips])
+                for quantity in ("interior_T", "interior_n")}
+    means = {quantity: pool.mean(profile.mean(axis=1)) for quantity, profile in profiles.items()}
+    ranges = {quantity: (float(profile.mean(axis=0).min()), float(profile.mean(axis=0).max()))
+              for quantity, profile in profiles.items()}
+    return InteriorState(temperature=means["interior_T"], density=means["interior_n"],
+                         temperature_range=ranges["interior_T"],
+                         density_range=ranges["interior_n"])
+
+
 def strip_result(pool, strip):
     """One Newtonian strip's gradient, flux, own kappa estimates and wall jumps."""
     first = pool.runs[0]["strips"][strip]
@@ -306,7 +321,8 @@ def strip_result(pool, strip):
         kappa_reservoir_hot=pool.defined_ratio(orientation * q["q_hot"], g),
         kappa_reservoir_cold=pool.defined_ratio(orientation * q["q_cold"], g),
         kappa_reservoir=pool.defined_ratio(orientation * q["q"], g),
-        fit_bins=first["fit_bins"], fit_range=tuple(first["fit_range"]), **jumps)
+        fit_bins=first["fit_bins"], fit_range=tuple(first["fit_range"]),
+        interior=interior_state(pool, (strip,)), **jumps)
 
 
 def flux_fractions(pool):
@@ -376,6 +392,7 @@ def analyse_replicas(records_of_runs, exclude=None):
         hot_in_minus_cold_out=pool.mean(s["q_hot"] - s["q_cold"]),
         heat_in_hot=pool.mean(s["q_hot"]), heat_out_cold=pool.mean(s["q_cold"]),
         **flux_fractions(pool), gradient=pool.mean(s["G"]),
+        interior=interior_state(pool, STRIPS),
         reservoir_temperature={k: ReservoirTemperature(mean=float(v.mean()), std=float(v.std()),
                                                        target=getattr(p.derived, "T_" + k))
                                for k, v in reservoir_T.items()},
@@ -528,6 +545,39 @@ def analyse_folder(folder, write=False, exclude=None):
     return result
 
 
+# the interior state of a KappaResult as table columns (interior_columns)
+INTERIOR_COLUMNS = ("interior_T", "interior_T_err", "interior_T_min", "interior_T_max",
+                    "interior_density", "interior_density_err", "interior_density_min",
+                    "interior_density_max")
+# a strip campaign's table of its folders (strip_row)
+STRIP_COLUMNS = ("T", "N", "M", "kappa", "kappa_err", "kappa_flux", "kappa_flux_err",
+                 "kappa_reservoir", "kappa_reservoir_err", *INTERIOR_COLUMNS, "run_length",
+                 "wall_seconds", "core_seconds", "warnings", "folder")
+
+
+def interior_columns(state):
+    """An InteriorState as the values of INTERIOR_COLUMNS."""
+    return {"interior_T": state.temperature.value, "interior_T_err": state.temperature.error,
+            "interior_T_min": state.temperature_range[0],
+            "interior_T_max": state.temperature_range[1],
+            "interior_density": state.density.value,
+            "interior_density_err": state.density.error,
+            "interior_density_min": state.density_range[0],
+            "interior_density_max": state.density_range[1]}
+
+
+def strip_row(result, folder):
+    """A KappaResult as the row of STRIP_COLUMNS of its run folder."""
+    r = result
+    return {"T": r.T, "N": r.N, "M": r.M, "kappa": r.kappa.value, "kappa_err": r.kappa.error,
+            "kappa_flux": r.kappa_flux.value, "kappa_flux_err": r.kappa_flux.error,
+            "kappa_reservoir": r.kappa_reservoir.value,
+            "kappa_reservoir_err": r.kappa_reservoir.error, **interior_columns(r.interior),
+            "run_length": r.production_time, "wall_seconds": r.wall_seconds,
+            "core_seconds": r.core_seconds, "warnings": " | ".join(r.warnings),
+            "folder": Path(folder).name}
+
+
 def summary_line(result):
     """One line of a KappaResult: kappa with its error, both estimators and the Enskog value."""
     count = len(result.warnings)
@@ -537,6 +587,7 @@ def summary_line(result):
             f" (flux {r.kappa_flux.value:.4g} +/- {r.kappa_flux.error:.2g},"
             f" reservoir {r.kappa_reservoir.value:.4g} +/- {r.kappa_reservoir.error:.2g};"
             f" Enskog {r.kappa_enskog:.3g}) 4({r.N}x{r.M})"
-            f" {r.thermostat} T={r.T:g}, {r.production_time:g} time units"
+            f" {r.thermostat} T={r.T:g} (interior {r.interior.temperature.value:.3g}),"
+            f" {r.production_time:g} time units"
             + (f" in {r.replicas.count} replicas" if r.replicas else "")
             + flag)

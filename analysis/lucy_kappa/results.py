@@ -3,7 +3,8 @@
 Every result is a frozen dataclass with typed attributes; ``to_json()`` gives the
 JSON object the analysis writes and ``from_json()`` reads it back.  The files
 carry ``schema_version``, one per result type (``schema_version`` of the class:
-TransportResult is at 2 since its Green-Kubo integrals are STACIE's); a file
+TransportResult is at 2 since its Green-Kubo integrals are STACIE's, KappaResult at 2
+since it records the interior state of the fitted bins); a file
 without it was written before versions were recorded, in the layout of version 1.
 
 The JSON layout follows the field types:
@@ -192,6 +193,22 @@ class MinimumVarianceEstimate:
 
 
 @dataclass(frozen=True, kw_only=True)
+class InteriorState:
+    """The state of the fluid where kappa was measured: the bins of the line fit.
+
+    temperature, density: their means over those bins and the production blocks (block
+    errors); temperature_range, density_range: the lowest and highest bin of the
+    time-averaged profile there.  A strip's kappa belongs to this state, not to the
+    reservoirs' mean temperature T.
+    """
+
+    temperature: Estimate
+    density: Estimate
+    temperature_range: tuple[float, float]
+    density_range: tuple[float, float]
+
+
+@dataclass(frozen=True, kw_only=True)
 class StripResult:
     """One Newtonian strip (newt1 or newt2): its own fit and estimates.
 
@@ -199,7 +216,7 @@ class StripResult:
     compute heat/flux per unit area; kappa_*: kappa of this strip alone (None
     if its gradient averages to zero); temperature_jump_cold/_hot: fitted line
     at the wall minus the reservoir temperature; fit_bins, fit_range: the
-    profile bins and the x interval the fit used.
+    profile bins and the x interval the fit used; interior: the state there.
     """
 
     gradient: Estimate
@@ -212,6 +229,7 @@ class StripResult:
     temperature_jump_hot: Estimate
     fit_bins: int
     fit_range: tuple[float, float]
+    interior: InteriorState
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -299,13 +317,16 @@ class KappaResult(_JSONResult):
     flux_minus_reservoir, hot_in_minus_cold_out: differences of heat fluxes
     (energy per time and wall length); heat_in_hot, heat_out_cold likewise.
     *_fraction: parts of the heat flux J (dimensionless).  gradient: the
-    combined dT/dx.  warnings: reasons kappa may not be trusted (kappa.checks).
+    combined dT/dx.  interior: the state of both strips' fitted bins together,
+    the state kappa belongs to.  warnings: reasons kappa may not be trusted (kappa.checks).
     exclude: band fitted out next to each wall (length), exclude_narrowed: it
     was narrowed for a short strip.  production_time: time units of all
     production blocks.  N ... block: the run's parameters.  wall_seconds,
     core_seconds, mpi_ranks, segments: the cost recorded in meta.json;
     replicas: with several replicas; cost: after lucy-kappa run --target.
     """
+
+    schema_version: typing.ClassVar[int] = 2
 
     kappa: Estimate = flat()
     kappa_flux: Estimate = flat()
@@ -325,6 +346,7 @@ class KappaResult(_JSONResult):
     virial_fraction: Optional[Estimate]
     kinetic_fraction: Optional[Estimate]
     gradient: Estimate
+    interior: InteriorState
     reservoir_temperature: dict[str, ReservoirTemperature]
     warnings: tuple[str, ...]
     conserved_energy: ConservedEnergy

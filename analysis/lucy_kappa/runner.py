@@ -39,6 +39,7 @@ from pathlib import Path
 from . import deck as deck_side
 from . import params as deck_params
 from .fluid_params import FluidParams
+from .kappa import INTERIOR_COLUMNS, interior_columns
 from .params import KappaParams
 from .plugin import REPO_ROOT
 from .results import RunCost, read_result
@@ -467,7 +468,7 @@ def point_folder(root, variables):
 TABLE_COLUMNS = ("N", "M", "thermostat", "T", "run_length", "dt", "kappa", "kappa_err",
                  "kappa_flux", "kappa_flux_err", "kappa_reservoir", "kappa_reservoir_err",
                  "kappa_enskog", "kappa_paper", "potential_fraction", "potential_fraction_err",
-                 "error_converged", "wall_seconds", "mpi_ranks", "folder")
+                 "error_converged", *INTERIOR_COLUMNS, "wall_seconds", "mpi_ranks", "folder")
 
 
 def table_row(row, result, folder):
@@ -482,7 +483,8 @@ def table_row(row, result, folder):
             "kappa_paper": row.get("kappa_paper", ""),
             "potential_fraction": fraction.value if fraction else None,
             "potential_fraction_err": fraction.error if fraction else None,
-            "error_converged": r.error_converged, "wall_seconds": r.wall_seconds,
+            "error_converged": r.error_converged, **interior_columns(r.interior),
+            "wall_seconds": r.wall_seconds,
             "mpi_ranks": " ".join(str(ranks) for ranks in r.mpi_ranks or ()),
             "folder": str(folder)}
 

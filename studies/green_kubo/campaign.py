@@ -13,34 +13,18 @@ ledger (results/green_kubo/state/, results/green_kubo/ledger.csv).  report.py --
 runs/green_kubo analyses these folders with the others.
 """
 
-import csv
 import sys
 from pathlib import Path
 
-from lucy_kappa.campaign import Campaign, Point, main
-from lucy_kappa.runner import fluid_folder, fluid_point_variables
+from lucy_kappa.campaign import Campaign, fluid_points, main
 
 REPO = Path(__file__).resolve().parents[2]
-POINTS = Path(__file__).with_name("campaign.csv")
-RUNS = REPO / "runs" / "green_kubo"
 RESULTS = REPO / "results" / "green_kubo"
 TARGET = 0.05  # relative error of kappa the points are planned to
 
-
-def read_points(path=POINTS):
-    """The campaign's Points, one per row of the points file ('#' lines are comments)."""
-    with open(path) as handle:
-        rows = list(csv.DictReader(line for line in handle if not line.startswith("#")))
-    points = []
-    for row in rows:
-        variables = fluid_point_variables(row)
-        variables["out"] = str(fluid_folder(RUNS, row).relative_to(REPO))
-        points.append(Point(f"T{row['T']}_L{row['L']}", variables,
-                            {name: row[name] for name in ("T", "L")}))
-    return tuple(points)
-
-
-CAMPAIGN = Campaign(read_points(), RESULTS, kind="fluid", target=TARGET)
+CAMPAIGN = Campaign(fluid_points(Path(__file__).with_name("campaign.csv"),
+                                 REPO / "runs" / "green_kubo", REPO),
+                    RESULTS, kind="fluid", target=TARGET)
 
 if __name__ == "__main__":
     sys.exit(main(CAMPAIGN, description=__doc__.splitlines()[0]))

@@ -34,7 +34,7 @@ import numpy as np
 from scipy import stats as scipy_stats
 from scipy.optimize import curve_fit
 
-from lucy_kappa.kappa import analyse_folder
+from lucy_kappa.kappa import STRIP_COLUMNS, analyse_folder, strip_row
 from lucy_kappa.runfolder import RecordError
 from lucy_kappa.stats import weighted_line_fit
 
@@ -45,41 +45,31 @@ EARLIER = [OUT / "earlier_T007.csv", OUT / "earlier_T054.csv"]
 CAMPAIGN = OUT / "campaign.csv"
 GREEN_KUBO = REPO / "results" / "green_kubo" / "green_kubo.json"
 MIN_N = 12  # strips shorter than 4h are left out of the fits
-COLUMNS = ("T", "N", "M", "kappa", "kappa_err", "runs", "production_time", "source")
-CAMPAIGN_COLUMNS = ("T", "N", "M", "kappa", "kappa_err", "kappa_flux", "kappa_flux_err",
-                    "kappa_reservoir", "kappa_reservoir_err", "run_length", "wall_seconds",
-                    "warnings", "folder")
+COLUMNS = ("T", "N", "M", "kappa", "kappa_err", "interior_T", "interior_T_min",
+           "interior_T_max", "runs", "production_time", "source")
 
 
 def read_rows(path, **fixed):
-    """Gaussian rows of a results CSV as (T, N, M, kappa, kappa_err, run_length, source)."""
+    """Gaussian rows of a results CSV as (T, N, M, kappa, kappa_err, run_length, source), with
+    the fitted interior's mean temperature and range where the CSV records them (None else)."""
     with open(path) as handle:
         rows = [r for r in csv.DictReader(handle) if r.get("thermostat", "G") == "G"]
     return [{"T": float(r["T"]), "N": int(r["N"]), "M": int(r["M"]),
              "kappa": float(r["kappa"]), "kappa_err": float(r["kappa_err"]),
+             **{k: float(r[k]) if r.get(k) else None
+                for k in ("interior_T", "interior_T_min", "interior_T_max")},
              "production_time": float(r["run_length"]),
              "source": str(Path(path).relative_to(REPO)), **fixed} for r in rows]
 
 
 def campaign_rows(runs):
-    """Analyse every finished-or-resumable campaign folder under runs (CAMPAIGN_COLUMNS)."""
+    """Analyse every finished-or-resumable campaign folder under runs (STRIP_COLUMNS)."""
     rows = []
     for folder in sorted(Path(runs).glob("*/meta.json")):
         try:
-            result = analyse_folder(folder.parent)
+            rows.append(strip_row(analyse_folder(folder.parent), folder.parent))
         except RecordError as error:  # e.g. still equilibrating: fewer than 8 blocks
             print(f"{folder.parent.name}: not analysed ({error})")
-            continue
-        rows.append({"T": result.T, "N": result.N, "M": result.M,
-                     "kappa": result.kappa.value, "kappa_err": result.kappa.error,
-                     "kappa_flux": result.kappa_flux.value,
-                     "kappa_flux_err": result.kappa_flux.error,
-                     "kappa_reservoir": result.kappa_reservoir.value,
-                     "kappa_reservoir_err": result.kappa_reservoir.error,
-                     "run_length": result.production_time,
-                     "wall_seconds": result.wall_seconds,
-                     "warnings": " | ".join(result.warnings),
-                     "folder": folder.parent.name})
     return rows
 
 
@@ -92,9 +82,16 @@ def combined(rows):
     for (T, N, M), group in sorted(groups.items()):
         weights = np.array([1.0 / r["kappa_err"] ** 2 for r in group])
         values = np.array([r["kappa"] for r in group])
+        interiors = [r for r in group if r["interior_T"] is not None]
+        interior = ({"interior_T": float(np.mean([r["interior_T"] for r in interiors])),
+                     "interior_T_min": min(r["interior_T_min"] for r in interiors),
+                     "interior_T_max": max(r["interior_T_max"] for r in interiors)}
+                    if interiors else dict.fromkeys(("interior_T", "interior_T_min",
+                                                     "interior_T_max")))
         out.append({"T": T, "N": N, "M": M,
                     "kappa": float(np.sum(weights * values) / weights.sum()),
-                    "kappa_err": float(1.0 / math.sqrt(weights.sum())), "runs": len(group),
+                    "kappa_err": float(1.0 / math.sqrt(weights.sum())), **interior,
+                    "runs": len(group),
                     "production_time": sum(r["production_time"] for r in group),
                     "source": " + ".join(sorted({r["source"] for r in group}))})
     return out
@@ -154,13 +151,18 @@ def write_markdown(points, fits, green_kubo, path):
     for T in sorted(fits):
         mfp = green_kubo.get(T, {}).get("heat_mean_free_path")
         lines += [f"**T = {T:g}**" + (f" (heat mean free path {mfp:.3g})" if mfp else ""), "",
-                  "| N | M | N / mean free path | kappa | runs | production | source |",
-                  "|---|---|---|---|---|---|---|"]
+                  "| N | M | N / mean free path | kappa | interior T (range) | runs | production "
+                  "| source |",
+                  "|---|---|---|---|---|---|---|---|"]
         for p in (p for p in points if p["T"] == T):
             ratio = f"{p['N'] / mfp:.3g}" if mfp else ""
+            interior = (f"{p['interior_T']:.4g} ({p['interior_T_min']:.3g}-"
+                        f"{p['interior_T_max']:.3g})" if p["interior_T"] is not None
+                        else "not recorded")
             lines.append(f"| {p['N']} | {p['M']} | {ratio} | {p['kappa']:.4g} +/- "
                          f"{p['kappa_err']:.2g} ({100 * p['kappa_err'] / p['kappa']:.0f} %) | "
-                         f"{p['runs']} | {p['production_time']:g} | {p['source']} |")
+                         f"{interior} | {p['runs']} | {p['production_time']:g} | "
+                         f"{p['source']} |")
         gk = green_kubo.get(T, {}).get("kappa_by_L", {})
         if gk:
             lines += ["", "Green-Kubo kappa of the periodic fluid, box side L: " + "; ".join(
@@ -241,7 +243,7 @@ def main(argv=None):
         kept.update((row["folder"], row) for row in campaign_rows(args.runs))
         rows = [kept[folder] for folder in sorted(kept)]
         with open(CAMPAIGN, "w", newline="") as handle:
-            writer = csv.DictWriter(handle, CAMPAIGN_COLUMNS)
+            writer = csv.DictWriter(handle, STRIP_COLUMNS)
             writer.writeheader()
             writer.writerows(rows)
     sources = [read_rows(TABLE1)] + [read_rows(path) for path in EARLIER if path.exists()]
