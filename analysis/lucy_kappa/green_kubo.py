@@ -16,13 +16,10 @@ times a prefactor, give the integral prefactor * integral_0^inf <x(0) x(t)> dt.
 import importlib
 import importlib.metadata
 import math
-import site
-import sys
 
 import numpy as np
 
 from . import stats
-from .plugin import REPO_ROOT
 from .results import GreenKuboIntegral, RunningIntegral
 
 # STACIE's own sanity thresholds (stacie.estimate.summarize_results and the
@@ -31,29 +28,22 @@ MIN_NEFF_PER_PARAMETER = 20
 SEQUENCE_TIMES_PER_CORRTIME = 20 * math.pi
 MAX_ZSCORE = 2.0
 MIN_SEGMENTS = 4
-STACIE_INSTALL = ".venv/bin/pip install --no-deps stacie==1.3.0"
+# where the quick start installs it (README): the site folder of Debian's Python, which the
+# venv, the tests and the decks' embedded Python all see
+STACIE_INSTALL = ("pip install --no-deps --target /usr/local/lib/python3.11/dist-packages "
+                  "stacie==1.3.0 (Debian's Python) or pip install stacie==1.3.0")
 # GreenKuboIntegral's fields that STACIE's fit gives (None when it finds none)
 STACIE_FIELDS = ("value", "error", "corrtime_exp", "corrtime_exp_err", "cutoff_frequency",
                  "neff", "parameters", "cost_zscore", "criterion_zscore")
 
 
 def import_stacie():
-    """The stacie module, from this interpreter's path or from the repository's .venv.
-
-    The README installs STACIE into .venv without its declared numpy >= 2 (it runs on
-    Debian's numpy 1.24), so Debian's Python outside the venv (bin/lucy-kappa, the
-    decks' embedded Python, the tests) finds it there.
-    """
-    try:
-        return importlib.import_module("stacie")
-    except ImportError:
-        version = f"python{sys.version_info.major}.{sys.version_info.minor}"
-        site.addsitedir(str(REPO_ROOT / ".venv" / "lib" / version / "site-packages"))
+    """The stacie module, a dependency of the package like numpy (pyproject.toml)."""
     try:
         return importlib.import_module("stacie")
     except ImportError as error:
-        raise ImportError(f"the Green-Kubo analysis needs STACIE ({error}); install it "
-                          f"from the repository root with: {STACIE_INSTALL}") from None
+        raise ImportError(f"the Green-Kubo analysis needs STACIE ({error}); install it with "
+                          f"{STACIE_INSTALL}") from None
 
 
 def stacie_version():
