@@ -83,7 +83,7 @@ def test_running_integrals_refuse_too_short_series():
 
 def test_nemd_viscosity_from_a_synthetic_stress_series():
     rng = np.random.default_rng(3)
-    p = FluidParams.parse("T=0.07 L=36 h=3 dt=0.02 shear_rate=0.01 shear_dynamics=newton "
+    p = FluidParams.parse("T=0.07 L=36 Lx=0 Ly=0 h=3 dt=0.02 shear_rate=0.01 shear_dynamics=newton "
                            "tdamp=2 equil=0 "
                            "run=100 seed=1 sample=5 average=1 block=10 restart_every=100 skin=auto "
                            "out=x")
@@ -223,6 +223,10 @@ def test_sllod_of_this_lammps_is_caught_removing_twice_the_viscous_heat(tmp_path
     (["-var", "average", "0"], "average must be >= 1 sample, got 0"),
     (["-var", "N", "18"], "unknown deck variable -var N"),
     (["-var", "L", "2.5"], "parameter L must be an integer"),
+    (["-var", "Lx", "24"], "Lx = 24 and Ly = 0: give both sides"),
+    (["-var", "Lx", "24", "-var", "Ly", "7"], "box side Ly = 7 is below 7.16"),
+    (["-var", "Lx", "24", "-var", "Ly", "12", "-var", "shear_rate", "0.01"],
+     "a sheared box is square (L)"),
 ])
 def test_bad_fluid_deck_variable_is_refused_before_the_run(tmp_path, words, expected):
     command = [LMP, "-in", str(DECK), "-log", "none", "-var", "out", str(tmp_path / "run")]
@@ -230,6 +234,30 @@ def test_bad_fluid_deck_variable_is_refused_before_the_run(tmp_path, words, expe
     assert code == 1, output
     assert any(expected.replace("'", '"') in line for line in error_lines(output)), output
     assert not list(tmp_path.rglob("series.*.dat"))
+
+
+@pytest.mark.slow
+def test_a_channel_box_has_its_sides_and_reports_kappa_along_and_across(tmp_path):
+    out = tmp_path / "channel"
+    code, output = run_deck(out, **dict(SMALL, Lx=24, Ly=9, run=300))
+    assert code == 0, output
+    series, _, p, _ = fluid.load_folder(out)
+    assert (p.derived.Lx, p.derived.Ly, p.derived.atoms) == (24, 9, 216)
+    result = transport_json(out)
+    assert (result["Lx"], result["Ly"], result["atoms"]) == (24, 9, 216)
+    # kappa of a channel is kappa_xx, from J_x alone: the same integral, not pooled with J_y
+    assert result["kappa"] == result["kappa_xx"]["value"] != result["kappa_yy"]["value"]
+    assert "Lx x Ly = 24 x 9" in output
+    # the box LAMMPS built holds every site of the 24 x 9 lattice
+    log = (out / "log.lammps").read_text()
+    assert "Created 216 atoms" in log and "to (24.000000 9.0000000 0.50000000)" in log
+
+
+@pytest.mark.slow
+def test_a_square_box_pools_both_components_and_reports_each(equilibrium_run):
+    result = transport_json(equilibrium_run)
+    assert (result["Lx"], result["Ly"]) == (8, 8)
+    assert result["kappa"] not in (result["kappa_xx"]["value"], result["kappa_yy"]["value"])
 
 
 @pytest.mark.slow

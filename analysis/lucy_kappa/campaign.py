@@ -258,14 +258,16 @@ def kappa_points(path, runs, repo=REPO_ROOT):
 
 def fluid_points(path, runs, repo=REPO_ROOT):
     """The Points of an inputs/fluid.in campaign: one per row of the points file at path
-    (runner.fluid_point_variables); named T<T>_L<L>."""
+    (runner.fluid_point_variables); named T<T>_L<L>, or T<T>_L<Lx>x<Ly> for a row that
+    gives the box's two sides."""
     from .runner import fluid_folder, fluid_point_variables
     points = []
     for row in read_rows(path):
         variables = fluid_point_variables(row)
         variables["out"] = str(fluid_folder(runs, row).relative_to(repo))
-        points.append(Point(f"T{row['T']}_L{row['L']}", variables,
-                            {name: row[name] for name in ("T", "L")}))
+        sides = f"{row['Lx']}x{row['Ly']}" if row.get("Lx") else row["L"]
+        points.append(Point(f"T{row['T']}_L{sides}", variables,
+                            {"T": row["T"], "L": sides}))
     return _distinct(points, path)
 
 

@@ -1,16 +1,19 @@
 """Shear viscosity and heat conductivity of the periodic Lucy fluid (inputs/fluid.in).
 
-Units are LAMMPS lj with k = m = 1: the box area A = L^2, temperature T in energy units.
+Units are LAMMPS lj with k = m = 1: the box area A = Lx Ly, temperature T in energy units.
 
 Green-Kubo (shear_rate = 0, NVE after equilibration), in two dimensions:
 
-    eta   = A / T     integral_0^inf < P_xy(0) P_xy(t) > dt
-    kappa = 1 / (2 A T^2) integral_0^inf < J(0) . J(t) > dt
+    eta      = A / T     integral_0^inf < P_xy(0) P_xy(t) > dt
+    kappa_xx = 1 / (A T^2) integral_0^inf < J_x(0) J_x(t) > dt    (kappa_yy with J_y)
+    kappa    = (kappa_xx + kappa_yy) / 2 in a square box, where the two are one quantity;
+               kappa_xx, along the box, in a box with Lx != Ly (a channel)
 
 P_xy is LAMMPS's pressure tensor (P_xy = -sigma_xy); in an isotropic 2d fluid
 N_xy = (P_xx - P_yy) / 2 has the same autocorrelation, so eta uses both.  J is
 compute heat/flux's total flux, sum_i e_i v_i - S_i v_i (energy x velocity, not
-divided by the area); its two components both enter.  The production run is
+divided by the area); in a square box its two components both enter kappa.  The
+production run is
 cut into segments; every component of every segment is one sequence of
 STACIE's spectral estimate (lucy_kappa.green_kubo), whose error includes the
 choice of the cutoff.  The running integral cut by the plateau rule is kept
@@ -52,18 +55,21 @@ def green_kubo(series, p, production, t_max, t_cut=None, segments=SEGMENTS):
     each piece one sequence of STACIE's spectrum; t_max: longest lag of the
     running integrals (time units); t_cut: their cut (None: the plateau rule).
     Returns a dict of TransportResult fields: T_mean, stacie_version, t_max,
-    segments, segment_time and, for eta, kappa and kappa_convective, a
-    GreenKuboIntegral.
+    segments, segment_time and, for eta, kappa, kappa_xx, kappa_yy and
+    kappa_convective, a GreenKuboIntegral (kappa and kappa_convective from both
+    flux components in a square box, from J_x alone in another).
     """
     sample_time = p.derived.recordsteps * p.dt
     max_lag = int(round(t_max / sample_time))
-    area = float(p.L) ** 2
+    area = p.derived.area
     temperature = float(series["temp"][production].mean())
     prefactors = {"eta": area / temperature, "kappa": 1.0 / (area * temperature**2)}
     result = {"T_mean": temperature, "stacie_version": gk.stacie_version(), "t_max": t_max,
               "segments": segments}
-    for name, columns in (("eta", ("pxy", "nxy")), ("kappa", ("Jx", "Jy")),
-                          ("kappa_convective", ("Jconv_x", "Jconv_y"))):
+    along = ("x", "y") if p.derived.square else ("x",)
+    for name, columns in (("eta", ("pxy", "nxy")), ("kappa", tuple(f"J{c}" for c in along)),
+                          ("kappa_xx", ("Jx",)), ("kappa_yy", ("Jy",)),
+                          ("kappa_convective", tuple(f"Jconv_{c}" for c in along))):
         pieces = gk.segments(np.column_stack([series[c][production] for c in columns]),
                              segments)
         prefactor = prefactors["eta" if name == "eta" else "kappa"]
@@ -92,7 +98,7 @@ def heat_balance(energy, p, production_start, mean_pxy):
     """
     keep = energy["step"] > production_start
     slope = np.polyfit(energy["step"][keep] * p.dt, energy["E_thermostat"][keep], 1)[0]
-    return float(slope / (-mean_pxy * p.shear_rate * p.L ** 2))
+    return float(slope / (-mean_pxy * p.shear_rate * p.derived.area))
 
 
 def energy_drift(energy, p, production_start):
@@ -101,7 +107,7 @@ def energy_drift(energy, p, production_start):
     conserved = energy["etotal"][keep]
     if conserved.size < 2:
         return 0.0
-    return float((conserved[-1] - conserved[0]) / (p.L ** 2 * p.T))
+    return float((conserved[-1] - conserved[0]) / (p.derived.atoms * p.T))
 
 
 def analyse(series, energy, p, t_max=None, t_cut=None):
@@ -116,7 +122,7 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
         raise records.RecordError(f"only {production.sum()} production samples: run longer")
     fields = {name: getattr(p, name) for name in ("T", "L", "h", "dt", "shear_rate",
                                                   "shear_dynamics")}
-    fields.update(atoms=d.atoms,
+    fields.update(Lx=d.Lx, Ly=d.Ly, atoms=d.atoms,
                   production_time=float(production.sum() * d.recordsteps * p.dt))
     if p.shear_rate > 0:
         fields.update(method="nemd", **sheared_viscosity(series, p, production))
@@ -180,7 +186,8 @@ def analyse_folder(folder, write=False, t_max=None, t_cut=None):
 def summary_line(result):
     """One line of a TransportResult: eta (and kappa for Green-Kubo) with errors."""
     r = result
-    head = f"L={r.L} T={r.T:g} (measured {r.T_mean:.4g})"
+    sides = f"L={r.L}" if r.Lx is None or r.Lx == r.Ly else f"Lx x Ly = {r.Lx} x {r.Ly}"
+    head = f"{sides} T={r.T:g} (measured {r.T_mean:.4g})"
     if r.method == "nemd":
         return (f"eta = {r.eta.value:.4g} +/- {r.eta.error:.2g} at shear rate "
                 f"{r.shear_rate:g} ({r.shear_dynamics}; heat balance "
@@ -188,5 +195,6 @@ def summary_line(result):
     parts = [(f"{name} = {i.value:.4g} +/- {i.error:.2g}" if i.fit_failure is None
               else f"{name}: no STACIE estimate") + f" (plateau rule {i.running.value:.4g} "
              f"+/- {i.running.error:.2g} at t_cut {i.running.t_cut:.3g})"
-             for name, i in (("eta", r.eta), ("kappa", r.kappa))]
+             for name, i in (("eta", r.eta), ("kappa" if r.Lx == r.Ly else "kappa_xx",
+                                                r.kappa))]
     return f"Green-Kubo: {', '.join(parts)}, {head}, {r.production_time:g} time units"

@@ -32,7 +32,8 @@ class FluidDerived(MetaRecord):
     blocksteps: steps per energy record; recordsteps: steps per record of the stress
     and flux series (sample x average); equilsteps, nsteps: equilibration and
     total steps, whole blocks; restartsteps: steps between restart files;
-    area: box area L^2; atoms: L^2 (density 1); skin: neighbour skin (length).
+    Lx, Ly: the box's sides (lattice spacings: L, L unless Lx and Ly are given);
+    atoms: Lx Ly (density 1); skin: neighbour skin (length).
     """
 
     blocksteps: int
@@ -40,15 +41,26 @@ class FluidDerived(MetaRecord):
     equilsteps: int
     nsteps: int
     restartsteps: int
-    area: float
+    Lx: int
+    Ly: int
     atoms: int
     skin: float
+
+    @property
+    def area(self):
+        """The box's area Lx Ly."""
+        return float(self.Lx * self.Ly)
+
+    @property
+    def square(self):
+        """Whether the box is square, so that J_x and J_y are the same quantity."""
+        return self.Lx == self.Ly
 
     def deck_variables(self):
         """The lk_* values inputs/fluid.in reads besides ok/resume/restart/start."""
         return {"nsteps": self.nsteps, "equilsteps": self.equilsteps,
                 "blocksteps": self.blocksteps, "recordsteps": self.recordsteps,
-                "restartsteps": self.restartsteps,
+                "restartsteps": self.restartsteps, "Lx": self.Lx, "Ly": self.Ly,
                 "skin": repr(self.skin)}
 
 
@@ -56,8 +68,9 @@ class FluidDerived(MetaRecord):
 class FluidParams(DeckParameters):
     """The variables of inputs/fluid.in (reduced units: m = k = 1, density 1).
 
-    T: temperature; L: box side, lattice spacings (L^2 particles); h: range of
-    Lucy's kernel; dt: timestep; shear_rate: d v_x / d y of the imposed flow (0:
+    T: temperature; L: side of a square box, lattice spacings (L^2 particles);
+    Lx, Ly: the sides of a rectangular box at rest instead (both given, or both 0:
+    the square L x L); h: range of Lucy's kernel; dt: timestep; shear_rate: d v_x / d y of the imposed flow (0:
     equilibrium); shear_dynamics: newton or sllod (SHEAR_DYNAMICS); tdamp: fix
     nvt/sllod damping time; equil, run: equilibration (discarded) and
     production, time units; seed: velocity seed; sample: steps between samples
@@ -72,13 +85,16 @@ class FluidParams(DeckParameters):
 
     # runs made before skin = auto ran at the fixed skin SKIN, runs made before average
     # recorded every sample
-    ADDED_PARAMETERS: ClassVar[dict[str, object]] = {"skin": repr(SKIN), "average": 1}
+    ADDED_PARAMETERS: ClassVar[dict[str, object]] = {"skin": repr(SKIN), "average": 1,
+                                                     "Lx": 0, "Ly": 0}
 
     # parameters that may change when a run is resumed: they do not alter the trajectory
     RESUMABLE_CHANGES: ClassVar[tuple[str, ...]] = ("run",)
 
     T: float = 0.07
     L: int = 36
+    Lx: int = 0
+    Ly: int = 0
     h: float = 3.0
     dt: float = 0.02
     shear_rate: float = 0.0
@@ -118,19 +134,30 @@ class FluidParams(DeckParameters):
         if self.skin != "auto":
             require(_convert("skin", self.skin, float) > 0,
                     f"skin must be 'auto' or > 0, got {self.skin}")
-        # a pair must see at most one periodic image of a partner: the box (its x faces
+        require((self.Lx == 0) == (self.Ly == 0),
+                f"Lx = {self.Lx} and Ly = {self.Ly}: give both sides of a rectangular box, or "
+                "neither (the square box of side L)")
+        require(self.Lx >= 0 and self.Ly >= 0,
+                f"Lx and Ly must be > 0 (or both 0 for the square L x L), got {self.Lx}, "
+                f"{self.Ly}")
+        require(self.shear_rate == 0 or self.Lx == self.Ly,
+                f"a sheared box is square (L): Lx = {self.Lx}, Ly = {self.Ly} need "
+                "shear_rate = 0")
+        # a pair must see at most one periodic image of a partner: each side (the x faces
         # under the largest tilt) at least twice the neighbour range
         reach = 2.0 * (self.h + self.neighbour_skin()) * (
             MAX_TILT_STRETCH if self.shear_rate > 0 else 1.0)
-        require(self.L >= reach,
-                f"box side L = {self.L} is below {reach:.3g} = 2 (h + skin)"
+        Lx, Ly = self.sides()
+        side = "L" if not self.Lx else ("Lx" if Lx <= Ly else "Ly")
+        require(min(Lx, Ly) >= reach,
+                f"box side {side} = {min(Lx, Ly)} is below {reach:.3g} = 2 (h + skin)"
                 f"{' x sqrt(1.25) for the tilted box' if self.shear_rate > 0 else ''}: a particle "
                 "would interact with several images of one partner")
-        memory = self.L ** 2 * (BYTES_PER_ATOM + BYTES_PER_NEIGHBOUR
-                                * neighbours_per_atom(self.h, self.neighbour_skin()))
+        memory = Lx * Ly * (BYTES_PER_ATOM + BYTES_PER_NEIGHBOUR
+                            * neighbours_per_atom(self.h, self.neighbour_skin()))
         require(memory <= MAX_MEMORY_BYTES,
-                f"L = {self.L} with h = {self.h} would need about {memory / 2**30:.3g} GiB; the "
-                f"limit is {MAX_MEMORY_BYTES / 2**30:g} GiB")
+                f"a {Lx} x {Ly} box with h = {self.h} would need about {memory / 2**30:.3g} "
+                f"GiB; the limit is {MAX_MEMORY_BYTES / 2**30:g} GiB")
         records = self.sample * self.average
         require_step_intervals(self, records, f"sample x average ({self.sample} x "
                                               f"{self.average} = {records} steps)")
@@ -153,11 +180,15 @@ class FluidParams(DeckParameters):
                          "the energy drift may bias the result (the analysis reports it)")
         return found
 
+    def sides(self):
+        """(Lx, Ly) of the box: the given sides, or L, L."""
+        return (self.Lx, self.Ly) if self.Lx else (self.L, self.L)
+
     def neighbour_skin(self):
         """The skin (params.neighbour_skin), for skin = auto from the fastest thermal atom
         plus the largest flow speed of a sheared box."""
         return neighbour_skin(self, FAST_SPEED * math.sqrt(self.T)
-                              + self.shear_rate * self.L / 2.0)
+                              + self.shear_rate * self.sides()[1] / 2.0)
 
     @cached_property
     def derived(self):
@@ -168,4 +199,5 @@ class FluidParams(DeckParameters):
             equilsteps=self.equilibration_blocks() * blocksteps,
             nsteps=self.total_blocks() * blocksteps,
             restartsteps=max(1, int(round(self.restart_every / self.block))) * blocksteps,
-            area=float(self.L) ** 2, atoms=self.L ** 2, skin=self.neighbour_skin())
+            Lx=self.sides()[0], Ly=self.sides()[1], atoms=self.sides()[0] * self.sides()[1],
+            skin=self.neighbour_skin())

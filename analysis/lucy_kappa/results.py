@@ -433,8 +433,11 @@ class GreenKuboIntegral:
 class TransportResult(_JSONResult):
     """eta (and at rest kappa) of a run of inputs/fluid.in: transport.json.
 
-    method "green-kubo" (shear_rate 0): eta, kappa and kappa_convective are
-    GreenKuboIntegral, with stacie_version, segments and segment_time (the
+    Lx, Ly: the box's sides (L, L for a square box; absent in files written before
+    boxes had two sides).  method "green-kubo" (shear_rate 0): eta, kappa,
+    kappa_xx, kappa_yy and kappa_convective are GreenKuboIntegral (kappa and
+    kappa_convective: both flux components in a square box, J_x alone in another;
+    kappa_xx and kappa_yy: one component each; the last two absent in older files), with stacie_version, segments and segment_time (the
     production cut into that many pieces), t_max (longest lag of the running
     integrals) and energy_drift_per_atom (units of T).  method "nemd": eta is -<P_xy> /
     shear_rate (Estimate), with eta_error_converged, normal_stress_difference
@@ -450,6 +453,8 @@ class TransportResult(_JSONResult):
     L: int
     h: float
     dt: float
+    Lx: Optional[int] = None
+    Ly: Optional[int] = None
     shear_rate: float
     shear_dynamics: str
     atoms: int
@@ -464,6 +469,8 @@ class TransportResult(_JSONResult):
     eta_error_converged: Optional[bool] = None
     normal_stress_difference: Optional[float] = None
     kappa: Optional[GreenKuboIntegral] = flat(default=None)
+    kappa_xx: Optional[GreenKuboIntegral] = None
+    kappa_yy: Optional[GreenKuboIntegral] = None
     kappa_convective: Optional[GreenKuboIntegral] = flat(default=None)
     heat_balance: Optional[float] = None
     energy_drift_per_atom: Optional[float] = None

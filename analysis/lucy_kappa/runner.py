@@ -567,7 +567,7 @@ def run_all(tasks, jobs=1, log=say):
 # columns of an inputs/fluid.in points file; the optional ones (empty or absent: the deck's
 # default) let a file keep the settings of runs made before the defaults changed
 FLUID_POINT_COLUMNS = ("T", "L", "shear_rate", "run", "dt", "shear_dynamics")
-FLUID_OPTIONAL_COLUMNS = ("sample", "average", "skin")
+FLUID_OPTIONAL_COLUMNS = ("Lx", "Ly", "sample", "average", "skin")
 
 
 def fluid_point_variables(row):
@@ -580,10 +580,12 @@ def fluid_point_variables(row):
 
 
 def fluid_folder(root, row):
-    """Output folder of an inputs/fluid.in point, named by its CSV values as written."""
+    """Output folder of an inputs/fluid.in point, named by its CSV values as written
+    (L<Lx>x<Ly> for a box whose row gives the two sides)."""
     rate = row["shear_rate"]
     dynamics = "" if float(rate) == 0 else f"_{row['shear_dynamics']}"
-    return Path(root) / f"T{row['T']}_L{row['L']}_rate{rate}{dynamics}_dt{row['dt']}"
+    sides = f"{row['Lx']}x{row['Ly']}" if row.get("Lx") else row["L"]
+    return Path(root) / f"T{row['T']}_L{sides}_rate{rate}{dynamics}_dt{row['dt']}"
 
 
 def sweep_fluid(points_csv, root, ranks=1, jobs=1, extra=None, log=say):
