@@ -271,6 +271,19 @@ def fluid_points(path, runs, repo=REPO_ROOT):
     return _distinct(points, path)
 
 
+def merge_table(path, rows, columns):
+    """Write rows into the CSV at path, replacing its rows of the same folder and keeping the
+    others (the points of folders that this session did not restore); returns all rows."""
+    kept = {row["folder"]: row for row in read_rows(path)} if Path(path).exists() else {}
+    kept.update((row["folder"], row) for row in rows)
+    merged = [kept[folder] for folder in sorted(kept)]
+    with open(path, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, columns)
+        writer.writeheader()
+        writer.writerows(merged)
+    return merged
+
+
 def _distinct(points, path):
     """points, refused when two share a name or a folder."""
     for what in ("name", "folder"):

@@ -578,6 +578,18 @@ def strip_row(result, folder):
             "folder": Path(folder).name}
 
 
+def strip_rows(root):
+    """The strip_row of every run folder under root that can be analysed; a folder that
+    cannot yet (still equilibrating: too few blocks) is named on stdout and left out."""
+    rows = []
+    for meta in sorted(Path(root).glob(f"*/{runfolder.META}")):
+        try:
+            rows.append(strip_row(analyse_folder(meta.parent), meta.parent))
+        except records.RecordError as error:
+            print(f"{meta.parent.name}: not analysed ({error})")
+    return rows
+
+
 def summary_line(result):
     """One line of a KappaResult: kappa with its error, both estimators and the Enskog value."""
     count = len(result.warnings)

@@ -12,8 +12,14 @@ replacing the row of the same folder and keeping the rows of runs whose folders 
 tail of the heat current makes kappa grow like ln L), with chi-square and p-value;
 Pr = eta / kappa per box (errors combined as independent); the heat mean free path
 tau sqrt(pi T / 2) (tau: the heat flux's integrated correlation time, kappa over its
-integrand at t = 0) of the largest box.  Writes results/green_kubo/{runs.csv,
-green_kubo.json, green_kubo.md, green_kubo.png}.
+integrand at t = 0) of the largest box.  Square boxes only enter these; a box of other
+sides (Lx x Ly, a channel) is listed apart with kappa along x and across (kappa_xx, kappa_yy).
+kappa(T) near the hot strips' interior temperatures: at each box side measured at three or
+more temperatures in TEMPERATURE_WINDOW, a power law kappa = kappa(T_0) (T / T_0)^alpha fitted
+by weighted least squares in ln kappa and ln T (T_0 = 0.54), with its covariance, so that the
+fluid's kappa at any interior temperature of that window comes with an error
+(kappa_at_temperature).  Writes results/green_kubo/{runs.csv, green_kubo.json,
+green_kubo.md, green_kubo.png}.
 """
 
 import argparse
@@ -33,21 +39,27 @@ from lucy_kappa.stats import weighted_line_fit
 REPO = Path(__file__).resolve().parents[2]
 OUT = REPO / "results" / "green_kubo"
 RUNS_CSV = OUT / "runs.csv"
-COLUMNS = ("T", "L", "production_time", "T_mean", "eta", "eta_err", "kappa", "kappa_err",
-           "kappa_convective", "kappa_convective_err", "eta_corrtime_exp",
+COLUMNS = ("T", "L", "Lx", "Ly", "production_time", "T_mean", "eta", "eta_err", "kappa",
+           "kappa_err", "kappa_xx", "kappa_xx_err", "kappa_yy", "kappa_yy_err", "kappa_convective", "kappa_convective_err", "eta_corrtime_exp",
            "kappa_corrtime_exp", "kappa_neff", "heat_flux_correlation_time",
            "eta_plateau_rule", "eta_plateau_rule_err", "kappa_plateau_rule",
            "kappa_plateau_rule_err", "stacie_version", "wall_seconds", "core_seconds", "finished",
            "warnings", "folder")
+TEMPERATURE_WINDOW = (0.4, 0.65)  # the temperatures of the power law kappa(T)
+REFERENCE_T = 0.54                # its T_0
 
 
 def run_row(result, folder, finished):
     """One runs.csv row of a Green-Kubo TransportResult; finished: the run reached its
     run length."""
     r = result
-    return {"T": r.T, "L": r.L, "production_time": r.production_time, "T_mean": r.T_mean,
-            "eta": r.eta.value, "eta_err": r.eta.error, "kappa": r.kappa.value,
-            "kappa_err": r.kappa.error, "kappa_convective": r.kappa_convective.value,
+    components = {f"{name}{suffix}": getattr(getattr(r, name), attribute)
+                  for name in ("kappa_xx", "kappa_yy") if getattr(r, name) is not None
+                  for suffix, attribute in (("", "value"), ("_err", "error"))}
+    return {"T": r.T, "L": r.L, "Lx": r.Lx, "Ly": r.Ly, "production_time": r.production_time,
+            "T_mean": r.T_mean, "eta": r.eta.value, "eta_err": r.eta.error,
+            "kappa": r.kappa.value, "kappa_err": r.kappa.error, **components,
+            "kappa_convective": r.kappa_convective.value,
             "kappa_convective_err": r.kappa_convective.error,
             "eta_corrtime_exp": r.eta.corrtime_exp, "kappa_corrtime_exp": r.kappa.corrtime_exp,
             "kappa_neff": r.kappa.neff,
@@ -97,6 +109,56 @@ def read_runs(path=RUNS_CSV):
             for row in rows]
 
 
+def is_square(row):
+    """Whether a runs.csv row is of a square box (rows written before boxes had two sides
+    are)."""
+    return row.get("Lx") in ("", None) or row["Lx"] == row["Ly"]
+
+
+def power_law_in_T(rows, reference=REFERENCE_T):
+    """kappa = k0 (T / reference)^alpha through rows (one box side) by weighted least
+    squares in ln kappa: k0, alpha, their covariance in (ln k0, alpha), chi2, dof."""
+    T = np.array([row["T"] for row in rows])
+    kappa = np.array([row["kappa"] for row in rows])
+    error = np.array([row["kappa_err"] for row in rows]) / kappa
+    params, cov, chi2 = weighted_line_fit(np.log(T / reference), np.log(kappa), error)
+    return {"reference_T": reference, "kappa_reference": float(math.exp(params[0])),
+            "alpha": float(params[1]), "alpha_err": float(math.sqrt(cov[1, 1])),
+            "covariance_ln_k0_alpha": [[float(c) for c in line] for line in cov],
+            "chi2": chi2, "dof": len(T) - 2, "temperatures": [float(t) for t in T]}
+
+
+def kappa_at_temperature(fit, T):
+    """(kappa, error) of a power_law_in_T fit at temperature T, from its covariance."""
+    x = math.log(T / fit["reference_T"])
+    cov = np.array(fit["covariance_ln_k0_alpha"])
+    value = fit["kappa_reference"] * (T / fit["reference_T"]) ** fit["alpha"]
+    gradient = np.array([1.0, x])
+    return value, value * float(math.sqrt(gradient @ cov @ gradient))
+
+
+def temperature_fits(rows, window=TEMPERATURE_WINDOW):
+    """{L: power_law_in_T} for every square box side with three or more finished
+    temperatures in window."""
+    fits = {}
+    for L in sorted({row["L"] for row in rows if is_square(row)}):
+        at_L = [row for row in rows if is_square(row) and row["L"] == L
+                and window[0] <= row["T"] <= window[1] and row.get("finished") != "no"]
+        if len(at_L) >= 3:
+            fits[str(int(L))] = power_law_in_T(sorted(at_L, key=lambda row: row["T"]))
+    return fits
+
+
+def channels(rows):
+    """The boxes of other sides than square, as green_kubo.json lists them."""
+    return [{"T": row["T"], "Lx": int(row["Lx"]), "Ly": int(row["Ly"]),
+             "atoms": int(row["Lx"] * row["Ly"]), "production_time": row["production_time"],
+             "finished": row.get("finished", "yes"),
+             **{k: row[k] for k in ("kappa_xx", "kappa_xx_err", "kappa_yy", "kappa_yy_err",
+                                    "eta", "eta_err")}}
+            for row in rows if not is_square(row)]
+
+
 def fit_in_L(L, value, error):
     """Constant and a + c ln L fits with chi-square and p-value."""
     weights = 1.0 / error**2
@@ -123,8 +185,9 @@ def mean_free_path(row):
 def summary(rows):
     """green_kubo.json: per temperature the values by L, fits, Pr and the mean free path."""
     out = {}
-    for T in sorted({row["T"] for row in rows}):
-        at_T = [row for row in rows if row["T"] == T]
+    square = [row for row in rows if is_square(row)]
+    for T in sorted({row["T"] for row in square}):
+        at_T = [row for row in square if row["T"] == T]
         entry = {"kappa_by_L": {}, "eta_by_L": {}, "prandtl_by_L": {},
                  "heat_mean_free_path_by_L": {}, "fits": {}}
         for row in at_T:
@@ -142,7 +205,7 @@ def summary(rows):
                                     "mean_free_path_from_L")))
         if done:
             L = np.array([row["L"] for row in done])
-            for name in ("kappa", "eta"):
+            for name in ("kappa", "eta") if len(done) >= 2 else ():
                 entry["fits"][name] = fit_in_L(L, np.array([row[name] for row in done]),
                                                np.array([row[f"{name}_err"] for row in done]))
             largest = max(done, key=lambda row: row["L"])
@@ -151,7 +214,8 @@ def summary(rows):
             entry["mean_free_path_from_L"] = int(largest["L"])
         out[f"{T:g}"] = entry
     return {"stacie_version": rows[0]["stacie_version"] if rows else None,
-            "temperatures": out}
+            "temperatures": out, "kappa_of_T": temperature_fits(rows),
+            "channels": channels(rows)}
 
 
 def _pm(value, error):
@@ -164,7 +228,7 @@ def write_markdown(rows, data, path):
              "| T | L | production | eta | kappa | Pr = eta / kappa | tau_exp (kappa) "
              "| plateau rule: eta, kappa | core-hours |",
              "|---|---|---|---|---|---|---|---|---|"]
-    for row in rows:
+    for row in filter(is_square, rows):
         pr = data["temperatures"][f"{row['T']:g}"]["prandtl_by_L"][str(int(row["L"]))]
         core_seconds = row.get("core_seconds")
         hours = f"{core_seconds / 3600:.2f}" if core_seconds not in ("", None) else ""
@@ -188,6 +252,23 @@ def write_markdown(rows, data, path):
                         f"{log['dof']}, {log['p_value']:.2g})") if log else "too few boxes"
             lines.append(f"| {T} | {name} | {_pm(c['value'], c['error'])} ({c['chi2']:.1f} / "
                          f"{c['dof']}, {c['p_value']:.2g}) | {log_text} |")
+    if data["channels"]:
+        lines += ["", "Boxes of other sides (kappa along x from J_x alone, across from J_y):", "",
+                  "| T | Lx x Ly | atoms | production | kappa_xx | kappa_yy | eta |",
+                  "|---|---|---|---|---|---|---|"]
+        lines += [f"| {c['T']:g} | {c['Lx']} x {c['Ly']} | {c['atoms']} | "
+                  f"{c['production_time']:g}{'' if c['finished'] != 'no' else ' (so far)'} | "
+                  f"{_pm(c['kappa_xx'], c['kappa_xx_err'])} | "
+                  f"{_pm(c['kappa_yy'], c['kappa_yy_err'])} | {_pm(c['eta'], c['eta_err'])} |"
+                  for c in data["channels"]]
+    for L, fit in data["kappa_of_T"].items():
+        lines += ["", f"kappa(T) at L = {L}, T = "
+                  f"{', '.join(f'{t:g}' for t in fit['temperatures'])}: kappa = "
+                  f"{fit['kappa_reference']:.4g} (T / {fit['reference_T']:g})^alpha, alpha = "
+                  f"{_pm(fit['alpha'], fit['alpha_err'])} (chi2 {fit['chi2']:.1f} / "
+                  f"{fit['dof']}); at T = " + ", ".join(
+                      f"{t:g}: {_pm(*kappa_at_temperature(fit, t))}"
+                      for t in (0.47, 0.48, 0.49, 0.50))]
     lines += ["", "Heat mean free path tau sqrt(pi T / 2): " + "; ".join(
         f"T = {T}: {e['heat_mean_free_path']:.3g} (tau = {e['heat_flux_correlation_time']:.3g}, "
         f"L = {e['mean_free_path_from_L']})" if e["heat_mean_free_path"] is not None
@@ -199,11 +280,27 @@ def figure(rows, data, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    temperatures = list(data["temperatures"])
-    fig, axes = plt.subplots(2, len(temperatures), figsize=(5 * len(temperatures), 6),
+    # a column per temperature measured in three boxes or more, then kappa(T) by box side
+    temperatures = [T for T, entry in data["temperatures"].items()
+                    if len(entry["kappa_by_L"]) >= 3]
+    fig, axes = plt.subplots(2, len(temperatures) + 1, figsize=(5 * len(temperatures) + 5, 6),
                              squeeze=False)
+    for column, (L, fit) in enumerate(data["kappa_of_T"].items()):
+        at_L = [row for row in rows if is_square(row) and f"{row['L']:g}" == L
+                and float(row["T"]) in fit["temperatures"]]
+        ax = axes[0, -1]
+        ax.errorbar([row["T"] for row in at_L], [row["kappa"] for row in at_L],
+                    yerr=[row["kappa_err"] for row in at_L], fmt="o", capsize=3,
+                    color=f"C{column}", label=f"L = {L}")
+        grid = np.linspace(min(fit["temperatures"]), max(fit["temperatures"]), 50)
+        ax.plot(grid, [kappa_at_temperature(fit, t)[0] for t in grid], "-", lw=1,
+                color=f"C{column}", label=f"T^{fit['alpha']:.2f}")
+        ax.set_xlabel("T")
+        ax.set_ylabel("kappa (Green-Kubo)")
+        ax.legend(fontsize=7)
+    axes[1, -1].axis("off")
     for column, T in enumerate(temperatures):
-        at_T = [row for row in rows if f"{row['T']:g}" == T]
+        at_T = [row for row in rows if f"{row['T']:g}" == T and is_square(row)]
         L = np.array([row["L"] for row in at_T])
         for line, name in enumerate(("kappa", "eta")):
             ax = axes[line, column]
@@ -236,7 +333,8 @@ def main(argv=None):
         # runs of earlier sessions whose folders are gone keep their committed rows
         kept = {row["folder"]: row for row in (read_runs() if RUNS_CSV.exists() else [])}
         kept.update((row["folder"], row) for row in analyse_runs(args.runs))
-        rows = sorted(kept.values(), key=lambda row: (float(row["T"]), float(row["L"])))
+        rows = sorted(kept.values(), key=lambda row: (float(row["T"]), float(row["L"]),
+                                                      row["folder"]))
         with open(RUNS_CSV, "w", newline="") as handle:
             writer = csv.DictWriter(handle, COLUMNS)
             writer.writeheader()

@@ -34,8 +34,8 @@ import numpy as np
 from scipy import stats as scipy_stats
 from scipy.optimize import curve_fit
 
-from lucy_kappa.kappa import STRIP_COLUMNS, analyse_folder, strip_row
-from lucy_kappa.runfolder import RecordError
+from lucy_kappa.campaign import merge_table
+from lucy_kappa.kappa import STRIP_COLUMNS, strip_rows
 from lucy_kappa.stats import weighted_line_fit
 
 REPO = Path(__file__).resolve().parents[2]
@@ -60,17 +60,6 @@ def read_rows(path, **fixed):
                 for k in ("interior_T", "interior_T_min", "interior_T_max")},
              "production_time": float(r["run_length"]),
              "source": str(Path(path).relative_to(REPO)), **fixed} for r in rows]
-
-
-def campaign_rows(runs):
-    """Analyse every finished-or-resumable campaign folder under runs (STRIP_COLUMNS)."""
-    rows = []
-    for folder in sorted(Path(runs).glob("*/meta.json")):
-        try:
-            rows.append(strip_row(analyse_folder(folder.parent), folder.parent))
-        except RecordError as error:  # e.g. still equilibrating: fewer than 8 blocks
-            print(f"{folder.parent.name}: not analysed ({error})")
-    return rows
 
 
 def combined(rows):
@@ -235,17 +224,7 @@ def main(argv=None):
                         "results/long_strips/campaign.csv)")
     args = parser.parse_args(argv)
     if args.runs:
-        # points whose folders this session did not restore keep their committed rows
-        kept = {}
-        if CAMPAIGN.exists():
-            with open(CAMPAIGN, newline="") as handle:
-                kept = {row["folder"]: row for row in csv.DictReader(handle)}
-        kept.update((row["folder"], row) for row in campaign_rows(args.runs))
-        rows = [kept[folder] for folder in sorted(kept)]
-        with open(CAMPAIGN, "w", newline="") as handle:
-            writer = csv.DictWriter(handle, STRIP_COLUMNS)
-            writer.writeheader()
-            writer.writerows(rows)
+        merge_table(CAMPAIGN, strip_rows(args.runs), STRIP_COLUMNS)
     sources = [read_rows(TABLE1)] + [read_rows(path) for path in EARLIER if path.exists()]
     if CAMPAIGN.exists():
         sources.append(read_rows(CAMPAIGN))
