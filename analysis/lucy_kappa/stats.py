@@ -185,3 +185,24 @@ def weighted_line_fit(x, y, sigma):
     covariance = np.linalg.inv(design.T @ design)
     chi2 = float(np.sum(((y - (params[0] + params[1] * x)) / sigma) ** 2))
     return params, covariance, chi2
+
+
+def propagate(function, values, errors, step=1e-6):
+    """function(*values) and its first-order standard error for independent inputs.
+
+    values, errors: sequences of the inputs and their standard errors; each partial
+    derivative is a central difference over +/- step * error (an input without error
+    contributes nothing).  Returns (value, error) as floats.
+    """
+    values = [float(v) for v in values]
+    central = float(function(*values))
+    variance = 0.0
+    for i, error in enumerate(errors):
+        if error == 0.0:
+            continue
+        h = step * float(error)
+        up, down = list(values), list(values)
+        up[i] += h
+        down[i] -= h
+        variance += ((float(function(*up)) - float(function(*down))) / (2.0 * h) * error) ** 2
+    return central, float(np.sqrt(variance))

@@ -1,4 +1,6 @@
-"""Kinetic-theory (Enskog) predictions for the Lucy fluid, m = k = 1, density 1."""
+"""Theory for the Lucy fluid: kinetic-theory (Enskog) predictions (m = k = 1, density 1),
+the kernel, and the hydrodynamic formulas of the theory notes (theory.md: heat capacities,
+diffusivities, the 2d long-time tail and its crossover scales)."""
 
 import numpy as np
 
@@ -23,3 +25,68 @@ def lucy_potential(r, h):
     """
     x = np.asarray(r, dtype=float) / h
     return np.where(x < 1.0, 5.0 / (np.pi * h * h) * (1.0 + 3.0 * x) * (1.0 - x) ** 3, 0.0)
+
+
+# ---------------------------------------------------------------- hydrodynamics (theory.md)
+# Units: m = k_B = 1 unless given; n number density (particles per area), c_p and c_v per
+# particle (units of k_B), kappa in k_B / time (2d: energy / (time temperature)), eta in
+# mass / time, diffusivities in area / time, times in time units, lengths in length units.
+# The functions take numbers or numpy arrays and return the same.
+
+def mean_field_dP_dn(n, T):
+    """(dP/dn)_T = T + n (pressure / density) of P = n T + n^2 / 2, the pressure of uncorrelated
+    pairs of a kernel of unit integral (k_B = 1)."""
+    return np.asarray(T, dtype=float) + np.asarray(n, dtype=float)
+
+
+def heat_capacity_at_constant_pressure(c_v, T, n, dP_dT, dP_dn):
+    """c_p = c_v + T (dP/dT)_n^2 / (n^2 (dP/dn)_T), per particle (units of k_B).
+
+    dP_dT: (dP/dT)_n (pressure / temperature); dP_dn: (dP/dn)_T (pressure / density).
+    """
+    return (np.asarray(c_v, dtype=float)
+            + np.asarray(T, dtype=float) * np.asarray(dP_dT, dtype=float) ** 2
+            / (np.asarray(n, dtype=float) ** 2 * np.asarray(dP_dn, dtype=float)))
+
+
+def thermal_diffusivity(kappa, n, c_p):
+    """D_T = kappa / (n c_p) (area / time), c_p per particle in units of k_B."""
+    return np.asarray(kappa, dtype=float) / (np.asarray(n, dtype=float)
+                                             * np.asarray(c_p, dtype=float))
+
+
+def kinematic_viscosity(eta, n, m=1.0):
+    """nu = eta / (m n) (area / time)."""
+    return np.asarray(eta, dtype=float) / (m * np.asarray(n, dtype=float))
+
+
+def tail_amplitude(T, c_p, D_T, nu, m=1.0, k_B=1.0):
+    """A of the 2d heat-current tail <J_x(0) J_x(t)> / (k_B T^2 V) -> A / t, per component:
+    A = k_B^2 T c_p / (8 pi m (D_T + nu)) (units of kappa: k_B / time; Ernst, Hauge and
+    van Leeuwen 1971).  c_p per particle in units of k_B."""
+    return (k_B * k_B * np.asarray(T, dtype=float) * np.asarray(c_p, dtype=float)
+            / (8.0 * np.pi * m * (np.asarray(D_T, dtype=float) + np.asarray(nu, dtype=float))))
+
+
+def periodic_box_log_coefficient(T, c_p, D_T, nu, m=1.0, k_B=1.0):
+    """A' = 2 A, the coefficient of ln L in kappa(L) = kappa_0 + A' ln L of a periodic L x L
+    box (the box cuts the tail A / t near t = L^2 / (D_T + nu)); units of kappa."""
+    return 2.0 * tail_amplitude(T, c_p, D_T, nu, m=m, k_B=k_B)
+
+
+def channel_crossover_time(W, diffusivity):
+    """t_x = W^2 / (4 pi^2 X) (time units): when the first transverse mode k_y = 2 pi / W of a
+    channel of width W has decayed; X the mode's diffusivity (nu, or D_T + nu)."""
+    return np.asarray(W, dtype=float) ** 2 / (4.0 * np.pi ** 2 * np.asarray(diffusivity,
+                                                                           dtype=float))
+
+
+def box_time(L, diffusivity):
+    """L^2 / X (time units): where a periodic box of side L cuts the tail, X = D_T + nu."""
+    return np.asarray(L, dtype=float) ** 2 / np.asarray(diffusivity, dtype=float)
+
+
+def transverse_wavenumber_times_path(W, mean_free_path):
+    """k_y l = 2 pi l / W of the first transverse mode of a channel of width W (dimensionless):
+    the mode is hydrodynamic only where it is << 1."""
+    return 2.0 * np.pi * np.asarray(mean_free_path, dtype=float) / np.asarray(W, dtype=float)

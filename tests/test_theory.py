@@ -1,0 +1,64 @@
+"""The hydrodynamic formulas of lucy_kappa.theory and stats.propagate against hand-computed
+values; no LAMMPS."""
+
+import numpy as np
+import pytest
+
+from lucy_kappa import stats, theory
+
+
+def test_c_p_of_the_ideal_gas_and_of_the_mean_field_fluid():
+    """2d ideal gas, P = n T: c_p = c_v + 1 = 2.  Mean field, P = n T + n^2 / 2 at n = 1,
+    T = 0.5: (dP/dT)_n = 1, (dP/dn)_T = 1.5, so c_p = 1 + 0.5 / 1.5 = 4/3."""
+    n, T = 0.8, 0.3
+    assert theory.heat_capacity_at_constant_pressure(1.0, T, n, n, T) == pytest.approx(2.0)
+    dP_dn = theory.mean_field_dP_dn(1.0, 0.5)
+    assert dP_dn == pytest.approx(1.5)
+    assert theory.heat_capacity_at_constant_pressure(1.0, 0.5, 1.0, 1.0, dP_dn) == \
+        pytest.approx(4.0 / 3.0)
+
+
+def test_mean_field_dP_dn_is_the_derivative_of_the_mean_field_pressure():
+    n, T, h = np.array([0.9, 1.0, 1.1]), 0.07, 1e-6
+    pressure = lambda n: n * T + n * n / 2.0  # noqa: E731
+    numeric = (pressure(n + h) - pressure(n - h)) / (2.0 * h)
+    assert theory.mean_field_dP_dn(n, T) == pytest.approx(numeric, rel=1e-8)
+
+
+def test_diffusivities():
+    assert theory.thermal_diffusivity(3.0, 0.5, 1.5) == pytest.approx(4.0)
+    assert theory.kinematic_viscosity(0.6, 1.0) == pytest.approx(0.6)
+    assert theory.kinematic_viscosity(1.2, 2.0, m=3.0) == pytest.approx(0.2)
+
+
+def test_tail_amplitude_and_the_box_coefficient():
+    """T = 0.5, c_p = 2, D_T = nu = 1: A = 0.5 * 2 / (8 pi * 2) = 1 / (16 pi), A' = 2 A;
+    k_B^2 / m scales A."""
+    assert theory.tail_amplitude(0.5, 2.0, 1.0, 1.0) == pytest.approx(1.0 / (16.0 * np.pi))
+    assert theory.periodic_box_log_coefficient(0.5, 2.0, 1.0, 1.0) == \
+        pytest.approx(1.0 / (8.0 * np.pi))
+    assert theory.tail_amplitude(0.5, 2.0, 1.0, 1.0, m=2.0, k_B=3.0) == \
+        pytest.approx(9.0 / (32.0 * np.pi))
+
+
+def test_crossover_scales():
+    """t_x = W^2 / (4 pi^2 X) is 1 for W = 2 pi, X = 1; L^2 / X of L = 144, X = 44; k_y l of
+    W = 9 and l = 2.403 is 1.68 (theory.md: about 1.7 at T = 0.07)."""
+    assert theory.channel_crossover_time(2.0 * np.pi, 1.0) == pytest.approx(1.0)
+    assert theory.channel_crossover_time(9.0, 0.5) == pytest.approx(81.0 / (2.0 * np.pi ** 2))
+    assert theory.box_time(144.0, 44.0) == pytest.approx(20736.0 / 44.0)
+    assert theory.transverse_wavenumber_times_path(9.0, 2.403) == pytest.approx(1.6776, abs=1e-4)
+
+
+def test_the_formulas_take_arrays():
+    T = np.array([0.07, 0.54])
+    A = theory.tail_amplitude(T, np.array([1.2, 1.4]), np.array([1.5, 31.0]),
+                              np.array([0.56, 13.0]))
+    assert A.shape == (2,)
+    assert A[1] == pytest.approx(0.54 * 1.4 / (8.0 * np.pi * 44.0))
+
+
+def test_propagate_a_product_and_an_input_without_error():
+    value, error = stats.propagate(lambda x, y, z: x * y + z, [2.0, 3.0, 1.0], [0.1, 0.2, 0.0])
+    assert value == pytest.approx(7.0)
+    assert error == pytest.approx(np.hypot(3.0 * 0.1, 2.0 * 0.2), rel=1e-6)
