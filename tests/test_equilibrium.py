@@ -77,3 +77,42 @@ def test_local_slope_error_grows_with_a_bad_fit():
     bad = equilibrium.local_slope(T, y, np.full(T.size, 1e-5), 0.07)
     assert bad.chi2 / bad.dof > 1
     assert bad.error == pytest.approx(good.error * 1e-5 * np.sqrt(bad.chi2 / bad.dof))
+
+
+def study_script(name, monkeypatch):
+    """studies/equilibrium/<name>.py as a module (report.py imports run.py beside it)."""
+    monkeypatch.syspath_prepend(str(REPO / "studies/equilibrium"))
+    from conftest import load_study_script
+    return load_study_script(f"studies/equilibrium/{name}.py")
+
+
+def test_density_1_keeps_the_run_folder_names_and_the_committed_runs_match(monkeypatch):
+    run = study_script("run", monkeypatch)
+    point = {"T": 0.07, "L": 24.0, "n": 1.0, "dt": 0.01, "run": 8000.0, "equil": 200.0,
+             "tdamp": 1.0, "seed": 2024.0}
+    assert run.folder_name(point) == "T0.07_L24"
+    assert run.folder_name(dict(point, n=0.95)) == "T0.07_L24_n0.95"
+    older = {key: value for key, value in point.items() if key != "n"}  # before the n column
+    runs = [{"n": 1.0, **older}]
+    assert run.committed_run(point, runs) is not None
+    assert run.committed_run(dict(point, n=1.05), runs) is None
+
+
+def test_c_p_of_the_mean_field_fluid(monkeypatch):
+    """Rows of the mean-field fluid, E/N = T + n/2 and P = n T + n^2/2: (dP/dn)_T = T + 1,
+    (dP/dT)_n = 1 and c_p = 1 + T / (T + 1) at n = 1."""
+    report = study_script("report", monkeypatch)
+
+    def point(T, n):
+        return {"T": T, "n": n, "energy": T + n / 2.0, "energy_err": 1e-4,
+                "pressure": n * T + n * n / 2.0, "pressure_err": 1e-4}
+    T0 = 0.49
+    rows = ([point(T, 1.0) for T in (0.3, 0.4, 0.54, 0.7, 1.0)]
+            + [point(T0, n) for n in (0.9, 0.95, 1.05, 1.1)])
+    c = report.constant_pressure(rows, T0)
+    assert c["dP_dn"]["value"] == pytest.approx(T0 + 1.0, rel=1e-9)
+    assert c["dP_dn"]["densities"] == (0.9, 0.95, 1.05, 1.1)
+    assert c["dP_dT"]["value"] == pytest.approx(1.0, rel=1e-9)
+    assert c["c_v"][0] == pytest.approx(1.0, rel=1e-9)
+    assert c["c_p"][0] == pytest.approx(1.0 + T0 / (T0 + 1.0), rel=1e-9)
+    assert 0.0 < c["c_p"][1] < 0.01

@@ -135,7 +135,9 @@ def local_slope(temperatures, values, errors, T0, npoints=5, degree=3):
     Nearness is measured in ln T, since scans are roughly geometric.  The default cubic
     through five points fits E(T) of studies/equilibrium within its errors; a quadratic there
     gives chi2 19 for 2 at T = 0.07, whose curvature bias (+0.005 in c_v) the Birge factor
-    sqrt(chi2 / dof) would only partly cover.  Returns a Slope.
+    sqrt(chi2 / dof) would only partly cover.  The scan variable may be another positive one
+    (studies/equilibrium fits P(n) at fixed T for (dP/dn)_T); the Slope's T0 and temperatures
+    are then that variable.  Returns a Slope.
     """
     t = np.asarray(temperatures, dtype=float)
     y = np.asarray(values, dtype=float)

@@ -4,11 +4,15 @@
 Usage, from the repository root, after studies/equilibrium/run.py:
     .venv/bin/python studies/equilibrium/report.py [--root runs/equilibrium]
 
-Writes results/equilibrium/points.csv (one row per temperature), results/equilibrium/
-equilibrium.json (those rows, c_v by both routes and the temperature derivatives of pressure
-and potential energy at the two state points of the paper, the mean-field values, the CPU time)
-and results/equilibrium/equilibrium.png.  Errors: one standard error (block averaging; the
-slopes from the fit's covariance).
+Writes results/equilibrium/points.csv (one row per point: temperature and density),
+results/equilibrium/equilibrium.json (those rows; c_v by both routes and the temperature
+derivatives of pressure and potential energy at the two state points of the paper, from the scan
+at density 1; (dP/dn)_T, (dP/dT)_n and c_p at CP_TEMPERATURES; the mean-field values; the CPU
+time) and results/equilibrium/equilibrium.png.  Errors: one standard error (block averaging; the
+slopes from the fit's covariance; c_p by first-order propagation, stats.propagate).
+
+The run folders are not committed: a point whose folder under --root is missing is taken from
+the committed results/equilibrium/equilibrium.json (its row and run record), as run.py skips it.
 """
 
 import argparse
@@ -20,45 +24,85 @@ from pathlib import Path
 
 import numpy as np
 
-from lucy_kappa import equilibrium
-from run import folder_name, read_points
+from lucy_kappa import equilibrium, stats, theory
+from run import RESULTS, committed_run, committed_runs, folder_name, read_points
 
 REPO = Path(__file__).resolve().parents[2]
 
 OUT = REPO / "results/equilibrium"
 STATE_POINTS = (0.07, 0.54)   # the paper's two mean temperatures
+CP_TEMPERATURES = (0.07, 0.49, 0.54)  # with density scans; 0.49: the hot strips' interior
+DENSITY_FIT_DEGREE = 2  # P(n) near n = 1: mean field n T + n^2 / 2 is a quadratic
 QUANTITIES = ("energy", "kinetic", "potential", "pressure", "pressure_kinetic",
               "pressure_virial", "cv_fluctuation", "cv_kinetic_fluctuation")
 
 
 def load(root):
-    """(EquilibriumPoint, point.json record) of every finished point of points.csv, by T.
+    """(row, run record) of every finished point of points.csv, in its order.
 
-    Points without point.json (not run yet) are named on stderr and left out.
+    A point with point.json under root is analysed there (row of its EquilibriumPoint); one
+    without is taken from the committed results when they hold its run, else named on stderr
+    and left out.
     """
+    runs = committed_runs()
+    committed_rows = json.loads(RESULTS.read_text())["points"] if RESULTS.exists() else []
     loaded = []
     for point in read_points():
         folder = Path(root) / folder_name(point)
-        if not (folder / "point.json").exists():
+        if (folder / "point.json").exists():
+            record = json.loads((folder / "point.json").read_text())
+            samples = equilibrium.read_samples(folder / "samples.dat")
+            point_row = row(equilibrium.analyse(samples, record["T"], record["n_atoms"],
+                                                record["area"]))
+            loaded.append((dict(point_row, n=record["n"]), record))  # n as points.csv has it
+            continue
+        record = committed_run(point, runs)
+        if record is None:
             print(f"WARNING: {folder} not finished, left out", file=sys.stderr)
             continue
-        record = json.loads((folder / "point.json").read_text())
-        samples = equilibrium.read_samples(folder / "samples.dat")
-        loaded.append((equilibrium.analyse(samples, record["T"], record["n_atoms"],
-                                           record["area"]), record))
+        loaded.append((committed_row(point, committed_rows), record))
     return loaded
 
 
-def slope(points, name, T0):
-    """equilibrium.local_slope of one quantity of the scan at T0."""
-    return equilibrium.local_slope([p.T for p in points],
-                                   [getattr(p, name).value for p in points],
-                                   [getattr(p, name).error for p in points], T0)
+def committed_row(point, rows):
+    """The row of the committed results at point's temperature, atoms and area.
+
+    Rows written before the density column existed get it from n_atoms / area.
+    """
+    n_atoms, area = int(point["L"]) ** 2, point["L"] ** 2 / point["n"]
+    for r in rows:
+        if np.isclose(r["T"], point["T"]) and r["n_atoms"] == n_atoms and np.isclose(r["area"],
+                                                                                    area):
+            return {"T": r["T"], "n": r["n_atoms"] / r["area"], **r}
+    raise SystemExit(f"{RESULTS}: a run of T = {point['T']:g}, n = {point['n']:g} but no row")
+
+
+def at_density(rows, n=1.0):
+    """The rows at density n (the temperature scan: n = 1)."""
+    return [r for r in rows if np.isclose(r["n"], n)]
+
+
+def slope(rows, name, T0):
+    """equilibrium.local_slope of one quantity of the temperature scan at density 1 at T0."""
+    scan = at_density(rows)
+    return equilibrium.local_slope([r["T"] for r in scan], [r[name] for r in scan],
+                                   [r[f"{name}_err"] for r in scan], T0)
+
+
+def density_slope(rows, T0):
+    """(dP/dn)_T at n = 1 and T0: a weighted polynomial fit through every point at T0."""
+    at_T = [r for r in rows if np.isclose(r["T"], T0)]
+    fit = equilibrium.local_slope([r["n"] for r in at_T], [r["pressure"] for r in at_T],
+                                  [r["pressure_err"] for r in at_T], 1.0, npoints=len(at_T),
+                                  degree=DENSITY_FIT_DEGREE)
+    return {"value": fit.value, "error": fit.error, "chi2": fit.chi2, "dof": fit.dof,
+            "densities": fit.temperatures, "degree": DENSITY_FIT_DEGREE}
 
 
 def row(point):
     """A flat CSV row of one EquilibriumPoint: value and error of each quantity."""
-    out = {"T": point.T, "n_atoms": point.n_atoms, "area": point.area, "samples": point.samples,
+    out = {"T": point.T, "n": point.n_atoms / point.area, "n_atoms": point.n_atoms,
+           "area": point.area, "samples": point.samples,
            "drift_sigma": round(point.drift_sigma, 3)}
     for name in QUANTITIES:
         out[name] = getattr(point, name).value
@@ -66,59 +110,94 @@ def row(point):
     return out
 
 
-def state_point(points, T0):
-    """c_v by both routes and the temperature derivatives at the scan point T0."""
-    point = next(p for p in points if np.isclose(p.T, T0))
-    volume_per_particle = point.area / point.n_atoms
-    pressure_slope = slope(points, "pressure", T0)
+def state_point(rows, T0):
+    """c_v by both routes and the temperature derivatives at the scan point T0 (density 1)."""
+    r = next(r for r in at_density(rows) if np.isclose(r["T"], T0))
+    volume_per_particle = r["area"] / r["n_atoms"]
+    pressure_slope = slope(rows, "pressure", T0)
     return {
         "T": T0,
-        "cv_fluctuation": [point.cv_fluctuation.value, point.cv_fluctuation.error],
-        "cv_kinetic_fluctuation": [point.cv_kinetic_fluctuation.value,
-                                   point.cv_kinetic_fluctuation.error],
-        "cv_slope": asdict(slope(points, "energy", T0)),
-        "potential_energy_slope": asdict(slope(points, "potential", T0)),
+        "cv_fluctuation": [r["cv_fluctuation"], r["cv_fluctuation_err"]],
+        "cv_kinetic_fluctuation": [r["cv_kinetic_fluctuation"], r["cv_kinetic_fluctuation_err"]],
+        "cv_slope": asdict(slope(rows, "energy", T0)),
+        "potential_energy_slope": asdict(slope(rows, "potential", T0)),
         "V_over_Nk_dP_dT": [volume_per_particle * pressure_slope.value,
                             volume_per_particle * pressure_slope.error],
-        "virial_pressure_slope": asdict(slope(points, "pressure_virial", T0)),
-        "potential_energy": [point.potential.value, point.potential.error],
-        "pressure": [point.pressure.value, point.pressure.error],
-        "pressure_virial": [point.pressure_virial.value, point.pressure_virial.error],
+        "virial_pressure_slope": asdict(slope(rows, "pressure_virial", T0)),
+        "potential_energy": [r["potential"], r["potential_err"]],
+        "pressure": [r["pressure"], r["pressure_err"]],
+        "pressure_virial": [r["pressure_virial"], r["pressure_virial_err"]],
         "mean_field_potential_energy": equilibrium.mean_field_potential_energy(
-            point.n_atoms, point.area),
+            r["n_atoms"], r["area"]),
         "mean_field_virial_pressure": equilibrium.mean_field_virial_pressure(
-            point.n_atoms, point.area),
+            r["n_atoms"], r["area"]),
     }
 
 
-def figure(points, path):
-    """U/N, the pressure and its parts, and c_v by both routes against T."""
+def constant_pressure(rows, T0):
+    """c_p = c_v + T (dP/dT)_n^2 / (n^2 (dP/dn)_T) at T0 and n = 1, with its inputs.
+
+    c_v is the slope route's (d<E/N>/dT), (dP/dT)_n the slope of the scan at n = 1, (dP/dn)_T
+    density_slope's; their errors are propagated as independent (c_v and (dP/dT)_n come from
+    the same runs, but the c_p - c_v term's share of the error is small).
+    """
+    c_v, dP_dT, dP_dn = slope(rows, "energy", T0), slope(rows, "pressure", T0), \
+        density_slope(rows, T0)
+    inputs = ([c_v.value, dP_dT.value, dP_dn["value"]], [c_v.error, dP_dT.error, dP_dn["error"]])
+    c_p = stats.propagate(lambda cv, dT, dn: theory.heat_capacity_at_constant_pressure(
+        cv, T0, 1.0, dT, dn), *inputs)
+    difference = stats.propagate(lambda cv, dT, dn: theory.heat_capacity_at_constant_pressure(
+        0.0, T0, 1.0, dT, dn), *inputs)
+    return {"T": T0, "n": 1.0, "dP_dn": dP_dn,
+            "mean_field_dP_dn": float(theory.mean_field_dP_dn(1.0, T0)),
+            "dP_dT": {"value": dP_dT.value, "error": dP_dT.error, "chi2": dP_dT.chi2,
+                      "dof": dP_dT.dof, "temperatures": dP_dT.temperatures},
+            "c_v": [c_v.value, c_v.error], "c_p_minus_c_v": list(difference), "c_p": list(c_p)}
+
+
+def figure(rows, cp, path):
+    """U/N, the pressure and its parts, and c_v by both routes against T at density 1; the
+    pressure against density at CP_TEMPERATURES beside the mean field n T + n^2 / 2."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    T = np.array([p.T for p in points])
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(6, 7), sharex=True)
+    scan = at_density(rows)
+    T = np.array([r["T"] for r in scan])
+    fig, (top, middle, bottom) = plt.subplots(3, 1, figsize=(6, 10))
     for name, label in (("potential", "U/N"), ("pressure", "P"),
                         ("pressure_kinetic", "P kinetic"), ("pressure_virial", "P virial")):
-        top.errorbar(T, [getattr(p, name).value for p in points],
-                     [getattr(p, name).error for p in points], marker="o", ms=3, label=label)
+        top.errorbar(T, [r[name] for r in scan], [r[f"{name}_err"] for r in scan], marker="o",
+                     ms=3, label=label)
     top.axhline(0.5, color="grey", lw=0.8, ls=":", label="mean field 1/2")
     top.set_ylabel("energy per particle, pressure")
     top.legend(fontsize=8)
-    bottom.errorbar(T, [p.cv_fluctuation.value for p in points],
-                    [p.cv_fluctuation.error for p in points], marker="o", ms=3,
+    middle.errorbar(T, [r["cv_fluctuation"] for r in scan],
+                    [r["cv_fluctuation_err"] for r in scan], marker="o", ms=3,
                     label="var(E) / (N T^2)")
-    slopes = [slope(points, "energy", t) for t in T]
-    bottom.errorbar(T * 1.02, [s.value for s in slopes], [s.error for s in slopes],
+    slopes = [slope(rows, "energy", t) for t in T]
+    middle.errorbar(T * 1.02, [s.value for s in slopes], [s.error for s in slopes],
                     marker="s", ms=3, label="d(E/N)/dT, local cubic fit")
-    bottom.axhline(1.0, color="grey", lw=0.8, ls=":", label="kinetic part k")
+    middle.axhline(1.0, color="grey", lw=0.8, ls=":", label="kinetic part k")
     for t in STATE_POINTS:
-        bottom.axvline(t, color="grey", lw=0.5)
-    bottom.set_xscale("log")
-    bottom.set_xlabel("T")
-    bottom.set_ylabel("c_v per particle (k)")
+        top.axvline(t, color="grey", lw=0.5)
+        middle.axvline(t, color="grey", lw=0.5)
+    for axis in (top, middle):
+        axis.set_xscale("log")
+        axis.set_xlabel("T (density 1)")
+    middle.set_ylabel("c_v per particle (k)")
+    middle.legend(fontsize=8)
+    for t, c in cp.items():
+        at_T = sorted((r for r in rows if np.isclose(r["T"], c["T"])), key=lambda r: r["n"])
+        n = np.array([r["n"] for r in at_T])
+        line = bottom.errorbar(n, [r["pressure"] for r in at_T], [r["pressure_err"] for r in at_T],
+                               marker="o", ms=3, ls="none",
+                               label=f"T = {t}: (dP/dn)_T = {c['dP_dn']['value']:.4f}, "
+                                     f"c_p = {c['c_p'][0]:.3f}")
+        bottom.plot(n, n * c["T"] + n * n / 2.0, color=line[0].get_color(), lw=0.8, ls=":")
+    bottom.set_xlabel("density n")
+    bottom.set_ylabel("P (dotted: mean field n T + n^2/2)")
     bottom.legend(fontsize=8)
-    fig.suptitle(f"Lucy fluid, density 1, h = 3, N = {points[0].n_atoms}, canonical (Langevin)")
+    fig.suptitle(f"Lucy fluid, h = 3, N = {scan[0]['n_atoms']}, canonical (Langevin)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -128,30 +207,39 @@ def main():
     parser.add_argument("--root", type=Path, default=REPO / "runs/equilibrium")
     args = parser.parse_args()
     loaded = load(args.root)
-    points = [p for p, _ in loaded]
+    rows = [r for r, _ in loaded]
+    scan = at_density(rows)
     OUT.mkdir(parents=True, exist_ok=True)
-    rows = [row(p) for p in points]
     with open(OUT / "points.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
+    cp = {f"{t:g}": constant_pressure(rows, t) for t in CP_TEMPERATURES}
     summary = {
-        "system": {"n_atoms": points[0].n_atoms, "area": points[0].area, "h": 3.0,
+        "system": {"n_atoms": scan[0]["n_atoms"], "area": scan[0]["area"], "h": 3.0,
                    "thermostat": "fix langevin + fix nve"},
-        "runs": [{key: record[key] for key in ("T", "L", "dt", "run", "equil", "tdamp", "seed",
-                                               "cpu_seconds")} for _, record in loaded],
+        "runs": [{key: record[key] for key in ("T", "L", "n", "dt", "run", "equil", "tdamp",
+                                               "seed", "cpu_seconds")}
+                 for _, record in loaded],
         "cpu_seconds": round(sum(record["cpu_seconds"] for _, record in loaded), 1),
-        "state_points": {f"{t:g}": state_point(points, t) for t in STATE_POINTS},
+        "state_points": {f"{t:g}": state_point(rows, t) for t in STATE_POINTS},
+        "constant_pressure": cp,
         "points": rows,
     }
     (OUT / "equilibrium.json").write_text(json.dumps(summary, indent=1) + "\n")
-    figure(points, OUT / "equilibrium.png")
+    figure(rows, cp, OUT / "equilibrium.png")
     for t, s in summary["state_points"].items():
         print(f"T = {t}: c_v fluctuation {s['cv_fluctuation'][0]:.3f} +/- "
               f"{s['cv_fluctuation'][1]:.3f}, slope {s['cv_slope']['value']:.3f} +/- "
               f"{s['cv_slope']['error']:.3f} (chi2 {s['cv_slope']['chi2']:.1f}/"
               f"{s['cv_slope']['dof']})")
-    print(f"{len(points)} points, {summary['cpu_seconds'] / 60:.1f} CPU minutes")
+    for t, c in cp.items():
+        d = c["dP_dn"]
+        print(f"T = {t}: (dP/dn)_T {d['value']:.4f} +/- {d['error']:.4f} (chi2 {d['chi2']:.1f}/"
+              f"{d['dof']}, mean field {c['mean_field_dP_dn']:.3f}), (dP/dT)_n "
+              f"{c['dP_dT']['value']:.4f} +/- {c['dP_dT']['error']:.4f}, c_p {c['c_p'][0]:.4f} "
+              f"+/- {c['c_p'][1]:.4f}")
+    print(f"{len(rows)} points, {summary['cpu_seconds'] / 60:.1f} CPU minutes")
 
 
 if __name__ == "__main__":

@@ -4,9 +4,12 @@
 Usage, from the repository root:
     .venv/bin/python studies/equilibrium/run.py [--root runs/equilibrium] [--plugin PATH]
 
-Each point runs ``nice -n 19 lmp -in inputs/equilibrium.in`` in ROOT/T<T>_L<L>/ and, when LAMMPS
+Each point runs ``nice -n NICE lmp -in inputs/equilibrium.in`` (NICE 19 unless --nice says
+otherwise) in ROOT/T<T>_L<L>/ (T<T>_L<L>_n<n>/ at a density n other than 1) and, when LAMMPS
 exits cleanly, writes point.json there (the point's parameters, atoms, area, CPU seconds).
-A folder that already has point.json is skipped, so an interrupted scan continues.
+A point is skipped when its folder already has point.json, so an interrupted scan continues,
+or when the committed results/equilibrium/equilibrium.json already holds its run (the scan's
+run folders are not committed: report.py takes those points from the committed results).
 """
 
 import argparse
@@ -19,6 +22,8 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 POINTS = Path(__file__).with_name("points.csv")
+RESULTS = REPO / "results/equilibrium/equilibrium.json"
+PARAMETERS = ("T", "L", "n", "dt", "run", "equil", "tdamp", "seed")  # the columns of points.csv
 
 
 def read_points(path=POINTS):
@@ -29,17 +34,37 @@ def read_points(path=POINTS):
 
 
 def folder_name(point):
-    """Run folder of one point, e.g. T0.07_L24."""
-    return f"T{point['T']:g}_L{int(point['L'])}"
+    """Run folder of one point, e.g. T0.07_L24 at density 1, T0.07_L24_n0.9 at another."""
+    density = "" if point["n"] == 1.0 else f"_n{point['n']:g}"
+    return f"T{point['T']:g}_L{int(point['L'])}{density}"
 
 
-def run_point(point, folder, plugin):
-    """Run one point in folder; write folder/point.json on success. Returns CPU seconds."""
+def committed_runs(path=RESULTS):
+    """The run records (point.json of each run) that the committed results were made from.
+
+    Results written before the density column existed have no "n": their runs are at n = 1.
+    """
+    if not path.exists():
+        return []
+    return [{"n": 1.0, **run} for run in json.loads(path.read_text())["runs"]]
+
+
+def committed_run(point, runs):
+    """The record in runs (committed_runs) of the same point, or None."""
+    return next((run for run in runs if all(run[key] == point[key] for key in PARAMETERS)), None)
+
+
+def run_point(point, folder, plugin, niceness):
+    """Run one point in folder at nice level niceness; write folder/point.json on success.
+
+    Returns CPU seconds.
+    """
     folder.mkdir(parents=True, exist_ok=True)
-    variables = {"T": f"{point['T']:g}", "L": int(point["L"]), "dt": point["dt"],
-                 "run": point["run"], "equil": point["equil"], "tdamp": point["tdamp"],
-                 "seed": int(point["seed"]), "out": folder, "plugin": plugin}
-    command = ["nice", "-n", "19", "lmp", "-in", str(REPO / "inputs/equilibrium.in"),
+    variables = {"T": f"{point['T']:g}", "L": int(point["L"]), "n": f"{point['n']:g}",
+                 "dt": point["dt"], "run": point["run"], "equil": point["equil"],
+                 "tdamp": point["tdamp"], "seed": int(point["seed"]), "out": folder,
+                 "plugin": plugin}
+    command = ["nice", "-n", str(niceness), "lmp", "-in", str(REPO / "inputs/equilibrium.in"),
                "-log", str(folder / "log.lammps"), "-screen", "none"]
     for name, value in variables.items():
         command += ["-var", name, str(value)]
@@ -48,7 +73,7 @@ def run_point(point, folder, plugin):
     subprocess.run(command, check=True, cwd=REPO)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    record = dict(point, n_atoms=int(point["L"]) ** 2, area=float(point["L"]) ** 2,
+    record = dict(point, n_atoms=int(point["L"]) ** 2, area=float(point["L"]) ** 2 / point["n"],
                   cpu_seconds=round(cpu, 1), wall_seconds=round(time.monotonic() - start, 1))
     (folder / "point.json").write_text(json.dumps(record, indent=1) + "\n")
     return cpu
@@ -58,13 +83,18 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--root", type=Path, default=REPO / "runs/equilibrium")
     parser.add_argument("--plugin", type=Path, default=REPO / "build/lucyplugin.lmp")
+    parser.add_argument("--nice", type=int, default=19, help="nice level of lmp (default 19)")
     args = parser.parse_args()
+    committed = committed_runs()
     for point in read_points():
         folder = args.root / folder_name(point)
         if (folder / "point.json").exists():
             print(f"{folder}: done, skipped", flush=True)
             continue
-        cpu = run_point(point, folder, args.plugin.resolve())
+        if committed_run(point, committed) is not None:
+            print(f"{folder}: in {RESULTS.relative_to(REPO)}, skipped", flush=True)
+            continue
+        cpu = run_point(point, folder, args.plugin.resolve(), args.nice)
         print(f"{folder}: {cpu:.0f} CPU seconds", flush=True)
 
 
