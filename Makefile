@@ -9,15 +9,17 @@
 #
 # The order is that of the data: transport reads Table I's kappa of the 4(36x18) strips
 # (results/table1/table1.csv); long_strips reads Table I and green_kubo's mean free path and
-# box-size values (results/green_kubo/green_kubo.json).  Both are campaigns of many core-hours
-# that continue across sessions from results/<study>/state/ (lucy_kappa.campaign);
+# box-size values (results/green_kubo/green_kubo.json); width reads the long strips' M = 9
+# values (results/long_strips/kappa_vs_N.csv); one_answer reads long_strips, width and
+# green_kubo.  The three campaigns (green_kubo's longest runs, long_strips, width) take many
+# core-hours and continue across sessions from results/<study>/state/ (lucy_kappa.campaign);
 # the performance benchmarks replicas.py and figure_of_merit.py read Table I's errors, and the
 # claims ledger reads every study's results, so it comes last.
 # A study's runs take from minutes (stability) to hours (table1, transport) of one core.
 
 PYTHON ?= .venv/bin/python
-STUDIES = equilibrium table1 transport green_kubo long_strips timestep error_vs_length \
-  performance stability
+STUDIES = equilibrium table1 transport green_kubo long_strips width one_answer timestep \
+  error_vs_length performance stability
 # old checkouts, plugin built, that the throughput benchmarks compare this one with
 # (docs/performance.md, section 5): e54dcec, and bea04d7 (the decks before pair lucy's own list)
 OLD ?= /tmp/old
@@ -45,10 +47,14 @@ green_kubo:
 	$(MAKE) report-green_kubo
 
 # runs (or resumes) every point, then saves each folder's continuation and the ledger
-long_strips:
-	$(PYTHON) studies/long_strips/campaign.py run --jobs 2
-	$(PYTHON) studies/long_strips/campaign.py save
-	$(MAKE) report-long_strips
+long_strips width:
+	$(PYTHON) studies/$@/campaign.py run --jobs 2
+	$(PYTHON) studies/$@/campaign.py save
+	$(MAKE) report-$@
+
+# the strips, boxes and theory side by side: reads the other studies' committed results
+one_answer:
+	$(MAKE) report-one_answer
 
 performance:
 	$(PYTHON) studies/performance/pair_kernel.py --repeat 5
@@ -80,8 +86,8 @@ reports: $(addprefix report-,$(STUDIES)) docs
 report-equilibrium:
 	$(if $(wildcard runs/equilibrium),$(PYTHON) studies/equilibrium/report.py)
 
-report-table1 report-transport report-green_kubo report-long_strips report-timestep \
-  report-error_vs_length:
+report-table1 report-transport report-green_kubo report-long_strips report-width \
+  report-one_answer report-timestep report-error_vs_length:
 	$(PYTHON) studies/$(@:report-%=%)/report.py $(call runs_of,$(@:report-%=%))
 
 report-performance:

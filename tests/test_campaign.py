@@ -89,10 +89,29 @@ def test_a_state_with_links_is_refused(tmp_path):
     assert not folder.exists()
 
 
-@pytest.mark.parametrize("study, kind", [("long_strips", "kappa"), ("green_kubo", "fluid")])
+@pytest.mark.parametrize("study, kind", [("long_strips", "kappa"), ("width", "kappa"),
+                                         ("green_kubo", "fluid")])
 def test_the_studies_campaigns_name_distinct_folders_in_their_runs(study, kind):
     campaign = load_study_script(f"studies/{study}/campaign.py").CAMPAIGN
     folders = [p.variables["out"] for p in campaign.points]
     assert campaign.kind == kind and len(set(folders)) == len(folders) > 0
     assert all(f.startswith(f"runs/{study}/") for f in folders)
     assert len({p.name for p in campaign.points}) == len(folders)
+
+
+def test_a_points_file_with_two_rows_of_one_point_is_refused(tmp_path):
+    from lucy_kappa.campaign import kappa_points
+    points = tmp_path / "points.csv"
+    points.write_text("# two rows of the same point\nT,N,M,thermostat,dt,run_length\n"
+                      "0.07,108,18,G,0.02,1000\n0.07,108,18,G,0.02,2000\n")
+    with pytest.raises(SystemExit, match="two rows of one name: T0.07_N108_M18"):
+        kappa_points(points, tmp_path / "runs", tmp_path)
+
+
+def test_a_merged_table_replaces_the_rows_of_its_folders_and_keeps_the_others(tmp_path):
+    from lucy_kappa.campaign import merge_table
+    table = tmp_path / "campaign.csv"
+    merge_table(table, [{"kappa": 1, "folder": "a"}, {"kappa": 2, "folder": "b"}],
+                ("kappa", "folder"))
+    rows = merge_table(table, [{"kappa": 3, "folder": "b"}], ("kappa", "folder"))
+    assert [(r["folder"], str(r["kappa"])) for r in rows] == [("a", "1"), ("b", "3")]

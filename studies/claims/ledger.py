@@ -39,6 +39,7 @@ TRANSPORT = "results/transport/transport.json"
 LENGTH_FITS = "results/long_strips/fits.json"
 GREEN_KUBO = "results/green_kubo/green_kubo.json"
 CALIBRATION = "results/error_vs_length/calibration_T0.07_G_N18_M18_run16000.json"
+ONE_ANSWER = "results/one_answer/one_answer.md"
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,7 @@ class Results:
     length_fit: dict        # {"0.07": ..., "0.54": ...}: results/long_strips/fits.json
     calibration: dict
     equilibrium: dict
+    one_answer: str         # results/one_answer/one_answer.md: every method side by side
 
 
 def load_results(repo=REPO):
@@ -65,6 +67,7 @@ def load_results(repo=REPO):
         length_fit=json.loads((Path(repo) / LENGTH_FITS).read_text()),
         calibration=json.loads((Path(repo) / CALIBRATION).read_text()),
         equilibrium=json.loads((results / "equilibrium/equilibrium.json").read_text()),
+        one_answer=(Path(repo) / ONE_ANSWER).read_text(),
     )
 
 
@@ -434,6 +437,10 @@ def render(r):
         "|---|---|---|---|---|---|---|---|---|",
     ]
     lines += [markdown_row(claim, i) for i, claim in enumerate(claims, 1)]
+    lines += ["", "## One answer per temperature", "",
+              f"Every method, geometry and size side by side, each with the state it was "
+              f"measured at (`{ONE_ANSWER}`, `studies/one_answer/report.py`):", "",
+              r.one_answer.rstrip("\n")]
     return "\n".join(lines) + "\n"
 
 

@@ -1,0 +1,194 @@
+#!/usr/bin/env python3
+"""One conductivity of the 2d Lucy fluid per temperature: every method, geometry and size side
+by side, each with the state it was measured at and the size law it follows.
+
+Usage, from the repository root (after the reports of long_strips, width, green_kubo and
+equilibrium):
+    .venv/bin/python studies/one_answer/report.py
+
+Reads only committed results: results/long_strips/{kappa_vs_N.csv, fits.json},
+results/width/width.json, results/green_kubo/{green_kubo.json, tail.json} and the Enskog
+formula of lucy_kappa.theory.  The strips' kappa belongs to their fitted interior's
+temperature, not to the reservoirs' mean T: the periodic fluid is set against them at that
+temperature, from the Green-Kubo power law kappa(T) of the box side where it was measured
+(green_kubo report), both as measured there and scaled to the boxes' size-independent value
+at T (the constant over L) by the same power law.  Writes results/one_answer/one_answer.{json,md}.
+"""
+
+import json
+import math
+from pathlib import Path
+
+from lucy_kappa import theory
+from lucy_kappa.campaign import read_rows
+
+REPO = Path(__file__).resolve().parents[2]
+OUT = REPO / "results" / "one_answer"
+LONG_STRIPS = REPO / "results" / "long_strips"
+WIDTH = REPO / "results" / "width" / "width.json"
+GREEN_KUBO = REPO / "results" / "green_kubo" / "green_kubo.json"
+TAIL = REPO / "results" / "green_kubo" / "tail.json"
+H = 3.0
+LONGEST = 2        # the strips quoted for a temperature: its longest LONGEST lengths of M = 9
+FORMS = {"inverse_N": "kappa_inf + b / N", "log_N": "a + c ln N",
+         "series": "1 / kappa = 1 / kappa_inf + r / N", "power_N": "a N^alpha"}
+
+
+def _pm(value, error, digits=3):
+    return f"{value:.{digits}g} +/- {error:.2g}"
+
+
+def longest_strips(T):
+    """The LONGEST longest 4(N x 9) strips at T (results/long_strips/kappa_vs_N.csv)."""
+    rows = [r for r in read_rows(LONG_STRIPS / "kappa_vs_N.csv")
+            if float(r["T"]) == T and int(r["M"]) == 9 and r["interior_T"]]
+    return sorted(rows, key=lambda r: int(r["N"]))[-LONGEST:]
+
+
+def strip_law(T):
+    """The size laws of the M = 9 strips at T that fit (p >= 0.05), best first."""
+    fits = json.loads((LONG_STRIPS / "fits.json").read_text())[f"{T:g}"]["fits"]
+    laws = [(name, f) for name, f in fits.items()
+            if name in FORMS and f["p_value"] is not None and f["p_value"] >= 0.05]
+    return sorted(laws, key=lambda item: -item[1]["p_value"])
+
+
+def law_text(name, fit):
+    parameter = {"inverse_N": "kappa_inf", "log_N": "c", "series": "kappa_inf",
+                 "power_N": "alpha"}[name]
+    if name == "series":
+        value, error = fit["kappa_infinite"], fit["kappa_infinite_err"]
+    elif name == "inverse_N":
+        value, error = fit["intercept"], fit["intercept_err"]
+    else:
+        value, error = fit["slope"], fit["slope_err"]
+    return (f"{FORMS[name]}: {parameter} = {_pm(value, error)} (chi2 {fit['chi2']:.1f} / "
+            f"{fit['dof']}, p = {fit['p_value']:.2g})")
+
+
+def fluid_at(T_interior, T, green_kubo):
+    """The periodic fluid's kappa at T_interior: (as measured in the box of the kappa(T) fit,
+    scaled to the boxes' constant over L at T), each (value, error, label); None without a
+    kappa(T) fit whose temperatures bracket T_interior."""
+    for L, fit in green_kubo.get("kappa_of_T", {}).items():
+        if min(fit["temperatures"]) <= T_interior <= max(fit["temperatures"]):
+            x = math.log(T_interior / fit["reference_T"])
+            cov = fit["covariance_ln_k0_alpha"]
+            box = fit["kappa_reference"] * math.exp(fit["alpha"] * x)
+            box_err = box * math.sqrt(cov[0][0] + 2 * x * cov[0][1] + x * x * cov[1][1])
+            constant = green_kubo["temperatures"][f"{T:g}"]["fits"]["kappa"]["constant"]
+            ratio = (T_interior / T) ** fit["alpha"]
+            scaled = constant["value"] * ratio
+            scaled_err = scaled * math.hypot(constant["error"] / constant["value"],
+                                             abs(math.log(T_interior / T)) * fit["alpha_err"])
+            return {"box": (box, box_err, f"L = {L}, kappa ~ T^{fit['alpha']:.2f}"),
+                    "size_independent": (scaled, scaled_err,
+                                         f"constant over L at T = {T:g}, x (T_int / T)^alpha")}
+    return None
+
+
+def temperature_rows(T, green_kubo, width, tail):
+    """The one-answer rows of temperature T: dicts of method, geometry, size, kappa, state,
+    law."""
+    entry = green_kubo["temperatures"][f"{T:g}"]
+    rows = []
+    strips = longest_strips(T)
+    laws = strip_law(T)
+    for index, strip in enumerate(strips):
+        rows.append({"method": "NEMD, Gaussian reservoirs", "geometry": f"4(N x 9) strip",
+                     "size": f"N = {strip['N']}", "kappa": float(strip["kappa"]),
+                     "kappa_err": float(strip["kappa_err"]),
+                     "state": f"interior T {float(strip['interior_T']):.3g} "
+                              f"({float(strip['interior_T_min']):.3g}-"
+                              f"{float(strip['interior_T_max']):.3g}), density 1.00",
+                     "law": ("; ".join(law_text(*law) for law in laws) or "none fits"
+                             if index == 0 else "as above")})
+    for key, fits in width.get("width_fits", {}).items():
+        if key.startswith(f"T{T:g}_") and fits["narrowest_minus_widest"]["M"][0] == 9:
+            d = fits["narrowest_minus_widest"]
+            rows.append({"method": "NEMD, Gaussian reservoirs", "geometry": "4(N x M) strips",
+                         "size": f"N = {key.split('_N')[1]}, M = {d['M'][0]}-{d['M'][1]}",
+                         "kappa": fits["constant"]["value"],
+                         "kappa_err": fits["constant"]["error"], "state": "as the strips",
+                         "law": f"M = {d['M'][0]} minus M = {d['M'][1]}: "
+                                f"{d['difference']:.3g} ({d['sigma']:.1f} sigma)"})
+    constant, log_L = entry["fits"]["kappa"]["constant"], entry["fits"]["kappa"].get("log_L")
+    sides = ", ".join(entry["kappa_by_L"])
+    rows.append({"method": "Green-Kubo (STACIE)", "geometry": "periodic L x L",
+                 "size": f"L = {sides}", "kappa": constant["value"],
+                 "kappa_err": constant["error"], "state": f"T = {T:g}, density 1",
+                 "law": (f"constant (chi2 {constant['chi2']:.1f} / {constant['dof']}, p = "
+                         f"{constant['p_value']:.2g})"
+                         + (f"; a + c ln L: c = {_pm(log_L['slope'], log_L['slope_err'])}"
+                            if log_L else ""))})
+    for channel in green_kubo.get("channels", []):
+        if channel["T"] == T and channel["finished"] != "no":
+            rows.append({"method": "Green-Kubo (STACIE)", "geometry": "periodic channel",
+                         "size": f"{channel['Lx']} x {channel['Ly']}",
+                         "kappa": channel["kappa_xx"], "kappa_err": channel["kappa_xx_err"],
+                         "state": f"T = {T:g}, density 1", "law": "kappa_xx, along it"})
+    interiors = sorted({round(float(s["interior_T"]), 3) for s in strips})
+    for T_interior in interiors:
+        fluid = fluid_at(T_interior, T, green_kubo)
+        for kind, (value, error, how) in (fluid or {}).items():
+            rows.append({"method": "Green-Kubo (STACIE)", "geometry": "periodic L x L",
+                         "size": how, "kappa": value, "kappa_err": error,
+                         "state": f"T = {T_interior:.3g} (the strips' interior), density 1",
+                         "law": "kappa(T) power law through the boxes' temperatures"})
+    for T_state in [T] + interiors:
+        rows.append({"method": "Enskog (kinetic theory)", "geometry": "bulk", "size": "",
+                     "kappa": theory.kappa_enskog(T_state, H), "kappa_err": None,
+                     "state": f"T = {T_state:.3g}", "law": ""})
+    prediction = tail.get("temperatures", {}).get(f"{T:g}", {}).get("A_prime") if tail else None
+    if prediction:
+        rows.append({"method": "mode coupling", "geometry": "periodic L x L",
+                     "size": "d kappa / d ln L", "kappa": prediction["value"],
+                     "kappa_err": prediction.get("error"), "state": f"T = {T:g}",
+                     "law": "A' = k^2 T c_p / (4 pi m (D_T + nu))"})
+    return rows
+
+
+def sentence(T, rows):
+    """The sentence a reader can quote for temperature T."""
+    strips = [r for r in rows if r["geometry"] == "4(N x 9) strip"]
+    boxes = next(r for r in rows if r["geometry"] == "periodic L x L" and r["size"].startswith("L = "))
+    at_interior = [r for r in rows if "interior" in r["state"] and r["method"].startswith("Green")
+                   and r["size"].startswith("constant")]
+    text = (f"At T = {T:g} (density 1, h = 3) the periodic 2d Lucy fluid conducts kappa = "
+            f"{_pm(boxes['kappa'], boxes['kappa_err'])} (Green-Kubo, {boxes['size']}, "
+            f"{boxes['law'].split(';')[0]}); the longest strips 4(N x 9) give "
+            + ", ".join(f"{_pm(r['kappa'], r['kappa_err'])} at {r['size']}" for r in strips)
+            + f", at an interior temperature of "
+            + ", ".join(r["state"].split(" (")[0].replace("interior T ", "") for r in strips))
+    if at_interior:
+        r = at_interior[0]
+        text += (f", where the fluid's kappa is {_pm(r['kappa'], r['kappa_err'])} "
+                 f"({r['state'].split(' (')[0]})")
+    return text + "."
+
+
+def main():
+    OUT.mkdir(parents=True, exist_ok=True)
+    green_kubo = json.loads(GREEN_KUBO.read_text())
+    width = json.loads(WIDTH.read_text()) if WIDTH.exists() else {}
+    tail = json.loads(TAIL.read_text()) if TAIL.exists() else {}
+    data = {}
+    lines = []
+    for T in (0.07, 0.54):
+        rows = temperature_rows(T, green_kubo, width, tail)
+        data[f"{T:g}"] = {"rows": rows, "sentence": sentence(T, rows)}
+        lines += [f"**T = {T:g}**", "",
+                  "| method | geometry | size | kappa | state | size law / note |",
+                  "|---|---|---|---|---|---|"]
+        lines += [f"| {r['method']} | {r['geometry']} | {r['size']} | "
+                  + (_pm(r["kappa"], r["kappa_err"]) if r["kappa_err"] is not None
+                     else f"{r['kappa']:.3g}")
+                  + f" | {r['state']} | {r['law']} |" for r in rows]
+        lines += ["", data[f"{T:g}"]["sentence"], ""]
+    (OUT / "one_answer.json").write_text(json.dumps(data, indent=1) + "\n")
+    (OUT / "one_answer.md").write_text("\n".join(lines))
+    print(f"wrote {OUT / 'one_answer.md'}")
+
+
+if __name__ == "__main__":
+    main()
