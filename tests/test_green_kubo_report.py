@@ -42,7 +42,7 @@ def test_kappa_of_T_is_a_power_law_with_its_error_at_any_interior_temperature(re
     # T follows from the covariance (smallest near the middle of the measured temperatures)
     rows = [dict(row(T, 24, 40.0 * (T / 0.54) ** 2), kappa_err=2.0 * (T / 0.54) ** 2)
             for T in (0.44, 0.49, 0.54, 0.59)]
-    fit = report.summary(rows)["kappa_of_T"]["24"]
+    fit = report.summary(rows)["kappa_of_T"]["T0.54_L24"]
     assert fit["alpha"] == pytest.approx(2.0) and fit["chi2"] == pytest.approx(0.0, abs=1e-9)
     value, error = report.kappa_at_temperature(fit, 0.48)
     assert value == pytest.approx(40.0 * (0.48 / 0.54) ** 2)

@@ -14,11 +14,11 @@ Pr = eta / kappa per box (errors combined as independent); the heat mean free pa
 tau sqrt(pi T / 2) (tau: the heat flux's integrated correlation time, kappa over its
 integrand at t = 0) of the largest box.  Square boxes only enter these; a box of other
 sides (Lx x Ly, a channel) is listed apart with kappa along x and across (kappa_xx, kappa_yy).
-kappa(T) near the hot strips' interior temperatures: at each box side measured at three or
-more temperatures in TEMPERATURE_WINDOW, a power law kappa = kappa(T_0) (T / T_0)^alpha fitted
-by weighted least squares in ln kappa and ln T (T_0 = 0.54), with its covariance, so that the
-fluid's kappa at any interior temperature of that window comes with an error
-(kappa_at_temperature).  Writes results/green_kubo/{runs.csv, green_kubo.json,
+kappa(T) near the strips' interior temperatures: at each box side measured at three or
+more temperatures in one of TEMPERATURE_WINDOWS, a power law kappa = kappa(T_0) (T / T_0)^alpha
+fitted by weighted least squares in ln kappa and ln T (T_0: the window's mean temperature of
+the strips), with its covariance, so that the fluid's kappa at any interior temperature of
+that window comes with an error (kappa_at_temperature).  Writes results/green_kubo/{runs.csv, green_kubo.json,
 green_kubo.md, green_kubo.png}.
 """
 
@@ -45,8 +45,9 @@ COLUMNS = ("T", "L", "Lx", "Ly", "production_time", "T_mean", "eta", "eta_err", 
            "eta_plateau_rule", "eta_plateau_rule_err", "kappa_plateau_rule",
            "kappa_plateau_rule_err", "stacie_version", "wall_seconds", "core_seconds", "finished",
            "warnings", "folder")
-TEMPERATURE_WINDOW = (0.4, 0.65)  # the temperatures of the power law kappa(T)
-REFERENCE_T = 0.54                # its T_0
+# the temperatures of the power laws kappa(T) around the strips' mean temperatures T_0:
+# T_0 -> (lowest, highest)
+TEMPERATURE_WINDOWS = {0.07: (0.06, 0.08), 0.54: (0.4, 0.65)}
 
 
 def run_row(result, folder, finished):
@@ -115,7 +116,7 @@ def is_square(row):
     return row.get("Lx") in ("", None) or row["Lx"] == row["Ly"]
 
 
-def power_law_in_T(rows, reference=REFERENCE_T):
+def power_law_in_T(rows, reference):
     """kappa = k0 (T / reference)^alpha through rows (one box side) by weighted least
     squares in ln kappa: k0, alpha, their covariance in (ln k0, alpha), chi2, dof."""
     T = np.array([row["T"] for row in rows])
@@ -137,15 +138,17 @@ def kappa_at_temperature(fit, T):
     return value, value * float(math.sqrt(gradient @ cov @ gradient))
 
 
-def temperature_fits(rows, window=TEMPERATURE_WINDOW):
-    """{L: power_law_in_T} for every square box side with three or more finished
-    temperatures in window."""
+def temperature_fits(rows, windows=TEMPERATURE_WINDOWS):
+    """{"T<T_0>_L<L>": power_law_in_T} for every window and square box side with three or
+    more finished temperatures in the window."""
     fits = {}
-    for L in sorted({row["L"] for row in rows if is_square(row)}):
-        at_L = [row for row in rows if is_square(row) and row["L"] == L
-                and window[0] <= row["T"] <= window[1] and row.get("finished") != "no"]
-        if len(at_L) >= 3:
-            fits[str(int(L))] = power_law_in_T(sorted(at_L, key=lambda row: row["T"]))
+    for reference, (lowest, highest) in windows.items():
+        for L in sorted({row["L"] for row in rows if is_square(row)}):
+            at_L = [row for row in rows if is_square(row) and row["L"] == L
+                    and lowest <= row["T"] <= highest and row.get("finished") != "no"]
+            if len(at_L) >= 3:
+                fits[f"T{reference:g}_L{int(L)}"] = power_law_in_T(
+                    sorted(at_L, key=lambda row: row["T"]), reference)
     return fits
 
 
@@ -261,14 +264,15 @@ def write_markdown(rows, data, path):
                   f"{_pm(c['kappa_xx'], c['kappa_xx_err'])} | "
                   f"{_pm(c['kappa_yy'], c['kappa_yy_err'])} | {_pm(c['eta'], c['eta_err'])} |"
                   for c in data["channels"]]
-    for L, fit in data["kappa_of_T"].items():
+    for key, fit in data["kappa_of_T"].items():
+        L = key.split("_L")[1]
+        interiors = [fit["reference_T"] * f for f in (0.88, 0.9, 0.92, 1.04, 1.06)]
         lines += ["", f"kappa(T) at L = {L}, T = "
                   f"{', '.join(f'{t:g}' for t in fit['temperatures'])}: kappa = "
                   f"{fit['kappa_reference']:.4g} (T / {fit['reference_T']:g})^alpha, alpha = "
                   f"{_pm(fit['alpha'], fit['alpha_err'])} (chi2 {fit['chi2']:.1f} / "
                   f"{fit['dof']}); at T = " + ", ".join(
-                      f"{t:g}: {_pm(*kappa_at_temperature(fit, t))}"
-                      for t in (0.47, 0.48, 0.49, 0.50))]
+                      f"{t:.3g}: {_pm(*kappa_at_temperature(fit, t))}" for t in interiors)]
     lines += ["", "Heat mean free path tau sqrt(pi T / 2): " + "; ".join(
         f"T = {T}: {e['heat_mean_free_path']:.3g} (tau = {e['heat_flux_correlation_time']:.3g}, "
         f"L = {e['mean_free_path_from_L']})" if e["heat_mean_free_path"] is not None
@@ -285,10 +289,11 @@ def figure(rows, data, path):
                     if len(entry["kappa_by_L"]) >= 3]
     fig, axes = plt.subplots(2, len(temperatures) + 1, figsize=(5 * len(temperatures) + 5, 6),
                              squeeze=False)
-    for column, (L, fit) in enumerate(data["kappa_of_T"].items()):
+    for column, (key, fit) in enumerate(data["kappa_of_T"].items()):
+        L = key.split("_L")[1]
         at_L = [row for row in rows if is_square(row) and f"{row['L']:g}" == L
                 and float(row["T"]) in fit["temperatures"]]
-        ax = axes[0, -1]
+        ax = axes[0 if fit["reference_T"] > 0.1 else 1, -1]
         ax.errorbar([row["T"] for row in at_L], [row["kappa"] for row in at_L],
                     yerr=[row["kappa_err"] for row in at_L], fmt="o", capsize=3,
                     color=f"C{column}", label=f"L = {L}")
@@ -298,7 +303,6 @@ def figure(rows, data, path):
         ax.set_xlabel("T")
         ax.set_ylabel("kappa (Green-Kubo)")
         ax.legend(fontsize=7)
-    axes[1, -1].axis("off")
     for column, T in enumerate(temperatures):
         at_T = [row for row in rows if f"{row['T']:g}" == T and is_square(row)]
         L = np.array([row["L"] for row in at_T])

@@ -70,7 +70,8 @@ def fluid_at(T_interior, T, green_kubo):
     """The periodic fluid's kappa at T_interior: (as measured in the box of the kappa(T) fit,
     scaled to the boxes' constant over L at T), each (value, error, label); None without a
     kappa(T) fit whose temperatures bracket T_interior."""
-    for L, fit in green_kubo.get("kappa_of_T", {}).items():
+    for key, fit in green_kubo.get("kappa_of_T", {}).items():
+        L = key.split("_L")[1]
         if min(fit["temperatures"]) <= T_interior <= max(fit["temperatures"]):
             x = math.log(T_interior / fit["reference_T"])
             cov = fit["covariance_ln_k0_alpha"]
