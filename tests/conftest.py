@@ -8,10 +8,12 @@ Run with Debian's interpreter (it carries python3-lammps and numpy):
 Tests that run LAMMPS (in-process, lmp or mpirun) are marked slow; synthetic
 data for the others comes from synthetic.py.
 
-The plugin must be built; if build/lucyplugin.so (or the include file
-build/lucyplugin.lmp) is missing, the session builds it with CMake and stops
-with a clear message if that fails.  Tests are never skipped for a missing
-build.
+The unit layer needs no LAMMPS, no compiler and no build (nothing here imports
+lammps at module level).  The tests that run LAMMPS (marked slow) use the
+fixture `plugin`: the first of them brings build/lucyplugin.so and the include
+file build/lucyplugin.lmp up to date with CMake (building them if missing) and
+the session stops with a clear message if that fails.  Tests are never skipped
+for a missing build.
 
 Debian's LAMMPS is built without C++ exceptions: an ERROR inside an
 in-process ``lammps`` instance terminates the whole Python process.  Every
@@ -22,18 +24,23 @@ rerun with ``-v`` (the last test named is the culprit) and LUCY_TEST_SCREEN=1,
 which keeps the in-process LAMMPS screen output (and so its ERROR line).
 
 The tests marked ``styles`` test the plugin's styles alone (no deck, no embedded Python)
-and run on any LAMMPS.  With LUCY_LAMMPS=current they run on the current LAMMPS of
-CURRENT_VENV instead of Debian's, in-process through that LAMMPS's own Python module and in
-subprocesses through its lmp and MPICH's mpirun, with the plugin built for it
-(tested_lammps.py):
+and run on any LAMMPS, and so do the deck tests marked ``launcher`` (decks run through
+``lucy-kappa run``, which does the decks' Python side itself on a LAMMPS without PYTHON).
+With LUCY_LAMMPS=current, or run by the interpreter of a virtual environment holding PyPI's
+LAMMPS (README, "With pip only"), they run on that current LAMMPS instead of Debian's,
+in-process through its own Python module and in subprocesses through its lmp and MPICH's
+mpirun, with the plugin built for it (tested_lammps.py); the other tests that run LAMMPS
+need Debian's (its PYTHON package runs the decks' Python inside lmp) and skip, saying so:
 
     LUCY_LAMMPS=current /usr/bin/python3 -m pytest -q -m styles tests
+    .venv-lammps/bin/python -m pytest -q tests
 """
 
 import importlib.util
 import os
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -43,8 +50,17 @@ from tested_lammps import (BUILD_DIR, BUILD_OPTIONS, CURRENT_BUILD, CURRENT_VENV
 
 # the line every subprocess deck starts with to get pair lucy and fix reflect/internal
 INCLUDE_PLUGIN = f"include {PLUGIN_LMP}"
+# the command line lucy-kappa, run by the tests' Python: subprocess_env (runner.deck_environment)
+# puts this checkout's package first on PYTHONPATH
+CLI = [sys.executable, "-m", "lucy_kappa"]
 
-from lucy_kappa.runner import deck_environment as subprocess_env
+from lucy_kappa.runner import LMP_VARIABLE, deck_environment
+
+
+def subprocess_env():
+    """The environment of the tests' subprocesses: a deck's (runner.deck_environment), with
+    the tested LAMMPS as the one lucy-kappa runs."""
+    return dict(deck_environment(), **{LMP_VARIABLE: LMP})
 
 
 def _build_plugin(build_dir=BUILD_DIR, options=()):
@@ -63,8 +79,10 @@ def _build_plugin(build_dir=BUILD_DIR, options=()):
     return None
 
 
-def pytest_sessionstart(session):
-    # an existing build is brought up to date (a no-op when it is), a missing one is built
+@pytest.fixture(scope="session")
+def plugin():
+    """The plugin of the tested LAMMPS (PLUGIN_SO and PLUGIN_LMP), brought up to date (a
+    no-op when it is) or built; stops the session with the build's output if that fails."""
     error = _build_plugin(BUILD_DIR, BUILD_OPTIONS)
     if error is None and not (PLUGIN_SO.is_file() and PLUGIN_LMP.is_file()):
         error = f"the build did not produce {PLUGIN_SO} and {PLUGIN_LMP}"
@@ -75,6 +93,15 @@ def pytest_sessionstart(session):
             f"cmake --build {BUILD_DIR}'.\n" + error,
             returncode=1,
         )
+    return PLUGIN_SO
+
+
+@pytest.fixture(autouse=True)
+def _plugin_for_lammps_tests(request):
+    """Every test that runs LAMMPS (marked slow) gets the plugin fixture; the others do not
+    build anything."""
+    if request.node.get_closest_marker("slow") is not None:
+        request.getfixturevalue("plugin")
 
 
 @pytest.fixture(scope="session")
@@ -91,7 +118,7 @@ def current_lammps():
     lmp = CURRENT_VENV / "bin" / "lmp"
     if not lmp.is_file():
         pytest.skip(f"no current LAMMPS in {CURRENT_VENV} (pip install lammps==2025.7.22.4.0 "
-                    "mpich into it, README section 'On a current LAMMPS')")
+                    "mpich into it, README section 'With pip only')")
     error = _build_plugin(CURRENT_BUILD, ["-D", f"LAMMPS_ROOT={CURRENT_VENV}"])
     if error is not None:
         pytest.fail(f"the plugin does not build for {CURRENT_VENV}: {error}")
@@ -162,7 +189,7 @@ def run_lmp_fixture():
 
 
 def run_command(command, timeout=300):
-    """Run a command (lmp, mpirun, bin/lucy-kappa) from the repository root with the
+    """Run a command (lmp, mpirun, CLI) from the repository root with the
     launcher-free environment and no stdin; returns (returncode, stdout + stderr)."""
     proc = subprocess.run(command, cwd=REPO_ROOT, capture_output=True, text=True,
                           timeout=timeout, env=subprocess_env(), stdin=subprocess.DEVNULL)
@@ -217,13 +244,19 @@ def pytest_configure(config):
         "markers", "styles: tests of pair lucy and fix reflect/internal alone, for any LAMMPS; "
         "LUCY_LAMMPS=current runs them on the current LAMMPS"
     )
+    config.addinivalue_line(
+        "markers", "launcher: deck runs through lucy-kappa run, for any LAMMPS; on the current "
+        "LAMMPS they run with the style tests"
+    )
 
 
 def pytest_collection_modifyitems(config, items):
     if not ON_CURRENT:
         return
-    skip = pytest.mark.skip(reason="LUCY_LAMMPS=current runs the style tests only; the others "
-                            "run with Debian's LAMMPS (those of the current one among them)")
+    skip = pytest.mark.skip(reason=f"needs Debian's LAMMPS (its PYTHON package runs the decks' "
+                            f"Python inside lmp; README, Quick start): the tests run on the "
+                            f"current LAMMPS of {CURRENT_VENV}, which has no PYTHON")
     for item in items:
-        if item.get_closest_marker("styles") is None:
+        if item.get_closest_marker("slow") is not None and not (
+                item.get_closest_marker("styles") or item.get_closest_marker("launcher")):
             item.add_marker(skip)

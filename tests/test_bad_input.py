@@ -22,14 +22,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import LMP, PLUGIN_LMP, REPO_ROOT, error_lines, subprocess_env
+from conftest import CLI, LMP, PLUGIN_LMP, REPO_ROOT, error_lines, subprocess_env
 
 from lucy_kappa.params import KappaParams
 from lucy_kappa import cli, records
 from synthetic import write_ave_chunk, write_ave_time
 
 DECK = REPO_ROOT / "inputs" / "kappa.in"
-CLI = [str(REPO_ROOT / "bin" / "lucy-kappa")]
 SIGNALS = (128 + 6, 128 + 9, 128 + 11, 134, 137, 139)
 
 # ---------------------------------------------------------------------------

@@ -21,7 +21,7 @@ import re
 import subprocess
 
 import pytest
-from conftest import LMP, MPIRUN, REPO_ROOT, error_lines, run_command
+from conftest import CLI, LMP, MPIRUN, REPO_ROOT, error_lines, run_command
 
 from lucy_kappa import deck, runfolder, runner
 
@@ -101,25 +101,23 @@ def test_restart_with_records_cut_short_before_its_step_is_not_chosen(tmp_path):
     assert runfolder.find_restart(tmp_path) is None
 
 
-def test_checkpoint_names_the_first_failed_write(tmp_path, monkeypatch):
+def test_checkpoint_names_the_first_failed_write(tmp_path):
     """deck.failed_write on a segment that started at step 0: records due to the checkpoint's
     step, restart files written before it; the earliest failure is the one named."""
     meta = {"params": {}, "derived": {"blocksteps": 100}}
-    monkeypatch.setattr(deck, "_segment", dict(
-        folder=tmp_path, start=0, meta=meta,
-        scanned={kind: (0, 0) for kind in runfolder.RECORD_KINDS}))
+    segment = deck.Segment(folder=tmp_path, kind="kappa", rank=0, start=0, meta=meta)
     (tmp_path / "energy.0.dat").write_text(HEADER + rows(range(0, 501, 100)))
     marker = runfolder.RESTART_MAGIC
     (tmp_path / "restart.200").write_bytes(marker + b"\1" * 64 + marker)
-    assert deck.failed_write(500) is None
+    assert deck.failed_write(segment, 500) is None
     (tmp_path / "flux.0.dat").write_text(HEADER + rows([100, 200, 300]))
-    deck._segment["scanned"]["flux"] = (0, 0)
-    assert deck.failed_write(500) == (f"a write failed at step 400: {tmp_path}/flux.0.dat "
-                                      "holds records up to step 300 of 500")
+    segment.scanned["flux"] = (0, 0)
+    assert deck.failed_write(segment, 500) == (f"a write failed at step 400: {tmp_path}/flux.0.dat "
+                                               "holds records up to step 300 of 500")
     # a restart file whose last buffer was lost at fclose (write_restart checks ferror()
     # before fclose(), so LAMMPS does not see it): no end marker
     (tmp_path / "restart.300").write_bytes(marker + b"\1" * 64)
-    assert deck.failed_write(500).startswith(
+    assert deck.failed_write(segment, 500).startswith(
         f"a write failed at step 300: {tmp_path}/restart.300 is cut short (80 bytes")
 
 
@@ -215,7 +213,7 @@ def test_full_disk_stops_the_run_and_the_same_command_resumes_it(tmp_path, disk,
 def test_sweep_marks_the_points_of_a_full_disk_failed_and_goes_on(tmp_path, disk):
     points = tmp_path / "points.csv"
     points.write_text("N,M,thermostat,T,run_length\n6,6,G,0.07,300\n6,6,G,0.54,300\n")
-    command = [str(REPO_ROOT / "bin" / "lucy-kappa"), "sweep", str(points), "--root", str(disk),
+    command = [*CLI, "sweep", str(points), "--root", str(disk),
                "--table", str(tmp_path / "table.csv"), "--var", "equil=20",
                "--var", "restart_every=100", "--var", "dt=0.02"]
     resize(disk, 30)

@@ -8,7 +8,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import LMP, MPIRUN, REPO_ROOT, error_lines, run_command
+from conftest import CLI, LMP, MPIRUN, REPO_ROOT, error_lines, run_command
 
 from lucy_kappa import fluid, green_kubo, runner
 from lucy_kappa.fluid_params import FluidParams
@@ -270,7 +270,7 @@ def test_folder_of_the_other_deck_is_refused(tmp_path, equilibrium_run):
 
 @pytest.mark.slow
 def test_cli_analyses_a_fluid_folder_with_a_chosen_cut(equilibrium_run):
-    cli = [str(REPO_ROOT / "bin" / "lucy-kappa"), "analyse", str(equilibrium_run), "--no-write"]
+    cli = [*CLI, "analyse", str(equilibrium_run), "--no-write"]
     code, output = run_command(cli + ["--t-cut", "0.5"], timeout=60)
     assert code == 0, output
     assert "Green-Kubo: eta = " in output and "at t_cut 0.5)" in output
@@ -281,7 +281,7 @@ def test_cli_analyses_a_fluid_folder_with_a_chosen_cut(equilibrium_run):
 
 def test_damaged_fluid_meta_is_reported_not_a_traceback(tmp_path):
     (tmp_path / "meta.json").write_text(json.dumps({"deck": "fluid", "params": {"T": 0.07}}))
-    code, output = run_command([str(REPO_ROOT / "bin" / "lucy-kappa"), "analyse", str(tmp_path)],
+    code, output = run_command([*CLI, "analyse", str(tmp_path)],
                                timeout=60)
     assert code == 2, output
     assert f"{tmp_path}/meta.json: params lack L, h" in output and "Traceback" not in output

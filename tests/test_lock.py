@@ -12,6 +12,7 @@ import subprocess
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import pytest
 from conftest import LMP, REPO_ROOT, error_lines, run_command, subprocess_env
@@ -79,7 +80,8 @@ def test_the_snapshot_copies_the_decks_and_the_package_and_links_the_build(tmp_p
             (REPO_ROOT / "analysis" / "lucy_kappa" / "runfolder.py").read_text()
         assert not (package / "__pycache__").exists()
         # the copy finds the checkout, not the snapshot, as its repository
-        env = dict(runner.snapshot_environment(), PYTHONPATH=str(root / "analysis"))
+        env = runner.snapshot_environment(root)
+        assert env["PYTHONPATH"].split(os.pathsep)[0] == str(root / "analysis")
         code = "import lucy_kappa.plugin as p; print(p.__file__); print(p.REPO_ROOT)"
         found = subprocess.run([sys.executable, "-c", code], env=env, cwd=tmp_path,
                                capture_output=True, text=True, check=True).stdout.split()
@@ -87,10 +89,13 @@ def test_the_snapshot_copies_the_decks_and_the_package_and_links_the_build(tmp_p
     assert not root.exists()
 
 
-def test_the_environment_drops_launcher_variables_and_allows_root():
+def test_the_environment_drops_launcher_variables_and_allows_root(tmp_path):
     env = runner.deck_environment({"PATH": "/usr/bin", "OMPI_MCA_ess": "singleton",
-                                   "PMIX_RANK": "0", "OMP_NUM_THREADS": "2"})
-    assert env == {"PATH": "/usr/bin", "OMP_NUM_THREADS": "2", **runner.MPI_ENV}
+                                   "PMIX_RANK": "0", "OMP_NUM_THREADS": "2"},
+                                  package_root=tmp_path)
+    python = str(Path(sys.executable).parent)
+    assert env == {"PATH": os.pathsep.join(dict.fromkeys([python, "/usr/bin"])),
+                   "PYTHONPATH": str(tmp_path), "OMP_NUM_THREADS": "2", **runner.MPI_ENV}
 
 
 # ---- real runs
@@ -118,13 +123,14 @@ def test_a_folder_in_use_refuses_a_second_runner_and_a_plain_lmp(tmp_path):
     shutil.copytree(REPO_ROOT / "inputs", inputs)
     variables = dict(RUNNING, out=out)
     with ThreadPoolExecutor(max_workers=1) as pool:
-        first = pool.submit(runner.run_deck, variables, inputs=inputs, progress_every=600)
+        first = pool.submit(runner.run_deck, runner.Job(variables=variables), inputs=inputs,
+                            progress_every=600)
         wait_for_lock(out, lambda: not first.done())
         holder = (out / runfolder.LOCK).read_text().split()[1]
 
         with pytest.raises(runner.RunError, match=rf"ERROR: output folder {out} is in use by "
                                                   rf"pid {holder} on host"):
-            runner.run_deck(variables, progress_every=600)
+            runner.run_deck(runner.Job(variables=variables), progress_every=600)
         code, output = run_command([LMP, "-in", "inputs/kappa.in", "-log", "none",
                                     *sum((["-var", k, str(v)] for k, v in variables.items()), [])])
         assert code != 0

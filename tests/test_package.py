@@ -2,6 +2,7 @@
 no sys.path insertions in scripts, studies or tests; the studies need nothing outside the
 checkout; no LAMMPS."""
 
+import os
 import re
 import shutil
 import subprocess
@@ -13,22 +14,19 @@ from lucy_kappa.plugin import find_repo
 from lucy_kappa.runner import read_state_points
 
 
-def test_find_repo_prefers_the_environment_then_the_checkout_then_cwd(tmp_path):
+def test_find_repo_is_the_environment_else_the_checkout_the_package_lies_in(tmp_path):
     checkout = tmp_path / "checkout"
-    (checkout / "inputs").mkdir(parents=True)
-    (checkout / "inputs" / "deck_python.in").write_text("")
     package = checkout / "analysis" / "lucy_kappa"
-    installed = tmp_path / "venv" / "lib" / "site-packages" / "lucy_kappa"
     elsewhere = tmp_path / "elsewhere"
-    assert find_repo(package, {}, elsewhere) == checkout
-    assert find_repo(installed, {}, elsewhere) == elsewhere.resolve()
-    assert find_repo(package, {"LUCY_KAPPA_REPO": str(elsewhere)}, tmp_path) == elsewhere.resolve()
+    assert find_repo(package, {}) == checkout
+    assert find_repo(package, {"LUCY_KAPPA_REPO": str(elsewhere)}) == elsewhere.resolve()
 
 
 def test_pip_install_into_a_system_site_packages_venv(tmp_path):
     """A plain (not editable) install, offline and with --no-deps as the README's (which
-    installs STACIE beside it): Debian's setuptools builds it, Debian's numpy serves it; the
-    console script runs and the package finds the decks of the directory it runs from."""
+    installs STACIE beside it): Debian's setuptools builds it (in build-python/, not in
+    CMake's build/), Debian's numpy serves it; the console script runs, finds the decks in
+    $LUCY_KAPPA_REPO, and without it says, before anything runs, where it looked."""
     source = tmp_path / "source"
     source.mkdir()
     for name in ("pyproject.toml", "README.md", "LICENSE"):
@@ -40,14 +38,23 @@ def test_pip_install_into_a_system_site_packages_venv(tmp_path):
     install = subprocess.run([str(venv / "bin" / "pip"), "install", "-q", "--no-build-isolation",
                               "--no-index", "--no-deps", str(source)], capture_output=True, text=True)
     assert install.returncode == 0, install.stdout + install.stderr
+    assert (source / "build-python").is_dir() and not (source / "build").exists()
     shutil.rmtree(source)  # nothing may still come from the source tree
     assert "usage: lucy-kappa" in subprocess.run([str(venv / "bin" / "lucy-kappa"), "--help"],
                                                  capture_output=True, text=True).stdout
-    found = subprocess.run(
-        [str(venv / "bin" / "python"), "-c",
-         "import lucy_kappa.plugin as p, numpy; print(p.__file__); print(p.REPO_ROOT)"],
-        cwd=REPO_ROOT, capture_output=True, text=True, check=True).stdout.split()
+    code = "import lucy_kappa.plugin as p, numpy; print(p.__file__); print(p.REPO_ROOT)"
+    found = subprocess.run([str(venv / "bin" / "python"), "-c", code], cwd=tmp_path,
+                           env=dict(os.environ, LUCY_KAPPA_REPO=str(REPO_ROOT)),
+                           capture_output=True, text=True, check=True).stdout.split()
     assert found[0].startswith(str(venv)) and found[1] == str(REPO_ROOT)
+    env = {k: v for k, v in os.environ.items() if k != "LUCY_KAPPA_REPO"}
+    run = subprocess.run([str(venv / "bin" / "lucy-kappa"), "run", "T=0.07",
+                          f"out={tmp_path / 'run'}"], cwd=tmp_path, env=env,
+                         capture_output=True, text=True)
+    site = next(venv.glob("lib/python3*"))
+    assert run.returncode == 1 and run.stderr.startswith(
+        f"lucy-kappa: error: no deck {site}/inputs/kappa.in: ")
+    assert "set LUCY_KAPPA_REPO=<checkout>" in run.stderr and not (tmp_path / "run").exists()
 
 
 def test_no_sys_path_insertions():

@@ -1,17 +1,16 @@
-"""Sweeps and runs to a target error through the command line (bin/lucy-kappa)."""
+"""Sweeps and runs to a target error through the command line (lucy-kappa)."""
 
 import csv
 import json
 import re
 import subprocess
 
-from conftest import REPO_ROOT, subprocess_env
+from conftest import CLI, REPO_ROOT, subprocess_env
 import pytest
 
-# every test here runs LAMMPS (in-process or lmp subprocesses): the deck layer
-pytestmark = pytest.mark.slow
+# every test here runs LAMMPS through lucy-kappa (the launcher), on the tested LAMMPS
+pytestmark = [pytest.mark.slow, pytest.mark.launcher]
 
-CLI = [str(REPO_ROOT / "bin" / "lucy-kappa")]
 
 
 def cli(*args, timeout=600):

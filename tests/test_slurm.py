@@ -11,14 +11,13 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import REPO_ROOT, subprocess_env
+from conftest import CLI, REPO_ROOT, subprocess_env
 
 from lucy_kappa import runner
 from lucy_kappa.runfolder import find_restart, read_meta
 from lucy_kappa.slurm import job_array_script
 from slurm_cluster import one_node_cluster, why_not_here
 
-CLI = [str(REPO_ROOT / "bin" / "lucy-kappa")]
 TWO_POINTS = ("N,M,thermostat,T,run_length,kappa_enskog,kappa_paper\n"
               "6,6,G,0.07,100,0.23,\n"
               "6,6,N,0.54,100,23,1.0\n")
@@ -54,6 +53,8 @@ def test_submit_without_slurm_is_a_usage_error(tmp_path):
     assert not (tmp_path / "sweep").exists()
 
 
+@pytest.mark.slow  # asks the LAMMPS (lmp -h) whether it runs the deck command itself
+@pytest.mark.launcher
 def test_without_submit_the_array_is_written_and_submitting_needs_sbatch(tmp_path):
     points = tmp_path / "points.csv"
     points.write_text(TWO_POINTS)
@@ -66,10 +67,9 @@ def test_without_submit_the_array_is_written_and_submitting_needs_sbatch(tmp_pat
     assert "#SBATCH --array=1-2" in script and "#SBATCH --time=00:30:00" in script
     assert sum(line.startswith(("  1) exec mpirun -np 2", "  2) exec mpirun -np 2"))
                for line in script) == 2
-    tools = tmp_path / "bin"  # what bin/lucy-kappa needs, and no sbatch
+    tools = tmp_path / "bin"  # what lucy-kappa needs (the LAMMPS it asks), and no sbatch
     tools.mkdir()
-    for tool in ("dirname", "readlink"):
-        (tools / tool).symlink_to(shutil.which(tool))
+    (tools / "lmp").symlink_to(shutil.which("lmp"))
     code, output = lucy_kappa("sweep", points, "--root", root, "--slurm", "--submit",
                               env=dict(subprocess_env(), PATH=str(tools)))
     assert code == 1 and "--submit needs Slurm's sbatch, which is not on PATH" in output
@@ -125,8 +125,8 @@ def test_a_two_point_sweep_runs_as_a_job_array_and_is_gathered(slurm, tmp_path):
     assert code == 0, output
     assert "2 of 2 state points are not finished" in output
     script = (root / "sweep.slurm").read_text()
-    for _, _, variables in runner.sweep_points(points, root, extra={"equil": "20"}):
-        assert " ".join(runner.deck_command(variables)) in script
+    for _, _, point in runner.sweep_points(points, root, runner.Job(variables={"equil": "20"})):
+        assert " ".join(point.command()) in script
     states = wait_for(submitted_job(output), slurm)
     print("\n".join(states))
     assert len(states) == 2 and all(": COMPLETED exit 0:0" in state for state in states)
@@ -155,8 +155,8 @@ def test_a_task_stopped_midway_resumes_in_the_next_array(slurm, tmp_path):
     code, output = lucy_kappa(*sweep, env=slurm)
     assert code == 0, output
     job = submitted_job(output)
-    ((_, _, variables),) = runner.sweep_points(points, root)
-    folder = Path(variables["out"])
+    ((_, _, point),) = runner.sweep_points(points, root)
+    folder = point.folder
     deadline = time.monotonic() + 120
     while not (folder.is_dir() and (find_restart(folder) or (0,))[0] > 0):
         assert time.monotonic() < deadline, "no restart file after 120 s"

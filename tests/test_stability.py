@@ -19,7 +19,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import INCLUDE_PLUGIN, REPO_ROOT, error_lines, parse_thermo, run_lmp, subprocess_env
+from conftest import CLI, INCLUDE_PLUGIN, REPO_ROOT, error_lines, parse_thermo, run_lmp, subprocess_env
 from test_analysis import synthetic_run
 
 from lucy_kappa import records, runfolder, runner
@@ -190,7 +190,7 @@ POINTS = ("N,M,thermostat,T,run_length,kappa_enskog,kappa_paper\n"
 
 
 def _sweep(points, root, *extra):
-    return [str(REPO_ROOT / "bin" / "lucy-kappa"), "sweep", str(points), "--root", str(root),
+    return [*CLI, "sweep", str(points), "--root", str(root),
             "--var", "equil=20", "--var", "restart_every=50", *extra]
 
 

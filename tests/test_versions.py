@@ -3,11 +3,13 @@ both versions and the rebuild command; the plugin loads where it was built for (
 29 Sep 2021 through PYTHON, the current LAMMPS of CURRENT_VENV through `plugin load`)."""
 
 import json
+import subprocess
 
-import lammps
 import pytest
-from conftest import PLUGIN_LMP, PLUGIN_SO, REPO_ROOT, error_lines, run_command, run_lmp
+from conftest import (CLI, PLUGIN_LMP, PLUGIN_SO, REPO_ROOT, error_lines, run_command, run_lmp,
+                      subprocess_env)
 
+from lucy_kappa import runfolder
 from lucy_kappa.plugin import PluginVersionError, register
 
 pytestmark = pytest.mark.slow
@@ -55,6 +57,7 @@ def test_the_kappa_deck_stops_at_once_on_a_build_for_another_lammps(current_lamm
 
 
 def test_the_python_loader_refuses_a_build_for_another_lammps(current_lammps):
+    import lammps
     lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none"])
     try:
         with pytest.raises(PluginVersionError, match="built for LAMMPS 20250722 but this is "
@@ -71,7 +74,7 @@ TINY = ["N=6", "M=6", "equil=20", "run=100"]
 
 
 def lucy_kappa_run(*arguments):
-    code, output = run_command([str(REPO_ROOT / "bin" / "lucy-kappa"), "run", *arguments])
+    code, output = run_command([*CLI, "run", *arguments])
     assert code == 0, output
     return output
 
@@ -96,6 +99,7 @@ def test_kappa_through_lucy_kappa_run_on_the_current_lammps(current_lammps, tmp_
     assert meta["finished_step"] == 16000
 
 
+@pytest.mark.launcher
 def test_two_ranks_through_lucy_kappa_run_on_the_current_lammps(current_lammps, tmp_path):
     """--np 2 starts the MPICH mpirun beside PyPI's lmp, without Open MPI's --oversubscribe."""
     lucy_kappa_run("--np", "2", "--lmp", current_lammps["lmp"],
@@ -105,6 +109,32 @@ def test_two_ranks_through_lucy_kappa_run_on_the_current_lammps(current_lammps, 
     assert (tmp_path / "kappa.json").is_file()
 
 
+@pytest.mark.launcher
+def test_two_replicas_through_lucy_kappa_run_on_the_current_lammps(current_lammps, tmp_path):
+    """--replicas 2 on a LAMMPS without PYTHON, named by $LUCY_KAPPA_LMP: the two runs side
+    by side in one process, each with its own deck Segment, each folder finished with its own
+    seed and unlocked, and the two merged into <out>/kappa.json."""
+    env = dict(subprocess_env(), LUCY_KAPPA_LMP=current_lammps["lmp"])
+    proc = subprocess.run([*CLI, "run", "--replicas", "2", f"plugin={current_lammps['plugin']}",
+                           f"out={tmp_path}", *TINY], cwd=REPO_ROOT, env=env, text=True,
+                          capture_output=True, stdin=subprocess.DEVNULL, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    for k, seed in ((1, 2024), (2, 2034)):
+        folder = tmp_path / f"replica{k}"
+        meta = json.loads((folder / "meta.json").read_text())
+        assert meta["params"]["seed"] == seed and meta["params"]["out"] == str(folder)
+        assert meta["lammps_version"] == 20250722 and meta["finished_step"] == 12000
+        assert [s["kernel"] for s in meta["segments"]] != [None]
+        assert (folder / "kappa.json").is_file()
+        assert (folder / runfolder.LOCK).read_text() == ""  # released: nobody holds it
+        runfolder.acquire_lock(folder)
+        runfolder.release_lock(folder)
+    merged = json.loads((tmp_path / "kappa.json").read_text())
+    assert merged["replicas"]["seeds"] == [2024, 2034]
+    assert merged["replicas"]["folders"] == [str(tmp_path / "replica1"), str(tmp_path / "replica2")]
+
+
+@pytest.mark.launcher
 def test_fluid_through_lucy_kappa_run_on_the_current_lammps(current_lammps, tmp_path):
     output = lucy_kappa_run("--deck", "fluid", "--lmp", current_lammps["lmp"],
                             f"plugin={current_lammps['plugin']}", f"out={tmp_path}",
@@ -112,6 +142,7 @@ def test_fluid_through_lucy_kappa_run_on_the_current_lammps(current_lammps, tmp_
     assert (tmp_path / "transport.json").is_file(), output
 
 
+@pytest.mark.launcher
 @pytest.mark.parametrize("deck", ["inputs/kappa_T007.in", "inputs/fluid.in"])
 def test_a_plain_lmp_without_python_says_what_to_run(current_lammps, deck, tmp_path):
     code, output = run_command([current_lammps["lmp"], "-in", deck, "-log", "none",

@@ -23,7 +23,6 @@ import csv
 import datetime
 import lzma
 import shutil
-import subprocess
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -171,16 +170,24 @@ class Campaign:
                           core_hours / reached * needed if reached else None)
 
     def run_point(self, point, ranks=1):
-        """Restore, then run or resume one point to its run length with lucy-kappa run;
-        returns lucy-kappa's exit code."""
+        """Restore, then run or resume one point to its run length: its runner.Job of
+        `ranks` MPI ranks on the LAMMPS of $LUCY_KAPPA_LMP (else lmp), through the launcher
+        of lucy-kappa run (runner.run_deck; the folders are relative to the repository
+        root, where a campaign runs).  Returns 0, or 1 if the run failed (its error
+        printed)."""
+        from .runner import Job, RunError, check_job, run_deck
         folder = point.variables["out"]
         restored = self.restore(folder)
         origin = f", restored from {self.state_of(folder)}" if restored else ""
         print(f"{point.name}: running {folder}{origin}", flush=True)
-        command = [str(self.repo / "bin" / "lucy-kappa"), "run", "--deck", self.kind,
-                   "--np", str(ranks)]
-        command += [f"{key}={value}" for key, value in point.variables.items()]
-        return subprocess.run(command, cwd=self.repo).returncode
+        try:
+            result = run_deck(check_job(Job(kind=self.kind, variables=point.variables,
+                                            ranks=ranks), repo=self.repo), label=point.name)
+        except (RunError, ValueError, OSError) as error:
+            print(f"{point.name}: {error}", flush=True)
+            return 1
+        print(f"{point.name}: {analysis_of(self.kind).summary_line(result)}", flush=True)
+        return 0
 
     def ledger_row(self, point, date):
         """The ledger's row of a point that has a folder in runs/."""
@@ -312,7 +319,7 @@ def cmd_run(campaign, args):
     with ThreadPoolExecutor(args.jobs) as pool:
         codes = pool.map(lambda point: campaign.run_point(point, args.np), points)
         for point, code in zip(points, codes):
-            print(f"{point.name}: lucy-kappa run exited with {code}", flush=True)
+            print(f"{point.name}: {'finished' if code == 0 else 'failed'}", flush=True)
 
 
 def cmd_save(campaign, args):

@@ -1,8 +1,10 @@
 """Command line: python3 -m lucy_kappa {analyse,figure,run,sweep,sweep-fluid,audit} ...
 
 The console script lucy-kappa of `pip install .`, or bin/lucy-kappa in a checkout.
-User mistakes (missing folders, malformed files, bad values) end with a
-one-line 'lucy-kappa: error: ...' and exit status 2, not a traceback.
+User mistakes (missing folders, malformed files, bad values, a variable of the
+other deck, a missing checkout, plugin or LAMMPS) end with a one-line
+'lucy-kappa: error: ...' and exit status 2, not a traceback, before anything
+runs.  Options and NAME=VALUE deck variables go in any order.
 """
 
 import argparse
@@ -55,15 +57,37 @@ def _fraction(text):
 
 # deck variables that choose files, not physics: not part of a run's parameters
 FILE_VARIABLES = ("plugin",)
+# the variables of each deck (runner.Job.kind)
+DECK_VARIABLES = {"kappa": deck_params.KappaParams.names() + FILE_VARIABLES,
+                  "fluid": FluidParams.names() + FILE_VARIABLES}
 
 
 def _deck_variable(text):
     name, sep, value = text.partition("=")
-    names = tuple(dict.fromkeys((*deck_params.KappaParams.names(), *FluidParams.names()))) + FILE_VARIABLES
+    names = tuple(dict.fromkeys(DECK_VARIABLES["kappa"] + DECK_VARIABLES["fluid"]))
     if not sep or name not in names:
         raise argparse.ArgumentTypeError(
             f"expected NAME=VALUE with NAME one of {', '.join(names)}, got '{text}'")
     return name, value
+
+
+def _deck_of(variables, kind):
+    """variables (NAME, VALUE pairs) as a dict, refused if the deck of kind takes one not."""
+    for name, _ in variables:
+        if name not in DECK_VARIABLES[kind]:
+            other = next(deck for deck in DECK_VARIABLES if deck != kind)
+            raise ValueError(f"{name} is not a variable of inputs/{kind}.in but of "
+                             f"inputs/{other}.in" + (f" (give --deck {other})"
+                                                     if other == "fluid" else ""))
+    return dict(variables)
+
+
+def _job(args, kind, **more):
+    """The runner.Job of these command-line arguments (--lmp, --mpirun, --np, --var or
+    NAME=VALUE), checked before anything runs (runner.check_job)."""
+    from .runner import Job, check_job
+    return check_job(Job(kind=kind, variables=_deck_of(args.var, kind), lmp=args.lmp,
+                         mpirun=args.mpirun, ranks=args.np, **more))
 
 
 def _folder(text):
@@ -105,16 +129,17 @@ def cmd_figure(args):
 def cmd_run(args):
     import importlib
     from .runner import automatic_replicas, run_deck, run_point, run_to_target
-    variables = dict(args.var)
     if args.replicas == "auto":
         args.replicas = automatic_replicas(args.target, args.np) if args.deck == "kappa" else 1
     if args.np is None:
         args.np = 1
     if args.deck == "fluid" and args.target:
         raise ValueError("--target extends inputs/kappa.in runs, not inputs/fluid.in ones")
+    if args.deck == "fluid" and args.replicas > 1:
+        raise ValueError("--replicas runs inputs/kappa.in state points, not inputs/fluid.in")
+    job = _job(args, args.deck, replicas=args.replicas)
     if args.target:
-        result = run_to_target(variables, args.target, chunk=args.chunk,
-                               max_run=args.max_run, ranks=args.np, replicas=args.replicas)
+        result = run_to_target(job, args.target, chunk=args.chunk, max_run=args.max_run)
         cost = result.cost
         print(f"{'reached' if cost.reached else 'NOT reached'}: relative error "
               f"{cost.relative_error:.3f} (target {cost.target}) after run {cost.run:g}"
@@ -122,12 +147,7 @@ def cmd_run(args):
               f"{cost.particle_steps:.3g} particle-steps, "
               f"{cost.wall_seconds_total:.0f} s wall time in all")
     else:
-        if args.deck == "kappa":
-            result = run_point(variables, args.np, args.replicas, lmp=args.lmp)
-        elif args.replicas > 1:
-            raise ValueError("--replicas runs inputs/kappa.in state points, not inputs/fluid.in")
-        else:
-            result = run_deck(variables, args.np, kind=args.deck, lmp=args.lmp)
+        result = run_point(job) if args.deck == "kappa" else run_deck(job)
     print(importlib.import_module(f"{__package__}.{args.deck}").summary_line(result))
 
 
@@ -136,9 +156,9 @@ def cmd_sweep(args):
     from .runner import sweep, write_table
     if args.slurm and not slurm_job_array(args):
         return
-    rows, failures = sweep(args.points, args.root, ranks=args.np, jobs=args.jobs,
-                           run_scale=args.run_scale, extra=dict(args.var), target=args.target,
-                           max_run_scale=args.max_run_scale, replicas=args.replicas)
+    rows, failures = sweep(args.points, args.root, _job(args, "kappa", replicas=args.replicas),
+                           jobs=args.jobs, run_scale=args.run_scale, target=args.target,
+                           max_run_scale=args.max_run_scale)
     table = args.table or Path(args.root) / "table.csv"
     write_table(rows, table)
     print(f"wrote {table} ({len(rows)} state points)")
@@ -157,8 +177,8 @@ def slurm_job_array(args):
     if args.replicas > 1 or args.target or args.jobs > 1:
         raise ValueError("--slurm runs each state point as one array task of --np ranks: "
                          "--replicas, --target and --jobs do not apply")
-    script, unfinished, total = write_job_array(args.points, args.root, ranks=args.np,
-                                                run_scale=args.run_scale, extra=dict(args.var),
+    script, unfinished, total = write_job_array(args.points, args.root, _job(args, "kappa"),
+                                                run_scale=args.run_scale,
                                                 sbatch_options=args.sbatch)
     if script is None:
         print(f"all {total} state points are finished: gathering the table")
@@ -175,8 +195,8 @@ def slurm_job_array(args):
 
 def cmd_sweep_fluid(args):
     from .runner import sweep_fluid
-    results, failures = sweep_fluid(args.points, args.root, ranks=args.np, jobs=args.jobs,
-                                    extra=dict(args.var))
+    results, failures = sweep_fluid(args.points, args.root, _job(args, "fluid"),
+                                    jobs=args.jobs)
     print(f"{len(results)} inputs/fluid.in runs in {args.root}")
     if failures:
         raise SystemExit(1)
@@ -185,6 +205,16 @@ def cmd_sweep_fluid(args):
 def cmd_audit(args):
     from .audit import audit_folder
     print(json.dumps(audit_folder(args.folder), indent=1))
+
+
+def _lammps_options(parser):
+    """--lmp and --mpirun: the LAMMPS a command runs its decks on (runner.Job)."""
+    from .runner import LMP_VARIABLE, default_lmp
+    parser.add_argument("--lmp", default=default_lmp(),
+                        help=f"LAMMPS executable (default ${LMP_VARIABLE}, else lmp); one "
+                        "without PYTHON needs plugin=<its build>/lucyplugin.lmp")
+    parser.add_argument("--mpirun", help="mpirun of that LAMMPS's MPI, for --np > 1 "
+                        "(default: the one beside lmp, else PATH's)")
 
 
 def build_parser():
@@ -221,8 +251,7 @@ def build_parser():
                      "with --target and no --np one per core (at most 2), else 1")
     run.add_argument("--deck", choices=("kappa", "fluid"), default="kappa",
                      help="inputs/kappa.in (default) or inputs/fluid.in")
-    run.add_argument("--lmp", default="lmp", help="LAMMPS executable (default lmp); one without "
-                     "PYTHON needs plugin=<its build>/lucyplugin.lmp")
+    _lammps_options(run)
     run.add_argument("--target", type=_fraction, help="relative standard error to reach")
     run.add_argument("--chunk", type=_positive, default=1000.0,
                      help="smallest extension, time units (default 1000)")
@@ -247,6 +276,7 @@ def build_parser():
                        help="with --target: longest run as a multiple of run_length")
     sweep.add_argument("--var", action="append", default=[], type=_deck_variable,
                        metavar="NAME=VALUE", help="deck variable for every point (repeatable)")
+    _lammps_options(sweep)
     sweep.add_argument("--slurm", action="store_true",
                        help="write <root>/sweep.slurm, a Slurm job array of the unfinished "
                        "points, instead of running them; with every point finished, gather")
@@ -267,6 +297,7 @@ def build_parser():
     sweep_fluid.add_argument("--var", action="append", default=[], type=_deck_variable,
                              metavar="NAME=VALUE", help="deck variable for every point "
                              "(repeatable; e.g. plugin=PATH)")
+    _lammps_options(sweep_fluid)
     sweep_fluid.set_defaults(func=cmd_sweep_fluid)
 
     audit = sub.add_parser("audit", help="check a run's trajectory dump with MDAnalysis")
@@ -278,7 +309,16 @@ def build_parser():
 def main(argv=None):
     """Entry point; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, rest = parser.parse_known_args(argv)
+    # NAME=VALUE after an option: argparse takes run's deck variables as one run of words
+    if args.command == "run" and rest and all("=" in word and not word.startswith("-")
+                                              for word in rest):
+        try:
+            args.var += [_deck_variable(word) for word in rest]
+        except argparse.ArgumentTypeError as error:
+            parser.error(f"argument NAME=VALUE: {error}")
+    elif rest:
+        parser.error(f"unrecognized arguments: {' '.join(rest)}")
     if args.command == "run" and "out" not in dict(args.var):
         parser.error("run needs out=FOLDER among the deck variables")
     if args.command == "sweep" and (args.submit or args.sbatch) and not args.slurm:

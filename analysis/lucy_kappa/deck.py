@@ -20,9 +20,13 @@ A write that failed (full disk, quota, I/O error: LAMMPS itself goes on
 silently) stops the run at the next checkpoint, on every rank at the same
 step, with one ERROR line (_stop and inputs/deck_check.in).
 
+prepare() returns the Segment that the others take: the state of one run of
+the deck (inputs/deck_python.in keeps it between LAMMPS's python calls).
+
 prepare_outside() and finish_outside() do the same work for a LAMMPS without
-PYTHON, from the process that runs lmp (runner.run_deck): the deck then reads
-the lk_* variables from the file prepare_outside() returns (-var lk_setup).
+PYTHON, from the process that runs lmp (runner.run_deck, one Segment for each
+of the runs it starts side by side): the deck then reads the lk_* variables
+from the file prepare_outside() returns (-var lk_setup).
 
 Reading an output folder needs no LAMMPS: that is runfolder.py and records.py.
 
@@ -32,11 +36,14 @@ them); only rank 0 writes files.
 
 import importlib
 import os
+import re
 import subprocess
 import tempfile
 import time
+from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
+from typing import Optional
 
 from . import params as deck_params
 from .fluid_params import FluidParams
@@ -68,7 +75,37 @@ RESERVE_BYTES_PER_ATOM = 256  # a restart file of the decks' atom style holds ~1
 RESERVE_BYTES_MIN = 1 << 16
 # -var names the deck reads besides its parameters: files, not physics
 FILE_VARIABLES = ("repo", "plugin")
-_segment = {}  # state of the running segment: folder, start time, meta
+# the line pair lucy prints when a run starts, naming the force kernel it chose for the CPU
+# (or LUCY_SIMD): the kernels sum in different orders, so trajectories differ by it
+KERNEL_LINE = re.compile(r"^pair lucy: (.*\bkernel \S+)", re.M)
+
+
+@dataclass
+class Segment:
+    """The state of one run of a deck on its output folder, from prepare() to finish().
+
+    Not frozen: checkpoint() and finish() carry it on.  folder: the output folder; kind:
+    the deck's kind (KINDS); rank: this process's MPI rank (only rank 0 writes); start: the
+    step the run starts from; meta: meta.json as it is kept current; warnings: prepare()'s
+    warnings; t0, t0_cpu: wall and CPU clock at the start (time.time, time.process_time,
+    s); failed: the message of the first failed write, once found; scanned: record kind ->
+    (bytes of its file read so far, step up to which it is unbroken).
+    """
+
+    folder: Path
+    kind: str
+    rank: int
+    start: int
+    meta: dict
+    warnings: tuple = ()
+    t0: float = field(default_factory=time.time)
+    t0_cpu: float = field(default_factory=time.process_time)
+    failed: Optional[str] = None
+    scanned: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        for kind in RECORD_KINDS:
+            self.scanned.setdefault(kind, (0, self.start))
 
 
 def _lammps(lmp_capsule):
@@ -167,35 +204,38 @@ def prepare(lmp_capsule, params_text, kind="kappa"):
     lock.  Its verdict reaches every rank through lk_verdict: a file of LAMMPS
     commands setting lk_ok and lk_message that the deck includes, and include
     is read by rank 0 and broadcast, so all ranks stop or go on together.
+    Returns the Segment (None if the run is refused).
     """
     lmp = _lammps(lmp_capsule)
     rank = lmp.extract_setting("world_rank")
+    segment = None
     try:
         check_command_line(command_line_variables(), KINDS[kind][0].names())
-        refusal = _prepare(partial(_set, lmp), params_text, kind, rank, lmp.version(),
-                           lmp.extract_setting("world_size"))
+        segment, refusal = _prepare(partial(_set, lmp), params_text, kind, rank, lmp.version(),
+                                    lmp.extract_setting("world_size"))
     except deck_params.ParameterError as error:
         refusal = error
     message = _printable(refusal) if refusal else "none"
     _set(lmp, ok=int(refusal is None), message=message,
          verdict=_write_verdict(refusal is None, message) if rank == 0 else "rank0")
+    return segment
 
 
 def prepare_outside(params_text, kind, lammps_version, ranks):
     """prepare() for a LAMMPS without PYTHON, run before lmp by the process that starts it.
 
-    Takes the folder's lock for this process; returns the LAMMPS commands that
-    set the deck's lk_* variables and print the warnings of warn().  Raises
-    ParameterError with the reason a run is refused.
+    Takes the folder's lock for this process; returns (the Segment, the LAMMPS
+    commands that set the deck's lk_* variables and print the warnings of
+    warn()).  Raises ParameterError with the reason a run is refused.
     """
     values = {}
-    refusal = _prepare(values.update, params_text, kind, 0, lammps_version, ranks)
+    segment, refusal = _prepare(values.update, params_text, kind, 0, lammps_version, ranks)
     if refusal is not None:
         raise deck_params.ParameterError(str(refusal))
-    return "".join([f"variable lk_{name} string '{_printable(value)}'\n"
-                    for name, value in values.items()]
-                   + [f'print """WARNING: {_printable(message)}"""\n'
-                      for message in _segment["warnings"]])
+    return segment, "".join([f"variable lk_{name} string '{_printable(value)}'\n"
+                             for name, value in values.items()]
+                            + [f'print """WARNING: {_printable(message)}"""\n'
+                               for message in segment.warnings])
 
 
 def _write_verdict(ok, message):
@@ -208,7 +248,7 @@ def _write_verdict(ok, message):
 
 
 def _prepare(setter, params_text, kind, rank, lammps_version, ranks):
-    """The work of prepare(); returns why the run is refused, or None if it goes on.
+    """The work of prepare(); returns (the Segment, None), or (None, why the run is refused).
 
     setter(dict) sets the deck's lk_* variables (names without lk_).
     """
@@ -234,17 +274,18 @@ def _prepare(setter, params_text, kind, rank, lammps_version, ranks):
         if rank == 0:
             acquire_lock(folder)  # held until finish(), or until this process ends
     except (deck_params.ParameterError, FolderInUse, OSError, ValueError) as error:
-        return error
-    refusal = _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks)
+        return None, error
+    segment, refusal = _start_segment(setter, p, spec, kind, folder, rank, lammps_version,
+                                      ranks)
     if refusal is not None and rank == 0:
         release_lock(folder)
-    return refusal
+    return segment, refusal
 
 
 def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
     """Check the folder's earlier run, choose the restart, write meta.json (rank 0).
 
-    Returns why the run is refused, or None.
+    Returns (the Segment, None), or (None, why the run is refused).
     """
     try:
         old = read_meta(folder).get("params")
@@ -258,13 +299,13 @@ def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
                     "choose another -var out")
         restart = find_restart(folder)
     except (deck_params.ParameterError, OSError, ValueError) as error:
-        return error
+        return None, error
 
     d = p.derived
     start = restart[0] if restart else 0
     if restart and start > d.nsteps:
-        return (f"{folder} is already at step {start}, beyond the {d.nsteps} steps that "
-                "equil + run ask for")
+        return None, (f"{folder} is already at step {start}, beyond the {d.nsteps} steps "
+                      "that equil + run ask for")
     setter(dict(resume=int(bool(restart)), restart=str(restart[1]) if restart else "none",
                 start=start, **d.deck_variables()))
 
@@ -279,18 +320,17 @@ def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
         "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "wall_seconds": 0.0,
     })
-    _segment.update(folder=folder, t0=time.time(), t0_cpu=time.process_time(), meta=meta,
-                    kind=kind, rank=rank, start=start, warnings=p.warnings(), failed=None,
-                    scanned={kind: (0, start) for kind in RECORD_KINDS})
+    segment = Segment(folder=folder, kind=kind, rank=rank, start=start, meta=meta,
+                      warnings=tuple(p.warnings()))
     if rank == 0:
         try:
             write_meta(folder, meta)
             for name, failed in ((CONTINUE, 0), (STOP, 1)):
                 (folder / name).write_text(f"variable lk_failed string {failed}\n")
         except OSError as error:
-            return f"cannot write into {folder}: {os_error_text(error)}"
+            return None, f"cannot write into {folder}: {os_error_text(error)}"
         setter(dict(go_on=folder / CONTINUE, checked=folder / CONTINUE))
-    return None
+    return segment, None
 
 
 def _printable(text):
@@ -304,30 +344,30 @@ def _print_warnings(lmp, messages):
         lmp.command(f'print """WARNING: {_printable(message)}"""')
 
 
-def warn(lmp_capsule):
+def warn(lmp_capsule, segment):
     """Print the warnings of prepare()."""
-    _print_warnings(_lammps(lmp_capsule), _segment.get("warnings", []))
+    _print_warnings(_lammps(lmp_capsule), segment.warnings)
 
 
-def _record_times():
+def _record_times(segment):
     # LAMMPS runs in this process (the deck's python commands are embedded), so its CPU time
     # is the segment's; unlike wall time it leaves out time the run spent stopped (SIGSTOP)
-    meta = _segment["meta"]
-    meta["segments"][-1]["wall_seconds"] = round(time.time() - _segment["t0"], 3)
-    meta["segments"][-1]["cpu_seconds"] = round(time.process_time() - _segment["t0_cpu"], 3)
+    meta = segment.meta
+    meta["segments"][-1]["wall_seconds"] = round(time.time() - segment.t0, 3)
+    meta["segments"][-1]["cpu_seconds"] = round(time.process_time() - segment.t0_cpu, 3)
     meta["wall_seconds"] = round(sum(s["wall_seconds"] for s in meta["segments"]), 3)
 
 
-def _reach(kind, path, interval):
-    """Last step up to which this segment's <kind> file is unbroken (read on from the last call)."""
-    offset, reach = _segment["scanned"][kind]
+def _reach(segment, kind, path, interval):
+    """Last step up to which the segment's <kind> file is unbroken (read on from the last call)."""
+    offset, reach = segment.scanned[kind]
     steps, offset = record_steps(path, kind, offset)
     reach = contiguous_reach(steps, interval, reach)
-    _segment["scanned"][kind] = (offset, reach)
+    segment.scanned[kind] = (offset, reach)
     return reach
 
 
-def failed_write(step, final=False):
+def failed_write(segment, step, final=False):
     """The first write of this segment that is missing or cut short at step, as text, or None.
 
     Every checkpoint checks what was due since the last one, so a failed
@@ -336,7 +376,7 @@ def failed_write(step, final=False):
     in the deck), its dump frame and restart file not yet (LAMMPS's output
     follows); final: after the last write_restart, everything is due.
     """
-    folder, start, meta = _segment["folder"], _segment["start"], _segment["meta"]
+    folder, start, meta = segment.folder, segment.start, segment.meta
     found = []  # (step of the write, order of the writes within a step, what is wrong)
     for order, kind in enumerate(RECORD_KINDS):
         files = dict(segment_files(folder, kind))
@@ -345,7 +385,7 @@ def failed_write(step, final=False):
         interval = record_interval(meta, kind)
         due = step if final or kind != "traj" else step - 1
         due -= due % interval
-        reach = _reach(kind, files[start], interval)
+        reach = _reach(segment, kind, files[start], interval)
         if reach < due:
             found.append((reach - reach % interval + interval, order,
                           f"{files[start]} holds records up to step {reach} of {due}"))
@@ -360,22 +400,22 @@ def failed_write(step, final=False):
     return f"a write failed at step {at}: {what}"
 
 
-def _prune_and_record():
+def _prune_and_record(segment):
     """Remove all but the newest restart files, write meta.json; why that failed, or None."""
-    folder = _segment["folder"]
+    folder = segment.folder
     try:
         for _, path in segment_files(folder, "restart")[:-KEEP_RESTARTS]:
             path.unlink(missing_ok=True)
-        _record_times()
-        write_meta(folder, _segment["meta"])
+        _record_times(segment)
+        write_meta(folder, segment.meta)
     except OSError:
         return f"a write failed: {folder / META}"
     return None
 
 
-def _make_reserve(natoms):
+def _make_reserve(segment, natoms):
     """Write the reserve file (RESERVE_BYTES_PER_ATOM per atom); why that failed, or None."""
-    folder = _segment["folder"]
+    folder = segment.folder
     try:
         with open(folder / RESERVE, "wb") as handle:
             handle.write(b"\0" * max(RESERVE_BYTES_MIN, RESERVE_BYTES_PER_ATOM * natoms))
@@ -386,15 +426,15 @@ def _make_reserve(natoms):
     return None
 
 
-def room_for_restart(step):
+def room_for_restart(segment, step):
     """Why the restart file LAMMPS writes after this checkpoint would not fit, or None.
 
     It needs as many bytes as the newest restart file of the folder (the same
     atoms); the free space is what statvfs reports (a quota is not seen).
     """
-    folder = _segment["folder"]
+    folder = segment.folder
     restarts = segment_files(folder, "restart")
-    if step <= _segment["start"] or not restarts:
+    if step <= segment.start or not restarts:
         return None
     need = restarts[-1][1].stat().st_size
     disk = os.statvfs(folder)
@@ -405,12 +445,12 @@ def room_for_restart(step):
             f"bytes, {free} are free")
 
 
-def _explain(failure):
+def _explain(segment, failure):
     """The whole message of a failed write: its cause and the way on.
 
     The cause is asked of the file system before the reserve is given back.
     """
-    folder = _segment["folder"]
+    folder = segment.folder
     cause = write_error(folder) or "the file system accepts writes again"
     (folder / RESERVE).unlink(missing_ok=True)
     restart = find_restart(folder)
@@ -419,82 +459,93 @@ def _explain(failure):
             f"command and {resume}")
 
 
-def _stop(lmp, failure):
+def _stop(lmp, segment, failure):
     """Stop every rank: the deck's fix halt sees continue.in gone, deck_check.in prints failure.
 
     If continue.in cannot be removed, the OSError goes up to LAMMPS, which
     then stops all ranks through its "Python function evaluation failed".
     """
-    folder = _segment["folder"]
-    message = _explain(failure)
-    _segment["failed"] = message
+    folder = segment.folder
+    message = _explain(segment, failure)
+    segment.failed = message
     _set(lmp, failure=_printable(message), checked=folder / STOP)
     (folder / CONTINUE).unlink(missing_ok=True)
 
 
-def checkpoint(lmp_capsule):
+def checkpoint(lmp_capsule, segment):
     """Check the writes since the segment started, prune old restart files, update meta.json.
 
     Rank 0 only; a failed write stops the run (_stop) and leaves the restart
     files alone.
     """
-    if _segment.get("rank") != 0 or _segment["failed"]:
+    if segment.rank != 0 or segment.failed:
         return
     lmp = _lammps(lmp_capsule)
     step = int(lmp.get_thermo("step"))
-    reserve = None if (_segment["folder"] / RESERVE).is_file() else \
-        _make_reserve(lmp.get_natoms())
-    failure = reserve or failed_write(step) or room_for_restart(step) or _prune_and_record()
+    reserve = None if (segment.folder / RESERVE).is_file() else \
+        _make_reserve(segment, lmp.get_natoms())
+    failure = (reserve or failed_write(segment, step) or room_for_restart(segment, step)
+               or _prune_and_record(segment))
     if failure:
-        _stop(lmp, failure)
+        _stop(lmp, segment, failure)
 
 
-def finish(lmp_capsule):
+def finish(lmp_capsule, segment):
     """Close the segment, analyse the whole run, set lk_summary for the deck."""
     lmp = _lammps(lmp_capsule)
-    if _segment.get("rank") != 0:
+    if segment.rank != 0:
         _set(lmp, summary="")
         return
-    summary, warnings, failure = _finish(int(lmp.get_thermo("step")))
+    summary, warnings, failure = _finish(segment, int(lmp.get_thermo("step")))
     if failure:
-        _stop(lmp, failure)
+        _stop(lmp, segment, failure)
         return
     _print_warnings(lmp, warnings)
     _set(lmp, summary=_printable(summary))
 
 
-def finish_outside():
+def finish_outside(segment):
     """finish() for a LAMMPS without PYTHON, after lmp has ended.
 
     Returns (summary, warnings, failure) as _finish, failure with its cause
     and the way on; the deck's final restart file, written after its last
     step, marks that step.
     """
-    restarts = segment_files(_segment["folder"], "restart")
-    summary, warnings, failure = _finish(restarts[-1][0] if restarts else 0)
-    return summary, warnings, _explain(failure) if failure else None
+    restarts = segment_files(segment.folder, "restart")
+    summary, warnings, failure = _finish(segment, restarts[-1][0] if restarts else 0)
+    return summary, warnings, _explain(segment, failure) if failure else None
 
 
-def abandon_outside():
+def abandon_outside(segment):
     """Unlock the folder of a segment whose lmp stopped with an error (lucy-kappa run)."""
-    if _segment.get("folder") is not None:
-        release_lock(_segment["folder"])
+    release_lock(segment.folder)
 
 
-def _finish(step):
+def kernel_of(log):
+    """The kernel of pair lucy that the last run in the LAMMPS log file log named (e.g.
+    '2d one-type kernel avx2'), or None if the log names none."""
+    try:
+        found = KERNEL_LINE.findall(Path(log).read_text(errors="replace"))
+    except OSError:
+        return None
+    return found[-1] if found else None
+
+
+def _finish(segment, step):
     """Check the segment's writes, record its end at step, analyse the run, unlock the folder.
 
     Returns (summary line, warnings, failure): failure names a write that
     failed (there is no result then), else it is None; the summary is a
     WARNING line if the records give no result.
     """
-    folder = _segment["folder"]
-    result_file = RESULT_FILES[_segment["kind"]]
-    analysis = analysis_of(_segment["kind"])
+    folder = segment.folder
+    result_file = RESULT_FILES[segment.kind]
+    analysis = analysis_of(segment.kind)
     try:
-        failure = failed_write(step, final=True)
-        _segment["meta"]["finished_step"] = step
-        failure = failure or _prune_and_record()
+        failure = failed_write(segment, step, final=True)
+        segment.meta["finished_step"] = step
+        segment.meta["segments"][-1]["kernel"] = kernel_of(folder / "log.lammps")
+        failure = failure or _prune_and_record(segment)
         if failure:
             return None, [], failure
         (folder / RESERVE).unlink(missing_ok=True)

@@ -13,24 +13,24 @@ import ctypes
 import os
 from pathlib import Path
 
+# the environment variable naming the checkout, for a package installed from elsewhere
+REPO_VARIABLE = "LUCY_KAPPA_REPO"
 
 
-def find_repo(package_dir, environ, cwd):
+def find_repo(package_dir, environ):
     """The lucy-kappa checkout whose decks (inputs/) and build/ the package uses.
 
-    $LUCY_KAPPA_REPO if set; else the checkout the package lies in (a source
-    tree or an editable install); else cwd, for a package installed with
-    `pip install .` and used from the repository root.
+    $LUCY_KAPPA_REPO if set; else the checkout the package lies in as
+    analysis/lucy_kappa (a source tree, or an editable install: pip install -e .).
+    Whether the decks are there is checked where they are needed
+    (runner.check_job), which names the path and the fix.
     """
-    if environ.get("LUCY_KAPPA_REPO"):
-        return Path(environ["LUCY_KAPPA_REPO"]).resolve()
-    checkout = Path(package_dir).resolve().parents[1]
-    if (checkout / "inputs" / "deck_python.in").is_file():
-        return checkout
-    return Path(cwd).resolve()
+    if environ.get(REPO_VARIABLE):
+        return Path(environ[REPO_VARIABLE]).resolve()
+    return Path(package_dir).resolve().parents[1]
 
 
-REPO_ROOT = find_repo(Path(__file__).parent, os.environ, Path.cwd())
+REPO_ROOT = find_repo(Path(__file__).parent, os.environ)
 
 
 def plugin_path():

@@ -9,10 +9,19 @@ extends a finished run.  The deck also locks its output folder
 ERROR line naming the holder.
 
 This module is the one place that builds deck command lines (deck_command)
-and their environment (deck_environment).  Runs start from a snapshot of the
-decks and the package (deck_snapshot): LAMMPS reads a deck line by line as it
-runs, so editing inputs/ or analysis/ under a running job would otherwise change
-the job midway.
+and their environment (deck_environment).  Every door (lucy-kappa run, run
+--target, --replicas, sweep, sweep-fluid, the Slurm array, the campaigns)
+describes what it runs as one Job: the deck, its variables, which LAMMPS (lmp,
+default $LUCY_KAPPA_LMP, else PATH's lmp) and mpirun, ranks, replicas and
+environment; check_job refuses a job whose decks, plugin or LAMMPS are missing
+before anything starts.  Runs start from a snapshot of the decks and the package
+(deck_snapshot): LAMMPS reads a deck line by line as it runs, so editing inputs/
+or analysis/ under a running job would otherwise change the job midway.
+
+A deck's embedded Python (Debian's LAMMPS, PYTHON package) gets the Python of
+the process that starts it (deck_environment): that environment's bin/ first on
+PATH, where an embedded Python finds its prefix and so its site-packages (numpy,
+STACIE), and the package of the deck snapshot first on PYTHONPATH.
 
 A LAMMPS without the PYTHON package (lammps_features) cannot run the decks'
 Python side; run_deck then does its work itself before and after lmp
@@ -33,15 +42,17 @@ import threading
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from contextlib import contextmanager
+from dataclasses import dataclass, field
 from functools import lru_cache, partial
 from pathlib import Path
+from typing import Optional
 
 from . import deck as deck_side
 from . import params as deck_params
 from .fluid_params import FluidParams
 from .kappa import INTERIOR_COLUMNS, interior_columns
 from .params import KappaParams
-from .plugin import REPO_ROOT
+from .plugin import REPO_ROOT, REPO_VARIABLE
 from .results import RunCost, read_result
 from .runfolder import (DECK_FILES, RESULT_FILES, RecordError, latest_record_step,
                         parameter_conflicts, read_meta, replica_folder, replica_folders)
@@ -49,6 +60,12 @@ from .runfolder import (DECK_FILES, RESULT_FILES, RecordError, latest_record_ste
 INPUTS = REPO_ROOT / "inputs"
 DECK = REPO_ROOT / DECK_FILES["kappa"]
 PARAMETERS = {"kappa": KappaParams, "fluid": FluidParams}
+# the environment variable naming the LAMMPS executable every door runs (README)
+LMP_VARIABLE = "LUCY_KAPPA_LMP"
+# the include files that load the plugin, one per build folder of the checkout (build/ is
+# CMake's default, for Debian's LAMMPS); each names the LAMMPS version it was built for
+PLUGIN_INCLUDES = "build*/lucyplugin.lmp"
+_BUILT_FOR = re.compile(r"\$\{lucy_lammps_version\} != (\d+)")
 # Open MPI refuses to run as root without these (CI containers run as root)
 MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
 # variables of a running MPI job: a child mpirun that inherits them believes it runs inside
@@ -65,9 +82,17 @@ class RunError(RuntimeError):
     """LAMMPS stopped with an error; the message holds its ERROR line."""
 
 
-def deck_environment(base=None):
+def _first_on(path_list, entry):
+    """The os.pathsep-separated path_list (None: empty) with entry first, and once."""
+    rest = [item for item in (path_list or "").split(os.pathsep) if item and item != entry]
+    return os.pathsep.join([entry, *rest])
+
+
+def deck_environment(base=None, package_root=Path(__file__).resolve().parents[1]):
     """Environment of a deck subprocess: base (default os.environ) without MPI launcher
-    variables, with MPI_ENV, and one OpenMP thread per rank unless base sets another.
+    variables, with MPI_ENV, one OpenMP thread per rank unless base sets another, and this
+    process's Python for the deck's embedded one: the bin/ of sys.executable first on PATH
+    and package_root (the folder lucy_kappa is imported from) first on PYTHONPATH.
 
     os.environ is Python's copy taken at start-up: an in-process LAMMPS that has
     since initialised MPI as a singleton (and setenv()ed OMPI_MCA_*/PMIX_* at the
@@ -76,7 +101,111 @@ def deck_environment(base=None):
     base = os.environ if base is None else base
     env = {k: v for k, v in base.items() if not k.startswith(_LAUNCHER_PREFIXES)}
     env.setdefault("OMP_NUM_THREADS", "1")
+    env["PATH"] = _first_on(env.get("PATH"), str(Path(sys.executable).parent))
+    env["PYTHONPATH"] = _first_on(env.get("PYTHONPATH"), str(package_root))
     return dict(env, **MPI_ENV)
+
+
+def default_lmp(environ=None):
+    """The LAMMPS executable of a job that names none: $LUCY_KAPPA_LMP, else PATH's lmp."""
+    return (os.environ if environ is None else environ).get(LMP_VARIABLE) or "lmp"
+
+
+@dataclass(frozen=True)
+class Job:
+    """What one door of the command line runs: a deck, its variables and the LAMMPS it runs on.
+
+    kind: "kappa" (inputs/kappa.in) or "fluid" (inputs/fluid.in); variables: deck
+    variables (out, the output folder, is required to run; plugin, the include file of the
+    plugin built for this LAMMPS, defaults to build/lucyplugin.lmp); lmp: the LAMMPS
+    executable (default_lmp); mpirun: the mpirun of its MPI (None: mpirun_of(lmp)); ranks:
+    MPI ranks of each run; replicas: single-rank copies of a kappa state point run side by
+    side (replica_variables); environment: variables added to the deck's environment
+    (deck_environment).
+    """
+
+    kind: str = "kappa"
+    variables: dict = field(default_factory=dict)
+    lmp: str = field(default_factory=default_lmp)
+    mpirun: Optional[str] = None
+    ranks: int = 1
+    replicas: int = 1
+    environment: dict = field(default_factory=dict)
+
+    @property
+    def folder(self):
+        return Path(self.variables["out"])
+
+    def with_variables(self, **variables):
+        """This job with these deck variables added or changed."""
+        return dataclasses.replace(self, variables=dict(self.variables, **variables))
+
+    def replica_jobs(self):
+        """The single-rank jobs of this job's replicas (replica_variables)."""
+        return [dataclasses.replace(self, variables=variables, ranks=1, replicas=1)
+                for variables in replica_variables(self.variables, self.replicas)]
+
+    def command(self, variables=None, deck=None):
+        """The deck command line (deck_command) of variables (default this job's) on deck
+        (default the job's deck in the repository)."""
+        return deck_command(self.variables if variables is None else variables, self.ranks,
+                            lmp=self.lmp, mpirun=self.mpirun,
+                            deck=deck or REPO_ROOT / DECK_FILES[self.kind])
+
+    def lucy_kappa_command(self):
+        """The same job as a `lucy-kappa run` command line, run by this Python: the form a
+        LAMMPS without PYTHON needs (the command does the decks' Python side around lmp)."""
+        command = [sys.executable, "-m", __package__, "run", "--deck", self.kind,
+                   "--lmp", self.lmp, "--np", str(self.ranks)]
+        if self.mpirun:
+            command += ["--mpirun", self.mpirun]
+        if self.replicas > 1:
+            command += ["--replicas", str(self.replicas)]
+        return command + [f"{name}={value}" for name, value in self.variables.items()]
+
+
+def plugin_for(version, repo=REPO_ROOT):
+    """The include file (PLUGIN_INCLUDES) of the checkout's plugin built for LAMMPS version
+    (YYYYMMDD), build/ first; None if no build folder holds one."""
+    found = sorted(Path(repo).glob(PLUGIN_INCLUDES), key=lambda path: path.parent.name != "build")
+    for path in found:
+        built_for = _BUILT_FOR.search(path.read_text(errors="replace"))
+        if built_for and int(built_for.group(1)) == version:
+            return path
+    return None
+
+
+def check_job(job, repo=REPO_ROOT):
+    """Refuse, before anything starts, a job whose deck, LAMMPS or plugin is missing.
+
+    Raises RunError naming the path looked for and the fix.  Returns job, with
+    plugin=, when the job names none, the checkout's build of the plugin for its
+    LAMMPS (plugin_for).
+    """
+    deck = repo / DECK_FILES[job.kind]
+    if not deck.is_file():
+        raise RunError(f"no deck {deck}: lucy_kappa runs the decks of the checkout it is "
+                       f"installed from (pip install -e . in the checkout), or of "
+                       f"${REPO_VARIABLE}: set {REPO_VARIABLE}=<checkout>")
+    if shutil.which(job.lmp) is None:
+        raise RunError(f"no LAMMPS executable {job.lmp} (on PATH or as a path): give --lmp "
+                       f"PATH or set {LMP_VARIABLE}")
+    if "plugin" in job.variables:
+        plugin = repo / job.variables["plugin"]
+        if not plugin.is_file():
+            raise RunError(f"no LUCY plugin {plugin} (plugin=): build one for this LAMMPS with  "
+                           "cmake -B build-X -D LAMMPS_ROOT=<its install prefix> && cmake "
+                           "--build build-X  and give plugin=build-X/lucyplugin.lmp")
+        return job
+    version = lammps_of(job.lmp)[0]
+    plugin = plugin_for(version, repo)
+    if plugin is None:
+        raise RunError(f"no LUCY plugin for LAMMPS {version} ({job.lmp}) in {repo}/"
+                       f"{PLUGIN_INCLUDES}: build it with  cmake -B build-{version} -D "
+                       f"LAMMPS_ROOT=<its install prefix> && cmake --build build-{version}  "
+                       "(Debian's LAMMPS: cmake -B build && cmake --build build), or give "
+                       "plugin=<its build>/lucyplugin.lmp")
+    return job.with_variables(plugin=str(plugin))
 
 
 MONTHS = ("Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec")
@@ -164,11 +293,12 @@ def deck_snapshot(inputs=INPUTS):
         yield root
 
 
-def snapshot_environment():
-    """deck_environment() for a deck run from a deck_snapshot: its package copy finds this
-    checkout (its .venv, build/ and git commit) through LUCY_KAPPA_REPO."""
-    env = deck_environment()
-    env.setdefault("LUCY_KAPPA_REPO", str(REPO_ROOT))
+def snapshot_environment(snapshot, base=None):
+    """deck_environment(base) for a deck run from the deck_snapshot at snapshot: the
+    embedded Python imports the snapshot's package copy, which finds this checkout (its
+    build/ and git commit) through $LUCY_KAPPA_REPO."""
+    env = deck_environment(base, package_root=Path(snapshot) / "analysis")
+    env.setdefault(REPO_VARIABLE, str(REPO_ROOT))
     return env
 
 
@@ -189,19 +319,20 @@ def _progress_reporter(folder, nsteps, label, stop, every=15.0):
             say(f"  {label}: {100.0 * step / nsteps:5.1f} % (step {step} of {nsteps})")
 
 
-def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, inputs=INPUTS,
-             lmp="lmp"):
-    """Run a deck once, to completion, from a snapshot of inputs; return its result file.
+def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
+    """Run the deck of a Job once, to completion, from a snapshot of inputs; return its result.
 
-    variables: deck variables, 'out' required (repo is set to the snapshot);
-    kind: "kappa" (inputs/kappa.in, kappa.json) or "fluid" (inputs/fluid.in,
-    transport.json); lmp: the LAMMPS executable (one without PYTHON needs
-    variables['plugin'], a plugin build for it).  Raises RunError with LAMMPS's
-    ERROR line.
+    job.variables: 'out' required (repo is set to the snapshot); job.kind: "kappa"
+    (inputs/kappa.in, kappa.json) or "fluid" (inputs/fluid.in, transport.json); job.lmp
+    without PYTHON needs variables['plugin'], a plugin built for it.  The job's own
+    Segment (deck.prepare_outside) carries a LAMMPS without PYTHON from before lmp to
+    after it, so runs side by side keep to their own folders.  Raises RunError with
+    LAMMPS's ERROR line.
     """
+    variables, kind = job.variables, job.kind
     folder = Path(variables["out"])
     nsteps = _parameters(variables, kind).derived.nsteps
-    version, packages = lammps_of(lmp)
+    version, packages = lammps_of(job.lmp)
     outside = "PYTHON" not in packages
     stop = threading.Event()
     reporter = threading.Thread(target=_progress_reporter,
@@ -211,22 +342,24 @@ def run_deck(variables, ranks=1, kind="kappa", label="", progress_every=15.0, in
     try:
         with deck_snapshot(inputs) as snapshot:
             deck_variables = dict(variables, repo=snapshot)
+            segment = None
             if outside:
-                deck_variables["lk_setup"] = _prepare_outside(variables, kind, version, ranks,
-                                                              snapshot)
-            command = deck_command(deck_variables, ranks, lmp=lmp,
-                                   deck=snapshot / DECK_FILES[kind])
+                segment, deck_variables["lk_setup"] = _prepare_outside(
+                    variables, kind, version, job.ranks, snapshot)
+            command = job.command(deck_variables, deck=snapshot / DECK_FILES[kind])
             result = None
             try:
                 result = subprocess.run(command, cwd=REPO_ROOT, capture_output=True, text=True,
-                                        env=snapshot_environment(), stdin=subprocess.DEVNULL)
+                                        env=dict(snapshot_environment(snapshot),
+                                                 **job.environment),
+                                        stdin=subprocess.DEVNULL)
             finally:
                 errors = [line for line in (result.stdout + result.stderr).splitlines()
                           if "ERROR" in line] if result else ["interrupted"]
                 if outside and (result is None or result.returncode != 0 or errors):
-                    deck_side.abandon_outside()
+                    deck_side.abandon_outside(segment)
                 elif outside:
-                    _, warnings, failure = deck_side.finish_outside()
+                    _, warnings, failure = deck_side.finish_outside(segment)
                     if failure:
                         raise RunError(f"ERROR: {failure}")
                     for message in warnings:
@@ -270,16 +403,16 @@ def _parameters(variables, kind="kappa"):
 
 
 def _prepare_outside(variables, kind, version, ranks, snapshot):
-    """The deck's Python side before lmp, for a LAMMPS without PYTHON; returns the -var
-    lk_setup file."""
+    """The deck's Python side before lmp, for a LAMMPS without PYTHON; returns (its
+    Segment, the -var lk_setup file)."""
     try:
-        commands = deck_side.prepare_outside(_parameters_text(variables, kind), kind, version,
-                                             ranks)
+        segment, commands = deck_side.prepare_outside(_parameters_text(variables, kind), kind,
+                                                      version, ranks)
     except deck_params.ParameterError as error:
         raise RunError(f"ERROR: {error}") from None
     setup = snapshot / "lk_setup.in"
     setup.write_text(commands)
-    return setup
+    return segment, setup
 
 
 def is_finished(folder, variables, kind="kappa"):
@@ -308,32 +441,30 @@ def replica_variables(variables, replicas):
                  seed=seed + SEED_STRIDE * (k - 1)) for k in range(1, replicas + 1)]
 
 
-def run_point(variables, ranks=1, replicas=1, label="", log=say, lmp="lmp"):
-    """Run one state point; return its KappaResult.
+def run_point(job, label="", log=say):
+    """Run the kappa state point of a Job; return its KappaResult.
 
-    replicas = 1: one run of `ranks` MPI ranks in variables['out'] (run_deck).
-    replicas > 1: that many single-rank replicas side by side (replica_variables),
+    job.replicas = 1: one run of job.ranks MPI ranks in variables['out'] (run_deck).
+    job.replicas > 1: that many single-rank replicas side by side (Job.replica_jobs),
     each resumable on its own, merged into <out>/kappa.json (kappa.analyse_folder).
-    lmp: the LAMMPS executable, as for run_deck.
     """
-    if replicas == 1:
-        return run_deck(variables, ranks, label=label, lmp=lmp)
+    if job.replicas == 1:
+        return run_deck(job, label=label)
     from .kappa import analyse_folder
-    folder = Path(variables["out"])
-    if ranks != 1:
-        raise ValueError(f"replicas run on one rank each: got {ranks} ranks and {replicas} "
-                         "replicas")
+    folder = job.folder
+    if job.ranks != 1:
+        raise ValueError(f"replicas run on one rank each: got {job.ranks} ranks and "
+                         f"{job.replicas} replicas")
     if read_meta(folder):
         raise ValueError(f"output folder {folder} holds a single run, not replicas: choose "
                          "another out")
     existing = len(replica_folders(folder))
-    if existing > replicas:
+    if existing > job.replicas:
         raise ValueError(f"output folder {folder} holds {existing} replicas: ask for at least "
                          f"{existing}")
-    tasks = [(f"replica {k}", partial(run_deck, replica, 1,
-                                      label=f"{label or folder} replica {k}", lmp=lmp))
-             for k, replica in enumerate(replica_variables(variables, replicas), start=1)]
-    _, failures = run_all(tasks, jobs=replicas, log=log)
+    tasks = [(f"replica {k}", partial(run_deck, replica, label=f"{label or folder} replica {k}"))
+             for k, replica in enumerate(job.replica_jobs(), start=1)]
+    _, failures = run_all(tasks, jobs=job.replicas, log=log)
     if failures:
         raise RunError("; ".join(failures))
     return analyse_folder(folder, write=True)
@@ -359,17 +490,17 @@ def automatic_replicas(target, ranks):
     return 1
 
 
-def point_is_finished(variables, replicas=1):
-    """True if the state point's run (or every one of its replicas) is finished."""
-    if replicas == 1:
-        return is_finished(variables["out"], variables)
-    return ((Path(variables["out"]) / RESULT_FILES["kappa"]).is_file()
-            and all(is_finished(replica["out"], replica)
-                    for replica in replica_variables(variables, replicas)))
+def point_is_finished(job):
+    """True if the state point's run of a Job (or every one of its replicas) is finished."""
+    if job.replicas == 1:
+        return is_finished(job.folder, job.variables)
+    return ((job.folder / RESULT_FILES["kappa"]).is_file()
+            and all(is_finished(replica.folder, replica.variables)
+                    for replica in job.replica_jobs()))
 
 
-def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=say):
-    """Extend a state point until kappa's relative standard error is at most target.
+def run_to_target(job, target, chunk, max_run, log=say):
+    """Extend the state point of a Job until kappa's relative standard error is at most target.
 
     Starts with variables['run'] time units of production (default of the
     deck if absent) in each replica, then extends every replica in steps of
@@ -379,12 +510,11 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=sa
     """
     if not 0 < target < 1:
         raise ValueError(f"target relative error must be in (0, 1), got {target}")
-    variables = dict(variables)
-    run = float(variables.get("run", KappaParams.defaults()["run"]))
+    run = float(job.variables.get("run", KappaParams.defaults()["run"]))
     started = time.time()
     while True:
-        variables["run"] = run
-        result = run_point(variables, ranks, replicas, label=f"run {run:g}", log=log)
+        job = job.with_variables(run=run)
+        result = run_point(job, label=f"run {run:g}", log=log)
         relative = result.kappa.relative_error()
         log(f"run {run:g}: kappa = {result.kappa.value:.4g} +/- {result.kappa.error:.2g} "
             f"(relative {relative:.3f}, target {target})")
@@ -400,11 +530,11 @@ def run_to_target(variables, target, chunk, max_run, ranks=1, replicas=1, log=sa
     steps = round((result.equil + result.run) / result.dt)
     result = dataclasses.replace(result, cost=RunCost(
         reached=relative <= target, relative_error=relative, target=target, run=result.run,
-        steps=steps, particle_steps=steps * atoms * replicas,
+        steps=steps, particle_steps=steps * atoms * job.replicas,
         wall_seconds_this_call=round(time.time() - started, 1),
         wall_seconds_total=result.wall_seconds, core_seconds_total=result.core_seconds,
-        mpi_ranks=ranks, replicas=replicas))
-    result.write(Path(variables["out"], RESULT_FILES["kappa"]))
+        mpi_ranks=job.ranks, replicas=job.replicas))
+    result.write(job.folder / RESULT_FILES["kappa"])
     return result
 
 
@@ -489,56 +619,57 @@ def table_row(row, result, folder):
             "folder": str(folder)}
 
 
-def sweep_points(points_csv, root, run_scale=1.0, extra=None):
-    """(number, CSV row, deck variables) of every state point of points_csv: its run_length
-    times run_scale, the extra deck variables, and its folder in root (point_folder)."""
+def sweep_points(points_csv, root, job=None, run_scale=1.0):
+    """(number, CSV row, Job) of every state point of points_csv: job (default Job()) with
+    the point's variables added to its own, run_length times run_scale, and its folder in
+    root (point_folder)."""
+    job = job or Job()
     points = []
     for index, row in enumerate(read_state_points(points_csv), start=1):
-        variables = dict(extra or {}, N=int(row["N"]), M=int(row["M"]),
+        variables = dict(job.variables, N=int(row["N"]), M=int(row["M"]),
                          thermostat=row["thermostat"], T=float(row["T"]),
                          run=float(row["run_length"]) * run_scale)
         variables["out"] = str(point_folder(root, variables))
-        points.append((index, row, variables))
+        points.append((index, row, dataclasses.replace(job, variables=variables)))
     return points
 
 
-def sweep(points_csv, root, ranks=1, jobs=1, run_scale=1.0, extra=None, target=None,
-          max_run_scale=4.0, replicas=1, log=say):
+def sweep(points_csv, root, job=None, jobs=1, run_scale=1.0, target=None, max_run_scale=4.0,
+          log=say):
     """Run every state point of points_csv, skipping finished ones; return table rows.
 
-    ranks: MPI ranks per run; replicas: single-rank replicas per state point
-    (run_point); jobs: state points at the same time (jobs * ranks * replicas
-    should not exceed the cores).  run_scale multiplies each row's run_length; with a
-    target relative error, runs are extended up to max_run_scale times it.
-    extra: further deck variables for every point (e.g. dt, equil).  A point
-    whose run stops with an ERROR line (a refused parameter, a full disk) is
-    logged as failed with that line and the others go on (run_all); rerunning
-    the sweep resumes it.
+    job: what every point runs (Job: its LAMMPS, ranks and replicas per point, and deck
+    variables for every point, e.g. dt, equil); jobs: state points at the same time (jobs *
+    ranks * replicas should not exceed the cores).  run_scale multiplies each row's
+    run_length; with a target relative error, runs are extended up to max_run_scale times
+    it.  A point whose run stops with an ERROR line (a refused parameter, a full disk) is
+    logged as failed with that line and the others go on (run_all); rerunning the sweep
+    resumes it.
     """
-    todo = sweep_points(points_csv, root, run_scale, extra)
+    todo = sweep_points(points_csv, root, job, run_scale)
 
-    def one(index, row, variables):
+    def one(index, row, point):
+        variables = point.variables
         label = (f"[{index}/{len(todo)}] 4({variables['N']}x{variables['M']}) "
                  f"{variables['thermostat']} T={variables['T']:g} run {variables['run']:g}")
-        folder = Path(variables["out"])
-        if point_is_finished(variables, replicas):
+        folder = point.folder
+        if point_is_finished(point):
             log(f"{label}: finished before, skipped")
             return table_row(row, finished_result(folder, "kappa"), folder)
         resumed = " (resuming)" if read_meta(folder) or replica_folders(folder) else ""
         log(f"{label}: running{resumed} in {folder}")
         if target:
-            result = run_to_target(variables, target, chunk=variables["run"] / 2,
-                                   max_run=variables["run"] * max_run_scale, ranks=ranks,
-                                   replicas=replicas,
+            result = run_to_target(point, target, chunk=variables["run"] / 2,
+                                   max_run=variables["run"] * max_run_scale,
                                    log=lambda message: log(f"{label}: {message}"))
         else:
-            result = run_point(variables, ranks, replicas, label=label, log=log)
+            result = run_point(point, label=label, log=log)
         log(f"{label}: kappa = {result.kappa.value:.4g} +/- {result.kappa.error:.2g} "
             f"({result.wall_seconds or 0:.0f} s)")
         return table_row(row, result, folder)
 
-    tasks = [(f"state point {index}", partial(one, index, row, variables))
-             for index, row, variables in todo]
+    tasks = [(f"state point {index}", partial(one, index, row, point))
+             for index, row, point in todo]
     return run_all(tasks, jobs, log)
 
 
@@ -588,27 +719,29 @@ def fluid_folder(root, row):
     return Path(root) / f"T{row['T']}_L{sides}_rate{rate}{dynamics}_dt{row['dt']}"
 
 
-def sweep_fluid(points_csv, root, ranks=1, jobs=1, extra=None, log=say):
+def sweep_fluid(points_csv, root, job=None, jobs=1, log=say):
     """Run every inputs/fluid.in point of points_csv, skipping finished ones.
 
     points_csv: columns FLUID_POINT_COLUMNS and optionally FLUID_OPTIONAL_COLUMNS
-    ('#' lines are comments), as studies/transport/points.csv; extra: further deck variables
-    for every point (e.g. plugin).  Returns (TransportResults, failures).
+    ('#' lines are comments), as studies/transport/points.csv; job: what every point runs
+    (Job of kind "fluid": its LAMMPS, ranks, and deck variables for every point, e.g.
+    plugin).  Returns (TransportResults, failures).
     """
+    job = job or Job(kind="fluid")
     from .fluid import summary_line
     with open(points_csv, newline="") as handle:
         rows = list(csv.DictReader(line for line in handle
                                    if line.strip() and not line.lstrip().startswith("#")))
 
     def one(index, row):
-        variables = dict(extra or {}, **fluid_point_variables(row))
-        variables["out"] = str(fluid_folder(root, row))
-        label = f"[{index}/{len(rows)}] {Path(variables['out']).name}"
+        point = job.with_variables(**fluid_point_variables(row), out=str(fluid_folder(root, row)))
+        variables = point.variables
+        label = f"[{index}/{len(rows)}] {point.folder.name}"
         if is_finished(variables["out"], variables, "fluid"):
             log(f"{label}: finished before, skipped")
             return finished_result(variables["out"], "fluid")
         log(f"{label}: running in {variables['out']}")
-        result = run_deck(variables, ranks, kind="fluid", label=label)
+        result = run_deck(point, label=label)
         log(f"{label}: {summary_line(result)}")
         return result
 

@@ -1,8 +1,10 @@
 """Sweeps on a Slurm cluster: one job array for the state points that are not finished.
 
 `lucy-kappa sweep POINTS --root ROOT --slurm` writes ROOT/sweep.slurm, a batch script whose
-array task k runs the plain deck command (runner.deck_command) of the k-th unfinished state
-point with its output folder; `--submit` also hands it to sbatch.  The deck resumes from its
+array task k runs the k-th unfinished state point's runner.Job with its output folder: the
+plain deck command (Job.command) on a LAMMPS with PYTHON, the `lucy-kappa run` command
+(Job.lucy_kappa_command) on one without, which does the decks' Python side around lmp;
+`--submit` also hands it to sbatch.  The deck resumes from its
 newest restart file, so a task that Slurm stopped at its time limit continues where it was
 when the same command writes and submits the array again (finished points are left out).
 When every point is finished, the same command gathers the table as a local sweep does.
@@ -10,9 +12,16 @@ When every point is finished, the same command gathers the table as a local swee
 
 import shlex
 import subprocess
+import sys
 from pathlib import Path
 
-from .runner import MPI_ENV, RunError, deck_command, point_is_finished, sweep_points
+import dataclasses
+
+from .runner import MPI_ENV, RunError, lammps_of, point_is_finished, sweep_points
+
+# the folder this package is imported from: a task's Python (lucy-kappa run, a deck's
+# embedded Python) imports it from there, as runner.deck_environment gives it to a deck
+PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 
 SCRIPT_NAME = "sweep.slurm"
 LOG_FOLDER = "slurm"  # in the sweep's root: one output file per array task, <job>_<task>.out
@@ -32,6 +41,10 @@ def job_array_script(commands, workdir, logs, ranks=1, sbatch_options=()):
              "# command with its output folder; a task stopped early resumes when the same",
              "# sweep command writes and submits the array again",
              *(f"export {name}={value}" for name, value in MPI_ENV.items()),
+             "# the Python of the sweep, for lucy-kappa run and the decks' embedded Python",
+             f'export PATH={shlex.quote(str(Path(sys.executable).parent))}:"$PATH"',
+             f"export PYTHONPATH={shlex.quote(str(PACKAGE_ROOT))}"
+             "${PYTHONPATH:+:$PYTHONPATH}",
              'case "$SLURM_ARRAY_TASK_ID" in']
     lines += [f"  {task}) exec {shlex.join(command)} ;;"
               for task, command in enumerate(commands, start=1)]
@@ -41,22 +54,27 @@ def job_array_script(commands, workdir, logs, ranks=1, sbatch_options=()):
     return "\n".join(lines) + "\n"
 
 
-def write_job_array(points_csv, root, ranks=1, run_scale=1.0, extra=None, sbatch_options=()):
+def write_job_array(points_csv, root, job, run_scale=1.0, sbatch_options=()):
     """Write <root>/sweep.slurm for the state points of points_csv that are not finished.
 
-    Returns (the script's path, or None when every point is finished; the number of
-    unfinished points; the number of points).
+    job: the runner.Job every point runs (its LAMMPS, ranks and deck variables).  Returns
+    (the script's path, or None when every point is finished; the number of unfinished
+    points; the number of points).
     """
-    points = sweep_points(points_csv, root, run_scale, extra)
-    unfinished = [variables for _, _, variables in points if not point_is_finished(variables)]
+    points = sweep_points(points_csv, root, job, run_scale)
+    unfinished = [point for _, _, point in points if not point_is_finished(point)]
     if not unfinished:
         return None, 0, len(points)
     logs = (Path(root) / LOG_FOLDER).resolve()
     logs.mkdir(parents=True, exist_ok=True)
     script = Path(root) / SCRIPT_NAME
-    # a task runs on a compute node: the mpirun of its own PATH, not this node's
-    commands = [deck_command(variables, ranks, mpirun="mpirun") for variables in unfinished]
-    script.write_text(job_array_script(commands, Path.cwd(), logs, ranks, sbatch_options))
+    # a task runs on a compute node: the mpirun of its own PATH, not this node's, unless
+    # the job names one
+    inside = "PYTHON" in lammps_of(job.lmp)[1]
+    commands = [point.command() if inside else point.lucy_kappa_command()
+                for point in (dataclasses.replace(point, mpirun=point.mpirun or "mpirun")
+                              for point in unfinished)]
+    script.write_text(job_array_script(commands, Path.cwd(), logs, job.ranks, sbatch_options))
     return script, len(unfinished), len(points)
 
 
