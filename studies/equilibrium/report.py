@@ -91,7 +91,7 @@ def slope(rows, name, T0):
 
 def density_slope(rows, T0):
     """(dP/dn)_T at n = 1 and T0: a weighted polynomial fit through every point at T0."""
-    at_T = [r for r in rows if np.isclose(r["T"], T0)]
+    at_T = sorted((r for r in rows if np.isclose(r["T"], T0)), key=lambda r: r["n"])
     fit = equilibrium.local_slope([r["n"] for r in at_T], [r["pressure"] for r in at_T],
                                   [r["pressure_err"] for r in at_T], 1.0, npoints=len(at_T),
                                   degree=DENSITY_FIT_DEGREE)
