@@ -254,7 +254,7 @@ def verdict(m):
     log = m.log_mean_tC
     resolved = abs(log.value) > 2.0 * log.error
     return (f"{'resolved' if resolved else 'not resolved above noise'}: the ln t mean is "
-            f"{log.value / log.error:+.1f} sigma from zero and its error is "
+            f"{log.value / log.error:+.2f} sigma from zero and its error is "
             f"{log.error / m.A.value:.0f} times A")
 
 
@@ -328,7 +328,8 @@ def statements(preds, measurements):
                    f"{m.remainder_bound_log:.2g} to it, {m.remainder_bound_log / m.A.value:.2g} "
                    "times A. The tail amplitude is not measured here: the data say only that "
                    f"A < {m.log_mean_tC.value + 2 * m.log_mean_tC.error:.2g} (ln t mean + 2 "
-                   "sigma).")
+                   "sigma). An error of A / 2 would take a run (2 error / A)^2 = "
+                   f"{(2 * m.log_mean_tC.error / m.A.value) ** 2:.1g} times longer.")
     return out
 
 
