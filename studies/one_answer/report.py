@@ -7,8 +7,8 @@ equilibrium):
     .venv/bin/python studies/one_answer/report.py
 
 Reads only committed results: results/long_strips/{kappa_vs_N.csv, fits.json},
-results/width/width.json, results/green_kubo/{green_kubo.json, tail.json} and the Enskog
-formula of lucy_kappa.theory.  The strips' kappa belongs to their fitted interior's
+results/width/width.json, results/green_kubo/{green_kubo.json, tail.json} (the mode-coupling
+estimate A' and the measured tail) and the Enskog formula of lucy_kappa.theory.  The strips' kappa belongs to their fitted interior's
 temperature, not to the reservoirs' mean T: the periodic fluid is set against them at that
 temperature, from the Green-Kubo power law kappa(T) of the box side where it was measured
 (green_kubo report), both as measured there and scaled to the boxes' size-independent value
@@ -140,12 +140,27 @@ def temperature_rows(T, green_kubo, width, tail):
         rows.append({"method": "Enskog (kinetic theory)", "geometry": "bulk", "size": "",
                      "kappa": theory.kappa_enskog(T_state, H), "kappa_err": None,
                      "state": f"T = {T_state:.3g}", "law": ""})
-    prediction = tail.get("temperatures", {}).get(f"{T:g}", {}).get("A_prime") if tail else None
+    prediction = tail.get("predictions", {}).get(f"{T:g}")
     if prediction:
-        rows.append({"method": "mode coupling", "geometry": "periodic L x L",
-                     "size": "d kappa / d ln L", "kappa": prediction["value"],
-                     "kappa_err": prediction.get("error"), "state": f"T = {T:g}",
-                     "law": "A' = k^2 T c_p / (4 pi m (D_T + nu))"})
+        A_prime = prediction["A_prime"]
+        rows.append({"method": "mode coupling (estimate)", "geometry": "periodic L x L",
+                     "size": "d kappa / d ln L", "kappa": A_prime["value"],
+                     "kappa_err": A_prime["error"], "state": f"T = {T:g}",
+                     "law": "A' = k^2 T c_p / (4 pi m (D_T + nu)), from the measured "
+                            "kappa, eta, c_p"})
+    for measured in tail.get("measurements", []):
+        if measured["T"] == T and measured.get("log_mean_tC"):
+            tC = measured["log_mean_tC"]
+            rows.append({"method": "tail of <J(0) J(t)> (measured)",
+                         "geometry": "periodic L x L", "size": f"L = {measured['L']}",
+                         "kappa": tC["value"], "kappa_err": tC["error"],
+                         "state": f"T = {T:g}",
+                         "law": f"mean of t C(t) over ln t, t = {measured['t_start']:.3g}-"
+                                f"{measured['t_end']:.3g}, against A = "
+                                f"{measured['A']['value']:.2g}: not resolved"
+                                if abs(tC["value"]) < 2 * tC["error"] else
+                                f"mean of t C(t) over ln t against A = "
+                                f"{measured['A']['value']:.2g}"})
     return rows
 
 
@@ -179,7 +194,8 @@ def main():
         rows = temperature_rows(T, green_kubo, width, tail)
         data[f"{T:g}"] = {"rows": rows, "sentence": sentence(T, rows)}
         lines += [f"**T = {T:g}**", "",
-                  "| method | geometry | size | kappa | state | size law / note |",
+                  "| method | geometry | size | kappa (or the size column's quantity) | state "
+                  "| size law / note |",
                   "|---|---|---|---|---|---|"]
         lines += [f"| {r['method']} | {r['geometry']} | {r['size']} | "
                   + (_pm(r["kappa"], r["kappa_err"]) if r["kappa_err"] is not None
