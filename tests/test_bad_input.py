@@ -107,8 +107,9 @@ DECK_CASES = {
     "block-below-dt": (["-var", "block", "0.001"], "must be a positive whole number of timesteps"),
     "sample-zero": (["-var", "sample", "0"], "sample must be >= 1 step, got 0"),
     "sample-fraction": (["-var", "sample", "2.5"], "parameter sample must be an integer"),
-    "sample-not-dividing": (["-var", "sample", "3"], "sample (3) must divide the 1000 steps"),
-    "sample-longer-than-block": (["-var", "sample", "2000"], "must divide the 1000 steps"),
+    # (blocks of 10 time units at T = 0.07's dt = auto, 0.02: 500 steps)
+    "sample-not-dividing": (["-var", "sample", "3"], "sample (3) must divide the 500 steps"),
+    "sample-longer-than-block": (["-var", "sample", "2000"], "must divide the 500 steps"),
     # binwidth, exclude
     "binwidth-zero": (["-var", "binwidth", "0"], "binwidth must be in (0, 1], got 0.0"),
     "binwidth-above-one": (["-var", "binwidth", "2"], "binwidth must be in (0, 1], got 2.0"),
@@ -124,12 +125,12 @@ DECK_CASES = {
     "tau_scale-negative": (["-var", "tau_scale", "-1"], "tau_scale must be > 0, got -1.0"),
     "tau_scale-inf": (["-var", "tau_scale", "inf"], "parameter tau_scale must be a finite number"),
     "tau-below-half-a-step": (["-var", "thermostat", "N", "-var", "tau_scale", "0.01"],
-                              "is 0.17 timesteps: below 0.5 steps the thermostat is unstable"),
+                              "is 0.086 timesteps: below 0.5 steps the thermostat is unstable"),
     # restart_every, dump_every
     "restart_every-below-block": (["-var", "restart_every", "5"],
                                   "restart_every (5.0) must be at least one block (10.0)"),
     "restart_every-negative": (["-var", "restart_every", "-100"], "must be at least one block"),
-    "restart_every-too-many-steps": (["-var", "restart_every", "3e7"],
+    "restart_every-too-many-steps": (["-var", "restart_every", "6e7"],
                                      "steps is more than LAMMPS's largest step interval"),
     "dump_every-negative": (["-var", "dump_every", "-1"], "dump_every must be >= 0, got -1"),
     "dump_every-too-large": (["-var", "dump_every", "3000000000"],
@@ -141,8 +142,8 @@ DECK_CASES = {
     "out-cannot-be-created": (["-var", "out", "/proc/lucy-kappa/out"], "cannot create output folder"),
     "out-damaged-meta": (["-var", "out", "{out}/damaged"], "meta.json: not valid JSON"),
     "out-foreign-meta": (["-var", "out", "{out}/foreign"], "meta.json: not the meta.json of"),
-    "out-other-parameters": (["-var", "out", "{out}/other", "-var", "dt", "0.02"],
-                             "holds a run with different parameters (dt: 0.01 vs 0.02)"),
+    "out-other-parameters": (["-var", "out", "{out}/other", "-var", "dt", "0.01"],
+                             "holds a run with different parameters (dt: 0.02 vs 0.01)"),
     "out-other-thermostat": (["-var", "out", "{out}/other", "-var", "thermostat", "N"],
                              "holds a run with different parameters (thermostat: G vs N)"),
     # repo: the analysis package cannot be found
@@ -199,7 +200,7 @@ N, M, BLOCKS = 4, 4, 20
 def write_folder(folder, nblocks=BLOCKS):
     """A synthetic 4(4x4) output folder: meta.json and flux/energy/profile records."""
     folder.mkdir(parents=True, exist_ok=True)
-    p = KappaParams(N=N, M=M, equil=0.0, run=nblocks * 10.0, out=str(folder))
+    p = KappaParams(N=N, M=M, dt=0.01, equil=0.0, run=nblocks * 10.0, out=str(folder))
     (folder / "meta.json").write_text(json.dumps({"params": p.as_dict(),
                                                   "derived": p.derived.as_dict(),
                                                   "segments": []}) + "\n")

@@ -64,7 +64,7 @@ def test_parameters_are_frozen_and_validated_when_made():
 
 
 def test_auto_values_are_resolved_in_derived():
-    d = KappaParams(out="x").derived
+    d = KappaParams(out="x", dt=0.01).derived
     # sample: one per time unit (100 steps of 0.01); skin: 2 x 16 steps of a 3.4 sigma atom
     assert (d.blocksteps, d.sample, d.nrepeat) == (1000, 100, 10)
     assert d.skin == round(2 * 16 * 3.4 * 0.105**0.5 * 0.01, 2)
@@ -72,6 +72,20 @@ def test_auto_values_are_resolved_in_derived():
     assert d.nsteps == 120000
     assert KappaParams(out="x", sample="50", skin="0.4", exclude="1").derived.sample == 50
     assert FluidParams(out="x").derived.equilsteps == 10000
+
+
+def test_dt_and_out_auto_are_resolved_when_the_parameters_are_made():
+    """One timestep rule for every door (inputs/kappa.in's dt = auto, lucy-kappa run, the
+    sweeps): 0.02 up to T = 0.07, 0.01 above; the folder is named after the resolved dt."""
+    cool, warm = KappaParams(), KappaParams(T=0.54, thermostat="N")
+    assert (cool.dt, warm.dt) == (0.02, 0.01)
+    assert cool.out == "out/kappa_T0.07_G_N18_M18_dt0.02"
+    assert warm.out == "out/kappa_T0.54_N_N18_M18_dt0.01"
+    assert KappaParams(dt="0.005", out="x").dt == 0.005 and KappaParams.parse(
+        " ".join(f"{n}={d}" for n, d in KappaParams.defaults().items())).dt == 0.02
+    assert cool.as_dict()["dt"] == 0.02 and KappaParams.from_mapping(cool.as_dict()) == cool
+    with pytest.raises(ParameterError, match="dt must be a finite number or 'auto', got 'x'"):
+        KappaParams(dt="x")
 
 
 def test_meta_json_params_read_back_as_the_same_parameters():

@@ -18,7 +18,7 @@ pytestmark = pytest.mark.slow
 # restart_every is part of the comparison: writing a restart file perturbs LAMMPS's
 # trajectory at round-off level (seen with pair lj/cut too), so only runs that write
 # restarts at the same steps are identical.
-SHORT = {"N": 12, "M": 12, "thermostat": "G", "T": 0.07, "equil": 50, "run": 600,
+SHORT = {"N": 12, "M": 12, "thermostat": "G", "T": 0.07, "dt": 0.01, "equil": 50, "run": 600,
          "restart_every": 50}
 
 
@@ -131,7 +131,7 @@ def test_killed_run_resumes_without_losing_or_doubling_blocks(tmp_path, short_ru
 
 def test_finished_run_is_extended_by_a_longer_run(tmp_path):
     out = tmp_path / "extend"
-    base = dict(N=6, M=6, T=0.07, equil=20, run=100)
+    base = dict(N=6, M=6, T=0.07, dt=0.01, equil=20, run=100)
     assert run_deck(out, **base)[0] == 0
     assert kappa_json(out)["production_blocks"] == 10
     code, output = run_deck(out, **dict(base, run=150))

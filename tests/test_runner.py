@@ -38,7 +38,8 @@ def test_sweep_runs_points_gathers_a_table_and_skips_finished_points(tmp_path):
     assert all(float(r["kappa_err"]) > 0 for r in rows)
     assert (root / "table.png").stat().st_size > 0
     folders = sorted(p.name for p in root.iterdir() if p.is_dir())
-    assert folders == ["T0.07_G_N6_M6_dt0.01_seed2024", "T0.54_N_N6_M6_dt0.01_seed2024"]
+    # dt = auto: 0.02 at T = 0.07, 0.01 at T = 0.54 (lucy_kappa.params.automatic_timestep)
+    assert folders == ["T0.07_G_N6_M6_dt0.02_seed2024", "T0.54_N_N6_M6_dt0.01_seed2024"]
 
     code, out, err = cli("sweep", points, "--root", root, "--var", "equil=20")
     assert code == 0, err
@@ -55,7 +56,7 @@ def test_run_to_target_error_extends_until_reached(tmp_path):
     cost = result["cost"]
     assert cost["reached"] and cost["relative_error"] <= 0.5
     assert result["kappa_err"] / result["kappa"] == cost["relative_error"]
-    assert cost["steps"] == round((20 + result["run"]) / 0.01)
+    assert result["dt"] == 0.02 and cost["steps"] == round((20 + result["run"]) / 0.02)
     assert "reached: relative error" in stdout
     invocations = [line for line in stdout.splitlines() if re.match(r"^run \d", line)]
     assert len(invocations) >= 2  # 100 time units cannot reach 50 %: it had to extend
@@ -67,10 +68,11 @@ def test_point_folders_differ_for_every_trajectory_parameter():
     from lucy_kappa.runner import point_folder
     base = dict(N=6, M=6, thermostat="G", T=0.07)
     default = point_folder("root", base)
-    assert default.name == "T0.07_G_N6_M6_dt0.01_seed2024"
+    assert default.name == "T0.07_G_N6_M6_dt0.02_seed2024"
+    assert point_folder("root", dict(base, dt=0.02)) == default
     assert point_folder("root", dict(base, ratio=3.0)) == default
     variants = [dict(base, **change) for change in (
-        {"ratio": 10}, {"h": 2.5}, {"tau_scale": 0.1}, {"dt": 0.005}, {"seed": 7}, {"N": 9},
+        {"ratio": 10}, {"h": 2.5}, {"tau_scale": 0.1}, {"dt": 0.01}, {"seed": 7}, {"N": 9},
         {"M": 9}, {"thermostat": "N"}, {"T": 0.54})]
     names = {point_folder("root", v).name for v in variants}
     assert len(names) == len(variants) and default.name not in names

@@ -211,7 +211,7 @@ def test_interrupted_sweep_resumes_without_redoing_finished_points(tmp_path):
     assert proc.poll() is None, "the sweep ended before it could be interrupted"
     os.killpg(proc.pid, signal.SIGKILL)  # the sweep and its lmp, as a power cut would
     proc.wait()
-    first = root / "T0.07_G_N6_M6_dt0.01_seed2024"
+    first = root / "T0.07_G_N6_M6_dt0.02_seed2024"
     first_kappa = (first / "kappa.json").read_text()
     assert not (second / "kappa.json").exists()
 

@@ -307,7 +307,7 @@ def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
         return None, (f"{folder} is already at step {start}, beyond the {d.nsteps} steps "
                       "that equil + run ask for")
     setter(dict(resume=int(bool(restart)), restart=str(restart[1]) if restart else "none",
-                start=start, **d.deck_variables()))
+                start=start, out=p.out, dt=repr(p.dt), **d.deck_variables()))
 
     meta = read_meta(folder)
     meta.update(deck=kind, params=p.as_dict(), derived=d.as_dict(), lammps_version=lammps_version,

@@ -12,7 +12,7 @@ import re
 import typing
 from dataclasses import dataclass
 from functools import cached_property
-from typing import ClassVar, Optional
+from typing import ClassVar, Optional, Union
 
 THERMOSTATS = {"G": "Gaussian (fix temp/rescale)", "N": "Nose-Hoover (fix nvt, tchain 1)"}
 MAX_STEPS = 2**62
@@ -42,6 +42,13 @@ MIN_PRODUCTION_BLOCKS = 8      # kappa.analyse needs at least this many
 # current near 0.01 at T = 0.07 and 0.54, and already near 0.005 at T = 5
 # (results/stability/dt_scan.csv, hot_cases.csv); the defaults are at 0.001 and 0.003.
 MAX_STEP_FRACTION = 0.005
+# dt = auto (inputs/kappa.in's default, the one rule of every door): velocity Verlet at
+# dt = 0.02 gives the kappa of dt = 0.0025 within its error at T = 0.07, at half the cost of
+# dt = 0.01 (docs/performance.md, section 2); warmer fluids keep 0.01 (at T = 0.54 a similar
+# dt sqrt(T_hot) to 0.02 at T = 0.07)
+COOL_T = 0.07
+COOL_DT = 0.02
+WARM_DT = 0.01
 # Nose-Hoover tau in timesteps: below MIN_TAU_STEPS the thermostat blew up (tau = 0.34 dt
 # at T = 0.07, 0.12 dt at T = 0.54; results/stability/tau_scan.csv); below WARN_TAU_STEPS
 # its oscillation (period 2 pi tau / sqrt 2) has fewer than ~9 steps
@@ -107,6 +114,28 @@ def parse_assignments(text, kinds):
     if missing:
         raise ParameterError(f"missing deck parameters: {', '.join(missing)}")
     return params
+
+
+def automatic_timestep(T):
+    """The timestep of dt = auto at mean temperature T: COOL_DT up to COOL_T, else WARM_DT."""
+    return COOL_DT if T <= COOL_T + 1e-12 else WARM_DT
+
+
+def timestep(dt, T):
+    """dt as a number (time units): 'auto' gives automatic_timestep(T), text is read as a
+    number (ParameterError if it is none)."""
+    if dt == "auto":
+        return automatic_timestep(T)
+    if isinstance(dt, str):
+        if not FLOAT.match(dt) or not math.isfinite(float(dt)):
+            raise ParameterError(f"parameter dt must be a finite number or 'auto', got '{dt}'")
+        return float(dt)
+    return float(dt)
+
+
+def default_folder(p):
+    """out = auto: the output folder that inputs/kappa.in names after p's parameters."""
+    return f"out/kappa_T{p.T:g}_{p.thermostat}_N{p.N}_M{p.M}_dt{p.dt:g}"
 
 
 def require(condition, message):
@@ -233,7 +262,8 @@ class DeckParameters(MetaRecord):
 
     @classmethod
     def defaults(cls):
-        """name -> default value, as in the deck's `index` lines (out: None, the deck names it)."""
+        """name -> default value, as in the deck's `index` lines (out: None where the deck
+        names its folder itself)."""
         return {f.name: f.default for f in dataclasses.fields(cls)}
 
     @classmethod
@@ -313,14 +343,16 @@ class KappaParams(DeckParameters):
     N, M: strip length along x and height along y, lattice spacings;
     thermostat: G (Gaussian, fix temp/rescale) or N (Nose-Hoover, fix nvt);
     T: mean temperature (T_hot + T_cold) / 2; ratio: T_hot / T_cold; h: range
-    of Lucy's kernel; dt: timestep; equil, run: equilibration (discarded) and
+    of Lucy's kernel; dt: timestep ('auto': automatic_timestep(T), resolved when the
+    parameters are made); equil, run: equilibration (discarded) and
     production, time units; seed: velocity seed; block: averaging block, time
     units; sample: steps between samples inside a block ('auto': one per
     SAMPLE_TIME); binwidth: profile bin width; exclude: band fitted out next to
     each wall ('auto' = h); tau_scale: Nose-Hoover K_eq tau^2 = tau_scale^2;
     skin: neighbour skin ('auto': a list lasts ~SKIN_LIFE_STEPS steps);
     restart_every: time units between restart files; dump_every: steps between
-    trajectory frames (0: none); out: output folder.
+    trajectory frames (0: none); out: output folder ('auto': default_folder, resolved when
+    the parameters are made).
     """
 
     # parameters that may change when a run is resumed: they do not alter the trajectory
@@ -332,7 +364,7 @@ class KappaParams(DeckParameters):
     T: float = 0.07
     ratio: float = 3.0
     h: float = 3.0
-    dt: float = 0.01
+    dt: Union[str, float] = "auto"
     equil: float = 200.0
     run: float = 1000.0
     seed: int = 2024
@@ -344,7 +376,15 @@ class KappaParams(DeckParameters):
     skin: str = "auto"
     restart_every: float = 100.0
     dump_every: int = 0
-    out: Optional[str] = None
+    out: str = "auto"
+
+    def __post_init__(self):
+        # dt and out = auto resolved here: meta.json, the analysis and every door see the
+        # numbers and the folder the run has
+        object.__setattr__(self, "dt", timestep(self.dt, self.T))
+        if self.out == "auto":
+            object.__setattr__(self, "out", default_folder(self))
+        super().__post_init__()
 
     def validate(self):
         """Raise ParameterError naming the first parameter that is out of range."""

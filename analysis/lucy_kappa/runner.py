@@ -582,12 +582,13 @@ NAMED_WHEN_CHANGED = ("ratio", "h", "tau_scale")
 def point_folder(root, variables):
     """Output folder of a state point, named by every parameter that shapes its trajectory.
 
-    T, thermostat, N, M, dt and seed always appear; the others only when they differ from
-    the deck's defaults, so that the usual folders keep short names.
+    T, thermostat, N, M, dt (dt = auto resolved) and seed always appear; the others only when
+    they differ from the deck's defaults, so that the usual folders keep short names.
     """
     defaults = KappaParams.defaults()
     p = dict(defaults, **variables)
-    name = f"T{p['T']}_{p['thermostat']}_N{p['N']}_M{p['M']}_dt{p['dt']}_seed{p['seed']}"
+    dt = deck_params.automatic_timestep(float(p["T"])) if p["dt"] == "auto" else p["dt"]
+    name = f"T{p['T']}_{p['thermostat']}_N{p['N']}_M{p['M']}_dt{dt}_seed{p['seed']}"
     for key in NAMED_WHEN_CHANGED:
         default = defaults[key]
         if str(p[key]) != str(default) and float(p[key]) != float(default):

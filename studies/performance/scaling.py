@@ -26,7 +26,7 @@ ENV = deck_environment()
 
 
 def command(N, M, ranks, out, run):
-    return deck_command({"N": N, "M": M, "equil": 0, "run": run, "out": out}, ranks)
+    return deck_command({"N": N, "M": M, "dt": 0.01, "equil": 0, "run": run, "out": out}, ranks)
 
 
 def loop_seconds(output):

@@ -27,8 +27,13 @@ RUNS = Path(os.environ.get("LUCY_RUNS", REPO / "runs" / "stability"))
 RESULTS = REPO / "results" / "stability"
 
 
+# the timestep of the cases unless one names another (docs/stability.md): given explicitly, as
+# the deck's dt = auto is 0.02 at T = 0.07
+DT = 0.01
+
+
 def deck_command(variables, ranks=1):
-    return runner.deck_command(dict(variables, plugin=PLUGIN), ranks)
+    return runner.deck_command(dict({"dt": DT}, **variables, plugin=PLUGIN), ranks)
 
 
 def run(name, variables, ranks=1, fresh=True, timeout=1800):

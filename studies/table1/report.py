@@ -25,6 +25,7 @@ REPO = Path(__file__).resolve().parents[2]
 POINTS = REPO / "studies" / "table1" / "points.csv"
 OUT = REPO / "results" / "table1"
 PROFILE_POINT = (18, 18, "G", 0.07)   # the paper's Fig. 1
+DT = 0.01                              # the paper's timestep, which run.sh gives every point
 
 
 def analyse_runs(root, points=POINTS):
@@ -32,7 +33,7 @@ def analyse_runs(root, points=POINTS):
     rows, missing = [], []
     for row in read_state_points(points):
         variables = dict(N=int(row["N"]), M=int(row["M"]), thermostat=row["thermostat"],
-                         T=float(row["T"]), run=float(row["run_length"]))
+                         T=float(row["T"]), run=float(row["run_length"]), dt=DT)
         folder = point_folder(root, variables)
         meta = read_meta(folder)
         if "finished_step" not in meta or meta["finished_step"] < meta["derived"]["nsteps"]:

@@ -7,5 +7,5 @@
 set -e
 cd "$(dirname "$0")/../.."
 bin/lucy-kappa sweep studies/table1/points.csv --root runs/table1 \
-  --table results/table1/table1.csv --jobs "${JOBS:-1}" --np "${NP:-1}" \
+  --table results/table1/table1.csv --jobs "${JOBS:-1}" --np "${NP:-1}" --var dt=0.01 \
   --var plugin="${PLUGIN:-$PWD/build/lucyplugin.lmp}" "$@"
