@@ -77,6 +77,23 @@ def test_saved_state_restores_a_lost_folder_and_the_run_resumes(tmp_path, kind):
                for name in names if name.endswith(".0.dat.xz"))
 
 
+@pytest.mark.slow
+@pytest.mark.launcher
+def test_a_point_runs_through_the_launcher_on_the_lammps_of_the_environment(tmp_path,
+                                                                             monkeypatch, capsys):
+    """Campaign.run_point runs the point's runner.Job in-process, on the LAMMPS that
+    $LUCY_KAPPA_LMP names (the tested one: Debian's, or PyPI's without PYTHON)."""
+    monkeypatch.setenv("LUCY_KAPPA_LMP", LMP)
+    variables, restart_step, _ = DECKS["kappa"]
+    folder = tmp_path / "runs" / "point"
+    campaign, point = campaign_of(tmp_path, "kappa", dict(variables, out=str(folder)))
+    assert campaign.run_point(point) == 0
+    assert f"point: running {folder}" in capsys.readouterr().out
+    meta = json.loads((folder / "meta.json").read_text())
+    assert meta["finished_step"] == restart_step and (folder / "kappa.json").is_file()
+    assert meta["lammps_version"] == runner.lammps_of(LMP)[0]
+
+
 def test_a_state_with_links_is_refused(tmp_path):
     campaign, _ = campaign_of(tmp_path, "kappa", {"T": 0.07, "out": "runs/point"})
     folder = tmp_path / "runs" / "point"
