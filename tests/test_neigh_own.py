@@ -69,8 +69,9 @@ def build(lmp, geometry, neigh, newton, x, skin=0.6, extra=()):
     cmds = ["units lj", f"dimension {dim}", "atom_style atomic", "atom_modify map array",
             f"newton {newton}", f"boundary {boundary}", f"region box {region}",
             f"create_box {ntypes} box"]
-    cmds += [f"create_atoms {1 + (k % ntypes)} single {p[0]!r} {p[1]!r} {p[2]!r} remap yes "
-             "units box" for k, p in enumerate(x)]
+    # repr of Python floats: LAMMPS reads them back exactly (numpy 2's repr names its type)
+    cmds += [f"create_atoms {1 + (k % ntypes)} single {float(p[0])!r} {float(p[1])!r} "
+             f"{float(p[2])!r} remap yes units box" for k, p in enumerate(x)]
     cmds += ["mass * 1.0", f"pair_style lucy 3.0 neigh {neigh}", *COEFFS[ntypes],
              f"neighbor {skin} bin", *extra]
     lmp.commands_list(cmds)

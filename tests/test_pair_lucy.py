@@ -111,11 +111,12 @@ def build(lmp, dim, box, x, types=None, ntypes=1, pair="pair_style lucy 3.0",
         "atom_modify map array",
         f"newton {newton}",
         "boundary p p p",
-        f"region box block 0 {box[0]!r} 0 {box[1]!r} {zlo!r} {zhi!r}",
+        f"region box block 0 {float(box[0])!r} 0 {float(box[1])!r} {float(zlo)!r} {float(zhi)!r}",
         f"create_box {ntypes} box",
     ]
     cmds += [
-        f"create_atoms {t} single {p[0]!r} {p[1]!r} {p[2] if dim == 3 else 0.0!r} units box"
+        f"create_atoms {t} single {float(p[0])!r} {float(p[1])!r} "
+        f"{float(p[2] if dim == 3 else 0.0)!r} units box"
         for t, p in zip(types, x)
     ]
     cmds += ["mass * 1.0", pair, *coeffs, "neighbor 0.3 bin", *extra, "run 0 post no"]

@@ -200,13 +200,13 @@ def one_atom(lmp, dim, box, pos, vel, fix_args, dt=0.1, extra=()):
         "boundary p p p",
         f"region box block 0 {box[0]} 0 {box[1]} {zlo} {zhi}",
         "create_box 1 box", *extra,
-        f"create_atoms 1 single {pos[0]!r} {pos[1]!r} {pos[2]!r} units box",
+        f"create_atoms 1 single {float(pos[0])!r} {float(pos[1])!r} {float(pos[2])!r} units box",
         "mass 1 1.0",
         "pair_style lucy 3.0", "pair_coeff * * 0.0",
-        f"velocity all set {vel[0]!r} {vel[1]!r} {vel[2]!r}",
+        f"velocity all set {float(vel[0])!r} {float(vel[1])!r} {float(vel[2])!r}",
         f"fix wall all reflect/internal {fix_args}",
         "fix nve all nve",
-        f"timestep {dt!r}",
+        f"timestep {float(dt)!r}",
         "run 0",
     ])
 
@@ -306,7 +306,7 @@ def test_scalar_counts_reflections(make_lammps):
     lmp.commands_list([
         "units lj", "dimension 2", "atom_style atomic", "atom_modify map array",
         "boundary p p p", f"region box block 0 {box[0]} 0 {box[1]} -0.5 0.5", "create_box 1 box",
-        *[f"create_atoms 1 single {p[0]!r} {p[1]!r} 0.0 units box" for p in x],
+        *[f"create_atoms 1 single {float(p[0])!r} {float(p[1])!r} 0.0 units box" for p in x],
         "mass 1 1.0", "pair_style lucy 3.0", "pair_coeff * * 0.0",
         "fix wall all reflect/internal x 2 8 y 1 6 units box",
         "fix nve all nve", f"timestep {dt}", "run 0",

@@ -19,7 +19,8 @@ import time
 import numpy as np
 import pytest
 
-from conftest import CLI, INCLUDE_PLUGIN, REPO_ROOT, error_lines, parse_thermo, run_lmp, subprocess_env
+from conftest import (CLI, INCLUDE_PLUGIN, REPO_ROOT, error_lines, parse_thermo, run_lmp,
+                      subprocess_env)
 from test_analysis import synthetic_run
 
 from lucy_kappa import records, runfolder, runner
@@ -50,7 +51,7 @@ def wall_deck():
              "atom_modify map array", "region box block 0 20 0 10 -0.5 0.5",
              "create_box 1 box"]
     for i, x, y, _ in atoms:
-        lines.append(f"create_atoms 1 single {x!r} {y!r} 0.0 units box")
+        lines.append(f"create_atoms 1 single {float(x)!r} {float(y)!r} 0.0 units box")
     ids = {g: " ".join(str(i) for i, _, _, s in atoms if s == g) for g in "ab"}
     lines += ["mass 1 1.0", "pair_style lucy 3.0", "pair_coeff * *",
               f"group a id {ids['a']}", f"group b id {ids['b']}",
