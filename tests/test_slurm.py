@@ -7,11 +7,12 @@ import json
 import math
 import shutil
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 import pytest
-from conftest import CLI, REPO_ROOT, subprocess_env
+from conftest import CLI, LMP, REPO_ROOT, subprocess_env
 
 from lucy_kappa import runner
 from lucy_kappa.runfolder import find_restart, read_meta
@@ -65,8 +66,12 @@ def test_without_submit_the_array_is_written_and_submitting_needs_sbatch(tmp_pat
     assert f"submit it with  sbatch {root}/sweep.slurm" in output
     script = (root / "sweep.slurm").read_text().splitlines()
     assert "#SBATCH --array=1-2" in script and "#SBATCH --time=00:30:00" in script
-    assert sum(line.startswith(("  1) exec mpirun -np 2", "  2) exec mpirun -np 2"))
-               for line in script) == 2
+    # the deck command itself on a LAMMPS with PYTHON, else lucy-kappa run of this Python
+    inside = "PYTHON" in runner.lammps_of(LMP)[1]
+    command = ("exec mpirun -np 2" if inside else
+               f"exec {sys.executable} -m lucy_kappa run --deck kappa --lmp {LMP} --np 2 "
+               "--mpirun mpirun")
+    assert sum(line.startswith((f"  1) {command}", f"  2) {command}")) for line in script) == 2
     tools = tmp_path / "bin"  # what lucy-kappa needs (the LAMMPS it asks), and no sbatch
     tools.mkdir()
     (tools / "lmp").symlink_to(shutil.which("lmp"))

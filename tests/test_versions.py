@@ -70,6 +70,7 @@ def test_the_python_loader_refuses_a_build_for_another_lammps(current_lammps):
         lmp.close()
 
 
+# 120 time units at T = 0.07's dt = auto, 0.02: 6000 steps
 TINY = ["N=6", "M=6", "equil=20", "run=100"]
 
 
@@ -91,12 +92,12 @@ def test_kappa_through_lucy_kappa_run_on_the_current_lammps(current_lammps, tmp_
     expected, got = (json.loads((folder / "kappa.json").read_text()) for folder in (debian, current))
     assert got["kappa"] == pytest.approx(expected["kappa"], rel=1e-9)
     meta = json.loads((current / "meta.json").read_text())
-    assert meta["lammps_version"] == 20250722 and meta["finished_step"] == 12000
+    assert meta["lammps_version"] == 20250722 and meta["finished_step"] == 6000
     lucy_kappa_run("--lmp", current_lammps["lmp"], f"plugin={current_lammps['plugin']}",
                    f"out={current}", *TINY[:3], "run=140")
     meta = json.loads((current / "meta.json").read_text())
-    assert [s["start_step"] for s in meta["segments"]] == [0, 12000]
-    assert meta["finished_step"] == 16000
+    assert [s["start_step"] for s in meta["segments"]] == [0, 6000]
+    assert meta["finished_step"] == 8000
 
 
 @pytest.mark.launcher
@@ -123,7 +124,7 @@ def test_two_replicas_through_lucy_kappa_run_on_the_current_lammps(current_lammp
         folder = tmp_path / f"replica{k}"
         meta = json.loads((folder / "meta.json").read_text())
         assert meta["params"]["seed"] == seed and meta["params"]["out"] == str(folder)
-        assert meta["lammps_version"] == 20250722 and meta["finished_step"] == 12000
+        assert meta["lammps_version"] == 20250722 and meta["finished_step"] == 6000
         assert [s["kernel"] for s in meta["segments"]] != [None]
         assert (folder / "kappa.json").is_file()
         assert (folder / runfolder.LOCK).read_text() == ""  # released: nobody holds it
