@@ -12,7 +12,7 @@ import re
 import typing
 from dataclasses import dataclass
 from functools import cached_property
-from typing import ClassVar, Optional, Union
+from typing import ClassVar, Union
 
 THERMOSTATS = {"G": "Gaussian (fix temp/rescale)", "N": "Nose-Hoover (fix nvt, tchain 1)"}
 MAX_STEPS = 2**62
