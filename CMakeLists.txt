@@ -76,6 +76,11 @@ find_file(_lucy_bundled_fmt fmt/format.h PATHS ${_lucy_lammps_includes} NO_DEFAU
 add_library(lucyplugin MODULE
   src/lucyplugin.cpp
   src/pair_lucy.cpp
+  src/lucy_neigh_list.cpp
+  src/lucy_kernel_2d.cpp
+  src/lucy_kernel_2d_generic.cpp
+  src/lucy_kernel_2d_avx512.cpp
+  src/lucy_simd.cpp
   src/fix_reflect_internal.cpp)
 if(NOT _lucy_bundled_fmt)
   # fmt_compat stands in for the fmt headers liblammps-dev lacks (a LAMMPS that installs its

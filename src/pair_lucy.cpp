@@ -1,6 +1,14 @@
 /* ----------------------------------------------------------------------
-   lucy-kappa: LUCY plugin for LAMMPS (29 Sep 2021 API)
+   lucy-kappa - the LUCY plugin for LAMMPS (pair_style lucy,
+   fix reflect/internal), built against the 29 Sep 2021 API
 
+   Copyright (C) the lucy-kappa developers.  This software is distributed
+   under the GNU General Public License, version 2 or later, as LAMMPS.
+
+   See the LICENSE file in the top-level lucy-kappa directory.
+------------------------------------------------------------------------- */
+
+/* ----------------------------------------------------------------------
    pair_style lucy: Lucy's smoothing kernel as a pair potential.
    Layout follows src/pair_lj_cut.cpp.  Messages are formatted into a
    std::string before they reach Error/utils: the variadic fmt templates
@@ -19,18 +27,16 @@
 #include "neigh_list.h"
 #include "neighbor.h"
 
-#include <algorithm>
+#include "lucy_kernel_2d.h"
+#include "lucy_neigh_list.h"
+#include "lucy_simd.h"
+
 #include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
-#include <vector>
-
-#if defined(__x86_64__)
-#include <immintrin.h>
-#endif
 
 using namespace LAMMPS_NS;
 
@@ -44,677 +50,13 @@ static std::string gstr(double value)
   return buf;
 }
 
-/* ----------------------------------------------------------------------
-   with s = r/h and w = 1 - s:
-     phi     = ecoeff (1 + 3 s) w^3
-     -phi'/r = fcoeff w^2,   fcoeff = 12 ecoeff / h^2
-   the force needs no division by r, so coincident particles are exact
-------------------------------------------------------------------------- */
-
-/* ----------------------------------------------------------------------
-   forces of all atoms of a half neighbor list in the 2d one-type case:
-   each atom i gets the sum of its pair forces, each neighbor j < jlimit
-   (all of them with newton_pair, local ones only without) the opposite.
-   Three forms, chosen at load time by what the CPU has, so that one build
-   of the plugin runs everywhere:
-   - AVX-512: one fused pass, 8 neighbors at a time with gathers and
-     scatters (a neighbor list holds each j once, so the 8 scattered lanes
-     never collide), two atoms i at a time: their two independent chains
-     hide the latency of the square root; their scatters run one after the
-     other, so a neighbor the two share is updated twice, not once;
-   - AVX2+FMA and plain: per atom, the separations are gathered into
-     buffers, the arithmetic (sqrt included) runs on contiguous arrays,
-     which GCC vectorizes, and the forces are scattered in a last loop.
-------------------------------------------------------------------------- */
-
-namespace {
-struct HalfList {
-  const int *ilist;
-  int inum;
-  const int *numneigh;
-  int *const *firstneigh;
-};
-
-typedef void (*ListForces2d)(const double *, double *, const HalfList &, int, double, double,
-                             double *, double *);
-
-inline __attribute__((always_inline)) void list_forces_2d(const double *x, double *f,
-                                                          const HalfList &list, int jlimit,
-                                                          double hinv, double fcoeff,
-                                                          double *__restrict fxj,
-                                                          double *__restrict fyj)
-{
-  for (int ii = 0; ii < list.inum; ii++) {
-    const int i = list.ilist[ii];
-    const int *const jlist = list.firstneigh[i];
-    const int jnum = list.numneigh[i];
-    const double xtmp = x[3 * i];
-    const double ytmp = x[3 * i + 1];
-
-    // gather the separations (GCC does not vectorize this strided gather) ...
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj];
-      fxj[jj] = xtmp - x[3 * j];
-      fyj[jj] = ytmp - x[3 * j + 1];
-    }
-
-    // ... then the arithmetic, sqrt included, runs on contiguous arrays
-#pragma omp simd
-    for (int jj = 0; jj < jnum; jj++) {
-      const double delx = fxj[jj];
-      const double dely = fyj[jj];
-      const double u = 1.0 - sqrt(delx * delx + dely * dely) * hinv;
-      const double w = u > 0.0 ? u : 0.0;
-      const double fpair = fcoeff * w * w;
-      fxj[jj] = delx * fpair;
-      fyj[jj] = dely * fpair;
-    }
-
-    double fx = 0.0, fy = 0.0;
-    for (int jj = 0; jj < jnum; jj++) {
-      fx += fxj[jj];
-      fy += fyj[jj];
-      const int j = jlist[jj];
-      if (j < jlimit) {
-        f[3 * j] -= fxj[jj];
-        f[3 * j + 1] -= fyj[jj];
-      }
-    }
-    f[3 * i] += fx;
-    f[3 * i + 1] += fy;
-  }
-}
-
-void list_forces_2d_generic(const double *x, double *f, const HalfList &list, int jlimit,
-                            double hinv, double fcoeff, double *fxj, double *fyj)
-{
-  list_forces_2d(x, f, list, jlimit, hinv, fcoeff, fxj, fyj);
-}
-
-#if defined(__x86_64__)
-__attribute__((target("avx2,fma"))) void list_forces_2d_avx2(const double *x, double *f,
-                                                             const HalfList &list, int jlimit,
-                                                             double hinv, double fcoeff,
-                                                             double *fxj, double *fyj)
-{
-  list_forces_2d(x, f, list, jlimit, hinv, fcoeff, fxj, fyj);
-}
-
-// GCC 12 warns that the _mm512_undefined_pd() inside its own intrinsics is uninitialized
-// (GCC bug 105593, fixed in GCC 13)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-
-// one atom's neighbors jj .. jj + 7 of its list: the pair forces (fx, fy), zero in the
-// lanes past the list's end, and their neighbors' offsets 3 j in x and f
-struct Chunk8 {
-  __m512d fx, fy;
-  __m256i j3;
-  __mmask8 owned;    // lanes whose neighbor takes the opposite force (j < jlimit)
-};
-
-__attribute__((target("avx512f,avx512vl"), always_inline)) inline Chunk8 chunk_forces(
-    const double *x, const int *jlist, int left, __m512d xi, __m512d yi, __m512d hinv,
-    __m512d fcoeff, __m256i jlimit)
-{
-  const __m512d one = _mm512_set1_pd(1.0);
-  const __m512d zero = _mm512_setzero_pd();
-  const __mmask8 lanes = left >= 8 ? 0xFF : left <= 0 ? 0 : (__mmask8) ((1u << left) - 1u);
-  const __m256i j = _mm256_maskz_loadu_epi32(lanes, jlist);
-  const __m256i j3 = _mm256_add_epi32(j, _mm256_add_epi32(j, j));
-  const __m512d delx = _mm512_sub_pd(xi, _mm512_mask_i32gather_pd(xi, lanes, j3, x, 8));
-  const __m512d dely = _mm512_sub_pd(yi, _mm512_mask_i32gather_pd(yi, lanes, j3, x + 1, 8));
-  // lanes past the list end have delx = dely = 0, hence w = 1: mask their force out
-  const __m512d r = _mm512_sqrt_pd(_mm512_fmadd_pd(delx, delx, _mm512_mul_pd(dely, dely)));
-  const __m512d w = _mm512_max_pd(_mm512_fnmadd_pd(r, hinv, one), zero);
-  const __m512d fpair = _mm512_maskz_mul_pd(lanes, fcoeff, _mm512_mul_pd(w, w));
-  return {_mm512_mul_pd(delx, fpair), _mm512_mul_pd(dely, fpair), j3,
-          (__mmask8) (lanes & _mm256_cmplt_epi32_mask(j, jlimit))};
-}
-
-__attribute__((target("avx512f,avx512vl"), always_inline)) inline void scatter_opposite(
-    double *f, const Chunk8 &chunk)
-{
-  const __m512d zero = _mm512_setzero_pd();
-  const __m512d fxj = _mm512_mask_i32gather_pd(zero, chunk.owned, chunk.j3, f, 8);
-  const __m512d fyj = _mm512_mask_i32gather_pd(zero, chunk.owned, chunk.j3, f + 1, 8);
-  _mm512_mask_i32scatter_pd(f, chunk.owned, chunk.j3, _mm512_sub_pd(fxj, chunk.fx), 8);
-  _mm512_mask_i32scatter_pd(f + 1, chunk.owned, chunk.j3, _mm512_sub_pd(fyj, chunk.fy), 8);
-}
-
-__attribute__((target("avx512f,avx512vl"))) void list_forces_2d_avx512(
-    const double *x, double *f, const HalfList &list, int jlimit, double hinv, double fcoeff,
-    double *, double *)
-{
-  const __m512d vhinv = _mm512_set1_pd(hinv);
-  const __m512d vfcoeff = _mm512_set1_pd(fcoeff);
-  const __m256i vjlimit = _mm256_set1_epi32(jlimit);
-
-  // atoms a and b = the next one (or a again, with no neighbors, at the end of the list)
-  for (int ii = 0; ii < list.inum; ii += 2) {
-    const int a = list.ilist[ii];
-    const bool pair = ii + 1 < list.inum;
-    const int b = pair ? list.ilist[ii + 1] : a;
-    const int *const jlist_a = list.firstneigh[a];
-    const int *const jlist_b = list.firstneigh[b];
-    const int jnum_a = list.numneigh[a];
-    const int jnum_b = pair ? list.numneigh[b] : 0;
-    const __m512d xa = _mm512_set1_pd(x[3 * a]), ya = _mm512_set1_pd(x[3 * a + 1]);
-    const __m512d xb = _mm512_set1_pd(x[3 * b]), yb = _mm512_set1_pd(x[3 * b + 1]);
-    __m512d fxa = _mm512_setzero_pd(), fya = fxa, fxb = fxa, fyb = fxa;
-
-    const int jnum = jnum_a > jnum_b ? jnum_a : jnum_b;
-    for (int jj = 0; jj < jnum; jj += 8) {
-      const Chunk8 ca = chunk_forces(x, jlist_a + jj, jnum_a - jj, xa, ya, vhinv, vfcoeff,
-                                     vjlimit);
-      const Chunk8 cb = chunk_forces(x, jlist_b + jj, jnum_b - jj, xb, yb, vhinv, vfcoeff,
-                                     vjlimit);
-      fxa = _mm512_add_pd(fxa, ca.fx);
-      fya = _mm512_add_pd(fya, ca.fy);
-      fxb = _mm512_add_pd(fxb, cb.fx);
-      fyb = _mm512_add_pd(fyb, cb.fy);
-      scatter_opposite(f, ca);
-      scatter_opposite(f, cb);
-    }
-    f[3 * a] += _mm512_reduce_add_pd(fxa);
-    f[3 * a + 1] += _mm512_reduce_add_pd(fya);
-    if (pair) {
-      f[3 * b] += _mm512_reduce_add_pd(fxb);
-      f[3 * b + 1] += _mm512_reduce_add_pd(fyb);
-    }
-  }
-}
-#pragma GCC diagnostic pop
-#endif
-
-struct Kernel2d {
-  ListForces2d forces;
-  const char *name;
-};
-
-// the fastest kernel the CPU runs, or the one the environment variable LUCY_SIMD names
-// (avx512, avx2 or generic: to compare them, or to rule one out); a name the CPU cannot
-// run falls back to the next slower one, an unknown name is reported by init_style()
-Kernel2d select_kernel_2d()
-{
-  const char *requested = getenv("LUCY_SIMD");
-  const std::string want = requested ? requested : "avx512";
-#if defined(__x86_64__)
-  __builtin_cpu_init();
-  if (want == "avx512" && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl"))
-    return {&list_forces_2d_avx512, "avx512"};
-  if ((want == "avx512" || want == "avx2") && __builtin_cpu_supports("avx2") &&
-      __builtin_cpu_supports("fma"))
-    return {&list_forces_2d_avx2, "avx2"};
-#endif
-  return {&list_forces_2d_generic, "generic"};
-}
-
-const Kernel2d lucy_kernel_2d = select_kernel_2d();
-}    // namespace
-
-/* ----------------------------------------------------------------------
-   LucyNeighList: the half neighbor list of "pair_style lucy h neigh own",
-   built by the pair style from the owned and ghost atoms whenever LAMMPS
-   has reneighbored (exchange, borders, Neighbor::build(), which with no list
-   requested only stores the positions for the distance check).
-
-   Which pairs: those of a LAMMPS half list for the same cutoffs (rsq <=
-   neighbor->cutneighsq[itype][jtype], the force cutoff plus the skin, rsq
-   computed as LAMMPS computes it), each of them once over all processors:
-   - newton_pair on: j is taken into i's list if it lies "above" i: higher
-     z, or equal z and higher y, or equal z and y and higher x (LAMMPS's
-     rule for ghost atoms, npair_half_bin_newton*.cpp), with j > i deciding
-     between atoms at the very same position (a ghost there is taken, since
-     ghosts come after the owned atoms, as LAMMPS takes it).  Of a pair of
-     owned atoms one order is kept; a pair of owned atom A and ghost B' (an
-     image of B, owned here or elsewhere) is seen where B is owned as B and
-     ghost A', at the opposite separation, so exactly one side keeps it,
-     whatever the box shape and the processor grid;
-   - newton_pair off, as LAMMPS's newtoff half list: pairs of owned atoms
-     once (j > i) and every owned-ghost pair, on both sides (j > i again).
-   How: the owned and ghost atoms are sorted into cubic cells over their
-   bounding box (a counting sort; x fastest), in Cartesian coordinates, so
-   orthogonal and triclinic boxes are the same to it.  A cell's stencil is
-   every cell that may hold a j within the cutoff that the rule can take:
-   its own row of cells (2d; own layer in 3d) and the rows (layers) above,
-   or all around with newton_pair off.  The atoms of the stencil, a few
-   contiguous stretches of the sorted coordinates (one per row), are copied
-   once per cell into one padded buffer; each owned atom of the cell then
-   runs one branch-free loop over it, which tests distance and rule
-   together (in the rows above the rule always holds) and writes the
-   accepted j without a branch, 8 at a time with AVX-512 compress stores.
-------------------------------------------------------------------------- */
-
-namespace LAMMPS_NS {
-
-class LucyNeighList {
- public:
-  // the list in the layout of LAMMPS's NeighList: ilist[0 .. inum) the owned
-  // atoms (in cell order), numneigh[i] and firstneigh[i] per atom index i
-  int inum = 0;
-  std::vector<int> ilist, numneigh;
-  std::vector<int *> firstneigh;
-  int maxneigh = 0;           // longest list of one atom
-  double npairs = 0.0;        // pairs in the list (last build)
-  double ncandidates = 0.0;   // pairs whose distance was tested (last build)
-  int built_nlocal = -1, built_nall = -1;
-  bool valid = false;
-
-  // false if a coordinate is not finite (nothing built)
-  bool build(const double *x, const int *type, int nlocal, int nall, int dimension, int newton,
-             int ntypes, double cutmax, double *const *cutneighsq, double binsize_user);
-  double memory_usage() const;
-
- private:
-  struct Row {
-    int dz, dy, dx;    // a row of cells of the stencil: dx = -dx .. dx at (dy, dz)
-    bool mixed;        // newton on: holds atoms below i too (own row in 2d, own layer in 3d)
-  };
-
-  std::vector<int> pairs;              // every list, atom after atom
-  std::vector<int> offset;             // where atom i's list starts in pairs
-  std::vector<double> sx, sy, sz;      // coordinates of the atoms in cell order
-  std::vector<int> sidx, stype;        // their atom indices and types
-  std::vector<int> cellof;             // the cell of each atom (by atom index)
-  std::vector<int> cstart, cursor;     // first sorted slot of each cell (ncell + 1)
-  std::vector<Row> stencil;
-  // the stencil's atoms of one cell: coordinates, indices, types, padded to 8
-  std::vector<double> bx, by, bz;
-  std::vector<int> bj, btype;
-  double lo[3] = {0.0, 0.0, 0.0};      // lower corner of the cells
-  double binsize = 1.0, bininv = 1.0;
-  int nb[3] = {1, 1, 1};               // cells along x, y, z
-
-  // cell coordinate of v along d, clamped to the grid (monotonic in v)
-  int bin(double v, int d) const
-  {
-    const double t = (v - lo[d]) * bininv;
-    if (!(t > 0.0)) return 0;
-    if (t >= nb[d] - 1) return nb[d] - 1;
-    return static_cast<int>(t);
-  }
-
-  void make_stencil(int dim, int newton, double reach);
-  template <int DIM, int NEWTON, int ONETYPE>
-  void build_lists(int nlocal, double cutsq, double *const *cutneighsq);
-};
-
-/* ----------------------------------------------------------------------
-   neighbors of atom i (at xi, yi, zi) among the n (a multiple of 8)
-   candidates of a cell, written to out (which has room for n + 8);
-   their number.  MODE: newton on (j above i) or off (j > i).
-------------------------------------------------------------------------- */
-
-namespace {
-enum { HALF_NEWTON, HALF_NEWTOFF };
-
-template <int DIM, int ONETYPE, int MODE>
-inline int scan_generic(const double *bx, const double *by, const double *bz, const int *bj,
-                        const int *btype, int n, int nmixed, double xi, double yi, double zi,
-                        int i, double cutsq, const double *cutsqi, int *out)
-{
-  // candidate k within the cutoff of i (rsq computed as LAMMPS computes it)
-  auto within = [&](int k) {
-    const double delx = xi - bx[k];
-    const double dely = yi - by[k];
-    double rsq = delx * delx + dely * dely;
-    if (DIM == 3) {
-      const double delz = zi - bz[k];
-      rsq += delz * delz;
-    }
-    return static_cast<int>(rsq <= (ONETYPE ? cutsq : cutsqi[btype[k]]));
-  };
-  int m = 0;
-  for (int k = 0; k < n; k++) {
-    // newton on: beyond the own row (2d) or layer (3d) every candidate is above i
-    if (MODE == HALF_NEWTON && k == nmixed) {
-      for (; k < n; k++) {
-        out[m] = bj[k];
-        m += within(k);
-      }
-      break;
-    }
-    const int j = bj[k];
-    int keep = within(k);
-    if (MODE == HALF_NEWTON) {
-      const int up = (by[k] > yi) | ((by[k] == yi) & ((bx[k] > xi) | ((bx[k] == xi) & (j > i))));
-      keep &= DIM == 3 ? (bz[k] > zi) | ((bz[k] == zi) & up) : up;
-    } else {
-      keep &= j > i;
-    }
-    out[m] = j;
-    m += keep;
-  }
-  return m;
-}
-
-typedef int (*ScanOneType)(const double *, const double *, const double *, const int *, int,
-                           int, double, double, double, int, double, int *);
-
-template <int DIM, int MODE>
-int scan_onetype_generic(const double *bx, const double *by, const double *bz, const int *bj,
-                         int n, int nmixed, double xi, double yi, double zi, int i, double cutsq,
-                         int *out)
-{
-  return scan_generic<DIM, 1, MODE>(bx, by, bz, bj, nullptr, n, nmixed, xi, yi, zi, i, cutsq,
-                                    nullptr, out);
-}
-
-#if defined(__x86_64__)
-// 8 candidates at a time: the accepted indices compressed into the low lanes
-// and stored as a whole (the 8 - popcount lanes beyond are overwritten later)
-template <int DIM, int MODE>
-__attribute__((target("avx512f,avx512vl"))) int scan_onetype_avx512(
-    const double *bx, const double *by, const double *bz, const int *bj, int n, int, double xi,
-    double yi, double zi, int i, double cutsq, int *out)
-{
-  const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vzi = _mm512_set1_pd(zi);
-  const __m512d vcut = _mm512_set1_pd(cutsq);
-  const __m256i vi = _mm256_set1_epi32(i);
-  int m = 0;
-  for (int k = 0; k < n; k += 8) {
-    const __m512d xj = _mm512_loadu_pd(bx + k);
-    const __m512d yj = _mm512_loadu_pd(by + k);
-    const __m512d delx = _mm512_sub_pd(vxi, xj);
-    const __m512d dely = _mm512_sub_pd(vyi, yj);
-    __m512d rsq = _mm512_add_pd(_mm512_mul_pd(delx, delx), _mm512_mul_pd(dely, dely));
-    __m512d zj = vzi;
-    if (DIM == 3) {
-      zj = _mm512_loadu_pd(bz + k);
-      const __m512d delz = _mm512_sub_pd(vzi, zj);
-      rsq = _mm512_add_pd(rsq, _mm512_mul_pd(delz, delz));
-    }
-    const __m256i j = _mm256_loadu_si256((const __m256i *) (bj + k));
-    __mmask8 keep = _mm512_cmp_pd_mask(rsq, vcut, _CMP_LE_OQ);
-    const __mmask8 later = _mm256_cmpgt_epi32_mask(j, vi);
-    if (MODE == HALF_NEWTON) {
-      const __mmask8 xup = _mm512_cmp_pd_mask(xj, vxi, _CMP_GT_OQ) |
-          (_mm512_cmp_pd_mask(xj, vxi, _CMP_EQ_OQ) & later);
-      __mmask8 up = _mm512_cmp_pd_mask(yj, vyi, _CMP_GT_OQ) |
-          (_mm512_cmp_pd_mask(yj, vyi, _CMP_EQ_OQ) & xup);
-      if (DIM == 3)
-        up = _mm512_cmp_pd_mask(zj, vzi, _CMP_GT_OQ) |
-            (_mm512_cmp_pd_mask(zj, vzi, _CMP_EQ_OQ) & up);
-      keep &= up;
-    } else {
-      keep &= later;
-    }
-    _mm256_storeu_si256((__m256i *) (out + m), _mm256_maskz_compress_epi32(keep, j));
-    m += __builtin_popcount((unsigned) keep);
-  }
-  return m;
-}
-#endif
-
-// the scans of the one-type case [dim - 2][newton]: the AVX-512 ones where the
-// 2d kernel is the AVX-512 one (LUCY_SIMD rules both), the plain ones elsewhere
-struct OneTypeScans {
-  ScanOneType scan[2][2];
-};
-
-OneTypeScans select_scans()
-{
-#if defined(__x86_64__)
-  if (strcmp(lucy_kernel_2d.name, "avx512") == 0)
-    return {{{&scan_onetype_avx512<2, HALF_NEWTOFF>, &scan_onetype_avx512<2, HALF_NEWTON>},
-             {&scan_onetype_avx512<3, HALF_NEWTOFF>, &scan_onetype_avx512<3, HALF_NEWTON>}}};
-#endif
-  return {{{&scan_onetype_generic<2, HALF_NEWTOFF>, &scan_onetype_generic<2, HALF_NEWTON>},
-           {&scan_onetype_generic<3, HALF_NEWTOFF>, &scan_onetype_generic<3, HALF_NEWTON>}}};
-}
-
-const OneTypeScans lucy_scans = select_scans();
-}    // namespace
-
-/* ---------------------------------------------------------------------- */
-
-bool LucyNeighList::build(const double *x, const int *type, int nlocal, int nall,
-                          int dimension, int newton, int ntypes, double cutmax,
-                          double *const *cutneighsq, double binsize_user)
-{
-  valid = false;
-  built_nlocal = nlocal;
-  built_nall = nall;
-  inum = 0;
-  maxneigh = 0;
-  npairs = ncandidates = 0.0;
-  const size_t nown = nlocal > 0 ? nlocal : 1;
-  if (ilist.size() < nown) {
-    ilist.resize(nown);
-    numneigh.resize(nown);
-    firstneigh.resize(nown);
-    offset.resize(nown);
-  }
-  if (nlocal == 0) {
-    valid = true;
-    return true;
-  }
-
-  // bounding box of the owned and ghost atoms
-
-  const int dim = dimension;
-  double hi[3];
-  for (int d = 0; d < 3; d++) lo[d] = hi[d] = x[d];
-  for (int k = 0; k < nall; k++)
-    for (int d = 0; d < dim; d++) {
-      const double v = x[3 * k + d];
-      lo[d] = v < lo[d] ? v : lo[d];
-      hi[d] = v > hi[d] ? v : hi[d];
-    }
-  double span = 0.0;
-  for (int d = 0; d < dim; d++) {
-    if (!std::isfinite(lo[d]) || !std::isfinite(hi[d])) return false;
-    span = std::max(span, std::max(std::fabs(lo[d]), std::fabs(hi[d])));
-  }
-  // the stencil is made for a slightly longer cutoff: no pair within the cutoff is lost
-  // to the rounding of cell edges (a longer reach only adds candidates the test rejects)
-  const double reach = cutmax + 1e-9 * (cutmax + span);
-
-  // cubic cells of half the reach (neigh_modify binsize if given), coarser where the
-  // bounding box would need more than about 4 cells per atom
-
-  binsize = binsize_user > 0.0 ? binsize_user : 0.5 * reach;
-  const double maxcell = 4.0 * nall + 1024.0;
-  for (int attempt = 0; attempt < 64; attempt++) {
-    double ncell = 1.0;
-    for (int d = 0; d < dim; d++) ncell *= std::floor((hi[d] - lo[d]) / binsize) + 1.0;
-    if (ncell <= maxcell) break;
-    binsize *= 1.01 * std::pow(ncell / maxcell, 1.0 / dim);
-  }
-  bininv = 1.0 / binsize;
-  nb[2] = 1;
-  for (int d = 0; d < dim; d++) nb[d] = static_cast<int>((hi[d] - lo[d]) * bininv) + 1;
-  const int ncell = nb[0] * nb[1] * nb[2];
-  make_stencil(dim, newton, reach);
-
-  // counting sort of the atoms into the cells, atom index order within a cell
-
-  if (cellof.size() < (size_t) nall) {
-    cellof.resize(nall);
-    sx.resize(nall);
-    sy.resize(nall);
-    sz.resize(nall);
-    sidx.resize(nall);
-    stype.resize(nall);
-    bx.resize(nall + 8);
-    by.resize(nall + 8);
-    bz.resize(nall + 8);
-    bj.resize(nall + 8);
-    btype.resize(nall + 8);
-  }
-  cstart.assign(ncell + 1, 0);
-  for (int k = 0; k < nall; k++) {
-    int c = bin(x[3 * k], 0) + nb[0] * bin(x[3 * k + 1], 1);
-    if (dim == 3) c += nb[0] * nb[1] * bin(x[3 * k + 2], 2);
-    cellof[k] = c;
-    cstart[c + 1]++;
-  }
-  for (int c = 0; c < ncell; c++) cstart[c + 1] += cstart[c];
-  cursor.assign(cstart.begin(), cstart.end() - 1);
-  for (int k = 0; k < nall; k++) {
-    const int p = cursor[cellof[k]]++;
-    sx[p] = x[3 * k];
-    sy[p] = x[3 * k + 1];
-    sz[p] = x[3 * k + 2];
-    sidx[p] = k;
-    stype[p] = type[k];
-  }
-
-  const double cutsq = cutneighsq[1][1];
-  const bool onetype = ntypes == 1;
-  if (dim == 2) {
-    if (newton) {
-      if (onetype) build_lists<2, 1, 1>(nlocal, cutsq, cutneighsq);
-      else build_lists<2, 1, 0>(nlocal, cutsq, cutneighsq);
-    } else {
-      if (onetype) build_lists<2, 0, 1>(nlocal, cutsq, cutneighsq);
-      else build_lists<2, 0, 0>(nlocal, cutsq, cutneighsq);
-    }
-  } else {
-    if (newton) {
-      if (onetype) build_lists<3, 1, 1>(nlocal, cutsq, cutneighsq);
-      else build_lists<3, 1, 0>(nlocal, cutsq, cutneighsq);
-    } else {
-      if (onetype) build_lists<3, 0, 1>(nlocal, cutsq, cutneighsq);
-      else build_lists<3, 0, 0>(nlocal, cutsq, cutneighsq);
-    }
-  }
-  valid = true;
-  return true;
-}
-
-/* ----------------------------------------------------------------------
-   rows of cells a j within reach of an atom of cell (0, 0, 0) may lie in:
-   those whose nearest point is closer than reach, in layers dz >= 0 (3d)
-   or rows dy >= 0 (2d) with newton_pair, all around without; the own
-   layer's (row's) first
-------------------------------------------------------------------------- */
-
-void LucyNeighList::make_stencil(int dim, int newton, double reach)
-{
-  stencil.clear();
-  const int r = static_cast<int>(std::ceil(reach * bininv));
-  const double reachsq = reach * reach;
-  auto gapsq = [this](int dcell) {
-    const double g = (std::abs(dcell) > 1 ? std::abs(dcell) - 1 : 0) * binsize;
-    return g * g;
-  };
-  const int zr = dim == 3 ? r : 0;
-  for (int dz = newton ? 0 : -zr; dz <= zr; dz++)
-    for (int dy = (newton && dim == 2) ? 0 : -r; dy <= r; dy++) {
-      const double gyz = gapsq(dz) + gapsq(dy);
-      if (gyz >= reachsq) continue;
-      int dx = r;
-      while (dx > 0 && gyz + gapsq(dx) >= reachsq) dx--;
-      stencil.push_back({dz, dy, dx, newton && (dim == 2 ? dy == 0 : dz == 0)});
-    }
-}
-
-/* ----------------------------------------------------------------------
-   the lists of all owned atoms, cell after cell
-------------------------------------------------------------------------- */
-
-template <int DIM, int NEWTON, int ONETYPE>
-void LucyNeighList::build_lists(int nlocal, double cutsq, double *const *cutneighsq)
-{
-  const ScanOneType scan_onetype = lucy_scans.scan[DIM - 2][NEWTON];
-  size_t used = 0;
-  for (int cz = 0; cz < nb[2]; cz++)
-    for (int cy = 0; cy < nb[1]; cy++)
-      for (int cx = 0; cx < nb[0]; cx++) {
-        const int c = (cz * nb[1] + cy) * nb[0] + cx;
-        const int p0 = cstart[c], p1 = cstart[c + 1];
-        int p = p0;
-        while (p < p1 && sidx[p] >= nlocal) p++;
-        if (p == p1) continue;    // no owned atom here
-
-        // the atoms of the cell's stencil into the buffer, padded with atoms far away
-
-        int n = 0, nmixed = 0;
-        for (const Row &row : stencil) {
-          const int z = cz + row.dz, y = cy + row.dy;
-          if (z < 0 || z >= nb[2] || y < 0 || y >= nb[1]) continue;
-          const int base = (z * nb[1] + y) * nb[0];
-          const int k0 = cstart[base + (cx - row.dx > 0 ? cx - row.dx : 0)];
-          const int xhi = cx + row.dx < nb[0] - 1 ? cx + row.dx : nb[0] - 1;
-          const int k1 = cstart[base + xhi + 1];
-          for (int k = k0; k < k1; k++, n++) {
-            bx[n] = sx[k];
-            by[n] = sy[k];
-            if (DIM == 3) bz[n] = sz[k];
-            bj[n] = sidx[k];
-            if (!ONETYPE) btype[n] = stype[k];
-          }
-          if (row.mixed) nmixed = n;
-        }
-        const int npad = (n + 7) & ~7;
-        for (int k = n; k < npad; k++) {
-          bx[k] = by[k] = bz[k] = HUGE_VAL;
-          bj[k] = -1;
-          btype[k] = 1;
-        }
-
-        for (; p < p1; p++) {
-          const int i = sidx[p];
-          if (i >= nlocal) continue;
-          if (used + npad + 8 > pairs.size()) pairs.resize(2 * (used + npad + 8));
-          int *const out = pairs.data() + used;
-          int m;
-          if (ONETYPE)
-            m = scan_onetype(bx.data(), by.data(), bz.data(), bj.data(), npad, nmixed, sx[p],
-                             sy[p], sz[p], i, cutsq, out);
-          else if (NEWTON)
-            m = scan_generic<DIM, 0, HALF_NEWTON>(bx.data(), by.data(), bz.data(), bj.data(),
-                                                  btype.data(), npad, nmixed, sx[p], sy[p],
-                                                  sz[p], i, cutsq, cutneighsq[stype[p]], out);
-          else
-            m = scan_generic<DIM, 0, HALF_NEWTOFF>(bx.data(), by.data(), bz.data(), bj.data(),
-                                                   btype.data(), npad, npad, sx[p], sy[p],
-                                                   sz[p], i, cutsq, cutneighsq[stype[p]], out);
-          offset[i] = (int) used;
-          numneigh[i] = m;
-          ilist[inum++] = i;
-          maxneigh = m > maxneigh ? m : maxneigh;
-          used += m;
-          ncandidates += n;
-        }
-      }
-
-  // pairs no longer moves: the lists' addresses
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    firstneigh[i] = pairs.data() + offset[i];
-  }
-  npairs = (double) used;
-}
-
-/* ---------------------------------------------------------------------- */
-
-double LucyNeighList::memory_usage() const
-{
-  double bytes = 0.0;
-  bytes += (double) (ilist.capacity() + numneigh.capacity() + offset.capacity()) * sizeof(int);
-  bytes += (double) firstneigh.capacity() * sizeof(int *);
-  bytes += (double) pairs.capacity() * sizeof(int);
-  bytes += (double) (sx.capacity() + sy.capacity() + sz.capacity()) * sizeof(double);
-  bytes += (double) (bx.capacity() + by.capacity() + bz.capacity()) * sizeof(double);
-  bytes += (double) (sidx.capacity() + stype.capacity() + cellof.capacity()) * sizeof(int);
-  bytes += (double) (bj.capacity() + btype.capacity()) * sizeof(int);
-  bytes += (double) (cstart.capacity() + cursor.capacity()) * sizeof(int);
-  return bytes;
-}
-
-}    // namespace LAMMPS_NS
-
 /* ---------------------------------------------------------------------- */
 
 PairLucy::PairLucy(LAMMPS *lmp) :
-    Pair(lmp), maxpairbuf(0), fxbuf(nullptr), fybuf(nullptr), neigh_own(0), ownlist(nullptr),
-    half_inum(0), half_ilist(nullptr), half_numneigh(nullptr), half_firstneigh(nullptr)
+    Pair(lmp), kernel(nullptr), neigh_own(0), ownlist(nullptr), half{nullptr, 0, nullptr, nullptr}
 {
   writedata = 1;
+  kernel = LucyKernel2d::create(lmp);
   ownlist = new LucyNeighList;
 }
 
@@ -725,8 +67,7 @@ PairLucy::~PairLucy()
   if (copymode) return;
 
   delete ownlist;
-  memory->destroy(fxbuf);
-  memory->destroy(fybuf);
+  delete kernel;
 
   if (allocated) {
     memory->destroy(setflag);
@@ -769,7 +110,12 @@ void PairLucy::compute(int eflag, int vflag)
   if (vflag_fdotr) virial_fdotr_compute();
 }
 
-/* ---------------------------------------------------------------------- */
+/* ----------------------------------------------------------------------
+   with s = r/h and w = 1 - s:
+     phi     = ecoeff (1 + 3 s) w^3
+     -phi'/r = fcoeff w^2,   fcoeff = 12 ecoeff / h^2
+   the force needs no division by r, so coincident particles are exact
+------------------------------------------------------------------------- */
 
 template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
 {
@@ -783,18 +129,17 @@ template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
   const int nlocal = atom->nlocal;
   const double *const special_lj = force->special_lj;
 
-  const int inum = half_inum;
-  const int *const ilist = half_ilist;
-  const int *const numneigh = half_numneigh;
-  int **const firstneigh = half_firstneigh;
-
   if (ONETYPE && !EVFLAG) {
     // without newton_pair the forces on ghost neighbors are not accumulated
     const int jlimit = NEWTON_PAIR ? INT_MAX : nlocal;
-    lucy_kernel_2d.forces(x, f, {ilist, inum, numneigh, firstneigh}, jlimit, hinv[1][1],
-                          fcoeff[1][1], fxbuf, fybuf);
+    kernel->forces(x, f, half, jlimit, hinv[1][1], fcoeff[1][1]);
     return;
   }
+
+  const int inum = half.inum;
+  const int *const ilist = half.ilist;
+  const int *const numneigh = half.numneigh;
+  int *const *const firstneigh = half.firstneigh;
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -877,10 +222,7 @@ bool PairLucy::one_type_2d() const
 void PairLucy::use_list()
 {
   if (!neigh_own) {
-    half_inum = list->inum;
-    half_ilist = list->ilist;
-    half_numneigh = list->numneigh;
-    half_firstneigh = list->firstneigh;
+    half = {list->ilist, list->inum, list->numneigh, list->firstneigh};
     return;
   }
 
@@ -896,17 +238,11 @@ void PairLucy::use_list()
                  std::string("pair_style lucy neigh own: an atom coordinate is not finite: "
                              "cannot build the neighbor list"));
 
-    // the avx2 and generic kernels' scratch holds one atom's neighbors
-    if (ownlist->maxneigh > maxpairbuf) {
-      maxpairbuf = ownlist->maxneigh;
-      memory->grow(fxbuf, maxpairbuf, "pair:fxbuf");
-      memory->grow(fybuf, maxpairbuf, "pair:fybuf");
-    }
+    // the kernel's scratch holds one atom's neighbors
+    kernel->reserve(ownlist->maxneigh);
   }
-  half_inum = ownlist->inum;
-  half_ilist = ownlist->ilist.data();
-  half_numneigh = ownlist->numneigh.data();
-  half_firstneigh = ownlist->firstneigh.data();
+  half = {ownlist->ilist.data(), ownlist->inum, ownlist->numneigh.data(),
+          ownlist->firstneigh.data()};
 }
 
 /* ----------------------------------------------------------------------
@@ -936,8 +272,7 @@ void PairLucy::check_own_list()
 void PairLucy::init_style()
 {
   const char *requested = getenv("LUCY_SIMD");
-  if (requested && strcmp(requested, "avx512") != 0 && strcmp(requested, "avx2") != 0 &&
-      strcmp(requested, "generic") != 0)
+  if (!LucySIMD::known(requested))
     error->all(FLERR,
                std::string("pair_style lucy: environment variable LUCY_SIMD = '") + requested +
                    "' is not one of avx512, avx2, generic");
@@ -950,16 +285,11 @@ void PairLucy::init_style()
     Pair::init_style();
   }
 
-  // scratch of the avx2 and generic kernels, one slot per neighbor of an atom: no list holds
-  // more than neighbor->oneatom (LAMMPS stops with a list overflow error beyond)
-  if (neighbor->oneatom > maxpairbuf) {
-    maxpairbuf = neighbor->oneatom;
-    memory->grow(fxbuf, maxpairbuf, "pair:fxbuf");
-    memory->grow(fybuf, maxpairbuf, "pair:fybuf");
-  }
+  // the kernel's scratch, one slot per neighbor of an atom: no list holds more than
+  // neighbor->oneatom (LAMMPS stops with a list overflow error beyond)
+  kernel->reserve(neighbor->oneatom);
   if (one_type_2d() && comm->me == 0)
-    utils::logmesg(lmp, std::string("pair lucy: 2d one-type kernel ") + lucy_kernel_2d.name +
-                       "\n");
+    utils::logmesg(lmp, std::string("pair lucy: 2d one-type kernel ") + kernel->name() + "\n");
   if (neigh_own && comm->me == 0)
     utils::logmesg(lmp, std::string("pair lucy: neigh own: the pair style builds its half "
                                     "neighbor list\n"));
@@ -1317,7 +647,7 @@ void *PairLucy::extract(const char *str, int &dim)
 double PairLucy::memory_usage()
 {
   double bytes = Pair::memory_usage();
-  bytes += 2.0 * maxpairbuf * sizeof(double);
+  bytes += kernel->memory_usage();
   if (ownlist) bytes += ownlist->memory_usage();
   return bytes;
 }

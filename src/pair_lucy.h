@@ -1,6 +1,14 @@
 /* -*- c++ -*- ----------------------------------------------------------
-   lucy-kappa: LUCY plugin for LAMMPS (29 Sep 2021 API)
+   lucy-kappa - the LUCY plugin for LAMMPS (pair_style lucy,
+   fix reflect/internal), built against the 29 Sep 2021 API
 
+   Copyright (C) the lucy-kappa developers.  This software is distributed
+   under the GNU General Public License, version 2 or later, as LAMMPS.
+
+   See the LICENSE file in the top-level lucy-kappa directory.
+------------------------------------------------------------------------- */
+
+/* ----------------------------------------------------------------------
    Lucy's smoothing kernel used as a pair potential (the "Lucy fluid"):
      phi(r) = scale * C_d(h) * (1 + 3 r/h) (1 - r/h)^3   for r < h
    with C_2 = 5/(pi h^2) and C_3 = 105/(16 pi h^3), the normalisation of
@@ -8,7 +16,9 @@
 
    pair_style lucy h [neigh lammps|own]: with "neigh own" the style requests
    no neighbor list from LAMMPS and builds its own half list (LucyNeighList,
-   pair_lucy.cpp) whenever LAMMPS reneighbors.
+   lucy_neigh_list.h) whenever LAMMPS reneighbors.  The 2d one-type case
+   runs a SIMD kernel (LucyKernel2d, lucy_kernel_2d.h) on the steps that
+   need no energy or virial.
 ------------------------------------------------------------------------- */
 
 #ifdef PAIR_CLASS
@@ -20,6 +30,7 @@ PairStyle(lucy,PairLucy);
 #ifndef LMP_PAIR_LUCY_H
 #define LMP_PAIR_LUCY_H
 
+#include "lucy_kernel_2d.h"
 #include "pair.h"
 
 namespace LAMMPS_NS {
@@ -52,16 +63,12 @@ class PairLucy : public Pair {
   double **ecoeff;      // scale * C_d(h_IJ): energy prefactor
   double **fcoeff;      // 12 ecoeff / h_IJ^2: force prefactor of (1 - r/h)^2
 
-  int maxpairbuf;         // length of the per-neighbor force buffers
-  double *fxbuf, *fybuf;  // pair forces of one atom's neighbors (2d one-type fast path)
+  LucyKernel2d *kernel;    // forces of the 2d one-type case without energy or virial
 
   int neigh_own;                   // 1: own half list ("neigh own"), 0: LAMMPS's ("neigh lammps")
   class LucyNeighList *ownlist;    // the own list, built in compute() after each reneighboring
 
-  // the half list compute() works on this step: LAMMPS's or the own one
-  int half_inum;
-  int *half_ilist, *half_numneigh;
-  int **half_firstneigh;
+  LucyHalfList half;    // the half list compute() works on this step: LAMMPS's or the own one
 
   void check_own_list();
   void use_list();

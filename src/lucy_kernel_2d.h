@@ -1,0 +1,61 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   lucy-kappa - the LUCY plugin for LAMMPS (pair_style lucy,
+   fix reflect/internal), built against the 29 Sep 2021 API
+
+   Copyright (C) the lucy-kappa developers.  This software is distributed
+   under the GNU General Public License, version 2 or later, as LAMMPS.
+
+   See the LICENSE file in the top-level lucy-kappa directory.
+------------------------------------------------------------------------- */
+
+/* ----------------------------------------------------------------------
+   LucyKernel2d: the forces of pair_style lucy in the Lucy fluid's case (2d,
+   one atom type, no bonds) on the steps that need no energy or virial,
+   the accelerated variant of PairLucy::eval() as the OPT package keeps
+   its variants beside the plain style.  It comes in one class per
+   instruction set (lucy_kernel_2d_generic.h: generic and avx2,
+   lucy_kernel_2d_avx512.h: avx512); create() makes the one LucySIMD
+   chose.  All of them give the forces of the general path to round-off.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_LUCY_KERNEL_2D_H
+#define LMP_LUCY_KERNEL_2D_H
+
+#include "pointers.h"
+
+namespace LAMMPS_NS {
+
+// a half neighbor list in the layout of NeighList: LAMMPS's or LucyNeighList's
+struct LucyHalfList {
+  const int *ilist;
+  int inum;
+  const int *numneigh;
+  int *const *firstneigh;
+};
+
+class LucyKernel2d : protected Pointers {
+ public:
+  LucyKernel2d(class LAMMPS *lmp) : Pointers(lmp) {}
+  ~LucyKernel2d() override = default;
+
+  // the kernel of the instruction set LucySIMD::level() names
+  static LucyKernel2d *create(class LAMMPS *);
+
+  // the name the log prints: "pair lucy: 2d one-type kernel <name>"
+  virtual const char *name() const = 0;
+
+  // room for the scratch of atoms with up to maxneigh neighbors
+  virtual void reserve(int /*maxneigh*/) {}
+  virtual double memory_usage() const { return 0.0; }
+
+  // adds to f the pair forces of every pair of the list, with -phi'(r)/r =
+  // fcoeff (1 - r hinv)^2 for r < 1/hinv: the full force to atom i, the
+  // opposite to neighbor j where j < jlimit (INT_MAX with newton_pair, the
+  // owned atoms without); x and f are contiguous 3-vectors
+  virtual void forces(const double *x, double *f, const LucyHalfList &list, int jlimit,
+                      double hinv, double fcoeff) = 0;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

@@ -1,0 +1,40 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   lucy-kappa - the LUCY plugin for LAMMPS (pair_style lucy,
+   fix reflect/internal), built against the 29 Sep 2021 API
+
+   Copyright (C) the lucy-kappa developers.  This software is distributed
+   under the GNU General Public License, version 2 or later, as LAMMPS.
+
+   See the LICENSE file in the top-level lucy-kappa directory.
+------------------------------------------------------------------------- */
+
+/* ----------------------------------------------------------------------
+   the avx512 form of LucyKernel2d: one fused pass, 8 neighbors at a time
+   with gathers and scatters (a neighbor list holds each j once, so the 8
+   scattered lanes never collide), two atoms i at a time: their two
+   independent chains hide the latency of the square root; their scatters
+   run one after the other, so a neighbor the two share is updated twice,
+   not once.  It needs no scratch.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_LUCY_KERNEL_2D_AVX512_H
+#define LMP_LUCY_KERNEL_2D_AVX512_H
+
+#if defined(__x86_64__)
+
+#include "lucy_kernel_2d.h"
+
+namespace LAMMPS_NS {
+
+class LucyKernel2dAVX512 : public LucyKernel2d {
+ public:
+  LucyKernel2dAVX512(class LAMMPS *lmp) : LucyKernel2d(lmp) {}
+
+  const char *name() const override { return "avx512"; }
+  void forces(const double *, double *, const LucyHalfList &, int, double, double) override;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,52 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   lucy-kappa - the LUCY plugin for LAMMPS (pair_style lucy,
+   fix reflect/internal), built against the 29 Sep 2021 API
+
+   Copyright (C) the lucy-kappa developers.  This software is distributed
+   under the GNU General Public License, version 2 or later, as LAMMPS.
+
+   See the LICENSE file in the top-level lucy-kappa directory.
+------------------------------------------------------------------------- */
+
+/* ----------------------------------------------------------------------
+   the generic and the avx2 forms of LucyKernel2d: one source, compiled
+   for any CPU and for AVX2+FMA.  Per atom, the separations are gathered
+   into buffers, the arithmetic (sqrt included) runs on contiguous arrays,
+   which GCC vectorizes, and the forces are scattered in a last loop.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_LUCY_KERNEL_2D_GENERIC_H
+#define LMP_LUCY_KERNEL_2D_GENERIC_H
+
+#include "lucy_kernel_2d.h"
+
+namespace LAMMPS_NS {
+
+class LucyKernel2dGeneric : public LucyKernel2d {
+ public:
+  LucyKernel2dGeneric(class LAMMPS *);
+  ~LucyKernel2dGeneric() override;
+
+  const char *name() const override { return "generic"; }
+  void reserve(int) override;
+  double memory_usage() const override;
+  void forces(const double *, double *, const LucyHalfList &, int, double, double) override;
+
+ protected:
+  int maxpairbuf;           // length of the per-neighbor force buffers
+  double *fxbuf, *fybuf;    // pair forces of one atom's neighbors
+};
+
+#if defined(__x86_64__)
+class LucyKernel2dAVX2 : public LucyKernel2dGeneric {
+ public:
+  LucyKernel2dAVX2(class LAMMPS *lmp) : LucyKernel2dGeneric(lmp) {}
+
+  const char *name() const override { return "avx2"; }
+  void forces(const double *, double *, const LucyHalfList &, int, double, double) override;
+};
+#endif
+
+}    // namespace LAMMPS_NS
+
+#endif
