@@ -165,9 +165,42 @@ bool LucyNeighList::build(const double *x, const int *type, int nlocal, int nall
     return true;
   }
 
+  if (!bin_atoms(x, type, nall, dimension, newton, cutmax, binsize_user)) return false;
+
+  const double cutsq = cutneighsq[1][1];
+  const bool onetype = ntypes == 1;
+  if (dimension == 2) {
+    if (newton) {
+      if (onetype) build_lists<2, 1, 1>(nlocal, cutsq, cutneighsq);
+      else build_lists<2, 1, 0>(nlocal, cutsq, cutneighsq);
+    } else {
+      if (onetype) build_lists<2, 0, 1>(nlocal, cutsq, cutneighsq);
+      else build_lists<2, 0, 0>(nlocal, cutsq, cutneighsq);
+    }
+  } else {
+    if (newton) {
+      if (onetype) build_lists<3, 1, 1>(nlocal, cutsq, cutneighsq);
+      else build_lists<3, 1, 0>(nlocal, cutsq, cutneighsq);
+    } else {
+      if (onetype) build_lists<3, 0, 1>(nlocal, cutsq, cutneighsq);
+      else build_lists<3, 0, 0>(nlocal, cutsq, cutneighsq);
+    }
+  }
+  valid = true;
+  return true;
+}
+
+/* ----------------------------------------------------------------------
+   the cells over the bounding box of the owned and ghost atoms, their
+   stencil, and the atoms sorted into them; false if a coordinate is not
+   finite
+------------------------------------------------------------------------- */
+
+bool LucyNeighList::bin_atoms(const double *x, const int *type, int nall, int dim, int newton,
+                              double cutmax, double binsize_user)
+{
   // bounding box of the owned and ghost atoms
 
-  const int dim = dimension;
   double hi[3];
   for (int d = 0; d < 3; d++) lo[d] = hi[d] = x[d];
   for (int k = 0; k < nall; k++)
@@ -235,26 +268,6 @@ bool LucyNeighList::build(const double *x, const int *type, int nlocal, int nall
     stype[p] = type[k];
   }
 
-  const double cutsq = cutneighsq[1][1];
-  const bool onetype = ntypes == 1;
-  if (dim == 2) {
-    if (newton) {
-      if (onetype) build_lists<2, 1, 1>(nlocal, cutsq, cutneighsq);
-      else build_lists<2, 1, 0>(nlocal, cutsq, cutneighsq);
-    } else {
-      if (onetype) build_lists<2, 0, 1>(nlocal, cutsq, cutneighsq);
-      else build_lists<2, 0, 0>(nlocal, cutsq, cutneighsq);
-    }
-  } else {
-    if (newton) {
-      if (onetype) build_lists<3, 1, 1>(nlocal, cutsq, cutneighsq);
-      else build_lists<3, 1, 0>(nlocal, cutsq, cutneighsq);
-    } else {
-      if (onetype) build_lists<3, 0, 1>(nlocal, cutsq, cutneighsq);
-      else build_lists<3, 0, 0>(nlocal, cutsq, cutneighsq);
-    }
-  }
-  valid = true;
   return true;
 }
 

@@ -95,6 +95,8 @@ class LucyNeighList {
     return static_cast<int>(t);
   }
 
+  bool bin_atoms(const double *x, const int *type, int nall, int dim, int newton, double cutmax,
+                 double binsize_user);
   void make_stencil(int dim, int newton, double reach);
   template <int DIM, int NEWTON, int ONETYPE>
   void build_lists(int nlocal, double cutsq, double *const *cutneighsq);
