@@ -1,6 +1,14 @@
 /* ----------------------------------------------------------------------
-   lucy-kappa: LUCY plugin for LAMMPS (29 Sep 2021 API)
+   lucy-kappa - the LUCY plugin for LAMMPS (pair_style lucy,
+   fix reflect/internal), built against the 29 Sep 2021 API
 
+   Copyright (C) the lucy-kappa developers.  This software is distributed
+   under the GNU General Public License, version 2 or later, as LAMMPS.
+
+   See the LICENSE file in the top-level lucy-kappa directory.
+------------------------------------------------------------------------- */
+
+/* ----------------------------------------------------------------------
    fix reflect/internal: the reflection of fix wall/reflect (position
    mirrored, normal velocity reversed, in post_integrate), applied to a slab
    inside the box.  The slab may touch or straddle a periodic boundary:

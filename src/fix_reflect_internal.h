@@ -1,6 +1,14 @@
 /* -*- c++ -*- ----------------------------------------------------------
-   lucy-kappa: LUCY plugin for LAMMPS (29 Sep 2021 API)
+   lucy-kappa - the LUCY plugin for LAMMPS (pair_style lucy,
+   fix reflect/internal), built against the 29 Sep 2021 API
 
+   Copyright (C) the lucy-kappa developers.  This software is distributed
+   under the GNU General Public License, version 2 or later, as LAMMPS.
+
+   See the LICENSE file in the top-level lucy-kappa directory.
+------------------------------------------------------------------------- */
+
+/* ----------------------------------------------------------------------
    fix reflect/internal: elastic walls that confine the atoms of a group
    to a slab inside the box, while pair forces act across the walls.
 ------------------------------------------------------------------------- */

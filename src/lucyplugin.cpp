@@ -1,5 +1,15 @@
 /* ----------------------------------------------------------------------
-   lucy-kappa: registration of the LUCY plugin's styles.
+   lucy-kappa - the LUCY plugin for LAMMPS (pair_style lucy,
+   fix reflect/internal), built against the 29 Sep 2021 API
+
+   Copyright (C) the lucy-kappa developers.  This software is distributed
+   under the GNU General Public License, version 2 or later, as LAMMPS.
+
+   See the LICENSE file in the top-level lucy-kappa directory.
+------------------------------------------------------------------------- */
+
+/* ----------------------------------------------------------------------
+   registration of the LUCY plugin's styles.
 
    Two entry points:
    - lammpsplugin_init(): the standard one, for `plugin load` in a LAMMPS

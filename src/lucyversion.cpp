@@ -1,5 +1,15 @@
 /* ----------------------------------------------------------------------
-   lucy-kappa: which LAMMPS the LUCY plugin was built for, and which runs.
+   lucy-kappa - the LUCY plugin for LAMMPS (pair_style lucy,
+   fix reflect/internal), built against the 29 Sep 2021 API
+
+   Copyright (C) the lucy-kappa developers.  This software is distributed
+   under the GNU General Public License, version 2 or later, as LAMMPS.
+
+   See the LICENSE file in the top-level lucy-kappa directory.
+------------------------------------------------------------------------- */
+
+/* ----------------------------------------------------------------------
+   which LAMMPS the LUCY plugin was built for, and which runs.
 
    Uses only LAMMPS's C library interface (library.h), whose functions and
    signatures are the same in every LAMMPS version, so this module loads
