@@ -406,7 +406,7 @@ CLI_CASES = {
                       ["sweep", "{tmp}/points.csv", "--var", "dt"], (2,), "expected NAME=VALUE"),
     "sweep-var-out-of-range": (lambda tmp: _csv(tmp, HEADER + "6,6,G,0.07,100,,\n"),
                                ["sweep", "{tmp}/points.csv", "--root", "{tmp}/sweep",
-                                "--var", "dt=-0.01"], (1,), "dt must be > 0"),
+                                "--var", "dt=-0.01"], (2,), "dt must be > 0"),
 }
 
 

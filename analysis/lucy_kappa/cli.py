@@ -71,23 +71,32 @@ def _deck_variable(text):
     return name, value
 
 
-def _deck_of(variables, kind):
+# what runs the other deck, by command and deck kind (for the refusal of its variables)
+OTHER_DOOR = {("run", "kappa"): "run --deck fluid", ("run", "fluid"): "run without --deck fluid",
+              ("sweep", "kappa"): "sweep-fluid", ("sweep-fluid", "fluid"): "sweep"}
+
+
+def _deck_of(variables, kind, command):
     """variables (NAME, VALUE pairs) as a dict, refused if the deck of kind takes one not."""
     for name, _ in variables:
         if name not in DECK_VARIABLES[kind]:
             other = next(deck for deck in DECK_VARIABLES if deck != kind)
             raise ValueError(f"{name} is not a variable of inputs/{kind}.in but of "
-                             f"inputs/{other}.in" + (f" (give --deck {other})"
-                                                     if other == "fluid" else ""))
+                             f"inputs/{other}.in (lucy-kappa {OTHER_DOOR[command, kind]})")
     return dict(variables)
 
 
 def _job(args, kind, **more):
     """The runner.Job of these command-line arguments (--lmp, --mpirun, --np, --var or
-    NAME=VALUE), checked before anything runs (runner.check_job)."""
-    from .runner import Job, check_job
-    return check_job(Job(kind=kind, variables=_deck_of(args.var, kind), lmp=args.lmp,
-                         mpirun=args.mpirun, ranks=args.np, **more))
+    NAME=VALUE), checked before anything runs: a sweep's points file and every point's
+    parameters first (no LAMMPS needed to tell a wrong value), then runner.check_job."""
+    from .runner import Job, check_job, check_parameters, sweep_points
+    job = Job(kind=kind, variables=_deck_of(args.var, kind, args.command), lmp=args.lmp,
+              mpirun=args.mpirun, ranks=args.np, **more)
+    if args.command == "sweep":
+        for _, _, point in sweep_points(args.points, args.root, job, args.run_scale):
+            check_parameters(point)
+    return check_job(job)
 
 
 def _folder(text):

@@ -176,17 +176,20 @@ def plugin_for(version, repo=REPO_ROOT):
 
 
 def check_job(job, repo=REPO_ROOT):
-    """Refuse, before anything starts, a job whose deck, LAMMPS or plugin is missing.
+    """Refuse, before anything starts, a job whose deck, parameters, LAMMPS or plugin is
+    missing or wrong, in that order (a mistyped value needs no LAMMPS to be told).
 
-    Raises RunError naming the path looked for and the fix.  Returns job, with
-    plugin=, when the job names none, the checkout's build of the plugin for its
-    LAMMPS (plugin_for).
+    Raises RunError naming the path looked for and the fix, ParameterError naming the
+    parameter (a job with an output folder: one run's).  Returns job, with plugin=, when
+    the job names none, the checkout's build of the plugin for its LAMMPS (plugin_for).
     """
     deck = repo / DECK_FILES[job.kind]
     if not deck.is_file():
         raise RunError(f"no deck {deck}: lucy_kappa runs the decks of the checkout it is "
                        f"installed from (pip install -e . in the checkout), or of "
                        f"${REPO_VARIABLE}: set {REPO_VARIABLE}=<checkout>")
+    if "out" in job.variables:
+        check_parameters(job)
     if shutil.which(job.lmp) is None:
         raise RunError(f"no LAMMPS executable {job.lmp} (on PATH or as a path): give --lmp "
                        f"PATH or set {LMP_VARIABLE}")
@@ -400,6 +403,12 @@ def _parameters_text(variables, kind="kappa"):
 def _parameters(variables, kind="kappa"):
     """The deck's parsed parameters for these variables (the deck's defaults elsewhere)."""
     return PARAMETERS[kind].parse(_parameters_text(variables, kind))
+
+
+def check_parameters(job):
+    """The parsed parameters of the run of a Job (its deck's defaults where it gives none);
+    ParameterError names the first that is wrong."""
+    return _parameters(job.variables, job.kind)
 
 
 def _prepare_outside(variables, kind, version, ranks, snapshot):
