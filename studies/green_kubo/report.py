@@ -118,11 +118,15 @@ def is_square(row):
 
 def power_law_in_T(rows, reference):
     """kappa = k0 (T / reference)^alpha through rows (one box side) by weighted least
-    squares in ln kappa: k0, alpha, their covariance in (ln k0, alpha), chi2, dof."""
+    squares in ln kappa: k0, alpha, their covariance in (ln k0, alpha) (times chi2 / dof
+    where that exceeds 1), chi2, dof."""
     T = np.array([row["T"] for row in rows])
     kappa = np.array([row["kappa"] for row in rows])
     error = np.array([row["kappa_err"] for row in rows]) / kappa
     params, cov, chi2 = weighted_line_fit(np.log(T / reference), np.log(kappa), error)
+    # the points scatter more than their errors where chi2 / dof > 1: widen the covariance
+    # by that ratio (Birge) rather than quote the fit's smaller error
+    cov = cov * max(1.0, chi2 / (len(T) - 2)) if len(T) > 2 else cov
     return {"reference_T": reference, "kappa_reference": float(math.exp(params[0])),
             "alpha": float(params[1]), "alpha_err": float(math.sqrt(cov[1, 1])),
             "covariance_ln_k0_alpha": [[float(c) for c in line] for line in cov],

@@ -12,7 +12,8 @@ estimate A' and the measured tail) and the Enskog formula of lucy_kappa.theory. 
 temperature, not to the reservoirs' mean T: the periodic fluid is set against them at that
 temperature, from the Green-Kubo power law kappa(T) of the box side where it was measured
 (green_kubo report), both as measured there and scaled to the boxes' size-independent value
-at T (the constant over L) by the same power law.  Writes results/one_answer/one_answer.{json,md}.
+at T (the constant over L, its error widened by sqrt(chi2 / dof) where that exceeds 1) by
+the same power law.  Writes results/one_answer/one_answer.{json,md}.
 """
 
 import json
@@ -78,9 +79,12 @@ def fluid_at(T_interior, T, green_kubo):
             box = fit["kappa_reference"] * math.exp(fit["alpha"] * x)
             box_err = box * math.sqrt(cov[0][0] + 2 * x * cov[0][1] + x * x * cov[1][1])
             constant = green_kubo["temperatures"][f"{T:g}"]["fits"]["kappa"]["constant"]
+            # the boxes' scatter beyond their errors widens the constant's error (Birge)
+            constant_err = constant["error"] * math.sqrt(max(1.0, constant["chi2"]
+                                                             / max(constant["dof"], 1)))
             ratio = (T_interior / T) ** fit["alpha"]
             scaled = constant["value"] * ratio
-            scaled_err = scaled * math.hypot(constant["error"] / constant["value"],
+            scaled_err = scaled * math.hypot(constant_err / constant["value"],
                                              abs(math.log(T_interior / T)) * fit["alpha_err"])
             return {"box": (box, box_err, f"L = {L}, kappa ~ T^{fit['alpha']:.2f}"),
                     "size_independent": (scaled, scaled_err,
