@@ -97,7 +97,12 @@ class Campaign:
         return self.state / Path(folder).name
 
     def restore(self, folder):
-        """Unpack the saved state of folder if runs/ lacks it; True if it did."""
+        """Unpack the saved state of folder if runs/ lacks it; True if it did.
+
+        A state saved before restart checksums were recorded (its meta.json has none)
+        gets them here: xz's own check (CRC64) of each compressed file has just vouched
+        for the bytes unpacked, so the restored restart file resumes verified.
+        """
         folder, saved = self.repo / folder, self.state_of(folder)
         if (folder / runfolder.META).exists() or not (saved / runfolder.META).exists():
             return False
@@ -111,6 +116,12 @@ class Campaign:
                 (folder / path.stem).write_bytes(lzma.decompress(path.read_bytes()))
             else:
                 shutil.copyfile(path, folder / path.name)
+        meta = runfolder.read_meta(folder)
+        if runfolder.CHECKSUMS not in meta:
+            meta[runfolder.CHECKSUMS] = {
+                path.name: runfolder.file_sha256(path)
+                for _, path in runfolder.segment_files(folder, "restart")}
+            runfolder.write_meta(folder, meta)
         return True
 
     def save(self, folder):

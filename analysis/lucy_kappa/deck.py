@@ -5,13 +5,16 @@ parameters and the module that analyses its output folder.
 
 prepare()     validates the parameters (and the -var names of lmp's command
               line), locks the output folder (runfolder.acquire_lock), finds a
-              restart file to resume from, writes meta.json and hands step
+              restart file to resume from (one whose checksum still matches:
+              runfolder.choose_restart), writes meta.json and hands step
               counts back to the deck;
 warn()        prints the warnings prepare() found into the folder's log;
 checkpoint()  runs with every restart file (fix python/invoke): checks that
-              every file written since the segment started is complete up to
-              this step and that the next restart file fits, keeps the two
-              newest restart files and the wall time in meta.json current;
+              every file written since the segment started (log.lammps too)
+              is complete up to this step and that the next restart file fits,
+              records the SHA-256 of each restart file written since the last
+              checkpoint, now known complete, keeps the two newest restart
+              files and the wall time in meta.json current;
 finish()      checks the last writes, records the end of the segment, runs the
               analysis, writes kappa.json, unlocks the folder and hands the
               summary line back to the deck.
@@ -24,7 +27,8 @@ prepare() returns the Segment that the others take: the state of one run of
 the deck (inputs/deck_python.in keeps it between LAMMPS's python calls).
 
 prepare_outside() and finish_outside() do the same work for a LAMMPS without
-PYTHON, from the process that runs lmp (runner.run_deck, one Segment for each
+PYTHON, from the process that runs lmp (abandon_outside() after an lmp that
+stopped with an error: it records the restart files it completed) (runner.run_deck, one Segment for each
 of the runs it starts side by side): the deck then reads the lk_* variables
 from the file prepare_outside() returns (-var lk_setup).
 
@@ -49,8 +53,9 @@ from . import params as deck_params
 from .fluid_params import FluidParams
 from .params import KappaParams
 from .plugin import REPO_ROOT
-from .runfolder import (META, RECORD_KINDS, REPLICA_PREFIX, RESULT_FILES, FolderInUse,
-                        acquire_lock, contiguous_reach, find_restart, os_error_text,
+from .runfolder import (CHECKSUMS, LOG, META, PROBE_BYTES, RECORD_KINDS, REPLICA_PREFIX,
+                        RESULT_FILES, FolderInUse, acquire_lock, choose_restart,
+                        contiguous_reach, file_sha256, find_restart, os_error_text,
                         parameter_conflicts, read_meta, record_interval, record_steps,
                         release_lock, replica_folders, restart_is_complete, segment_files,
                         write_error, write_meta)
@@ -88,8 +93,9 @@ class Segment:
     the deck's kind (KINDS); rank: this process's MPI rank (only rank 0 writes); start: the
     step the run starts from; meta: meta.json as it is kept current; warnings: prepare()'s
     warnings; t0, t0_cpu: wall and CPU clock at the start (time.time, time.process_time,
-    s); failed: the message of the first failed write, once found; scanned: record kind ->
-    (bytes of its file read so far, step up to which it is unbroken).
+    s); failed: the message of the first failed write, once found; scanned: record kind
+    (or "log", log.lammps read from its size when the segment started) -> (bytes of its
+    file read so far, step up to which it is unbroken).
     """
 
     folder: Path
@@ -104,7 +110,7 @@ class Segment:
     scanned: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        for kind in RECORD_KINDS:
+        for kind in RECORD_KINDS + ("log",):
             self.scanned.setdefault(kind, (0, self.start))
 
 
@@ -297,10 +303,16 @@ def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
                     f"output folder {folder} holds a run with different parameters "
                     f"({', '.join(f'{n}: {old.get(n)} vs {getattr(p, n)}' for n in conflicts)}); "
                     "choose another -var out")
-        restart = find_restart(folder)
+        choice = choose_restart(folder)
+        if choice.damaged and choice.restart is None:
+            raise deck_params.ParameterError(
+                f"no restart file of {folder} passes its checks: {_damaged_text(choice)}, and "
+                "no older one is complete with its records and checksum; put back an intact "
+                "copy (a saved state of a campaign, a backup) or choose another -var out")
     except (deck_params.ParameterError, OSError, ValueError) as error:
         return None, error
 
+    restart = choice.restart
     d = p.derived
     start = restart[0] if restart else 0
     if restart and start > d.nsteps:
@@ -313,6 +325,12 @@ def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
     meta.update(deck=kind, params=p.as_dict(), derived=d.as_dict(), lammps_version=lammps_version,
                 git_commit=git_commit(REPO_ROOT))
     meta.pop("finished_step", None)
+    # checksums of restart files past the start belong to the superseded trajectory: the
+    # resumed segment writes those steps anew and records them once they are complete
+    meta[CHECKSUMS] = {name: digest for name, digest in meta.get(CHECKSUMS, {}).items()
+                       if int(name.rsplit(".", 1)[1]) <= start}
+    if choice.unverified:
+        meta[CHECKSUMS][restart[1].name] = file_sha256(restart[1])
     meta.setdefault("segments", []).append({
         "start_step": start,
         "restart_file": str(restart[1]) if restart else None,
@@ -320,8 +338,10 @@ def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
         "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "wall_seconds": 0.0,
     })
+    log = folder / LOG
     segment = Segment(folder=folder, kind=kind, rank=rank, start=start, meta=meta,
-                      warnings=tuple(p.warnings()))
+                      warnings=tuple(p.warnings()) + _restart_warnings(choice),
+                      scanned={"log": (log.stat().st_size if log.is_file() else 0, start)})
     if rank == 0:
         try:
             write_meta(folder, meta)
@@ -331,6 +351,25 @@ def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
             return None, f"cannot write into {folder}: {os_error_text(error)}"
         setter(dict(go_on=folder / CONTINUE, checked=folder / CONTINUE))
     return segment, None
+
+
+def _damaged_text(choice):
+    """The restart files of a RestartChoice that failed their checksum, as one clause."""
+    names = ", ".join(str(path) for path in choice.damaged)
+    verb = "fails its checksum" if len(choice.damaged) == 1 else "fail their checksums"
+    return (f"{names} {verb} (the bytes differ from the SHA-256 that meta.json "
+            "recorded when the file was written)")
+
+
+def _restart_warnings(choice):
+    """The warnings of a RestartChoice: files that failed their checksum, or a restart file
+    read unverified (written before checksums were recorded)."""
+    if choice.damaged:
+        return (f"{_damaged_text(choice)}; the run resumes from {choice.restart[1].name}",)
+    if choice.unverified:
+        return (f"{choice.restart[1]} was written before restart checksums were recorded "
+                "(meta.json has none): it is read unverified, and its checksum recorded now",)
+    return ()
 
 
 def _printable(text):
@@ -373,8 +412,9 @@ def failed_write(segment, step, final=False):
     Every checkpoint checks what was due since the last one, so a failed
     write is found within one restart interval.  At a checkpoint (end of
     step) the records of the step are written (the record fixes come first
-    in the deck), its dump frame and restart file not yet (LAMMPS's output
-    follows); final: after the last write_restart, everything is due.
+    in the deck), its dump frame, thermo line and restart file not yet
+    (LAMMPS's output follows); final: after the last write_restart,
+    everything is due.
     """
     folder, start, meta = segment.folder, segment.start, segment.meta
     found = []  # (step of the write, order of the writes within a step, what is wrong)
@@ -389,10 +429,18 @@ def failed_write(segment, step, final=False):
         if reach < due:
             found.append((reach - reach % interval + interval, order,
                           f"{files[start]} holds records up to step {reach} of {due}"))
+    log, interval = folder / LOG, record_interval(meta, "log")
+    if log.is_file():  # thermo lines come after the checkpoint of their step, as dump frames
+        due = step if final else step - 1
+        due -= due % interval
+        reach = _reach(segment, "log", log, interval)
+        if reach < due:
+            found.append((reach - reach % interval + interval, len(RECORD_KINDS),
+                          f"{log} holds thermo lines up to step {reach} of {due}"))
     for restart_step, path in segment_files(folder, "restart"):
         if start < restart_step and (restart_step < step or final) \
                 and not restart_is_complete(path):
-            found.append((restart_step, len(RECORD_KINDS),
+            found.append((restart_step, len(RECORD_KINDS) + 1,
                           f"{path} is cut short ({path.stat().st_size} bytes, no end marker)"))
     if not found:
         return None
@@ -400,12 +448,25 @@ def failed_write(segment, step, final=False):
     return f"a write failed at step {at}: {what}"
 
 
-def _prune_and_record(segment):
-    """Remove all but the newest restart files, write meta.json; why that failed, or None."""
+def _record_checksums(segment, last):
+    """Record in segment.meta the SHA-256 of each complete restart file that the segment
+    wrote up to step last and that has none yet (its own: those past its start)."""
+    checksums = segment.meta.setdefault(CHECKSUMS, {})
+    for step, path in segment_files(segment.folder, "restart"):
+        if segment.start < step <= last and path.name not in checksums \
+                and restart_is_complete(path):
+            checksums[path.name] = file_sha256(path)
+
+
+def _prune_and_record(segment, last):
+    """Record the checksums of the restart files written up to step last, remove all but
+    the newest restart files, write meta.json; why that failed, or None."""
     folder = segment.folder
     try:
+        _record_checksums(segment, last)
         for _, path in segment_files(folder, "restart")[:-KEEP_RESTARTS]:
             path.unlink(missing_ok=True)
+            segment.meta[CHECKSUMS].pop(path.name, None)
         _record_times(segment)
         write_meta(folder, segment.meta)
     except OSError:
@@ -426,32 +487,45 @@ def _make_reserve(segment, natoms):
     return None
 
 
+def _restart_bytes(folder):
+    """Size of the newest restart file of folder (bytes; 0 if there is none): what the next
+    one needs, as it holds the same atoms."""
+    restarts = segment_files(folder, "restart")
+    return restarts[-1][1].stat().st_size if restarts else 0
+
+
 def room_for_restart(segment, step):
     """Why the restart file LAMMPS writes after this checkpoint would not fit, or None.
 
     It needs as many bytes as the newest restart file of the folder (the same
-    atoms); the free space is what statvfs reports (a quota is not seen).
+    atoms): first the free space that statvfs reports, then a probe write of that
+    size, which a quota refuses where statvfs sees room (the reserve file is held
+    meanwhile, so that the write fits once the reserve is given back).
     """
     folder = segment.folder
-    restarts = segment_files(folder, "restart")
-    if step <= segment.start or not restarts:
+    need = _restart_bytes(folder)
+    if step <= segment.start or not need:
         return None
-    need = restarts[-1][1].stat().st_size
+    path = folder / f"restart.{step}"
     disk = os.statvfs(folder)
     free = disk.f_bavail * disk.f_frsize
-    if free >= need:
+    if free < need:
+        return f"a write would fail at step {step}: {path} needs {need} bytes, {free} are free"
+    if write_error(folder, need) is None:
         return None
-    return (f"a write would fail at step {step}: {folder / f'restart.{step}'} needs {need} "
-            f"bytes, {free} are free")
+    return (f"a write would fail at step {step}: {path} needs {need} bytes, which the file "
+            f"system refuses though {free} are free")
 
 
 def _explain(segment, failure):
     """The whole message of a failed write: its cause and the way on.
 
-    The cause is asked of the file system before the reserve is given back.
+    The cause is asked of the file system before the reserve is given back,
+    with a write as large as a restart file (a quota may still take a smaller one).
     """
     folder = segment.folder
-    cause = write_error(folder) or "the file system accepts writes again"
+    cause = (write_error(folder, max(PROBE_BYTES, _restart_bytes(folder)))
+             or "the file system accepts writes again")
     (folder / RESERVE).unlink(missing_ok=True)
     restart = find_restart(folder)
     resume = (f"it resumes from {restart[1].name}" if restart else "it starts afresh")
@@ -485,7 +559,7 @@ def checkpoint(lmp_capsule, segment):
     reserve = None if (segment.folder / RESERVE).is_file() else \
         _make_reserve(segment, lmp.get_natoms())
     failure = (reserve or failed_write(segment, step) or room_for_restart(segment, step)
-               or _prune_and_record(segment))
+               or _prune_and_record(segment, step - 1))
     if failure:
         _stop(lmp, segment, failure)
 
@@ -517,8 +591,19 @@ def finish_outside(segment):
 
 
 def abandon_outside(segment):
-    """Unlock the folder of a segment whose lmp stopped with an error (lucy-kappa run)."""
-    release_lock(segment.folder)
+    """Record the restart files that the segment's lmp completed, unlock the folder.
+
+    For an lmp that stopped with an error or was stopped (lucy-kappa run): it has
+    ended, so its complete restart files are final.  If meta.json cannot be written
+    they stay unrecorded, and the next run resumes from an older one.
+    """
+    try:
+        _record_checksums(segment, segment.meta["derived"]["nsteps"])
+        write_meta(segment.folder, segment.meta)
+    except OSError:
+        pass
+    finally:
+        release_lock(segment.folder)
 
 
 def kernel_of(log):
@@ -545,7 +630,7 @@ def _finish(segment, step):
         failure = failed_write(segment, step, final=True)
         segment.meta["finished_step"] = step
         segment.meta["segments"][-1]["kernel"] = kernel_of(folder / "log.lammps")
-        failure = failure or _prune_and_record(segment)
+        failure = failure or _prune_and_record(segment, step)
         if failure:
             return None, [], failure
         (folder / RESERVE).unlink(missing_ok=True)

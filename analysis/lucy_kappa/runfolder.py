@@ -24,7 +24,16 @@ write, and say nothing).  record_steps reads the records of a file up to the
 first one that is cut short or malformed, records_reach the unbroken run of a
 kind's records over the segments, restart_is_complete checks a restart file's
 end marker; find_restart resumes only from a complete restart file whose step
-every kind of record reaches.
+every kind of record reaches.  The thermo lines of log.lammps are checked like the
+records (record_steps of kind "log"), though nothing is resumed from them.
+
+Integrity: LAMMPS's read_restart does not check what it reads (a restart file with
+a few bytes changed made it spin for more than ten minutes), so meta.json records
+the SHA-256 of each restart file once the deck has found it complete
+(meta.json's restart_sha256, deck.py), and choose_restart resumes only from a
+restart file whose bytes still match.  A meta.json without that record is of a
+run from before checksums were recorded: its restart file is accepted by its end
+marker and records alone, once (deck.py records its checksum then and warns).
 
 Lock: one process at a time writes a folder (acquire_lock); the lock of a
 process that died (killed, or stopped by a LAMMPS ERROR) is gone with it.
@@ -32,12 +41,17 @@ process that died (killed, or stopped by a LAMMPS ERROR) is gone with it.
 
 import errno
 import fcntl
+import grp
+import hashlib
 import json
 import os
+import pwd
 import re
 import socket
 import time
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 
@@ -45,6 +59,9 @@ from .params import ParameterError
 
 META = "meta.json"
 LOCK = "lock"
+LOG = "log.lammps"
+# meta.json's record of the restart files: file name -> SHA-256 of its bytes (hex)
+CHECKSUMS = "restart_sha256"
 # deck kind -> the result file its final analysis writes
 RESULT_FILES = {"kappa": "kappa.json", "fluid": "transport.json"}
 DECK_FILES = {"kappa": "inputs/kappa.in", "fluid": "inputs/fluid.in"}
@@ -53,8 +70,9 @@ RECORD_KINDS = ("flux", "energy", "profile", "series", "traj")
 _SEGMENT_FILE = re.compile(r"^(?P<kind>[a-z]+)\.(?P<step>\d+)(\.dat|\.lammpstrj)?$")
 # how each kind of record file is laid out: fix ave/time (a line per record), fix ave/chunk
 # (a line 'step nchunks total', then a row per bin) or dump custom (frames)
+# (and log.lammps: thermo lines among LAMMPS's other output)
 RECORD_LAYOUTS = {"flux": "time", "energy": "time", "series": "time", "profile": "chunk",
-                  "traj": "dump"}
+                  "traj": "dump", "log": "thermo"}
 # write_restart (29Sep2021) begins and ends every restart file with this string
 RESTART_MAGIC = b"LammpS RestartT\0"
 
@@ -327,8 +345,22 @@ def _dump_records(lines, width=None):
         i += 9 + natoms
 
 
+def _thermo_records(lines, width=None):
+    """(step, lines) of each line of a LAMMPS log (step None for all but thermo lines).
+
+    A thermo line is all numbers, two or more, the first a step; the run's header,
+    warnings and summary are other lines, so a thermo line that was lost or cut short is
+    seen as a gap in the steps (contiguous_reach), not as the end of the records.
+    """
+    for line in lines:
+        tokens = line.split()
+        thermo = len(tokens) >= 2 and tokens[0].isdigit() and all(_is_number(t) for t in tokens)
+        yield (int(tokens[0]) if thermo else None), 1
+
+
 _RECORD_READERS = {"time": (_ave_time_records, "TimeStep"),
-                   "chunk": (_ave_chunk_records, "Chunk"), "dump": (_dump_records, None)}
+                   "chunk": (_ave_chunk_records, "Chunk"), "dump": (_dump_records, None),
+                   "thermo": (_thermo_records, None)}
 
 
 def record_steps(path, kind, offset=0):
@@ -376,7 +408,10 @@ def contiguous_reach(steps, interval, start):
 
 
 def record_interval(meta, kind):
-    """Steps between two <kind> records of the run meta.json describes (0: none written)."""
+    """Steps between two <kind> records of the run meta.json describes (0: none written).
+
+    kind "log": the thermo lines of log.lammps, one per block in both decks.
+    """
     if kind == "series":  # runs from before recordsteps recorded every sample
         return int(meta["derived"].get("recordsteps", meta["params"]["sample"]))
     if kind == "traj":
@@ -394,49 +429,118 @@ def records_reach(folder, kind, interval):
     return contiguous_reach(merged, interval, pieces[0][1] if pieces else 0)
 
 
-def find_restart(folder):
-    """Newest restart file to resume from, as (step, path), or None.
+def file_sha256(path):
+    """SHA-256 of a file's bytes, as 64 hex digits."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for chunk in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(chunk)
+    return digest.hexdigest()
 
-    A restart file qualifies if it is complete (restart_is_complete) and every
-    kind of record of the folder is unbroken up to its step (records_reach):
-    a kill or a full disk can cut either short.  Records after the chosen step
-    are superseded by the resumed segment (the merge rule).
+
+@dataclass(frozen=True)
+class RestartChoice:
+    """The restart file a run resumes from, and the newer ones that failed their checksum.
+
+    restart: (step, path), or None (no restart file qualifies); damaged: paths of newer
+    restart files whose bytes no longer match the checksum meta.json recorded for them,
+    newest first; unverified: True if restart comes from a folder whose meta.json records
+    no checksums (a run from before they were recorded), accepted without one.
+    """
+
+    restart: Optional[tuple] = None
+    damaged: tuple = ()
+    unverified: bool = False
+
+
+def choose_restart(folder):
+    """The newest restart file to resume from, as a RestartChoice.
+
+    A restart file qualifies if it is complete (restart_is_complete), every kind
+    of record of the folder is unbroken up to its step (records_reach: a kill or
+    a full disk can cut either short) and its SHA-256 is the one meta.json
+    recorded for it; a file with no recorded checksum (a kill came before the
+    deck found it complete) is passed over, one whose bytes changed is passed over
+    and named in damaged.  Records after the chosen step are superseded by the
+    resumed segment (the merge rule).
     """
     candidates = segment_files(folder, "restart")
     if not candidates:
-        return None
+        return RestartChoice()
     meta = read_meta(folder)
+    recorded = meta.get(CHECKSUMS)
     intervals = {kind: record_interval(meta, kind) for kind in RECORD_KINDS
                  if segment_files(folder, kind)}
     reach = {kind: records_reach(folder, kind, interval)
              for kind, interval in intervals.items() if interval > 0}
+    damaged = []
     for step, path in reversed(candidates):
-        if restart_is_complete(path) and all(
-                r >= step - step % intervals[kind] for kind, r in reach.items()):
-            return step, path
-    return None
+        if not (restart_is_complete(path) and all(
+                r >= step - step % intervals[kind] for kind, r in reach.items())):
+            continue
+        if recorded is None:
+            return RestartChoice((step, path), unverified=True)
+        if path.name not in recorded:
+            continue
+        try:
+            intact = file_sha256(path) == recorded[path.name]
+        except OSError:  # gone meanwhile (a running deck prunes old restart files)
+            continue
+        if intact:
+            return RestartChoice((step, path), tuple(damaged))
+        damaged.append(path)
+    return RestartChoice(damaged=tuple(damaged))
 
 
-def write_error(folder):
-    """Why a write into folder fails now, as 'No space left on device (ENOSPC)', or None.
+def find_restart(folder):
+    """Newest restart file to resume from, as (step, path), or None (choose_restart)."""
+    return choose_restart(folder).restart
 
-    A probe of 64 KiB, removed again: LAMMPS does not report why its writes
-    failed, so the cause is asked of the file system directly.
+
+PROBE_BYTES = 1 << 16
+
+
+def write_error(folder, size=PROBE_BYTES):
+    """Why a write of size bytes into folder fails now, as 'No space left on device
+    (ENOSPC)', or None.
+
+    A probe file of size bytes, removed again: LAMMPS does not report why its
+    writes failed, so the cause is asked of the file system directly.  It sees
+    what statvfs does not: a user's or group's quota (EDQUOT, named by quota_text).
     """
     probe = Path(folder) / ".write-probe"
     try:
         with open(probe, "wb") as handle:
-            handle.write(b"\0" * 65536)
+            handle.write(b"\0" * size)
             handle.flush()
             os.fsync(handle.fileno())
     except OSError as error:
-        return os_error_text(error)
+        return os_error_text(error) + (quota_text(folder) if error.errno == errno.EDQUOT else "")
     finally:
         try:
             probe.unlink()
         except OSError:
             pass
     return None
+
+
+def quota_text(folder):
+    """Which quota a write into folder runs into, as ': the disk quota of user NAME (uid N)
+    or group ... on the file system mounted at M (quota -s shows it)'."""
+    mount = Path(folder).resolve()
+    while not os.path.ismount(mount):
+        mount = mount.parent
+    uid, gid = os.geteuid(), os.getegid()
+    try:
+        user = pwd.getpwuid(uid).pw_name
+    except KeyError:
+        user = str(uid)
+    try:
+        group = grp.getgrgid(gid).gr_name
+    except KeyError:
+        group = str(gid)
+    return (f": the disk quota of user {user} (uid {uid}) or group {group} (gid {gid}) on "
+            f"the file system mounted at {mount} (quota -s shows it)")
 
 
 def os_error_text(error):
