@@ -30,6 +30,7 @@ WIDTH = REPO / "results" / "width" / "width.json"
 GREEN_KUBO = REPO / "results" / "green_kubo" / "green_kubo.json"
 TAIL = REPO / "results" / "green_kubo" / "tail.json"
 H = 3.0
+PAPER = {0.07: 2.0, 0.54: 8.0}  # the paper's extrapolations to an infinite strip
 LONGEST = 2        # the strips quoted for a temperature: its longest LONGEST lengths of M = 9
 FORMS = {"inverse_N": "kappa_inf + b / N", "log_N": "a + c ln N",
          "series": "1 / kappa = 1 / kappa_inf + r / N", "power_N": "a N^alpha"}
@@ -67,6 +68,12 @@ def law_text(name, fit):
             f"{fit['dof']}, p = {fit['p_value']:.2g})")
 
 
+def widened_error(fit):
+    """The error of a constant fit, times sqrt(chi2 / dof) where the points scatter more than
+    their errors (Birge)."""
+    return fit["error"] * math.sqrt(max(1.0, fit["chi2"] / max(fit["dof"], 1)))
+
+
 def fluid_at(T_interior, T, green_kubo):
     """The periodic fluid's kappa at T_interior: (as measured in the box of the kappa(T) fit,
     scaled to the boxes' constant over L at T), each (value, error, label); None without a
@@ -79,9 +86,7 @@ def fluid_at(T_interior, T, green_kubo):
             box = fit["kappa_reference"] * math.exp(fit["alpha"] * x)
             box_err = box * math.sqrt(cov[0][0] + 2 * x * cov[0][1] + x * x * cov[1][1])
             constant = green_kubo["temperatures"][f"{T:g}"]["fits"]["kappa"]["constant"]
-            # the boxes' scatter beyond their errors widens the constant's error (Birge)
-            constant_err = constant["error"] * math.sqrt(max(1.0, constant["chi2"]
-                                                             / max(constant["dof"], 1)))
+            constant_err = widened_error(constant)
             ratio = (T_interior / T) ** fit["alpha"]
             scaled = constant["value"] * ratio
             scaled_err = scaled * math.hypot(constant_err / constant["value"],
@@ -121,9 +126,9 @@ def temperature_rows(T, green_kubo, width, tail):
     sides = ", ".join(entry["kappa_by_L"])
     rows.append({"method": "Green-Kubo (STACIE)", "geometry": "periodic L x L",
                  "size": f"L = {sides}", "kappa": constant["value"],
-                 "kappa_err": constant["error"], "state": f"T = {T:g}, density 1",
+                 "kappa_err": widened_error(constant), "state": f"T = {T:g}, density 1",
                  "law": (f"constant (chi2 {constant['chi2']:.1f} / {constant['dof']}, p = "
-                         f"{constant['p_value']:.2g})"
+                         f"{constant['p_value']:.2g}; error times sqrt(chi2 / dof) > 1)"
                          + (f"; a + c ln L: c = {_pm(log_L['slope'], log_L['slope_err'])}"
                             if log_L else ""))})
     for channel in green_kubo.get("channels", []):
@@ -169,22 +174,37 @@ def temperature_rows(T, green_kubo, width, tail):
 
 
 def sentence(T, rows):
-    """The sentence a reader can quote for temperature T."""
+    """The sentences a reader can quote for temperature T: the fluid's kappa, the strips' at
+    their interior state against it, and the paper's extrapolation against both."""
     strips = [r for r in rows if r["geometry"] == "4(N x 9) strip"]
-    boxes = next(r for r in rows if r["geometry"] == "periodic L x L" and r["size"].startswith("L = "))
-    at_interior = [r for r in rows if "interior" in r["state"] and r["method"].startswith("Green")
-                   and r["size"].startswith("constant")]
+    boxes = next(r for r in rows if r["geometry"] == "periodic L x L"
+                 and r["size"].startswith("L = ") and r["method"].startswith("Green"))
+    slope = boxes["law"].split("c = ")[1] if "c = " in boxes["law"] else None
+    A_prime = next((r for r in rows if r["method"].startswith("mode coupling")), None)
     text = (f"At T = {T:g} (density 1, h = 3) the periodic 2d Lucy fluid conducts kappa = "
-            f"{_pm(boxes['kappa'], boxes['kappa_err'])} (Green-Kubo, {boxes['size']}, "
-            f"{boxes['law'].split(';')[0]}); the longest strips 4(N x 9) give "
-            + ", ".join(f"{_pm(r['kappa'], r['kappa_err'])} at {r['size']}" for r in strips)
-            + f", at an interior temperature of "
-            + ", ".join(r["state"].split(" (")[0].replace("interior T ", "") for r in strips))
-    if at_interior:
-        r = at_interior[0]
-        text += (f", where the fluid's kappa is {_pm(r['kappa'], r['kappa_err'])} "
-                 f"({r['state'].split(' (')[0]})")
-    return text + "."
+            f"{_pm(boxes['kappa'], boxes['kappa_err'])} (Green-Kubo, {boxes['size']}"
+            + (f"; d kappa / d ln L = {slope}" if slope else "")
+            + (f", mode coupling expects {A_prime['kappa']:.2g}" if A_prime else "") + "). ")
+    longest = strips[-1]
+    T_interior = float(longest["state"].split()[2])
+    fluid = next((r for r in rows if r["size"].startswith("constant over L")
+                  and f"T = {T_interior:.3g} " in r["state"]), None)
+    text += (f"The longest strip, 4({longest['size'].split('= ')[1]} x 9), gives "
+             f"{_pm(longest['kappa'], longest['kappa_err'])} at its interior temperature "
+             f"{T_interior:.3g}")
+    if fluid:
+        share = longest["kappa"] / fluid["kappa"]
+        share_err = share * math.hypot(longest["kappa_err"] / longest["kappa"],
+                                       fluid["kappa_err"] / fluid["kappa"])
+        text += (f", where the fluid's kappa is {_pm(fluid['kappa'], fluid['kappa_err'])}: "
+                 f"the strip reaches {_pm(share, share_err, 2)} of the fluid at its own state")
+    else:
+        text += " (the fluid's kappa(T) is not measured around that temperature yet)"
+    paper = PAPER[T]
+    ratio = boxes["kappa"] / paper
+    return (text + f". The fluid's kappa at T = {T:g} is "
+            f"{_pm(ratio, ratio * boxes['kappa_err'] / boxes['kappa'], 2)} times the paper's "
+            f"\"about {paper:g}\" for an infinite strip.")
 
 
 def main():
