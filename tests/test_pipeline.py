@@ -1,6 +1,7 @@
 """The kappa pipeline on short real runs of inputs/kappa.in (lmp subprocesses)."""
 
 import json
+import re
 import math
 import signal
 import subprocess
@@ -69,6 +70,14 @@ def test_outputs_exist_and_are_complete(short_run):
     assert meta["git_commit"] != "" and meta["wall_seconds"] > 0
     segment = meta["segments"][0]
     assert 0 < segment["cpu_seconds"] <= 1.05 * segment["wall_seconds"]
+    # the force kernel that ran, which the last digits of kappa depend on
+    assert re.fullmatch(r"2d one-type kernel (avx512|avx2|generic)", segment["kernel"])
+    assert result["kernels"] == [segment["kernel"]]
+    # the interior state kappa belongs to: the fitted bins' mean temperature, inside their range
+    interior = result["interior"]
+    low, high = interior["temperature_range"]
+    assert low < interior["temperature"]["value"] < high
+    assert abs(interior["density"]["value"] - 1.0) < 0.01
 
 
 def test_kappa_is_positive_and_estimators_agree(short_run):
@@ -121,7 +130,10 @@ def test_killed_run_resumes_without_losing_or_doubling_blocks(tmp_path, short_ru
     code, output = run_deck(out, **variables)
     assert code == 0, output
     meta = json.loads((out / "meta.json").read_text())
-    assert len(meta["segments"]) == 2 and meta["segments"][1]["start_step"] >= 30000
+    # the restart file of step 30000 is written after that step's checkpoint, which records
+    # the checksum of 25000's: the resume verifies what it reads, so it starts from 25000
+    # (docs/stability.md: a kill costs at most two restart intervals)
+    assert len(meta["segments"]) == 2 and meta["segments"][1]["start_step"] >= 25000
     resumed, uninterrupted = kappa_json(out), kappa_json(short_run)
     assert resumed["production_blocks"] == uninterrupted["production_blocks"] == 60
     # same ranks, same restart: the trajectory, and so every number, is the same

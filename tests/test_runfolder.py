@@ -115,3 +115,11 @@ def test_core_seconds_count_cpu_time_and_wall_time_of_older_segments():
         {"wall_seconds": 10.0, "cpu_seconds": 9.5}]}
     assert runfolder.core_seconds(meta) == 2 * 100.0 + 300.0 + 9.5
     assert runfolder.core_seconds({}) == 0
+
+
+def test_kernels_are_listed_once_each_in_the_order_they_ran():
+    metas = [{"segments": [{"kernel": "2d one-type kernel avx2"}, {"cpu_seconds": 1.0},
+                           {"kernel": "2d one-type kernel generic"}]},
+             {"segments": [{"kernel": "2d one-type kernel avx2"}]}, {}]
+    assert runfolder.kernels(metas) == ("2d one-type kernel avx2", "2d one-type kernel generic")
+    assert runfolder.kernels([{}]) == ()

@@ -177,7 +177,8 @@ def analyse_folder(folder, write=False, t_max=None, t_cut=None):
         analyse(series, energy, p, t_max=t_max, t_cut=t_cut),
         wall_seconds=meta.get("wall_seconds"),
         core_seconds=round(runfolder.core_seconds(meta), 3),
-        mpi_ranks=tuple(sorted({s["mpi_ranks"] for s in meta.get("segments", [])})))
+        mpi_ranks=tuple(sorted({s["mpi_ranks"] for s in meta.get("segments", [])})),
+        kernels=runfolder.kernels([meta]) or None)
     if write:
         result.write(Path(folder) / runfolder.RESULT_FILES["fluid"])
     return result

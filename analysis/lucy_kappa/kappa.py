@@ -539,7 +539,7 @@ def analyse_folder(folder, write=False, exclude=None):
         wall_seconds=walls[0] if len(walls) == 1 else max(w or 0.0 for w in walls),
         core_seconds=round(sum(runfolder.core_seconds(m) for m in metas), 3),
         mpi_ranks=tuple(sorted({seg["mpi_ranks"] for seg in segments})),
-        segments=len(segments))
+        segments=len(segments), kernels=runfolder.kernels(metas) or None)
     if write:
         result.write(Path(folder) / runfolder.RESULT_FILES["kappa"])
     return result

@@ -323,6 +323,8 @@ class KappaResult(_JSONResult):
     was narrowed for a short strip.  production_time: time units of all
     production blocks.  N ... block: the run's parameters.  wall_seconds,
     core_seconds, mpi_ranks, segments: the cost recorded in meta.json;
+    kernels: the force kernels of pair lucy that ran (meta.json's segments: they sum
+    in different orders, so trajectories and the last digits depend on them);
     replicas: with several replicas; cost: after lucy-kappa run --target.
     """
 
@@ -373,6 +375,7 @@ class KappaResult(_JSONResult):
     core_seconds: Optional[float] = None
     mpi_ranks: Optional[tuple[int, ...]] = None
     segments: Optional[int] = None
+    kernels: Optional[tuple[str, ...]] = None
     cost: Optional[RunCost] = None
 
 
@@ -443,7 +446,8 @@ class TransportResult(_JSONResult):
     shear_rate (Estimate), with eta_error_converged, normal_stress_difference
     and heat_balance (thermostat heat / viscous heat).  T_mean: measured
     temperature; atoms, production_time; warnings; wall_seconds, core_seconds
-    (runfolder.core_seconds) and mpi_ranks from meta.json.
+    (runfolder.core_seconds), mpi_ranks and kernels (pair lucy's force kernels) from
+    meta.json.
     """
 
     schema_version: typing.ClassVar[int] = 2
@@ -478,6 +482,7 @@ class TransportResult(_JSONResult):
     wall_seconds: Optional[float] = None
     core_seconds: Optional[float] = None
     mpi_ranks: Optional[tuple[int, ...]] = None
+    kernels: Optional[tuple[str, ...]] = None
 
 
 RESULT_TYPES = {"kappa": KappaResult, "fluid": TransportResult}

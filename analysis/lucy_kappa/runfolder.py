@@ -168,6 +168,14 @@ def read_params(folder, spec, kind="kappa"):
     return params, meta
 
 
+def kernels(metas):
+    """The force kernels that meta.json's segments of the runs metas recorded, each once in
+    the order first seen (empty if none did: segments from before kernels were recorded)."""
+    seen = [segment["kernel"] for meta in metas for segment in meta.get("segments", [])
+            if segment.get("kernel")]
+    return tuple(dict.fromkeys(seen))
+
+
 def core_seconds(meta):
     """Core-seconds of a run's segments: rank 0's CPU time times the ranks.
 
