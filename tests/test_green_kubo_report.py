@@ -40,8 +40,9 @@ def test_a_temperature_with_no_finished_run_is_reported_without_fits(report, tmp
 def test_kappa_of_T_is_a_power_law_with_its_error_at_any_interior_temperature(report):
     # kappa = 40 (T / 0.54)^2 exactly, 5 % errors: the fit returns it, and the error at
     # T follows from the covariance (smallest near the middle of the measured temperatures)
-    rows = [dict(row(T, 24, 40.0 * (T / 0.54) ** 2), kappa_err=2.0 * (T / 0.54) ** 2)
-            for T in (0.44, 0.49, 0.54, 0.59)]
+    # set temperatures 1 % above the measured ones: the fit is in the measured T_mean
+    rows = [dict(row(1.01 * T, 24, 40.0 * (T / 0.54) ** 2), T_mean=T,
+                 kappa_err=2.0 * (T / 0.54) ** 2) for T in (0.44, 0.49, 0.54, 0.59)]
     fit = report.summary(rows)["kappa_of_T"]["T0.54_L24"]
     assert fit["alpha"] == pytest.approx(2.0) and fit["chi2"] == pytest.approx(0.0, abs=1e-9)
     value, error = report.kappa_at_temperature(fit, 0.48)

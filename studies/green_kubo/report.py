@@ -117,10 +117,10 @@ def is_square(row):
 
 
 def power_law_in_T(rows, reference):
-    """kappa = k0 (T / reference)^alpha through rows (one box side) by weighted least
-    squares in ln kappa: k0, alpha, their covariance in (ln k0, alpha) (times chi2 / dof
+    """kappa = k0 (T / reference)^alpha through rows (one box side), T each run's measured
+    mean temperature, by weighted least squares in ln kappa: k0, alpha, their covariance in (ln k0, alpha) (times chi2 / dof
     where that exceeds 1), chi2, dof."""
-    T = np.array([row["T"] for row in rows])
+    T = np.array([row["T_mean"] for row in rows])  # the state measured, not the one set
     kappa = np.array([row["kappa"] for row in rows])
     error = np.array([row["kappa_err"] for row in rows]) / kappa
     params, cov, chi2 = weighted_line_fit(np.log(T / reference), np.log(kappa), error)
@@ -272,7 +272,7 @@ def write_markdown(rows, data, path):
         L = key.split("_L")[1]
         interiors = [fit["reference_T"] * f for f in (0.88, 0.9, 0.92, 1.04, 1.06)]
         lines += ["", f"kappa(T) at L = {L}, T = "
-                  f"{', '.join(f'{t:g}' for t in fit['temperatures'])}: kappa = "
+                  f"{', '.join(f'{t:.4g}' for t in fit['temperatures'])}: kappa = "
                   f"{fit['kappa_reference']:.4g} (T / {fit['reference_T']:g})^alpha, alpha = "
                   f"{_pm(fit['alpha'], fit['alpha_err'])} (chi2 {fit['chi2']:.1f} / "
                   f"{fit['dof']}); at T = " + ", ".join(
@@ -296,9 +296,9 @@ def figure(rows, data, path):
     for column, (key, fit) in enumerate(data["kappa_of_T"].items()):
         L = key.split("_L")[1]
         at_L = [row for row in rows if is_square(row) and f"{row['L']:g}" == L
-                and float(row["T"]) in fit["temperatures"]]
+                and float(row["T_mean"]) in fit["temperatures"]]
         ax = axes[0 if fit["reference_T"] > 0.1 else 1, -1]
-        ax.errorbar([row["T"] for row in at_L], [row["kappa"] for row in at_L],
+        ax.errorbar([row["T_mean"] for row in at_L], [row["kappa"] for row in at_L],
                     yerr=[row["kappa_err"] for row in at_L], fmt="o", capsize=3,
                     color=f"C{column}", label=f"L = {L}")
         grid = np.linspace(min(fit["temperatures"]), max(fit["temperatures"]), 50)

@@ -29,6 +29,7 @@ LONG_STRIPS = REPO / "results" / "long_strips"
 WIDTH = REPO / "results" / "width" / "width.json"
 GREEN_KUBO = REPO / "results" / "green_kubo" / "green_kubo.json"
 TAIL = REPO / "results" / "green_kubo" / "tail.json"
+RUNS = REPO / "results" / "green_kubo" / "runs.csv"
 H = 3.0
 PAPER = {0.07: 2.0, 0.54: 8.0}  # the paper's extrapolations to an infinite strip
 LONGEST = 2        # the strips quoted for a temperature: its longest LONGEST lengths of M = 9
@@ -74,6 +75,14 @@ def widened_error(fit):
     return fit["error"] * math.sqrt(max(1.0, fit["chi2"] / max(fit["dof"], 1)))
 
 
+def boxes_temperature(T):
+    """The mean measured temperature of the finished square Green-Kubo boxes set to T (NVE
+    after a thermostatted equilibration ends a little off the set T)."""
+    rows = [r for r in read_rows(RUNS) if float(r["T"]) == T and r["finished"] != "no"
+            and r.get("Lx", "") in ("", r.get("Ly", ""))]
+    return sum(float(r["T_mean"]) for r in rows) / len(rows)
+
+
 def fluid_at(T_interior, T, green_kubo):
     """The periodic fluid's kappa at T_interior: (as measured in the box of the kappa(T) fit,
     scaled to the boxes' constant over L at T), each (value, error, label); None without a
@@ -87,13 +96,15 @@ def fluid_at(T_interior, T, green_kubo):
             box_err = box * math.sqrt(cov[0][0] + 2 * x * cov[0][1] + x * x * cov[1][1])
             constant = green_kubo["temperatures"][f"{T:g}"]["fits"]["kappa"]["constant"]
             constant_err = widened_error(constant)
-            ratio = (T_interior / T) ** fit["alpha"]
+            ratio = (T_interior / boxes_temperature(T)) ** fit["alpha"]
             scaled = constant["value"] * ratio
-            scaled_err = scaled * math.hypot(constant_err / constant["value"],
-                                             abs(math.log(T_interior / T)) * fit["alpha_err"])
+            scaled_err = scaled * math.hypot(
+                constant_err / constant["value"],
+                abs(math.log(T_interior / boxes_temperature(T))) * fit["alpha_err"])
             return {"box": (box, box_err, f"L = {L}, kappa ~ T^{fit['alpha']:.2f}"),
                     "size_independent": (scaled, scaled_err,
-                                         f"constant over L at T = {T:g}, x (T_int / T)^alpha")}
+                                         f"constant over L at T = {T:g} (measured "
+                                         f"{boxes_temperature(T):.3g}), x (T_int / T)^alpha")}
     return None
 
 
