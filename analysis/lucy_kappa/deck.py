@@ -17,7 +17,10 @@ checkpoint()  runs with every restart file (fix python/invoke): checks that
               files and the wall time in meta.json current;
 finish()      checks the last writes, records the end of the segment, runs the
               analysis, writes kappa.json, unlocks the folder and hands the
-              summary line back to the deck.
+              summary line back to the deck;
+stopped()     instead of finish() for a run that a stop request ended early
+              (inputs/deck_stopped.in): checks the writes, records the restart
+              file written at the stop, unlocks the folder.
 
 A write that failed (full disk, quota, I/O error: LAMMPS itself goes on
 silently) stops the run at the next checkpoint, on every rank at the same
@@ -28,7 +31,8 @@ the deck (inputs/deck_python.in keeps it between LAMMPS's python calls).
 
 prepare_outside() and finish_outside() do the same work for a LAMMPS without
 PYTHON, from the process that runs lmp (abandon_outside() after an lmp that
-stopped with an error: it records the restart files it completed) (runner.run_deck, one Segment for each
+stopped with an error: it records the restart files it completed; stopped_outside() after
+one that a stop request ended) (runner.run_deck, one Segment for each
 of the runs it starts side by side): the deck then reads the lk_* variables
 from the file prepare_outside() returns (-var lk_setup).
 
@@ -78,8 +82,9 @@ CONTINUE, STOP = "continue.in", "stop.in"
 RESERVE = "reserve"
 RESERVE_BYTES_PER_ATOM = 256  # a restart file of the decks' atom style holds ~100 per atom
 RESERVE_BYTES_MIN = 1 << 16
-# -var names the deck reads besides its parameters: files, not physics
-FILE_VARIABLES = ("repo", "plugin")
+# -var names the deck reads besides its parameters: files, not physics (run_while: the file
+# whose removal stops the run at the next block, inputs/deck_stopped.in; lucy-kappa run gives it)
+FILE_VARIABLES = ("repo", "plugin", "run_while")
 # the line pair lucy prints when a run starts, naming the force kernel it chose for the CPU
 # (or LUCY_SIMD): the kernels sum in different orders, so trajectories differ by it
 KERNEL_LINE = re.compile(r"^pair lucy: (.*\bkernel \S+)", re.M)
@@ -588,6 +593,36 @@ def finish_outside(segment):
     restarts = segment_files(segment.folder, "restart")
     summary, warnings, failure = _finish(segment, restarts[-1][0] if restarts else 0)
     return summary, warnings, _explain(segment, failure) if failure else None
+
+
+def _stopped(segment, step):
+    """Check the writes of a segment that a stop request ended at step, record the restart
+    file written there (and those before it), unlock the folder; the failure, or None."""
+    try:
+        return failed_write(segment, step, final=True) or _prune_and_record(segment, step)
+    finally:
+        release_lock(segment.folder)
+
+
+def stopped(lmp_capsule, segment):
+    """End a segment that a stop request ended early (inputs/deck_stopped.in): its writes
+    checked and its last restart file recorded (_stopped); a failed write stops the run
+    as at a checkpoint (_stop), with its ERROR line."""
+    if segment.rank != 0:
+        return
+    lmp = _lammps(lmp_capsule)
+    failure = _stopped(segment, int(lmp.get_thermo("step")))
+    if failure:
+        _stop(lmp, segment, failure)
+
+
+def stopped_outside(segment):
+    """stopped() for a LAMMPS without PYTHON, after an lmp that a stop request ended: the
+    newest restart file marks its step.  Returns the failure with its cause and the way
+    on, or None."""
+    restarts = segment_files(segment.folder, "restart")
+    failure = _stopped(segment, restarts[-1][0] if restarts else segment.start)
+    return _explain(segment, failure) if failure else None
 
 
 def abandon_outside(segment):
