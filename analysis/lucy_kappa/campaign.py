@@ -185,7 +185,8 @@ class Campaign:
         `ranks` MPI ranks on the LAMMPS of $LUCY_KAPPA_LMP (else lmp), through the launcher
         of lucy-kappa run (runner.run_deck; the folders are relative to the repository
         root, where a campaign runs).  Returns 0, or 1 if the run failed (its error
-        printed)."""
+        printed); a stop asked for by SIGINT or SIGTERM (`run` holds
+        runner.stop_on_signals) goes up as runner.Stopped."""
         from .runner import Job, RunError, check_job, run_deck
         folder = point.variables["out"]
         restored = self.restore(folder)
@@ -327,7 +328,8 @@ def cmd_run(campaign, args):
     if unknown:
         raise SystemExit(f"no such point: {', '.join(sorted(unknown))} (points: "
                          f"{', '.join(p.name for p in campaign.points)})")
-    with ThreadPoolExecutor(args.jobs) as pool:
+    from .runner import stop_on_signals
+    with stop_on_signals(), ThreadPoolExecutor(args.jobs) as pool:
         codes = pool.map(lambda point: campaign.run_point(point, args.np), points)
         for point, code in zip(points, codes):
             print(f"{point.name}: {'finished' if code == 0 else 'failed'}", flush=True)

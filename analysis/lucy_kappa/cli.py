@@ -4,13 +4,16 @@ The console script lucy-kappa of `pip install .`, or bin/lucy-kappa in a checkou
 User mistakes (missing folders, malformed files, bad values, a variable of the
 other deck, a missing checkout, plugin or LAMMPS) end with a one-line
 'lucy-kappa: error: ...' and exit status 2, not a traceback, before anything
-runs.  Options and NAME=VALUE deck variables go in any order.
+runs.  Options and NAME=VALUE deck variables go in any order.  The commands that run decks
+(RUNS) stop them cleanly on SIGINT and SIGTERM (runner.stop_on_signals): one line per
+folder says where it stands, and the exit status is 128 + the signal's number.
 """
 
 import argparse
 import json
 import math
 import sys
+from contextlib import nullcontext
 from pathlib import Path
 
 from . import params as deck_params
@@ -71,6 +74,8 @@ def _deck_variable(text):
     return name, value
 
 
+# the commands that run decks
+RUNS = ("run", "sweep", "sweep-fluid")
 # what runs the other deck, by command and deck kind (for the refusal of its variables)
 OTHER_DOOR = {("run", "kappa"): "run --deck fluid", ("run", "fluid"): "run without --deck fluid",
               ("sweep", "kappa"): "sweep-fluid", ("sweep-fluid", "fluid"): "sweep"}
@@ -315,6 +320,14 @@ def build_parser():
     return parser
 
 
+def _stops(command):
+    """runner.stop_on_signals for the commands that run decks (RUNS), else nothing."""
+    if command not in RUNS:
+        return nullcontext()
+    from .runner import stop_on_signals
+    return stop_on_signals()
+
+
 def main(argv=None):
     """Entry point; returns the exit status."""
     parser = build_parser()
@@ -333,7 +346,8 @@ def main(argv=None):
     if args.command == "sweep" and (args.submit or args.sbatch) and not args.slurm:
         parser.error("--submit and --sbatch go with --slurm")
     try:
-        args.func(args)
+        with _stops(args.command):
+            args.func(args)
     except (RecordError, deck_params.ParameterError, ValueError, OSError) as error:
         parser.exit(2, f"lucy-kappa: error: {error}\n")
     except RuntimeError as error:  # RunError: LAMMPS stopped with an ERROR line

@@ -26,6 +26,12 @@ STACIE), and the package of the deck snapshot first on PYTHONPATH.
 A LAMMPS without the PYTHON package (lammps_features) cannot run the decks'
 Python side; run_deck then does its work itself before and after lmp
 (deck.prepare_outside, deck.finish_outside), with the same folder and files.
+
+SIGINT and SIGTERM stop the runs cleanly while stop_on_signals holds (every door's
+command): each deck run gets a file of its snapshot as -var run_while, whose removal stops
+it at the end of its current block with a restart file (inputs/deck_stopped.in); the
+launcher then waits for its runs, leaves no snapshot behind, prints where each folder
+stands and exits with 128 + the signal (Stopped).  docs/stability.md has the cases.
 """
 
 import csv
@@ -35,6 +41,7 @@ import os
 import re
 import shlex
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -54,8 +61,9 @@ from .kappa import INTERIOR_COLUMNS, interior_columns
 from .params import KappaParams
 from .plugin import REPO_ROOT, REPO_VARIABLE
 from .results import RunCost, read_result
-from .runfolder import (DECK_FILES, RESULT_FILES, RecordError, latest_record_step,
-                        parameter_conflicts, read_meta, replica_folder, replica_folders)
+from .runfolder import (DECK_FILES, RESULT_FILES, RecordError, find_restart,
+                        latest_record_step, parameter_conflicts, read_meta, replica_folder,
+                        replica_folders)
 
 INPUTS = REPO_ROOT / "inputs"
 DECK = REPO_ROOT / DECK_FILES["kappa"]
@@ -80,6 +88,115 @@ SEED_STRIDE = 10
 
 class RunError(RuntimeError):
     """LAMMPS stopped with an error; the message holds its ERROR line."""
+
+
+# the signals that stop the runs of a launcher cleanly (stop_on_signals)
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+# the exit status of an lmp that a stop request ended (inputs/deck_stopped.in's quit)
+STOPPED_STATUS = 3
+# the file of a deck snapshot that the deck's fix halt_on_stop watches (-var run_while)
+RUN_WHILE = "run_while"
+
+
+class Stopped(SystemExit):
+    """SIGINT or SIGTERM stopped the launcher's runs (stop_on_signals); the exit status is
+    128 + the signal's number, as a shell reports a process that the signal ended."""
+
+
+@dataclass
+class Stopping:
+    """The stop of this process's deck runs on SIGINT or SIGTERM (stop_on_signals).
+
+    Not frozen: the signal handler and the runs change it.  signal: the first of
+    STOP_SIGNALS that came (None: none yet); runs: the run_while file of each deck run
+    going on -> its lmp (or mpirun) process; folders: output folder -> total steps of each
+    run started, for the closing lines (standing).
+    """
+
+    signal: Optional[int] = None
+    runs: dict = field(default_factory=dict)
+    folders: dict = field(default_factory=dict)
+
+    def check(self):
+        """Raise Stopped if a signal asked for a stop: no run starts after it."""
+        if self.signal is not None:
+            raise Stopped(128 + self.signal)
+
+
+STOPPING = Stopping()
+
+
+def _tell(line):
+    """Write line to stderr unbuffered: safe in a signal handler."""
+    os.write(sys.stderr.fileno(), (line + "\n").encode())
+
+
+def _on_signal(signum, frame):
+    """The handler of STOP_SIGNALS under stop_on_signals: the first stops every run at the
+    end of its block (its run_while file removed), the second kills them (SIGTERM to each
+    lmp's process group) and gives the signals back to their default (a third ends this
+    process)."""
+    name = signal.Signals(signum).name
+    if STOPPING.signal is None:
+        STOPPING.signal = signum
+        for run_while in list(STOPPING.runs):
+            run_while.unlink(missing_ok=True)
+        _tell(f"lucy-kappa: {name}: stopping {len(STOPPING.runs)} run(s) at the end of their "
+              "current block, each with a restart file (a second signal kills them at once)")
+        return
+    for process in list(STOPPING.runs.values()):
+        try:
+            os.killpg(process.pid, signal.SIGTERM)
+        except ProcessLookupError:
+            pass
+    for number in STOP_SIGNALS:
+        signal.signal(number, signal.SIG_DFL)
+    _tell(f"lucy-kappa: {name} again: killing {len(STOPPING.runs)} run(s) at once; each loses "
+          "its work since its newest restart file (a third signal ends lucy-kappa itself)")
+
+
+def standing(folder, nsteps):
+    """One line: where the run of nsteps steps in folder stands, and what the same command
+    does next."""
+    folder = Path(folder)
+    if read_meta(folder).get("finished_step", -1) >= nsteps:
+        return f"lucy-kappa: {folder}: finished (step {nsteps})"
+    restart, reached = find_restart(folder), latest_record_step(folder)
+    if restart is None:
+        return (f"lucy-kappa: {folder}: at step {max(reached, 0)} of {nsteps}, no restart file "
+                "yet: the same command starts it again")
+    step, path = restart
+    if reached <= step:
+        return (f"lucy-kappa: {folder}: stopped at step {step} of {nsteps}, {path.name} "
+                "written: the same command resumes from it")
+    return (f"lucy-kappa: {folder}: killed at step {reached} of {nsteps}: the same command "
+            f"resumes from {path.name} (step {step})")
+
+
+@contextmanager
+def stop_on_signals():
+    """While the block runs, SIGINT and SIGTERM stop this process's deck runs cleanly.
+
+    The first signal removes the run_while file of every deck run going on, so that
+    its lmp stops at the end of its current block with a restart file (every rank
+    together: inputs/deck_stopped.in), and no run starts after it; the runs' threads
+    then see Stopped, and once they all have ended the block prints one line per
+    folder run (standing) and lets Stopped through (exit status 128 + the signal).
+    A second signal kills the runs at once (_on_signal).  Runs start in sessions of
+    their own (a terminal's Ctrl-C reaches this process alone).  Main thread only.
+    """
+    STOPPING.signal = None
+    STOPPING.folders.clear()
+    previous = {number: signal.signal(number, _on_signal) for number in STOP_SIGNALS}
+    try:
+        yield
+    except Stopped:
+        for folder, nsteps in STOPPING.folders.items():
+            _tell(standing(folder, nsteps))
+        raise
+    finally:
+        for number, handler in previous.items():
+            signal.signal(number, handler)
 
 
 def _first_on(path_list, entry):
@@ -330,13 +447,16 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
     without PYTHON needs variables['plugin'], a plugin built for it.  The job's own
     Segment (deck.prepare_outside) carries a LAMMPS without PYTHON from before lmp to
     after it, so runs side by side keep to their own folders.  Raises RunError with
-    LAMMPS's ERROR line.
+    LAMMPS's ERROR line, Stopped if a signal asked for a stop (stop_on_signals) before
+    the run finished.
     """
     variables, kind = job.variables, job.kind
     folder = Path(variables["out"])
     nsteps = _parameters(variables, kind).derived.nsteps
     version, packages = lammps_of(job.lmp)
     outside = "PYTHON" not in packages
+    STOPPING.check()
+    STOPPING.folders[folder] = nsteps
     stop = threading.Event()
     reporter = threading.Thread(target=_progress_reporter,
                                 args=(folder, nsteps, label or str(folder), stop, progress_every),
@@ -344,7 +464,9 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
     reporter.start()
     try:
         with deck_snapshot(inputs) as snapshot:
-            deck_variables = dict(variables, repo=snapshot)
+            run_while = snapshot / RUN_WHILE
+            run_while.touch()
+            deck_variables = dict(variables, repo=snapshot, run_while=run_while)
             segment = None
             if outside:
                 segment, deck_variables["lk_setup"] = _prepare_outside(
@@ -352,14 +474,17 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
             command = job.command(deck_variables, deck=snapshot / DECK_FILES[kind])
             result = None
             try:
-                result = subprocess.run(command, cwd=REPO_ROOT, capture_output=True, text=True,
-                                        env=dict(snapshot_environment(snapshot),
-                                                 **job.environment),
-                                        stdin=subprocess.DEVNULL)
+                result = _run_stoppable(command, dict(snapshot_environment(snapshot),
+                                                      **job.environment), run_while)
             finally:
                 errors = [line for line in (result.stdout + result.stderr).splitlines()
                           if "ERROR" in line] if result else ["interrupted"]
-                if outside and (result is None or result.returncode != 0 or errors):
+                stopped = result is not None and result.returncode == STOPPED_STATUS
+                if outside and stopped and not errors:
+                    failure = deck_side.stopped_outside(segment)
+                    if failure:
+                        raise RunError(f"ERROR: {failure}")
+                elif outside and (result is None or result.returncode != 0 or errors):
                     deck_side.abandon_outside(segment)
                 elif outside:
                     _, warnings, failure = deck_side.finish_outside(segment)
@@ -370,6 +495,11 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
     finally:
         stop.set()
     if result.returncode != 0 or errors:
+        STOPPING.check()  # a run stopped, killed or refused at its start by the stop asked for
+        if stopped and not errors:
+            raise RunError(f"{folder}: the run stopped at its last block because {run_while} "
+                           "was removed, though lucy-kappa asked for no stop: the same command "
+                           "resumes it")
         detail = errors[0] if errors else (result.stderr.strip().splitlines() or ["no output"])[-1]
         raise RunError(f"{shlex.join(command)} failed (exit {result.returncode}): {detail}")
     result_file = folder / RESULT_FILES[kind]
@@ -377,6 +507,23 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
         warnings = [line for line in result.stdout.splitlines() if "WARNING: no result" in line]
         raise RunError(warnings[0] if warnings else f"{folder}: the run wrote no {result_file.name}")
     return read_result(folder, kind)
+
+
+def _run_stoppable(command, env, run_while):
+    """subprocess.run of a deck command whose -var run_while is run_while, its output
+    captured, known to STOPPING while it runs, and in a session of its own: a terminal's
+    Ctrl-C reaches this process alone, which stops the run through run_while."""
+    with subprocess.Popen(command, cwd=REPO_ROOT, stdout=subprocess.PIPE,
+                          stderr=subprocess.PIPE, text=True, env=env, stdin=subprocess.DEVNULL,
+                          start_new_session=True) as process:
+        STOPPING.runs[run_while] = process
+        try:
+            if STOPPING.signal is not None:  # the signal came before the run was known
+                run_while.unlink(missing_ok=True)
+            stdout, stderr = process.communicate()
+        finally:
+            STOPPING.runs.pop(run_while, None)
+    return subprocess.CompletedProcess(command, process.returncode, stdout, stderr)
 
 
 def finished_result(folder, kind):
@@ -688,10 +835,11 @@ def run_all(tasks, jobs=1, log=say):
 
     tasks: (label, function of no arguments) pairs.  A task that raises
     RunError, ValueError or OSError is a failure, logged as it happens; the
-    others go on.
+    others go on.  After a stop asked for by a signal (stop_on_signals) no task
+    starts, and Stopped comes out once the tasks going on have ended.
     """
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-        futures = {pool.submit(task): label for label, task in tasks}
+        futures = {pool.submit(_unless_stopped, task): label for label, task in tasks}
         failures = []
         for future in as_completed(futures):
             error = future.exception()
@@ -703,6 +851,12 @@ def run_all(tasks, jobs=1, log=say):
     if failures:
         print("\n".join(failures), file=sys.stderr)
     return results, failures
+
+
+def _unless_stopped(task):
+    """task(), unless a signal has asked for a stop (Stopped)."""
+    STOPPING.check()
+    return task()
 
 
 # columns of an inputs/fluid.in points file; the optional ones (empty or absent: the deck's
