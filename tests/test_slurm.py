@@ -15,7 +15,7 @@ from conftest import CLI, LMP, REPO_ROOT, subprocess_env
 
 from lucy_kappa import runner
 from lucy_kappa.runfolder import find_restart, read_meta
-from lucy_kappa.slurm import job_array_script
+from lucy_kappa.slurm import SIGNAL_MARGIN, job_array_script
 from slurm_cluster import one_node_cluster, why_not_here
 
 TWO_POINTS = ("N,M,thermostat,T,run_length,kappa_enskog,kappa_paper\n"
@@ -37,7 +37,8 @@ def test_array_task_k_runs_the_kth_command_as_written(tmp_path):
                                        sbatch_options=["--time=01:00:00"]))
     text = script.read_text()
     for line in ("#SBATCH --array=1-2", "#SBATCH --ntasks=2", f"#SBATCH --chdir={tmp_path}",
-                 f"#SBATCH --output={tmp_path}/logs/%A_%a.out", "#SBATCH --time=01:00:00"):
+                 f"#SBATCH --output={tmp_path}/logs/%A_%a.out", "#SBATCH --time=01:00:00",
+                 f"#SBATCH --signal=B:TERM@{SIGNAL_MARGIN}"):
         assert line in text.splitlines()
     outputs = [subprocess.run(["bash", str(script)], env={"SLURM_ARRAY_TASK_ID": str(task)},
                               capture_output=True, text=True) for task in (1, 2, 3)]
@@ -65,10 +66,8 @@ def test_without_submit_the_array_is_written_and_submitting_needs_sbatch(tmp_pat
     assert f"submit it with  sbatch {root}/sweep.slurm" in output
     script = (root / "sweep.slurm").read_text().splitlines()
     assert "#SBATCH --array=1-2" in script and "#SBATCH --time=00:30:00" in script
-    # the deck command itself on a LAMMPS with PYTHON, else lucy-kappa run of this Python
-    inside = "PYTHON" in runner.lammps_of(LMP)[1]
-    command = ("exec mpirun -np 2" if inside else
-               f"exec {sys.executable} -m lucy_kappa run --deck kappa --lmp {LMP} --np 2 "
+    # lucy-kappa run of this Python, which stops the run cleanly on Slurm's SIGTERM
+    command = (f"exec {sys.executable} -m lucy_kappa run --deck kappa --lmp {LMP} --np 2 "
                "--mpirun mpirun")
     assert sum(line.startswith((f"  1) {command}", f"  2) {command}")) for line in script) == 2
     tools = tmp_path / "bin"  # what lucy-kappa needs (the LAMMPS it asks), and no sbatch
@@ -130,7 +129,7 @@ def test_a_two_point_sweep_runs_as_a_job_array_and_is_gathered(slurm, tmp_path):
     assert "2 of 2 state points are not finished" in output
     script = (root / "sweep.slurm").read_text()
     for _, _, point in runner.sweep_points(points, root, runner.Job(variables={"equil": "20"})):
-        assert " ".join(point.command()) in script
+        assert f"out={point.folder}" in script
     states = wait_for(submitted_job(output), slurm)
     print("\n".join(states))
     assert len(states) == 2 and all(": COMPLETED exit 0:0" in state for state in states)

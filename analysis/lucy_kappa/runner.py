@@ -270,8 +270,9 @@ class Job:
                             deck=deck or REPO_ROOT / DECK_FILES[self.kind])
 
     def lucy_kappa_command(self):
-        """The same job as a `lucy-kappa run` command line, run by this Python: the form a
-        LAMMPS without PYTHON needs (the command does the decks' Python side around lmp)."""
+        """The same job as a `lucy-kappa run` command line, run by this Python: the form the
+        Slurm array runs (it stops cleanly on SIGTERM: stop_on_signals) and a LAMMPS without
+        PYTHON needs (the command does the decks' Python side around lmp)."""
         command = [sys.executable, "-m", __package__, "run", "--deck", self.kind,
                    "--lmp", self.lmp, "--np", str(self.ranks)]
         if self.mpirun:

@@ -1,13 +1,15 @@
 """Sweeps on a Slurm cluster: one job array for the state points that are not finished.
 
 `lucy-kappa sweep POINTS --root ROOT --slurm` writes ROOT/sweep.slurm, a batch script whose
-array task k runs the k-th unfinished state point's runner.Job with its output folder: the
-plain deck command (Job.command) on a LAMMPS with PYTHON, the `lucy-kappa run` command
-(Job.lucy_kappa_command) on one without, which does the decks' Python side around lmp;
-`--submit` also hands it to sbatch.  The deck resumes from its
-newest restart file, so a task that Slurm stopped at its time limit continues where it was
-when the same command writes and submits the array again (finished points are left out).
-When every point is finished, the same command gathers the table as a local sweep does.
+array task k runs the k-th unfinished state point's runner.Job with its output folder as a
+`lucy-kappa run` command (Job.lucy_kappa_command, which also does the decks' Python side
+around lmp on a LAMMPS without PYTHON); `--submit` also hands it to sbatch.  The script asks
+Slurm for SIGTERM to that command SIGNAL_MARGIN seconds before the time limit, which stops
+the run cleanly at the end of its block with a restart file (runner.stop_on_signals).  The
+deck resumes from its newest restart file, so a task that Slurm stopped continues where it
+was when the same command writes and submits the array again (finished points are left
+out).  When every point is finished, the same command gathers the table as a local sweep
+does.
 """
 
 import shlex
@@ -17,7 +19,7 @@ from pathlib import Path
 
 import dataclasses
 
-from .runner import MPI_ENV, RunError, lammps_of, point_is_finished, sweep_points
+from .runner import MPI_ENV, RunError, point_is_finished, sweep_points
 
 # the folder this package is imported from: a task's Python (lucy-kappa run, a deck's
 # embedded Python) imports it from there, as runner.deck_environment gives it to a deck
@@ -25,21 +27,28 @@ PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 
 SCRIPT_NAME = "sweep.slurm"
 LOG_FOLDER = "slurm"  # in the sweep's root: one output file per array task, <job>_<task>.out
+# seconds before the time limit at which Slurm sends the task's command SIGTERM (B: to the batch
+# shell, which exec's that command): a clean stop takes one block and lmp's exit (about a
+# second; docs/stability.md), and Slurm may send the signal up to a minute early
+SIGNAL_MARGIN = 120
 
 
 def job_array_script(commands, workdir, logs, ranks=1, sbatch_options=()):
     """Text of a Slurm batch script whose array task k runs commands[k - 1] in workdir, with
-    `ranks` tasks (MPI ranks) each, its output in logs; sbatch_options become #SBATCH lines."""
+    `ranks` tasks (MPI ranks) each, its output in logs, SIGTERM SIGNAL_MARGIN seconds before
+    its time limit; sbatch_options become #SBATCH lines."""
     lines = ["#!/bin/bash",
              "#SBATCH --job-name=lucy-kappa-sweep",
              f"#SBATCH --array=1-{len(commands)}",
              f"#SBATCH --ntasks={ranks}",
              f"#SBATCH --chdir={workdir}",
              f"#SBATCH --output={logs}/%A_%a.out",
+             f"#SBATCH --signal=B:TERM@{SIGNAL_MARGIN}",
              *(f"#SBATCH {option}" for option in sbatch_options),
              "# written by lucy-kappa sweep --slurm: one state point per array task, its deck",
-             "# command with its output folder; a task stopped early resumes when the same",
-             "# sweep command writes and submits the array again",
+             "# command with its output folder; SIGTERM before the time limit stops it with a",
+             "# restart file, and a task stopped early resumes when the same sweep command",
+             "# writes and submits the array again",
              *(f"export {name}={value}" for name, value in MPI_ENV.items()),
              "# the Python of the sweep, for lucy-kappa run and the decks' embedded Python",
              f'export PATH={shlex.quote(str(Path(sys.executable).parent))}:"$PATH"',
@@ -70,10 +79,8 @@ def write_job_array(points_csv, root, job, run_scale=1.0, sbatch_options=()):
     script = Path(root) / SCRIPT_NAME
     # a task runs on a compute node: the mpirun of its own PATH, not this node's, unless
     # the job names one
-    inside = "PYTHON" in lammps_of(job.lmp)[1]
-    commands = [point.command() if inside else point.lucy_kappa_command()
-                for point in (dataclasses.replace(point, mpirun=point.mpirun or "mpirun")
-                              for point in unfinished)]
+    commands = [dataclasses.replace(point, mpirun=point.mpirun or "mpirun").lucy_kappa_command()
+                for point in unfinished]
     script.write_text(job_array_script(commands, Path.cwd(), logs, job.ranks, sbatch_options))
     return script, len(unfinished), len(points)
 
