@@ -14,7 +14,7 @@ import pytest
 from conftest import CLI, LMP, REPO_ROOT, subprocess_env
 
 from lucy_kappa import runner
-from lucy_kappa.runfolder import find_restart, read_meta
+from lucy_kappa.runfolder import find_restart, latest_record_step, read_meta
 from lucy_kappa.slurm import SIGNAL_MARGIN, job_array_script
 from slurm_cluster import one_node_cluster, why_not_here
 
@@ -179,3 +179,42 @@ def test_a_task_stopped_midway_resumes_in_the_next_array(slurm, tmp_path):
     print(f"segments start at steps {starts}, finished at {meta['finished_step']}")
     assert len(starts) == 2 and starts[0] == 0 < starts[1] < meta["finished_step"]
     assert json.loads((folder / "kappa.json").read_text())["run"] == 1000
+
+
+@pytest.mark.slow
+def test_sigterm_to_a_task_stops_it_at_a_block_and_the_next_array_resumes(slurm, tmp_path):
+    """As the array's warning signal before a time limit (--signal=B:TERM@...): SIGTERM to
+    the batch shell, which exec'd lucy-kappa run, stops lmp at the end of its block with a
+    restart file; the task's output says where the folder stands; the next array resumes
+    from that step, and nothing past it was lost."""
+    points = tmp_path / "points.csv"
+    points.write_text("N,M,thermostat,T,run_length\n6,6,G,0.07,10000\n")
+    root = tmp_path / "sweep"
+    sweep = ("sweep", points, "--root", root, "--var", "equil=20", "--slurm", "--submit")
+    code, output = lucy_kappa(*sweep, env=slurm)
+    assert code == 0, output
+    job = submitted_job(output)
+    ((_, _, point),) = runner.sweep_points(points, root)
+    folder = point.folder
+    deadline = time.monotonic() + 120
+    while not (folder.is_dir() and latest_record_step(folder) >= 2000):
+        assert time.monotonic() < deadline, "no records past step 2000 after 120 s"
+        time.sleep(0.2)
+    subprocess.run(["scancel", "--signal=TERM", "--batch", job], env=slurm, check=True)
+    states = wait_for(job, slurm)
+    print("\n" + "\n".join(states))
+    assert not any("COMPLETED" in state for state in states)
+    step, path = find_restart(folder)
+    assert latest_record_step(folder) == step and step % 500 == 0
+    (log,) = (root / "slurm").glob("*.out")
+    assert (f"lucy-kappa: {folder}: stopped at step {step} of 501000, {path.name} written: the "
+            "same command resumes from it") in log.read_text().splitlines()
+
+    code, output = lucy_kappa(*sweep, env=slurm)
+    assert code == 0 and "1 of 1 state points are not finished" in output
+    states = wait_for(submitted_job(output), slurm)
+    print("\n".join(states))
+    assert all(": COMPLETED exit 0:0" in state for state in states)
+    meta = read_meta(folder)
+    assert [segment["start_step"] for segment in meta["segments"]] == [0, step]
+    assert meta["finished_step"] == 501000

@@ -191,7 +191,7 @@ def stop_on_signals():
     try:
         yield
     except Stopped:
-        for folder, nsteps in STOPPING.folders.items():
+        for folder, nsteps in sorted(STOPPING.folders.items()):
             _tell(standing(folder, nsteps))
         raise
     finally:

@@ -1,0 +1,220 @@
+"""SIGINT and SIGTERM to lucy-kappa run: every lmp it started stops at the end of its block
+with a restart file, the launcher leaves no lmp, lock or deck snapshot behind, says where each
+folder stands in one line, exits with 128 + the signal, and the same command resumes (and
+merges replicas).  A second signal kills the runs at once.  On Debian's LAMMPS (the deck's
+Python records the restart file) and on PyPI's (lucy-kappa run does, after lmp)."""
+
+import json
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+from conftest import CLI, LMP, REPO_ROOT, subprocess_env
+
+from lucy_kappa.runfolder import (acquire_lock, find_restart, latest_record_step, read_meta,
+                                  release_lock, replica_folders)
+
+# 4(12x12) at dt = 0.02: 2500 steps of equilibration, 50 000 of production, 500 a block
+RUN = ("T=0.07", "N=12", "M=12", "equil=50", "run=1000")
+NSTEPS = 52500
+BLOCKSTEPS = 500
+
+
+def children(pid):
+    """The PIDs of the processes whose parent is pid (read from /proc)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def processes_naming(text):
+    """PIDs of the processes whose command line names text (read from /proc)."""
+    found = []
+    for cmdline in Path("/proc").glob("[0-9]*/cmdline"):
+        try:
+            if text in cmdline.read_bytes().decode(errors="replace"):
+                found.append(int(cmdline.parent.name))
+        except OSError:
+            continue
+    return found
+
+
+def launcher(out, tmp, lmp_args=(), more=()):
+    """The command line lucy-kappa run of RUN in out, and its environment (TMPDIR=tmp)."""
+    command = [*CLI, "run", *lmp_args, f"out={out}", *RUN, *more]
+    return command, dict(subprocess_env(), TMPDIR=str(tmp))
+
+
+def interrupt(out, tmp, signals, lmp_args=(), more=(), folders=None, reach=10 * BLOCKSTEPS):
+    """Start the launcher, wait until every folder's records reach step `reach`, send it
+    `signals` (0.05 s apart); returns (exit status, stderr, seconds from the first signal
+    to its exit, the PIDs of its children when the first signal went)."""
+    command, env = launcher(out, tmp, lmp_args, more)
+    tmp.mkdir(exist_ok=True)
+    proc = subprocess.Popen(command, cwd=REPO_ROOT, env=env, stdin=subprocess.DEVNULL,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 180
+        while not all(Path(f).is_dir() and latest_record_step(f) >= reach
+                      for f in folders or [out]):
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, f"the records of {folders or [out]} did not " \
+                f"reach step {reach} in 180 s"
+            time.sleep(0.1)
+        started = children(proc.pid)
+        sent = time.monotonic()
+        for number, signum in enumerate(signals):
+            if number:
+                time.sleep(0.05)
+            proc.send_signal(signum)
+        stdout, stderr = proc.communicate(timeout=120)
+        took = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    print(f"\n$ {' '.join(command)}  # then {', '.join(s.name for s in signals)}\n"
+          f"{stdout}{stderr}exit {proc.returncode} after {took:.2f} s")
+    return proc.returncode, stderr, took, started
+
+
+def assert_left_clean(out, tmp, started, folders):
+    """No lmp left, no lock held, no deck snapshot left in tmp."""
+    assert started, "the launcher had started no lmp"
+    assert not [pid for pid in started if Path(f"/proc/{pid}").exists()]
+    assert processes_naming(str(out)) == []
+    for folder in folders:
+        acquire_lock(folder)  # FolderInUse if anybody still held it
+        release_lock(folder)
+    assert list(tmp.glob("lucy-kappa-decks-*")) == []
+
+
+def stopped_line(folder):
+    """The line the launcher prints for a folder stopped cleanly, and the step."""
+    step, path = find_restart(folder)
+    return (f"lucy-kappa: {folder}: stopped at step {step} of {NSTEPS}, {path.name} written: "
+            "the same command resumes from it"), step
+
+
+def rerun(out, tmp, lmp_args=(), more=()):
+    command, env = launcher(out, tmp, lmp_args, more)
+    proc = subprocess.run(command, cwd=REPO_ROOT, env=env, stdin=subprocess.DEVNULL,
+                          capture_output=True, text=True, timeout=600)
+    print(f"$ {' '.join(command)}\n{proc.stdout}{proc.stderr}")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return proc.stdout
+
+
+def records(folder):
+    """name -> bytes of every record file of folder."""
+    return {path.name: path.read_bytes() for path in sorted(Path(folder).glob("*.dat"))}
+
+
+def stop_replicas_and_resume(tmp_path, lmp_args=()):
+    """SIGTERM to a 2-replica run: both stop at a block with a restart file, the rerun
+    resumes both from it and merges; replica 1 then holds the same records as a run that
+    ended at that step by its length and was extended (nothing lost, nothing changed)."""
+    out, tmp = tmp_path / "point", tmp_path / "tmp"
+    folders = [out / "replica1", out / "replica2"]
+    # past the 8 production blocks the reference's first run needs for a result
+    code, stderr, took, started = interrupt(out, tmp, [signal.SIGTERM], lmp_args,
+                                            ("--replicas", "2"), folders, reach=7000)
+    assert code == 128 + signal.SIGTERM
+    lines = stderr.splitlines()
+    assert lines[0].startswith("lucy-kappa: SIGTERM: stopping 2 run(s) at the end of their "
+                               "current block, each with a restart file")
+    steps = []
+    for folder in folders:
+        line, step = stopped_line(folder)
+        assert line in lines
+        assert step % BLOCKSTEPS == 0 and 0 < step < NSTEPS
+        assert latest_record_step(folder) == step  # nothing ran past the restart file
+        steps.append(step)
+    assert len(lines) == 3, stderr
+    assert_left_clean(out, tmp, started, folders)
+    assert not (out / "kappa.json").exists()
+
+    output = rerun(out, tmp, lmp_args, ("--replicas", "2"))
+    assert "2 replicas" in output.splitlines()[-1]
+    assert json.loads((out / "kappa.json").read_text())["replicas"]["count"] == 2
+    for folder, step in zip(folders, steps):
+        meta = read_meta(folder)
+        assert [s["start_step"] for s in meta["segments"]] == [0, step]
+        assert meta["finished_step"] == NSTEPS
+    assert len(replica_folders(out)) == 2
+
+    # replica 1's trajectory is a single run's: one that stops at the same step by its
+    # length, then is extended, writes the same records
+    reference = tmp_path / "reference"
+    length = f"run={steps[0] * 0.02 - 50:g}"
+    for run in (length, "run=1000"):
+        command, env = launcher(reference, tmp, lmp_args, (run,))
+        subprocess.run(command, cwd=REPO_ROOT, env=env, check=True, capture_output=True,
+                       stdin=subprocess.DEVNULL, timeout=600)
+    assert sorted(records(reference)) == sorted(records(folders[0]))
+    assert records(reference) == records(folders[0])
+    print(f"stopped at steps {steps} ({took:.2f} s); replica 1 resumed equals the reference "
+          f"stopped at step {steps[0]} by its length: {', '.join(sorted(records(reference)))}")
+
+
+@pytest.mark.slow
+@pytest.mark.launcher
+def test_sigterm_stops_both_replicas_at_a_block_and_the_rerun_resumes_and_merges(tmp_path):
+    stop_replicas_and_resume(tmp_path)
+
+
+@pytest.mark.slow
+def test_sigterm_stops_both_replicas_on_the_current_lammps_without_python(tmp_path,
+                                                                          current_lammps):
+    stop_replicas_and_resume(tmp_path, ("--lmp", current_lammps["lmp"],
+                                        f"plugin={current_lammps['plugin']}"))
+
+
+@pytest.mark.slow
+@pytest.mark.launcher
+def test_sigint_stops_a_single_run_and_the_rerun_resumes_it(tmp_path):
+    out, tmp = tmp_path / "run", tmp_path / "tmp"
+    code, stderr, took, started = interrupt(out, tmp, [signal.SIGINT])
+    assert code == 128 + signal.SIGINT
+    line, step = stopped_line(out)
+    assert stderr.splitlines() == [
+        "lucy-kappa: SIGINT: stopping 1 run(s) at the end of their current block, each with a "
+        "restart file (a second signal kills them at once)", line]
+    assert_left_clean(out, tmp, started, [out])
+    rerun(out, tmp)
+    meta = read_meta(out)
+    assert [s["start_step"] for s in meta["segments"]] == [0, step]
+    assert meta["finished_step"] == NSTEPS and (out / "kappa.json").is_file()
+
+
+@pytest.mark.slow
+@pytest.mark.launcher
+def test_a_second_signal_kills_the_runs_at_once_and_the_rerun_resumes(tmp_path):
+    """Blocks of 100 time units (5000 steps, longer than the 0.05 s between the signals):
+    the second signal comes before the block ends and kills lmp, which loses its work since
+    its newest recorded restart file (the one of step 5000 is recorded at the checkpoint of
+    step 10000); the rerun resumes from that file."""
+    out, tmp = tmp_path / "run", tmp_path / "tmp"
+    more = ("equil=100", "block=100", "restart_every=100")
+    code, stderr, took, started = interrupt(out, tmp, [signal.SIGTERM, signal.SIGTERM],
+                                            more=more, reach=10000)
+    assert code == 128 + signal.SIGTERM
+    lines = stderr.splitlines()
+    assert lines[1] == ("lucy-kappa: SIGTERM again: killing 1 run(s) at once; each loses its "
+                        "work since its newest restart file (a third signal ends lucy-kappa "
+                        "itself)")
+    step, path = find_restart(out)
+    assert lines[2] == (f"lucy-kappa: {out}: killed at step {latest_record_step(out)} of "
+                        f"55000: the same command resumes from {path.name} (step {step})")
+    assert_left_clean(out, tmp, started, [out])
+    rerun(out, tmp, more=more)
+    assert [s["start_step"] for s in read_meta(out)["segments"]] == [0, step]
