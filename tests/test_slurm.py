@@ -93,7 +93,7 @@ def slurm(tmp_path_factory):
     if reason:
         pytest.skip(f"no Slurm test cluster: {reason}")
     with one_node_cluster(tmp_path_factory.mktemp("slurm")) as env:
-        yield dict(subprocess_env(env), SLURM_CONF=env["SLURM_CONF"])
+        yield dict(subprocess_env(), SLURM_CONF=env["SLURM_CONF"])
 
 
 def submitted_job(output):
@@ -207,6 +207,7 @@ def test_sigterm_to_a_task_stops_it_at_a_block_and_the_next_array_resumes(slurm,
     step, path = find_restart(folder)
     assert latest_record_step(folder) == step and step % 500 == 0
     (log,) = (root / "slurm").glob("*.out")
+    print(log.read_text())
     assert (f"lucy-kappa: {folder}: stopped at step {step} of 501000, {path.name} written: the "
             "same command resumes from it") in log.read_text().splitlines()
 
