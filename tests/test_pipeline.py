@@ -108,7 +108,8 @@ def test_killed_run_resumes_without_losing_or_doubling_blocks(tmp_path, short_ru
                             stdin=subprocess.DEVNULL)
     deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:
-        if out.is_dir() and runfolder.latest_record_step(out) >= 32000:
+        # past the checkpoint of step 35000, which records restart.30000's checksum
+        if out.is_dir() and runfolder.latest_record_step(out) >= 36000:
             break
         time.sleep(0.02)
     assert proc.poll() is None, "run ended before it could be killed"
