@@ -35,6 +35,7 @@ stands and exits with 128 + the signal (Stopped).  docs/stability.md has the cas
 """
 
 import csv
+import ctypes
 import dataclasses
 import math
 import os
@@ -510,13 +511,25 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
     return read_result(folder, kind)
 
 
+_LIBC = ctypes.CDLL(None, use_errno=True)
+PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+
+
+def _die_with_parent():
+    """In a deck's child process before exec: SIGKILL it when the thread that started it
+    ends (prctl PR_SET_PDEATHSIG), so that a launcher killed outright (kill -9, a lost
+    node) leaves no lmp running without it."""
+    _LIBC.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+
+
 def _run_stoppable(command, env, run_while):
     """subprocess.run of a deck command whose -var run_while is run_while, its output
     captured, known to STOPPING while it runs, and in a session of its own: a terminal's
-    Ctrl-C reaches this process alone, which stops the run through run_while."""
+    Ctrl-C reaches this process alone, which stops the run through run_while.  The run
+    dies with this process (_die_with_parent)."""
     with subprocess.Popen(command, cwd=REPO_ROOT, stdout=subprocess.PIPE,
                           stderr=subprocess.PIPE, text=True, env=env, stdin=subprocess.DEVNULL,
-                          start_new_session=True) as process:
+                          start_new_session=True, preexec_fn=_die_with_parent) as process:
         STOPPING.runs[run_while] = process
         try:
             if STOPPING.signal is not None:  # the signal came before the run was known
