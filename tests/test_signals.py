@@ -54,11 +54,14 @@ def launcher(out, tmp, lmp_args=(), more=()):
     return command, dict(subprocess_env(), TMPDIR=str(tmp))
 
 
-def interrupt(out, tmp, signals, lmp_args=(), more=(), folders=None, reach=10 * BLOCKSTEPS):
-    """Start the launcher, wait until every folder's records reach step `reach`, send it
-    `signals` (0.05 s apart); returns (exit status, stderr, seconds from the first signal
-    to its exit, the PIDs of its children when the first signal went)."""
-    command, env = launcher(out, tmp, lmp_args, more)
+def interrupt(out, tmp, signals, lmp_args=(), more=(), folders=None, reach=10 * BLOCKSTEPS,
+              command=None):
+    """Start the launcher (default: launcher(out, tmp, lmp_args, more)), wait until every
+    folder's records reach step `reach`, send it `signals` (0.05 s apart); returns (exit
+    status, stderr, seconds from the first signal to its exit, the PIDs of its children
+    when the first signal went)."""
+    env = launcher(out, tmp)[1]
+    command = command or launcher(out, tmp, lmp_args, more)[0]
     tmp.mkdir(exist_ok=True)
     proc = subprocess.Popen(command, cwd=REPO_ROOT, env=env, stdin=subprocess.DEVNULL,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -218,3 +221,39 @@ def test_a_second_signal_kills_the_runs_at_once_and_the_rerun_resumes(tmp_path):
     assert_left_clean(out, tmp, started, [out])
     rerun(out, tmp, more=more)
     assert [s["start_step"] for s in read_meta(out)["segments"]] == [0, step]
+
+
+@pytest.mark.slow
+@pytest.mark.launcher
+def test_sigterm_to_a_sweep_stops_its_point_and_starts_no_other(tmp_path):
+    points = tmp_path / "points.csv"
+    points.write_text("N,M,thermostat,T,run_length\n12,12,G,0.07,1000\n6,6,G,0.07,100\n")
+    root, tmp = tmp_path / "sweep", tmp_path / "tmp"
+    first = root / "T0.07_G_N12_M12_dt0.02_seed2024"
+    sweep = [*CLI, "sweep", str(points), "--root", str(root), "--var", "equil=50"]
+    code, stderr, took, started = interrupt(first, tmp, [signal.SIGTERM], command=sweep)
+    assert code == 128 + signal.SIGTERM
+    line, step = stopped_line(first)
+    assert stderr.splitlines()[1:] == [line]
+    assert sorted(path.name for path in root.iterdir()) == [first.name]  # no second point
+    assert_left_clean(first, tmp, started, [first])
+    done = subprocess.run(sweep, cwd=REPO_ROOT, env=launcher(first, tmp)[1], text=True,
+                          capture_output=True, stdin=subprocess.DEVNULL, timeout=600)
+    print(done.stdout + done.stderr)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "[1/2] 4(12x12) G T=0.07 run 1000: running (resuming)" in done.stdout
+    assert [s["start_step"] for s in read_meta(first)["segments"]] == [0, step]
+    assert (root / "table.csv").is_file()
+
+
+@pytest.mark.slow
+@pytest.mark.launcher
+def test_sigterm_to_a_run_to_a_target_error_stops_it_with_no_extension(tmp_path):
+    out, tmp = tmp_path / "target", tmp_path / "tmp"
+    more = ("--target", "0.01", "--replicas", "1")
+    code, stderr, took, started = interrupt(out, tmp, [signal.SIGTERM], more=more)
+    assert code == 128 + signal.SIGTERM
+    line, step = stopped_line(out)
+    assert stderr.splitlines()[1:] == [line]
+    assert_left_clean(out, tmp, started, [out])
+    assert len(read_meta(out)["segments"]) == 1 and not (out / "kappa.json").exists()
