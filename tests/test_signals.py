@@ -74,6 +74,7 @@ def interrupt(out, tmp, signals, lmp_args=(), more=(), folders=None, reach=10 * 
                 f"reach step {reach} in 180 s"
             time.sleep(0.1)
         started = children(proc.pid)
+        time.sleep(0.02)  # past the end of the step whose records were seen, and its checks
         sent = time.monotonic()
         for number, signum in enumerate(signals):
             if number:
@@ -101,10 +102,10 @@ def assert_left_clean(out, tmp, started, folders):
     assert list(tmp.glob("lucy-kappa-decks-*")) == []
 
 
-def stopped_line(folder):
+def stopped_line(folder, nsteps=NSTEPS):
     """The line the launcher prints for a folder stopped cleanly, and the step."""
     step, path = find_restart(folder)
-    return (f"lucy-kappa: {folder}: stopped at step {step} of {NSTEPS}, {path.name} written: "
+    return (f"lucy-kappa: {folder}: stopped at step {step} of {nsteps}, {path.name} written: "
             "the same command resumes from it"), step
 
 
@@ -202,22 +203,25 @@ def test_sigint_stops_a_single_run_and_the_rerun_resumes_it(tmp_path):
 @pytest.mark.slow
 @pytest.mark.launcher
 def test_a_second_signal_kills_the_runs_at_once_and_the_rerun_resumes(tmp_path):
-    """Blocks of 100 time units (5000 steps, longer than the 0.05 s between the signals):
-    the second signal comes before the block ends and kills lmp, which loses its work since
-    its newest recorded restart file (the one of step 5000 is recorded at the checkpoint of
-    step 10000); the rerun resumes from that file."""
+    """Blocks of 200 time units (10 000 steps, 0.3 s or more, longer than the 0.07 s to the
+    second signal): the second signal comes before the block ends and kills lmp, which loses
+    its work since its newest recorded restart file (the one of step 10 000 is recorded at
+    the checkpoint of step 20 000; without PYTHON lucy-kappa run records every complete one
+    after lmp, so a kill just past a restart file loses nothing); the rerun resumes from
+    that file."""
     out, tmp = tmp_path / "run", tmp_path / "tmp"
-    more = ("equil=100", "block=100", "restart_every=100")
+    more = ("equil=200", "run=1600", "block=200", "restart_every=200")
     code, stderr, took, started = interrupt(out, tmp, [signal.SIGTERM, signal.SIGTERM],
-                                            more=more, reach=10000)
+                                            more=more, reach=20000)
     assert code == 128 + signal.SIGTERM
     lines = stderr.splitlines()
     assert lines[1] == ("lucy-kappa: SIGTERM again: killing 1 run(s) at once; each loses its "
                         "work since its newest restart file (a third signal ends lucy-kappa "
                         "itself)")
-    step, path = find_restart(out)
-    assert lines[2] == (f"lucy-kappa: {out}: killed at step {latest_record_step(out)} of "
-                        f"55000: the same command resumes from {path.name} (step {step})")
+    (step, path), reached = find_restart(out), latest_record_step(out)
+    assert lines[2] == (f"lucy-kappa: {out}: killed at step {reached} of 90000: the same "
+                        f"command resumes from {path.name} (step {step})" if reached > step
+                        else stopped_line(out, 90000)[0])
     assert_left_clean(out, tmp, started, [out])
     rerun(out, tmp, more=more)
     assert [s["start_step"] for s in read_meta(out)["segments"]] == [0, step]
