@@ -14,8 +14,8 @@ import pytest
 from conftest import CLI, LMP, REPO_ROOT, subprocess_env
 
 from lucy_kappa import runner
-from lucy_kappa.runfolder import find_restart, read_meta
-from lucy_kappa.slurm import job_array_script
+from lucy_kappa.runfolder import find_restart, latest_record_step, read_meta
+from lucy_kappa.slurm import SIGNAL_MARGIN, job_array_script
 from slurm_cluster import one_node_cluster, why_not_here
 
 TWO_POINTS = ("N,M,thermostat,T,run_length,kappa_enskog,kappa_paper\n"
@@ -37,7 +37,8 @@ def test_array_task_k_runs_the_kth_command_as_written(tmp_path):
                                        sbatch_options=["--time=01:00:00"]))
     text = script.read_text()
     for line in ("#SBATCH --array=1-2", "#SBATCH --ntasks=2", f"#SBATCH --chdir={tmp_path}",
-                 f"#SBATCH --output={tmp_path}/logs/%A_%a.out", "#SBATCH --time=01:00:00"):
+                 f"#SBATCH --output={tmp_path}/logs/%A_%a.out", "#SBATCH --time=01:00:00",
+                 f"#SBATCH --signal=B:TERM@{SIGNAL_MARGIN}"):
         assert line in text.splitlines()
     outputs = [subprocess.run(["bash", str(script)], env={"SLURM_ARRAY_TASK_ID": str(task)},
                               capture_output=True, text=True) for task in (1, 2, 3)]
@@ -65,10 +66,8 @@ def test_without_submit_the_array_is_written_and_submitting_needs_sbatch(tmp_pat
     assert f"submit it with  sbatch {root}/sweep.slurm" in output
     script = (root / "sweep.slurm").read_text().splitlines()
     assert "#SBATCH --array=1-2" in script and "#SBATCH --time=00:30:00" in script
-    # the deck command itself on a LAMMPS with PYTHON, else lucy-kappa run of this Python
-    inside = "PYTHON" in runner.lammps_of(LMP)[1]
-    command = ("exec mpirun -np 2" if inside else
-               f"exec {sys.executable} -m lucy_kappa run --deck kappa --lmp {LMP} --np 2 "
+    # lucy-kappa run of this Python, which stops the run cleanly on Slurm's SIGTERM
+    command = (f"exec {sys.executable} -m lucy_kappa run --deck kappa --lmp {LMP} --np 2 "
                "--mpirun mpirun")
     assert sum(line.startswith((f"  1) {command}", f"  2) {command}")) for line in script) == 2
     tools = tmp_path / "bin"  # what lucy-kappa needs (the LAMMPS it asks), and no sbatch
@@ -94,7 +93,7 @@ def slurm(tmp_path_factory):
     if reason:
         pytest.skip(f"no Slurm test cluster: {reason}")
     with one_node_cluster(tmp_path_factory.mktemp("slurm")) as env:
-        yield dict(subprocess_env(env), SLURM_CONF=env["SLURM_CONF"])
+        yield dict(subprocess_env(), SLURM_CONF=env["SLURM_CONF"])
 
 
 def submitted_job(output):
@@ -130,7 +129,7 @@ def test_a_two_point_sweep_runs_as_a_job_array_and_is_gathered(slurm, tmp_path):
     assert "2 of 2 state points are not finished" in output
     script = (root / "sweep.slurm").read_text()
     for _, _, point in runner.sweep_points(points, root, runner.Job(variables={"equil": "20"})):
-        assert " ".join(point.command()) in script
+        assert f"out={point.folder}" in script
     states = wait_for(submitted_job(output), slurm)
     print("\n".join(states))
     assert len(states) == 2 and all(": COMPLETED exit 0:0" in state for state in states)
@@ -180,3 +179,43 @@ def test_a_task_stopped_midway_resumes_in_the_next_array(slurm, tmp_path):
     print(f"segments start at steps {starts}, finished at {meta['finished_step']}")
     assert len(starts) == 2 and starts[0] == 0 < starts[1] < meta["finished_step"]
     assert json.loads((folder / "kappa.json").read_text())["run"] == 1000
+
+
+@pytest.mark.slow
+def test_sigterm_to_a_task_stops_it_at_a_block_and_the_next_array_resumes(slurm, tmp_path):
+    """As the array's warning signal before a time limit (--signal=B:TERM@...): SIGTERM to
+    the batch shell, which exec'd lucy-kappa run, stops lmp at the end of its block with a
+    restart file; the task's output says where the folder stands; the next array resumes
+    from that step, and nothing past it was lost."""
+    points = tmp_path / "points.csv"
+    points.write_text("N,M,thermostat,T,run_length\n6,6,G,0.07,10000\n")
+    root = tmp_path / "sweep"
+    sweep = ("sweep", points, "--root", root, "--var", "equil=20", "--slurm", "--submit")
+    code, output = lucy_kappa(*sweep, env=slurm)
+    assert code == 0, output
+    job = submitted_job(output)
+    ((_, _, point),) = runner.sweep_points(points, root)
+    folder = point.folder
+    deadline = time.monotonic() + 120
+    while not (folder.is_dir() and latest_record_step(folder) >= 2000):
+        assert time.monotonic() < deadline, "no records past step 2000 after 120 s"
+        time.sleep(0.2)
+    subprocess.run(["scancel", "--signal=TERM", "--batch", job], env=slurm, check=True)
+    states = wait_for(job, slurm)
+    print("\n" + "\n".join(states))
+    assert not any("COMPLETED" in state for state in states)
+    step, path = find_restart(folder)
+    assert latest_record_step(folder) == step and step % 500 == 0
+    (log,) = (root / "slurm").glob("*.out")
+    print(log.read_text())
+    assert (f"lucy-kappa: {folder}: stopped at step {step} of 501000, {path.name} written: the "
+            "same command resumes from it") in log.read_text().splitlines()
+
+    code, output = lucy_kappa(*sweep, env=slurm)
+    assert code == 0 and "1 of 1 state points are not finished" in output
+    states = wait_for(submitted_job(output), slurm)
+    print("\n".join(states))
+    assert all(": COMPLETED exit 0:0" in state for state in states)
+    meta = read_meta(folder)
+    assert [segment["start_step"] for segment in meta["segments"]] == [0, step]
+    assert meta["finished_step"] == 501000
