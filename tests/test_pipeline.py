@@ -131,10 +131,9 @@ def test_killed_run_resumes_without_losing_or_doubling_blocks(tmp_path, short_ru
     code, output = run_deck(out, **variables)
     assert code == 0, output
     meta = json.loads((out / "meta.json").read_text())
-    # the restart file of step 30000 is written after that step's checkpoint, which records
-    # the checksum of 25000's: the resume verifies what it reads, so it starts from 25000
-    # (docs/stability.md: a kill costs at most two restart intervals)
-    assert len(meta["segments"]) == 2 and meta["segments"][1]["start_step"] >= 25000
+    # a restart file's checksum is recorded at the next checkpoint (docs/stability.md: a kill
+    # costs at most two restart intervals); killed past step 35000, it resumes from 30000
+    assert len(meta["segments"]) == 2 and meta["segments"][1]["start_step"] >= 30000
     resumed, uninterrupted = kappa_json(out), kappa_json(short_run)
     assert resumed["production_blocks"] == uninterrupted["production_blocks"] == 60
     # same ranks, same restart: the trajectory, and so every number, is the same
