@@ -75,11 +75,17 @@ def widened_error(fit):
     return fit["error"] * math.sqrt(max(1.0, fit["chi2"] / max(fit["dof"], 1)))
 
 
-def boxes_temperature(T):
-    """The mean measured temperature of the finished square Green-Kubo boxes set to T (NVE
-    after a thermostatted equilibration ends a little off the set T)."""
-    rows = [r for r in read_rows(RUNS) if float(r["T"]) == T and r["finished"] != "no"
+def finished_boxes(T):
+    """The runs.csv rows of the square Green-Kubo boxes set to T that reached their run
+    length (those the fits over L use)."""
+    return [r for r in read_rows(RUNS) if float(r["T"]) == T and r["finished"] != "no"
             and r.get("Lx", "") in ("", r.get("Ly", ""))]
+
+
+def boxes_temperature(T):
+    """The mean measured temperature of the finished square boxes set to T (NVE after a
+    thermostatted equilibration ends a little off the set T)."""
+    rows = finished_boxes(T)
     return sum(float(r["T_mean"]) for r in rows) / len(rows)
 
 
@@ -134,7 +140,8 @@ def temperature_rows(T, green_kubo, width, tail):
                          "law": f"M = {d['M'][0]} minus M = {d['M'][1]}: "
                                 f"{d['difference']:.3g} ({d['sigma']:.1f} sigma)"})
     constant, log_L = entry["fits"]["kappa"]["constant"], entry["fits"]["kappa"].get("log_L")
-    sides = ", ".join(entry["kappa_by_L"])
+    sides = ", ".join(f"{L:g}" for L in sorted(
+        {float(r["L"]) for r in finished_boxes(T)}))
     rows.append({"method": "Green-Kubo (STACIE)", "geometry": "periodic L x L",
                  "size": f"L = {sides}", "kappa": constant["value"],
                  "kappa_err": widened_error(constant), "state": f"T = {T:g}, density 1",
