@@ -290,6 +290,16 @@ def fluid_points(path, runs, repo=REPO_ROOT):
     return _distinct(points, path)
 
 
+def study_campaign(points_file, kind, target, repo=REPO_ROOT):
+    """The Campaign of studies/<study>/<points_file>: its folders in runs/<study>/, its state
+    and ledger in results/<study>/; kind "kappa" or "fluid" (which points reader and deck),
+    target: relative error of kappa each point is planned to."""
+    study = Path(points_file).parent.name
+    read = {"kappa": kappa_points, "fluid": fluid_points}[kind]
+    return Campaign(read(points_file, Path(repo) / "runs" / study, repo),
+                    Path(repo) / "results" / study, kind=kind, target=target, repo=repo)
+
+
 def merge_table(path, rows, columns):
     """Write rows into the CSV at path, replacing its rows of the same folder and keeping the
     others (the points of folders that this session did not restore); returns all rows."""

@@ -16,15 +16,10 @@ runs/green_kubo analyses these folders with the others.
 import sys
 from pathlib import Path
 
-from lucy_kappa.campaign import Campaign, fluid_points, main
+from lucy_kappa.campaign import main, study_campaign
 
-REPO = Path(__file__).resolve().parents[2]
-RESULTS = REPO / "results" / "green_kubo"
 TARGET = 0.05  # relative error of kappa the points are planned to
-
-CAMPAIGN = Campaign(fluid_points(Path(__file__).with_name("campaign.csv"),
-                                 REPO / "runs" / "green_kubo", REPO),
-                    RESULTS, kind="fluid", target=TARGET)
+CAMPAIGN = study_campaign(Path(__file__).with_name("campaign.csv"), "fluid", TARGET)
 
 if __name__ == "__main__":
     sys.exit(main(CAMPAIGN, description=__doc__.splitlines()[0]))

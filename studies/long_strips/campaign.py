@@ -16,15 +16,10 @@ plus about 8 kB per block of 1000 time units: blocks and 1-spacing bins keep it 
 import sys
 from pathlib import Path
 
-from lucy_kappa.campaign import Campaign, kappa_points, main
+from lucy_kappa.campaign import main, study_campaign
 
-REPO = Path(__file__).resolve().parents[2]
-RESULTS = REPO / "results" / "long_strips"
 TARGET = 0.10  # relative error each point is run to
-
-CAMPAIGN = Campaign(kappa_points(Path(__file__).with_name("points.csv"),
-                                 REPO / "runs" / "long_strips", REPO),
-                    RESULTS, kind="kappa", target=TARGET)
+CAMPAIGN = study_campaign(Path(__file__).with_name("points.csv"), "kappa", TARGET)
 
 if __name__ == "__main__":
     sys.exit(main(CAMPAIGN, description=__doc__.splitlines()[0]))

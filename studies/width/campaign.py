@@ -17,15 +17,10 @@ the same at every width.
 import sys
 from pathlib import Path
 
-from lucy_kappa.campaign import Campaign, kappa_points, main
+from lucy_kappa.campaign import main, study_campaign
 
-REPO = Path(__file__).resolve().parents[2]
-RESULTS = REPO / "results" / "width"
 TARGET = 0.05  # relative error each point is run to
-
-CAMPAIGN = Campaign(kappa_points(Path(__file__).with_name("points.csv"),
-                                 REPO / "runs" / "width", REPO),
-                    RESULTS, kind="kappa", target=TARGET)
+CAMPAIGN = study_campaign(Path(__file__).with_name("points.csv"), "kappa", TARGET)
 
 if __name__ == "__main__":
     sys.exit(main(CAMPAIGN, description=__doc__.splitlines()[0]))
