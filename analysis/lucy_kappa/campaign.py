@@ -300,12 +300,13 @@ def study_campaign(points_file, kind, target, repo=REPO_ROOT):
                     Path(repo) / "results" / study, kind=kind, target=target, repo=repo)
 
 
-def merge_table(path, rows, columns):
+def merge_table(path, rows, columns, order=None):
     """Write rows into the CSV at path, replacing its rows of the same folder and keeping the
-    others (the points of folders that this session did not restore); returns all rows."""
+    others (the points of folders that this session did not restore); returns all rows, in
+    the order of the key function order (default: by folder)."""
     kept = {row["folder"]: row for row in read_rows(path)} if Path(path).exists() else {}
     kept.update((row["folder"], row) for row in rows)
-    merged = [kept[folder] for folder in sorted(kept)]
+    merged = sorted(kept.values(), key=order or (lambda row: row["folder"]))
     with open(path, "w", newline="") as handle:
         writer = csv.DictWriter(handle, columns)
         writer.writeheader()

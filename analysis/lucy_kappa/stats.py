@@ -187,6 +187,32 @@ def weighted_line_fit(x, y, sigma):
     return params, covariance, chi2
 
 
+def _p_value(chi2, dof):
+    return float(scipy_stats.chi2.sf(chi2, dof)) if dof > 0 else None
+
+
+def constant_fit(value, error):
+    """The weighted mean of independent values with standard errors error, as a dict:
+    value, error (from the errors alone), chi2 about the mean, dof, p_value (None for one
+    value)."""
+    value, error = np.asarray(value, dtype=float), np.asarray(error, dtype=float)
+    weights = 1.0 / error**2
+    mean = float(np.sum(weights * value) / weights.sum())
+    chi2 = float(np.sum(((value - mean) / error) ** 2))
+    return {"value": mean, "error": float(1 / np.sqrt(weights.sum())), "chi2": chi2,
+            "dof": value.size - 1, "p_value": _p_value(chi2, value.size - 1)}
+
+
+def line_fit(x, y, sigma):
+    """weighted_line_fit as a dict: intercept, slope and their errors, chi2, dof, p_value
+    (None without degrees of freedom)."""
+    params, cov, chi2 = weighted_line_fit(x, y, sigma)
+    dof = len(x) - 2
+    return {"intercept": float(params[0]), "intercept_err": float(np.sqrt(cov[0, 0])),
+            "slope": float(params[1]), "slope_err": float(np.sqrt(cov[1, 1])), "chi2": chi2,
+            "dof": dof, "p_value": _p_value(chi2, dof)}
+
+
 def propagate(function, values, errors, step=1e-6):
     """function(*values) and its first-order standard error for independent inputs.
 

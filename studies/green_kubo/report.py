@@ -29,12 +29,12 @@ import math
 from pathlib import Path
 
 import numpy as np
-from scipy import stats as scipy_stats
 
 from lucy_kappa import fluid
+from lucy_kappa.campaign import merge_table
 from lucy_kappa.fluid_params import FluidParams
 from lucy_kappa.runfolder import RecordError, read_meta
-from lucy_kappa.stats import weighted_line_fit
+from lucy_kappa.stats import constant_fit, line_fit, weighted_line_fit
 
 REPO = Path(__file__).resolve().parents[2]
 OUT = REPO / "results" / "green_kubo"
@@ -168,18 +168,9 @@ def channels(rows):
 
 def fit_in_L(L, value, error):
     """Constant and a + c ln L fits with chi-square and p-value."""
-    weights = 1.0 / error**2
-    mean = float(np.sum(weights * value) / weights.sum())
-    chi2 = float(np.sum(((value - mean) / error) ** 2))
-    fits = {"constant": {"value": mean, "error": float(1 / math.sqrt(weights.sum())),
-                         "chi2": chi2, "dof": len(L) - 1,
-                         "p_value": float(scipy_stats.chi2.sf(chi2, len(L) - 1))}}
+    fits = {"constant": constant_fit(value, error)}
     if len(L) >= 3:
-        params, cov, chi2 = weighted_line_fit(np.log(L), value, error)
-        fits["log_L"] = {"intercept": float(params[0]), "intercept_err": float(np.sqrt(cov[0, 0])),
-                         "slope": float(params[1]), "slope_err": float(np.sqrt(cov[1, 1])),
-                         "chi2": chi2, "dof": len(L) - 2,
-                         "p_value": float(scipy_stats.chi2.sf(chi2, len(L) - 2))}
+        fits["log_L"] = line_fit(np.log(L), value, error)
     return fits
 
 
@@ -339,14 +330,8 @@ def main(argv=None):
     OUT.mkdir(parents=True, exist_ok=True)
     if args.runs:
         # runs of earlier sessions whose folders are gone keep their committed rows
-        kept = {row["folder"]: row for row in (read_runs() if RUNS_CSV.exists() else [])}
-        kept.update((row["folder"], row) for row in analyse_runs(args.runs))
-        rows = sorted(kept.values(), key=lambda row: (float(row["T"]), float(row["L"]),
-                                                      row["folder"]))
-        with open(RUNS_CSV, "w", newline="") as handle:
-            writer = csv.DictWriter(handle, COLUMNS)
-            writer.writeheader()
-            writer.writerows(rows)
+        merge_table(RUNS_CSV, analyse_runs(args.runs), COLUMNS,
+                    order=lambda row: (float(row["T"]), float(row["L"]), row["folder"]))
     rows = read_runs()
     data = summary(rows)
     (OUT / "green_kubo.json").write_text(json.dumps(data, indent=1) + "\n")

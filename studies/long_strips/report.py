@@ -36,7 +36,7 @@ from scipy.optimize import curve_fit
 
 from lucy_kappa.campaign import merge_table
 from lucy_kappa.kappa import STRIP_COLUMNS, strip_rows
-from lucy_kappa.stats import weighted_line_fit
+from lucy_kappa.stats import line_fit
 
 REPO = Path(__file__).resolve().parents[2]
 OUT = REPO / "results" / "long_strips"
@@ -91,14 +91,7 @@ def fit_forms(N, kappa, error):
     forms = {"inverse_N": (1.0 / N, kappa, error), "log_N": (np.log(N), kappa, error),
              "series": (1.0 / N, 1.0 / kappa, error / kappa**2),
              "power_N": (np.log(N), np.log(kappa), error / kappa)}
-    fits = {}
-    dof = len(N) - 2
-    for name, (x, y, sigma) in forms.items():
-        params, cov, chi2 = weighted_line_fit(x, y, sigma)
-        fits[name] = {"intercept": float(params[0]), "intercept_err": float(np.sqrt(cov[0, 0])),
-                      "slope": float(params[1]), "slope_err": float(np.sqrt(cov[1, 1])),
-                      "chi2": chi2, "dof": dof,
-                      "p_value": float(scipy_stats.chi2.sf(chi2, dof)) if dof > 0 else None}
+    fits = {name: line_fit(x, y, sigma) for name, (x, y, sigma) in forms.items()}
     series = fits["series"]
     series["kappa_infinite"] = 1.0 / series["intercept"] if series["intercept"] > 0 else None
     series["kappa_infinite_err"] = series["intercept_err"] / series["intercept"] ** 2

@@ -21,11 +21,10 @@ import json
 from pathlib import Path
 
 import numpy as np
-from scipy import stats as scipy_stats
 
 from lucy_kappa.campaign import merge_table, read_rows
 from lucy_kappa.kappa import STRIP_COLUMNS, strip_rows
-from lucy_kappa.stats import weighted_line_fit
+from lucy_kappa.stats import constant_fit, line_fit
 
 REPO = Path(__file__).resolve().parents[2]
 OUT = REPO / "results" / "width"
@@ -58,25 +57,6 @@ def long_strip_points(path=LONG_STRIPS):
              **{k: _number(r[k]) for k in ("interior_T", "interior_T_min", "interior_T_max")},
              "production_time": float(r["production_time"]), "core_hours": None,
              "source": r["source"]} for r in read_rows(path)]
-
-
-def constant_fit(value, error):
-    """The weighted mean of values, its error, chi-square, dof and p-value."""
-    weights = 1.0 / error**2
-    mean = float(np.sum(weights * value) / weights.sum())
-    chi2 = float(np.sum(((value - mean) / error) ** 2))
-    dof = len(value) - 1
-    return {"value": mean, "error": float(weights.sum() ** -0.5), "chi2": chi2, "dof": dof,
-            "p_value": float(scipy_stats.chi2.sf(chi2, dof)) if dof > 0 else None}
-
-
-def line_fit(x, value, error):
-    """value = a + b x by weighted least squares, with chi-square, dof and p-value."""
-    params, cov, chi2 = weighted_line_fit(x, value, error)
-    dof = len(x) - 2
-    return {"intercept": float(params[0]), "intercept_err": float(np.sqrt(cov[0, 0])),
-            "slope": float(params[1]), "slope_err": float(np.sqrt(cov[1, 1])), "chi2": chi2,
-            "dof": dof, "p_value": float(scipy_stats.chi2.sf(chi2, dof)) if dof > 0 else None}
 
 
 def width_series(points):
@@ -147,7 +127,7 @@ def write_markdown(series, fits, wide, wide_fit, path):
         lines.append(f"| {T:g} | {N} | {_pm(c['value'], c['error'])} ({c['chi2']:.1f} / "
                      f"{c['dof']}{p_text}) | {inverse_text} | M = {d['M'][0]} - {d['M'][1]}: "
                      f"{d['difference']:.3g} ({d['sigma']:.1f} sigma) |")
-    lines += ["", f"Wide strips (M >= N / 2) at T = 0.07:", "",
+    lines += ["", "Wide strips (M >= N / 2) at T = 0.07:", "",
               "| N | M | kappa | interior T | source |", "|---|---|---|---|---|"]
     lines += [f"| {p['N']} | {p['M']} | {_pm(p['kappa'], p['kappa_err'])} | {_interior(p)} | "
               f"{p['source']} |" for p in wide]
