@@ -12,7 +12,17 @@ they do not show):
     ...the file's text, as the study's report wrote it...
     <!-- end include -->
 
-Everything outside the markers is the document's own text.
+Everything outside the markers is the document's own text.  Its decimals (numbers with a
+decimal point or an exponent, in prose and tables, not in code blocks, inline code or
+comments) are checked against the files a source comment names:
+
+    <!-- source: results/stability/dt_scan.csv results/stability/hot_cases.csv -->
+
+names the files of every decimal that follows, up to the next source comment or the next
+heading (`#` line).  Each decimal must be, at its printed precision, one of the numbers of
+those files (any number in their text, JSON, CSV or Markdown alike, sign ignored; a decimal
+followed by `%` may also be a fraction printed in percent), or be one of the document's
+CONSTANTS below.  Documents generated whole (GENERATED) are left to their own test.
 """
 
 import argparse
@@ -23,6 +33,23 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 DOCS = sorted((REPO / "docs").glob("*.md"))
 INCLUDE = re.compile(r"^(<!-- include (\S+) -->\n)(.*?)(^<!-- end include -->$)", re.M | re.S)
+# documents written whole by a script, with their own staleness test
+GENERATED = {"claims.md": "studies/claims/ledger.py (tests/test_claims.py)"}
+# decimals that are no file's number, per document: value -> why
+CONSTANTS = {
+    "stability.md": {
+        "4.4": "Nose-Hoover tau_hot / dt = 1/sqrt(648 x 0.81) / 0.01 of 4(36x18) at T = 0.54, "
+               "worked out in the sentence",
+    },
+}
+SOURCE = re.compile(r"^<!-- source: (.*?) -->$")
+FENCE = re.compile(r"^(```|~~~)")
+COMMENT = re.compile(r"<!--.*?-->", re.S)
+INLINE_CODE = re.compile(r"(`+)(?:(?!\n\s*\n).)+?\1", re.S)
+# a decimal of the prose: a decimal point or an exponent, not part of a name or a version
+DECIMAL = re.compile(r"(?<![\w.])(\d+\.\d+(?:[eE][-+]?\d+)?|\d+[eE][-+]?\d+)(?![\w.]*\d)(\s?%)?")
+# any number of a source file
+NUMBER = re.compile(r"(?<![\w.])\d*\.?\d+(?:[eE][-+]?\d+)?")
 
 
 def with_includes(text, repo=REPO):
@@ -30,6 +57,74 @@ def with_includes(text, repo=REPO):
     def current(match):
         return match.group(1) + (repo / match.group(2)).read_text() + match.group(4)
     return INCLUDE.sub(current, text)
+
+
+def prose_decimals(text):
+    """(line number, decimal as printed, in percent?, source files) of every decimal of text
+    outside include blocks, code blocks (fenced or indented), inline code and comments."""
+    text = INCLUDE.sub(lambda m: m.group(1) + "\n" * m.group(3).count("\n") + m.group(4), text)
+    lines, fenced = text.split("\n"), False
+    for i, line in enumerate(lines):
+        fence = FENCE.match(line)
+        if fence or fenced or line.startswith("    ") or line.startswith("<!-- include"):
+            lines[i] = ""
+        fenced = fenced != bool(fence)
+    text = "\n".join(lines)
+    blank = lambda m: re.sub(r"[^\n]", " ", m.group(0))  # noqa: E731 (keeps the line numbers)
+    text = INLINE_CODE.sub(blank, text)
+    found, sources = [], ()
+    for number, line in enumerate(text.split("\n"), 1):
+        source = SOURCE.match(line)
+        if source:
+            sources = tuple(source.group(1).split())
+            continue
+        if line.startswith("#"):
+            sources = ()
+        for match in DECIMAL.finditer(COMMENT.sub(" ", line)):
+            found.append((number, match.group(1), bool(match.group(2)), sources))
+    return found
+
+
+def precision(printed):
+    """Half the value of the last printed digit of a decimal ('1.23' -> 0.005, '7.5e-4' ->
+    0.5e-5)."""
+    mantissa, _, exponent = printed.lower().partition("e")
+    digits = len(mantissa.partition(".")[2])
+    return 0.5 * 10.0 ** min(int(exponent or 0) - digits, 300)
+
+
+def file_numbers(path):
+    """Every number in the text of a file (JSON, CSV, Markdown, a deck, Python): the set of
+    them as written and their values."""
+    written = NUMBER.findall(path.read_text())
+    return set(written), [float(n) for n in written]
+
+
+def unchecked_decimals(doc, text, repo=REPO):
+    """The decimals of a document (named doc, e.g. 'stability.md') that neither a named
+    source file holds at their printed precision nor CONSTANTS lists: (line, decimal,
+    why)."""
+    constants = CONSTANTS.get(doc, {})
+    cache, bad = {}, []
+    for line, printed, percent, sources in prose_decimals(text):
+        if printed in constants:
+            continue
+        if not sources:
+            bad.append((line, printed, "no source comment names its file"))
+            continue
+        value, tol = float(printed), precision(printed) * (1 + 1e-9)
+        missing = [s for s in sources if not (repo / s).is_file()]
+        if missing:
+            bad.append((line, printed, f"source {missing[0]} is no file"))
+            continue
+        files = [cache.setdefault(s, file_numbers(repo / s)) for s in sources]
+        if any(printed in written for written, _ in files):
+            continue
+        scales = (1.0, 100.0) if percent else (1.0,)
+        if not any(abs(n * k - value) <= tol for _, values in files for n in values
+                   for k in scales):
+            bad.append((line, printed, "not in " + " ".join(sources)))
+    return bad
 
 
 def main():
@@ -42,7 +137,11 @@ def main():
         for doc in stale:
             print(f"{doc.relative_to(REPO)}: an included table is stale; run "
                   "studies/include_tables.py", file=sys.stderr)
-        sys.exit(1 if stale else 0)
+        unchecked = [(doc, *item) for doc in DOCS if doc.name not in GENERATED
+                     for item in unchecked_decimals(doc.name, doc.read_text())]
+        for doc, line, printed, why in unchecked:
+            print(f"{doc.relative_to(REPO)}:{line}: {printed}: {why}", file=sys.stderr)
+        sys.exit(1 if stale or unchecked else 0)
     for doc in stale:
         doc.write_text(with_includes(doc.read_text()))
         print(f"wrote {doc.relative_to(REPO)}")
