@@ -26,6 +26,7 @@ CONSTANTS below.  Documents generated whole (GENERATED) are left to their own te
 """
 
 import argparse
+import json
 import re
 import sys
 from pathlib import Path
@@ -48,6 +49,8 @@ COMMENT = re.compile(r"<!--.*?-->", re.S)
 INLINE_CODE = re.compile(r"(`+)(?:(?!\n\s*\n).)+?\1", re.S)
 # a decimal of the prose: a decimal point or an exponent, not part of a name or a version
 DECIMAL = re.compile(r"(?<![\w.])(\d+\.\d+(?:[eE][-+]?\d+)?|\d+[eE][-+]?\d+)(?![\w.]*\d)(\s?%)?")
+# a value with its error, "1.23 +/- 0.05": both must be numbers of one record of a source
+PAIR = re.compile(r"(?<![\w.])(\d+(?:\.\d+)?(?:[eE][-+]?\d+)?) \+/- (\d+(?:\.\d+)?(?:[eE][-+]?\d+)?)(?![\w.]*\d)")
 # any number of a source file
 NUMBER = re.compile(r"(?<![\w.])\d*\.?\d+(?:[eE][-+]?\d+)?")
 
@@ -61,7 +64,9 @@ def with_includes(text, repo=REPO):
 
 def prose_decimals(text):
     """(line number, decimal as printed, in percent?, source files) of every decimal of text
-    outside include blocks, code blocks (fenced or indented), inline code and comments."""
+    outside include blocks, code blocks (fenced or indented), inline code and comments; a value
+    with its error ("1.23 +/- 0.05", integers too) comes as one item, its decimal the pair
+    ("1.23", "0.05")."""
     text = INCLUDE.sub(lambda m: m.group(1) + "\n" * m.group(3).count("\n") + m.group(4), text)
     lines, fenced = text.split("\n"), False
     for i, line in enumerate(lines):
@@ -80,7 +85,10 @@ def prose_decimals(text):
             continue
         if line.startswith("#"):
             sources = ()
-        for match in DECIMAL.finditer(COMMENT.sub(" ", line)):
+        prose = COMMENT.sub(" ", line)
+        for match in PAIR.finditer(prose):
+            found.append((number, match.groups(), False, sources))
+        for match in DECIMAL.finditer(PAIR.sub(" ", prose)):
             found.append((number, match.group(1), bool(match.group(2)), sources))
     return found
 
@@ -93,37 +101,70 @@ def precision(printed):
     return 0.5 * 10.0 ** min(int(exponent or 0) - digits, 300)
 
 
-def file_numbers(path):
-    """Every number in the text of a file (JSON, CSV, Markdown, a deck, Python): the set of
-    them as written and their values."""
-    written = NUMBER.findall(path.read_text())
-    return set(written), [float(n) for n in written]
+def file_records(path):
+    """The numbers of a file by record: each line of a text file (CSV, Markdown, a deck,
+    Python), each object or array of a JSON file (its numbers, and those written in its
+    strings).  Returns (the set of numbers as written, the records as lists of values)."""
+    text = path.read_text()
+    written = set(NUMBER.findall(text))
+    if path.suffix != ".json":
+        return written, [[float(n) for n in NUMBER.findall(line)] for line in text.splitlines()]
+    records = []
+
+    def walk(node):
+        children = node.values() if isinstance(node, dict) else node
+        record = []
+        for child in children:
+            if isinstance(child, (dict, list)):
+                walk(child)
+            elif isinstance(child, bool) or child is None:
+                continue
+            elif isinstance(child, (int, float)):
+                record.append(float(child))
+            else:
+                record.extend(float(n) for n in NUMBER.findall(str(child)))
+        records.append(record)
+    walk(json.loads(text))
+    return written, records
+
+
+def matches(printed, values, percent=False):
+    """printed is one of values at its printed precision (or, percent, of 100 x values)."""
+    value, tol = float(printed), precision(printed) * (1 + 1e-9)
+    scales = (1.0, 100.0) if percent else (1.0,)
+    return any(abs(abs(n) * k - value) <= tol for n in values for k in scales)
 
 
 def unchecked_decimals(doc, text, repo=REPO):
     """The decimals of a document (named doc, e.g. 'stability.md') that neither a named
-    source file holds at their printed precision nor CONSTANTS lists: (line, decimal,
-    why)."""
+    source file holds at their printed precision nor CONSTANTS lists, and the values with
+    errors that no record of a named file holds side by side (value, then error): (line, as
+    printed, why)."""
     constants = CONSTANTS.get(doc, {})
     cache, bad = {}, []
     for line, printed, percent, sources in prose_decimals(text):
-        if printed in constants:
+        shown = " +/- ".join(printed) if isinstance(printed, tuple) else printed
+        if shown in constants:
             continue
         if not sources:
-            bad.append((line, printed, "no source comment names its file"))
+            bad.append((line, shown, "no source comment names its file"))
             continue
-        value, tol = float(printed), precision(printed) * (1 + 1e-9)
         missing = [s for s in sources if not (repo / s).is_file()]
         if missing:
-            bad.append((line, printed, f"source {missing[0]} is no file"))
+            bad.append((line, shown, f"source {missing[0]} is no file"))
             continue
-        files = [cache.setdefault(s, file_numbers(repo / s)) for s in sources]
-        if any(printed in written for written, _ in files):
-            continue
-        scales = (1.0, 100.0) if percent else (1.0,)
-        if not any(abs(n * k - value) <= tol for _, values in files for n in values
-                   for k in scales):
-            bad.append((line, printed, "not in " + " ".join(sources)))
+        files = [cache.setdefault(s, file_records(repo / s)) for s in sources]
+        if isinstance(printed, tuple):
+            value, error = printed
+            found = any(matches(value, record[i:i + 1]) and matches(error, record[i + 1:i + 2])
+                        for _, records in files for record in records
+                        for i in range(len(record) - 1))
+        else:
+            found = any(printed in written or any(matches(printed, r, percent) for r in records)
+                        for written, records in files)
+        if not found:
+            bad.append((line, shown, "not in " + " ".join(sources)
+                        + (" (value, then its error, in one record)" if isinstance(printed, tuple) else "")))
     return bad
 
 
