@@ -241,11 +241,16 @@ def build_parser():
     analyse.add_argument("folder", type=_folder)
     analyse.add_argument("--exclude", type=_band, help="band next to each wall left out of the fit")
     analyse.add_argument("--t-max", type=_positive,
-                         help="Green-Kubo: longest lag, time units (default a tenth of a segment)")
+                         help="Green-Kubo (inputs/fluid.in): longest lag of the plateau rule's "
+                         "running integrals beside STACIE's estimate, time units (default a fifth "
+                         "of one of the 20 segments)")
     analyse.add_argument("--t-cut", type=_positive,
-                         help="Green-Kubo: upper limit of the integrals (default: the plateau)")
+                         help="Green-Kubo (inputs/fluid.in): cut of the plateau rule's running "
+                         "integrals, time units (default: where they plateau); STACIE's "
+                         "estimate chooses its own cutoff")
     analyse.add_argument("--json", action="store_true", help="print the whole result")
-    analyse.add_argument("--no-write", action="store_true", help="do not write kappa.json")
+    analyse.add_argument("--no-write", action="store_true", help="do not write the folder's result file "
+                         "(kappa.json, or transport.json for inputs/fluid.in)")
     analyse.set_defaults(func=cmd_analyse)
 
     figure = sub.add_parser("figure", help="temperature profile across the strips (Fig. 1)")
