@@ -38,6 +38,9 @@ INCLUDE = re.compile(r"^(<!-- include (\S+) -->\n)(.*?)(^<!-- end include -->$)"
 GENERATED = {"claims.md": "studies/claims/ledger.py (tests/test_claims.py)"}
 # decimals that are no file's number, per document: value -> why
 CONSTANTS = {
+    "method.md": {
+        "1.09": "Student-t one-sigma factor for 6 degrees of freedom, scipy.stats.t.ppf(0.8413, 6)",
+    },
     "stability.md": {
         "4.4": "Nose-Hoover tau_hot / dt = 1/sqrt(648 x 0.81) / 0.01 of 4(36x18) at T = 0.54, "
                "worked out in the sentence",
