@@ -25,15 +25,10 @@ def test_an_include_takes_the_file_as_it_is(tmp_path):
         "before\n<!-- include table.md -->\n| a |\n|---|\n| 2 |\n<!-- end include -->\nafter\n")
 
 
-# documents whose prose decimals are not yet tied to their sources (issue 24, item 4): the
-# checker lists them, this test does not hold them to it yet
-NOT_YET_CHECKED = {"performance.md", "results.md"}
-
-
 def test_every_decimal_of_the_prose_is_a_number_of_the_file_it_cites():
     include_tables = load_include_tables()
     checked = [doc for doc in include_tables.DOCS if doc.name not in include_tables.GENERATED
-               and doc.name not in NOT_YET_CHECKED]
+               and doc.name not in include_tables.NOT_YET_CHECKED]
     assert {doc.name for doc in checked} >= {"method.md", "stability.md", "transport.md"}
     unchecked = [f"{doc.name}:{line}: {printed}: {why}" for doc in checked
                  for line, printed, why in include_tables.unchecked_decimals(
