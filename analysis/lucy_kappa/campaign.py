@@ -32,6 +32,7 @@ from . import runfolder
 from .deck import analysis_of
 from .plugin import REPO_ROOT
 from .runfolder import RecordError
+from .study import read_rows
 
 # deck variables a row of a kappa campaign's points file may set; the others keep
 # inputs/kappa.in's defaults
@@ -248,13 +249,6 @@ class Campaign:
             if plan.core_hours_to_target:
                 line += f", {plan.core_hours_to_target:.3g} core-hours"
         return line
-
-
-def read_rows(path):
-    """The rows of a points file (CSV whose '#' lines are comments) as dicts."""
-    with open(path, newline="") as handle:
-        return list(csv.DictReader(line for line in handle
-                                   if line.strip() and not line.lstrip().startswith("#")))
 
 
 def kappa_points(path, runs, repo=REPO_ROOT):

@@ -65,6 +65,7 @@ from .results import RunCost, read_result
 from .runfolder import (DECK_FILES, RESULT_FILES, RecordError, find_restart,
                         latest_record_step, parameter_conflicts, read_meta, replica_folder,
                         replica_folders)
+from .study import read_rows
 
 INPUTS = REPO_ROOT / "inputs"
 DECK = REPO_ROOT / DECK_FILES["kappa"]
@@ -710,9 +711,7 @@ def run_to_target(job, target, chunk, max_run, log=say):
 
 def read_state_points(path):
     """Rows of a CSV in the layout of studies/table1/points.csv ('#' lines are comments)."""
-    with open(path, newline="") as handle:
-        lines = [line for line in handle if line.strip() and not line.lstrip().startswith("#")]
-    rows = list(csv.DictReader(lines))
+    rows = read_rows(path)
     required = {"N", "M", "thermostat", "T", "run_length"}
     if not rows or not required <= set(rows[0]):
         raise ValueError(f"{path}: needs a header with at least {', '.join(sorted(required))}")
@@ -907,9 +906,7 @@ def sweep_fluid(points_csv, root, job=None, jobs=1, log=say):
     """
     job = job or Job(kind="fluid")
     from .fluid import summary_line
-    with open(points_csv, newline="") as handle:
-        rows = list(csv.DictReader(line for line in handle
-                                   if line.strip() and not line.lstrip().startswith("#")))
+    rows = read_rows(points_csv)
 
     def one(index, row):
         point = job.with_variables(**fluid_point_variables(row), out=str(fluid_folder(root, row)))

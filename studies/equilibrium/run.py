@@ -13,12 +13,13 @@ run folders are not committed: report.py takes those points from the committed r
 """
 
 import argparse
-import csv
 import json
 import resource
 import subprocess
 import time
 from pathlib import Path
+
+from lucy_kappa.study import read_rows
 
 REPO = Path(__file__).resolve().parents[2]
 POINTS = Path(__file__).with_name("points.csv")
@@ -28,9 +29,7 @@ PARAMETERS = ("T", "L", "n", "dt", "run", "equil", "tdamp", "seed")  # the colum
 
 def read_points(path=POINTS):
     """The rows of a points file as dicts of floats (comment lines start with #)."""
-    with open(path) as f:
-        rows = csv.DictReader(line for line in f if not line.startswith("#"))
-        return [{key: float(value) for key, value in row.items()} for row in rows]
+    return [{key: float(value) for key, value in row.items()} for row in read_rows(path)]
 
 
 def folder_name(point):

@@ -1,0 +1,99 @@
+"""What the scripts of a study (studies/<name>/) share: the checkout, the study's folders, the
+reader of points files, the command line of its reports and the commands of its run entry.
+
+Every study has one shape: its points file where its parameters are a list of state points
+(studies/<name>/points.csv), a run entry (studies/<name>/run.py) that puts its run folders in
+runs/<name>/, and a report (studies/<name>/report.py) that writes only results/<name>/, from
+the runs with --runs, else from what results/<name>/ holds.  A script names its study by the
+folder it lies in::
+
+    from lucy_kappa.study import REPO, Study
+    STUDY = Study.of(__file__)          # STUDY.points, STUDY.results, STUDY.runs
+
+The checkout is the one the package runs decks from (plugin.REPO_ROOT: $LUCY_KAPPA_REPO if
+set, else the checkout the package is installed from).
+"""
+
+import argparse
+import csv
+import os
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+from .plugin import REPO_ROOT
+
+REPO = REPO_ROOT
+
+
+def read_rows(path):
+    """The rows of a CSV file whose '#' lines are comments (points files, campaign tables), as
+    dicts of text; blank lines are skipped."""
+    with open(path, newline="") as handle:
+        return list(csv.DictReader(line for line in handle
+                                   if line.strip() and not line.lstrip().startswith("#")))
+
+
+class Study:
+    """The folders of one study: studies/<name>/, its points file, results/<name>/ and
+    runs/<name>/ in the checkout repo."""
+
+    def __init__(self, name, repo=REPO):
+        self.name = name
+        self.repo = Path(repo)
+        self.folder = self.repo / "studies" / name
+        self.points = self.folder / "points.csv"
+        self.results = self.repo / "results" / name
+        self.runs = self.repo / "runs" / name
+
+    @classmethod
+    def of(cls, script, repo=REPO):
+        """The study of a script: the name of the folder it lies in."""
+        return cls(Path(script).resolve().parent.name, repo)
+
+    def __repr__(self):
+        return f"Study({self.name!r}, repo={str(self.repo)!r})"
+
+    def parser(self, doc, runs=True):
+        """The argument parser of one of the study's scripts: its description is the first
+        line of doc (the script's __doc__); with runs, --runs ROOT, the root of the study's
+        run folders (runs/<name>/), default none: the results committed in results/<name>/
+        stand."""
+        parser = argparse.ArgumentParser(description=doc.strip().splitlines()[0])
+        if runs:
+            parser.add_argument("--runs", type=Path, default=None,
+                                help=f"root of the run folders ({self.relative(self.runs)}; "
+                                     f"default: the committed {self.relative(self.results)})")
+        return parser
+
+    def arguments(self, doc, argv=None, runs=True, options=None):
+        """A report's command line parsed: parser(doc, runs), with options(parser) adding the
+        report's own; argv as for argparse (default sys.argv[1:])."""
+        parser = self.parser(doc, runs)
+        if options:
+            options(parser)
+        return parser.parse_args(argv)
+
+    def relative(self, path):
+        """path relative to the checkout where it lies in it, for messages and tables."""
+        path = Path(path)
+        return path.relative_to(self.repo) if path.is_relative_to(self.repo) else path
+
+
+def environ_default(name, default):
+    """$name if set and not empty (the run entries' JOBS, NP, PLUGIN, ...), else default."""
+    return os.environ.get(name) or default
+
+
+def run_commands(commands, repo=REPO):
+    """Run the commands of a study's run entry one after another from the checkout, each
+    printed first; stop at the first that fails with its exit status.  A command is a list of
+    words; a first word "python" is this interpreter (the run entry's own Python)."""
+    for command in commands:
+        command = [sys.executable if word == "python" and i == 0 else str(word)
+                   for i, word in enumerate(command)]
+        print("+ " + shlex.join(command), flush=True)
+        code = subprocess.run(command, cwd=repo).returncode
+        if code:
+            raise SystemExit(code)
