@@ -18,9 +18,8 @@ Everything outside the markers is the document's own text.
 import argparse
 import re
 import sys
-from pathlib import Path
+from lucy_kappa.study import REPO
 
-REPO = Path(__file__).resolve().parents[1]
 DOCS = sorted((REPO / "docs").glob("*.md"))
 INCLUDE = re.compile(r"^(<!-- include (\S+) -->\n)(.*?)(^<!-- end include -->$)", re.M | re.S)
 

@@ -20,11 +20,10 @@ from pathlib import Path
 import numpy as np
 
 from lucy_kappa import theory
+from lucy_kappa.study import REPO
 from lucy_kappa.claims import (APPROXIMATE, MAX_RELATIVE_ERROR, SIGMAS, Claim,
                                Interval, Measurement, Status, around, at_least, at_most, between,
                                exactly, format_value, markdown_row, rounded, summary, verdict)
-
-REPO = Path(__file__).resolve().parents[2]
 
 LEDGER = REPO / "docs/claims.md"
 H = 3.0

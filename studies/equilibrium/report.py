@@ -2,7 +2,7 @@
 """Equilibrium properties of the Lucy fluid across the temperature scan of points.csv.
 
 Usage, from the repository root, after studies/equilibrium/run.py:
-    .venv/bin/python studies/equilibrium/report.py [--root runs/equilibrium]
+    .venv/bin/python studies/equilibrium/report.py [--runs runs/equilibrium]
 
 Writes results/equilibrium/points.csv (one row per point: temperature and density),
 results/equilibrium/equilibrium.json (those rows; c_v by both routes and the temperature
@@ -12,10 +12,10 @@ time) and results/equilibrium/equilibrium.png.  Errors: one standard error (bloc
 slopes from the fit's covariance; c_p by first-order propagation, stats.propagate).
 
 The run folders are not committed: a point whose folder under --root is missing is taken from
-the committed results/equilibrium/equilibrium.json (its row and run record), as run.py skips it.
+the committed results/equilibrium/equilibrium.json (its row and run record), as run.py skips it;
+without --runs (--root is the same), the folders are looked for in runs/equilibrium/.
 """
 
-import argparse
 import csv
 import json
 import sys
@@ -25,11 +25,11 @@ from pathlib import Path
 import numpy as np
 
 from lucy_kappa import equilibrium, stats, theory
+from lucy_kappa.study import Study
 from run import RESULTS, committed_run, committed_runs, folder_name, read_points
 
-REPO = Path(__file__).resolve().parents[2]
-
-OUT = REPO / "results/equilibrium"
+STUDY = Study.of(__file__)
+OUT = STUDY.results
 STATE_POINTS = (0.07, 0.54)   # the paper's two mean temperatures
 CP_TEMPERATURES = (0.07, 0.49, 0.54)  # with density scans; 0.49: the hot strips' interior
 DENSITY_FIT_DEGREE = 2  # P(n) near n = 1: mean field n T + n^2 / 2 is a quadratic
@@ -203,10 +203,9 @@ def figure(rows, cp, path):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--root", type=Path, default=REPO / "runs/equilibrium")
-    args = parser.parse_args()
-    loaded = load(args.root)
+    args = STUDY.arguments(__doc__, options=lambda parser: parser.add_argument(
+        "--root", dest="runs", type=Path, help="the same as --runs"))
+    loaded = load(args.runs or STUDY.runs)
     rows = [r for r, _ in loaded]
     scan = at_density(rows)
     OUT.mkdir(parents=True, exist_ok=True)

@@ -12,18 +12,17 @@ or when the committed results/equilibrium/equilibrium.json already holds its run
 run folders are not committed: report.py takes those points from the committed results).
 """
 
-import argparse
 import json
 import resource
 import subprocess
 import time
 from pathlib import Path
 
-from lucy_kappa.study import read_rows
+from lucy_kappa.study import REPO, Study, read_rows
 
-REPO = Path(__file__).resolve().parents[2]
-POINTS = Path(__file__).with_name("points.csv")
-RESULTS = REPO / "results/equilibrium/equilibrium.json"
+STUDY = Study.of(__file__)
+POINTS = STUDY.points
+RESULTS = STUDY.results / "equilibrium.json"
 PARAMETERS = ("T", "L", "n", "dt", "run", "equil", "tdamp", "seed")  # the columns of points.csv
 
 
@@ -79,8 +78,8 @@ def run_point(point, folder, plugin, niceness):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--root", type=Path, default=REPO / "runs/equilibrium")
+    parser = STUDY.parser(__doc__, runs=False)
+    parser.add_argument("--root", type=Path, default=STUDY.runs)
     parser.add_argument("--plugin", type=Path, default=REPO / "build/lucyplugin.lmp")
     parser.add_argument("--nice", type=int, default=19, help="nice level of lmp (default 19)")
     args = parser.parse_args()

@@ -8,7 +8,7 @@ their minimum-variance combination with the covariance taken from the blocks.
 
   .venv/bin/python studies/error_vs_length/report.py [--runs runs/error_vs_length]
 
-With --runs, the run RUNS/calib_T0.07_G_N18_M18 (studies/error_vs_length/run.sh makes it) is
+With --runs, the run RUNS/calib_T0.07_G_N18_M18 (studies/error_vs_length/run.py makes it) is
 analysed into results/error_vs_length/error_vs_length.json, and its own result, the
 calibration run of 4(18x18) G T = 0.07 at 16 000 time units, into
 calibration_T0.07_G_N18_M18_run16000.json (docs/results.md, the claims ledger).  Then, from
@@ -16,18 +16,17 @@ error_vs_length.json as it stands (committed or just written): error_vs_length.m
 docs/performance.md includes) and error_vs_length.png.
 """
 
-import argparse
 import json
-from pathlib import Path
 
 import numpy as np
 
 from lucy_kappa import records
 from lucy_kappa.kappa import analyse, analyse_folder, load_folder
+from lucy_kappa.study import Study
 
-REPO = Path(__file__).resolve().parents[2]
-OUT = REPO / "results" / "error_vs_length"
-RUN = "calib_T0.07_G_N18_M18"   # folder of the run under --runs (studies/error_vs_length/run.sh)
+STUDY = Study.of(__file__)
+OUT = STUDY.results
+RUN = "calib_T0.07_G_N18_M18"   # folder of the run under --runs (studies/error_vs_length/run.py)
 CALIBRATION = OUT / "calibration_T0.07_G_N18_M18_run16000.json"
 
 
@@ -112,9 +111,7 @@ def figure(study, path):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=Path, help="root of the run folder (runs/error_vs_length)")
-    args = parser.parse_args()
+    args = STUDY.arguments(__doc__)
     OUT.mkdir(parents=True, exist_ok=True)
     if args.runs:
         study = error_against_length(args.runs / RUN)

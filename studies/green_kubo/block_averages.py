@@ -21,8 +21,9 @@ import numpy as np
 
 from lucy_kappa import fluid
 from lucy_kappa.params import ParameterError
+from lucy_kappa.study import Study
 
-OUT = Path(__file__).resolve().parents[2] / "results" / "green_kubo"
+OUT = Study.of(__file__).results
 
 
 def block_averaged(series, average):

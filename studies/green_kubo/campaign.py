@@ -14,12 +14,12 @@ runs/green_kubo analyses these folders with the others.
 """
 
 import sys
-from pathlib import Path
 
 from lucy_kappa.campaign import main, study_campaign
+from lucy_kappa.study import Study
 
 TARGET = 0.05  # relative error of kappa the points are planned to
-CAMPAIGN = study_campaign(Path(__file__).with_name("campaign.csv"), "fluid", TARGET)
+CAMPAIGN = study_campaign(Study.of(__file__).folder / "campaign.csv", "fluid", TARGET)
 
 if __name__ == "__main__":
     sys.exit(main(CAMPAIGN, description=__doc__.splitlines()[0]))

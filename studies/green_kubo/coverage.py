@@ -28,9 +28,10 @@ from lucy_kappa import runfolder
 from lucy_kappa.fluid_params import FluidParams
 from lucy_kappa.results import TransportResult
 from lucy_kappa.synthetic import two_exponential
+from lucy_kappa.study import Study
 
-REPO = Path(__file__).resolve().parents[2]
-OUT = REPO / "results" / "green_kubo" / "coverage.json"
+STUDY = Study.of(__file__)
+OUT = STUDY.results / "coverage.json"
 SHAPES = ("T0.07_L24_rate0_dt0.02", "T0.54_L24_rate0_dt0.01")
 
 
@@ -92,7 +93,7 @@ def write_markdown(report, path):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=100)
-    parser.add_argument("--runs", default=str(REPO / "runs" / "green_kubo"))
+    parser.add_argument("--runs", default=str(STUDY.runs))
     args = parser.parse_args(argv)
     if args.trials == 0:
         write_markdown(json.loads(OUT.read_text()), OUT.with_suffix(".md"))

@@ -22,7 +22,6 @@ that window comes with an error (kappa_at_temperature).  Writes results/green_ku
 green_kubo.md, green_kubo.png}.
 """
 
-import argparse
 import csv
 import json
 import math
@@ -35,9 +34,10 @@ from lucy_kappa.campaign import merge_table
 from lucy_kappa.fluid_params import FluidParams
 from lucy_kappa.runfolder import RecordError, read_meta
 from lucy_kappa.stats import constant_fit, line_fit, weighted_line_fit
+from lucy_kappa.study import Study
 
-REPO = Path(__file__).resolve().parents[2]
-OUT = REPO / "results" / "green_kubo"
+STUDY = Study.of(__file__)
+OUT = STUDY.results
 RUNS_CSV = OUT / "runs.csv"
 COLUMNS = ("T", "L", "Lx", "Ly", "production_time", "T_mean", "eta", "eta_err", "kappa",
            "kappa_err", "kappa_xx", "kappa_xx_err", "kappa_yy", "kappa_yy_err", "kappa_convective", "kappa_convective_err", "eta_corrtime_exp",
@@ -323,10 +323,7 @@ def figure(rows, data, path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", help="folder of the Green-Kubo run folders (default: the "
-                        "committed results/green_kubo/runs.csv)")
-    args = parser.parse_args(argv)
+    args = STUDY.arguments(__doc__, argv)
     OUT.mkdir(parents=True, exist_ok=True)
     if args.runs:
         # runs of earlier sessions whose folders are gone keep their committed rows

@@ -44,10 +44,11 @@ from lucy_kappa import fluid, stats, theory
 from lucy_kappa import green_kubo as gk
 from lucy_kappa.campaign import Campaign
 from lucy_kappa.results import Estimate
+from lucy_kappa.study import Study
 
-REPO = Path(__file__).resolve().parents[2]
-OUT = REPO / "results" / "green_kubo"
-EQUILIBRIUM = REPO / "results" / "equilibrium" / "equilibrium.json"
+STUDY = Study.of(__file__)
+OUT = STUDY.results
+EQUILIBRIUM = Study("equilibrium").results / "equilibrium.json"
 FOLDERS = ("T0.07_L144_rate0_dt0.02", "T0.54_L144_rate0_dt0.01", "T0.54_L72_rate0_dt0.01")
 DENSITY = 1.0
 CHANNEL_WIDTH = 9.0            # the strips' M

@@ -14,12 +14,12 @@ plus about 8 kB per block of 1000 time units: blocks and 1-spacing bins keep it 
 """
 
 import sys
-from pathlib import Path
 
 from lucy_kappa.campaign import main, study_campaign
+from lucy_kappa.study import Study
 
 TARGET = 0.10  # relative error each point is run to
-CAMPAIGN = study_campaign(Path(__file__).with_name("points.csv"), "kappa", TARGET)
+CAMPAIGN = study_campaign(Study.of(__file__).points, "kappa", TARGET)
 
 if __name__ == "__main__":
     sys.exit(main(CAMPAIGN, description=__doc__.splitlines()[0]))

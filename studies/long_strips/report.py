@@ -24,7 +24,6 @@ periodic fluid's Green-Kubo kappa by box side L come from results/green_kubo/gre
 Writes results/long_strips/{kappa_vs_N.csv, fits.json, kappa_vs_N.md, kappa_vs_N.png}.
 """
 
-import argparse
 import csv
 import json
 import math
@@ -37,23 +36,23 @@ from scipy.optimize import curve_fit
 from lucy_kappa.campaign import merge_table
 from lucy_kappa.kappa import STRIP_COLUMNS, strip_rows
 from lucy_kappa.stats import line_fit
+from lucy_kappa.study import REPO, Study, read_rows
 
-REPO = Path(__file__).resolve().parents[2]
-OUT = REPO / "results" / "long_strips"
-TABLE1 = REPO / "results" / "table1" / "table1.csv"
+STUDY = Study.of(__file__)
+OUT = STUDY.results
+TABLE1 = Study("table1").results / "table1.csv"
 EARLIER = [OUT / "earlier_T007.csv", OUT / "earlier_T054.csv"]
 CAMPAIGN = OUT / "campaign.csv"
-GREEN_KUBO = REPO / "results" / "green_kubo" / "green_kubo.json"
+GREEN_KUBO = Study("green_kubo").results / "green_kubo.json"
 MIN_N = 12  # strips shorter than 4h are left out of the fits
 COLUMNS = ("T", "N", "M", "kappa", "kappa_err", "interior_T", "interior_T_min",
            "interior_T_max", "runs", "production_time", "source")
 
 
-def read_rows(path, **fixed):
+def strip_points(path, **fixed):
     """Gaussian rows of a results CSV as (T, N, M, kappa, kappa_err, run_length, source), with
     the fitted interior's mean temperature and range where the CSV records them (None else)."""
-    with open(path) as handle:
-        rows = [r for r in csv.DictReader(handle) if r.get("thermostat", "G") == "G"]
+    rows = [r for r in read_rows(path) if r.get("thermostat", "G") == "G"]
     return [{"T": float(r["T"]), "N": int(r["N"]), "M": int(r["M"]),
              "kappa": float(r["kappa"]), "kappa_err": float(r["kappa_err"]),
              **{k: float(r[k]) if r.get(k) else None
@@ -212,15 +211,12 @@ def green_kubo_summary():
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", help="campaign run folders (default: the committed "
-                        "results/long_strips/campaign.csv)")
-    args = parser.parse_args(argv)
+    args = STUDY.arguments(__doc__, argv)
     if args.runs:
         merge_table(CAMPAIGN, strip_rows(args.runs), STRIP_COLUMNS)
-    sources = [read_rows(TABLE1)] + [read_rows(path) for path in EARLIER if path.exists()]
+    sources = [strip_points(TABLE1)] + [strip_points(path) for path in EARLIER if path.exists()]
     if CAMPAIGN.exists():
-        sources.append(read_rows(CAMPAIGN))
+        sources.append(strip_points(CAMPAIGN))
     points = combined([row for rows in sources for row in rows])
     with open(OUT / "kappa_vs_N.csv", "w", newline="") as handle:
         writer = csv.DictWriter(handle, COLUMNS)

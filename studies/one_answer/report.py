@@ -18,18 +18,17 @@ the same power law.  Writes results/one_answer/one_answer.{json,md}.
 
 import json
 import math
-from pathlib import Path
 
 from lucy_kappa import theory
-from lucy_kappa.campaign import read_rows
+from lucy_kappa.study import Study, read_rows
 
-REPO = Path(__file__).resolve().parents[2]
-OUT = REPO / "results" / "one_answer"
-LONG_STRIPS = REPO / "results" / "long_strips"
-WIDTH = REPO / "results" / "width" / "width.json"
-GREEN_KUBO = REPO / "results" / "green_kubo" / "green_kubo.json"
-TAIL = REPO / "results" / "green_kubo" / "tail.json"
-RUNS = REPO / "results" / "green_kubo" / "runs.csv"
+STUDY = Study.of(__file__)
+OUT = STUDY.results
+LONG_STRIPS = Study("long_strips").results
+WIDTH = Study("width").results / "width.json"
+GREEN_KUBO = Study("green_kubo").results / "green_kubo.json"
+TAIL = Study("green_kubo").results / "tail.json"
+RUNS = Study("green_kubo").results / "runs.csv"
 H = 3.0
 PAPER = {0.07: 2.0, 0.54: 8.0}  # the paper's extrapolations to an infinite strip
 LONGEST = 2        # the strips quoted for a temperature: its longest LONGEST lengths of M = 9
@@ -226,6 +225,7 @@ def sentence(T, rows):
 
 
 def main():
+    STUDY.arguments(__doc__, runs=False)
     OUT.mkdir(parents=True, exist_ok=True)
     green_kubo = json.loads(GREEN_KUBO.read_text())
     width = json.loads(WIDTH.read_text()) if WIDTH.exists() else {}

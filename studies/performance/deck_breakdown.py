@@ -27,9 +27,10 @@ import time
 from pathlib import Path
 
 from lucy_kappa.runner import deck_command
+from lucy_kappa.study import REPO, Study
 from timing import parse_timing, run_side_by_side  # studies/performance/timing.py
 
-REPO = Path(__file__).resolve().parents[2]
+STUDY = Study.of(__file__)
 DEFAULT_CASES = ("T007:1", "T054:1", "T007:2", "T054:2")
 
 
@@ -63,7 +64,7 @@ def main():
                         help=f"entry deck and ranks (default {' '.join(DEFAULT_CASES)})")
     parser.add_argument("--var", action="append", default=[], metavar="NAME=VALUE",
                         help="deck variables for every run (default: the decks' own)")
-    parser.add_argument("--out", default=str(REPO / "results" / "performance" /
+    parser.add_argument("--out", default=str(STUDY.results /
                                              "deck_breakdown.json"))
     args = parser.parse_args()
     checkouts = dict(c.split("=", 1) for c in args.checkouts)

@@ -29,9 +29,10 @@ import tempfile
 from pathlib import Path
 
 from lucy_kappa.runner import deck_command
+from lucy_kappa.study import REPO, Study
 from timing import parse_timing, run_side_by_side  # studies/performance/timing.py
 
-REPO = Path(__file__).resolve().parents[2]
+STUDY = Study.of(__file__)
 
 EQUIL = 200.0      # equilibration of every Table I run, time units
 PAPER_DT = 0.0025  # Verlet timestep that costs what RK4 at dt = 0.01 costs
@@ -54,10 +55,10 @@ def seconds_per_time_unit(checkout, point, dt, steps, workdir):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("old", help="checkout of the old main, plugin built")
-    parser.add_argument("--table", default=str(REPO / "results" / "table1" / "table1.csv"))
+    parser.add_argument("--table", default=str(Study("table1").results / "table1.csv"))
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--steps", type=int, default=10000)
-    parser.add_argument("--out", default=str(REPO / "results" / "performance" /
+    parser.add_argument("--out", default=str(STUDY.results /
                                              "figure_of_merit.json"))
     args = parser.parse_args()
     with open(args.table, newline="") as handle:

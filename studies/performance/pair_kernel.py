@@ -19,8 +19,9 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from lucy_kappa.study import REPO, Study
 
-REPO = Path(__file__).resolve().parents[2]
+STUDY = Study.of(__file__)
 H = 3.0
 
 
@@ -170,7 +171,7 @@ def main():
     parser.add_argument("--dynamics", action=argparse.BooleanOptionalAction, default=True,
                         help="also the closest approach in dynamics and pair_style table's "
                         "abort (default: yes)")
-    parser.add_argument("--out", default=str(REPO / "results" / "performance" / "pair_kernel.json"))
+    parser.add_argument("--out", default=str(STUDY.results / "pair_kernel.json"))
     args = parser.parse_args()
     results = []
     with tempfile.TemporaryDirectory() as tmp:

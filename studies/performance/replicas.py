@@ -28,9 +28,10 @@ import tempfile
 from pathlib import Path
 
 from lucy_kappa.runner import deck_command
+from lucy_kappa.study import REPO, Study
 from timing import parse_timing, run_side_by_side  # studies/performance/timing.py
 
-REPO = Path(__file__).resolve().parents[2]
+STUDY = Study.of(__file__)
 STATE = {"thermostat": "G", "T": 0.07, "dt": 0.02}
 EQUIL = 200.0  # time units, the deck's default
 MODES = ("1 rank", "2 ranks", "2 replicas")
@@ -73,10 +74,10 @@ def main():
     parser.add_argument("--run", type=float, default=200.0,
                         help="production of each timing run, time units")
     parser.add_argument("--target", type=float, default=0.05)
-    parser.add_argument("--errors", default=str(REPO / "results" / "table1" / "table1.csv"))
+    parser.add_argument("--errors", default=str(Study("table1").results / "table1.csv"))
     parser.add_argument("--measured", action="append", default=[],
                         metavar="SIZE=ERROR@TIME", help="relative error after TIME time units")
-    parser.add_argument("--out", default=str(REPO / "results" / "performance" / "replicas.json"))
+    parser.add_argument("--out", default=str(STUDY.results / "replicas.json"))
     args = parser.parse_args()
     sizes = args.sizes.split(",")
     needed = needed_production(args.errors, args.measured, args.target)

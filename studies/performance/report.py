@@ -18,13 +18,13 @@ own; none of them is rerun here):
                    measured pieces (see limit_rows).
 """
 
-import argparse
 import json
 import math
-from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[2]
-RESULTS = REPO / "results" / "performance"
+from lucy_kappa.study import Study
+
+STUDY = Study.of(__file__)
+RESULTS = STUDY.results
 SECTIONS = ("Pair", "Neigh", "Comm", "Modify", "Other")
 H = 3.0  # kernel range of the decks
 DEFAULT_ATOMS = 4 * 18 * 18  # the default decks: 4(18x18)
@@ -187,7 +187,7 @@ def throughput(load):
 
 
 def main():
-    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()
+    STUDY.arguments(__doc__, runs=False)
 
     def load(name):
         path = RESULTS / name

@@ -19,8 +19,10 @@ import tempfile
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[2]
 from lucy_kappa.runner import deck_command, deck_environment
+from lucy_kappa.study import REPO, Study
+
+STUDY = Study.of(__file__)
 
 ENV = deck_environment()
 
@@ -56,7 +58,7 @@ def main():
     parser.add_argument("--sizes", default="6x6,9x9,18x18,36x18,144x18")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--atom-steps", type=float, default=3e7, help="work per timed run")
-    parser.add_argument("--out", default=str(REPO / "results" / "performance" / "scaling.json"))
+    parser.add_argument("--out", default=str(STUDY.results / "scaling.json"))
     args = parser.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as work:

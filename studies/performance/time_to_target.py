@@ -18,8 +18,9 @@ import subprocess
 import tempfile
 import time
 from pathlib import Path
+from lucy_kappa.study import Study
 
-REPO = Path(__file__).resolve().parents[2]
+STUDY = Study.of(__file__)
 
 
 def time_to_target(checkout, variables, target, out):
@@ -48,7 +49,7 @@ def main():
     parser.add_argument("--var", action="append", default=None, metavar="NAME=VALUE",
                         help="deck variables (default T=0.07: 4(18x18), Gaussian)")
     parser.add_argument("--target", type=float, default=0.05)
-    parser.add_argument("--out", default=str(REPO / "results" / "performance" /
+    parser.add_argument("--out", default=str(STUDY.results /
                                              "time_to_target.json"))
     args = parser.parse_args()
     checkouts = dict(c.split("=", 1) for c in args.checkouts)

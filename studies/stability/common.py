@@ -19,12 +19,13 @@ import time
 from pathlib import Path
 
 from lucy_kappa import records, runner
+from lucy_kappa.study import REPO, Study
 
-REPO = Path(__file__).resolve().parents[2]
+STUDY = Study.of(__file__)
 
 PLUGIN = os.environ.get("LUCY_PLUGIN", str(REPO / "build" / "lucyplugin.lmp"))
-RUNS = Path(os.environ.get("LUCY_RUNS", REPO / "runs" / "stability"))
-RESULTS = REPO / "results" / "stability"
+RUNS = Path(os.environ.get("LUCY_RUNS", STUDY.runs))
+RESULTS = STUDY.results
 
 
 # the timestep of the cases unless one names another (docs/stability.md): given explicitly, as

@@ -11,21 +11,19 @@ stands (committed or just written): table1.md (included in docs/results.md) and
 table1_kappa_vs_N.png.
 """
 
-import argparse
 import csv
 import os
-from pathlib import Path
-
 from lucy_kappa.figures import kappa_vs_length_figure, profile_figure
 from lucy_kappa.kappa import analyse_folder, load_folder
 from lucy_kappa.runfolder import read_meta
 from lucy_kappa.runner import point_folder, read_state_points, table_row, write_table
+from lucy_kappa.study import REPO, Study
 
-REPO = Path(__file__).resolve().parents[2]
-POINTS = REPO / "studies" / "table1" / "points.csv"
-OUT = REPO / "results" / "table1"
+STUDY = Study.of(__file__)
+POINTS = STUDY.points
+OUT = STUDY.results
 PROFILE_POINT = (18, 18, "G", 0.07)   # the paper's Fig. 1
-DT = 0.01                              # the paper's timestep, which run.sh gives every point
+DT = 0.01                              # the paper's timestep, which run.py gives every point
 
 
 def analyse_runs(root, points=POINTS):
@@ -69,9 +67,7 @@ def markdown(rows):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=Path, help="root of the run folders (runs/table1)")
-    args = parser.parse_args()
+    args = STUDY.arguments(__doc__)
     OUT.mkdir(parents=True, exist_ok=True)
     if args.runs:
         rows = analyse_runs(args.runs)

@@ -3,7 +3,7 @@
 
   .venv/bin/python studies/timestep/report.py [--runs runs/timestep]
 
-With --runs, every finished run folder under RUNS (studies/timestep/run.sh makes them) is
+With --runs, every finished run folder under RUNS (studies/timestep/run.py makes them) is
 summed up into results/timestep/timestep.json.  Then, from timestep.json as it stands
 (committed or just written): timestep.md (the table docs/performance.md includes) and
 timestep.png.
@@ -15,7 +15,6 @@ simulated time unit, beside the paper's integrator (RK4 at dt = 0.01: 4 force ev
 0.01, i.e. the cost of velocity Verlet at dt = 0.0025).
 """
 
-import argparse
 import json
 from pathlib import Path
 
@@ -24,9 +23,10 @@ import numpy as np
 from lucy_kappa import records
 from lucy_kappa.runfolder import read_meta
 from lucy_kappa.kappa import conserved_energy
+from lucy_kappa.study import Study
 
-REPO = Path(__file__).resolve().parents[2]
-OUT = REPO / "results" / "timestep"
+STUDY = Study.of(__file__)
+OUT = STUDY.results
 
 
 def conserved_drift(folder, meta):
@@ -106,9 +106,7 @@ def figure(rows, path):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=Path, help="root of the run folders (runs/timestep)")
-    args = parser.parse_args()
+    args = STUDY.arguments(__doc__)
     OUT.mkdir(parents=True, exist_ok=True)
     if args.runs:
         study = summarise_runs(args.runs)

@@ -3,7 +3,7 @@
 
   .venv/bin/python studies/transport/report.py [--runs runs/transport]
 
-With --runs, reads the finished inputs/fluid.in folders under RUNS (studies/transport/run.sh
+With --runs, reads the finished inputs/fluid.in folders under RUNS (studies/transport/run.py
 makes them) and results/table1/table1.csv (the strips' kappa), and writes to results/transport/
 transport_runs.csv (one row per run), transport.json (extrapolations, Green-Kubo integrals at
 fixed times, Prandtl numbers), transport_green_kubo.png and viscosity_shear.png.  Then, from
@@ -11,7 +11,6 @@ transport_runs.csv and transport.json as they stand (committed or just written):
 transport.md (the tables docs/transport.md discusses).
 """
 
-import argparse
 import csv
 import dataclasses
 import json
@@ -24,9 +23,10 @@ from lucy_kappa import fluid
 from lucy_kappa.results import TransportResult
 from lucy_kappa.runfolder import read_meta
 from lucy_kappa.stats import weighted_line_fit
+from lucy_kappa.study import REPO, Study
 
-REPO = Path(__file__).resolve().parents[2]
-OUT = REPO / "results" / "transport"
+STUDY = Study.of(__file__)
+OUT = STUDY.results
 
 COLUMNS = ("T", "L", "method", "shear_rate", "shear_dynamics", "run", "dt", "T_mean", "eta",
            "eta_err", "heat_balance", "kappa", "kappa_err",
@@ -303,13 +303,12 @@ def markdown(rows, summary):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", help="root of the run folders (runs/transport)")
-    parser.add_argument("--L", type=int, default=36, help="box of the main runs")
-    parser.add_argument("--max-rate", type=float, default=0.01,
-                        help="largest shear rate in the fits to zero rate (the response is "
-                             "nonlinear above it)")
-    args = parser.parse_args()
+    def options(parser):
+        parser.add_argument("--L", type=int, default=36, help="box of the main runs")
+        parser.add_argument("--max-rate", type=float, default=0.01,
+                            help="largest shear rate in the fits to zero rate (the response is "
+                                 "nonlinear above it)")
+    args = STUDY.arguments(__doc__, options=options)
     if args.runs:
         runs = finished_runs(args.runs)
         if not runs:

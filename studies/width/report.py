@@ -15,21 +15,21 @@ fitted as a + c ln N.  Every kappa carries the mean temperature of its fitted in
 Writes results/width/{campaign.csv, width.csv, width.json, width.md, width.png}.
 """
 
-import argparse
 import csv
 import json
 from pathlib import Path
 
 import numpy as np
 
-from lucy_kappa.campaign import merge_table, read_rows
+from lucy_kappa.campaign import merge_table
 from lucy_kappa.kappa import STRIP_COLUMNS, strip_rows
 from lucy_kappa.stats import constant_fit, line_fit
+from lucy_kappa.study import REPO, Study, read_rows
 
-REPO = Path(__file__).resolve().parents[2]
-OUT = REPO / "results" / "width"
+STUDY = Study.of(__file__)
+OUT = STUDY.results
 CAMPAIGN = OUT / "campaign.csv"
-LONG_STRIPS = REPO / "results" / "long_strips" / "kappa_vs_N.csv"
+LONG_STRIPS = Study("long_strips").results / "kappa_vs_N.csv"
 COLUMNS = ("T", "N", "M", "kappa", "kappa_err", "interior_T", "interior_T_min",
            "interior_T_max", "production_time", "core_hours", "source")
 WIDE_ASPECT = 0.5  # M / N of the paper's strips and wider
@@ -165,10 +165,7 @@ def figure(series, wide, narrow, path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", help="the campaign's run folders (default: the committed "
-                        "results/width/campaign.csv)")
-    args = parser.parse_args(argv)
+    args = STUDY.arguments(__doc__, argv)
     OUT.mkdir(parents=True, exist_ok=True)
     if args.runs:
         merge_table(CAMPAIGN, strip_rows(args.runs), STRIP_COLUMNS)
