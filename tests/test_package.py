@@ -8,7 +8,7 @@ import shutil
 import subprocess
 import sys
 
-from conftest import REPO_ROOT
+from conftest import REPO_ROOT, load_study_script
 
 from lucy_kappa.plugin import find_repo
 from lucy_kappa.runner import read_state_points
@@ -72,9 +72,9 @@ def test_studies_need_nothing_outside_the_checkout():
     points = REPO_ROOT / "studies" / "table1" / "points.csv"
     rows = read_state_points(points)
     assert len(rows) == 14 and sum(bool(row["kappa_paper"]) for row in rows) == 2
-    assert "studies/table1/points.csv" in (REPO_ROOT / "studies" / "table1" / "run.sh").read_text()
-    assert 'REPO / "studies" / "table1" / "points.csv"' in (
-        REPO_ROOT / "studies" / "table1" / "report.py").read_text()
+    run = load_study_script("studies/table1/run.py")
+    assert "studies/table1/points.csv" in run.commands(run.arguments([]))[0]
+    assert load_study_script("studies/table1/report.py").POINTS == points
     scripts = [path for folder in ("reproduce", "studies")
                for path in (REPO_ROOT / folder).rglob("*") if path.suffix in (".py", ".sh")]
     outside = [str(path.relative_to(REPO_ROOT)) for path in scripts

@@ -30,7 +30,7 @@ def test_a_file_of_comments_only_has_no_rows(tmp_path):
     assert read_rows(path) == []
 
 
-def test_every_points_file_of_the_studies_reads(tmp_path):
+def test_every_points_file_of_the_studies_reads():
     files = sorted((REPO_ROOT / "studies").glob("*/*.csv"))
     assert files
     for path in files:
@@ -58,3 +58,21 @@ def test_a_reports_command_line_has_runs_and_its_own_options():
     assert study.parser("Table I.\nmore").description == "Table I."
     with pytest.raises(SystemExit):
         study.arguments("One answer.", ["--runs", "x"], runs=False)
+
+
+@pytest.mark.parametrize("name", ["equilibrium", "table1", "transport", "green_kubo",
+                                  "long_strips", "width", "timestep", "error_vs_length",
+                                  "performance", "stability"])
+def test_every_study_has_a_run_entry_and_a_report(name):
+    folder = REPO_ROOT / "studies" / name
+    assert (folder / "run.py").is_file() and (folder / "report.py").is_file()
+    assert not (folder / "run.sh").exists(), "run entries are run.py"
+
+
+def test_the_run_entries_give_the_commands_of_their_study():
+    table1 = load_study_script("studies/table1/run.py")
+    command = table1.commands(table1.arguments([]))[0]
+    assert "studies/table1/points.csv" in command and "--root" in command
+    stability = load_study_script("studies/stability/run.py")
+    scripts = [command[1] for command in stability.commands(stability.arguments([]))]
+    assert "studies/stability/kill_resume.py" in scripts

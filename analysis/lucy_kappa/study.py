@@ -75,6 +75,18 @@ class Study:
             options(parser)
         return parser.parse_args(argv)
 
+    def run_arguments(self, doc, argv=None, options=None):
+        """A run entry's command line parsed: its description doc's first line, options(parser)
+        adding its own; the words it does not know are kept, in order, as .extra (passed on
+        to the command they belong to, as a shell script's "$@")."""
+        parser = argparse.ArgumentParser(description=doc.strip().splitlines()[0],
+                                         allow_abbrev=False)
+        if options:
+            options(parser)
+        args, extra = parser.parse_known_args(argv)
+        args.extra = extra
+        return args
+
     def relative(self, path):
         """path relative to the checkout where it lies in it, for messages and tables."""
         path = Path(path)
