@@ -30,9 +30,8 @@ import argparse
 import json
 import re
 import sys
-from pathlib import Path
+from lucy_kappa.study import REPO
 
-REPO = Path(__file__).resolve().parents[1]
 DOCS = sorted((REPO / "docs").glob("*.md"))
 INCLUDE = re.compile(r"^(<!-- include (\S+) -->\n)(.*?)(^<!-- end include -->$)", re.M | re.S)
 # documents written whole by a script, with their own staleness test

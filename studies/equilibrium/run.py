@@ -12,25 +12,23 @@ or when the committed results/equilibrium/equilibrium.json already holds its run
 run folders are not committed: report.py takes those points from the committed results).
 """
 
-import argparse
-import csv
 import json
 import resource
 import subprocess
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[2]
-POINTS = Path(__file__).with_name("points.csv")
-RESULTS = REPO / "results/equilibrium/equilibrium.json"
+from lucy_kappa.study import REPO, Study, read_rows
+
+STUDY = Study.of(__file__)
+POINTS = STUDY.points
+RESULTS = STUDY.results / "equilibrium.json"
 PARAMETERS = ("T", "L", "n", "dt", "run", "equil", "tdamp", "seed")  # the columns of points.csv
 
 
 def read_points(path=POINTS):
     """The rows of a points file as dicts of floats (comment lines start with #)."""
-    with open(path) as f:
-        rows = csv.DictReader(line for line in f if not line.startswith("#"))
-        return [{key: float(value) for key, value in row.items()} for row in rows]
+    return [{key: float(value) for key, value in row.items()} for row in read_rows(path)]
 
 
 def folder_name(point):
@@ -80,8 +78,8 @@ def run_point(point, folder, plugin, niceness):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--root", type=Path, default=REPO / "runs/equilibrium")
+    parser = STUDY.parser(__doc__, runs=False)
+    parser.add_argument("--root", type=Path, default=STUDY.runs)
     parser.add_argument("--plugin", type=Path, default=REPO / "build/lucyplugin.lmp")
     parser.add_argument("--nice", type=int, default=19, help="nice level of lmp (default 19)")
     args = parser.parse_args()
