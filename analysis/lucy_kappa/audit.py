@@ -51,7 +51,7 @@ import numpy as np
 from .params import KappaParams
 from . import records
 from .runfolder import RecordError, kept, read_params, segments
-from .stats import block_mean, ratio_of_means
+from .stats import MIN_BLOCKS, block_mean, ratio_of_means
 
 STRIPS = ("cold", "newt1", "hot", "newt2")
 _FRAME_HEAD = re.compile(rb"ITEM: TIMESTEP\n([^\n]*)\nITEM: NUMBER OF ATOMS\n([^\n]*)\n")
@@ -514,15 +514,15 @@ def audit_folder(folder, equil=None):
         raise RecordError(f"{folder}: ave/chunk bins differ from bins of width {binwidth}")
     production = profile.steps * dt - block >= equil - 1e-9 * block
     nprod = int(production.sum())
-    if nprod < 4:
+    if nprod < MIN_BLOCKS:
         raise RecordError(f"{folder}: only {nprod} production blocks after equil = {equil}: "
-                          "need at least 4")
+                          f"need at least {MIN_BLOCKS}")
     first_start = profile.steps[production][0] - blocksteps
     last_end = profile.steps[production][-1]
     frames = (steps > first_start) & (steps <= last_end)
-    if frames.sum() < 4:
+    if frames.sum() < MIN_BLOCKS:
         raise RecordError(f"{folder}: only {int(frames.sum())} frames in the production "
-                          f"blocks (steps {first_start}..{last_end}): need at least 4")
+                          f"blocks (steps {first_start}..{last_end}): need at least {MIN_BLOCKS}")
     traj = temperature_profile(positions[frames], velocities[frames], Lx, binwidth)
     chunk = chunk_profile(profile, production, binwidth * Ly)
     agreement = compare_profiles(traj, chunk)

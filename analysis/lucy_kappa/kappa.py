@@ -27,7 +27,7 @@ import numpy as np
 from scipy import stats as scipy_stats
 
 from . import records, runfolder, theory
-from .params import KappaParams
+from .params import MIN_PRODUCTION_BLOCKS, KappaParams
 from .results import (ConservedEnergy, EquilibrationCheck, Estimate, InteriorState,
                       KappaResult, MinimumVarianceEstimate, ReplicaAgreement,
                       ReservoirTemperature, StripResult)
@@ -161,11 +161,11 @@ def aligned_steps(flux, energy, profile):
 
 
 def production_blocks(steps, p):
-    """Mask of the blocks after the equilibration stretch; at least 8 of them."""
+    """Mask of the blocks after the equilibration stretch; at least MIN_PRODUCTION_BLOCKS."""
     production = steps * p.dt - p.block >= p.equil - 1e-9 * p.block
-    if production.sum() < 2 * 4:
+    if production.sum() < MIN_PRODUCTION_BLOCKS:
         raise records.RecordError(f"only {int(production.sum())} production blocks after "
-                                  f"equil = {p.equil}: need at least 8")
+                                  f"equil = {p.equil}: need at least {MIN_PRODUCTION_BLOCKS}")
     return production
 
 
