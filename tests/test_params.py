@@ -1,14 +1,20 @@
 """The decks' parameter types: one source of defaults, parsing and derived values."""
 
 import dataclasses
+import json
+import math
 import re
+import shutil
 
 import pytest
 from conftest import REPO_ROOT
 
 from lucy_kappa.deck import FILE_VARIABLES
 from lucy_kappa.fluid_params import FluidParams
-from lucy_kappa.params import KappaParams, ParameterError
+from lucy_kappa import kappa, stats
+from lucy_kappa.params import (MIN_PRODUCTION_BLOCKS, KappaParams, ParameterError,
+                               nose_hoover_tau, reservoir_temperatures)
+from lucy_kappa.runfolder import read_params
 
 DECKS = [(KappaParams, "inputs/kappa.in"), (FluidParams, "inputs/fluid.in")]
 
@@ -68,8 +74,8 @@ def test_auto_values_are_resolved_in_derived():
     # sample: one per time unit (100 steps of 0.01); skin: 2 x 16 steps of a 3.4 sigma atom
     assert (d.blocksteps, d.sample, d.nrepeat) == (1000, 100, 10)
     assert d.skin == round(2 * 16 * 3.4 * 0.105**0.5 * 0.01, 2)
-    assert d.exclude == 3.0 and d.T_cold == pytest.approx(0.035)
-    assert d.nsteps == 120000
+    assert d.T_cold == pytest.approx(0.035) and d.T_hot == pytest.approx(0.105)
+    assert d.nsteps == 120000 and d.atoms == 4 * 18 * 18
     assert KappaParams(out="x", sample="50", skin="0.4", exclude="1").derived.sample == 50
     assert FluidParams(out="x").derived.equilsteps == 10000
 
@@ -102,3 +108,56 @@ def test_fluid_skin_is_auto_from_the_fastest_atom_and_older_runs_read_as_skin_0_
     # a meta.json written before the deck had a skin variable ran at 0.3
     older = {k: v for k, v in still.as_dict().items() if k != "skin"}
     assert FluidParams.from_mapping(older).derived.skin == 0.3
+
+
+@pytest.mark.parametrize("T, ratio", [(0.07, 3.0), (0.54, 10.0), (0.54, 1.0), (5.0, 3.0)])
+def test_reservoir_temperatures_and_taus_are_computed_once_for_deck_and_checks(T, ratio):
+    """T_cold, T_hot (mean T, ratio T_hot / T_cold) and the Nose-Hoover tau = tau_scale /
+    sqrt(N M T) that the deck gets (lk_Tcold ...) are the functions the checks and the
+    studies use, digit for digit."""
+    cold, hot = reservoir_temperatures(T, ratio)
+    assert (cold + hot) / 2 == pytest.approx(T) and hot / cold == pytest.approx(ratio)
+    p = KappaParams(T=T, ratio=ratio, N=9, M=6, thermostat="N", tau_scale=3.0, dt=0.001,
+                    out="x")
+    d = p.derived
+    assert (d.T_cold, d.T_hot) == (cold, hot)
+    assert d.tau_hot == nose_hoover_tau(3.0, 54, hot) == 3.0 / math.sqrt(54 * hot)
+    assert d.tau_cold == nose_hoover_tau(3.0, 54, cold)
+    assert {k: d.deck_variables()[k] for k in ("Tcold", "Thot", "tau_cold", "tau_hot")} == {
+        "Tcold": repr(cold), "Thot": repr(hot), "tau_cold": repr(d.tau_cold),
+        "tau_hot": repr(d.tau_hot)}
+    # the refusal of a tau below half a step uses the same tau
+    small = 0.4 * 0.001 * math.sqrt(54 * hot)  # tau_scale giving tau = 0.4 dt
+    with pytest.raises(ParameterError, match=f"tau of the hot reservoir .* = "
+                                             f"{nose_hoover_tau(small, 54, hot):.3g} is 0.4"):
+        dataclasses.replace(p, tau_scale=small)
+
+
+def test_the_production_minimum_is_one_number():
+    """kappa's two halves each need a block-averaging error (stats.MIN_BLOCKS values): the
+    analysis refuses, and the parameters warn of, fewer than MIN_PRODUCTION_BLOCKS."""
+    assert MIN_PRODUCTION_BLOCKS == 2 * stats.MIN_BLOCKS
+    p = KappaParams(out="x", equil=0.0, run=10.0 * (MIN_PRODUCTION_BLOCKS - 1))
+    assert any(f"kappa needs at least {MIN_PRODUCTION_BLOCKS}" in w for w in p.warnings())
+    assert not any("production block" in w for w in
+                   dataclasses.replace(p, run=10.0 * MIN_PRODUCTION_BLOCKS).warnings())
+    steps = 500 * (1 + kappa.np.arange(MIN_PRODUCTION_BLOCKS))  # blocks of 10 at dt = 0.02
+    assert kappa.production_blocks(steps, p).sum() == MIN_PRODUCTION_BLOCKS
+    with pytest.raises(kappa.records.RecordError,
+                       match=f"only {MIN_PRODUCTION_BLOCKS - 1} production blocks .*: need at "
+                             f"least {MIN_PRODUCTION_BLOCKS}$"):
+        kappa.production_blocks(steps[1:], p)
+
+
+def test_meta_json_from_before_the_dead_fields_went_reads_back(tmp_path):
+    """meta.json's 'derived' of older runs holds exclude, which nothing reads (the analysis
+    resolves exclude = auto itself): a committed campaign state reads back as ever."""
+    saved = REPO_ROOT / "results" / "long_strips" / "state" / "T0.07_G_N108_M9_dt0.02_seed2025"
+    meta = json.loads((saved / "meta.json").read_text())
+    assert meta["derived"]["exclude"] == 3.0  # as written then
+    shutil.copy2(saved / "meta.json", tmp_path / "meta.json")
+    p, read = read_params(tmp_path, KappaParams, "kappa")
+    assert read == meta and not hasattr(p.derived, "exclude")
+    assert {k: v for k, v in p.derived.as_dict().items() if k != "atoms"} == {
+        k: v for k, v in meta["derived"].items() if k != "exclude"}
+    assert kappa.exclusion_band(p) == (3.0, False)

@@ -36,7 +36,10 @@ MIN_SKIN = 0.1
 # the flux (7 and 35 time units at T = 0.07 and 0.54): sampling every 0.2 time units gave
 # the same kappa errors (docs/performance.md, section 1)
 SAMPLE_TIME = 1.0
-MIN_PRODUCTION_BLOCKS = 8      # kappa.analyse needs at least this many
+# production blocks the analysis needs: kappa's equilibration check takes each half of them,
+# and a block-averaging error needs stats.MIN_BLOCKS = 4 values (kappa.production_blocks; the
+# fluid's analysis asks as many)
+MIN_PRODUCTION_BLOCKS = 8
 # dt sqrt(T_hot) / h: the fraction of the kernel range a thermal particle of the hot
 # reservoir crosses per step.  The drift of the conserved energy passes 1 % of the heat
 # current near 0.01 at T = 0.07 and 0.54, and already near 0.005 at T = 5
@@ -186,9 +189,17 @@ def sample_steps(p):
     return max(d for d in divisors if d <= limit)
 
 
-def hot_temperature(p):
-    """T_hot = 2 T ratio / (1 + ratio): the reservoirs' mean is T."""
-    return 2.0 * p.T * p.ratio / (1.0 + p.ratio)
+def reservoir_temperatures(T, ratio):
+    """(T_cold, T_hot) of inputs/kappa.in's reservoirs: mean T, T_hot / T_cold = ratio (the
+    deck's lk_Tcold, lk_Thot)."""
+    cold = 2.0 * T / (1.0 + ratio)
+    return cold, ratio * cold
+
+
+def nose_hoover_tau(tau_scale, atoms, temperature):
+    """Nose-Hoover time of a reservoir of `atoms` particles at `temperature`: K_eq tau^2 =
+    tau_scale^2 with K_eq = n k T in 2d (the paper's tau_scale = 1; lk_tau_cold, lk_tau_hot)."""
+    return tau_scale / math.sqrt(atoms * temperature)
 
 
 def neighbour_skin(p, fastest_speed=None):
@@ -199,7 +210,7 @@ def neighbour_skin(p, fastest_speed=None):
     if p.skin != "auto":
         return float(p.skin)
     if fastest_speed is None:
-        fastest_speed = FAST_SPEED * math.sqrt(hot_temperature(p))
+        fastest_speed = FAST_SPEED * math.sqrt(reservoir_temperatures(p.T, p.ratio)[1])
     skin = 2.0 * SKIN_LIFE_STEPS * fastest_speed * p.dt
     return round(min(max(skin, MIN_SKIN), p.h), 2)
 
@@ -309,10 +320,9 @@ class KappaDerived(MetaRecord):
     blocksteps: steps per block; sample: steps between samples; nrepeat:
     samples per block; skin: neighbour skin (length); nsteps: total steps, a
     whole number of blocks; restartsteps: steps between restart files, whole
-    blocks; T_cold, T_hot: reservoir temperatures (mean T, ratio T_hot/T_cold);
-    tau_cold, tau_hot: Nose-Hoover times, K_eq tau^2 = tau_scale^2 with K_eq =
-    n k T of an N*M-particle reservoir in 2d; exclude: the band fitted out next
-    to each wall (length; auto = h).
+    blocks; T_cold, T_hot: reservoir temperatures (reservoir_temperatures);
+    tau_cold, tau_hot: Nose-Hoover times of the N*M-particle reservoirs
+    (nose_hoover_tau); atoms: 4 N M (density 1).
     """
 
     blocksteps: int
@@ -325,7 +335,7 @@ class KappaDerived(MetaRecord):
     T_hot: float
     tau_cold: float
     tau_hot: float
-    exclude: float
+    atoms: int
 
     def deck_variables(self):
         """The lk_* values inputs/kappa.in reads besides ok/resume/restart/start."""
@@ -431,13 +441,13 @@ class KappaParams(DeckParameters):
                  f"out (output folder) must not contain whitespace, got '{self.out}'")
         # fix reflect/internal stops a run in which an atom crosses its whole strip in one
         # step; refuse runs in which a 5-sigma atom of the hot reservoir would
-        t_hot = hot_temperature(self)
+        t_hot = reservoir_temperatures(self.T, self.ratio)[1]
         require(5.0 * math.sqrt(t_hot) * self.dt < self.N,
                  f"T_hot = {t_hot:.3g} with dt = {self.dt}: a thermal atom (5 sigma) would move "
                  f"{5.0 * math.sqrt(t_hot) * self.dt:.3g} per step, more than the strip length "
                  f"N = {self.N}; choose a smaller dt")
         if self.thermostat == "N":
-            tau = self.tau_scale / math.sqrt(self.N * self.M * t_hot)
+            tau = nose_hoover_tau(self.tau_scale, self.N * self.M, t_hot)
             require(tau >= MIN_TAU_STEPS * self.dt,
                      f"Nose-Hoover tau of the hot reservoir = tau_scale / sqrt(K_eq) = {tau:.3g} "
                      f"is {tau / self.dt:.2g} timesteps: below {MIN_TAU_STEPS} steps the "
@@ -470,14 +480,14 @@ class KappaParams(DeckParameters):
         if self.M < 2 * self.h:
             found.append(f"strip height M = {self.M} is less than 2h = {2 * self.h:g}: every "
                          "particle interacts with its own periodic images in y")
-        t_hot = hot_temperature(self)
+        t_hot = reservoir_temperatures(self.T, self.ratio)[1]
         step_fraction = self.dt * math.sqrt(t_hot) / self.h
         if step_fraction > MAX_STEP_FRACTION:
             found.append(f"dt sqrt(T_hot) / h = {step_fraction:.3g} is above {MAX_STEP_FRACTION}: "
                          "the energy drift of the integration may bias kappa (kappa.json reports "
                          "the measured drift); a smaller dt is safer")
         if self.thermostat == "N":
-            tau = self.tau_scale / math.sqrt(self.N * self.M * t_hot)
+            tau = nose_hoover_tau(self.tau_scale, self.N * self.M, t_hot)
             if tau < WARN_TAU_STEPS * self.dt:
                 found.append(f"Nose-Hoover tau of the hot reservoir = {tau:.3g} is only "
                              f"{tau / self.dt:.2g} timesteps: the thermostat's oscillation is "
@@ -493,13 +503,12 @@ class KappaParams(DeckParameters):
         blocksteps = int(round(self.block / self.dt))
         sample = sample_steps(self)
         restart_blocks = max(1, int(round(self.restart_every / self.block)))
-        t_cold = 2.0 * self.T / (1.0 + self.ratio)
-        t_hot = self.ratio * t_cold
+        t_cold, t_hot = reservoir_temperatures(self.T, self.ratio)
         n_reservoir = self.N * self.M
         return KappaDerived(
             blocksteps=blocksteps, sample=sample, nrepeat=blocksteps // sample,
             skin=neighbour_skin(self), nsteps=self.total_blocks() * blocksteps,
             restartsteps=restart_blocks * blocksteps, T_cold=t_cold, T_hot=t_hot,
-            tau_cold=self.tau_scale / math.sqrt(n_reservoir * t_cold),
-            tau_hot=self.tau_scale / math.sqrt(n_reservoir * t_hot),
-            exclude=self.h if self.exclude == "auto" else float(self.exclude))
+            tau_cold=nose_hoover_tau(self.tau_scale, n_reservoir, t_cold),
+            tau_hot=nose_hoover_tau(self.tau_scale, n_reservoir, t_hot),
+            atoms=4 * n_reservoir)

@@ -26,6 +26,7 @@ import numpy as np
 from common import RESULTS, records, run, write_json
 
 from lucy_kappa.audit import audit_folder  # noqa: E402
+from lucy_kappa.params import KappaParams
 
 
 def main():
@@ -52,16 +53,17 @@ def main():
 
     result = json.loads((folder / "kappa.json").read_text())
     meta = json.loads((folder / "meta.json").read_text())
-    energy = records.read_series(folder, "energy", records.ENERGY_COLUMNS, 1000)
-    flux = records.read_series(folder, "flux", records.FLUX_COLUMNS, 1000)
+    p = KappaParams.from_mapping(meta["params"])
+    blocksteps, atoms = p.derived.blocksteps, p.derived.atoms
+    energy = records.read_series(folder, "energy", records.ENERGY_COLUMNS, blocksteps)
+    flux = records.read_series(folder, "flux", records.FLUX_COLUMNS, blocksteps)
     H = energy["etotal"] + energy["E_tstat_cold"] + energy["E_tstat_hot"]
-    t = energy["step"] * 0.01
-    atoms = 4 * 18 * 18
+    t = energy["step"] * p.dt
     audit = audit_folder(folder)
     heat = result["conserved_energy"]["heat_current"]
     slope = float(np.polyfit(t - t.mean(), H, 1)[0])
     out = {
-        "system": "4(18x18) G", "T": args.T, "dt": 0.01,
+        "system": f"4({p.N}x{p.M}) {p.thermostat}", "T": args.T, "dt": p.dt,
         "steps": int(meta["finished_step"]), "segments": [s["start_step"] for s in meta["segments"]],
         "segment_seconds": seconds,
         "atoms": atoms, "frames_audited": audit["frames"], "atoms_in_every_frame": audit["atoms"],

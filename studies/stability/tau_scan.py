@@ -13,9 +13,10 @@ Writes results/stability/tau_scan.json and .csv.
 """
 
 import argparse
-import math
 
-from common import RESULTS, flat, run, summary, write_csv, write_json
+from common import DT, RESULTS, flat, run, summary, write_csv, write_json
+
+from lucy_kappa.params import KappaParams, nose_hoover_tau, reservoir_temperatures
 
 TAU_SCALES = (0.01, 0.03, 0.1, 0.3, 1, 3, 10, 100)
 COLUMNS = ("T", "tau_scale", "tau_hot", "tau_hot_over_dt", "exit", "error", "kappa",
@@ -37,8 +38,11 @@ def main():
             variables = dict(N=args.N, M=args.N, T=T, thermostat="N", tau_scale=scale,
                              equil=100, run=args.run)
             result = summary(f"tau_T{T}_s{scale}", variables, *run(f"tau_T{T}_s{scale}", variables))
-            tau_hot = scale / math.sqrt(args.N * args.N * 1.5 * T)
-            result.update(T=T, tau_scale=scale, tau_hot=tau_hot, tau_hot_over_dt=tau_hot / 0.01)
+            # as the deck's lk_tau_hot (KappaParams refuses the smallest tau_scale: the scan
+            # shows why)
+            T_hot = reservoir_temperatures(T, KappaParams.defaults()["ratio"])[1]
+            tau_hot = nose_hoover_tau(scale, args.N * args.N, T_hot)
+            result.update(T=T, tau_scale=scale, tau_hot=tau_hot, tau_hot_over_dt=tau_hot / DT)
             out.append(result)
             print(f"T={T} tau_scale={scale}: exit {result['exit']} kappa {result.get('kappa')} "
                   f"+/- {result.get('kappa_err')} drift {result.get('drift_fraction')} "
