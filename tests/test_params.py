@@ -1,4 +1,5 @@
-"""The decks' parameter types: one source of defaults, parsing and derived values."""
+"""The decks' parameter types: the decks' index lines as the one source of defaults, parsing
+and derived values."""
 
 import dataclasses
 import json
@@ -9,11 +10,11 @@ import shutil
 import pytest
 from conftest import REPO_ROOT
 
+from lucy_kappa import kappa, stats
 from lucy_kappa.deck import FILE_VARIABLES
 from lucy_kappa.fluid_params import FluidParams
-from lucy_kappa import kappa, stats
-from lucy_kappa.params import (MIN_PRODUCTION_BLOCKS, KappaParams, ParameterError,
-                               nose_hoover_tau, reservoir_temperatures)
+from lucy_kappa.params import (MIN_PRODUCTION_BLOCKS, DeckError, DeckParameters, KappaParams,
+                               ParameterError, nose_hoover_tau, reservoir_temperatures)
 from lucy_kappa.runfolder import read_params
 
 DECKS = [(KappaParams, "inputs/kappa.in"), (FluidParams, "inputs/fluid.in")]
@@ -34,14 +35,101 @@ def readme_variables(deck):
     return [re.sub(r"\(.*\)", "", word) for word in listed[1].split()]
 
 
+@pytest.fixture
+def kappa_deck(tmp_path, monkeypatch):
+    """A copy of inputs/kappa.in that KappaParams reads its defaults from: edit(old, new)
+    replaces one text of it (which must occur once)."""
+    deck = tmp_path / "kappa.in"
+    shutil.copy2(REPO_ROOT / "inputs" / "kappa.in", deck)
+    monkeypatch.setattr(KappaParams, "DECK", deck)
+
+    def edit(old, new):
+        text = deck.read_text()
+        assert text.count(old) == 1, old
+        deck.write_text(text.replace(old, new))
+    return edit
+
+
 @pytest.mark.parametrize("kind, deck", DECKS, ids=["kappa", "fluid"])
-def test_deck_index_defaults_are_the_types_defaults(kind, deck):
+def test_the_decks_are_their_types_defaults(kind, deck):
+    """Each deck agrees with its type (reading it checks names, order and lk_params), and the
+    types' defaults are the decks' index values, converted by the field types."""
+    assert kind.DECK == REPO_ROOT / deck
     in_deck = deck_index_defaults(deck)
     assert [n for n in in_deck if n not in FILE_VARIABLES] == list(kind.names())
     kinds = kind.kinds()
-    for name, default in kind.defaults().items():
-        if name != "out":  # the deck names its folder after the parameters
-            assert kinds[name](in_deck[name]) == default, (deck, name)
+    defaults = kind.defaults()
+    assert list(defaults) == list(kind.names())
+    for name, default in defaults.items():
+        if "${" in in_deck[name]:  # fluid.in names its folder after the parameters
+            assert (name, default) == ("out", None)
+        else:
+            assert default == kinds[name](in_deck[name]) and type(default) is kinds[name]
+    assert all(kind.help().values())  # every index line says what its parameter is
+    assert all(f.default is dataclasses.MISSING for f in dataclasses.fields(kind))
+
+
+def test_a_default_changed_in_the_deck_is_the_parameters_default(kappa_deck):
+    assert KappaParams().N == 18 and FluidParams.defaults()["L"] == 36
+    kappa_deck("variable N          index 18        # strip length along x, lattice spacings",
+               "variable N          index 24        # the strip's length")
+    p = KappaParams()
+    assert p.N == 24 and KappaParams.defaults()["N"] == 24 and p.M == 18
+    assert p.out == "out/kappa_T0.07_G_N24_M18_dt0.02"
+    assert KappaParams.help()["N"] == "the strip's length"
+    kappa_deck("variable T          index 0.07 ", "variable T          index 0.54 ")
+    assert (KappaParams().T, KappaParams().dt) == (0.54, 0.01)  # dt = auto follows T
+    assert KappaParams(N=9, T=0.07).N == 9  # a value given wins
+
+
+SEED = "variable seed       index 2024      # velocity seed\n"
+BLOCK = "variable block      index 10        # averaging block, time units: one record per block\n"
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("dump_every=${dump_every} out=", "dump_every=${dump_every} foo=${foo} out=",
+     "lk_params passes foo, which is no parameter of KappaParams"),
+    ("seed=${seed} ", "",
+     re.escape("lk_params does not pass KappaParams.seed: add seed=${seed} to it")),
+    ("seed=${seed}", "seed=${M}", re.escape("lk_params passes 'seed=${M}' where the order of "
+                                            "KappaParams wants 'seed=${seed}'")),
+    (SEED, "",
+     "KappaParams.seed has no line `variable seed index DEFAULT`"),
+    ("variable seed       index 2024 ", "variable foo index 1\nvariable seed       index 2024 ",
+     r"kappa.in:22: variable foo index is no parameter of KappaParams"),
+    (SEED + BLOCK, BLOCK + SEED,
+     "declares the parameters in the order .* run block seed sample .*: keep one order"),
+    ("variable N          index 18 ", "variable N          index 1.5 ",
+     r"kappa.in:13: the default of N: parameter N must be an integer, got '1.5'"),
+    ("variable N          index 18 ", "variable N          index 18 36 ",
+     "variable N index has several values"),
+    ("variable out        index auto ", "variable out        index out/${N} ",
+     "the default of out .* is computed by the deck: KappaParams.out must be Optional"),
+], ids=["lk_params-extra", "lk_params-missing", "lk_params-wrong", "index-missing",
+        "index-extra", "order", "bad-default", "several-values", "computed-default"])
+def test_a_deck_and_its_type_that_disagree_are_refused_by_name(kappa_deck, old, new, message):
+    kappa_deck(old, new)
+    with pytest.raises(DeckError, match=message):
+        KappaParams.defaults()
+    with pytest.raises(DeckError, match=message):
+        KappaParams(out="x")  # any field left out asks the deck
+
+
+def test_without_the_deck_parameters_read_back_and_a_default_says_where_it_looked(
+        tmp_path, monkeypatch):
+    """The deck is read only when a default is needed: a folder's meta.json reads back without
+    a checkout (an installed package), and a default asked for names the deck it looked for."""
+    p = KappaParams(N=6, M=6, run=100.0, out="x")
+    monkeypatch.setattr(KappaParams, "DECK", tmp_path / "none" / "kappa.in")
+    assert KappaParams.from_mapping(p.as_dict()) == p
+    with pytest.raises(DeckError, match=f"no deck {tmp_path}/none/kappa.in .*LUCY_KAPPA_REPO"):
+        KappaParams(out="x")
+
+
+def test_a_type_cannot_give_a_default_of_its_own():
+    with pytest.raises(TypeError, match="Bad.N has a default of its own"):
+        class Bad(DeckParameters):
+            N: int = 18
 
 
 @pytest.mark.parametrize("kind, deck", DECKS, ids=["kappa", "fluid"])
@@ -57,6 +145,12 @@ def test_parse_gives_the_type_and_checks_every_name():
         KappaParams.parse(text)
     with pytest.raises(ParameterError, match="N must be an integer"):
         KappaParams.parse(text.replace("N=18", "N=1.5") + " out=x")
+    # a name no field has, wherever it stands (an lk_params line out of step with the type)
+    with pytest.raises(ParameterError, match=r"unknown deck parameter foo \(in 'foo=1'\); the "
+                                             r"parameters are N, M, thermostat, .*, out$"):
+        KappaParams.parse(text.replace("seed=2024", "seed=2024 foo=1") + " out=x")
+    with pytest.raises(ParameterError, match="parameter out must be one word, got 'a b'"):
+        KappaParams.parse(text + " out=a b")
 
 
 def test_parameters_are_frozen_and_validated_when_made():

@@ -82,9 +82,7 @@ CONTINUE, STOP = "continue.in", "stop.in"
 RESERVE = "reserve"
 RESERVE_BYTES_PER_ATOM = 256  # a restart file of the decks' atom style holds ~100 per atom
 RESERVE_BYTES_MIN = 1 << 16
-# -var names the deck reads besides its parameters: files, not physics (run_while: the file
-# whose removal stops the run at the next block, inputs/deck_stopped.in; lucy-kappa run gives it)
-FILE_VARIABLES = ("repo", "plugin", "run_while")
+FILE_VARIABLES = deck_params.FILE_VARIABLES  # -var names besides the parameters: files
 # the line pair lucy prints when a run starts, naming the force kernel it chose for the CPU
 # (or LUCY_SIMD): the kernels sum in different orders, so trajectories differ by it
 KERNEL_LINE = re.compile(r"^pair lucy: (.*\bkernel \S+)", re.M)

@@ -11,12 +11,14 @@ eta(shear_rate) = -<P_xy> / shear_rate.
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from pathlib import Path
 from typing import ClassVar, Optional
 
 from .params import (BYTES_PER_ATOM, BYTES_PER_NEIGHBOUR, FAST_SPEED, MAX_MEMORY_BYTES,
                      MAX_STEP_FRACTION, MIN_PRODUCTION_BLOCKS, SKIN, DeckParameters, MetaRecord,
                      ParameterError, _convert, neighbour_skin, neighbours_per_atom, require,
                      require_step_intervals)
+from .plugin import REPO_ROOT
 
 SHEAR_DYNAMICS = {"newton": "fix nve + fix temp/rescale on temp/deform",
                   "sllod": "fix nvt/sllod"}
@@ -66,23 +68,16 @@ class FluidDerived(MetaRecord):
 
 @dataclass(frozen=True)
 class FluidParams(DeckParameters):
-    """The variables of inputs/fluid.in (reduced units: m = k = 1, density 1).
+    """The parameters of inputs/fluid.in (reduced units: m = k = 1, density 1).
 
-    T: temperature; L: side of a square box, lattice spacings (L^2 particles);
-    Lx, Ly: the sides of a rectangular box at rest instead (both given, or both 0:
-    the square L x L); h: range of Lucy's kernel; dt: timestep; shear_rate: d v_x / d y of the imposed flow (0:
-    equilibrium); shear_dynamics: newton or sllod (SHEAR_DYNAMICS); tdamp: fix
-    nvt/sllod damping time; equil, run: equilibration (discarded) and
-    production, time units; seed: velocity seed; sample: steps between samples
-    of the stress and flux series; average: samples averaged into each record of
-    the series (block averages: they keep the Green-Kubo integral, which is the
-    spectrum at zero frequency, and store a tenth as much); block: time units
-    between energy records;
-    restart_every: time units between restart files; skin: neighbour skin
-    ('auto': a list lasts ~SKIN_LIFE_STEPS steps for the fastest atom, thermal
-    plus the flow's largest speed shear_rate L / 2); out: output folder.
+    The fields are the deck's parameters in its order, with the types the code reads them
+    as; their defaults and meanings are the deck's index lines (defaults(), help()); out's
+    default is None, the deck names the folder after the parameters.  Lx = Ly = 0 is the
+    square L x L (sides()); skin = auto: a list lasts ~SKIN_LIFE_STEPS steps for the
+    fastest atom, thermal plus the flow's largest speed shear_rate L / 2 (neighbour_skin).
     """
 
+    DECK: ClassVar[Path] = REPO_ROOT / "inputs" / "fluid.in"
     # runs made before skin = auto ran at the fixed skin SKIN, runs made before average
     # recorded every sample
     ADDED_PARAMETERS: ClassVar[dict[str, object]] = {"skin": repr(SKIN), "average": 1,
@@ -91,24 +86,24 @@ class FluidParams(DeckParameters):
     # parameters that may change when a run is resumed: they do not alter the trajectory
     RESUMABLE_CHANGES: ClassVar[tuple[str, ...]] = ("run",)
 
-    T: float = 0.07
-    L: int = 36
-    Lx: int = 0
-    Ly: int = 0
-    h: float = 3.0
-    dt: float = 0.02
-    shear_rate: float = 0.0
-    shear_dynamics: str = "newton"
-    tdamp: float = 2.0
-    equil: float = 200.0
-    run: float = 2000.0
-    seed: int = 2024
-    sample: int = 5
-    average: int = 10
-    block: float = 10.0
-    restart_every: float = 500.0
-    skin: str = "auto"
-    out: Optional[str] = None
+    T: float
+    L: int
+    Lx: int
+    Ly: int
+    h: float
+    dt: float
+    shear_rate: float
+    shear_dynamics: str
+    tdamp: float
+    equil: float
+    run: float
+    seed: int
+    sample: int
+    average: int
+    block: float
+    restart_every: float
+    skin: str
+    out: Optional[str]
 
     def validate(self):
         """Raise ParameterError naming the first parameter that is out of range."""

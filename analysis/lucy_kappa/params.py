@@ -1,9 +1,24 @@
 """Parameters of inputs/kappa.in: their type, defaults, parsing, validation and derived values.
 
-KappaParams is the one place the deck's parameters are declared: a frozen
-dataclass whose field defaults are the deck's `index` defaults (a test checks
-inputs/kappa.in and the README against them).  DeckParameters holds what both
-decks' types share (parsing 'name=value ...', the field names and defaults).
+One definition per parameter.  A parameter's name, default and meaning are its deck's line
+`variable NAME index DEFAULT  # meaning`, where `lmp -in` and whoever edits the deck see
+them; its type and checks are a field of the deck's frozen dataclass (KappaParams here,
+fluid_params.FluidParams), which declares no default of its own.  DeckParameters gives every
+field that an instance leaves out the default of its deck file (DECK), converted by the
+field's type, and reading a deck checks that its `index` lines (other than FILE_VARIABLES)
+and its `lk_params` line (`NAME=${NAME}` once per parameter) name exactly the fields, in
+their order: a deck and a type that disagree are refused by DeckError, which names the file,
+the line and the parameter, the first time a default is asked for (tests/test_params.py
+reads both decks).  A deck is read when a default is needed, and again once it changed: not
+when the module is imported, nor when the deck's Python parses lk_params (which gives every
+value), so that a package installed without a checkout imports, reads meta.json files, and
+says which deck it looked for when a default is asked of it.
+
+Derived values are computed once, here: reservoir_temperatures and nose_hoover_tau (the
+deck's lk_Tcold, lk_Thot, lk_tau_cold, lk_tau_hot, the checks and the studies use them),
+MIN_PRODUCTION_BLOCKS; KappaParams.derived holds what the deck reads besides the parameters.
+DeckParameters holds what both decks' types share (the deck's defaults, parsing
+'name=value ...', the field names).
 """
 
 import dataclasses
@@ -11,8 +26,12 @@ import math
 import re
 import typing
 from dataclasses import dataclass
-from functools import cached_property
-from typing import ClassVar, Union
+from functools import cached_property, lru_cache, partial
+from pathlib import Path
+from types import MappingProxyType
+from typing import ClassVar, NamedTuple, Union
+
+from .plugin import REPO_ROOT
 
 THERMOSTATS = {"G": "Gaussian (fix temp/rescale)", "N": "Nose-Hoover (fix nvt, tchain 1)"}
 MAX_STEPS = 2**62
@@ -65,10 +84,127 @@ FLOAT = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
 
 # parameters that take 'auto' or a number; their values are resolved by derived()
 AUTO_PARAMETERS = ("exclude", "skin", "sample")
+# index variables of the decks that are no parameters: files, not physics (run_while: the file
+# whose removal stops the run at the next block, inputs/deck_stopped.in; lucy-kappa run gives it)
+FILE_VARIABLES = ("repo", "plugin", "run_while")
+# a deck's `variable NAME index VALUE  # comment` line, and its lk_params line
+INDEX_LINE = re.compile(r"^variable\s+(?P<name>\w+)\s+index\s+(?P<value>[^\s#]+)(?P<more>[^#]*)"
+                        r"(#\s*(?P<help>.*?))?\s*$")
+LK_PARAMS_LINE = re.compile(r'^variable\s+lk_params\s+string\s+"(?P<text>[^"]*)"\s*$')
 
 
 class ParameterError(ValueError):
     """A deck parameter is missing, malformed or out of range."""
+
+
+class DeckError(ParameterError):
+    """A deck's parameter lines and its parameter type disagree, or the deck is missing."""
+
+
+class DeckDefault(NamedTuple):
+    """A parameter's default as its deck's index line gives it: value (converted by the
+    field's type; None where the deck computes it from others) and help (its comment)."""
+
+    value: object
+    help: str
+
+
+def _no_deck(path, error):
+    return DeckError(f"no deck {path} ({error.strerror}): the decks' parameter defaults are "
+                     "their `variable NAME index VALUE` lines; lucy_kappa reads the decks of the "
+                     "checkout it is installed from (pip install -e .) or of $LUCY_KAPPA_REPO")
+
+
+def read_deck(path):
+    """(index, passed) of a deck file: index, name -> (value text, comment, line number)
+    of its `variable NAME index VALUE  # comment` lines in their order; passed: the words
+    of its lk_params line (None if it has none)."""
+    try:
+        lines = Path(path).read_text().splitlines()
+    except OSError as error:
+        raise _no_deck(path, error) from None
+    index, passed = {}, None
+    for number, line in enumerate(lines, 1):
+        found = INDEX_LINE.match(line)
+        if found:
+            name = found["name"]
+            if found["more"].strip():
+                raise DeckError(f"{path}:{number}: variable {name} index has several values "
+                                f"({found['value']}{found['more'].rstrip()}); a parameter's "
+                                "default is one word")
+            if name in index:
+                raise DeckError(f"{path}:{number}: variable {name} index is declared again "
+                                f"(first on line {index[name][2]})")
+            index[name] = (found["value"], found["help"] or "", number)
+        found = LK_PARAMS_LINE.match(line)
+        if found:
+            passed = found["text"].split()
+    return index, passed
+
+
+def _check_deck(cls, path, index, passed):
+    """DeckError unless the index lines and the lk_params words of the deck at path name
+    exactly cls's fields, in their order, lk_params as NAME=${NAME}."""
+    names = cls.names()
+    declared = [name for name in index if name not in FILE_VARIABLES]
+    for name in declared:
+        if name not in names:
+            raise DeckError(f"{path}:{index[name][2]}: variable {name} index is no parameter of "
+                            f"{cls.__name__}: add the field {name} (with its type) to "
+                            f"{cls.__name__}, or remove the line")
+    for name in names:
+        if name not in index:
+            raise DeckError(f"{cls.__name__}.{name} has no line `variable {name} index DEFAULT` "
+                            f"in {path}: a parameter's default is its deck's index line")
+    if declared != list(names):
+        raise DeckError(f"{path} declares the parameters in the order {' '.join(declared)}, "
+                        f"{cls.__name__} in the order {' '.join(names)}: keep one order")
+    if passed is None:
+        raise DeckError(f"{path} has no line `variable lk_params string \"NAME=${{NAME}} ...\"`")
+    given = [word.partition("=")[0] for word in passed]
+    for name in given:
+        if name not in names:
+            raise DeckError(f"{path}: lk_params passes {name}, which is no parameter of "
+                            f"{cls.__name__} ({', '.join(names)})")
+    for name in names:
+        if name not in given:
+            raise DeckError(f"{path}: lk_params does not pass {cls.__name__}.{name}: add "
+                            f"{name}=${{{name}}} to it")
+    expected = [f"{name}=${{{name}}}" for name in names]
+    for word, wanted in zip(passed, expected):
+        if word != wanted:
+            raise DeckError(f"{path}: lk_params passes '{word}' where the order of "
+                            f"{cls.__name__} wants '{wanted}'")
+    if len(passed) != len(expected):
+        raise DeckError(f"{path}: lk_params passes a parameter more than once")
+
+
+@lru_cache(maxsize=32)
+def _deck_defaults(cls, path, mtime_ns, size):
+    """cls's DeckDefaults from the deck at path (cached while the file is unchanged)."""
+    index, passed = read_deck(path)
+    _check_deck(cls, path, index, passed)
+    hints = typing.get_type_hints(cls)
+    defaults = {}
+    for name, kind in cls.kinds().items():
+        text, comment, number = index[name]
+        if "${" in text:  # the deck computes it from other variables (fluid.in's out)
+            if type(None) not in typing.get_args(hints[name]):
+                raise DeckError(f"{path}:{number}: the default of {name} ({text}) is computed by "
+                                f"the deck: {cls.__name__}.{name} must be Optional (None)")
+            value = None
+        else:
+            try:
+                value = _convert(name, text, kind)
+            except ParameterError as error:
+                raise DeckError(f"{path}:{number}: the default of {name}: {error}") from None
+        defaults[name] = DeckDefault(value, comment)
+    return MappingProxyType(defaults)
+
+
+def _deck_default(cls, name):
+    """The default of cls's field name: its deck's index line (the field's default_factory)."""
+    return cls.deck_defaults()[name].value
 
 
 def _convert(name, text, kind):
@@ -101,6 +237,9 @@ def parse_assignments(text, kinds):
         name, sep, _ = word.partition("=")
         if sep and name in kinds:
             items.append(word)
+        elif sep and name.isidentifier():
+            raise ParameterError(f"unknown deck parameter {name} (in '{word}'); the "
+                                 f"parameters are {', '.join(kinds)}")
         elif items:  # a value with whitespace in it: "out=a b" arrives as two words
             raise ParameterError(f"parameter {items[-1].partition('=')[0]} must be one word, "
                                  f"got '{items[-1].partition('=')[2]} {word}' (a value with "
@@ -253,11 +392,25 @@ class MetaRecord:
 class DeckParameters(MetaRecord):
     """What the decks' parameter types share: their fields are the deck's variables.
 
-    An instance is validated when it is made (ParameterError names the first
-    parameter out of range); parse() reads the deck's lk_params text.
+    A subclass declares its fields with their types and no defaults, and DECK, its deck
+    file: a field left out when an instance is made takes the default of the deck's
+    index line (deck_defaults).  An instance is validated when it is made
+    (ParameterError names the first parameter out of range); parse() reads the deck's
+    lk_params text.
     """
 
+    DECK: ClassVar[Path]
     RESUMABLE_CHANGES: ClassVar[tuple[str, ...]] = ()
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        for name, hint in cls.__dict__.get("__annotations__", {}).items():
+            if typing.get_origin(hint) is ClassVar:
+                continue
+            if name in cls.__dict__:
+                raise TypeError(f"{cls.__name__}.{name} has a default of its own: a parameter's "
+                                "default is its deck's index line")
+            setattr(cls, name, dataclasses.field(default_factory=partial(_deck_default, cls, name)))
 
     def __post_init__(self):
         self.validate()
@@ -272,10 +425,26 @@ class DeckParameters(MetaRecord):
         return tuple(f.name for f in dataclasses.fields(cls))
 
     @classmethod
+    def deck_defaults(cls, deck=None):
+        """name -> DeckDefault (value, help) of every parameter, from the `variable NAME index
+        VALUE  # help` lines of deck (default cls.DECK), checked against the fields (DeckError)."""
+        path = Path(deck or cls.DECK)
+        try:
+            stat = path.stat()
+        except OSError as error:
+            raise _no_deck(path, error) from None
+        return _deck_defaults(cls, str(path), stat.st_mtime_ns, stat.st_size)
+
+    @classmethod
     def defaults(cls):
         """name -> default value, as in the deck's `index` lines (out: None where the deck
         names its folder itself)."""
-        return {f.name: f.default for f in dataclasses.fields(cls)}
+        return {name: default.value for name, default in cls.deck_defaults().items()}
+
+    @classmethod
+    def help(cls):
+        """name -> what the parameter is: the comment of its deck's index line."""
+        return {name: default.help for name, default in cls.deck_defaults().items()}
 
     @classmethod
     def kinds(cls):
@@ -348,45 +517,38 @@ class KappaDerived(MetaRecord):
 
 @dataclass(frozen=True)
 class KappaParams(DeckParameters):
-    """The variables of inputs/kappa.in (reduced units: m = k = 1, density 1).
+    """The parameters of inputs/kappa.in (reduced units: m = k = 1, density 1).
 
-    N, M: strip length along x and height along y, lattice spacings;
-    thermostat: G (Gaussian, fix temp/rescale) or N (Nose-Hoover, fix nvt);
-    T: mean temperature (T_hot + T_cold) / 2; ratio: T_hot / T_cold; h: range
-    of Lucy's kernel; dt: timestep ('auto': automatic_timestep(T), resolved when the
-    parameters are made); equil, run: equilibration (discarded) and
-    production, time units; seed: velocity seed; block: averaging block, time
-    units; sample: steps between samples inside a block ('auto': one per
-    SAMPLE_TIME); binwidth: profile bin width; exclude: band fitted out next to
-    each wall ('auto' = h); tau_scale: Nose-Hoover K_eq tau^2 = tau_scale^2;
-    skin: neighbour skin ('auto': a list lasts ~SKIN_LIFE_STEPS steps);
-    restart_every: time units between restart files; dump_every: steps between
-    trajectory frames (0: none); out: output folder ('auto': default_folder, resolved when
-    the parameters are made).
+    The fields are the deck's parameters in its order, with the types the code reads them
+    as; their defaults and meanings are the deck's index lines (defaults(), help()).  dt =
+    auto is automatic_timestep(T) and out = auto default_folder(), both resolved when the
+    parameters are made; exclude, sample and skin = auto are resolved by the analysis
+    (exclude: h), sample_steps and neighbour_skin (derived).
     """
 
+    DECK: ClassVar[Path] = REPO_ROOT / "inputs" / "kappa.in"
     # parameters that may change when a run is resumed: they do not alter the trajectory
     RESUMABLE_CHANGES: ClassVar[tuple[str, ...]] = ("run", "dump_every")
 
-    N: int = 18
-    M: int = 18
-    thermostat: str = "G"
-    T: float = 0.07
-    ratio: float = 3.0
-    h: float = 3.0
-    dt: Union[str, float] = "auto"
-    equil: float = 200.0
-    run: float = 1000.0
-    seed: int = 2024
-    block: float = 10.0
-    sample: str = "auto"
-    binwidth: float = 0.5
-    exclude: str = "auto"
-    tau_scale: float = 1.0
-    skin: str = "auto"
-    restart_every: float = 100.0
-    dump_every: int = 0
-    out: str = "auto"
+    N: int
+    M: int
+    thermostat: str
+    T: float
+    ratio: float
+    h: float
+    dt: Union[str, float]
+    equil: float
+    run: float
+    seed: int
+    block: float
+    sample: str
+    binwidth: float
+    exclude: str
+    tau_scale: float
+    skin: str
+    restart_every: float
+    dump_every: int
+    out: str
 
     def __post_init__(self):
         # dt and out = auto resolved here: meta.json, the analysis and every door see the
