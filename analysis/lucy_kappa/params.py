@@ -1,9 +1,24 @@
 """Parameters of inputs/kappa.in: their type, defaults, parsing, validation and derived values.
 
-KappaParams is the one place the deck's parameters are declared: a frozen
-dataclass whose field defaults are the deck's `index` defaults (a test checks
-inputs/kappa.in and the README against them).  DeckParameters holds what both
-decks' types share (parsing 'name=value ...', the field names and defaults).
+One definition per parameter.  A parameter's name, default and meaning are its deck's line
+`variable NAME index DEFAULT  # meaning`, where `lmp -in` and whoever edits the deck see
+them; its type and checks are a field of the deck's frozen dataclass (KappaParams here,
+fluid_params.FluidParams), which declares no default of its own.  DeckParameters gives every
+field that an instance leaves out the default of its deck file (DECK), converted by the
+field's type, and reading a deck checks that its `index` lines (other than FILE_VARIABLES)
+and its `lk_params` line (`NAME=${NAME}` once per parameter) name exactly the fields, in
+their order: a deck and a type that disagree are refused by DeckError, which names the file,
+the line and the parameter, the first time a default is asked for (tests/test_params.py
+reads both decks).  A deck is read when a default is needed, and again once it changed: not
+when the module is imported, nor when the deck's Python parses lk_params (which gives every
+value), so that a package installed without a checkout imports, reads meta.json files, and
+says which deck it looked for when a default is asked of it.
+
+Derived values are computed once, here: reservoir_temperatures and nose_hoover_tau (the
+deck's lk_Tcold, lk_Thot, lk_tau_cold, lk_tau_hot, the checks and the studies use them),
+MIN_PRODUCTION_BLOCKS; KappaParams.derived holds what the deck reads besides the parameters.
+DeckParameters holds what both decks' types share (the deck's defaults, parsing
+'name=value ...', the field names).
 """
 
 import dataclasses
@@ -11,8 +26,12 @@ import math
 import re
 import typing
 from dataclasses import dataclass
-from functools import cached_property
-from typing import ClassVar, Union
+from functools import cached_property, lru_cache, partial
+from pathlib import Path
+from types import MappingProxyType
+from typing import ClassVar, NamedTuple, Union
+
+from .plugin import REPO_ROOT
 
 THERMOSTATS = {"G": "Gaussian (fix temp/rescale)", "N": "Nose-Hoover (fix nvt, tchain 1)"}
 MAX_STEPS = 2**62
@@ -36,7 +55,10 @@ MIN_SKIN = 0.1
 # the flux (7 and 35 time units at T = 0.07 and 0.54): sampling every 0.2 time units gave
 # the same kappa errors (docs/performance.md, section 1)
 SAMPLE_TIME = 1.0
-MIN_PRODUCTION_BLOCKS = 8      # kappa.analyse needs at least this many
+# production blocks the analysis needs: kappa's equilibration check takes each half of them,
+# and a block-averaging error needs stats.MIN_BLOCKS = 4 values (kappa.production_blocks; the
+# fluid's analysis asks as many)
+MIN_PRODUCTION_BLOCKS = 8
 # dt sqrt(T_hot) / h: the fraction of the kernel range a thermal particle of the hot
 # reservoir crosses per step.  The drift of the conserved energy passes 1 % of the heat
 # current near 0.01 at T = 0.07 and 0.54, and already near 0.005 at T = 5
@@ -62,10 +84,127 @@ FLOAT = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
 
 # parameters that take 'auto' or a number; their values are resolved by derived()
 AUTO_PARAMETERS = ("exclude", "skin", "sample")
+# index variables of the decks that are no parameters: files, not physics (run_while: the file
+# whose removal stops the run at the next block, inputs/deck_stopped.in; lucy-kappa run gives it)
+FILE_VARIABLES = ("repo", "plugin", "run_while")
+# a deck's `variable NAME index VALUE  # comment` line, and its lk_params line
+INDEX_LINE = re.compile(r"^variable\s+(?P<name>\w+)\s+index\s+(?P<value>[^\s#]+)(?P<more>[^#]*)"
+                        r"(#\s*(?P<help>.*?))?\s*$")
+LK_PARAMS_LINE = re.compile(r'^variable\s+lk_params\s+string\s+"(?P<text>[^"]*)"\s*$')
 
 
 class ParameterError(ValueError):
     """A deck parameter is missing, malformed or out of range."""
+
+
+class DeckError(ParameterError):
+    """A deck's parameter lines and its parameter type disagree, or the deck is missing."""
+
+
+class DeckDefault(NamedTuple):
+    """A parameter's default as its deck's index line gives it: value (converted by the
+    field's type; None where the deck computes it from others) and help (its comment)."""
+
+    value: object
+    help: str
+
+
+def _no_deck(path, error):
+    return DeckError(f"no deck {path} ({error.strerror}): the decks' parameter defaults are "
+                     "their `variable NAME index VALUE` lines; lucy_kappa reads the decks of the "
+                     "checkout it is installed from (pip install -e .) or of $LUCY_KAPPA_REPO")
+
+
+def read_deck(path):
+    """(index, passed) of a deck file: index, name -> (value text, comment, line number)
+    of its `variable NAME index VALUE  # comment` lines in their order; passed: the words
+    of its lk_params line (None if it has none)."""
+    try:
+        lines = Path(path).read_text().splitlines()
+    except OSError as error:
+        raise _no_deck(path, error) from None
+    index, passed = {}, None
+    for number, line in enumerate(lines, 1):
+        found = INDEX_LINE.match(line)
+        if found:
+            name = found["name"]
+            if found["more"].strip():
+                raise DeckError(f"{path}:{number}: variable {name} index has several values "
+                                f"({found['value']}{found['more'].rstrip()}); a parameter's "
+                                "default is one word")
+            if name in index:
+                raise DeckError(f"{path}:{number}: variable {name} index is declared again "
+                                f"(first on line {index[name][2]})")
+            index[name] = (found["value"], found["help"] or "", number)
+        found = LK_PARAMS_LINE.match(line)
+        if found:
+            passed = found["text"].split()
+    return index, passed
+
+
+def _check_deck(cls, path, index, passed):
+    """DeckError unless the index lines and the lk_params words of the deck at path name
+    exactly cls's fields, in their order, lk_params as NAME=${NAME}."""
+    names = cls.names()
+    declared = [name for name in index if name not in FILE_VARIABLES]
+    for name in declared:
+        if name not in names:
+            raise DeckError(f"{path}:{index[name][2]}: variable {name} index is no parameter of "
+                            f"{cls.__name__}: add the field {name} (with its type) to "
+                            f"{cls.__name__}, or remove the line")
+    for name in names:
+        if name not in index:
+            raise DeckError(f"{cls.__name__}.{name} has no line `variable {name} index DEFAULT` "
+                            f"in {path}: a parameter's default is its deck's index line")
+    if declared != list(names):
+        raise DeckError(f"{path} declares the parameters in the order {' '.join(declared)}, "
+                        f"{cls.__name__} in the order {' '.join(names)}: keep one order")
+    if passed is None:
+        raise DeckError(f"{path} has no line `variable lk_params string \"NAME=${{NAME}} ...\"`")
+    given = [word.partition("=")[0] for word in passed]
+    for name in given:
+        if name not in names:
+            raise DeckError(f"{path}: lk_params passes {name}, which is no parameter of "
+                            f"{cls.__name__} ({', '.join(names)})")
+    for name in names:
+        if name not in given:
+            raise DeckError(f"{path}: lk_params does not pass {cls.__name__}.{name}: add "
+                            f"{name}=${{{name}}} to it")
+    expected = [f"{name}=${{{name}}}" for name in names]
+    for word, wanted in zip(passed, expected):
+        if word != wanted:
+            raise DeckError(f"{path}: lk_params passes '{word}' where the order of "
+                            f"{cls.__name__} wants '{wanted}'")
+    if len(passed) != len(expected):
+        raise DeckError(f"{path}: lk_params passes a parameter more than once")
+
+
+@lru_cache(maxsize=32)
+def _deck_defaults(cls, path, mtime_ns, size):
+    """cls's DeckDefaults from the deck at path (cached while the file is unchanged)."""
+    index, passed = read_deck(path)
+    _check_deck(cls, path, index, passed)
+    hints = typing.get_type_hints(cls)
+    defaults = {}
+    for name, kind in cls.kinds().items():
+        text, comment, number = index[name]
+        if "${" in text:  # the deck computes it from other variables (fluid.in's out)
+            if type(None) not in typing.get_args(hints[name]):
+                raise DeckError(f"{path}:{number}: the default of {name} ({text}) is computed by "
+                                f"the deck: {cls.__name__}.{name} must be Optional (None)")
+            value = None
+        else:
+            try:
+                value = _convert(name, text, kind)
+            except ParameterError as error:
+                raise DeckError(f"{path}:{number}: the default of {name}: {error}") from None
+        defaults[name] = DeckDefault(value, comment)
+    return MappingProxyType(defaults)
+
+
+def _deck_default(cls, name):
+    """The default of cls's field name: its deck's index line (the field's default_factory)."""
+    return cls.deck_defaults()[name].value
 
 
 def _convert(name, text, kind):
@@ -98,6 +237,9 @@ def parse_assignments(text, kinds):
         name, sep, _ = word.partition("=")
         if sep and name in kinds:
             items.append(word)
+        elif sep and name.isidentifier():
+            raise ParameterError(f"unknown deck parameter {name} (in '{word}'); the "
+                                 f"parameters are {', '.join(kinds)}")
         elif items:  # a value with whitespace in it: "out=a b" arrives as two words
             raise ParameterError(f"parameter {items[-1].partition('=')[0]} must be one word, "
                                  f"got '{items[-1].partition('=')[2]} {word}' (a value with "
@@ -186,9 +328,17 @@ def sample_steps(p):
     return max(d for d in divisors if d <= limit)
 
 
-def hot_temperature(p):
-    """T_hot = 2 T ratio / (1 + ratio): the reservoirs' mean is T."""
-    return 2.0 * p.T * p.ratio / (1.0 + p.ratio)
+def reservoir_temperatures(T, ratio):
+    """(T_cold, T_hot) of inputs/kappa.in's reservoirs: mean T, T_hot / T_cold = ratio (the
+    deck's lk_Tcold, lk_Thot)."""
+    cold = 2.0 * T / (1.0 + ratio)
+    return cold, ratio * cold
+
+
+def nose_hoover_tau(tau_scale, atoms, temperature):
+    """Nose-Hoover time of a reservoir of `atoms` particles at `temperature`: K_eq tau^2 =
+    tau_scale^2 with K_eq = n k T in 2d (the paper's tau_scale = 1; lk_tau_cold, lk_tau_hot)."""
+    return tau_scale / math.sqrt(atoms * temperature)
 
 
 def neighbour_skin(p, fastest_speed=None):
@@ -199,7 +349,7 @@ def neighbour_skin(p, fastest_speed=None):
     if p.skin != "auto":
         return float(p.skin)
     if fastest_speed is None:
-        fastest_speed = FAST_SPEED * math.sqrt(hot_temperature(p))
+        fastest_speed = FAST_SPEED * math.sqrt(reservoir_temperatures(p.T, p.ratio)[1])
     skin = 2.0 * SKIN_LIFE_STEPS * fastest_speed * p.dt
     return round(min(max(skin, MIN_SKIN), p.h), 2)
 
@@ -242,11 +392,25 @@ class MetaRecord:
 class DeckParameters(MetaRecord):
     """What the decks' parameter types share: their fields are the deck's variables.
 
-    An instance is validated when it is made (ParameterError names the first
-    parameter out of range); parse() reads the deck's lk_params text.
+    A subclass declares its fields with their types and no defaults, and DECK, its deck
+    file: a field left out when an instance is made takes the default of the deck's
+    index line (deck_defaults).  An instance is validated when it is made
+    (ParameterError names the first parameter out of range); parse() reads the deck's
+    lk_params text.
     """
 
+    DECK: ClassVar[Path]
     RESUMABLE_CHANGES: ClassVar[tuple[str, ...]] = ()
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        for name, hint in cls.__dict__.get("__annotations__", {}).items():
+            if typing.get_origin(hint) is ClassVar:
+                continue
+            if name in cls.__dict__:
+                raise TypeError(f"{cls.__name__}.{name} has a default of its own: a parameter's "
+                                "default is its deck's index line")
+            setattr(cls, name, dataclasses.field(default_factory=partial(_deck_default, cls, name)))
 
     def __post_init__(self):
         self.validate()
@@ -261,10 +425,26 @@ class DeckParameters(MetaRecord):
         return tuple(f.name for f in dataclasses.fields(cls))
 
     @classmethod
+    def deck_defaults(cls, deck=None):
+        """name -> DeckDefault (value, help) of every parameter, from the `variable NAME index
+        VALUE  # help` lines of deck (default cls.DECK), checked against the fields (DeckError)."""
+        path = Path(deck or cls.DECK)
+        try:
+            stat = path.stat()
+        except OSError as error:
+            raise _no_deck(path, error) from None
+        return _deck_defaults(cls, str(path), stat.st_mtime_ns, stat.st_size)
+
+    @classmethod
     def defaults(cls):
         """name -> default value, as in the deck's `index` lines (out: None where the deck
         names its folder itself)."""
-        return {f.name: f.default for f in dataclasses.fields(cls)}
+        return {name: default.value for name, default in cls.deck_defaults().items()}
+
+    @classmethod
+    def help(cls):
+        """name -> what the parameter is: the comment of its deck's index line."""
+        return {name: default.help for name, default in cls.deck_defaults().items()}
 
     @classmethod
     def kinds(cls):
@@ -309,10 +489,9 @@ class KappaDerived(MetaRecord):
     blocksteps: steps per block; sample: steps between samples; nrepeat:
     samples per block; skin: neighbour skin (length); nsteps: total steps, a
     whole number of blocks; restartsteps: steps between restart files, whole
-    blocks; T_cold, T_hot: reservoir temperatures (mean T, ratio T_hot/T_cold);
-    tau_cold, tau_hot: Nose-Hoover times, K_eq tau^2 = tau_scale^2 with K_eq =
-    n k T of an N*M-particle reservoir in 2d; exclude: the band fitted out next
-    to each wall (length; auto = h).
+    blocks; T_cold, T_hot: reservoir temperatures (reservoir_temperatures);
+    tau_cold, tau_hot: Nose-Hoover times of the N*M-particle reservoirs
+    (nose_hoover_tau); atoms: 4 N M (density 1).
     """
 
     blocksteps: int
@@ -325,7 +504,7 @@ class KappaDerived(MetaRecord):
     T_hot: float
     tau_cold: float
     tau_hot: float
-    exclude: float
+    atoms: int
 
     def deck_variables(self):
         """The lk_* values inputs/kappa.in reads besides ok/resume/restart/start."""
@@ -338,45 +517,38 @@ class KappaDerived(MetaRecord):
 
 @dataclass(frozen=True)
 class KappaParams(DeckParameters):
-    """The variables of inputs/kappa.in (reduced units: m = k = 1, density 1).
+    """The parameters of inputs/kappa.in (reduced units: m = k = 1, density 1).
 
-    N, M: strip length along x and height along y, lattice spacings;
-    thermostat: G (Gaussian, fix temp/rescale) or N (Nose-Hoover, fix nvt);
-    T: mean temperature (T_hot + T_cold) / 2; ratio: T_hot / T_cold; h: range
-    of Lucy's kernel; dt: timestep ('auto': automatic_timestep(T), resolved when the
-    parameters are made); equil, run: equilibration (discarded) and
-    production, time units; seed: velocity seed; block: averaging block, time
-    units; sample: steps between samples inside a block ('auto': one per
-    SAMPLE_TIME); binwidth: profile bin width; exclude: band fitted out next to
-    each wall ('auto' = h); tau_scale: Nose-Hoover K_eq tau^2 = tau_scale^2;
-    skin: neighbour skin ('auto': a list lasts ~SKIN_LIFE_STEPS steps);
-    restart_every: time units between restart files; dump_every: steps between
-    trajectory frames (0: none); out: output folder ('auto': default_folder, resolved when
-    the parameters are made).
+    The fields are the deck's parameters in its order, with the types the code reads them
+    as; their defaults and meanings are the deck's index lines (defaults(), help()).  dt =
+    auto is automatic_timestep(T) and out = auto default_folder(), both resolved when the
+    parameters are made; exclude, sample and skin = auto are resolved by the analysis
+    (exclude: h), sample_steps and neighbour_skin (derived).
     """
 
+    DECK: ClassVar[Path] = REPO_ROOT / "inputs" / "kappa.in"
     # parameters that may change when a run is resumed: they do not alter the trajectory
     RESUMABLE_CHANGES: ClassVar[tuple[str, ...]] = ("run", "dump_every")
 
-    N: int = 18
-    M: int = 18
-    thermostat: str = "G"
-    T: float = 0.07
-    ratio: float = 3.0
-    h: float = 3.0
-    dt: Union[str, float] = "auto"
-    equil: float = 200.0
-    run: float = 1000.0
-    seed: int = 2024
-    block: float = 10.0
-    sample: str = "auto"
-    binwidth: float = 0.5
-    exclude: str = "auto"
-    tau_scale: float = 1.0
-    skin: str = "auto"
-    restart_every: float = 100.0
-    dump_every: int = 0
-    out: str = "auto"
+    N: int
+    M: int
+    thermostat: str
+    T: float
+    ratio: float
+    h: float
+    dt: Union[str, float]
+    equil: float
+    run: float
+    seed: int
+    block: float
+    sample: str
+    binwidth: float
+    exclude: str
+    tau_scale: float
+    skin: str
+    restart_every: float
+    dump_every: int
+    out: str
 
     def __post_init__(self):
         # dt and out = auto resolved here: meta.json, the analysis and every door see the
@@ -431,13 +603,13 @@ class KappaParams(DeckParameters):
                  f"out (output folder) must not contain whitespace, got '{self.out}'")
         # fix reflect/internal stops a run in which an atom crosses its whole strip in one
         # step; refuse runs in which a 5-sigma atom of the hot reservoir would
-        t_hot = hot_temperature(self)
+        t_hot = reservoir_temperatures(self.T, self.ratio)[1]
         require(5.0 * math.sqrt(t_hot) * self.dt < self.N,
                  f"T_hot = {t_hot:.3g} with dt = {self.dt}: a thermal atom (5 sigma) would move "
                  f"{5.0 * math.sqrt(t_hot) * self.dt:.3g} per step, more than the strip length "
                  f"N = {self.N}; choose a smaller dt")
         if self.thermostat == "N":
-            tau = self.tau_scale / math.sqrt(self.N * self.M * t_hot)
+            tau = nose_hoover_tau(self.tau_scale, self.N * self.M, t_hot)
             require(tau >= MIN_TAU_STEPS * self.dt,
                      f"Nose-Hoover tau of the hot reservoir = tau_scale / sqrt(K_eq) = {tau:.3g} "
                      f"is {tau / self.dt:.2g} timesteps: below {MIN_TAU_STEPS} steps the "
@@ -470,14 +642,14 @@ class KappaParams(DeckParameters):
         if self.M < 2 * self.h:
             found.append(f"strip height M = {self.M} is less than 2h = {2 * self.h:g}: every "
                          "particle interacts with its own periodic images in y")
-        t_hot = hot_temperature(self)
+        t_hot = reservoir_temperatures(self.T, self.ratio)[1]
         step_fraction = self.dt * math.sqrt(t_hot) / self.h
         if step_fraction > MAX_STEP_FRACTION:
             found.append(f"dt sqrt(T_hot) / h = {step_fraction:.3g} is above {MAX_STEP_FRACTION}: "
                          "the energy drift of the integration may bias kappa (kappa.json reports "
                          "the measured drift); a smaller dt is safer")
         if self.thermostat == "N":
-            tau = self.tau_scale / math.sqrt(self.N * self.M * t_hot)
+            tau = nose_hoover_tau(self.tau_scale, self.N * self.M, t_hot)
             if tau < WARN_TAU_STEPS * self.dt:
                 found.append(f"Nose-Hoover tau of the hot reservoir = {tau:.3g} is only "
                              f"{tau / self.dt:.2g} timesteps: the thermostat's oscillation is "
@@ -493,13 +665,12 @@ class KappaParams(DeckParameters):
         blocksteps = int(round(self.block / self.dt))
         sample = sample_steps(self)
         restart_blocks = max(1, int(round(self.restart_every / self.block)))
-        t_cold = 2.0 * self.T / (1.0 + self.ratio)
-        t_hot = self.ratio * t_cold
+        t_cold, t_hot = reservoir_temperatures(self.T, self.ratio)
         n_reservoir = self.N * self.M
         return KappaDerived(
             blocksteps=blocksteps, sample=sample, nrepeat=blocksteps // sample,
             skin=neighbour_skin(self), nsteps=self.total_blocks() * blocksteps,
             restartsteps=restart_blocks * blocksteps, T_cold=t_cold, T_hot=t_hot,
-            tau_cold=self.tau_scale / math.sqrt(n_reservoir * t_cold),
-            tau_hot=self.tau_scale / math.sqrt(n_reservoir * t_hot),
-            exclude=self.h if self.exclude == "auto" else float(self.exclude))
+            tau_cold=nose_hoover_tau(self.tau_scale, n_reservoir, t_cold),
+            tau_hot=nose_hoover_tau(self.tau_scale, n_reservoir, t_hot),
+            atoms=4 * n_reservoir)
