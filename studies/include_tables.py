@@ -40,8 +40,6 @@ GENERATED = {"claims.md": "studies/claims/ledger.py (tests/test_claims.py)"}
 # documents whose decimals are not yet tied to sources (issue 24): --check names them, and
 # holds them to nothing yet
 NOT_YET_CHECKED = {
-    "performance.md": "prose and its hand tables quote results/performance/*.json and the "
-                      "timestep and run-length studies without source comments",
     "results.md": "prose quotes results/table1, long_strips, width and one_answer, with "
                   "weighted means and sigma distances computed by hand",
 }
@@ -49,6 +47,10 @@ NOT_YET_CHECKED = {
 CONSTANTS = {
     "method.md": {
         "1.09": "Student-t one-sigma factor for 6 degrees of freedom, scipy.stats.t.ppf(0.8413, 6)",
+    },
+    "performance.md": {
+        "14.1": "pi h^2 / 2 at h = 3, the interacting pairs per atom, worked out in the sentence",
+        "0.35": "goal 4 of the throughput work (issue 11): time to 5 % at most 0.35 of e54dcec's",
     },
     "stability.md": {
         "4.4": "Nose-Hoover tau_hot / dt = 1/sqrt(648 x 0.81) / 0.01 of 4(36x18) at T = 0.54, "
