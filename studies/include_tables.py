@@ -37,12 +37,6 @@ DOCS = sorted((REPO / "docs").glob("*.md"))
 INCLUDE = re.compile(r"^(<!-- include (\S+) -->\n)(.*?)(^<!-- end include -->$)", re.M | re.S)
 # documents written whole by a script, with their own staleness test
 GENERATED = {"claims.md": "studies/claims/ledger.py (tests/test_claims.py)"}
-# documents whose decimals are not yet tied to sources (issue 24): --check names them, and
-# holds them to nothing yet
-NOT_YET_CHECKED = {
-    "results.md": "prose quotes results/table1, long_strips, width and one_answer, with "
-                  "weighted means and sigma distances computed by hand",
-}
 # decimals that are no file's number, per document: value -> why
 CONSTANTS = {
     "method.md": {
@@ -192,11 +186,8 @@ def main():
         for doc in stale:
             print(f"{doc.relative_to(REPO)}: an included table is stale; run "
                   "studies/include_tables.py", file=sys.stderr)
-        unchecked = [(doc, *item) for doc in DOCS
-                     if doc.name not in GENERATED and doc.name not in NOT_YET_CHECKED
+        unchecked = [(doc, *item) for doc in DOCS if doc.name not in GENERATED
                      for item in unchecked_decimals(doc.name, doc.read_text())]
-        for name, why in NOT_YET_CHECKED.items():
-            print(f"docs/{name}: decimals not checked yet ({why})", file=sys.stderr)
         for doc, line, printed, why in unchecked:
             print(f"{doc.relative_to(REPO)}:{line}: {printed}: {why}", file=sys.stderr)
         sys.exit(1 if stale or unchecked else 0)

@@ -27,9 +27,10 @@ def test_an_include_takes_the_file_as_it_is(tmp_path):
 
 def test_every_decimal_of_the_prose_is_a_number_of_the_file_it_cites():
     include_tables = load_include_tables()
-    checked = [doc for doc in include_tables.DOCS if doc.name not in include_tables.GENERATED
-               and doc.name not in include_tables.NOT_YET_CHECKED]
-    assert {doc.name for doc in checked} >= {"method.md", "stability.md", "transport.md"}
+    checked = [doc for doc in include_tables.DOCS if doc.name not in include_tables.GENERATED]
+    # every document of docs/ but the generated ones
+    assert {doc.name for doc in checked} >= {"method.md", "performance.md", "results.md",
+                                            "stability.md", "transport.md"}
     unchecked = [f"{doc.name}:{line}: {printed}: {why}" for doc in checked
                  for line, printed, why in include_tables.unchecked_decimals(
                      doc.name, doc.read_text())]
