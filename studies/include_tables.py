@@ -36,18 +36,14 @@ DOCS = sorted((REPO / "docs").glob("*.md"))
 INCLUDE = re.compile(r"^(<!-- include (\S+) -->\n)(.*?)(^<!-- end include -->$)", re.M | re.S)
 # documents written whole by a script, with their own staleness test
 GENERATED = {"claims.md": "studies/claims/ledger.py (tests/test_claims.py)"}
-# documents whose decimals are not yet tied to sources (issue 24): --check names them, and
-# holds them to nothing yet
-NOT_YET_CHECKED = {
-    "performance.md": "prose and its hand tables quote results/performance/*.json and the "
-                      "timestep and run-length studies without source comments",
-    "results.md": "prose quotes results/table1, long_strips, width and one_answer, with "
-                  "weighted means and sigma distances computed by hand",
-}
 # decimals that are no file's number, per document: value -> why
 CONSTANTS = {
     "method.md": {
         "1.09": "Student-t one-sigma factor for 6 degrees of freedom, scipy.stats.t.ppf(0.8413, 6)",
+    },
+    "performance.md": {
+        "14.1": "pi h^2 / 2 at h = 3, the interacting pairs per atom, worked out in the sentence",
+        "0.35": "goal 4 of the throughput work (issue 11): time to 5 % at most 0.35 of e54dcec's",
     },
     "stability.md": {
         "4.4": "Nose-Hoover tau_hot / dt = 1/sqrt(648 x 0.81) / 0.01 of 4(36x18) at T = 0.54, "
@@ -189,11 +185,8 @@ def main():
         for doc in stale:
             print(f"{doc.relative_to(REPO)}: an included table is stale; run "
                   "studies/include_tables.py", file=sys.stderr)
-        unchecked = [(doc, *item) for doc in DOCS
-                     if doc.name not in GENERATED and doc.name not in NOT_YET_CHECKED
+        unchecked = [(doc, *item) for doc in DOCS if doc.name not in GENERATED
                      for item in unchecked_decimals(doc.name, doc.read_text())]
-        for name, why in NOT_YET_CHECKED.items():
-            print(f"docs/{name}: decimals not checked yet ({why})", file=sys.stderr)
         for doc, line, printed, why in unchecked:
             print(f"{doc.relative_to(REPO)}:{line}: {printed}: {why}", file=sys.stderr)
         sys.exit(1 if stale or unchecked else 0)
