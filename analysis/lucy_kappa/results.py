@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Optional, Union
 
 from .runfolder import RESULT_FILES, RecordError
+from .stats import Estimate  # the value-with-error type of every result (re-exported here)
 
 SCHEMA_KEY = "schema_version"
 
@@ -167,28 +168,13 @@ class _JSONResult:
             raise RecordError(f"{path}: {error}") from None
 
 
-# ---------------------------------------------------------------- shared types
-
-@dataclass(frozen=True)
-class Estimate:
-    """A measured value and its one-sigma standard error, in the units of the quantity."""
-
-    value: float
-    error: float
-
-    def relative_error(self):
-        """error / |value| (inf for a zero value)."""
-        return self.error / abs(self.value) if self.value else float("inf")
-
-
 # ---------------------------------------------------------------- kappa.json
 
 @dataclass(frozen=True)
-class MinimumVarianceEstimate:
-    """kappa from the weighted combination of both estimators with the least variance."""
+class MinimumVarianceEstimate(Estimate):
+    """kappa from the weighted combination of both estimators with the least variance:
+    an Estimate with the weights (flux, reservoir) that sum to 1."""
 
-    value: float
-    error: float
     weights_flux_reservoir: tuple[float, float]
 
 
@@ -382,8 +368,8 @@ class KappaResult(_JSONResult):
 # ---------------------------------------------------------------- transport.json
 
 @dataclass(frozen=True, kw_only=True)
-class RunningIntegral:
-    """The running Green-Kubo integral cut by the plateau rule: a diagnostic.
+class RunningIntegral(Estimate):
+    """The running Green-Kubo integral cut by the plateau rule: a diagnostic Estimate.
 
     value, error: the segments' mean integral at t_cut and their Student-t
     spread (units of the coefficient); t_cut: time units; plateau_reached: the
@@ -393,8 +379,6 @@ class RunningIntegral:
     coarse grid.
     """
 
-    value: float
-    error: float
     t_cut: float
     plateau_reached: Optional[bool]
     cut_shift: float
@@ -430,6 +414,10 @@ class GreenKuboIntegral:
     sequences: int
     sequence_time: float
     running: RunningIntegral
+
+    def estimate(self):
+        """The Estimate (value, error), None when STACIE found no estimate (fit_failure)."""
+        return None if self.value is None else Estimate(self.value, self.error)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -20,8 +20,12 @@ Independent replicas of one run (other seeds) are series of their own: the
 functions take them concatenated, with `lengths` giving each replica's
 number of values, and no block ever spans two replicas.  Their blocks
 together give the error of the mean over all of them.
+
+Estimate, a value with its standard error, is the package's one value-with-error type;
+MeanWithError is the Estimate of a blocking analysis.
 """
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,8 +36,64 @@ ONE_SIGMA = 0.682689492137  # probability inside +/- one standard deviation of a
 
 
 @dataclass(frozen=True)
-class MeanWithError:
-    """A mean with its standard error.
+class Estimate:
+    """A value and its one-sigma standard error, both in the units of the quantity.
+
+    The one value-with-error type of lucy_kappa: the results' fields
+    (results.Estimate is this class), the blocking means of this module
+    (MeanWithError), the claims ledger's measurements (claims.Measurement) and
+    the campaigns' projections are it or subclasses that add what they know
+    (block size, weights, source).  An error of 0 marks an exact number.
+
+    ``value, error = estimate`` unpacks it; str() gives "v +/- e" with two
+    significant digits of the error (format_value); to_json() and from_json()
+    map it to and from {"value": v, "error": e} (a subclass adds its own fields).
+    """
+
+    value: float
+    error: float
+
+    def relative_error(self):
+        """error / |value| (inf for a zero value): dimensionless."""
+        return self.error / abs(self.value) if self.value else float("inf")
+
+    def estimate(self):
+        """The plain Estimate of value and error (a subclass's other fields dropped)."""
+        return Estimate(self.value, self.error)
+
+    def __iter__(self):
+        return iter((self.value, self.error))
+
+    def __str__(self):
+        return format_value(self.value, self.error)
+
+    def to_json(self):
+        """{"value": v, "error": e, ...}: every field, tuples as lists."""
+        return {f.name: (list(v) if isinstance(v := getattr(self, f.name), tuple) else v)
+                for f in dataclasses.fields(self)}
+
+    @classmethod
+    def from_json(cls, data):
+        """The estimate of a JSON object of to_json: exactly the fields of cls, lists of a
+        tuple field back as tuples; ValueError names what is missing or unknown."""
+        names = [f.name for f in dataclasses.fields(cls)]
+        if not isinstance(data, dict) or set(data) != set(names):
+            raise ValueError(f"{cls.__name__} needs exactly {', '.join(names)}: got {data!r}")
+        return cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in data.items()})
+
+
+def format_value(value, error):
+    """value +/- error with two significant digits of the error (value alone if error is 0
+    or not finite)."""
+    if error == 0 or not np.isfinite(error):
+        return f"{value:.4g}"
+    digits = max(0, 1 - int(np.floor(np.log10(error))))
+    return f"{value:.{digits}f} +/- {error:.{digits}f}"
+
+
+@dataclass(frozen=True)
+class MeanWithError(Estimate):
+    """A block-averaging mean with its standard error: an Estimate with its blocking level.
 
     value, error: same units as the series; error is the one-sigma (68.27 %)
         half-width, Student-t corrected for the number of blocks.
@@ -42,8 +102,6 @@ class MeanWithError:
         is a lower bound taken from the largest usable block size.
     """
 
-    value: float
-    error: float
     block_size: int
     converged: bool
 
@@ -218,7 +276,7 @@ def propagate(function, values, errors, step=1e-6):
 
     values, errors: sequences of the inputs and their standard errors; each partial
     derivative is a central difference over +/- step * error (an input without error
-    contributes nothing).  Returns (value, error) as floats.
+    contributes nothing).  Returns the Estimate (value, error), floats (it unpacks as a pair).
     """
     values = [float(v) for v in values]
     central = float(function(*values))
@@ -231,4 +289,4 @@ def propagate(function, values, errors, step=1e-6):
         up[i] += h
         down[i] -= h
         variance += ((float(function(*up)) - float(function(*down))) / (2.0 * h) * error) ** 2
-    return central, float(np.sqrt(variance))
+    return Estimate(central, float(np.sqrt(variance)))
