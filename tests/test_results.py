@@ -98,3 +98,39 @@ def test_results_are_frozen():
     result = analyse(*synthetic_run(np.random.default_rng(20)))
     with pytest.raises(dataclasses.FrozenInstanceError):
         result.kappa = Estimate(0.0, 0.0)
+
+
+def test_one_value_with_error_type_formats_unpacks_and_round_trips():
+    from lucy_kappa import claims, stats
+    estimate = Estimate(1.14256, 0.04615)
+    assert stats.Estimate is Estimate and str(estimate) == "1.143 +/- 0.046"
+    assert str(Estimate(2.5, 0.0)) == "2.5"  # an exact number: the value alone
+    value, error = estimate
+    assert (value, error) == (1.14256, 0.04615)
+    assert estimate.relative_error() == pytest.approx(0.04615 / 1.14256)
+    assert Estimate(0.0, 1.0).relative_error() == float("inf")
+    assert Estimate.from_json(json.loads(json.dumps(estimate.to_json()))) == estimate
+    with pytest.raises(ValueError, match="Estimate needs exactly value, error"):
+        Estimate.from_json({"value": 1.0})
+    # the others are Estimates with what they add, and drop it in estimate()
+    mean = stats.block_mean(np.arange(64.0))
+    measured = claims.Measurement(1.0, 0.5, "test")
+    for special in (mean, measured):
+        assert isinstance(special, Estimate)
+        assert type(special.estimate()) is Estimate
+        assert special.estimate() == Estimate(special.value, special.error)
+    assert stats.MeanWithError.from_json(mean.to_json()) == mean
+    assert str(measured) == claims.format_value(1.0, 0.5) == "1.00 +/- 0.50"
+
+
+def test_the_results_hold_plain_estimates():
+    """A field of type Estimate holds an Estimate, not a subclass with more to write."""
+    result = analyse(*synthetic_run(np.random.default_rng(24)))
+    for value in (result.kappa, result.gradient, result.strips["newt1"].interior.temperature,
+                  result.equilibration_check.kappa_first_half):
+        assert type(value) is Estimate
+    mv = result.kappa_minimum_variance
+    assert isinstance(mv, Estimate) and len(mv.weights_flux_reservoir) == 2
+    gk = green_kubo_result()
+    assert isinstance(gk.eta.running, Estimate)
+    assert gk.eta.estimate() == Estimate(gk.eta.value, gk.eta.error)

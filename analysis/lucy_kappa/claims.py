@@ -26,6 +26,8 @@ from typing import Optional
 
 import numpy as np
 
+from .stats import Estimate, format_value  # noqa: F401 (format_value: the ledger's format)
+
 SIGMAS = 2.0               # width of the measurement's interval, in standard errors
 MAX_RELATIVE_ERROR = 0.30  # above this, mere consistency with a claim tests nothing
 APPROXIMATE = 0.10         # the paper's "uncertainties of order 5-10 %", upper end
@@ -47,11 +49,10 @@ class Interval:
 
 
 @dataclass(frozen=True)
-class Measurement:
-    """The project's number: value, one standard error (0 for an exact computation), source."""
+class Measurement(Estimate):
+    """The project's number: an Estimate (value, one standard error, 0 for an exact
+    computation, in the quantity's units) and its source (the file and entry it comes from)."""
 
-    value: float
-    error: float
     source: str
 
 
@@ -123,7 +124,7 @@ def verdict(claim):
         return Verdict(Status.DOES_NOT_HOLD,
                        f"{distance(m, a.high)} above {a.high:.3g}")
     inside = a.low <= low and high <= a.high
-    relative = m.error / abs(m.value) if m.value else np.inf
+    relative = m.relative_error()
     if not inside and relative > MAX_RELATIVE_ERROR:
         return Verdict(Status.NOT_TESTABLE,
                        f"consistent, but the error is {relative:.0%} of the value "
@@ -140,19 +141,10 @@ def distance(measurement, bound):
     return f"{abs(measurement.value - bound) / measurement.error:.1f} sigma"
 
 
-def format_value(value, error):
-    """value +/- error with two significant digits of the error (value alone if error is 0)."""
-    if error == 0 or not np.isfinite(error):
-        return f"{value:.4g}"
-    digits = max(0, 1 - int(np.floor(np.log10(error))))
-    return f"{value:.{digits}f} +/- {error:.{digits}f}"
-
-
 def markdown_row(claim, number):
     """One row of the ledger's table (pipes in texts are escaped)."""
     v = verdict(claim)
-    measured = ("—" if claim.measured is None
-                else format_value(claim.measured.value, claim.measured.error))
+    measured = "—" if claim.measured is None else str(claim.measured)
     source = "—" if claim.measured is None else claim.measured.source
     why = v.reason if not claim.note else f"{v.reason}. {claim.note}"
     cells = (str(number), claim.topic, claim.words, claim.paper, claim.asserted.reading,

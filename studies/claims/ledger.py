@@ -23,6 +23,7 @@ from lucy_kappa import theory
 from lucy_kappa.claims import (APPROXIMATE, MAX_RELATIVE_ERROR, SIGMAS, Claim,
                                Interval, Measurement, Status, around, at_least, at_most, between,
                                exactly, format_value, markdown_row, rounded, summary, verdict)
+from lucy_kappa.stats import Estimate
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -50,7 +51,7 @@ class Results:
     green_kubo: dict        # STACIE's Green-Kubo values by box side, per temperature
     table1: list
     length_fit: dict        # {"0.07": ..., "0.54": ...}: results/long_strips/fits.json
-    calibration: dict
+    calibration: dict       # a kappa.json of schema version 1, which KappaResult.read refuses
     equilibrium: dict
     one_answer: str         # results/one_answer/one_answer.md: every method side by side
 
@@ -73,7 +74,8 @@ def load_results(repo=REPO):
 
 def pair(value_error, source):
     """Measurement from a [value, error] pair."""
-    return Measurement(float(value_error[0]), float(value_error[1]), source)
+    value, error = value_error
+    return Measurement(float(value), float(error), source)
 
 
 def ratio(a, b, source):
@@ -144,16 +146,14 @@ def potential_and_viscosity_claims(r):
         Claim("dense-fluid viscosity, T = 0.07",
               "measured shear viscosity eta = 0.6 (T = 0.07), from earlier work", "0.6",
               around(0.6, "measured"), shear_eta(r, "0.07"),
-              note=f"Green-Kubo (L = {REFERENCE_BOX}): "
-                   + format_value(*_ve(green_kubo(r, "0.07", "eta")))),
+              note=f"Green-Kubo (L = {REFERENCE_BOX}): {green_kubo(r, '0.07', 'eta')}"),
         Claim("Enskog viscosity, T = 0.54", "the Enskog viscosity 6 at T = 0.54", "6",
               rounded("6"),
               computed(theory.eta_kinetic(0.54, H), "lucy_kappa.theory.eta_kinetic(0.54, 3)")),
         Claim("dense-fluid viscosity, T = 0.54",
               "measured shear viscosity eta = 12 (T = 0.54), from earlier work", "12",
               around(12.0, "measured"), shear_eta(r, "0.54"),
-              note=f"Green-Kubo (L = {REFERENCE_BOX}): "
-                   + format_value(*_ve(green_kubo(r, "0.54", "eta")))),
+              note=f"Green-Kubo (L = {REFERENCE_BOX}): {green_kubo(r, '0.54', 'eta')}"),
         Claim("Enskog conductivity, T = 0.07", "kappa_Enskog 0.23 at T = 0.07", "0.23",
               rounded("0.23"),
               computed(theory.kappa_enskog(0.07, H), "lucy_kappa.theory.kappa_enskog(0.07, 3)")),
@@ -169,10 +169,6 @@ def potential_and_viscosity_claims(r):
               note="both Green-Kubo in one box; errors combined as independent")
         for T in ("0.07", "0.54")
     ]
-
-
-def _ve(measurement):
-    return measurement.value, measurement.error
 
 
 def equilibrium_claims(r):
@@ -218,7 +214,7 @@ def equilibrium_claims(r):
 def strip_claims(r):
     """The strips: wall jumps, nonlinear band, errors, potential flux, growth with N."""
     cal = r.calibration
-    gradient = Measurement(cal["gradient"]["value"], cal["gradient"]["error"], "")
+    gradient = Measurement(*Estimate.from_json(cal["gradient"]), "")
     no_jump = computed(cal["T"] * (cal["ratio"] - 1.0) / (cal["ratio"] + 1.0) * 2.0 / cal["N"],
                        "")
     claims = [
@@ -366,7 +362,7 @@ def table1_claims(r):
                                 Interval(-np.inf, np.inf, "—"), None,
                                 why_untestable="the paper's value is not in the project's "
                                                "reference data; the project measures "
-                                               + format_value(measured.value, measured.error)))
+                                               + str(measured)))
     return claims
 
 
