@@ -32,6 +32,7 @@ from . import runfolder
 from .deck import analysis_of
 from .plugin import REPO_ROOT
 from .runfolder import RecordError
+from .stats import Estimate
 
 # deck variables a row of a kappa campaign's points file may set; the others keep
 # inputs/kappa.in's defaults
@@ -57,11 +58,10 @@ class Point:
 
 @dataclass(frozen=True)
 class Projection:
-    """kappa so far and where its error reaches the target, the error falling as
-    1 / sqrt(production): production time (time units) and core-hours."""
+    """kappa so far (an Estimate, kappa's units) and where its error reaches the target,
+    the error falling as 1 / sqrt(production): production time (time units) and core-hours."""
 
-    kappa: float
-    kappa_err: float
+    kappa: Estimate
     time_to_target: float
     core_hours_to_target: Optional[float]
 
@@ -162,12 +162,13 @@ class Campaign:
         return max(reached, 0.0), runfolder.core_seconds(meta) / 3600.0
 
     def kappa(self, folder):
-        """kappa's (value, error) so far, or None if the records cannot be analysed yet."""
+        """kappa's Estimate so far, or None if the records cannot be analysed yet (or
+        STACIE finds no estimate in them)."""
         try:
             kappa = analysis_of(self.kind).analyse_folder(self.repo / folder).kappa
         except (RecordError, ValueError):  # too few blocks, samples or segments so far
             return None
-        return None if kappa.value is None else (kappa.value, kappa.error)
+        return kappa.estimate()  # a GreenKuboIntegral's is None without STACIE's estimate
 
     def projection(self, folder, reached, core_hours):
         """The Projection of folder, None if it cannot be analysed yet; reached and
@@ -175,9 +176,8 @@ class Campaign:
         kappa = self.kappa(folder)
         if kappa is None:
             return None
-        value, error = kappa
-        needed = reached * (error / abs(value) / self.target) ** 2
-        return Projection(value, error, needed,
+        needed = reached * (kappa.relative_error() / self.target) ** 2
+        return Projection(kappa, needed,
                           core_hours / reached * needed if reached else None)
 
     def run_point(self, point, ranks=1):
@@ -209,7 +209,7 @@ class Campaign:
         row = {"date": date, "folder": Path(folder).name, **point.labels,
                "production_time": f"{reached:g}", "core_hours": f"{core_hours:.3f}"}
         if plan:
-            row.update(kappa=f"{plan.kappa:.5g}", kappa_err=f"{plan.kappa_err:.3g}",
+            row.update(kappa=f"{plan.kappa.value:.5g}", kappa_err=f"{plan.kappa.error:.3g}",
                        projected_time_to_target=f"{plan.time_to_target:.3g}")
             if plan.core_hours_to_target:
                 row["projected_core_hours_to_target"] = f"{plan.core_hours_to_target:.3g}"
@@ -243,8 +243,8 @@ class Campaign:
                 f"{core_hours:.2f} core-hours")
         plan = self.projection(folder, reached, core_hours)
         if plan:
-            line += (f"; kappa {plan.kappa:.4g} +/- {plan.kappa_err:.2g}: {self.target:.0%} "
-                     f"at about {plan.time_to_target:.3g} time units")
+            line += (f"; kappa {plan.kappa.value:.4g} +/- {plan.kappa.error:.2g}: "
+                     f"{self.target:.0%} at about {plan.time_to_target:.3g} time units")
             if plan.core_hours_to_target:
                 line += f", {plan.core_hours_to_target:.3g} core-hours"
         return line
