@@ -295,3 +295,24 @@ def test_the_interior_state_is_that_of_the_fitted_bins():
         0.5 * (newt1.temperature.value + newt2.temperature.value))
     assert pooled.temperature_range == (min(newt1.temperature_range[0], newt2.temperature_range[0]),
                                         max(newt1.temperature_range[1], newt2.temperature_range[1]))
+
+
+def test_the_per_block_series_are_typed():
+    """production_series gives a RunSeries of numpy arrays, one value per production block."""
+    from lucy_kappa.kappa import BlockSeries, RunSeries, StripSeries, exclusion_band, \
+        production_series
+    flux, energy, profile, p = synthetic_run(np.random.default_rng(30), nblocks=64)
+    band, _ = exclusion_band(p)
+    run = production_series(flux, energy, profile, p, band)
+    assert isinstance(run, RunSeries) and isinstance(run.series, BlockSeries)
+    assert run.nprod == 64 and set(run.strips) == {"newt1", "newt2"}
+    for field in dataclasses.fields(BlockSeries):
+        assert getattr(run.series, field.name).shape == (64,)
+    strip = run.strips["newt1"]
+    assert isinstance(strip, StripSeries) and strip.walls == ("cold", "hot")
+    assert strip.interior_T.shape == strip.interior_n.shape == (64, strip.fit_bins)
+    np.testing.assert_array_equal(run.series.G, 0.5 * (strip.g - run.strips["newt2"].g))
+    joined = BlockSeries.joined([run.series, run.series])
+    assert joined.q.shape == (128,)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        run.nprod = 1

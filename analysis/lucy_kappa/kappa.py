@@ -21,6 +21,7 @@ linearisation.  Units: Lucy-fluid reduced units, m = k = 1, density 1.
 
 import dataclasses
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -28,9 +29,9 @@ from scipy import stats as scipy_stats
 
 from . import records, runfolder, theory
 from .params import KappaParams
-from .results import (ConservedEnergy, EquilibrationCheck, Estimate, InteriorState,
-                      KappaResult, MinimumVarianceEstimate, ReplicaAgreement,
-                      ReservoirTemperature, StripResult)
+from .results import (ConservedEnergy, EquilibrationCheck, InteriorState, KappaResult,
+                      MinimumVarianceEstimate, ReplicaAgreement, ReservoirTemperature,
+                      StripResult)
 from .stats import block_mean, linearised_ratio, minimum_variance, ratio_of_means
 
 MIN_FIT_BINS = 4  # fewest profile bins a strip's straight-line fit may use
@@ -44,6 +45,79 @@ WALL_RATE_RANGE = (0.5, 2.0)  # reflections / ideal-gas wall-collision rate
 MAX_NH_TEMPERATURE_OFFSET = 0.02  # Nose-Hoover reservoir mean vs target, relative
 
 STRIPS = ("newt1", "newt2")
+
+
+# ---------------------------------------------------------------- per-block series of one run
+# Arrays are per production block (nblocks,), or per block and fitted bin (nblocks, nbins);
+# gradients are temperature per length, fluxes and heats per unit area or wall length as in
+# the module docstring.  Frozen, compared by identity (eq=False: they hold arrays).
+
+@dataclass(frozen=True, eq=False)
+class StripSeries:
+    """One Newtonian strip's series over the production blocks (strip_series).
+
+    orientation: +1 for newt1, -1 for newt2 (the sign that makes its flux run downhill);
+    walls: the reservoirs at its low and high x ("cold", "hot" or reversed); g: fitted
+    gradient dT/dx; j: J_x of compute heat/flux / (N M); jump_lo, jump_hi: the fitted line
+    at each wall minus that reservoir's temperature; fit_bins, fit_range: the bins and the
+    x interval of the fit; interior_T, interior_n: temperature and density of the fitted
+    bins, (nblocks, fit_bins).
+    """
+
+    orientation: float
+    walls: tuple[str, str]
+    g: np.ndarray
+    j: np.ndarray
+    jump_lo: np.ndarray
+    jump_hi: np.ndarray
+    fit_bins: int
+    fit_range: tuple[float, float]
+    interior_T: np.ndarray
+    interior_n: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class BlockSeries:
+    """The combined per-block series both strips give (production_series).
+
+    G: gradient (g1 - g2) / 2; J: heat flux (-J1 + J2) / 2; q: reservoir heat (q_hot +
+    q_cold) / 2, q_hot into the hot reservoir, q_cold out of the cold one; kinetic,
+    convective: those parts of J (compute heat/flux's Jkin, Jconv).
+    """
+
+    G: np.ndarray
+    J: np.ndarray
+    q: np.ndarray
+    q_hot: np.ndarray
+    q_cold: np.ndarray
+    kinetic: np.ndarray
+    convective: np.ndarray
+
+    @classmethod
+    def joined(cls, parts):
+        """The series of several runs (BlockSeries) end to end."""
+        return cls(**{f.name: np.concatenate([getattr(part, f.name) for part in parts])
+                      for f in dataclasses.fields(cls)})
+
+
+@dataclass(frozen=True, eq=False)
+class RunSeries:
+    """One run's production blocks and its whole-run checks (production_series).
+
+    p: its parameters; nprod: production blocks; series: BlockSeries; strips:
+    {strip: StripSeries} of STRIPS; reservoir_T: {"cold", "hot": kinetic temperature per
+    block}; conserved_energy: ConservedEnergy; wall_rates: {strip: reflections / ideal-gas
+    rate} of all four strips; newtonian_T: {strip: mean kinetic temperature} of STRIPS.
+    """
+
+    p: KappaParams
+    nprod: int
+    series: BlockSeries
+    strips: dict[str, StripSeries]
+    reservoir_T: dict[str, np.ndarray]
+    conserved_energy: ConservedEnergy
+    wall_rates: dict[str, float]
+    newtonian_T: dict[str, float]
 
 
 def strip_bounds(N):
@@ -84,11 +158,6 @@ def line_fits(x, temperature, mask):
     slopes = (ts - ts.mean(axis=1, keepdims=True)) @ xc / (xc @ xc)
     intercepts = ts.mean(axis=1) - slopes * xs.mean()
     return slopes, intercepts
-
-
-def _estimate(mean):
-    """The Estimate of a stats.MeanWithError (its value and error)."""
-    return Estimate(mean.value, mean.error)
 
 
 def conserved_energy(energy, dt, production):
@@ -186,10 +255,8 @@ def reservoir_heat(energy, steps, p, production):
 
 
 def strip_series(flux, profile, p, band, production, reservoir_T):
-    """Per Newtonian strip: its fitted gradient g, flux j and wall jumps per production block.
-
-    Also its orientation (+1 for newt1, -1 for newt2), walls, fit_bins and fit_range.
-    """
+    """{strip: StripSeries} of the Newtonian strips: fitted gradient, flux and wall jumps
+    per production block, and the fitted bins' temperature and density."""
     bounds = strip_bounds(p.N)
     temperature = profile.temperature[production]
     strips = {}
@@ -201,13 +268,12 @@ def strip_series(flux, profile, p, band, production, reservoir_T):
             raise records.RecordError(f"strip {strip}: fewer than 2 bins left after excluding "
                                       f"{band} next to each wall")
         g, c = line_fits(profile.x, temperature, mask)
-        strips[strip] = {"orientation": orientation, "walls": (left, right), "g": g,
-                         "j": flux[f"J_{strip}"][production] / (p.N * p.M),
-                         "jump_lo": g * lo + c - reservoir_T[left],
-                         "jump_hi": g * hi + c - reservoir_T[right],
-                         "fit_bins": int(mask.sum()), "fit_range": [lo + band, hi - band],
-                         "interior_T": temperature[:, mask],
-                         "interior_n": profile.density[production][:, mask]}
+        strips[strip] = StripSeries(
+            orientation=orientation, walls=(left, right), g=g,
+            j=flux[f"J_{strip}"][production] / (p.N * p.M),
+            jump_lo=g * lo + c - reservoir_T[left], jump_hi=g * hi + c - reservoir_T[right],
+            fit_bins=int(mask.sum()), fit_range=(lo + band, hi - band),
+            interior_T=temperature[:, mask], interior_n=profile.density[production][:, mask])
     return strips
 
 
@@ -225,8 +291,8 @@ def energy_conservation(energy, p, production, heat_current):
 def production_series(flux, energy, profile, p, band):
     """Per-block series of one run's production blocks, and its whole-run checks.
 
-    Returns a dict: the combined gradient G, flux J, reservoir heat q (and its
-    hot/cold halves q_hot, q_cold), flux parts (kinetic, convective), per
+    Returns a RunSeries: the combined gradient G, flux J, reservoir heat q (and
+    its hot/cold halves q_hot, q_cold), flux parts (kinetic, convective), per
     strip its gradient g, flux j and wall temperature jumps (strip_series),
     the reservoir temperatures, and the checks that need the whole run
     (conserved energy, wall collision rates, strip temperatures).  All per
@@ -237,51 +303,51 @@ def production_series(flux, energy, profile, p, band):
     q_hot, q_cold = reservoir_heat(energy, steps, p, production)
     reservoir_T = {"cold": flux["T_cold"][production], "hot": flux["T_hot"][production]}
     strips = strip_series(flux, profile, p, band, production, reservoir_T)
-    series = {"G": 0.5 * (strips["newt1"]["g"] - strips["newt2"]["g"]),
-              "J": 0.5 * (-strips["newt1"]["j"] + strips["newt2"]["j"]),
-              "q": 0.5 * (q_hot + q_cold), "q_hot": q_hot, "q_cold": q_cold}
-    for part, column in (("kinetic", "Jkin"), ("convective", "Jconv")):
-        series[part] = (0.5 * (-flux[f"{column}_newt1"] + flux[f"{column}_newt2"])[production]
-                        / (p.N * p.M))
-    heat_current = 2.0 * p.M * float(np.mean(series["q"]))  # per unit time through each reservoir
-    return {
-        "p": p, "nprod": int(production.sum()), "series": series, "strips": strips,
-        "reservoir_T": reservoir_T,
-        "conserved_energy": energy_conservation(energy, p, production, heat_current),
-        "wall_rates": wall_collision_rates(flux, energy, p, production),
-        "newtonian_T": {s: float(np.mean(flux[f"T_{s}"][production])) for s in STRIPS},
-    }
+    parts = {part: (0.5 * (-flux[f"{column}_newt1"] + flux[f"{column}_newt2"])[production]
+                    / (p.N * p.M))
+             for part, column in (("kinetic", "Jkin"), ("convective", "Jconv"))}
+    series = BlockSeries(G=0.5 * (strips["newt1"].g - strips["newt2"].g),
+                         J=0.5 * (-strips["newt1"].j + strips["newt2"].j),
+                         q=0.5 * (q_hot + q_cold), q_hot=q_hot, q_cold=q_cold, **parts)
+    heat_current = 2.0 * p.M * float(np.mean(series.q))  # per unit time through each reservoir
+    return RunSeries(
+        p=p, nprod=int(production.sum()), series=series, strips=strips,
+        reservoir_T=reservoir_T,
+        conserved_energy=energy_conservation(energy, p, production, heat_current),
+        wall_rates=wall_collision_rates(flux, energy, p, production),
+        newtonian_T={s: float(np.mean(flux[f"T_{s}"][production])) for s in STRIPS})
 
 
 def _same_state_point(runs):
     """Refuse replicas that differ in anything but their seed and folder."""
-    first = runs[0]["p"]
+    first = runs[0].p
     for run in runs[1:]:
         differ = sorted(k for k in first.names() if k not in ("seed", "out", "run", "dump_every")
-                        and getattr(run["p"], k) != getattr(first, k))
+                        and getattr(run.p, k) != getattr(first, k))
         if differ:
-            raise records.RecordError(f"replicas {first.out} and {run['p'].out} differ "
+            raise records.RecordError(f"replicas {first.out} and {run.p.out} differ "
                                       f"in {', '.join(differ)}")
 
 
 class _Pool:
     """The production blocks of all replicas of a state point, end to end.
 
-    Means and ratios of means over the pooled series take their errors from
-    the blocks of every replica (stats: no block spans two replicas).
+    runs: the RunSeries; series: their BlockSeries joined; lengths: their block counts
+    (None for one run).  Means and ratios of means over the pooled series take their
+    errors from the blocks of every replica (stats: no block spans two replicas).
     """
 
     def __init__(self, runs):
         self.runs = runs
-        self.lengths = [run["nprod"] for run in runs] if len(runs) > 1 else None
-        self.series = {k: self.joined(lambda run, k=k: run["series"][k]) for k in runs[0]["series"]}
+        self.lengths = [run.nprod for run in runs] if len(runs) > 1 else None
+        self.series = BlockSeries.joined([run.series for run in runs])
 
     def joined(self, pick):
         """pick(run) of every replica, concatenated."""
         return np.concatenate([pick(run) for run in self.runs])
 
     def mean(self, x):
-        return _estimate(block_mean(x, self.lengths))
+        return block_mean(x, self.lengths).estimate()
 
     def ratio(self, numerator, denominator):
         return ratio_of_means(numerator, denominator, self.lengths)
@@ -290,12 +356,12 @@ class _Pool:
         """The ratio's Estimate, None if the denominator averages to zero."""
         if np.mean(denominator) == 0.0:
             return None
-        return _estimate(self.ratio(numerator, denominator))
+        return self.ratio(numerator, denominator).estimate()
 
 
 def interior_state(pool, strips):
     """The InteriorState of the fitted bins of strips (names in STRIPS), pooled over them."""
-    profiles = {quantity: np.hstack([pool.joined(lambda run, s=s: run["strips"][s][quantity])
+    profiles = {quantity: np.hstack([pool.joined(lambda run, s=s: getattr(run.strips[s], quantity))
                                      for s in strips])
                 for quantity in ("interior_T", "interior_n")}
     means = {quantity: pool.mean(profile.mean(axis=1)) for quantity, profile in profiles.items()}
@@ -308,39 +374,39 @@ def interior_state(pool, strips):
 
 def strip_result(pool, strip):
     """One Newtonian strip's gradient, flux, own kappa estimates and wall jumps."""
-    first = pool.runs[0]["strips"][strip]
-    g, j, jump_lo, jump_hi = (pool.joined(lambda run, k=k: run["strips"][strip][k])
+    first = pool.runs[0].strips[strip]
+    g, j, jump_lo, jump_hi = (pool.joined(lambda run, k=k: getattr(run.strips[strip], k))
                               for k in ("g", "j", "jump_lo", "jump_hi"))
-    orientation, (left, right) = first["orientation"], first["walls"]
+    orientation, (left, right) = first.orientation, first.walls
     q = pool.series
     jumps = {f"temperature_jump_{left}": pool.mean(jump_lo),
              f"temperature_jump_{right}": pool.mean(jump_hi)}
     return StripResult(
         gradient=pool.mean(g), flux=pool.mean(j),
         kappa_flux=pool.defined_ratio(-j, g),
-        kappa_reservoir_hot=pool.defined_ratio(orientation * q["q_hot"], g),
-        kappa_reservoir_cold=pool.defined_ratio(orientation * q["q_cold"], g),
-        kappa_reservoir=pool.defined_ratio(orientation * q["q"], g),
-        fit_bins=first["fit_bins"], fit_range=tuple(first["fit_range"]),
+        kappa_reservoir_hot=pool.defined_ratio(orientation * q.q_hot, g),
+        kappa_reservoir_cold=pool.defined_ratio(orientation * q.q_cold, g),
+        kappa_reservoir=pool.defined_ratio(orientation * q.q, g),
+        fit_bins=first.fit_bins, fit_range=first.fit_range,
         interior=interior_state(pool, (strip,)), **jumps)
 
 
 def flux_fractions(pool):
     """The parts of the heat flux J: potential (its convective part and the virial), kinetic."""
     s = pool.series
-    potential_convective = s["convective"] - s["kinetic"]
-    virial = s["J"] - s["convective"]
-    return {"potential_fraction": pool.defined_ratio(potential_convective + virial, s["J"]),
-            "potential_convective_fraction": pool.defined_ratio(potential_convective, s["J"]),
-            "virial_fraction": pool.defined_ratio(virial, s["J"]),
-            "kinetic_fraction": pool.defined_ratio(s["kinetic"], s["J"])}
+    potential_convective = s.convective - s.kinetic
+    virial = s.J - s.convective
+    return {"potential_fraction": pool.defined_ratio(potential_convective + virial, s.J),
+            "potential_convective_fraction": pool.defined_ratio(potential_convective, s.J),
+            "virial_fraction": pool.defined_ratio(virial, s.J),
+            "kinetic_fraction": pool.defined_ratio(s.kinetic, s.J)}
 
 
 def minimum_variance_kappa(pool):
     """The flux and reservoir estimators share the gradient's noise: their best combination."""
     s = pool.series
-    (flux_value, flux_series), (res_value, res_series) = (linearised_ratio(s["J"], s["G"]),
-                                                          linearised_ratio(s["q"], s["G"]))
+    (flux_value, flux_series), (res_value, res_series) = (linearised_ratio(s.J, s.G),
+                                                          linearised_ratio(s.q, s.G))
     kappa_mv, weights = minimum_variance([flux_value, res_value], [flux_series, res_series],
                                          pool.lengths)
     return MinimumVarianceEstimate(kappa_mv.value, kappa_mv.error,
@@ -350,11 +416,11 @@ def minimum_variance_kappa(pool):
 def equilibration_check(pool):
     """kappa of the first and second halves of the production blocks."""
     s = pool.series
-    first, second = _halves(0.5 * (s["J"] + s["q"]), s["G"], [run["nprod"] for run in pool.runs])
+    first, second = _halves(0.5 * (s.J + s.q), s.G, [run.nprod for run in pool.runs])
     sigma = (float((second.value - first.value) / np.hypot(first.error, second.error))
              if first.error > 0 or second.error > 0 else 0.0)
-    return EquilibrationCheck(kappa_first_half=_estimate(first),
-                              kappa_second_half=_estimate(second), difference_in_sigma=sigma)
+    return EquilibrationCheck(kappa_first_half=first.estimate(),
+                              kappa_second_half=second.estimate(), difference_in_sigma=sigma)
 
 
 def analyse_replicas(records_of_runs, exclude=None):
@@ -370,49 +436,49 @@ def analyse_replicas(records_of_runs, exclude=None):
     band, narrowed = exclusion_band(records_of_runs[0][3], exclude)
     runs = [production_series(*run, band) for run in records_of_runs]
     _same_state_point(runs)
-    p = runs[0]["p"]
+    p = runs[0].p
     pool = _Pool(runs)
     s = pool.series
-    if s["G"].mean() == 0.0:
+    if s.G.mean() == 0.0:
         raise records.RecordError("the mean temperature gradient is exactly zero: no kappa")
-    kappa = pool.ratio(0.5 * (s["J"] + s["q"]), s["G"])
-    reservoir_T = {k: pool.joined(lambda run, k=k: run["reservoir_T"][k]) for k in ("cold", "hot")}
+    kappa = pool.ratio(0.5 * (s.J + s.q), s.G)
+    reservoir_T = {k: pool.joined(lambda run, k=k: run.reservoir_T[k]) for k in ("cold", "hot")}
     # whole-run checks: the worst replica's drift, the replicas' mean rates and temperatures
-    drifts = [run["conserved_energy"] for run in runs]
+    drifts = [run.conserved_energy for run in runs]
     replicas = replica_agreement(runs, kappa) if len(runs) > 1 else None
-    fields = dict(
-        kappa=_estimate(kappa), kappa_flux=_estimate(pool.ratio(s["J"], s["G"])),
-        kappa_reservoir=_estimate(pool.ratio(s["q"], s["G"])),
-        kappa_reservoir_hot=_estimate(pool.ratio(s["q_hot"], s["G"])),
-        kappa_reservoir_cold=_estimate(pool.ratio(s["q_cold"], s["G"])),
+    result = KappaResult(
+        kappa=kappa.estimate(), kappa_flux=pool.ratio(s.J, s.G).estimate(),
+        kappa_reservoir=pool.ratio(s.q, s.G).estimate(),
+        kappa_reservoir_hot=pool.ratio(s.q_hot, s.G).estimate(),
+        kappa_reservoir_cold=pool.ratio(s.q_cold, s.G).estimate(),
         kappa_minimum_variance=minimum_variance_kappa(pool),
         kappa_enskog=theory.kappa_enskog(p.T, p.h),
         error_converged=bool(kappa.converged), error_block_size=kappa.block_size,
-        flux_minus_reservoir=pool.mean(s["J"] - s["q"]),
-        hot_in_minus_cold_out=pool.mean(s["q_hot"] - s["q_cold"]),
-        heat_in_hot=pool.mean(s["q_hot"]), heat_out_cold=pool.mean(s["q_cold"]),
-        **flux_fractions(pool), gradient=pool.mean(s["G"]),
+        flux_minus_reservoir=pool.mean(s.J - s.q),
+        hot_in_minus_cold_out=pool.mean(s.q_hot - s.q_cold),
+        heat_in_hot=pool.mean(s.q_hot), heat_out_cold=pool.mean(s.q_cold),
+        **flux_fractions(pool), gradient=pool.mean(s.G),
         interior=interior_state(pool, STRIPS),
         reservoir_temperature={k: ReservoirTemperature(mean=float(v.mean()), std=float(v.std()),
                                                        target=getattr(p.derived, "T_" + k))
                                for k, v in reservoir_T.items()},
         conserved_energy=max(drifts, key=lambda d: abs(d.drift_fraction_of_heat_current)),
         wall_collision_rate_vs_ideal_gas={
-            strip: float(np.mean([run["wall_rates"][strip] for run in runs]))
-            for strip in runs[0]["wall_rates"]},
-        strip_temperature={strip: float(np.mean([run["newtonian_T"][strip] for run in runs]))
+            strip: float(np.mean([run.wall_rates[strip] for run in runs]))
+            for strip in runs[0].wall_rates},
+        strip_temperature={strip: float(np.mean([run.newtonian_T[strip] for run in runs]))
                            for strip in STRIPS},
         equilibration_check=equilibration_check(pool),
         strips={strip: strip_result(pool, strip) for strip in STRIPS},
         exclude=band, exclude_narrowed=bool(narrowed),
-        production_blocks=sum(run["nprod"] for run in runs),
-        production_time=sum(run["nprod"] for run in runs) * p.block,
-        replicas=replicas,
+        production_blocks=sum(run.nprod for run in runs),
+        production_time=sum(run.nprod for run in runs) * p.block,
+        replicas=replicas, warnings=(),
         **{name: getattr(p, name) for name in ("N", "M", "thermostat", "T", "ratio", "h", "dt",
                                                "run", "equil", "block")})
-    warnings = checks(p, fields, max(drifts, key=lambda d: abs(d.change_per_atom_kT)),
+    warnings = checks(p, result, max(drifts, key=lambda d: abs(d.change_per_atom_kT)),
                       reservoir_T, kappa.converged)
-    return KappaResult(warnings=tuple(warnings), **fields)
+    return dataclasses.replace(result, warnings=tuple(warnings))
 
 
 def _halves(numerator, denominator, lengths):
@@ -433,25 +499,25 @@ def replica_agreement(runs, kappa):
     """Each replica's own kappa and the chi-square of their scatter about the merged one."""
     own = []
     for run in runs:
-        s = run["series"]
-        own.append(ratio_of_means(0.5 * (s["J"] + s["q"]), s["G"]))
+        s = run.series
+        own.append(ratio_of_means(0.5 * (s.J + s.q), s.G))
     chi2 = float(sum(((r.value - kappa.value) / r.error) ** 2 for r in own if r.error > 0))
-    return ReplicaAgreement(count=len(runs), seeds=tuple(run["p"].seed for run in runs),
-                            folders=tuple(run["p"].out for run in runs),
-                            kappa=tuple(_estimate(r) for r in own), chi2=chi2,
+    return ReplicaAgreement(count=len(runs), seeds=tuple(run.p.seed for run in runs),
+                            folders=tuple(run.p.out for run in runs),
+                            kappa=tuple(r.estimate() for r in own), chi2=chi2,
                             p_value=float(scipy_stats.chi2.sf(chi2, len(runs) - 1)))
 
 
 def checks(p, r, change, reservoir_T, converged):
     """Warnings that kappa cannot be trusted as it stands (docs/stability.md).
 
-    p: the run's parameters; r: the KappaResult's fields (a dict); change: the
+    p: the run's parameters; r: the KappaResult (its warnings not yet set); change: the
     ConservedEnergy of the replica whose energy changed most; reservoir_T:
     the reservoirs' pooled temperature series; converged: kappa's blocking
     error converged.
     """
     warnings = p.warnings()
-    conserved = r["conserved_energy"]
+    conserved = r.conserved_energy
     drift_fraction = conserved.drift_fraction_of_heat_current
     if abs(drift_fraction) > MAX_DRIFT_FRACTION:
         warnings.append(f"the conserved energy (etotal + thermostat energies) drifts at "
@@ -463,15 +529,14 @@ def checks(p, r, change, reservoir_T, converged):
     if abs(change.change_per_atom_kT) > MAX_DRIFT_PER_ATOM:
         warnings.append(f"the conserved energy changed by {change.change_per_atom_kT:.3g} "
                         "k T per atom over the production run (dt too large?)")
-    for strip, ratio in r["wall_collision_rate_vs_ideal_gas"].items():
+    for strip, ratio in r.wall_collision_rate_vs_ideal_gas.items():
         if not WALL_RATE_RANGE[0] <= ratio <= WALL_RATE_RANGE[1]:
             warnings.append(f"strip {strip}: {ratio:.3g} times the ideal-gas rate of wall "
                             "collisions; implausible for a fluid of density 1")
     if not converged:
         warnings.append("the block-averaging error of kappa did not converge (too few "
                         "blocks for the correlation time): kappa_err is a lower bound")
-    gradient, agreement, hot_cold = (r[k] for k in ("gradient", "flux_minus_reservoir",
-                                                    "hot_in_minus_cold_out"))
+    gradient, agreement, hot_cold = r.gradient, r.flux_minus_reservoir, r.hot_in_minus_cold_out
     if not _significant(gradient, 2.0):
         warnings.append(f"the temperature gradient {gradient.value:.3g} is within two "
                         "standard errors of zero: kappa and its error are unreliable (run "
@@ -490,16 +555,16 @@ def checks(p, r, change, reservoir_T, converged):
                                               else MAX_NH_TEMPERATURE_OFFSET):
             warnings.append(f"{k} reservoir: mean temperature {values.mean():.4g} is not its "
                             f"target {target:.4g}")
-    halves_sigma = r["equilibration_check"].difference_in_sigma
+    halves_sigma = r.equilibration_check.difference_in_sigma
     if abs(halves_sigma) > SIGNIFICANT:
         warnings.append(f"kappa of the first and second half of the production run differ "
                         f"by {halves_sigma:.2g} sigma: equilibration too short?")
     lo_T, hi_T = sorted((p.derived.T_cold, p.derived.T_hot))
-    for strip, value in r["strip_temperature"].items():
+    for strip, value in r.strip_temperature.items():
         if not lo_T <= value <= hi_T:
             warnings.append(f"strip {strip}: mean temperature {value:.4g} lies outside the "
                             f"reservoirs' [{lo_T:.4g}, {hi_T:.4g}]")
-    replicas = r["replicas"]
+    replicas = r.replicas
     if replicas is not None and replicas.p_value < REPLICA_P_VALUE:
         warnings.append(f"the {replicas.count} replicas' kappa values disagree beyond their "
                         f"errors (chi2 {replicas.chi2:.3g} for {replicas.count - 1} degrees "
