@@ -90,7 +90,7 @@ def test_nemd_viscosity_from_a_synthetic_stress_series():
     n = 4000
     series = {"pxy": -0.006 + 0.001 * ar1(rng, n, 0.9, 1.0),
               "nxy": np.zeros(n), "temp": np.full(n, 0.07)}
-    eta = fluid.sheared_viscosity(series, p, np.ones(n, bool))["eta"]
+    eta = fluid.sheared_viscosity(series, p, np.ones(n, bool)).eta
     assert eta.value == pytest.approx(0.6, abs=4 * eta.error)
     assert 0 < eta.error < 0.05
 

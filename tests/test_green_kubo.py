@@ -73,3 +73,15 @@ def test_quoted_errors_cover_the_known_integral_about_68_percent_of_the_time():
     assert 0.7 <= z_spectral.std() <= 1.35 and abs(z_spectral.mean()) < 0.6
     # the plateau rule, kept as a diagnostic, is biased low and overconfident
     assert np.mean(abs(z_plateau) < 1) < 0.5 and z_plateau.mean() < -0.5
+
+
+def test_the_running_integrals_are_named_arrays():
+    """running_integrals and segment_mean give named tuples of numpy arrays (and unpack)."""
+    pieces = green_kubo.segments(np.random.default_rng(5).normal(size=(400, 2)), 4)
+    curves = green_kubo.running_integrals(pieces, 0.1, 10)
+    assert isinstance(curves, green_kubo.RunningIntegrals)
+    assert curves.t.shape == (11,) and curves.acf.shape == curves.integrals.shape == (4, 11)
+    t, acf, integrals = curves
+    mean = green_kubo.segment_mean(integrals)
+    assert isinstance(mean, green_kubo.SegmentMean) and mean.mean.shape == mean.error.shape
+    np.testing.assert_array_equal(mean.mean, integrals.mean(axis=0))

@@ -28,6 +28,7 @@ stress says they should.
 
 import dataclasses
 from pathlib import Path
+from typing import NamedTuple, Optional
 
 import numpy as np
 
@@ -47,6 +48,35 @@ MAX_DRIFT_PER_ATOM = 0.01  # |change of the conserved energy| / (atoms * T) over
 MAX_HEAT_IMBALANCE = 0.1   # |thermostat heat / viscous heat - 1| in a sheared run
 
 
+class GreenKuboFields(NamedTuple):
+    """The TransportResult fields of an equilibrium run (green_kubo): T_mean (measured
+    temperature), stacie_version, t_max (longest lag of the running integrals, time
+    units), segments and segment_time (time units) of the production, and the
+    GreenKuboIntegral of each coefficient."""
+
+    T_mean: float
+    stacie_version: Optional[str]
+    t_max: float
+    segments: int
+    segment_time: float
+    eta: GreenKuboIntegral
+    kappa: GreenKuboIntegral
+    kappa_xx: GreenKuboIntegral
+    kappa_yy: GreenKuboIntegral
+    kappa_convective: GreenKuboIntegral
+
+
+class ShearFields(NamedTuple):
+    """The TransportResult fields of a sheared run (sheared_viscosity): T_mean, eta (energy
+    time per area) with its blocking error, whether that error converged, and the normal
+    stress difference P_yy - P_xx (pressure units)."""
+
+    T_mean: float
+    eta: Estimate
+    eta_error_converged: bool
+    normal_stress_difference: float
+
+
 def green_kubo(series, p, production, t_max, t_cut=None, segments=SEGMENTS):
     """eta and kappa from the stress and heat-flux series of an equilibrium run.
 
@@ -54,18 +84,17 @@ def green_kubo(series, p, production, t_max, t_cut=None, segments=SEGMENTS):
     samples after equilibration, cut into `segments` pieces, each component of
     each piece one sequence of STACIE's spectrum; t_max: longest lag of the
     running integrals (time units); t_cut: their cut (None: the plateau rule).
-    Returns a dict of TransportResult fields: T_mean, stacie_version, t_max,
-    segments, segment_time and, for eta, kappa, kappa_xx, kappa_yy and
-    kappa_convective, a GreenKuboIntegral (kappa and kappa_convective from both
-    flux components in a square box, from J_x alone in another).
+    Returns GreenKuboFields: T_mean, stacie_version, t_max, segments,
+    segment_time and, for eta, kappa, kappa_xx, kappa_yy and kappa_convective, a
+    GreenKuboIntegral (kappa and kappa_convective from both flux components in a
+    square box, from J_x alone in another).
     """
     sample_time = p.derived.recordsteps * p.dt
     max_lag = int(round(t_max / sample_time))
     area = p.derived.area
     temperature = float(series["temp"][production].mean())
     prefactors = {"eta": area / temperature, "kappa": 1.0 / (area * temperature**2)}
-    result = {"T_mean": temperature, "stacie_version": gk.stacie_version(), "t_max": t_max,
-              "segments": segments}
+    integrals = {}
     along = ("x", "y") if p.derived.square else ("x",)
     for name, columns in (("eta", ("pxy", "nxy")), ("kappa", tuple(f"J{c}" for c in along)),
                           ("kappa_xx", ("Jx",)), ("kappa_yy", ("Jy",)),
@@ -74,20 +103,21 @@ def green_kubo(series, p, production, t_max, t_cut=None, segments=SEGMENTS):
                              segments)
         prefactor = prefactors["eta" if name == "eta" else "kappa"]
         running = gk.running_integral(pieces, prefactor, sample_time, max_lag, t_cut)
-        result[name] = gk.spectral_integral(pieces, prefactor, sample_time, running)
-    result["segment_time"] = result["eta"].sequence_time
-    return result
+        integrals[name] = gk.spectral_integral(pieces, prefactor, sample_time, running)
+    return GreenKuboFields(T_mean=temperature, stacie_version=gk.stacie_version(), t_max=t_max,
+                           segments=segments, segment_time=integrals["eta"].sequence_time,
+                           **integrals)
 
 
 def sheared_viscosity(series, p, production):
     """eta(shear_rate) = -<P_xy> / shear_rate with its block-averaging error, as
-    TransportResult fields."""
+    ShearFields."""
     rate = p.shear_rate
     stress = stats.block_mean(series["pxy"][production])
-    return {"T_mean": float(series["temp"][production].mean()),
-            "eta": Estimate(-stress.value / rate, stress.error / rate),
-            "eta_error_converged": stress.converged,
-            "normal_stress_difference": float(-2.0 * series["nxy"][production].mean())}
+    return ShearFields(T_mean=float(series["temp"][production].mean()),
+                       eta=Estimate(-stress.value / rate, stress.error / rate),
+                       eta_error_converged=stress.converged,
+                       normal_stress_difference=float(-2.0 * series["nxy"][production].mean()))
 
 
 def heat_balance(energy, p, production_start, mean_pxy):
@@ -125,38 +155,40 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
     fields.update(Lx=d.Lx, Ly=d.Ly, atoms=d.atoms,
                   production_time=float(production.sum() * d.recordsteps * p.dt))
     if p.shear_rate > 0:
-        fields.update(method="nemd", **sheared_viscosity(series, p, production))
+        fields.update(method="nemd", **sheared_viscosity(series, p, production)._asdict())
         fields["heat_balance"] = heat_balance(energy, p, d.equilsteps,
                                               -fields["eta"].value * p.shear_rate)
     else:
         if t_max is None:
             t_max = 0.2 * fields["production_time"] / SEGMENTS
-        fields.update(method="green-kubo", **green_kubo(series, p, production, t_max, t_cut))
+        fields.update(method="green-kubo",
+                      **green_kubo(series, p, production, t_max, t_cut)._asdict())
         # only NVE conserves energy: sheared runs take up the work of the shear
         fields["energy_drift_per_atom"] = energy_drift(energy, p, d.equilsteps)
-    return TransportResult(warnings=tuple(checks(p, fields)), **fields)
+    result = TransportResult(warnings=(), **fields)
+    return dataclasses.replace(result, warnings=tuple(checks(p, result)))
 
 
 def checks(p, r):
     """Warnings that the transport coefficients cannot be trusted as they stand.
 
-    p: the run's parameters; r: the TransportResult's fields (a dict).
+    p: the run's parameters; r: the TransportResult (its warnings not yet set).
     """
     warnings = p.warnings()
-    if r["method"] == "nemd" and abs(r["heat_balance"] - 1) > MAX_HEAT_IMBALANCE:
-        warnings.append(f"the thermostat removes {r['heat_balance']:.3g} times the viscous heat "
+    if r.method == "nemd" and abs(r.heat_balance - 1) > MAX_HEAT_IMBALANCE:
+        warnings.append(f"the thermostat removes {r.heat_balance:.3g} times the viscous heat "
                         "-<P_xy> rate A: the equations of motion do not produce the "
                         "imposed shear flow's dissipation, and eta is not the fluid's "
                         "(docs/transport.md)")
-    if r["method"] == "green-kubo":
+    if r.method == "green-kubo":
         for name in ("eta", "kappa"):
-            warnings.extend(gk.integral_warnings(name, r[name]))
-        drift = r["energy_drift_per_atom"]
+            warnings.extend(gk.integral_warnings(name, getattr(r, name)))
+        drift = r.energy_drift_per_atom
         if abs(drift) > MAX_DRIFT_PER_ATOM:
             warnings.append(f"the conserved energy changed by {drift:.3g} T per atom over "
                             "the production run: the timestep is too large")
-    if abs(r["T_mean"] / p.T - 1) > 0.05:
-        warnings.append(f"mean temperature {r['T_mean']:.4g} is more than 5 % from "
+    if abs(r.T_mean / p.T - 1) > 0.05:
+        warnings.append(f"mean temperature {r.T_mean:.4g} is more than 5 % from "
                         f"T = {p.T:g}")
     return warnings
 

@@ -16,6 +16,7 @@ times a prefactor, give the integral prefactor * integral_0^inf <x(0) x(t)> dt.
 import importlib
 import importlib.metadata
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -124,6 +125,24 @@ def integral_warnings(name, integral):
 
 # ---------------------------------------------------------------- running integral (diagnostic)
 
+class RunningIntegrals(NamedTuple):
+    """Running integrals of every segment (running_integrals): t (max_lag + 1,), time
+    units; acf, integrals (segments, max_lag + 1): the autocorrelation (units of x^2) and
+    its trapezoidal integral from 0 to t (x^2 times time)."""
+
+    t: np.ndarray
+    acf: np.ndarray
+    integrals: np.ndarray
+
+
+class SegmentMean(NamedTuple):
+    """The mean over segments and its Student-t corrected standard error (segment_mean):
+    arrays of the shape of one segment's values, in their units."""
+
+    mean: np.ndarray
+    error: np.ndarray
+
+
 def autocorrelation(x, max_lag):
     """Time autocorrelation <x(0) x(t)> for lags 0..max_lag, averaged over columns.
 
@@ -144,9 +163,10 @@ def autocorrelation(x, max_lag):
 def running_integrals(pieces, sample_time, max_lag):
     """Running integrals of the autocorrelation of each segment.
 
-    pieces: (segments, length, components); returns (t, acf, integrals): t
-    (max_lag + 1,), acf and integrals (segments, max_lag + 1), the trapezoidal
-    integral of each segment's autocorrelation from 0 to t (units of x^2 times time).
+    pieces: (segments, length, components); returns RunningIntegrals (t, acf,
+    integrals): t (max_lag + 1,), acf and integrals (segments, max_lag + 1), the
+    trapezoidal integral of each segment's autocorrelation from 0 to t (units of x^2
+    times time).
     """
     if pieces.shape[1] <= max_lag:
         raise ValueError(f"segments of {pieces.shape[1]} samples are not longer than the "
@@ -154,15 +174,16 @@ def running_integrals(pieces, sample_time, max_lag):
     acf = np.array([autocorrelation(piece, max_lag) for piece in pieces])
     integrals = np.zeros_like(acf)
     integrals[:, 1:] = np.cumsum(0.5 * (acf[:, 1:] + acf[:, :-1]), axis=1) * sample_time
-    return np.arange(max_lag + 1) * sample_time, acf, integrals
+    return RunningIntegrals(np.arange(max_lag + 1) * sample_time, acf, integrals)
 
 
 def segment_mean(values):
-    """Mean over segments (axis 0) and its Student-t corrected standard error."""
+    """SegmentMean: the mean over segments (axis 0) and its Student-t corrected standard
+    error."""
     values = np.asarray(values, dtype=float)
     count = len(values)
     error = values.std(axis=0, ddof=1) / np.sqrt(count) * stats.student_factor(count)
-    return values.mean(axis=0), error
+    return SegmentMean(values.mean(axis=0), error)
 
 
 def plateau_time(t, integral, error):

@@ -53,7 +53,7 @@ def estimates(folder, averages):
         result = fluid.green_kubo(records, q, production, t_max)
         rows.append({"folder": Path(folder).name, "average": average,
                      "record_time": q.derived.recordsteps * q.dt,
-                     **{f"{name}{suffix}": getattr(result[name], field)
+                     **{f"{name}{suffix}": getattr(getattr(result, name), field)
                         for name in ("eta", "kappa")
                         for suffix, field in (("", "value"), ("_err", "error"))}})
     return rows
