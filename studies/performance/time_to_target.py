@@ -33,6 +33,7 @@ def time_to_target(checkout, variables, target, out):
     # run_to_target's log: "run 4000: kappa = ... (relative 0.083, target 0.05)" per extension
     path = [{"run": float(m[1]), "relative_error": float(m[2])}
             for m in re.finditer(r"^run ([\d.e+]+): kappa = .*\(relative ([\d.]+)", output, re.M)]
+    # a checkout of another version writes its own kappa.json schema: read as plain JSON
     result = json.loads((Path(out) / "kappa.json").read_text())
     subprocess.run(["rm", "-rf", str(out)], check=True)
     return {"wall_seconds": wall, "kappa": result["kappa"], "kappa_err": result["kappa_err"],

@@ -11,6 +11,7 @@ Environment:
   LUCY_REUSE    1: re-analyse runs already in LUCY_RUNS instead of repeating them
 """
 
+import dataclasses
 import json
 import os
 import shutil
@@ -19,6 +20,7 @@ import time
 from pathlib import Path
 
 from lucy_kappa import records, runner
+from lucy_kappa.results import KappaResult
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -81,21 +83,22 @@ def summary(name, variables, code, output, folder, seconds):
            "exit": code, "seconds": round(seconds, 1), "error": error_line(output)}
     kappa_file = folder / "kappa.json"
     if code == 0 and kappa_file.is_file():
-        r = json.loads(kappa_file.read_text())
+        r = KappaResult.read(kappa_file)
         out.update({
-            "kappa": r["kappa"], "kappa_err": r["kappa_err"],
-            "kappa_flux": r["kappa_flux"], "kappa_flux_err": r["kappa_flux_err"],
-            "kappa_reservoir": r["kappa_reservoir"],
-            "kappa_reservoir_err": r["kappa_reservoir_err"],
-            "kappa_enskog": r["kappa_enskog"],
-            "drift_fraction": r["conserved_energy"]["drift_fraction_of_heat_current"],
-            "drift_per_atom_kT": r["conserved_energy"]["change_per_atom_kT"],
-            "heat_current": r["conserved_energy"]["heat_current"],
-            "reservoir_temperature": r["reservoir_temperature"],
-            "strip_temperature": r["strip_temperature"],
-            "wall_rate_vs_ideal_gas": r["wall_collision_rate_vs_ideal_gas"],
-            "hot_in_minus_cold_out": r["hot_in_minus_cold_out"],
-            "warnings": r["warnings"],
+            "kappa": r.kappa.value, "kappa_err": r.kappa.error,
+            "kappa_flux": r.kappa_flux.value, "kappa_flux_err": r.kappa_flux.error,
+            "kappa_reservoir": r.kappa_reservoir.value,
+            "kappa_reservoir_err": r.kappa_reservoir.error,
+            "kappa_enskog": r.kappa_enskog,
+            "drift_fraction": r.conserved_energy.drift_fraction_of_heat_current,
+            "drift_per_atom_kT": r.conserved_energy.change_per_atom_kT,
+            "heat_current": r.conserved_energy.heat_current,
+            "reservoir_temperature": {k: dataclasses.asdict(v)
+                                      for k, v in r.reservoir_temperature.items()},
+            "strip_temperature": r.strip_temperature,
+            "wall_rate_vs_ideal_gas": r.wall_collision_rate_vs_ideal_gas,
+            "hot_in_minus_cold_out": r.hot_in_minus_cold_out.to_json(),
+            "warnings": list(r.warnings),
         })
     else:
         warnings = [line for line in output.splitlines() if line.startswith("WARNING")]

@@ -40,6 +40,7 @@ from common import REPO, RESULTS, RUNS, deck_command, records, runner, write_jso
 import shutil  # noqa: E402
 
 from lucy_kappa import runfolder  # noqa: E402
+from lucy_kappa.results import KappaResult  # noqa: E402
 
 BASE = dict(N=12, M=12, thermostat="G", T=0.07, equil=50, run=600, restart_every=50)
 TOTAL_STEPS = 65000
@@ -122,7 +123,7 @@ def main():
     t0 = time.time()
     finish(reference)
     ref_seconds = time.time() - t0
-    ref_kappa = json.loads((reference / "kappa.json").read_text())
+    ref_kappa = KappaResult.read(reference / "kappa.json")
     ref_records = merged(reference)
 
     trials = []
@@ -160,14 +161,16 @@ def main():
                                           "restart_files_not_trusted": untrusted,
                                           "resumes_from_step": resume_from}
         finish(folder)
-        result = json.loads((folder / "kappa.json").read_text())
+        result = KappaResult.read(folder / "kappa.json")
         meta = json.loads((folder / "meta.json").read_text())
         trial_out = {
             "trial": trial,
             "kills": kills,
             "segments": [s["start_step"] for s in meta["segments"]],
-            "kappa": result["kappa"], "kappa_err": result["kappa_err"],
-            "equal_to_reference": {k: result[k] == ref_kappa[k] for k in COMPARED},
+            "kappa": result.kappa.value, "kappa_err": result.kappa.error,
+            # COMPARED names entries of the files (to_json: kappa.json's layout)
+            "equal_to_reference": {k: result.to_json()[k] == ref_kappa.to_json()[k]
+                                   for k in COMPARED},
             "records_equal_to_reference": bool(same_records(merged(folder), ref_records)),
         }
         trial_out["all_equal"] = (all(trial_out["equal_to_reference"].values())
@@ -177,7 +180,7 @@ def main():
 
     write_json(args.out, {
         "base": BASE, "seed": args.seed, "reference_seconds": round(ref_seconds, 1),
-        "reference_kappa": ref_kappa["kappa"], "reference_kappa_err": ref_kappa["kappa_err"],
+        "reference_kappa": ref_kappa.kappa.value, "reference_kappa_err": ref_kappa.kappa.error,
         "kills": sum(k["killed"] for t in trials for k in t["kills"]),
         "trials_equal": sum(t["all_equal"] for t in trials), "trials": trials,
     })

@@ -19,6 +19,7 @@ Writes results/stability/long_run_T<T>.json.
 """
 
 import argparse
+import dataclasses
 import json
 
 import numpy as np
@@ -26,6 +27,7 @@ import numpy as np
 from common import RESULTS, records, run, write_json
 
 from lucy_kappa.audit import audit_folder  # noqa: E402
+from lucy_kappa.results import KappaResult  # noqa: E402
 
 
 def main():
@@ -50,7 +52,7 @@ def main():
                        {"failed_segment": k, "error": errors[:3], "seconds": seconds})
             raise SystemExit(1)
 
-    result = json.loads((folder / "kappa.json").read_text())
+    result = KappaResult.read(folder / "kappa.json")
     meta = json.loads((folder / "meta.json").read_text())
     energy = records.read_series(folder, "energy", records.ENERGY_COLUMNS, 1000)
     flux = records.read_series(folder, "flux", records.FLUX_COLUMNS, 1000)
@@ -58,7 +60,7 @@ def main():
     t = energy["step"] * 0.01
     atoms = 4 * 18 * 18
     audit = audit_folder(folder)
-    heat = result["conserved_energy"]["heat_current"]
+    heat = result.conserved_energy.heat_current
     slope = float(np.polyfit(t - t.mean(), H, 1)[0])
     out = {
         "system": "4(18x18) G", "T": args.T, "dt": 0.01,
@@ -78,8 +80,9 @@ def main():
             "energy_through_reservoirs": float(heat * (t[-1] - t[0])),
             "heat_current": heat,
         },
-        "reservoir_temperature": result["reservoir_temperature"],
-        "strip_temperature": result["strip_temperature"],
+        "reservoir_temperature": {k: dataclasses.asdict(v)
+                                  for k, v in result.reservoir_temperature.items()},
+        "strip_temperature": result.strip_temperature,
         "strip_temperature_per_block_range": {
             s: [float(flux[f"T_{s}"].min()), float(flux[f"T_{s}"].max())]
             for s in ("newt1", "newt2")},

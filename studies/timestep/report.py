@@ -24,6 +24,7 @@ import numpy as np
 from lucy_kappa import records
 from lucy_kappa.runfolder import read_meta
 from lucy_kappa.kappa import conserved_energy
+from lucy_kappa.results import KappaResult
 
 REPO = Path(__file__).resolve().parents[2]
 OUT = REPO / "results" / "timestep"
@@ -47,11 +48,11 @@ def summarise_runs(root):
         if not (folder / "kappa.json").is_file():
             continue
         meta = read_meta(folder)
-        k = json.loads((folder / "kappa.json").read_text())
+        k = KappaResult.read(folder / "kappa.json")
         p = meta["params"]
-        rows.append({"T": p["T"], "dt": p["dt"], "kappa": k["kappa"], "kappa_err": k["kappa_err"],
-                     "kappa_reservoir": k["kappa_reservoir"],
-                     "kappa_reservoir_err": k["kappa_reservoir_err"],
+        rows.append({"T": p["T"], "dt": p["dt"], "kappa": k.kappa.value,
+                     "kappa_err": k.kappa.error, "kappa_reservoir": k.kappa_reservoir.value,
+                     "kappa_reservoir_err": k.kappa_reservoir.error,
                      "conserved_drift_per_atom_over_T": conserved_drift(folder, meta),
                      "wall_seconds_per_time_unit": meta["wall_seconds"] / (p["equil"] + p["run"])})
     rows.sort(key=lambda r: (r["T"], r["dt"]))
