@@ -19,6 +19,7 @@ Writes results/stability/long_run_T<T>.json.
 """
 
 import argparse
+import dataclasses
 import json
 
 import numpy as np
@@ -27,6 +28,7 @@ from common import RESULTS, records, run, write_json
 
 from lucy_kappa.audit import audit_folder  # noqa: E402
 from lucy_kappa.params import KappaParams
+from lucy_kappa.results import KappaResult  # noqa: E402
 
 
 def main():
@@ -51,7 +53,7 @@ def main():
                        {"failed_segment": k, "error": errors[:3], "seconds": seconds})
             raise SystemExit(1)
 
-    result = json.loads((folder / "kappa.json").read_text())
+    result = KappaResult.read(folder / "kappa.json")
     meta = json.loads((folder / "meta.json").read_text())
     p = KappaParams.from_mapping(meta["params"])
     blocksteps, atoms = p.derived.blocksteps, p.derived.atoms
@@ -60,7 +62,7 @@ def main():
     H = energy["etotal"] + energy["E_tstat_cold"] + energy["E_tstat_hot"]
     t = energy["step"] * p.dt
     audit = audit_folder(folder)
-    heat = result["conserved_energy"]["heat_current"]
+    heat = result.conserved_energy.heat_current
     slope = float(np.polyfit(t - t.mean(), H, 1)[0])
     out = {
         "system": f"4({p.N}x{p.M}) {p.thermostat}", "T": args.T, "dt": p.dt,
@@ -80,8 +82,9 @@ def main():
             "energy_through_reservoirs": float(heat * (t[-1] - t[0])),
             "heat_current": heat,
         },
-        "reservoir_temperature": result["reservoir_temperature"],
-        "strip_temperature": result["strip_temperature"],
+        "reservoir_temperature": {k: dataclasses.asdict(v)
+                                  for k, v in result.reservoir_temperature.items()},
+        "strip_temperature": result.strip_temperature,
         "strip_temperature_per_block_range": {
             s: [float(flux[f"T_{s}"].min()), float(flux[f"T_{s}"].max())]
             for s in ("newt1", "newt2")},
