@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 from conftest import CLI, LMP, REPO_ROOT, error_lines, run_command
 
-from lucy_kappa import deck, records, runfolder
+from lucy_kappa import deck, disk, records, runfolder
 from lucy_kappa.campaign import Campaign, Point
 
 MARKER = runfolder.RESTART_MAGIC
@@ -127,8 +127,8 @@ def test_a_gap_in_the_thermo_lines_of_the_log_is_a_failed_write(tmp_path):
 def test_a_quota_is_named(tmp_path, monkeypatch):
     def refused(path, mode):
         raise OSError(errno.EDQUOT, os.strerror(errno.EDQUOT))
-    monkeypatch.setattr(runfolder, "open", refused, raising=False)
-    text = runfolder.write_error(tmp_path)
+    monkeypatch.setattr(disk, "open", refused, raising=False)
+    text = disk.write_error(tmp_path)
     assert text.startswith("Disk quota exceeded (EDQUOT): the disk quota of user ")
     assert "on the file system mounted at /" in text and text.endswith("(quota -s shows it)")
 

@@ -14,7 +14,7 @@ profile       the kinetic-temperature profile rebuilt from the frames agrees
               a block are exactly the ave/chunk samples and the two agree to
               the dump's precision, block by block; otherwise statistically.
 
-Segments are merged by the rule of the records (runfolder.kept): a segment
+Segments are merged by the rule of the records (segments.kept): a segment
 starting at step S supersedes every frame after S of earlier files.
 
 Units are the Lucy fluid's reduced units (m = k = 1, density 1, lengths in
@@ -37,11 +37,9 @@ all checked on Debian's python3-mdanalysis 2.4.2:
   step is ``ts.data["step"]``;
 - frames are located by counting lines (n_atoms + 9 per frame), so a truncated
   file or a change of the atom count is not reported clearly by MDAnalysis;
-  this module checks the files' structure itself before reading them.
+  the dumps' parser (lammps_output.DumpFile) checks their structure first.
 """
 
-import mmap
-import re
 import warnings
 from pathlib import Path
 from typing import NamedTuple
@@ -50,11 +48,12 @@ import numpy as np
 
 from .params import KappaParams
 from . import records
-from .runfolder import RecordError, kept, read_params, segments
+from .lammps_output import Defect, DumpFile, RecordError
+from .meta import read_params
+from .segments import kept, segments
 from .stats import block_mean, ratio_of_means
 
 STRIPS = ("cold", "newt1", "hot", "newt2")
-_FRAME_HEAD = re.compile(rb"ITEM: TIMESTEP\n([^\n]*)\nITEM: NUMBER OF ATOMS\n([^\n]*)\n")
 _REQUIRED_COLUMNS = ("id", "x", "y", "vx", "vy")
 
 
@@ -94,59 +93,31 @@ class TemperatureProfile(NamedTuple):
 # ---------------------------------------------------------------- reading
 
 def _scan_dump(path):
-    """Structure of a dump file, checked without parsing the atom lines.
+    """Structure of a dump file, as its parser (lammps_output.DumpFile) reads it.
 
     Returns (steps of the complete frames (list of int), natoms, truncated,
     columns of the first frame).  truncated is True when the file ends in an
     incomplete frame (killed while writing).  Raises RecordError for an empty
     or malformed file or a change of the atom count.
     """
-    size = path.stat().st_size
-    if size == 0:
+    if path.stat().st_size == 0:
         raise RecordError(f"{path}: empty dump file")
-    with open(path, "rb") as handle, \
-            mmap.mmap(handle.fileno(), 0, access=mmap.ACCESS_READ) as text:
-        heads = list(_FRAME_HEAD.finditer(text))
-        if not heads or heads[0].start() != 0:
-            raise RecordError(f"{path}: not a LAMMPS dump file (no 'ITEM: TIMESTEP' "
-                              "/ 'ITEM: NUMBER OF ATOMS' header at its start)")
-        try:
-            steps = [int(h.group(1)) for h in heads]
-            counts = [int(h.group(2)) for h in heads]
-        except ValueError:
-            raise RecordError(f"{path}: a frame header has a malformed step or atom count") \
-                from None
-        natoms = counts[0]
-        lines_per_frame = natoms + 9
-        first = text[0:heads[1].start() if len(heads) > 1 else size].split(b"\n")
-        if (len(first) < 9 or not first[4].startswith(b"ITEM: BOX BOUNDS")
-                or not first[8].startswith(b"ITEM: ATOMS")):
-            raise RecordError(f"{path}: first frame lacks the 'ITEM: BOX BOUNDS' / "
-                              "'ITEM: ATOMS' lines of a LAMMPS dump")
-        columns = first[8].decode(errors="replace").split()[2:]
-        truncated = False
-        complete = []
-        for k, head in enumerate(heads):
-            if counts[k] != natoms:
-                raise RecordError(f"{path}: the number of atoms changes from {natoms} "
-                                  f"(step {steps[0]}) to {counts[k]} at step {steps[k]}")
-            last = k + 1 == len(heads)
-            end = size if last else heads[k + 1].start()
-            frame = text[head.start():end]
-            parts = frame.split(b"\n", lines_per_frame)
-            if len(parts) == lines_per_frame + 1 and parts[-1] == b"":
-                complete.append(steps[k])
-            elif last and len(parts) <= lines_per_frame:
-                truncated = True  # the last frame was cut short
-            elif last and b"ITEM: TIMESTEP".startswith(parts[-1][:14]):
-                complete.append(steps[k])  # complete, then the start of a cut-off frame
-                truncated = True
-            else:
-                found = frame.count(b"\n") - 9
-                raise RecordError(f"{path}: the frame of step {steps[k]} has {found} atom "
-                                  f"lines where its header says {natoms}")
+    dump = DumpFile(path)
+    complete, natoms, columns, truncated = [], 0, [], dump.ends_cut()
+    for frame in dump.records():
+        if isinstance(frame, Defect):
+            if not frame.cut:
+                raise RecordError(frame.text(path))
+            truncated = True
+            break
+        if not complete:
+            natoms, columns = len(frame.rows), frame.head[8].decode(errors="replace").split()[2:]
+        elif len(frame.rows) != natoms:
+            raise RecordError(f"{path}: the number of atoms changes from {natoms} "
+                              f"(step {complete[0]}) to {len(frame.rows)} at step {frame.step}")
+        complete.append(frame.step)
     missing = [c for c in _REQUIRED_COLUMNS if c not in columns]
-    if missing:
+    if complete and missing:
         raise RecordError(f"{path}: dump lacks the column(s) {', '.join(missing)} "
                           f"(has: {' '.join(columns)})")
     if any(b <= a for a, b in zip(complete, complete[1:])):

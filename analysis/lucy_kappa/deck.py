@@ -1,6 +1,6 @@
 """The Python side of inputs/kappa.in and inputs/fluid.in, called through LAMMPS's python command.
 
-Each deck names its kind ("kappa" or "fluid", see KINDS): the type of its
+Each deck names its kind ("kappa" or "fluid", kinds.KINDS): the type of its
 parameters and the module that analyses its output folder.
 
 prepare()     validates the parameters (and the -var names of lmp's command
@@ -42,10 +42,8 @@ Every rank runs these functions (the deck needs the same answers on all of
 them); only rank 0 writes files.
 """
 
-import importlib
 import os
 import re
-import subprocess
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -54,37 +52,30 @@ from pathlib import Path
 from typing import Optional
 
 from . import params as deck_params
-from .fluid_params import FluidParams
-from .params import KappaParams
+from .disk import (PROBE_BYTES, RESERVE, make_reserve, os_error_text, restart_bytes,
+                   write_error)
+from .disk import room_for_restart as _room_for_restart
+from .kinds import deck_kind
+from .lmp_command_line import (FILE_VARIABLES, check_command_line,  # noqa: F401
+                               command_line_variables)
+from .lock import FolderInUse, acquire_lock, release_lock
+from .meta import CHECKSUMS, META, git_commit, parameter_conflicts, read_meta, write_meta
 from .plugin import REPO_ROOT
-from .runfolder import (CHECKSUMS, LOG, META, PROBE_BYTES, RECORD_KINDS, REPLICA_PREFIX,
-                        RESULT_FILES, FolderInUse, acquire_lock, choose_restart,
-                        contiguous_reach, file_sha256, find_restart, os_error_text,
-                        parameter_conflicts, read_meta, record_interval, record_steps,
-                        release_lock, replica_folders, restart_is_complete, segment_files,
-                        write_error, write_meta)
-
-# deck kind -> (parameter type, analysis module name)
-KINDS = {"kappa": (KappaParams, "kappa"), "fluid": (FluidParams, "fluid")}
+from .runfolder import (LOG, REPLICA_PREFIX, choose_restart, contiguous_reach, file_sha256,
+                        find_restart, record_interval, record_steps, replica_folders,
+                        restart_is_complete)
+from .segments import RECORD_KINDS, segment_files
 
 
 def analysis_of(kind):
     """The module that analyses an output folder of deck kind (its analyse_folder)."""
-    return importlib.import_module(f"{__package__}.{KINDS[kind][1]}")
+    return deck_kind(kind).analysis
+
 
 KEEP_RESTARTS = 2
 # the verdict files in the output folder, include files that set lk_failed for
 # inputs/deck_check.in; the deck's fix halt stops the run once CONTINUE is gone
 CONTINUE, STOP = "continue.in", "stop.in"
-# space kept free in the output folder while a segment runs, given back when a write fails so
-# that the restart file LAMMPS writes at that step (and its log) still fit: LAMMPS stops at a
-# failed restart write by itself, with a message that names neither the file nor the cause
-RESERVE = "reserve"
-RESERVE_BYTES_PER_ATOM = 256  # a restart file of the decks' atom style holds ~100 per atom
-RESERVE_BYTES_MIN = 1 << 16
-# -var names the deck reads besides its parameters: files, not physics (run_while: the file
-# whose removal stops the run at the next block, inputs/deck_stopped.in; lucy-kappa run gives it)
-FILE_VARIABLES = ("repo", "plugin", "run_while")
 # the line pair lucy prints when a run starts, naming the force kernel it chose for the CPU
 # (or LUCY_SIMD): the kernels sum in different orders, so trajectories differ by it
 KERNEL_LINE = re.compile(r"^pair lucy: (.*\bkernel \S+)", re.M)
@@ -95,7 +86,7 @@ class Segment:
     """The state of one run of a deck on its output folder, from prepare() to finish().
 
     Not frozen: checkpoint() and finish() carry it on.  folder: the output folder; kind:
-    the deck's kind (KINDS); rank: this process's MPI rank (only rank 0 writes); start: the
+    the deck's kind (kinds.KINDS); rank: this process's MPI rank (only rank 0 writes); start: the
     step the run starts from; meta: meta.json as it is kept current; warnings: prepare()'s
     warnings; t0, t0_cpu: wall and CPU clock at the start (time.time, time.process_time,
     s); failed: the message of the first failed write, once found; scanned: record kind
@@ -126,78 +117,6 @@ def _lammps(lmp_capsule):
     return lammps(ptr=lmp_capsule)
 
 
-def command_line_variables(argv=None):
-    """(name, values) of each -var/-v option of lmp's command line, in order.
-
-    Parsed as LAMMPS 29Sep2021 does (src/lammps.cpp): the name, one value, then
-    more values up to the next word starting with '-'.  argv defaults to this
-    process's command line if it is an lmp executable, else nothing is returned
-    (an in-process LAMMPS under python has no -var of its own).
-    """
-    if argv is None:
-        try:
-            argv = Path("/proc/self/cmdline").read_bytes().decode(errors="replace").split("\0")
-        except OSError:
-            return []
-        if not argv or not os.path.basename(argv[0]).startswith("lmp"):
-            return []
-        if argv[-1] == "":
-            argv = argv[:-1]
-    found = []
-    i = 1
-    while i < len(argv):
-        if argv[i] in ("-var", "-v") and i + 2 < len(argv):
-            name, j = argv[i + 1], i + 2
-            values = argv[j:j + 1]
-            j += 1
-            while j < len(argv) and argv[j] and not argv[j].startswith("-"):
-                values.append(argv[j])
-                j += 1
-            found.append((name, values))
-            i = j
-        else:
-            i += 1
-    return found
-
-
-def check_command_line(variables, names=KappaParams.names()):
-    """Refuse -var options LAMMPS would accept silently but the deck would not use.
-
-    variables: list of (name, values) from command_line_variables().  LAMMPS
-    quietly defines a mistyped name (-var temp 0.5 leaves T at its default),
-    keeps only the first of a repeated -var, and makes -var N 6 9 an index
-    variable of which the deck reads the first value.
-    """
-    known = tuple(names) + FILE_VARIABLES
-    seen = {}
-    for name, values in variables:
-        if name not in known:
-            raise deck_params.ParameterError(
-                f"unknown deck variable -var {name} (the deck's variables are "
-                f"{', '.join(known)})")
-        if name in seen:
-            raise deck_params.ParameterError(
-                f"-var {name} is given twice ({' '.join(seen[name])} and {' '.join(values)}); "
-                "LAMMPS would silently use the first")
-        if len(values) != 1:
-            raise deck_params.ParameterError(
-                f"-var {name} has {len(values)} values ({' '.join(values)}); the deck takes "
-                "one value per variable")
-        seen[name] = values
-
-
-def git_commit(repo):
-    """Commit of the repository the deck runs from, or 'unknown'."""
-    try:
-        result = subprocess.run(["git", "-C", str(repo), "rev-parse", "HEAD"],
-                                capture_output=True, text=True, timeout=10, check=True)
-        dirty = subprocess.run(["git", "-C", str(repo), "status", "--porcelain", "-uno"],
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-        return result.stdout.strip() + ("-dirty" if dirty else "")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
 def _set(lmp, values=None, **more):
     """Set the deck's lk_* string variables (each must be declared in the deck).
 
@@ -221,7 +140,7 @@ def prepare(lmp_capsule, params_text, kind="kappa"):
     rank = lmp.extract_setting("world_rank")
     segment = None
     try:
-        check_command_line(command_line_variables(), KINDS[kind][0].names())
+        check_command_line(command_line_variables(), deck_kind(kind).params.names())
         segment, refusal = _prepare(partial(_set, lmp), params_text, kind, rank, lmp.version(),
                                     lmp.extract_setting("world_size"))
     except deck_params.ParameterError as error:
@@ -263,7 +182,7 @@ def _prepare(setter, params_text, kind, rank, lammps_version, ranks):
 
     setter(dict) sets the deck's lk_* variables (names without lk_).
     """
-    spec = KINDS[kind][0]
+    spec = deck_kind(kind).params
     try:
         p = spec.parse(params_text)
         folder = Path(p.out)
@@ -479,47 +398,10 @@ def _prune_and_record(segment, last):
     return None
 
 
-def _make_reserve(segment, natoms):
-    """Write the reserve file (RESERVE_BYTES_PER_ATOM per atom); why that failed, or None."""
-    folder = segment.folder
-    try:
-        with open(folder / RESERVE, "wb") as handle:
-            handle.write(b"\0" * max(RESERVE_BYTES_MIN, RESERVE_BYTES_PER_ATOM * natoms))
-            handle.flush()
-            os.fsync(handle.fileno())
-    except OSError:
-        return f"a write failed: {folder / RESERVE} (space kept for a failed write)"
-    return None
-
-
-def _restart_bytes(folder):
-    """Size of the newest restart file of folder (bytes; 0 if there is none): what the next
-    one needs, as it holds the same atoms."""
-    restarts = segment_files(folder, "restart")
-    return restarts[-1][1].stat().st_size if restarts else 0
-
-
 def room_for_restart(segment, step):
-    """Why the restart file LAMMPS writes after this checkpoint would not fit, or None.
-
-    It needs as many bytes as the newest restart file of the folder (the same
-    atoms): first the free space that statvfs reports, then a probe write of that
-    size, which a quota refuses where statvfs sees room (the reserve file is held
-    meanwhile, so that the write fits once the reserve is given back).
-    """
-    folder = segment.folder
-    need = _restart_bytes(folder)
-    if step <= segment.start or not need:
-        return None
-    path = folder / f"restart.{step}"
-    disk = os.statvfs(folder)
-    free = disk.f_bavail * disk.f_frsize
-    if free < need:
-        return f"a write would fail at step {step}: {path} needs {need} bytes, {free} are free"
-    if write_error(folder, need) is None:
-        return None
-    return (f"a write would fail at step {step}: {path} needs {need} bytes, which the file "
-            f"system refuses though {free} are free")
+    """Why the restart file LAMMPS writes after this checkpoint would not fit, or None
+    (disk.room_for_restart)."""
+    return _room_for_restart(segment.folder, segment.start, step)
 
 
 def _explain(segment, failure):
@@ -529,7 +411,7 @@ def _explain(segment, failure):
     with a write as large as a restart file (a quota may still take a smaller one).
     """
     folder = segment.folder
-    cause = (write_error(folder, max(PROBE_BYTES, _restart_bytes(folder)))
+    cause = (write_error(folder, max(PROBE_BYTES, restart_bytes(folder)))
              or "the file system accepts writes again")
     (folder / RESERVE).unlink(missing_ok=True)
     restart = find_restart(folder)
@@ -562,7 +444,7 @@ def checkpoint(lmp_capsule, segment):
     lmp = _lammps(lmp_capsule)
     step = int(lmp.get_thermo("step"))
     reserve = None if (segment.folder / RESERVE).is_file() else \
-        _make_reserve(segment, lmp.get_natoms())
+        make_reserve(segment.folder, lmp.get_natoms())
     failure = (reserve or failed_write(segment, step) or room_for_restart(segment, step)
                or _prune_and_record(segment, step - 1))
     if failure:
@@ -659,7 +541,7 @@ def _finish(segment, step):
     WARNING line if the records give no result.
     """
     folder = segment.folder
-    result_file = RESULT_FILES[segment.kind]
+    result_file = deck_kind(segment.kind).result_file
     analysis = analysis_of(segment.kind)
     try:
         failure = failed_write(segment, step, final=True)

@@ -7,14 +7,15 @@ its own files, named by the step at which it starts:
     energy.<start>.dat   fix ave/time: total energy and thermostat energies at block ends
     profile.<start>.dat  fix ave/chunk: block-averaged density and temperature per x bin
 
-Segments are merged by runfolder's rule: segment k, starting at S_k, keeps
+Segments are merged by the rule of segments.py: segment k, starting at S_k, keeps
 the records with S_k < step <= S_{k+1}.
 
 Columns are found by the files' own header lines (the '# TimeStep ...' line of
 fix ave/time, the '# Chunk Coord1 Ncount ...' line of fix ave/chunk), not by
 position: a file whose header does not hold exactly the expected columns is an
 error naming the file and the column, so a reordered or edited deck cannot be
-analysed silently wrong.
+analysed silently wrong.  The files are parsed by lammps_output (AveTimeFile,
+AveChunkFile), whose first Defect in a file is the RecordError raised here.
 
 A kill can leave a half-written last line (or, in a profile file, a last
 block with fewer bins than its header says), and a full disk a gap, half
@@ -27,11 +28,11 @@ that step's record; in the newest segment it is an error naming the file.
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from .runfolder import RecordError, kept, segments
+from .lammps_output import AveChunkFile, AveTimeFile, Defect, RecordError
+from .segments import kept, segments
 
 # name the analysis uses -> column of the record file's header line ("# TimeStep ..."),
 # i.e. the fix ave/time arguments of inputs/kappa.in, in any order
@@ -67,31 +68,28 @@ class Profile:
     temperature: np.ndarray
 
 
-def _data_lines(path, until=None):
-    """(line number, tokens) of the non-comment lines of a LAMMPS output file.
+def _check_tail(path, parsed, until):
+    """Refuse a file whose last line was cut short, unless only the records up to step
+    until are read (the caller stops before it)."""
+    if until is None and parsed.ends_cut():
+        raise RecordError(f"{path}: last line is incomplete (file truncated while being "
+                          "written?)")
 
-    until: the step of the last record wanted (None: all); an incomplete last
-    line is then dropped instead of raising RecordError (the caller stops
-    before it).
-    """
-    text = Path(path).read_text(errors="replace")
-    if text and not text.endswith("\n"):
-        if until is None:
-            raise RecordError(f"{path}: last line is incomplete (file truncated while being "
-                              "written?)")
-        text = text[:text.rfind("\n") + 1]
-    for number, line in enumerate(text.splitlines(), start=1):
-        if line.strip() and not line.lstrip().startswith("#"):
-            yield number, line.split()
+
+def _complete(path, records):
+    """The records of a parser (lammps_output) up to its first Defect, which raises
+    RecordError naming the file and the line."""
+    for record in records:
+        if isinstance(record, Defect):
+            raise RecordError(record.text(path))
+        yield record
 
 
 def _to_floats(path, number, tokens):
-    try:
-        values = [float(t) for t in tokens]
-    except ValueError:
-        raise RecordError(f"{path}, line {number}: not a number in {' '.join(tokens)!r}") from None
+    values = [float(t) for t in tokens]
     if not all(math.isfinite(v) for v in values):
-        raise RecordError(f"{path}, line {number}: NaN or infinite value in {' '.join(tokens)!r}")
+        text = " ".join(t.decode(errors="replace") for t in tokens)
+        raise RecordError(f"{path}, line {number}: NaN or infinite value in {text!r}")
     return values
 
 
@@ -100,15 +98,12 @@ def header_columns(path, first):
 
     first: "TimeStep" for fix ave/time, "Chunk" for the per-bin rows of fix ave/chunk.
     """
-    with open(path) as handle:
-        for line in handle:
-            words = line[1:].split() if line.startswith("#") else None
-            if words is None:
-                break
-            if words[:1] == [first]:
-                return words
-    raise RecordError(f"{path}: no header line '# {first} ...' (not written by a "
-                      f"fix ave/{'time' if first == 'TimeStep' else 'chunk'} of the deck?)")
+    parsed = AveTimeFile(path) if first == AveTimeFile.HEADER else AveChunkFile(path)
+    words = parsed.columns()
+    if words is None:
+        raise RecordError(f"{path}: no header line '# {first} ...' (not written by a "
+                          f"fix ave/{'time' if first == 'TimeStep' else 'chunk'} of the deck?)")
+    return words
 
 
 def column_indices(path, header, expected):
@@ -137,13 +132,12 @@ def read_table(path, columns, until=None):
     """
     header = header_columns(path, "TimeStep")
     index = column_indices(path, header, columns)
+    parsed = AveTimeFile(path)
+    _check_tail(path, parsed, until)
     rows = []
-    for number, tokens in _data_lines(path, until):
-        if len(tokens) != len(header):
-            raise RecordError(
-                f"{path}, line {number}: expected {len(header)} columns, found {len(tokens)}")
-        rows.append(_to_floats(path, number, tokens))
-        if until is not None and rows[-1][0] >= until:
+    for record in _complete(path, parsed.records()):
+        rows.append(_to_floats(path, record.line, record.rows[0]))
+        if until is not None and record.step >= until:
             break
     table = np.array(rows, dtype=float).reshape(-1, len(header))
     return {name: table[:, j] for name, j in index.items()}
@@ -162,34 +156,23 @@ def read_chunks(path, values, until=None):
     index = column_indices(path, header, {"chunk": "Chunk", "x": "Coord1", "count": "Ncount",
                                           **values})
     wanted = [index[name] for name in values]
+    parsed = AveChunkFile(path)
+    _check_tail(path, parsed, until)
     steps, blocks, coords = [], [], None
-    lines = list(_data_lines(path, until))
-    i = 0
-    while i < len(lines):
-        number, tokens = lines[i]
-        if len(tokens) != 3 or not (tokens[0].isdigit() and tokens[1].isdigit()):
-            raise RecordError(f"{path}, line {number}: expected a block header 'step nchunks "
-                              f"total', found {' '.join(tokens)!r}")
-        step, nchunks = int(tokens[0]), int(tokens[1])
-        if nchunks < 1:
-            raise RecordError(f"{path}, line {number}: block of step {step} has no bins")
-        rows = lines[i + 1:i + 1 + nchunks]
-        if len(rows) < nchunks and until is not None:
-            break
-        if len(rows) < nchunks:
-            raise RecordError(f"{path}: block of step {step} has {len(rows)} of {nchunks} bins")
-        for n, t in rows:
-            if len(t) != len(header):
-                raise RecordError(f"{path}, line {n}: expected {len(header)} columns "
-                                  f"'{' '.join(header)}', found {len(t)}")
-        table = np.array([_to_floats(path, n, t) for n, t in rows])
+    for record in parsed.records():
+        if isinstance(record, Defect):
+            if record.cut and until is not None:
+                break
+            raise RecordError(record.text(path))
+        step = record.step
+        table = np.array([_to_floats(path, record.line + 1 + k, row)
+                          for k, row in enumerate(record.rows)])
         if coords is None:
             coords = table[:, index["x"]]
         elif table.shape[0] != coords.size or not np.allclose(table[:, index["x"]], coords):
             raise RecordError(f"{path}: bins of step {step} differ from the first block's")
         steps.append(step)
         blocks.append(table[:, wanted])
-        i += 1 + nchunks
         if until is not None and step >= until:
             break
     if coords is None:
@@ -202,7 +185,7 @@ def _merged(folder, kind, reader):
 
     reader(path, until) returns (steps, per-record values, extra) up to step
     until (None: all); returns the list of (steps, per-record values, extra)
-    kept by runfolder.kept.  Only the newest segment's file is read to its end:
+    kept by segments.kept.  Only the newest segment's file is read to its end:
     a superseded file is read up to the step the next segment resumed from.  The
     newest file may still be empty: LAMMPS writes its header with its first record,
     so a segment just resumed has written nothing yet and the earlier ones are what

@@ -1,0 +1,69 @@
+"""The deck kinds: the one registry that the launcher, the deck's Python side and the
+readers look a deck up in.
+
+A kind names its deck file, its parameter type, its result file and result type, the
+module that analyses its run folders and the function that names a point's run folder.
+"""
+
+import importlib
+from dataclasses import dataclass
+from pathlib import Path
+
+from .fluid_params import FluidParams
+from .params import KappaParams
+
+
+@dataclass(frozen=True)
+class DeckKind:
+    """One deck of the repository.
+
+    name: the kind ("kappa", "fluid": meta.json's 'deck', lucy-kappa run --deck); deck:
+    the deck file, relative to the repository; params: its parameter type; result_file:
+    the file its final analysis writes into the run folder; result_type_name: that file's
+    type in results; analysis_name: the module whose analyse_folder and summary_line read
+    its run folders; folder_name: the function of sweeps that names a point's run folder
+    (root, the point's values).
+    """
+
+    name: str
+    deck: str
+    params: type
+    result_file: str
+    result_type_name: str
+    analysis_name: str
+    folder_name: str
+
+    def deck_path(self, repo):
+        """The deck file in the repository (or deck snapshot) at repo."""
+        return Path(repo) / self.deck
+
+    @property
+    def result_type(self):
+        """The result type (results.KappaResult, results.TransportResult)."""
+        return getattr(importlib.import_module(f"{__package__}.results"), self.result_type_name)
+
+    @property
+    def analysis(self):
+        """The module that analyses a run folder of this kind (its analyse_folder)."""
+        return importlib.import_module(f"{__package__}.{self.analysis_name}")
+
+    @property
+    def folder(self):
+        """folder(root, values): the run folder of a point of this kind in root."""
+        return getattr(importlib.import_module(f"{__package__}.sweeps"), self.folder_name)
+
+
+KINDS = {kind.name: kind for kind in (
+    DeckKind("kappa", "inputs/kappa.in", KappaParams, "kappa.json", "KappaResult", "kappa",
+             "point_folder"),
+    DeckKind("fluid", "inputs/fluid.in", FluidParams, "transport.json", "TransportResult",
+             "fluid", "fluid_folder"),
+)}
+
+
+def deck_kind(name):
+    """The DeckKind of name; ValueError naming the kinds there are for another name."""
+    try:
+        return KINDS[name]
+    except KeyError:
+        raise ValueError(f"no deck kind {name!r} (the kinds are {', '.join(KINDS)})") from None
