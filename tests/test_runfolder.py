@@ -94,9 +94,9 @@ def test_mpirun_is_the_one_beside_lmp_and_only_open_mpi_oversubscribes(tmp_path)
     (None, None, 2, 1),    # no target: one run of the length asked for
 ])
 def test_automatic_replicas(monkeypatch, target, ranks, cores, expected):
-    from lucy_kappa import runner
-    monkeypatch.setattr(runner.os, "sched_getaffinity", lambda pid: set(range(cores)))
-    assert runner.automatic_replicas(target, ranks) == expected
+    from lucy_kappa import target as target_module
+    monkeypatch.setattr(target_module.os, "sched_getaffinity", lambda pid: set(range(cores)))
+    assert target_module.automatic_replicas(target, ranks) == expected
 
 
 def test_replica_variables_name_folders_and_seeds():
@@ -123,3 +123,82 @@ def test_kernels_are_listed_once_each_in_the_order_they_ran():
              {"segments": [{"kernel": "2d one-type kernel avx2"}]}, {}]
     assert runfolder.kernels(metas) == ("2d one-type kernel avx2", "2d one-type kernel generic")
     assert runfolder.kernels([{}]) == ()
+
+
+# ---------------------------------------------------------------- one parser per format
+
+from lucy_kappa import deck, kinds, lammps_output, records, results  # noqa: E402
+
+
+def test_the_completeness_check_and_the_reader_take_the_same_records(tmp_path):
+    """record_steps and records.read_table read an ave/time file through one parser: the
+    reader's error is the parser's Defect, the completeness check stops there."""
+    path = tmp_path / "energy.0.dat"
+    good = "".join(f"{step} 1 2 3 4 5 6 7\n" for step in (1000, 2000))
+    path.write_text("# Time-averaged data\n# " + " ".join(records.ENERGY_COLUMNS.values())
+                    + "\n" + good + "3000 1 2 x 4 5 6 7\n4000 1 2 3 4 5 6 7\n")
+    steps, offset = runfolder.record_steps(path, "energy")
+    assert steps == [1000, 2000] and path.read_bytes()[offset:].startswith(b"3000 1 2 x")
+    defect = list(lammps_output.AveTimeFile(path).records())[-1]
+    assert isinstance(defect, lammps_output.Defect) and defect.line == 5 and not defect.cut
+    with pytest.raises(runfolder.RecordError, match=r"energy\.0\.dat, line 5: not a number"):
+        records.read_table(path, records.ENERGY_COLUMNS)
+    # read from an offset on, the records continue where the last call stopped
+    path.write_text(path.read_text().replace(" x ", " 3 "))
+    assert runfolder.record_steps(path, "energy", offset) == ([3000, 4000], path.stat().st_size)
+    assert runfolder.latest_record_step(tmp_path) == 4000
+
+
+def test_a_chunk_block_cut_short_is_a_cut_defect(tmp_path):
+    path = tmp_path / "profile.0.dat"
+    header = "# Chunk-averaged data\n# Timestep Number-of-chunks Total-count\n" \
+             "# Chunk Coord1 Ncount density/number v_tkin\n"
+    block = lambda step: f"{step} 2 10\n  1 0.5 5 1 0.07\n  2 1.5 5 1 0.07\n"
+    path.write_text(header + block(1000) + block(2000) + "3000 2 10\n  1 0.5 5 1 0.07\n")
+    parsed = list(lammps_output.AveChunkFile(path).records())
+    assert [r.step for r in parsed[:-1]] == [1000, 2000]
+    assert parsed[-1] == lammps_output.Defect(None, "block of step 3000 has 1 of 2 bins", True)
+    assert runfolder.record_steps(path, "profile")[0] == [1000, 2000]
+    steps, _, _ = records.read_chunks(path, records.PROFILE_COLUMNS, until=2000)
+    assert steps.tolist() == [1000, 2000]
+    with pytest.raises(runfolder.RecordError, match="block of step 3000 has 1 of 2 bins"):
+        records.read_chunks(path, records.PROFILE_COLUMNS)
+
+
+def test_dump_frames_and_thermo_lines_are_parsed_once(tmp_path):
+    frame = lambda step: (f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n2\n"
+                          "ITEM: BOX BOUNDS pp pp pp\n0 4\n0 1\n-0.5 0.5\n"
+                          "ITEM: ATOMS id type x y z vx vy vz\n"
+                          "1 1 0.5 0.5 0 0.1 0.1 0\n2 1 1.5 0.5 0 0.1 0.1 0\n")
+    path = tmp_path / "traj.0.lammpstrj"
+    path.write_text(frame(0) + frame(100) + frame(200)[:-30])
+    parsed = list(lammps_output.DumpFile(path).records())
+    assert [r.step for r in parsed[:-1]] == [0, 100] and parsed[-1].cut
+    assert runfolder.record_steps(path, "traj")[0] == [0, 100]
+    path.write_text(frame(0) + frame(100).replace("2 1 1.5", "ITEM: TIMESTEP\n2 1 1.5"))
+    assert list(lammps_output.DumpFile(path).records())[-1].message == (
+        "the frame of step 100 has 1 atom lines where its header says 2")
+    log = tmp_path / "log.lammps"
+    log.write_text("Step Temp\n0 0.07\nWARNING: x\n100 0.07\nLoop time of 1\n200 0.0")
+    assert runfolder.record_steps(log, "log")[0] == [0, 100]
+
+
+def test_one_registry_of_deck_kinds():
+    assert set(kinds.KINDS) == {"kappa", "fluid"}
+    for name, kind in kinds.KINDS.items():
+        assert runfolder.RESULT_FILES[name] == kind.result_file
+        assert runfolder.DECK_FILES[name] == kind.deck
+        assert kind.result_type is results.RESULT_TYPES[name]
+        assert deck.analysis_of(name) is kind.analysis
+        assert callable(kind.folder)
+    assert kinds.deck_kind("kappa").params is KappaParams
+    with pytest.raises(ValueError, match="no deck kind 'lj'"):
+        kinds.deck_kind("lj")
+
+
+def test_the_runner_names_stay_importable():
+    from lucy_kappa import deck_run, lammps_command, stopping, sweeps, target
+    assert runner.deck_command is lammps_command.deck_command
+    assert runner.STOPPING is stopping.STOPPING and runner.run_deck is deck_run.run_deck
+    assert runner.run_to_target is target.run_to_target
+    assert runner.point_folder is sweeps.point_folder

@@ -29,8 +29,8 @@ from pathlib import Path
 from typing import Optional
 
 from . import runfolder
-from .deck import analysis_of
 from .plugin import REPO_ROOT
+from .kinds import deck_kind
 from .runfolder import RecordError
 
 # deck variables a row of a kappa campaign's points file may set; the others keep
@@ -164,7 +164,7 @@ class Campaign:
     def kappa(self, folder):
         """kappa's (value, error) so far, or None if the records cannot be analysed yet."""
         try:
-            kappa = analysis_of(self.kind).analyse_folder(self.repo / folder).kappa
+            kappa = deck_kind(self.kind).analysis.analyse_folder(self.repo / folder).kappa
         except (RecordError, ValueError):  # too few blocks, samples or segments so far
             return None
         return None if kappa.value is None else (kappa.value, kappa.error)
@@ -187,7 +187,8 @@ class Campaign:
         root, where a campaign runs).  Returns 0, or 1 if the run failed (its error
         printed); a stop asked for by SIGINT or SIGTERM (`run` holds
         runner.stop_on_signals) goes up as runner.Stopped."""
-        from .runner import Job, RunError, check_job, run_deck
+        from .deck_run import run_deck
+        from .lammps_command import Job, RunError, check_job
         folder = point.variables["out"]
         restored = self.restore(folder)
         origin = f", restored from {self.state_of(folder)}" if restored else ""
@@ -198,7 +199,7 @@ class Campaign:
         except (RunError, ValueError, OSError) as error:
             print(f"{point.name}: {error}", flush=True)
             return 1
-        print(f"{point.name}: {analysis_of(self.kind).summary_line(result)}", flush=True)
+        print(f"{point.name}: {deck_kind(self.kind).analysis.summary_line(result)}", flush=True)
         return 0
 
     def ledger_row(self, point, date):
@@ -264,7 +265,7 @@ def kappa_points(path, runs, repo=REPO_ROOT):
     (production, time units); its folder is runs/<runner.point_folder name>, its name
     T<T>_N<N>_M<M>.
     """
-    from .runner import point_folder
+    from .sweeps import point_folder
     points = []
     for row in read_rows(path):
         variables = {name: row[name] for name in KAPPA_ROW_VARIABLES if row.get(name)}
@@ -279,7 +280,7 @@ def fluid_points(path, runs, repo=REPO_ROOT):
     """The Points of an inputs/fluid.in campaign: one per row of the points file at path
     (runner.fluid_point_variables); named T<T>_L<L>, or T<T>_L<Lx>x<Ly> for a row that
     gives the box's two sides."""
-    from .runner import fluid_folder, fluid_point_variables
+    from .sweeps import fluid_folder, fluid_point_variables
     points = []
     for row in read_rows(path):
         variables = fluid_point_variables(row)
@@ -339,7 +340,7 @@ def cmd_run(campaign, args):
     if unknown:
         raise SystemExit(f"no such point: {', '.join(sorted(unknown))} (points: "
                          f"{', '.join(p.name for p in campaign.points)})")
-    from .runner import stop_on_signals
+    from .stopping import stop_on_signals
     with stop_on_signals(), ThreadPoolExecutor(args.jobs) as pool:
         codes = pool.map(lambda point: campaign.run_point(point, args.np), points)
         for point, code in zip(points, codes):

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from . import params as deck_params
 from .fluid_params import FluidParams
-from .runfolder import RecordError
+from .lammps_output import RecordError
 
 
 def _positive(text):
@@ -95,7 +95,8 @@ def _job(args, kind, **more):
     """The runner.Job of these command-line arguments (--lmp, --mpirun, --np, --var or
     NAME=VALUE), checked before anything runs: a sweep's points file and every point's
     parameters first (no LAMMPS needed to tell a wrong value), then runner.check_job."""
-    from .runner import Job, check_job, check_parameters, sweep_points
+    from .lammps_command import Job, check_job, check_parameters
+    from .sweeps import sweep_points
     job = Job(kind=kind, variables=_deck_of(args.var, kind, args.command), lmp=args.lmp,
               mpirun=args.mpirun, ranks=args.np, **more)
     if args.command == "sweep":
@@ -111,7 +112,7 @@ def _folder(text):
 
 
 def cmd_analyse(args):
-    from .runfolder import read_meta
+    from .meta import read_meta
     if read_meta(args.folder).get("deck") == "fluid":
         from .fluid import analyse_folder, summary_line
         if args.exclude is not None:
@@ -142,7 +143,8 @@ def cmd_figure(args):
 
 def cmd_run(args):
     import importlib
-    from .runner import automatic_replicas, run_deck, run_point, run_to_target
+    from .deck_run import run_deck, run_point
+    from .target import automatic_replicas, run_to_target
     if args.replicas == "auto":
         args.replicas = automatic_replicas(args.target, args.np) if args.deck == "kappa" else 1
     if args.np is None:
@@ -167,7 +169,7 @@ def cmd_run(args):
 
 def cmd_sweep(args):
     from .figures import kappa_vs_length_figure
-    from .runner import sweep, write_table
+    from .sweeps import sweep, write_table
     if args.slurm and not slurm_job_array(args):
         return
     rows, failures = sweep(args.points, args.root, _job(args, "kappa", replicas=args.replicas),
@@ -208,7 +210,7 @@ def slurm_job_array(args):
 
 
 def cmd_sweep_fluid(args):
-    from .runner import sweep_fluid
+    from .sweeps import sweep_fluid
     results, failures = sweep_fluid(args.points, args.root, _job(args, "fluid"),
                                     jobs=args.jobs)
     print(f"{len(results)} inputs/fluid.in runs in {args.root}")
@@ -218,12 +220,12 @@ def cmd_sweep_fluid(args):
 
 def cmd_audit(args):
     from .audit import audit_folder
-    print(json.dumps(audit_folder(args.folder), indent=1))
+    print(json.dumps(audit_folder(args.folder).as_dict(), indent=1))
 
 
 def _lammps_options(parser):
     """--lmp and --mpirun: the LAMMPS a command runs its decks on (runner.Job)."""
-    from .runner import LMP_VARIABLE, default_lmp
+    from .lammps_command import LMP_VARIABLE, default_lmp
     parser.add_argument("--lmp", default=default_lmp(),
                         help=f"LAMMPS executable (default ${LMP_VARIABLE}, else lmp); one "
                         "without PYTHON needs plugin=<its build>/lucyplugin.lmp")
@@ -324,7 +326,7 @@ def _stops(command):
     """runner.stop_on_signals for the commands that run decks (RUNS), else nothing."""
     if command not in RUNS:
         return nullcontext()
-    from .runner import stop_on_signals
+    from .stopping import stop_on_signals
     return stop_on_signals()
 
 

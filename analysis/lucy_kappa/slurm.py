@@ -1,11 +1,11 @@
 """Sweeps on a Slurm cluster: one job array for the state points that are not finished.
 
 `lucy-kappa sweep POINTS --root ROOT --slurm` writes ROOT/sweep.slurm, a batch script whose
-array task k runs the k-th unfinished state point's runner.Job with its output folder as a
+array task k runs the k-th unfinished state point's lammps_command.Job with its output folder as a
 `lucy-kappa run` command (Job.lucy_kappa_command, which also does the decks' Python side
 around lmp on a LAMMPS without PYTHON); `--submit` also hands it to sbatch.  The script asks
 Slurm for SIGTERM to that command SIGNAL_MARGIN seconds before the time limit, which stops
-the run cleanly at the end of its block with a restart file (runner.stop_on_signals).  The
+the run cleanly at the end of its block with a restart file (stopping.stop_on_signals).  The
 deck resumes from its newest restart file, so a task that Slurm stopped continues where it
 was when the same command writes and submits the array again (finished points are left
 out).  When every point is finished, the same command gathers the table as a local sweep
@@ -19,10 +19,12 @@ from pathlib import Path
 
 import dataclasses
 
-from .runner import MPI_ENV, RunError, point_is_finished, sweep_points
+from .lammps_command import MPI_ENV, RunError
+from .sweeps import sweep_points
+from .target import point_is_finished
 
 # the folder this package is imported from: a task's Python (lucy-kappa run, a deck's
-# embedded Python) imports it from there, as runner.deck_environment gives it to a deck
+# embedded Python) imports it from there, as lammps_command.deck_environment gives it to a deck
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 
 SCRIPT_NAME = "sweep.slurm"
@@ -66,7 +68,7 @@ def job_array_script(commands, workdir, logs, ranks=1, sbatch_options=()):
 def write_job_array(points_csv, root, job, run_scale=1.0, sbatch_options=()):
     """Write <root>/sweep.slurm for the state points of points_csv that are not finished.
 
-    job: the runner.Job every point runs (its LAMMPS, ranks and deck variables).  Returns
+    job: the lammps_command.Job every point runs (its LAMMPS, ranks and deck variables).  Returns
     (the script's path, or None when every point is finished; the number of unfinished
     points; the number of points).
     """
