@@ -5,6 +5,8 @@ per run); conftest.py builds the plugin and provides the subprocess environment.
 Run with Debian's interpreter:  /usr/bin/python3 -m pytest -q tests/test_audit.py
 """
 
+import dataclasses
+import json
 import shutil
 import subprocess
 from pathlib import Path
@@ -140,12 +142,19 @@ def test_resumed_segments_merge_like_the_records(resumed_run, exact_run, tmp_pat
 
 def test_no_atom_leaves_its_strip(exact_run):
     result = audit.audit_folder(exact_run)
-    assert result["frames"] == 501 and result["atoms"] == NATOMS
-    assert result["strips_from_step"] == 0
-    assert result["atoms_per_strip"] == {s: N * M for s in audit.STRIPS}
-    assert result["escapes"] == {s: 0 for s in audit.STRIPS}
-    assert result["escapes_total"] == 0
-    assert result["max_excursion_total"] == 0.0
+    assert result.frames == 501 and result.atoms == NATOMS
+    assert result.strips_from_step == 0
+    assert result.atoms_per_strip == {s: N * M for s in audit.STRIPS}
+    assert result.escapes == {s: 0 for s in audit.STRIPS}
+    assert result.escapes_total == 0
+    assert result.max_excursion_total == 0.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        result.frames = 0
+    # lucy-kappa audit prints as_dict(): the JSON of the dict the audit returned before
+    as_json = json.loads(json.dumps(result.as_dict()))
+    assert as_json["profile"]["production_frames"] == result.profile.production_frames
+    assert as_json["exact"]["production"]["bins"] == result.exact.production.bins
+    assert as_json["box"] == list(result.box) and result["escapes_total"] == 0
 
 
 @pytest.mark.parametrize("atom_id, x, strip, excursion", [
@@ -156,9 +165,9 @@ def test_moved_atom_is_one_escape(exact_run, tmp_path, atom_id, x, strip, excurs
     folder = _copy(exact_run, tmp_path)
     _set_x(folder / "traj.0.lammpstrj", 2500, atom_id, x)
     result = audit.audit_folder(folder)
-    assert result["escapes"] == {s: int(s == strip) for s in audit.STRIPS}
-    assert result["max_excursion"][strip] == pytest.approx(excursion, abs=1e-5)
-    assert all(result["max_excursion"][s] == 0.0 for s in audit.STRIPS if s != strip)
+    assert result.escapes == {s: int(s == strip) for s in audit.STRIPS}
+    assert result.max_excursion[strip] == pytest.approx(excursion, abs=1e-5)
+    assert all(result.max_excursion[s] == 0.0 for s in audit.STRIPS if s != strip)
 
 
 def test_confinement_minimum_image():
@@ -188,17 +197,17 @@ def _profile_blocks(path):
 def test_exact_case_agrees_to_dump_precision(exact_run):
     """dump_every == sample: block by block, the frames are the ave/chunk samples."""
     result = audit.audit_folder(exact_run)
-    exact = result["exact"]
-    assert exact is not None and exact["blocks"] == 5
-    assert exact["cells"] + exact["cells_edge_ambiguous"] == 5 * 48
-    assert exact["cells"] >= 0.8 * 5 * 48
-    assert exact["count_mismatches"] == 0
-    assert exact["max_rel_dT"] < 1e-4
-    assert exact["production"]["max_rel_dT"] < 1e-4
-    assert exact["production"]["bins"] >= 24
+    exact = result.exact
+    assert exact is not None and exact.blocks == 5
+    assert exact.cells + exact.cells_edge_ambiguous == 5 * 48
+    assert exact.cells >= 0.8 * 5 * 48
+    assert exact.count_mismatches == 0
+    assert exact.max_rel_dT < 1e-4
+    assert exact.production.max_rel_dT < 1e-4
+    assert exact.production.bins >= 24
     # the whole production average, edge-rounded atoms included, is far within errors
-    assert result["profile"]["production_frames"] == 400
-    assert result["profile"]["max_dT_over_sigma"] < 0.05
+    assert result.profile.production_frames == 400
+    assert result.profile.max_dT_over_sigma < 0.05
 
     # independent check of one block straight from the files: frames 3010..4000
     frames = audit.read_frames(exact_run)
@@ -220,12 +229,12 @@ def test_exact_case_agrees_to_dump_precision(exact_run):
 
 def test_sparse_dump_agrees_statistically(sparse_run):
     result = audit.audit_folder(sparse_run)
-    assert result["exact"] is None
-    assert result["escapes_total"] == 0
-    profile = result["profile"]
-    assert profile["production_frames"] == 80 and profile["bins"] == 48
-    assert profile["max_dT_over_sigma"] < 3.0
-    assert profile["chi2_per_bin"] < 2.0
+    assert result.exact is None
+    assert result.escapes_total == 0
+    profile = result.profile
+    assert profile.production_frames == 80 and profile.bins == 48
+    assert profile.max_dT_over_sigma < 3.0
+    assert profile.chi2_per_bin < 2.0
 
 
 # ---------------------------------------------------------------- errors

@@ -40,9 +40,11 @@ all checked on Debian's python3-mdanalysis 2.4.2:
   the dumps' parser (lammps_output.DumpFile) checks their structure first.
 """
 
+import dataclasses
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
+from typing import NamedTuple, Optional
 
 import numpy as np
 
@@ -51,7 +53,7 @@ from . import records
 from .lammps_output import Defect, DumpFile, RecordError
 from .meta import read_params
 from .segments import kept, segments
-from .stats import block_mean, ratio_of_means
+from .stats import ratio_of_means
 
 STRIPS = ("cold", "newt1", "hot", "newt2")
 _REQUIRED_COLUMNS = ("id", "x", "y", "vx", "vy")
@@ -88,6 +90,102 @@ class TemperatureProfile(NamedTuple):
     temperature: np.ndarray
     error: np.ndarray
     count: np.ndarray
+
+
+@dataclass(frozen=True)
+class ProfileAgreement:
+    """How two TemperatureProfiles agree over the bins where both are defined
+    (compare_profiles).
+
+    bins: bins compared; max_abs_dT: max |dT| (energy units); max_rel_dT: max |dT| / T;
+    max_dT_over_sigma: max |dT| / sigma, sigma = sqrt(error_a^2 + error_b^2); chi2_per_bin:
+    the mean of (dT / sigma)^2.
+    """
+
+    bins: int
+    max_abs_dT: float
+    max_rel_dT: float
+    max_dT_over_sigma: float
+    chi2_per_bin: float
+
+
+@dataclass(frozen=True)
+class ProductionAgreement(ProfileAgreement):
+    """The production profile of the frames against that of ave/chunk: production_blocks
+    and production_frames compared, after equil (time units)."""
+
+    production_blocks: int
+    production_frames: int
+    equil: float
+
+
+@dataclass(frozen=True)
+class EdgeFreeAgreement(ProfileAgreement):
+    """The production comparison without the bins_edge_ambiguous bins next to an edge that
+    an edge-rounded position lies on (ambiguous_bins)."""
+
+    bins_edge_ambiguous: int
+
+
+@dataclass(frozen=True)
+class ExactComparison:
+    """The block-by-block check of the frames against ave/chunk (exact_block_comparison).
+
+    blocks: blocks whose frames are exactly the ave/chunk samples; cells: (block, bin)
+    cells compared; cells_edge_ambiguous: cells left out (bin_edge_atoms); count_mismatches:
+    compared cells whose atom counts differ (should be 0); max_rel_dT over the compared
+    non-empty cells, max_rel_dT_all including the left-out ones; production: the
+    production comparison free of edge rounding (audit_folder sets it).
+    """
+
+    blocks: int
+    cells: int
+    cells_edge_ambiguous: int
+    count_mismatches: int
+    max_rel_dT: float
+    max_rel_dT_all: float
+    production: Optional[EdgeFreeAgreement] = None
+
+
+@dataclass(frozen=True)
+class Audit:
+    """The audit of a run folder's trajectory (audit_folder).
+
+    folder; dump_every, sample: steps between frames and between ave/chunk samples;
+    frames, atoms, first_step, last_step of the merged trajectory; dump_segments: start
+    steps of the dump files; box: (Lx, Ly), lattice spacings; strips_from_step: the frame
+    that assigns the atoms to strips; atoms_per_strip, escapes (frame, atom pairs outside
+    their strip), max_excursion (lattice spacings): strip name -> value, with their totals;
+    profile: the production profile comparison; exact: the block-by-block comparison, or
+    None when no block's frames are the ave/chunk samples.
+    """
+
+    folder: str
+    dump_every: int
+    sample: int
+    frames: int
+    atoms: int
+    first_step: int
+    last_step: int
+    dump_segments: tuple
+    box: tuple
+    strips_from_step: int
+    atoms_per_strip: dict
+    escapes: dict
+    escapes_total: int
+    max_excursion: dict
+    max_excursion_total: float
+    profile: ProductionAgreement
+    exact: Optional[ExactComparison]
+
+    def as_dict(self):
+        """The audit as a JSON-ready dict (lucy-kappa audit prints it)."""
+        return dataclasses.asdict(self)
+
+    def __getitem__(self, name):
+        """audit[name]: the entry of as_dict(), for scripts that read the audit as the dict
+        it was (studies/stability/long_run.py)."""
+        return self.as_dict()[name]
 
 
 # ---------------------------------------------------------------- reading
@@ -370,15 +468,14 @@ def chunk_profile(profile, blocks, bin_area):
     return _weighted_profile(profile.x, counts, counts * profile.temperature[blocks])
 
 
-def compare_profiles(a, b, bins=None):
+def compare_profiles(a, b, bins=None, kind=ProfileAgreement, **more):
     """Agreement of two TemperatureProfiles over the bins where both are defined.
 
     bins: optional boolean mask (nbins,) restricting the comparison further.
 
     sigma = sqrt(error_a^2 + error_b^2), which ignores that both may come from
     the same trajectory and so overstates the sigma of the difference.
-    Returns a dict: bins compared, max |dT| (energy units), max |dT| / T,
-    max |dT| / sigma and the chi-square per bin, mean of (dT / sigma)^2.
+    Returns a ProfileAgreement (of type kind, a subclass, with the further fields given).
     """
     both = np.isfinite(a.temperature) & np.isfinite(b.temperature)
     if bins is not None:
@@ -390,13 +487,9 @@ def compare_profiles(a, b, bins=None):
         rel = np.abs(dT) / np.abs(b.temperature[both])
     if not both.any():
         raise RecordError("the two profiles have no bin in common")
-    return {
-        "bins": int(both.sum()),
-        "max_abs_dT": float(np.max(np.abs(dT))),
-        "max_rel_dT": float(np.max(rel)),
-        "max_dT_over_sigma": float(np.max(z)),
-        "chi2_per_bin": float(np.mean(z ** 2)),
-    }
+    return kind(bins=int(both.sum()), max_abs_dT=float(np.max(np.abs(dT))),
+                max_rel_dT=float(np.max(rel)), max_dT_over_sigma=float(np.max(z)),
+                chi2_per_bin=float(np.mean(z ** 2)), **more)
 
 
 def exact_block_comparison(steps, positions, velocities, profile, Lx, Ly, binwidth,
@@ -408,11 +501,8 @@ def exact_block_comparison(steps, positions, velocities, profile, Lx, Ly, binwid
     For those blocks the atom count and temperature of every bin must equal
     the ave/chunk values to the dump's precision, except in bins next to an
     edge that some frame's rounded x lies on (bin_edge_atoms), which are
-    left out.  Returns None if no block qualifies, else a dict: blocks,
-    cells (block x bin) compared, cells_edge_ambiguous (left out),
-    count_mismatches (compared cells whose atom counts differ: should be 0),
-    max_rel_dT over the compared non-empty cells, max_rel_dT_all including the
-    left-out cells.
+    left out.  Returns None if no block qualifies, else an ExactComparison
+    (its production not set).
     """
     nrepeat = blocksteps // sample
     chosen = []
@@ -441,9 +531,9 @@ def exact_block_comparison(steps, positions, velocities, profile, Lx, Ly, binwid
             worst = max(worst, float(np.max(rel[ok & nonempty])))
         if nonempty.any():
             worst_all = max(worst_all, float(np.max(rel[nonempty])))
-    return {"blocks": len(chosen), "cells": compared,
-            "cells_edge_ambiguous": ambiguous_cells, "count_mismatches": mismatches,
-            "max_rel_dT": worst, "max_rel_dT_all": worst_all}
+    return ExactComparison(blocks=len(chosen), cells=compared,
+                           cells_edge_ambiguous=ambiguous_cells, count_mismatches=mismatches,
+                           max_rel_dT=worst, max_rel_dT_all=worst_all)
 
 
 # ---------------------------------------------------------------- folder
@@ -459,12 +549,12 @@ def audit_folder(folder, equil=None):
     run's equil from meta.json); production blocks are those starting at or
     after equil, as in kappa.analyse, and the production frames are those
     inside them (start < step <= end).
-    Returns a JSON-ready dict: frames, atoms, step range, atoms per strip,
-    escapes and max_excursion (lattice spacings) per strip and in total, the
-    production profile comparison (compare_profiles) and, when the frames
-    coincide with the ave/chunk samples, the block-by-block exact comparison
-    (exact_block_comparison, else None) with, under "production", the
-    production comparison restricted to bins free of edge rounding.
+    Returns an Audit: frames, atoms, step range, atoms per strip, escapes and
+    max_excursion (lattice spacings) per strip and in total, the production
+    profile comparison (compare_profiles) and, when the frames coincide with the
+    ave/chunk samples, the block-by-block exact comparison (exact_block_comparison,
+    else None) with, as its production, the production comparison restricted to
+    bins free of edge rounding.
     """
     folder = Path(folder)
     p, _ = read_params(folder, KappaParams, "kappa")
@@ -496,34 +586,24 @@ def audit_folder(folder, equil=None):
                           f"blocks (steps {first_start}..{last_end}): need at least 4")
     traj = temperature_profile(positions[frames], velocities[frames], Lx, binwidth)
     chunk = chunk_profile(profile, production, binwidth * Ly)
-    agreement = compare_profiles(traj, chunk)
-    agreement.update(production_blocks=nprod, production_frames=int(frames.sum()),
-                     equil=equil)
+    agreement = compare_profiles(traj, chunk, kind=ProductionAgreement,
+                                 production_blocks=nprod, production_frames=int(frames.sum()),
+                                 equil=equil)
     exact = exact_block_comparison(steps, positions, velocities, profile, Lx, Ly, binwidth,
                                    blocksteps, sample)
     if exact is not None:
         # the production average without the bins an edge-rounded position may have
         # changed: agrees to round-off when all production frames are ave/chunk samples
         edge = ambiguous_bins(positions[frames][:, :, 0], Lx, binwidth)
-        exact["production"] = compare_profiles(traj, chunk, bins=~edge)
-        exact["production"]["bins_edge_ambiguous"] = int(edge.sum())
+        exact = dataclasses.replace(exact, production=compare_profiles(
+            traj, chunk, bins=~edge, kind=EdgeFreeAgreement, bins_edge_ambiguous=int(edge.sum())))
 
-    return {
-        "folder": str(folder),
-        "dump_every": p.dump_every,
-        "sample": sample,
-        "frames": int(steps.size),
-        "atoms": int(positions.shape[1]),
-        "first_step": int(steps[0]),
-        "last_step": int(steps[-1]),
-        "dump_segments": [start for _, start, _ in segments(folder, "traj")],
-        "box": [Lx, Ly],
-        "strips_from_step": int(steps[0]),
-        "atoms_per_strip": _names(np.bincount(strips, minlength=4), int),
-        "escapes": _names(escapes, int),
-        "escapes_total": int(escapes.sum()),
-        "max_excursion": _names(excursion, float),
-        "max_excursion_total": float(excursion.max()),
-        "profile": agreement,
-        "exact": exact,
-    }
+    return Audit(
+        folder=str(folder), dump_every=p.dump_every, sample=sample, frames=int(steps.size),
+        atoms=int(positions.shape[1]), first_step=int(steps[0]), last_step=int(steps[-1]),
+        dump_segments=tuple(start for _, start, _ in segments(folder, "traj")),
+        box=(Lx, Ly), strips_from_step=int(steps[0]),
+        atoms_per_strip=_names(np.bincount(strips, minlength=4), int),
+        escapes=_names(escapes, int), escapes_total=int(escapes.sum()),
+        max_excursion=_names(excursion, float), max_excursion_total=float(excursion.max()),
+        profile=agreement, exact=exact)
