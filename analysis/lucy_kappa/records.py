@@ -1,4 +1,4 @@
-"""Read the per-block records that inputs/kappa.in writes into its output folder.
+"""Read the block records that the decks write into their output folders, as arrays.
 
 Each run segment (a fresh start, or a resumption from a restart file) writes
 its own files, named by the step at which it starts:
