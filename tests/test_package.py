@@ -80,3 +80,12 @@ def test_studies_need_nothing_outside_the_checkout():
     outside = [str(path.relative_to(REPO_ROOT)) for path in scripts
                if re.search(r"\.\.(/\.\.){2}|REPO\.parent\b|parents\[[3-9]\]", path.read_text())]
     assert not outside
+
+
+def test_the_package_docstring_lists_every_module_once_and_no_other():
+    import lucy_kappa
+    listed = re.findall(r"^([a-z_]+) {2,}\S", lucy_kappa.__doc__, flags=re.M)
+    package = sorted(p.stem for p in (REPO_ROOT / "analysis" / "lucy_kappa").glob("*.py")
+                     if not p.stem.startswith("_"))
+    assert len(listed) == len(set(listed))
+    assert sorted(listed) == package

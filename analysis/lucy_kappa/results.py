@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional, Union
 
-from .runfolder import RESULT_FILES, RecordError
+from .runfolder import RecordError
 from .stats import Estimate  # the value-with-error type of every result (re-exported here)
 
 SCHEMA_KEY = "schema_version"
@@ -472,10 +472,3 @@ class TransportResult(_JSONResult):
     mpi_ranks: Optional[tuple[int, ...]] = None
     kernels: Optional[tuple[str, ...]] = None
 
-
-RESULT_TYPES = {"kappa": KappaResult, "fluid": TransportResult}
-
-
-def read_result(folder, kind):
-    """The result file of a run folder of deck kind ("kappa" or "fluid") as its result type."""
-    return RESULT_TYPES[kind].read(Path(folder) / RESULT_FILES[kind])

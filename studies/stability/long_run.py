@@ -61,7 +61,7 @@ def main():
     flux = records.read_series(folder, "flux", records.FLUX_COLUMNS, blocksteps)
     H = energy["etotal"] + energy["E_tstat_cold"] + energy["E_tstat_hot"]
     t = energy["step"] * p.dt
-    audit = audit_folder(folder)
+    audit = audit_folder(folder).as_dict()  # the JSON form, written below
     heat = result.conserved_energy.heat_current
     slope = float(np.polyfit(t - t.mean(), H, 1)[0])
     out = {
