@@ -76,3 +76,15 @@ def test_the_run_entries_give_the_commands_of_their_study():
     stability = load_study_script("studies/stability/run.py")
     scripts = [command[1] for command in stability.commands(stability.arguments([]))]
     assert "studies/stability/kill_resume.py" in scripts
+
+
+def test_a_campaign_study_runs_its_campaign_then_saves_it():
+    width = Study("width", repo=REPO_ROOT)
+    assert width.campaign_arguments("Width.", ["--jobs", "1"]).jobs == "1"
+    assert width.campaign_commands(1) == [
+        ["python", "studies/width/campaign.py", "run", "--jobs", "1"],
+        ["python", "studies/width/campaign.py", "save"]]
+    green_kubo = load_study_script("studies/green_kubo/run.py")
+    commands = green_kubo.commands(green_kubo.arguments([]))
+    assert commands[0][:2] == ["bin/lucy-kappa", "sweep-fluid"]
+    assert commands[1:3] == Study("green_kubo", repo=REPO_ROOT).campaign_commands(2)

@@ -87,6 +87,21 @@ class Study:
         args.extra = extra
         return args
 
+    def campaign_arguments(self, doc, argv=None):
+        """The command line of a campaign study's run entry: --jobs (default 2)."""
+        return self.run_arguments(doc, argv, lambda parser: parser.add_argument(
+            "--jobs", default="2", help="runs at a time (default 2)"))
+
+    def campaign_commands(self, jobs):
+        """A campaign study's run: its campaign.py run (every point, resumed) and save (each
+        folder's continuation and the ledger into results/<study>/state)."""
+        campaign = str(self.relative(self.folder / "campaign.py"))
+        return [["python", campaign, "run", "--jobs", str(jobs)], ["python", campaign, "save"]]
+
+    def run_campaign(self, doc, argv=None):
+        """A campaign study's run entry: campaign_commands with the command line's --jobs."""
+        run_commands(self.campaign_commands(self.campaign_arguments(doc, argv).jobs), self.repo)
+
     def relative(self, path):
         """path relative to the checkout where it lies in it, for messages and tables."""
         path = Path(path)

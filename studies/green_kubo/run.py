@@ -16,17 +16,14 @@ STUDY = Study.of(__file__)
 
 
 def arguments(argv=None):
-    return STUDY.run_arguments(__doc__, argv, lambda parser: parser.add_argument(
-        "--jobs", default="2", help="runs at a time (default 2)"))
+    return STUDY.campaign_arguments(__doc__, argv)
 
 
 def commands(args):
-    folder = STUDY.relative(STUDY.folder)
-    return [["bin/lucy-kappa", "sweep-fluid", str(STUDY.relative(STUDY.points)),
-             "--root", str(STUDY.relative(STUDY.runs)), "--jobs", args.jobs],
-            ["python", str(folder / "campaign.py"), "run", "--jobs", args.jobs],
-            ["python", str(folder / "campaign.py"), "save"],
-            ["python", str(folder / "coverage.py")]]
+    return ([["bin/lucy-kappa", "sweep-fluid", str(STUDY.relative(STUDY.points)),
+              "--root", str(STUDY.relative(STUDY.runs)), "--jobs", args.jobs]]
+            + STUDY.campaign_commands(args.jobs)
+            + [["python", str(STUDY.relative(STUDY.folder / "coverage.py"))]])
 
 
 if __name__ == "__main__":

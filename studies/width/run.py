@@ -8,20 +8,7 @@ README.md), then saves each folder's continuation and the ledger in results/widt
 (campaign.py save).  Then: report.py --runs runs/width.
 """
 
-from lucy_kappa.study import Study, run_commands
-
-STUDY = Study.of(__file__)
-
-
-def arguments(argv=None):
-    return STUDY.run_arguments(__doc__, argv, lambda parser: parser.add_argument(
-        "--jobs", default="2", help="runs at a time (default 2)"))
-
-
-def commands(args):
-    campaign = str(STUDY.relative(STUDY.folder / "campaign.py"))
-    return [["python", campaign, "run", "--jobs", args.jobs], ["python", campaign, "save"]]
-
+from lucy_kappa.study import Study
 
 if __name__ == "__main__":
-    run_commands(commands(arguments()))
+    Study.of(__file__).run_campaign(__doc__)
