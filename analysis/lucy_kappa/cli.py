@@ -17,7 +17,7 @@ from contextlib import nullcontext
 from pathlib import Path
 
 from . import params as deck_params
-from .fluid_params import FluidParams
+from .kinds import KINDS
 from .lammps_output import RecordError
 
 
@@ -58,11 +58,9 @@ def _fraction(text):
     return value
 
 
-# deck variables that choose files, not physics: not part of a run's parameters
-FILE_VARIABLES = ("plugin",)
-# the variables of each deck (runner.Job.kind)
-DECK_VARIABLES = {"kappa": deck_params.KappaParams.names() + FILE_VARIABLES,
-                  "fluid": FluidParams.names() + FILE_VARIABLES}
+# the variables a user may give each deck kind: its parameters, and the plugin file (the
+# deck's other file variables, repo and run_while, belong to the launcher)
+DECK_VARIABLES = {name: kind.params.names() + ("plugin",) for name, kind in KINDS.items()}
 
 
 def _deck_variable(text):
