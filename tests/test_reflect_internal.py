@@ -190,6 +190,80 @@ def test_one_vs_two_ranks_same_reflections():
 
 
 # ---------------------------------------------------------------------------
+# one pass over the atoms for consecutive fixes
+
+
+def chain_deck(geometry, separate):
+    """hot_deck with walls in y (boundary f, fix wall/reflect): one fix wall/reflect per
+    group, all before the reflect/internal fixes (which then share one pass over the atoms)
+    or, with separate, one before each reflect/internal fix (each then makes its own pass).
+    The fixes are applied in the same order either way, atom by atom; each run ends with a
+    dump of every atom."""
+    deck, groups = hot_deck(geometry, temperature=2.0)
+    lines = deck.replace("boundary p p p", "boundary p f p").splitlines()
+    ywalls = [f"fix ywall{g} all wall/reflect ylo EDGE yhi EDGE" for g in range(len(groups))]
+    out = []
+    for line in lines:
+        if line.startswith("fix wall"):
+            g = int(line.split()[1][len("wall"):])
+            if separate:
+                out.append(ywalls[g])
+            elif g == 0:
+                out += ywalls
+        out.append(line)
+    out += ["thermo 50", "run 1000",
+            "write_dump all custom final.dump id x y vx vy modify sort id format float %.17g"]
+    return "\n".join(out) + "\n", groups
+
+
+@pytest.mark.parametrize("np_", [1, 2])
+@pytest.mark.parametrize("geometry", ["strips", "shifted"])
+def test_one_pass_same_trajectory_as_separate_passes(geometry, np_, tmp_path):
+    """Four consecutive fixes reflected in one pass give the trajectory, reflection counts
+    and final state of four separate passes, bit for bit, on 1 and 2 ranks."""
+    results = {}
+    for separate in (False, True):
+        deck, groups = chain_deck(geometry, separate)
+        folder = tmp_path / ("separate" if separate else "one_pass")
+        folder.mkdir()
+        rc, out = run_lmp([], deck, np=np_, timeout=180, cwd=folder)
+        assert rc == 0, out
+        header, rows = parse_thermo(out)[-1]
+        results[separate] = (header, rows, (folder / "final.dump").read_text())
+    (header, rows, dump), (header2, rows2, dump2) = results[False], results[True]
+    assert header == header2 and rows == rows2
+    assert dump == dump2
+    last = dict(zip(header, rows[-1]))
+    assert min(last[f"f_wall{g}"] for g in range(len(groups))) > 10
+    assert all(row[header.index("c_nout")] == 0 for row in rows)
+
+
+def test_unfix_between_runs_leaves_the_other_walls(make_lammps):
+    """A fix of the chain removed between runs: the next run's pass reflects for the others
+    only (no stale fix), and the atoms of the removed fix's group leave their strip."""
+    deck, groups = hot_deck("strips")
+    lmp = make_lammps()
+    lmp.commands_string(deck)
+    lmp.command("thermo 0")
+    lmp.command("run 500")
+    before = [lmp.extract_fix(f"wall{g}", STYLE_GLOBAL, TYPE_SCALAR) for g in (0, 2, 3)]
+    lmp.command("unfix wall1")
+    lmp.command("run 2000")
+    after = [lmp.extract_fix(f"wall{g}", STYLE_GLOBAL, TYPE_SCALAR) for g in (0, 2, 3)]
+    assert all(a > b for a, b in zip(after, before))
+    (lx, ly), slabs_per_group = GEOMETRIES["strips"]
+    n = lmp.get_natoms()
+    x = np.array(lmp.gather_atoms("x", 1, 3)[: 3 * n]).reshape(n, 3)
+    for g in (0, 2, 3):
+        (_, lo, hi), = slabs_per_group[g]
+        u = min_image_offset(x[np.array(groups[g]) - 1, 0], lo, hi, lx)
+        assert np.abs(u).max() <= 0.5 * (hi - lo) + 1e-9
+    (_, lo, hi), = slabs_per_group[1]
+    u = min_image_offset(x[np.array(groups[1]) - 1, 0], lo, hi, lx)
+    assert np.abs(u).max() > 0.5 * (hi - lo)
+
+
+# ---------------------------------------------------------------------------
 # single reflections, exactly
 
 
