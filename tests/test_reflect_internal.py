@@ -247,6 +247,7 @@ def test_unfix_between_runs_leaves_the_other_walls(make_lammps):
     lmp.command("thermo 0")
     lmp.command("run 500")
     before = [lmp.extract_fix(f"wall{g}", STYLE_GLOBAL, TYPE_SCALAR) for g in (0, 2, 3)]
+    lmp.command("thermo_style custom step temp pe etotal")    # the deck's names f_wall1
     lmp.command("unfix wall1")
     lmp.command("run 2000")
     after = [lmp.extract_fix(f"wall{g}", STYLE_GLOBAL, TYPE_SCALAR) for g in (0, 2, 3)]
