@@ -24,7 +24,6 @@
 #include "error.h"
 #include "group.h"
 #include "lattice.h"
-#include "modify.h"
 #include "update.h"
 
 #include <cmath>
@@ -39,7 +38,7 @@ static const char *const DIMNAME[3] = {"x", "y", "z"};
 /* ---------------------------------------------------------------------- */
 
 FixReflectInternal::FixReflectInternal(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), nslab(0), nreflect(0), leader(true)
+    Fix(lmp, narg, arg), nslab(0), nreflect(0)
 {
   const std::string usage =
       "Illegal fix reflect/internal command: usage is fix ID group reflect/internal "
@@ -109,10 +108,6 @@ FixReflectInternal::FixReflectInternal(LAMMPS *lmp, int narg, char **arg) :
       hi[m] *= latscale[slabdim[m]];
     }
   }
-
-  // on its own until setup() finds the fixes it shares a pass with
-  leader = true;
-  add_walls(this);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -151,14 +146,11 @@ void FixReflectInternal::init()
 }
 
 /* ----------------------------------------------------------------------
-   atoms of the group must start inside their slab; the chain of fixes that
-   share a pass is found here, once Modify knows the fixes of this run
+   atoms of the group must start inside their slab
 ------------------------------------------------------------------------- */
 
 void FixReflectInternal::setup(int /*vflag*/)
 {
-  find_chain();
-
   bigint nlocal_outside = count_outside();
   bigint noutside;
   MPI_Allreduce(&nlocal_outside, &noutside, 1, MPI_LMP_BIGINT, MPI_SUM, world);
@@ -172,118 +164,57 @@ void FixReflectInternal::setup(int /*vflag*/)
 
 void FixReflectInternal::post_integrate()
 {
-  if (!leader) return;    // an earlier fix of the chain reflected for this one
-
   double **x = atom->x;
   double **v = atom->v;
   int *mask = atom->mask;
-  const int nlocal = atom->nlocal;
+  int nlocal = atom->nlocal;
   const double dt = update->dt;
-  const Wall *wall = walls.data();
-  const int nwall = static_cast<int>(walls.size());
 
-  // one pass over the atoms for every slab of the chain; each slab moves only x[d] and v[d]
-  // of an atom, from that atom's own state, so taking the atoms one by one gives the result
-  // of the fixes taken one after the other
+  for (int m = 0; m < nslab; m++) {
+    const int d = slabdim[m];
+    const double half = 0.5 * (hi[m] - lo[m]);
+    const double center = 0.5 * (lo[m] + hi[m]);
 
-  for (int i = 0; i < nlocal; i++) {
-    const int imask = mask[i];
-    for (int w = 0; w < nwall; w++) {
-      if (!(imask & wall[w].bit)) continue;
-      const int d = wall[w].d;
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
 
       // the step just taken was v dt (velocity Verlet: x += dt v after the half kick); a
       // step longer than the slab cannot be undone by one mirror image, and one of nearly
       // a whole periodic box length would look, in the minimum image, like a short move
 
-      if (!(fabs(v[i][d]) * dt <= 2.0 * wall[w].half)) wall[w].fix->step_too_long(i, d);
+      if (!(fabs(v[i][d]) * dt <= 2.0 * half)) step_too_long(i, d);    // NaN too
 
       // nearly every atom is inside its slab, with no minimum image needed: done
-      if (fabs(x[i][d] - wall[w].center) <= wall[w].half) continue;
-      wall[w].fix->reflect_one(wall[w].m, i, x, v);
+      if (fabs(x[i][d] - center) <= half) continue;
+      double u = offset_from_center(m, x[i][d]);
+
+      // in a periodic dimension an atom that crossed a wall by more than half the gap
+      // between the slab and its periodic image shows up beyond the opposite wall in the
+      // minimum image; the sign of the velocity that just moved it tells which wall it
+      // crossed (it was inside before the step)
+
+      if (domain->periodicity[d]) {
+        if (u < -half && v[i][d] > 0.0)
+          u += domain->prd[d];
+        else if (u > half && v[i][d] < 0.0)
+          u -= domain->prd[d];
+      }
+
+      double ureflected;
+      if (u < -half)
+        ureflected = -2.0 * half - u;
+      else if (u > half)
+        ureflected = 2.0 * half - u;
+      else
+        continue;
+
+      // one mirror image is enough unless the step is longer than the slab
+
+      if (ureflected < -half || ureflected > half) step_too_long(i, d);
+      x[i][d] += ureflected - u;
+      v[i][d] = -v[i][d];
+      nreflect++;
     }
-  }
-}
-
-/* ----------------------------------------------------------------------
-   atom i, found outside the central image of slab m: mirror it back inside
-------------------------------------------------------------------------- */
-
-void FixReflectInternal::reflect_one(int m, int i, double **x, double **v)
-{
-  const int d = slabdim[m];
-  const double half = 0.5 * (hi[m] - lo[m]);
-  double u = offset_from_center(m, x[i][d]);
-
-  // in a periodic dimension an atom that crossed a wall by more than half the gap
-  // between the slab and its periodic image shows up beyond the opposite wall in the
-  // minimum image; the sign of the velocity that just moved it tells which wall it
-  // crossed (it was inside before the step)
-
-  if (domain->periodicity[d]) {
-    if (u < -half && v[i][d] > 0.0)
-      u += domain->prd[d];
-    else if (u > half && v[i][d] < 0.0)
-      u -= domain->prd[d];
-  }
-
-  double ureflected;
-  if (u < -half)
-    ureflected = -2.0 * half - u;
-  else if (u > half)
-    ureflected = 2.0 * half - u;
-  else
-    return;
-
-  // one mirror image is enough unless the step is longer than the slab
-
-  if (ureflected < -half || ureflected > half) step_too_long(i, d);
-  x[i][d] += ureflected - u;
-  v[i][d] = -v[i][d];
-  nreflect++;
-}
-
-/* ----------------------------------------------------------------------
-   the chain of this fix: the run of consecutive fix reflect/internal in the
-   post_integrate stage (the order in which Modify calls them) that holds it.
-   Its first fix reflects for all of them in one pass over the atoms.
-------------------------------------------------------------------------- */
-
-void FixReflectInternal::find_chain()
-{
-  std::vector<FixReflectInternal *> stage;    // post_integrate fixes, nullptr if another style
-  int self = -1;
-  for (int i = 0; i < modify->nfix; i++) {
-    if (!(modify->fmask[i] & POST_INTEGRATE)) continue;
-    if (modify->fix[i] == this) self = static_cast<int>(stage.size());
-    stage.push_back(dynamic_cast<FixReflectInternal *>(modify->fix[i]));
-  }
-
-  walls.clear();
-  leader = (self <= 0) || (stage[self - 1] == nullptr);
-  if (!leader) return;
-  if (self < 0) {    // not in the stage (cannot happen in a run): on its own
-    add_walls(this);
-    return;
-  }
-  for (int k = self; k < static_cast<int>(stage.size()) && stage[k]; k++) add_walls(stage[k]);
-}
-
-/* ----------------------------------------------------------------------
-   append the slabs of fix f to the walls of this pass
-------------------------------------------------------------------------- */
-
-void FixReflectInternal::add_walls(FixReflectInternal *f)
-{
-  for (int m = 0; m < f->nslab; m++) {
-    Wall w;
-    w.fix = f;
-    w.bit = f->groupbit;
-    w.m = m;
-    w.d = f->slabdim[m];
-    w.half = 0.5 * (f->hi[m] - f->lo[m]);
-    w.center = 0.5 * (f->lo[m] + f->hi[m]);
-    walls.push_back(w);
   }
 }
 

@@ -24,8 +24,6 @@ FixStyle(reflect/internal,FixReflectInternal);
 
 #include "fix.h"
 
-#include <vector>
-
 namespace LAMMPS_NS {
 
 class FixReflectInternal : public Fix {
@@ -47,21 +45,6 @@ class FixReflectInternal : public Fix {
   double hi[3];       // upper wall of each slab, box units
   bigint nreflect;    // reflections done by this proc since the fix was defined
 
-  // consecutive reflect/internal fixes of the post_integrate stage share one pass over the
-  // atoms: the first of them (the leader) reflects for all of them, the others skip
-  struct Wall {
-    FixReflectInternal *fix;    // the fix whose group and counter this slab is
-    int bit;                    // its groupbit
-    int m;                      // its slab index
-    int d;                      // the slab's dimension
-    double half, center;        // the slab's half width and centre, box units
-  };
-  bool leader;                  // this fix makes the pass (on its own until setup())
-  std::vector<Wall> walls;      // the leader's slabs, in the order of the fixes and slabs
-
-  void find_chain();
-  void add_walls(FixReflectInternal *);
-  void reflect_one(int, int, double **, double **);
   bigint count_outside();
   [[noreturn]] void step_too_long(int, int);
   double offset_from_center(int, double) const;
