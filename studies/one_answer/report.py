@@ -138,6 +138,20 @@ def temperature_rows(T, green_kubo, width, tail):
                          "kappa_err": fits["constant"]["error"], "state": "as the strips",
                          "law": f"M = {d['M'][0]} minus M = {d['M'][1]}: "
                                 f"{d['difference']:.3g} ({d['sigma']:.1f} sigma)"})
+    wide, wide_fit = width.get("wide_strips", []), width.get("wide_strips_log_N")
+    wide = [p for p in wide if p["T"] == T]
+    compared = [float(strip["interior_T"]) for strip in strips]
+    if wide and wide[-1]["interior_T"] is not None:
+        longest = wide[-1]
+        compared.append(longest["interior_T"])
+        rows.append({"method": "NEMD, Gaussian reservoirs", "geometry": "4(N x M) strip, M >= N / 2",
+                     "size": f"N = {longest['N']}, M = {longest['M']}",
+                     "kappa": longest["kappa"], "kappa_err": longest["kappa_err"],
+                     "state": f"interior T {longest['interior_T']:.3g} "
+                              f"({longest['interior_T_min']:.3g}-{longest['interior_T_max']:.3g})",
+                     "law": (f"a + c ln N over N = {', '.join(map(str, wide_fit['N']))}: "
+                             f"c = {_pm(wide_fit['slope'], wide_fit['slope_err'])} (chi2 "
+                             f"{wide_fit['chi2']:.1f} / {wide_fit['dof']})" if wide_fit else "")})
     constant, log_L = entry["fits"]["kappa"]["constant"], entry["fits"]["kappa"].get("log_L")
     sides = ", ".join(f"{L:g}" for L in sorted(
         {float(r["L"]) for r in finished_boxes(T)}))
@@ -154,7 +168,7 @@ def temperature_rows(T, green_kubo, width, tail):
                          "size": f"{channel['Lx']} x {channel['Ly']}",
                          "kappa": channel["kappa_xx"], "kappa_err": channel["kappa_xx_err"],
                          "state": f"T = {T:g}, density 1", "law": "kappa_xx, along it"})
-    interiors = sorted({round(float(s["interior_T"]), 3) for s in strips})
+    interiors = sorted({float(f"{T_interior:.3g}") for T_interior in compared})  # as printed
     for T_interior in interiors:
         fluid = fluid_at(T_interior, T, green_kubo)
         for kind, (value, error, how) in (fluid or {}).items():
@@ -190,6 +204,23 @@ def temperature_rows(T, green_kubo, width, tail):
     return rows
 
 
+def against_fluid(name, strip, rows):
+    """'name gives kappa at its interior temperature ..., where the fluid's kappa is ...: the
+    strip reaches ... of the fluid at its own state' for a strip row of the table."""
+    T_interior = float(strip["state"].split()[2])
+    fluid = next((r for r in rows if r["size"].startswith("constant over L")
+                  and f"T = {T_interior:.3g} " in r["state"]), None)
+    text = (f"{name} gives {_pm(strip['kappa'], strip['kappa_err'])} at its interior "
+            f"temperature {T_interior:.3g}")
+    if not fluid:
+        return text + " (the fluid's kappa(T) is not measured around that temperature yet)"
+    share = strip["kappa"] / fluid["kappa"]
+    share_err = share * math.hypot(strip["kappa_err"] / strip["kappa"],
+                                   fluid["kappa_err"] / fluid["kappa"])
+    return (text + f", where the fluid's kappa is {_pm(fluid['kappa'], fluid['kappa_err'])}: "
+            f"the strip reaches {_pm(share, share_err, 2)} of the fluid at its own state")
+
+
 def sentence(T, rows):
     """The sentences a reader can quote for temperature T: the fluid's kappa, the strips' at
     their interior state against it, and the paper's extrapolation against both."""
@@ -203,20 +234,12 @@ def sentence(T, rows):
             + (f"; d kappa / d ln L = {slope}" if slope else "")
             + (f", mode coupling expects {A_prime['kappa']:.2g}" if A_prime else "") + "). ")
     longest = strips[-1]
-    T_interior = float(longest["state"].split()[2])
-    fluid = next((r for r in rows if r["size"].startswith("constant over L")
-                  and f"T = {T_interior:.3g} " in r["state"]), None)
-    text += (f"The longest strip, 4({longest['size'].split('= ')[1]} x 9), gives "
-             f"{_pm(longest['kappa'], longest['kappa_err'])} at its interior temperature "
-             f"{T_interior:.3g}")
-    if fluid:
-        share = longest["kappa"] / fluid["kappa"]
-        share_err = share * math.hypot(longest["kappa_err"] / longest["kappa"],
-                                       fluid["kappa_err"] / fluid["kappa"])
-        text += (f", where the fluid's kappa is {_pm(fluid['kappa'], fluid['kappa_err'])}: "
-                 f"the strip reaches {_pm(share, share_err, 2)} of the fluid at its own state")
-    else:
-        text += " (the fluid's kappa(T) is not measured around that temperature yet)"
+    text += against_fluid(f"The longest strip, 4({longest['size'].split('= ')[1]} x 9),",
+                          longest, rows)
+    wide = next((r for r in rows if r["geometry"].endswith("M >= N / 2")), None)
+    if wide:
+        N, M = (part.split("= ")[1] for part in wide["size"].split(", "))
+        text += ". " + against_fluid(f"The longest wide strip, 4({N} x {M}),", wide, rows)
     paper = PAPER[T]
     ratio = boxes["kappa"] / paper
     return (text + f". The fluid's kappa at T = {T:g} is "

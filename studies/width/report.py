@@ -178,9 +178,10 @@ def main(argv=None):
     fits = {key: width_fits(group) for key, group in series.items()}
     wide = wide_strips(points)
     long_enough = [p for p in wide if p["N"] >= WIDE_MIN_N]
-    wide_fit = (line_fit(np.log([p["N"] for p in long_enough]),
-                         np.array([p["kappa"] for p in long_enough]),
-                         np.array([p["kappa_err"] for p in long_enough]))
+    wide_fit = (dict(line_fit(np.log([p["N"] for p in long_enough]),
+                              np.array([p["kappa"] for p in long_enough]),
+                              np.array([p["kappa_err"] for p in long_enough])),
+                     N=[p["N"] for p in long_enough])
                 if len(long_enough) >= 3 else None)
     with open(OUT / "width.csv", "w", newline="") as handle:
         writer = csv.DictWriter(handle, COLUMNS)
