@@ -154,7 +154,7 @@ def test_no_atom_leaves_its_strip(exact_run):
     as_json = json.loads(json.dumps(result.as_dict()))
     assert as_json["profile"]["production_frames"] == result.profile.production_frames
     assert as_json["exact"]["production"]["bins"] == result.exact.production.bins
-    assert as_json["box"] == list(result.box) and result["escapes_total"] == 0
+    assert as_json["box"] == list(result.box) and as_json["escapes_total"] == 0
 
 
 @pytest.mark.parametrize("atom_id, x, strip, excursion", [
