@@ -24,6 +24,7 @@ import pytest
 from conftest import CLI, LMP, MPIRUN, REPO_ROOT, error_lines, run_command
 
 from lucy_kappa import deck, runfolder, runner
+from lucy_kappa.kinds import deck_kind
 
 PAGE = 4096
 ROOMY = "50M"
@@ -149,7 +150,7 @@ def resize(mount, free_pages=None):
 
 def deck_run(kind, variables, ranks=1):
     command = runner.deck_command(variables, ranks, lmp=LMP, mpirun=MPIRUN,
-                                  deck=REPO_ROOT / runfolder.DECK_FILES[kind])
+                                  deck=deck_kind(kind).deck_path(REPO_ROOT))
     return run_command(["nice", "-n", "19"] + command)
 
 

@@ -187,7 +187,6 @@ def test_one_registry_of_deck_kinds():
     assert set(kinds.KINDS) == {"kappa", "fluid"}
     for name, kind in kinds.KINDS.items():
         assert runfolder.RESULT_FILES[name] == kind.result_file
-        assert runfolder.DECK_FILES[name] == kind.deck
         assert kind.result_type is {"kappa": results.KappaResult, "fluid": results.TransportResult}[name]
         assert kind.deck == f"inputs/{name}.in"
         assert deck.analysis_of(name) is kind.analysis

@@ -43,9 +43,8 @@ from .segments import (FORMATS, RECORD_KINDS, kept, parser, segment_files,  # no
                        segment_starts, segments)
 
 LOG = "log.lammps"
-# deck kind -> the result file its final analysis writes, and its deck (kinds.KINDS)
+# deck kind -> the result file its final analysis writes (kinds.KINDS)
 RESULT_FILES = {name: kind.result_file for name, kind in KINDS.items()}
-DECK_FILES = {name: kind.deck for name, kind in KINDS.items()}
 # write_restart (29Sep2021) begins and ends every restart file with this string
 RESTART_MAGIC = b"LammpS RestartT\0"
 # the kinds of record whose files are fix ave/time output, one line per record
