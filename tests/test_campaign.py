@@ -94,6 +94,21 @@ def test_a_point_runs_through_the_launcher_on_the_lammps_of_the_environment(tmp_
     assert meta["lammps_version"] == runner.lammps_of(LMP)[0]
 
 
+def test_a_point_queued_behind_a_stop_neither_starts_nor_says_it_runs(tmp_path, monkeypatch,
+                                                                     capsys):
+    """After SIGINT or SIGTERM (stopping.STOPPING.signal set) the pool's next point raises
+    Stopped before it restores its state or prints that it is running."""
+    import signal
+
+    from lucy_kappa import stopping
+    monkeypatch.setattr(stopping.STOPPING, "signal", signal.SIGTERM)
+    campaign, point = campaign_of(tmp_path, "kappa", {"T": 0.07, "out": "runs/point"})
+    with pytest.raises(stopping.Stopped) as stop:
+        campaign.run_point(point)
+    assert stop.value.code == 128 + signal.SIGTERM
+    assert capsys.readouterr().out == "" and not (tmp_path / "runs").exists()
+
+
 def test_a_state_with_links_is_refused(tmp_path):
     campaign, _ = campaign_of(tmp_path, "kappa", {"T": 0.07, "out": "runs/point"})
     folder = tmp_path / "runs" / "point"

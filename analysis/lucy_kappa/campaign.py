@@ -190,6 +190,8 @@ class Campaign:
         runner.stop_on_signals) goes up as runner.Stopped."""
         from .deck_run import run_deck
         from .lammps_command import Job, RunError, check_job
+        from .stopping import STOPPING
+        STOPPING.check()  # a point queued behind a stopped one neither starts nor says so
         folder = point.variables["out"]
         restored = self.restore(folder)
         origin = f", restored from {self.state_of(folder)}" if restored else ""
