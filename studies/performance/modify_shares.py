@@ -33,7 +33,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
+from timing import SECTIONS, cpu_model, ns_per_atom_step, parse_cpu_breakdown, with_timer_full
 TEMPERATURES = {"0.07": (100, 500), "0.54": (50, 250)}
 VARIANTS = ("no_nve", "no_tstat", "no_walls", "no_sampling", "no_energy", "no_halt")
 
@@ -67,9 +67,7 @@ def variants(deck):
     for name, text in v.items():
         if name != "full":
             assert text != deck, name
-    return {name: text.replace("\nrun             ${lk_nsteps} upto",
-                               "\ntimer           full\nrun             ${lk_nsteps} upto")
-            for name, text in v.items()}
+    return {name: with_timer_full(text) for name, text in v.items()}
 
 
 def run_one(decks, name, T, checkout, scratch):
@@ -86,26 +84,8 @@ def run_one(decks, name, T, checkout, scratch):
 
 
 def parse(folder):
-    """Timing breakdown of a run's screen output, seconds (wall and CPU) per section."""
-    text = (Path(folder) / "screen").read_text()
-    loop = re.findall(r"Loop time of ([\d.e+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", text)
-    if not loop or "MPI task timing breakdown" not in text:
-        return None
-    seconds, _, steps, atoms = loop[-1]
-    table = text[text.rindex("MPI task timing breakdown"):]
-    out = {"loop": float(seconds), "steps": int(steps), "atoms": int(atoms)}
-    for section in SECTIONS:
-        cols = [c.strip() for c in re.search(rf"^{section}\s*\|(.*)$", table, re.M).group(1).split("|")]
-        out[section] = float(cols[1])
-        out[section + "_cpu"] = float(cols[1]) * float(cols[4]) / 100 if cols[4] else float(cols[1])
-    out["loop_cpu"] = sum(out[s + "_cpu"] for s in SECTIONS)
-    kernel = re.search(r"pair lucy: (2d one-type kernel \w+)", text)
-    out["kernel"] = kernel.group(1) if kernel else None
-    return out
-
-
-def ns(run, key):
-    return run[key] / run["steps"] / run["atoms"] * 1e9
+    """Timing breakdown of a run folder's screen output (timing.parse_cpu_breakdown)."""
+    return parse_cpu_breakdown((Path(folder) / "screen").read_text())
 
 
 def summarise(lists, out_path, load):
@@ -122,16 +102,15 @@ def summarise(lists, out_path, load):
                 continue
             runs[(T, case)][(name, rnd)] = figures
     keys = [s for s in SECTIONS] + [s + "_cpu" for s in SECTIONS] + ["loop", "loop_cpu"]
-    cpu = re.search(r"^Model name:\s*(.*)$", subprocess.run(["lscpu"], capture_output=True,
-                                                           text=True).stdout, re.M)
-    result = {"unit": "ns per atom and step", "cpu": cpu.group(1) if cpu else None,
+    result = {"unit": "ns per atom and step", "cpu": cpu_model(),
               "load_averages_during_runs": load, "lists": list(lists), "failed_runs": failed,
               "kernels": sorted({f["kernel"] for r in runs.values() for f in r.values() if f["kernel"]}),
               "cases": {}, "shares": {}, "ratios": {}}
     for (T, case), rounds in sorted(runs.items()):
         result["cases"].setdefault(T, {})[case] = dict(
             rounds=len(rounds),
-            **{k: round(statistics.median(ns(f, k) for f in rounds.values()), 1) for k in keys})
+            **{k: round(statistics.median(ns_per_atom_step(f, k) for f in rounds.values()), 1)
+               for k in keys})
     for T in TEMPERATURES:
         for base in ("full", "base_full", "modify_full"):
             for variant, rounds in runs.items():
@@ -145,14 +124,15 @@ def summarise(lists, out_path, load):
                 common = [r for r in rounds if r in runs[(T, base)]]
                 if not common:
                     continue
-                diffs = {k: [ns(runs[(T, base)][r], k) - ns(rounds[r], k) for r in common]
+                diffs = {k: [ns_per_atom_step(runs[(T, base)][r], k)
+                             - ns_per_atom_step(rounds[r], k) for r in common]
                          for k in ("Modify", "Modify_cpu")}
                 result["shares"].setdefault(T, {})[variant[1]] = dict(
                     rounds=len(common), **{k: round(statistics.median(d), 1) for k, d in diffs.items()})
         if (T, "base_full") in runs and (T, "modify_full") in runs:
             a, b = runs[(T, "modify_full")], runs[(T, "base_full")]
             common = sorted(r for r in a if r in b)
-            ratios = {k: [ns(a[r], k) / ns(b[r], k) for r in common]
+            ratios = {k: [ns_per_atom_step(a[r], k) / ns_per_atom_step(b[r], k) for r in common]
                       for k in ("Modify", "Modify_cpu", "loop", "loop_cpu")}
             result["ratios"][T] = dict(
                 pairs=len(common),

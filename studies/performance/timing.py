@@ -2,6 +2,7 @@
 
 import re
 import subprocess
+from pathlib import Path
 
 from lucy_kappa.runner import deck_environment
 
@@ -28,6 +29,49 @@ def parse_timing(output):
         match = re.search(rf"^{section}\s*\|.*\|\s*([\d.]+)\s*$", table, re.M)
         timing[section + "_percent"] = float(match.group(1)) if match else 0.0
     return timing
+
+
+def with_timer_full(deck):
+    """The text of a deck with `timer full` before its run: the breakdown then gives every
+    section's %CPU, from which parse_cpu_breakdown takes CPU seconds."""
+    run = "\nrun             ${lk_nsteps} upto"
+    if run not in deck:
+        raise ValueError("the deck has no `run ${lk_nsteps} upto` line to time")
+    return deck.replace(run, "\ntimer           full" + run)
+
+
+def parse_cpu_breakdown(text):
+    """Seconds per section of the last run of a screen output of a `timer full` run: wall
+    (Pair, Neigh, ...) and CPU (Pair_cpu, ...: wall times %CPU, the less noisy figure on a
+    shared machine), with loop, loop_cpu, steps, atoms and the pair lucy kernel that ran;
+    None if the run printed no breakdown."""
+    loop = re.findall(r"Loop time of ([\d.e+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms",
+                      text)
+    if not loop or "MPI task timing breakdown" not in text:
+        return None
+    seconds, _, steps, atoms = loop[-1]
+    table = text[text.rindex("MPI task timing breakdown"):]
+    out = {"loop": float(seconds), "steps": int(steps), "atoms": int(atoms)}
+    for section in SECTIONS:
+        cols = [c.strip() for c in re.search(rf"^{section}\s*\|(.*)$", table, re.M).group(1).split("|")]
+        out[section] = float(cols[1])
+        out[section + "_cpu"] = float(cols[1]) * float(cols[4]) / 100 if cols[4] else float(cols[1])
+    out["loop_cpu"] = sum(out[s + "_cpu"] for s in SECTIONS)
+    kernel = re.search(r"pair lucy: (2d one-type kernel \w+)", text)
+    out["kernel"] = kernel.group(1) if kernel else None
+    return out
+
+
+def ns_per_atom_step(run, key):
+    """A section's seconds of a parse_cpu_breakdown run in ns per atom and step."""
+    return run[key] / run["steps"] / run["atoms"] * 1e9
+
+
+def cpu_model():
+    """The CPU's model name (lscpu), or None."""
+    found = re.search(r"^Model name:\s*(.*)$", subprocess.run(["lscpu"], capture_output=True,
+                                                              text=True).stdout, re.M)
+    return found.group(1) if found else None
 
 
 def run_side_by_side(commands, cwd):
