@@ -77,6 +77,8 @@ add_library(lucyplugin MODULE
   src/lucyplugin.cpp
   src/pair_lucy.cpp
   src/lucy_neigh_list.cpp
+  src/lucy_cluster_list.cpp
+  src/lucy_kernel_2d_cluster.cpp
   src/lucy_kernel_2d.cpp
   src/lucy_kernel_2d_generic.cpp
   src/lucy_kernel_2d_avx512.cpp

@@ -27,6 +27,7 @@
 #include "neigh_list.h"
 #include "neighbor.h"
 
+#include "lucy_cluster_list.h"
 #include "lucy_kernel_2d.h"
 #include "lucy_neigh_list.h"
 #include "lucy_simd.h"
@@ -53,11 +54,13 @@ static std::string gstr(double value)
 /* ---------------------------------------------------------------------- */
 
 PairLucy::PairLucy(LAMMPS *lmp) :
-    Pair(lmp), kernel(nullptr), neigh_own(0), ownlist(nullptr), half{nullptr, 0, nullptr, nullptr}
+    Pair(lmp), kernel(nullptr), neigh_own(0), neigh_cluster(0), ownlist(nullptr),
+    clusterlist(nullptr), half{nullptr, 0, nullptr, nullptr}
 {
   writedata = 1;
   kernel = LucyKernel2d::create(lmp);
   ownlist = new LucyNeighList;
+  clusterlist = new LucyClusterList;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -66,6 +69,7 @@ PairLucy::~PairLucy()
 {
   if (copymode) return;
 
+  delete clusterlist;
   delete ownlist;
   delete kernel;
 
@@ -86,6 +90,20 @@ PairLucy::~PairLucy()
 void PairLucy::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
+
+  // neigh cluster: the cluster kernel on the steps without energy or virial (the half list
+  // and eval() on the others, as for neigh own)
+
+  if (cluster_kernel()) {
+    use_clusters();
+#if defined(__x86_64__)
+    if (!evflag) {
+      lucy_cluster_forces_2d_avx2(*clusterlist, hinv[1][1], fcoeff[1][1]);
+      clusterlist->add_forces(atom->f[0]);
+      return;
+    }
+#endif
+  }
   use_list();
 
   // the Lucy fluid's case, a 2d system of one atom type without special
@@ -226,10 +244,13 @@ void PairLucy::use_list()
     return;
   }
 
+  // with the cluster kernel, the half list serves the steps with energy or virial only:
+  // built for each of them, at its positions
+
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   if (neighbor->ago == 0 || !ownlist->valid || ownlist->built_nlocal != nlocal ||
-      ownlist->built_nall != nall) {
+      ownlist->built_nall != nall || cluster_kernel()) {
     const double binsize = neighbor->binsizeflag ? neighbor->binsize_user : 0.0;
     if (!ownlist->build(atom->x[0], atom->type, nlocal, nall, domain->dimension,
                         force->newton_pair, atom->ntypes, neighbor->cutneighmax,
@@ -243,6 +264,41 @@ void PairLucy::use_list()
   }
   half = {ownlist->ilist.data(), ownlist->inum, ownlist->numneigh.data(),
           ownlist->firstneigh.data()};
+}
+
+/* ----------------------------------------------------------------------
+   whether this system runs the cluster kernel: neigh cluster, the 2d
+   one-type case, and a CPU with AVX2 that LUCY_SIMD allows
+------------------------------------------------------------------------- */
+
+bool PairLucy::cluster_kernel() const
+{
+  return neigh_cluster && one_type_2d() && LucySIMD::level() >= LucySIMD::AVX2;
+}
+
+/* ----------------------------------------------------------------------
+   the cluster-pair list of this step: built where LAMMPS has reneighbored
+   (or where it does not match the atoms), else the positions brought into
+   cluster order (on the steps the cluster kernel runs) and the inner list
+   pruned where needed.  Its outer list reaches the neighbor cutoff (force
+   cutoff + skin, which LAMMPS keeps valid until it reneighbors), its inner
+   list a quarter of the skin beyond the force cutoff.
+------------------------------------------------------------------------- */
+
+void PairLucy::use_clusters()
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  if (neighbor->ago == 0 || !clusterlist->valid || clusterlist->built_nlocal != nlocal ||
+      clusterlist->built_nall != nall) {
+    if (!clusterlist->build(atom->x[0], nlocal, nall, force->newton_pair, neighbor->cutneighmax,
+                            cut[1][1], 0.25 * neighbor->skin))
+      error->one(FLERR,
+                 std::string("pair_style lucy neigh cluster: an atom coordinate is not finite: "
+                             "cannot build the cluster-pair list"));
+  } else if (!evflag) {
+    clusterlist->update(atom->x[0]);
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -281,6 +337,7 @@ void PairLucy::init_style()
     // neighbor->cutneighmax) and sets neighbor->ago, and compute() builds the list
     check_own_list();
     ownlist->valid = false;
+    clusterlist->valid = false;
   } else {
     Pair::init_style();
   }
@@ -289,8 +346,13 @@ void PairLucy::init_style()
   // neighbor->oneatom (LAMMPS stops with a list overflow error beyond)
   kernel->reserve(neighbor->oneatom);
   if (one_type_2d() && comm->me == 0)
-    utils::logmesg(lmp, std::string("pair lucy: 2d one-type kernel ") + kernel->name() + "\n");
-  if (neigh_own && comm->me == 0)
+    utils::logmesg(lmp, std::string("pair lucy: 2d one-type kernel ") +
+                       (cluster_kernel() ? "avx2-cluster" : kernel->name()) + "\n");
+  if (cluster_kernel() && comm->me == 0)
+    utils::logmesg(lmp, std::string("pair lucy: neigh cluster: the pair style builds its "
+                                    "cluster-pair list, and its half neighbor list on the steps "
+                                    "with energy or virial\n"));
+  else if (neigh_own && comm->me == 0)
     utils::logmesg(lmp, std::string("pair lucy: neigh own: the pair style builds its half "
                                     "neighbor list\n"));
 }
@@ -382,7 +444,7 @@ void PairLucy::allocate()
 
 void PairLucy::settings(int narg, char **arg)
 {
-  const std::string usage = "pair_style lucy h [neigh lammps|own]";
+  const std::string usage = "pair_style lucy h [neigh lammps|own|cluster]";
   if (narg < 1)
     error->all(FLERR, "Illegal pair_style lucy command: expected the kernel range h (" + usage +
                           "), got no arguments");
@@ -399,19 +461,21 @@ void PairLucy::settings(int narg, char **arg)
 
   // keywords; every pair_style command starts from the defaults
 
-  int own = 0;
+  int own = 0, cluster = 0;
   for (int iarg = 1; iarg < narg; iarg += 2) {
     if (strcmp(arg[iarg], "neigh") == 0) {
       if (iarg + 1 >= narg)
         error->all(FLERR, "Illegal pair_style lucy command: keyword neigh needs a value, "
-                          "lammps or own (" + usage + ")");
+                          "lammps, own or cluster (" + usage + ")");
       if (strcmp(arg[iarg + 1], "own") == 0)
-        own = 1;
+        own = 1, cluster = 0;
+      else if (strcmp(arg[iarg + 1], "cluster") == 0)
+        own = 1, cluster = 1;
       else if (strcmp(arg[iarg + 1], "lammps") == 0)
-        own = 0;
+        own = 0, cluster = 0;
       else
-        error->all(FLERR, std::string("Illegal pair_style lucy command: neigh must be lammps or "
-                                      "own, got ") + arg[iarg + 1]);
+        error->all(FLERR, std::string("Illegal pair_style lucy command: neigh must be lammps, "
+                                      "own or cluster, got ") + arg[iarg + 1]);
     } else {
       error->all(FLERR, std::string("Illegal pair_style lucy command: unknown keyword ") +
                             arg[iarg] + " (" + usage + ")");
@@ -420,6 +484,7 @@ void PairLucy::settings(int narg, char **arg)
 
   cut_global = h;
   neigh_own = own;
+  neigh_cluster = cluster;
 
   // reset the ranges of all pairs set so far to the new global h, as pair lj/cut does
 
@@ -649,5 +714,6 @@ double PairLucy::memory_usage()
   double bytes = Pair::memory_usage();
   bytes += kernel->memory_usage();
   if (ownlist) bytes += ownlist->memory_usage();
+  if (clusterlist) bytes += clusterlist->memory_usage();
   return bytes;
 }

@@ -14,11 +14,14 @@
    with C_2 = 5/(pi h^2) and C_3 = 105/(16 pi h^3), the normalisation of
    the kernel to unit integral in 2d and 3d.
 
-   pair_style lucy h [neigh lammps|own]: with "neigh own" the style requests
-   no neighbor list from LAMMPS and builds its own half list (LucyNeighList,
-   lucy_neigh_list.h) whenever LAMMPS reneighbors.  The 2d one-type case
-   runs a SIMD kernel (LucyKernel2d, lucy_kernel_2d.h) on the steps that
-   need no energy or virial.
+   pair_style lucy h [neigh lammps|own|cluster]: with "neigh own" the style
+   requests no neighbor list from LAMMPS and builds its own half list
+   (LucyNeighList, lucy_neigh_list.h) whenever LAMMPS reneighbors.  The 2d
+   one-type case runs a SIMD kernel (LucyKernel2d, lucy_kernel_2d.h) on the
+   steps that need no energy or virial.  "neigh cluster" is "neigh own"
+   whose 2d one-type case, where the CPU has AVX2, runs instead a
+   cluster-pair list and kernel (LucyClusterList, lucy_cluster_list.h) on
+   those steps, and the half list on the others.
 ------------------------------------------------------------------------- */
 
 #ifdef PAIR_CLASS
@@ -66,12 +69,16 @@ class PairLucy : public Pair {
   LucyKernel2d *kernel;    // forces of the 2d one-type case without energy or virial
 
   int neigh_own;                   // 1: own half list ("neigh own"), 0: LAMMPS's ("neigh lammps")
+  int neigh_cluster;               // 1: "neigh cluster" (neigh_own is 1 too)
   class LucyNeighList *ownlist;    // the own list, built in compute() after each reneighboring
+  class LucyClusterList *clusterlist;    // the cluster-pair list of neigh cluster
 
   LucyHalfList half;    // the half list compute() works on this step: LAMMPS's or the own one
 
   void check_own_list();
   void use_list();
+  bool cluster_kernel() const;
+  void use_clusters();
 
   virtual void allocate();
   bool one_type_2d() const;

@@ -10,6 +10,7 @@ are minus the gradient of the energy; every SIMD form runs on the own list.
 
 import ctypes
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -375,3 +376,168 @@ run 2 post no
         a, b = frames["lammps"][step], frames["own"][step]
         assert np.abs(a).max() > 0
         assert np.abs(a - b).max() / np.abs(a).max() < 1e-13, step
+
+
+# ---------------------------------------------------------------------------
+# neigh cluster: the cluster-pair list and kernel (2d, one type) against the own half list
+
+
+def cluster_kernel_name():
+    """What `pair lucy: 2d one-type kernel ...` names with neigh cluster on this CPU (the
+    cluster kernel needs AVX2 and FMA; without them neigh cluster runs neigh own's kernels)."""
+    from test_pair_lucy import cpu_flags, kernel_that_runs
+    kernel = kernel_that_runs("avx512", cpu_flags())
+    return "avx2-cluster" if kernel in ("avx512", "avx2") else kernel
+
+
+def cluster_deck(geometry, neigh, newton, x, dump):
+    """The atoms x of a 2d one-type geometry, no integrator: step 1 needs no energy (the
+    cluster kernel with neigh cluster), steps 0 and 2 print thermo (energy and virial: the
+    half list's path); every step dumps forces, steps 0 and 2 per-atom energy and virial."""
+    dim, region, n, ntypes, boundary = GEOMETRIES[geometry]
+    assert dim == 2 and ntypes == 1
+    atoms = "\n".join(f"create_atoms 1 single {float(p[0])!r} {float(p[1])!r} {float(p[2])!r} "
+                      "remap yes units box" for p in x)
+    return f"""{INCLUDE_PLUGIN}
+units lj
+dimension 2
+atom_style atomic
+newton {newton}
+boundary {boundary}
+region box {region}
+create_box 1 box
+{atoms}
+mass 1 1.0
+pair_style lucy 3.0 neigh {neigh}
+pair_coeff * *
+neighbor 0.6 bin
+compute pea all pe/atom
+compute sta all stress/atom NULL virial
+compute pvir all pressure NULL virial
+thermo 2
+thermo_style custom step pe c_pvir[1] c_pvir[2] c_pvir[4]
+thermo_modify norm no format float %20.15g
+dump forces all custom 1 {dump}.forces id fx fy
+dump_modify forces sort id format float %.17g
+dump state all custom 2 {dump}.state id c_pea c_sta[1] c_sta[2] c_sta[4]
+dump_modify state sort id format float %.17g
+run 2 post no
+"""
+
+
+def dump_frames(path, n):
+    lines = path.read_text().splitlines()
+    return {int(lines[k + 1]): np.loadtxt(lines[k + 9:k + 9 + n])[:, 1:]
+            for k, line in enumerate(lines) if line.startswith("ITEM: TIMESTEP")}
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+@pytest.mark.parametrize("newton", ["on", "off"])
+@pytest.mark.parametrize("geometry", ["2d", "2d-triclinic", "2d-small-box", "2d-shrink-wrapped"])
+def test_cluster_kernel_gives_what_the_own_list_gives(geometry, newton, nprocs, tmp_path):
+    """Random atoms (coincident, 1e-12 apart, equal y), 1 and 2 ranks: the forces of the
+    cluster kernel's step within 1e-13 of neigh own's (its list kernel), and energy, virial,
+    per-atom energy and virial of the other steps within 1e-12."""
+    dim, region, n, _, _ = GEOMETRIES[geometry]
+    x = positions(np.random.default_rng(100 + list(GEOMETRIES).index(geometry)), dim, region, n)
+    frames, thermo = {}, {}
+    for neigh in ("own", "cluster"):
+        dump = tmp_path / f"state.{neigh}.dump"
+        code, out = run_lmp([], cluster_deck(geometry, neigh, newton, x, dump), np=nprocs,
+                            cwd=tmp_path)
+        assert code == 0, out
+        grid = re.search(r"(\d+) by (\d+) by (\d+) MPI processor grid", out)
+        assert grid and np.prod([int(g) for g in grid.groups()]) == nprocs, out
+        if neigh == "cluster":
+            assert f"pair lucy: 2d one-type kernel {cluster_kernel_name()}\n" in out, out
+        frames[neigh] = (dump_frames(Path(f"{dump}.forces"), n),
+                         dump_frames(Path(f"{dump}.state"), n))
+        thermo[neigh] = np.array(parse_thermo(out)[-1][1])
+    (own, own_state), (cluster, cluster_state) = frames["own"], frames["cluster"]
+    forces = float(np.abs(own[1] - cluster[1]).max() / np.abs(own[1]).max())
+    per_atom = max(float(np.abs(own[s] - cluster[s]).max() / np.abs(own[s]).max()) for s in (0, 2))
+    per_atom = max(per_atom, max(float(np.abs(own_state[s] - cluster_state[s]).max()
+                                       / np.abs(own_state[s]).max()) for s in (0, 2)))
+    sums = float((np.abs(thermo["own"] - thermo["cluster"])[:, 1:]
+                  / np.abs(thermo["own"][:, 1:]).max(axis=0)).max())
+    print(f"\n[neigh cluster] {geometry}, newton {newton}, {nprocs} rank(s): forces of the "
+          f"kernel's step {forces:.1e}, per-atom {per_atom:.1e}, energy and virial {sums:.1e}")
+    assert np.abs(own[1]).max() > 0.1
+    assert forces < 1e-13
+    assert per_atom < 1e-12 and sums < 1e-12
+
+
+def walls_deck(neigh, newton, folder):
+    """NVE of a hot 2d fluid in two strips behind fix reflect/internal walls (the decks'
+    geometry), 400 steps: LAMMPS reneighbors, the cluster list prunes on many steps between."""
+    return f"""{INCLUDE_PLUGIN}
+units lj
+dimension 2
+atom_style atomic
+atom_modify map array
+newton {newton}
+boundary p p p
+lattice sq 1.0
+region box block 0 24 0 12 -0.5 0.5
+create_box 1 box
+create_atoms 1 box
+displace_atoms all random 0.25 0.25 0.0 8723
+region left block 0 12 INF INF INF INF units box
+group left region left
+group right subtract all left
+mass 1 1.0
+pair_style lucy 3.0 neigh {neigh}
+pair_coeff * *
+velocity all create 1.0 4928459 loop geom dist gaussian
+neighbor 0.4 bin
+neigh_modify every 1 delay 0 check yes
+timestep 0.01
+fix nve all nve
+fix wall_left left reflect/internal x 0 12 units box
+fix wall_right right reflect/internal x 12 24 units box
+compute pea all pe/atom
+compute sta all stress/atom NULL virial
+compute sums all reduce sum c_pea c_sta[1] c_sta[2] c_sta[4]
+thermo 20
+thermo_style custom step temp pe ke etotal press pxx pyy pxy f_wall_left f_wall_right &
+  c_sums[1] c_sums[2] c_sums[3] c_sums[4]
+thermo_modify norm no format float %20.15g
+run 400
+write_dump all custom {folder}/end.{neigh}.dump id x y vx vy c_pea c_sta[1] c_sta[2] c_sta[4] &
+  modify sort id format float %20.15g
+"""
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_cluster_runs_with_walls_follow_the_own_list(newton, tmp_path):
+    """Behind walls, on 1 and 2 ranks: thermo (walls' momentum transfer included) within 1e-9
+    of neigh own on 1 rank and the final positions, velocities, per-atom energy and virial
+    within 1e-8 of neigh own on as many ranks; as many list builds, none dangerous."""
+    outputs = {}
+    for nprocs in (1, 2):
+        folder = tmp_path / f"np{nprocs}"
+        folder.mkdir()
+        for neigh in ("own", "cluster"):
+            code, out = run_lmp([], walls_deck(neigh, newton, folder), np=nprocs, cwd=folder,
+                                timeout=180)
+            assert code == 0, out
+            assert re.findall(r"Dangerous builds = (\d+)", out) == ["0"], out
+            outputs[nprocs, neigh] = (out, read_dump(folder / f"end.{neigh}.dump"))
+    reference = np.array(parse_thermo(outputs[1, "own"][0])[-1][1])
+    builds = re.findall(r"Neighbor list builds = (\d+)", outputs[1, "own"][0])
+    assert int(builds[0]) > 10
+    for (nprocs, neigh), (out, end) in outputs.items():
+        thermo = np.array(parse_thermo(out)[-1][1])
+        assert thermo.shape == reference.shape
+        worst = float((np.abs(thermo - reference) / np.abs(reference).max(axis=0)).max())
+        assert worst < 1e-9, (nprocs, neigh, worst)
+        assert re.findall(r"Neighbor list builds = (\d+)", out) == builds
+        own_end = outputs[nprocs, "own"][1]
+        state = float(np.abs(end[:, 1:5] - own_end[:, 1:5]).max())
+        per_atom = float(np.abs(end[:, 5:] - own_end[:, 5:]).max() / np.abs(own_end[:, 5:]).max())
+        assert state < 1e-8 and per_atom < 1e-8, (nprocs, neigh, state, per_atom)
+        print(f"\n[neigh cluster, walls] newton {newton}, {nprocs} rank(s), {neigh}: thermo "
+              f"within {worst:.1e} of 1 rank, neigh own; positions and velocities within "
+              f"{state:.1e}, per-atom energy and virial within {per_atom:.1e} of neigh own")
+    assert reference[-1, 1] > 0.3  # hot and moving
+    assert np.abs(reference[:, 9:11]).max() > 0  # the walls reflected atoms
