@@ -54,20 +54,22 @@ USAGE = "usage is fix ID group reflect/internal dim lo hi"
 
 # id: (commands after the box, expected text in the ERROR line, source file named in it)
 CASES = {
-    # pair_style lucy h [neigh lammps|own]
+    # pair_style lucy h [neigh lammps|own|cluster]
     "pair_style-no-arg": ("pair_style lucy", "expected the kernel range h (pair_style lucy h "
-                          "[neigh lammps|own]), got no arguments", PAIR_SRC),
+                          "[neigh lammps|own|cluster]), got no arguments", PAIR_SRC),
     "pair_style-two-args": ("pair_style lucy 3.0 4.0", "unknown keyword 4.0 (pair_style lucy h "
-                            "[neigh lammps|own])", PAIR_SRC),
+                            "[neigh lammps|own|cluster])", PAIR_SRC),
     "pair_style-unknown-keyword": ("pair_style lucy 3.0 list own", "unknown keyword list "
-                                   "(pair_style lucy h [neigh lammps|own])", PAIR_SRC),
+                                   "(pair_style lucy h [neigh lammps|own|cluster])", PAIR_SRC),
     "pair_style-neigh-no-value": ("pair_style lucy 3.0 neigh", "keyword neigh needs a value, "
-                                  "lammps or own (pair_style lucy h [neigh lammps|own])",
+                                  "lammps, own or cluster (pair_style lucy h "
+                                  "[neigh lammps|own|cluster])",
                                   PAIR_SRC),
     "pair_style-neigh-bad-value": ("pair_style lucy 3.0 neigh yes",
-                                   "neigh must be lammps or own, got yes", PAIR_SRC),
+                                   "neigh must be lammps, own or cluster, got yes", PAIR_SRC),
     "pair_style-neigh-bad-value-after-own": ("pair_style lucy 3.0 neigh own neigh LAMMPS",
-                                             "neigh must be lammps or own, got LAMMPS", PAIR_SRC),
+                                             "neigh must be lammps, own or cluster, got LAMMPS",
+                                             PAIR_SRC),
     "pair_style-neigh-own-exclude": (PAIR_OWN + "neigh_modify exclude type 1 2\nrun 0",
                                      "pair_style lucy neigh own does not support neigh_modify "
                                      "exclude: use pair_style lucy h neigh lammps", PAIR_SRC),
