@@ -1,0 +1,133 @@
+#!/usr/bin/env python3
+"""The default kappa deck with pair lucy's cluster kernel against its reference path, CPU time.
+
+  .venv/bin/python studies/performance/cluster_kernel.py [--rounds 5]
+      [--out results/performance/cluster_kernel.json]
+
+Scratch copies of inputs/kappa.in (a temporary folder: the measurement only) with `timer full`
+before the run and its pair_style's neigh keyword set to `own` (the reference: the half list
+and the list kernel LUCY_SIMD allows, `pair lucy: 2d one-type kernel avx2` on an AVX2 CPU)
+and to `cluster` (the cluster-pair list and kernel, `avx2-cluster`; the deck's default).  Each round runs, one after
+another, at T = 0.07 (equil 100, run 500, dt 0.02: 30 000 steps) and T = 0.54 (equil 50, run
+250, dt 0.01: 30 000 steps), one rank, lmp at nice 5, both ways, the order of the two ways
+alternating from round to round.  The machine is shared, so the figures are CPU time: the
+sections of LAMMPS's timing breakdown times their %CPU (modify_shares.parse), in ns per atom
+and step, and the whole process's user + system seconds; per T and way their medians over
+rounds with [min, max], and the per-round ratios cluster / reference with median and range.
+"""
+
+import argparse
+import json
+import os
+import re
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from modify_shares import TEMPERATURES, parse  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[2]
+WAYS = {"reference": "neigh own", "cluster": "neigh cluster"}
+
+
+def decks(scratch):
+    deck = (REPO / "inputs" / "kappa.in").read_text()
+    line = re.compile(r"^(pair_style +lucy \$\{h\}) neigh \w+$", re.M)
+    assert len(line.findall(deck)) == 1
+    timed = deck.replace("\nrun             ${lk_nsteps} upto",
+                         "\ntimer           full\nrun             ${lk_nsteps} upto")
+    paths = {}
+    for way, neigh in WAYS.items():
+        paths[way] = Path(scratch) / f"kappa_{way}.in"
+        paths[way].write_text(line.sub(rf"\1 {neigh}", timed))
+    return paths
+
+
+def run_one(deck, T, scratch):
+    equil, run = TEMPERATURES[T]
+    folder = Path(tempfile.mkdtemp(dir=scratch, prefix="run."))
+    env = dict(os.environ, PYTHONPATH=str(REPO / "analysis"))
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    with open(folder / "screen", "w") as screen:
+        subprocess.run(["nice", "-n", "5", "lmp", "-in", str(deck), "-var", "repo", str(REPO),
+                        "-var", "T", T, "-var", "equil", str(equil), "-var", "run", str(run),
+                        "-var", "out", str(folder / "out"), "-log", str(folder / "log.lammps")],
+                       cwd=REPO, env=env, stdout=screen, stderr=subprocess.STDOUT, check=True)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    figures = parse(folder)
+    text = (folder / "screen").read_text()
+    figures["kernel"] = re.findall(r"pair lucy: 2d one-type kernel (\S+)", text)[-1]
+    figures["process_cpu_s"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    figures["kappa_line"] = re.findall(r"^kappa = .*$", text, re.M)[-1]
+    return figures
+
+
+def ns(figures, key):
+    return figures[key] / figures["steps"] / figures["atoms"] * 1e9
+
+
+def spread(values):
+    return {"median": round(statistics.median(values), 4), "min": round(min(values), 4),
+            "max": round(max(values), 4)}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--out", default=str(REPO / "results" / "performance" / "cluster_kernel.json"))
+    args = parser.parse_args()
+    runs = {T: {way: [] for way in WAYS} for T in TEMPERATURES}
+    loads = []
+    with tempfile.TemporaryDirectory(prefix="cluster_kernel.") as scratch:
+        paths = decks(scratch)
+        for rnd in range(args.rounds):
+            order = list(WAYS) if rnd % 2 == 0 else list(WAYS)[::-1]
+            for T in TEMPERATURES:
+                for way in order:
+                    loads.append(os.getloadavg()[0])
+                    runs[T][way].append(run_one(paths[way], T, scratch))
+                    print(f"round {rnd + 1} T {T} {way}: Pair "
+                          f"{ns(runs[T][way][-1], 'Pair_cpu'):.1f} ns (CPU), loop "
+                          f"{ns(runs[T][way][-1], 'loop_cpu'):.1f}", flush=True)
+    cpu = re.search(r"^Model name:\s*(.*)$", subprocess.run(["lscpu"], capture_output=True,
+                                                           text=True).stdout, re.M)
+    keys = ["Pair_cpu", "Modify_cpu", "Comm_cpu", "Neigh_cpu", "Other_cpu", "loop_cpu"]
+    result = {
+        "unit": "ns per atom and step (CPU time: timer full's seconds times %CPU)",
+        "cpu": cpu.group(1) if cpu else None,
+        "date": time.strftime("%Y-%m-%d"),
+        "rounds": args.rounds,
+        "load_average_1min": spread(loads),
+        "decks": {T: {"equil": e, "run": r} for T, (e, r) in TEMPERATURES.items()},
+        "ways": WAYS,
+        "cases": {},
+    }
+    for T in TEMPERATURES:
+        case = {"kernels": {way: sorted({f["kernel"] for f in runs[T][way]}) for way in WAYS},
+                "steps": runs[T]["reference"][0]["steps"],
+                "atoms": runs[T]["reference"][0]["atoms"]}
+        for way in WAYS:
+            case[way] = {key: spread([ns(f, key) for f in runs[T][way]]) for key in keys}
+            case[way]["process_cpu_s"] = spread([f["process_cpu_s"] for f in runs[T][way]])
+            case[way]["per_round_pair_cpu"] = [round(ns(f, "Pair_cpu"), 2) for f in runs[T][way]]
+            case[way]["per_round_loop_cpu"] = [round(ns(f, "loop_cpu"), 2) for f in runs[T][way]]
+            case[way]["kappa_lines"] = [f["kappa_line"] for f in runs[T][way]]
+        pairs = list(zip(runs[T]["cluster"], runs[T]["reference"]))
+        case["ratio_cluster_over_reference"] = {
+            "Pair_cpu": spread([ns(c, "Pair_cpu") / ns(r, "Pair_cpu") for c, r in pairs]),
+            "loop_cpu": spread([ns(c, "loop_cpu") / ns(r, "loop_cpu") for c, r in pairs]),
+            "process_cpu_s": spread([c["process_cpu_s"] / r["process_cpu_s"] for c, r in pairs]),
+        }
+        result["cases"][T] = case
+    Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
+    print(json.dumps({T: c["ratio_cluster_over_reference"] for T, c in result["cases"].items()},
+                     indent=1))
+
+
+if __name__ == "__main__":
+    main()
