@@ -71,7 +71,7 @@ def test_outputs_exist_and_are_complete(short_run):
     segment = meta["segments"][0]
     assert 0 < segment["cpu_seconds"] <= 1.05 * segment["wall_seconds"]
     # the force kernel that ran, which the last digits of kappa depend on
-    assert re.fullmatch(r"2d one-type kernel (avx512|avx2|generic)", segment["kernel"])
+    assert re.fullmatch(r"2d one-type kernel (avx512|avx2|generic|avx2-cluster)", segment["kernel"])
     assert result["kernels"] == [segment["kernel"]]
     # the interior state kappa belongs to: the fitted bins' mean temperature, inside their range
     interior = result["interior"]
