@@ -17,21 +17,25 @@ rounds with [min, max], and the per-round ratios cluster / reference with median
 """
 
 import argparse
+import importlib.util
 import json
 import os
 import re
 import resource
 import statistics
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from modify_shares import TEMPERATURES, parse  # noqa: E402
+from lucy_kappa.study import REPO, Study
 
-REPO = Path(__file__).resolve().parents[2]
+STUDY = Study.of(__file__)
+# the deck lengths and the parser of the timing breakdown of modify_shares.py, beside this one
+_spec = importlib.util.spec_from_file_location("modify_shares", STUDY.folder / "modify_shares.py")
+modify_shares = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(modify_shares)
+TEMPERATURES, parse = modify_shares.TEMPERATURES, modify_shares.parse
 WAYS = {"reference": "neigh own", "cluster": "neigh cluster"}
 
 
@@ -79,7 +83,7 @@ def spread(values):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--rounds", type=int, default=5)
-    parser.add_argument("--out", default=str(REPO / "results" / "performance" / "cluster_kernel.json"))
+    parser.add_argument("--out", default=str(STUDY.results / "cluster_kernel.json"))
     args = parser.parse_args()
     runs = {T: {way: [] for way in WAYS} for T in TEMPERATURES}
     loads = []

@@ -3,7 +3,8 @@
 
   .venv/bin/python studies/performance/run.py [--baseline /tmp/old] [--before-own-list /tmp/neigh_lammps]
 
-Kernel, scaling, the default deck against older checkouts, where a step's time goes at the
+Kernel, the cluster kernel against the half list's in the default deck, scaling, the default
+deck against older checkouts, where a step's time goes at the
 decks' automatic skins, replicas against ranks, time to a target error, the figure of merit of every Table I point
 (which reads Table I's errors) and a long run against the baseline.  The older checkouts are
 folders holding the repository at a commit with its plugin built (docs/performance.md,
@@ -41,6 +42,7 @@ def commands(args):
                 "--sizes", "36x36", "--temperatures", T, "--skin", skin, "--no-dynamics",
                 "--out", str(results / f"pair_kernel_skin{skin}.json")]
     return [["python", str(here / "pair_kernel.py"), "--repeat", "5"],
+            ["python", str(here / "cluster_kernel.py"), "--rounds", "5"],
             ["python", str(here / "scaling.py"), "--repeat", "3"],
             ["python", str(here / "deck_breakdown.py"), baseline,
              f"neigh_lammps={args.before_own_list}", "new=.", "--repeat", "3"],
