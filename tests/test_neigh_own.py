@@ -541,3 +541,34 @@ def test_cluster_runs_with_walls_follow_the_own_list(newton, tmp_path):
               f"{state:.1e}, per-atom energy and virial within {per_atom:.1e} of neigh own")
     assert reference[-1, 1] > 0.3  # hot and moving
     assert np.abs(reference[:, 9:11]).max() > 0  # the walls reflected atoms
+
+
+def test_cluster_runs_in_a_sheared_box_follow_the_lammps_list(tmp_path):
+    """The runs of test_runs_follow_the_lammps_list_on_one_and_two_ranks (2d: fix deform's
+    shear with remap, displace_atoms between runs, a run with pre no) with neigh cluster: the
+    same thermo within 1e-9 on 1 and 2 ranks and the same final state within 1e-8."""
+    outputs = {}
+    for nprocs in (1, 2):
+        for neigh in ("lammps", "cluster"):
+            folder = tmp_path / f"np{nprocs}"
+            folder.mkdir(exist_ok=True)
+            code, out = run_lmp([], run_deck(neigh, 2, folder), np=nprocs, cwd=folder,
+                                timeout=180)
+            assert code == 0, out
+            assert re.findall(r"Dangerous builds = (\d+)", out) == ["0"] * 3, out
+            outputs[nprocs, neigh] = (out, read_dump(folder / f"end.{neigh}.dump"))
+    assert f"pair lucy: 2d one-type kernel {cluster_kernel_name()}\n" in outputs[1, "cluster"][0]
+    reference = [np.array(rows) for _, rows in parse_thermo(outputs[1, "lammps"][0])]
+    for (nprocs, neigh), (out, end) in outputs.items():
+        thermo = [np.array(rows) for _, rows in parse_thermo(out)]
+        worst = max(float((np.abs(a - b) / np.abs(a).max(axis=0)).max())
+                    for a, b in zip(reference, thermo))
+        assert worst < 1e-9, (nprocs, neigh, worst)
+        lammps_end = outputs[nprocs, "lammps"][1]
+        assert np.array_equal(end[:, 2:5], lammps_end[:, 2:5])
+        state = float(np.abs(end[:, 5:11] - lammps_end[:, 5:11]).max())
+        per_atom = float(np.abs(end[:, 11:] - lammps_end[:, 11:]).max()
+                         / np.abs(lammps_end[:, 11:]).max())
+        assert state < 1e-8 and per_atom < 1e-8, (nprocs, neigh, state, per_atom)
+        print(f"\n[neigh cluster, sheared] {nprocs} rank(s), {neigh}: thermo within {worst:.1e} "
+              f"of 1 rank, neigh lammps; state within {state:.1e}, per-atom {per_atom:.1e}")
