@@ -165,10 +165,22 @@ bool LucyClusterList::build(const double *x, int nlocal, int nall, int newton, d
       colxlo[c] = std::min(colxlo[c], box[4 * cl]);
   const unsigned diagonal = diagonal_mask();
 
-  // newton_pair: of an owned atom a and a ghost b, b's processor-independent "above" rule
-  auto above = [x](int b, int a) {
-    const double xa = x[3 * a], ya = x[3 * a + 1], xb = x[3 * b], yb = x[3 * b + 1];
-    return yb > ya || (yb == ya && (xb > xa || (xb == xa && b > a)));
+  // newton_pair: the 16 bits "slot k ^ r of J lies above slot k of I" (higher y, or equal y
+  // and higher x, or the same position and a higher atom index), the processor-independent
+  // rule that decides which side computes a pair of an owned atom and a ghost
+  const double *const pos = xy.data();
+  auto above = [&](int I, int J) {
+    unsigned bits = 0;
+    for (int r = 0; r < CL; r++)
+      for (int k = 0; k < CL; k++) {
+        const int q = k ^ r;
+        const double xa = pos[8 * I + k], ya = pos[8 * I + CL + k];
+        const double xb = pos[8 * J + q], yb = pos[8 * J + CL + q];
+        const int a = slot_atom[CL * I + k], b = slot_atom[CL * J + q];
+        const unsigned up = (yb > ya) | ((yb == ya) & ((xb > xa) | ((xb == xa) & (b > a))));
+        bits |= up << (4 * r + k);
+      }
+    return bits;
   };
 
   outer_start.assign(nclusters + 1, 0);
@@ -207,15 +219,10 @@ bool LucyClusterList::build(const double *x, int nlocal, int nall, int newton, d
           const unsigned vj = as_j(valid_slots[J]), oj = as_j(owned4[J]);
           unsigned m = vi & vj & (oi | oj);
           if (I == J) m &= diagonal;
-          if (newton) {
+          if (newton && (m & (oi ^ oj))) {
             // an owned atom with a ghost: only where the ghost lies above it
-            for (unsigned mixed = m & (oi ^ oj); mixed; mixed &= mixed - 1) {
-              const int bit = __builtin_ctz(mixed);
-              const int a = slot_atom[CL * I + bit % CL];
-              const int b = slot_atom[CL * J + ((bit % CL) ^ (bit / CL))];
-              const bool keep = a < nlocal ? above(b, a) : above(a, b);
-              if (!keep) m &= ~(1u << bit);
-            }
+            const unsigned up = above(I, J);
+            m &= ~(oi ^ oj) | (oi & up) | (oj & ~up);
           }
           if (m == 0) continue;
           outer_j.push_back(J);
