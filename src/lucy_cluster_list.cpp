@@ -64,8 +64,6 @@ bool LucyClusterList::build(const double *x, int nlocal, int nall, int newton, d
   valid = false;
   built_nlocal = nlocal;
   built_nall = nall;
-  nlocal_ = nlocal;
-  newton_ = newton;
   cutforce_ = cutforce;
   rprune_ = rprune;
 

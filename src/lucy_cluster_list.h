@@ -85,7 +85,6 @@ class LucyClusterList {
   std::vector<uint16_t> outer_mask;
   std::vector<int> col_start;              // first cluster of each column (ncol + 1)
   std::vector<int> order, count;           // sort scratch
-  int nlocal_ = 0, newton_ = 0;
   double cutforce_ = 0.0, rprune_ = 0.0;
 
   void positions(const double *x);
