@@ -2,7 +2,7 @@
 """ns per atom and step of the default kappa deck against system size, section by section.
 
   .venv/bin/python studies/performance/sizes.py [--sizes 18x18,72x36,216x36,144x144]
-      [--temperatures 0.07,0.54] [--steps 4000] [--rounds 3] [--load "..."]
+      [--temperatures 0.07,0.54] [--steps 4000] [--rounds 3] [--neigh own] [--load "..."]
       [--out results/performance/sizes.json]
 
 Each run is inputs/kappa.in (Gaussian reservoirs, the deck's automatic dt and skin) on one
@@ -15,11 +15,13 @@ shared machine CPU time is the figure to compare), the kernel that ran, list bui
 step, and the bytes of the per-atom arrays a step streams (x, v, f: 3 x 24 bytes per
 atom, against the CPU's L2 and L3).  Where caches matter the CPU ns per atom and step
 grow with size; 4(144x144) holds as many atoms as the width campaign's widest strips.
+--neigh sets pair lucy's neigh keyword (the deck's is cluster; own is the list kernel).
 """
 
 import argparse
 import json
 import os
+import re
 import statistics
 import subprocess
 import tempfile
@@ -82,12 +84,20 @@ def main():
     parser.add_argument("--temperatures", default="0.07,0.54")
     parser.add_argument("--steps", type=int, default=4000)
     parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--neigh", choices=("lammps", "own", "cluster"),
+                        help="pair lucy's neigh keyword (default: the deck's)")
     parser.add_argument("--load", help="the load averages seen while the runs ran (uptime)")
     parser.add_argument("--out", default=str(STUDY.results / "sizes.json"))
     args = parser.parse_args()
     scratch = Path(tempfile.mkdtemp(prefix="sizes."))
     deck = scratch / "kappa_timed.in"
-    deck.write_text(with_timer_full((REPO / "inputs" / "kappa.in").read_text()))
+    text = with_timer_full((REPO / "inputs" / "kappa.in").read_text())
+    if args.neigh:
+        text, count = re.subn(r"^(pair_style +lucy \$\{h\}) neigh \w+$", rf"\1 neigh {args.neigh}",
+                              text, flags=re.M)
+        if count != 1:
+            raise SystemExit("inputs/kappa.in: no `pair_style lucy ${h} neigh ...` line")
+    deck.write_text(text)
     sizes, temperatures = args.sizes.split(","), args.temperatures.split(",")
     runs = {(size, T): [] for T in temperatures for size in sizes}
     for round_number in range(1, args.rounds + 1):
@@ -98,6 +108,7 @@ def main():
     with open("/proc/loadavg") as handle:
         load_after = " ".join(handle.read().split()[:3])
     result = {"unit": "ns per atom and step", "cpu": cpu_model(), "ranks": 1,
+              "neigh": args.neigh or "the deck's",
               "load_averages": args.load or f"{load_after} (1, 5, 15 minutes, at the end)",
               "cases": {T: {size: summary(runs[(size, T)]) for size in sizes}
                         for T in temperatures}}
