@@ -23,10 +23,13 @@ STUDIES = equilibrium table1 transport green_kubo long_strips width one_answer t
   error_vs_length performance stability
 # the older checkouts, plugin built, that the throughput benchmarks compare this one with
 # (studies/performance/run.py; docs/performance.md, section 5, gives their commits):
-# main before the throughput work, and the decks before pair lucy's own neighbour list
+# main before the throughput work, the decks before pair lucy's own neighbour list, and the
+# decks before its cluster kernel
 BASELINE ?= /tmp/old
 BEFORE_OWN_LIST ?= /tmp/neigh_lammps
-run_options_performance = --baseline $(BASELINE) --before-own-list $(BEFORE_OWN_LIST)
+BEFORE_CLUSTER ?= /tmp/da920a5
+run_options_performance = --baseline $(BASELINE) --before-own-list $(BEFORE_OWN_LIST) \
+  --before-cluster $(BEFORE_CLUSTER)
 
 .NOTPARALLEL:
 .PHONY: $(STUDIES) reports docs $(addprefix report-,$(STUDIES))

@@ -15,11 +15,12 @@ that ratios compare runs taken side by side under the same machine load; the med
 rounds are reported, and for every checkout after the first the median, minimum and maximum
 of its per-round ratio to the first.  Figures per run: whole-process wall seconds, LAMMPS's
 loop seconds per simulated time unit, the percentages of the timing breakdown, steps and
-neighbour list builds.
+neighbour list builds, and the pair lucy kernel that ran (with the CPU's model).
 """
 
 import argparse
 import json
+import re
 import shutil
 import statistics
 import tempfile
@@ -28,7 +29,7 @@ from pathlib import Path
 
 from lucy_kappa.runner import deck_command
 from lucy_kappa.study import REPO, Study
-from timing import parse_timing, run_side_by_side  # studies/performance/timing.py
+from timing import cpu_model, parse_timing, run_side_by_side  # studies/performance/timing.py
 
 STUDY = Study.of(__file__)
 DEFAULT_CASES = ("T007:1", "T054:1", "T007:2", "T054:2")
@@ -47,6 +48,8 @@ def run_case(checkout, case, variables, workdir):
     timing["wall_seconds"] = wall
     summary = [line for line in output.splitlines() if line.startswith("kappa = ")]
     timing["summary"] = summary[-1] if summary else None
+    kernel = re.findall(r"^pair lucy: (.*\bkernel \S+)", output, re.M)
+    timing["kernel"] = kernel[-1] if kernel else None
     return timing
 
 
@@ -77,14 +80,15 @@ def main():
                                   for name, path in checkouts.items()} for case in cases})
             print(f"round {number + 1} of {args.repeat} done", flush=True)
     first = next(iter(checkouts))
-    results = {"checkouts": checkouts, "variables": variables, "repeat": args.repeat,
-               "cases": {}}
+    results = {"cpu": cpu_model(), "checkouts": checkouts, "variables": variables,
+               "repeat": args.repeat, "cases": {}}
     for case in cases:
         entry = {}
         for name in checkouts:
             runs = [r[case][name] for r in rounds]
             entry[name] = median_figures(runs)
             entry[name]["summaries"] = [run["summary"] for run in runs]
+            entry[name]["kernels"] = sorted({run["kernel"] or "none named" for run in runs})
             if name != first:
                 for figure in ("wall_seconds", "loop_seconds_per_time_unit"):
                     ratios = [r[case][name][figure] / r[case][first][figure] for r in rounds]
