@@ -500,11 +500,14 @@ def kernel_that_runs(requested, flags):
     return "generic"
 
 
+@pytest.mark.parametrize("neigh", ["", " neigh cluster"])
 @pytest.mark.parametrize("newton", ["on", "off"])
 @pytest.mark.parametrize("kernel", ["avx512", "avx2", "generic"])
-def test_every_kernel_matches_general_path(monkeypatch, tmp_path, kernel, newton):
+def test_every_kernel_matches_general_path(monkeypatch, tmp_path, kernel, newton, neigh):
     """Each SIMD form of the one-type 2d path (LUCY_SIMD picks it) gives the general
-    path's forces, with and without newton_pair, on 2 ranks (ghost neighbours)."""
+    path's forces, with and without newton_pair, on 2 ranks (ghost neighbours).  With neigh
+    cluster, where LUCY_SIMD allows AVX2 and the CPU has it, the form is the cluster kernel
+    (`avx2-cluster`); elsewhere neigh cluster runs the list kernel LUCY_SIMD picks."""
     monkeypatch.setenv("LUCY_SIMD", kernel)
     deck = f"""{INCLUDE_PLUGIN}
 units lj
@@ -516,43 +519,7 @@ region box block 0 12 0 9 -0.5 0.5
 create_box 1 box
 create_atoms 1 random 300 58213 NULL
 mass 1 1.0
-pair_style lucy 3.0
-pair_coeff * *
-neighbor 0.7 bin
-dump forces all custom 1 {tmp_path}/forces.dump id fx fy
-dump_modify forces sort id format float %.17g
-thermo 2
-run 2 post no
-"""
-    code, out = run_lmp([], deck, np=2, cwd=tmp_path)
-    assert code == 0, out
-    assert f"pair lucy: 2d one-type kernel {kernel_that_runs(kernel, cpu_flags())}" in out
-    lines = (tmp_path / "forces.dump").read_text().splitlines()
-    frames = {int(lines[k + 1]): np.loadtxt(lines[k + 9:k + 309])[:, 1:]
-              for k, line in enumerate(lines) if line.startswith("ITEM: TIMESTEP")}
-    fast, general = frames[1], frames[2]  # step 2 prints thermo: energy and virial
-    assert np.abs(general).max() > 0
-    assert np.abs(fast - general).max() / np.abs(general).max() < 1e-13
-
-
-@pytest.mark.parametrize("newton", ["on", "off"])
-@pytest.mark.parametrize("kernel", ["avx512", "avx2", "generic"])
-def test_cluster_kernel_matches_general_path(monkeypatch, tmp_path, kernel, newton):
-    """neigh cluster: where LUCY_SIMD allows AVX2 and the CPU has it, the cluster kernel
-    (`avx2-cluster`) gives the general path's forces on 2 ranks, with and without
-    newton_pair; elsewhere neigh cluster runs the list kernel LUCY_SIMD picks."""
-    monkeypatch.setenv("LUCY_SIMD", kernel)
-    deck = f"""{INCLUDE_PLUGIN}
-units lj
-dimension 2
-atom_style atomic
-newton {newton}
-boundary p p p
-region box block 0 12 0 9 -0.5 0.5
-create_box 1 box
-create_atoms 1 random 300 58213 NULL
-mass 1 1.0
-pair_style lucy 3.0 neigh cluster
+pair_style lucy 3.0{neigh}
 pair_coeff * *
 neighbor 0.7 bin
 dump forces all custom 1 {tmp_path}/forces.dump id fx fy
@@ -563,7 +530,7 @@ run 2 post no
     code, out = run_lmp([], deck, np=2, cwd=tmp_path)
     assert code == 0, out
     runs = kernel_that_runs(kernel, cpu_flags())
-    expected = "avx2-cluster" if runs in ("avx512", "avx2") else runs
+    expected = "avx2-cluster" if neigh and runs in ("avx512", "avx2") else runs
     assert f"pair lucy: 2d one-type kernel {expected}\n" in out
     lines = (tmp_path / "forces.dump").read_text().splitlines()
     frames = {int(lines[k + 1]): np.loadtxt(lines[k + 9:k + 309])[:, 1:]
@@ -571,7 +538,7 @@ run 2 post no
     fast, general = frames[1], frames[2]  # step 2 prints thermo: energy and virial
     assert np.abs(general).max() > 0
     deviation = np.abs(fast - general).max() / np.abs(general).max()
-    print(f"\n[cluster kernel] LUCY_SIMD={kernel} ({expected}), newton {newton}: {deviation:.1e}")
+    print(f"\n[{expected}] LUCY_SIMD={kernel}, newton {newton}: {deviation:.1e}")
     assert deviation < 1e-13
 
 
