@@ -5,7 +5,8 @@
       [--before-cluster /tmp/da920a5]
 
 Kernel, the cluster kernel against the half list's in the default deck, scaling, the default
-deck's sections against system size and the kernels' floor (roofline), the default deck
+deck's sections against system size, the kernels' floor (roofline) and a perf profile of
+the default deck, the default deck
 and a 4(216x36) strip against the checkout before the cluster kernel, the default deck
 against older checkouts, where a step's time goes at the decks' automatic skins, replicas
 against ranks, time to a target error, the figure of merit of every Table I point (which
@@ -63,6 +64,7 @@ def commands(args):
             ["python", str(here / "sizes.py"), "--neigh", "own", "--sizes", "18x18",
              "--rounds", "2", "--out", str(results / "sizes_own.json")],
             ["python", str(here / "roofline.py")],
+            ["python", str(here / "profile.py")],
             *(["python", str(here / "deck_breakdown.py"), before_cluster, "new=.",
                "--case", "T007:1", "--case", "T054:1", "--repeat", repeat, *variables,
                "--out", str(results / f"against_{BEFORE_CLUSTER_COMMIT}{suffix}.json")]
