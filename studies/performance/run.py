@@ -5,17 +5,16 @@
       [--before-cluster /tmp/da920a5]
 
 Kernel, the cluster kernel against the half list's in the default deck, scaling, the default
-deck's sections against system size, the kernels' floor (roofline) and a perf profile of
-the default deck, the default deck
-and a 4(216x36) strip against the checkout before the cluster kernel, the default deck
-against older checkouts, where a step's time goes at the decks' automatic skins, replicas
-against ranks, time to a target error, the figure of merit of every Table I point (which
-reads Table I's errors) and a long run against the baseline.  The older checkouts are
-folders holding the repository at a commit with its plugin built (docs/performance.md,
-section 5, gives the commands): --baseline, main before the throughput work (BASELINE_COMMIT,
-whose name the benchmarks' results carry), --before-own-list, the decks before they used
-pair lucy's own neighbour list, and --before-cluster, BEFORE_CLUSTER_COMMIT, the checkout
-that issue 25's goal compares with.  Then: report.py.
+deck's sections against system size, the kernels' floor (roofline) and a perf profile of the
+default deck, the default deck and a 4(216x36) strip against the checkout before the cluster
+kernel, the default deck against older checkouts, where a step's time goes at the decks'
+automatic skins, replicas against ranks, time to a target error, the figure of merit of every
+Table I point (which reads Table I's errors) and a long run against the baseline. The older
+checkouts are folders holding the repository at a commit with its plugin built
+(docs/performance.md, section 5, gives the commands): --baseline, main before the throughput
+work (BASELINE_COMMIT, whose name the benchmarks' results carry), --before-own-list, the decks
+before they used pair lucy's own neighbour list, and --before-cluster, BEFORE_CLUSTER_COMMIT,
+the checkout that issue 25's goal compares with. Then: report.py.
 """
 
 from lucy_kappa.study import Study, run_commands
