@@ -1,13 +1,15 @@
 #!/bin/sh
 # kappa of the default 4(18x18) job, T = 0.07, dt = 0.02, over 20 000 time units: this checkout
 # (two replicas) against an old one (OLD, two seeds side by side), into
-# results/performance/long_run_check.json.   studies/performance/long_run_check.sh /tmp/old [WORK]
+# results/performance/long_run_check.json (or OUT).
+#   studies/performance/long_run_check.sh /tmp/old [WORK [OUT]]
 set -eu
 old=$1; work=${2:-$(mktemp -d)}; here=$(cd "$(dirname "$0")/../.." && pwd)
+out=${3:-$here/results/performance/long_run_check.json}
 "$here/bin/lucy-kappa" run out="$work/new" T=0.07 dt=0.02 run=10000 --replicas 2
 (cd "$old" && lmp -in inputs/kappa_T007.in -var run 10000 -var out "$work/old1" &
  lmp -in inputs/kappa_T007.in -var run 10000 -var seed 2034 -var out "$work/old2"; wait)
-PYTHONPATH="$here/analysis" /usr/bin/python3 - "$work" "$here/results/performance/long_run_check.json" <<'PY'
+PYTHONPATH="$here/analysis" /usr/bin/python3 - "$work" "$out" <<'PY'
 import json, math, sys
 from lucy_kappa.results import KappaResult
 work, out = sys.argv[1:]

@@ -75,7 +75,9 @@ def commands(args):
             ["python", str(here / "replicas.py"), "--measured", "6x6=0.0483@126000"],
             ["python", str(here / "time_to_target.py"), baseline, "new=.", "--repeat", "2"],
             ["python", str(here / "figure_of_merit.py"), args.baseline],
-            [str(here / "long_run_check.sh"), args.baseline]]
+            [str(here / "long_run_check.sh"), args.baseline],
+            [str(here / "long_run_check.sh"), args.before_cluster, "",
+             str(results / f"long_run_check_{BEFORE_CLUSTER_COMMIT}.json")]]
 
 
 if __name__ == "__main__":
