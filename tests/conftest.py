@@ -13,7 +13,9 @@ lammps at module level).  The tests that run LAMMPS (marked slow) use the
 fixture `plugin`: the first of them brings build/lucyplugin.so and the include
 file build/lucyplugin.lmp up to date with CMake (building them if missing) and
 the session stops with a clear message if that fails.  Tests are never skipped
-for a missing build.
+for a missing build.  A module-scoped fixture that runs LAMMPS for several tests asks for
+`plugin` itself: pytest sets it up before any function-scoped fixture of the first test that
+uses it, so on a fresh clone it would otherwise run before the build.
 
 Debian's LAMMPS is built without C++ exceptions: an ERROR inside an
 in-process ``lammps`` instance terminates the whole Python process.  Every

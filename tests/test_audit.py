@@ -39,19 +39,19 @@ def _run_deck(out, **variables):
 
 
 @pytest.fixture(scope="module")
-def exact_run(tmp_path_factory):
+def exact_run(tmp_path_factory, plugin):
     """dump_every == sample == 10: every ave/chunk sample is a frame."""
     return _run_deck(tmp_path_factory.mktemp("exact") / "out", dump_every=10, **TINY)
 
 
 @pytest.fixture(scope="module")
-def sparse_run(tmp_path_factory):
+def sparse_run(tmp_path_factory, plugin):
     """dump_every 50 while ave/chunk samples every 10 steps."""
     return _run_deck(tmp_path_factory.mktemp("sparse") / "out", dump_every=50, **TINY)
 
 
 @pytest.fixture(scope="module")
-def resumed_run(tmp_path_factory):
+def resumed_run(tmp_path_factory, plugin):
     """The exact run done in two segments: to step 3000, then resumed to 5000."""
     out = tmp_path_factory.mktemp("resumed") / "out"
     _run_deck(out, dump_every=10, **dict(TINY, run=20))

@@ -98,7 +98,7 @@ def test_nemd_viscosity_from_a_synthetic_stress_series():
 # ---- the deck
 
 @pytest.fixture(scope="module")
-def equilibrium_run(tmp_path_factory):
+def equilibrium_run(tmp_path_factory, plugin):
     out = tmp_path_factory.mktemp("fluid") / "equilibrium"
     code, output = run_deck(out, **SMALL)
     assert code == 0, output

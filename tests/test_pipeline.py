@@ -38,7 +38,7 @@ def kappa_json(out):
 
 
 @pytest.fixture(scope="module")
-def short_run(tmp_path_factory):
+def short_run(tmp_path_factory, plugin):
     out = tmp_path_factory.mktemp("pipeline") / "short"
     code, output = run_deck(out, **SHORT)
     assert code == 0, output

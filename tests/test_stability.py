@@ -65,7 +65,7 @@ def wall_deck():
 
 
 @pytest.fixture(scope="module")
-def wall_runs():
+def wall_runs(plugin):
     out = {}
     for np_ in (1, 2, 4):
         rc, text = run_lmp([], wall_deck(), np=np_, timeout=120)
