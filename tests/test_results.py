@@ -22,7 +22,10 @@ def replicas_result():
     return analyse_replicas([first, second])
 
 
+@pytest.fixture(scope="module")
 def green_kubo_result():
+    """fluid.analyse of synthetic Green-Kubo series (its STACIE fits take seconds; the result
+    is frozen, so the tests share it)."""
     p = FluidParams(L=8, equil=0.0, run=400.0, seed=1, restart_every=100.0, out="x")
     rng = np.random.default_rng(23)
     n = 4000
@@ -51,8 +54,8 @@ def test_kappa_result_reads_back_equal_through_json(make):
     assert KappaResult.from_json(json.loads(json.dumps(result.to_json()))) == result
 
 
-def test_transport_results_read_back_as_their_own_kind(tmp_path):
-    gk = green_kubo_result()
+def test_transport_results_read_back_as_their_own_kind(tmp_path, green_kubo_result):
+    gk = green_kubo_result
     assert isinstance(gk.eta, GreenKuboIntegral) and gk.method == "green-kubo"
     data = gk.to_json()
     assert data["schema_version"] == TransportResult.schema_version == 2
@@ -123,7 +126,7 @@ def test_one_value_with_error_type_formats_unpacks_and_round_trips():
     assert str(measured) == claims.format_value(1.0, 0.5) == "1.00 +/- 0.50"
 
 
-def test_the_results_hold_plain_estimates():
+def test_the_results_hold_plain_estimates(green_kubo_result):
     """A field of type Estimate holds an Estimate, not a subclass with more to write."""
     result = analyse(*synthetic_run(np.random.default_rng(24)))
     for value in (result.kappa, result.gradient, result.strips["newt1"].interior.temperature,
@@ -131,6 +134,6 @@ def test_the_results_hold_plain_estimates():
         assert type(value) is Estimate
     mv = result.kappa_minimum_variance
     assert isinstance(mv, Estimate) and len(mv.weights_flux_reservoir) == 2
-    gk = green_kubo_result()
+    gk = green_kubo_result
     assert isinstance(gk.eta.running, Estimate)
     assert gk.eta.estimate() == Estimate(gk.eta.value, gk.eta.error)
