@@ -5,6 +5,11 @@ stress of inputs/fluid.in (a fast decay and a slower one), cut into segments the
 fluid.green_kubo cuts a production run.
 """
 
+import copy
+import os
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+
 import numpy as np
 import pytest
 from lucy_kappa.synthetic import two_exponential
@@ -60,15 +65,25 @@ def test_a_run_too_short_for_a_fit_gives_no_estimate_and_says_so():
     assert "no Green-Kubo estimate of kappa" in warning and "run longer" in warning
 
 
+def z_scores(rng):
+    """(z of STACIE's estimate, z of the plateau rule's) of one synthetic run drawn from rng."""
+    result, truth = estimate(rng)
+    return ((result.value - truth) / result.error,
+            (result.running.value - truth) / result.running.error)
+
+
 @pytest.mark.slow
 def test_quoted_errors_cover_the_known_integral_about_68_percent_of_the_time():
+    # the 40 runs are the draws of one generator, one after the other (a copy of it is taken
+    # before each run's draw); each STACIE fit takes seconds of one core, so they are spread
+    # over the cores in fresh interpreters (spawn: the tests' process may hold MPI and LAMMPS)
     rng = np.random.default_rng(11)
-    z_spectral, z_plateau = [], []
+    generators = []
     for _ in range(40):
-        result, truth = estimate(rng)
-        z_spectral.append((result.value - truth) / result.error)
-        z_plateau.append((result.running.value - truth) / result.running.error)
-    z_spectral, z_plateau = np.array(z_spectral), np.array(z_plateau)
+        generators.append(copy.deepcopy(rng))
+        two_exponential(rng, SAMPLES, 1.0, TIMES, WEIGHTS, shape=(2,))  # the draw estimate makes
+    with ProcessPoolExecutor(len(os.sched_getaffinity(0)), mp_context=get_context("spawn")) as pool:
+        z_spectral, z_plateau = np.array(list(pool.map(z_scores, generators))).T
     assert 0.5 <= np.mean(abs(z_spectral) < 1) <= 0.88
     assert 0.7 <= z_spectral.std() <= 1.35 and abs(z_spectral.mean()) < 0.6
     # the plateau rule, kept as a diagnostic, is biased low and overconfident
