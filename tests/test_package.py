@@ -8,7 +8,8 @@ import shutil
 import subprocess
 import sys
 
-from conftest import REPO_ROOT, load_study_script
+import pytest
+from conftest import ON_CURRENT, REPO_ROOT, load_study_script
 
 from lucy_kappa.plugin import find_repo
 from lucy_kappa.runner import read_state_points
@@ -22,6 +23,11 @@ def test_find_repo_is_the_environment_else_the_checkout_the_package_lies_in(tmp_
     assert find_repo(package, {"LUCY_KAPPA_REPO": str(elsewhere)}) == elsewhere.resolve()
 
 
+# the venv is made by the base interpreter of whichever environment runs the tests (in CI
+# Debian's Python, with its setuptools and numpy): on the current LAMMPS it would repeat
+# the Debian suite's test exactly
+@pytest.mark.skipif(ON_CURRENT, reason="the same venv of the base interpreter as the "
+                    "Debian suite's run of this test (conftest.py)")
 def test_pip_install_into_a_system_site_packages_venv(tmp_path):
     """A plain (not editable) install, offline and with --no-deps as the README's (which
     installs STACIE beside it): Debian's setuptools builds it (in build-python/, not in
