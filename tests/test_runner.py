@@ -78,13 +78,24 @@ def test_point_folders_differ_for_every_trajectory_parameter():
     assert len(names) == len(variants) and default.name not in names
 
 
-def test_replicas_run_side_by_side_merge_and_resume(tmp_path):
+REPLICA_VARIABLES = ["N=6", "M=6", "equil=20", "run=100"]
+
+
+@pytest.fixture(scope="module")
+def replicas_run(tmp_path_factory, plugin):
+    """A finished --replicas 2 run: (its folder, the launcher's stdout).  Both tests of it
+    run the same command on it again, which finds it finished or refuses."""
+    out = tmp_path_factory.mktemp("runner") / "replicas"
+    code, stdout, stderr = cli("run", f"out={out}", *REPLICA_VARIABLES, "--replicas", "2")
+    assert code == 0, stderr
+    return out, stdout
+
+
+def test_replicas_run_side_by_side_merge_and_resume(tmp_path, replicas_run):
     """--replicas 2: replica1 is the single run's trajectory, replica2 another seed; the
     merged kappa.json pools both; the same command again finds both finished."""
-    out, single = tmp_path / "replicas", tmp_path / "single"
-    variables = ["N=6", "M=6", "equil=20", "run=100"]
-    code, stdout, stderr = cli("run", f"out={out}", *variables, "--replicas", "2")
-    assert code == 0, stderr
+    (out, stdout), single = replicas_run, tmp_path / "single"
+    variables = REPLICA_VARIABLES
     assert "in 2 replicas" in stdout
     merged = json.loads((out / "kappa.json").read_text())
     assert merged["replicas"]["count"] == 2 and merged["replicas"]["seeds"] == [2024, 2034]
@@ -104,10 +115,9 @@ def test_replicas_run_side_by_side_merge_and_resume(tmp_path):
     assert json.loads((out / "kappa.json").read_text())["kappa"] == merged["kappa"]
 
 
-def test_replica_folders_are_kept_apart_from_single_runs(tmp_path):
-    out = tmp_path / "replicas"
-    variables = ["N=6", "M=6", "equil=20", "run=100"]
-    assert cli("run", f"out={out}", *variables, "--replicas", "2")[0] == 0
+def test_replica_folders_are_kept_apart_from_single_runs(replicas_run):
+    out, _ = replicas_run
+    variables = REPLICA_VARIABLES
     code, _, stderr = cli("run", f"out={out}", *variables)
     assert code == 1
     assert f"output folder {out} holds replicas of a state point" in stderr
