@@ -2,8 +2,8 @@
 
 Run with Debian's interpreter (it carries python3-lammps and numpy):
 
-    /usr/bin/python3 -m pytest -q tests                 # everything (about 10 minutes)
-    /usr/bin/python3 -m pytest -q -m "not slow" tests   # the unit layer: no LAMMPS, seconds
+    /usr/bin/python3 -m pytest -q tests                 # everything (about 12 minutes on 2 cores)
+    /usr/bin/python3 -m pytest -q -m "not slow" tests   # the unit layer: no LAMMPS, about a minute
 
 Tests that run LAMMPS (in-process, lmp or mpirun) are marked slow; synthetic
 data for the others comes from synthetic.py.
@@ -245,7 +245,7 @@ def error_lines(output):
 def pytest_configure(config):
     config.addinivalue_line(
         "markers", "slow: runs LAMMPS (plugin and deck tests, long runs); "
-        "-m 'not slow' is the unit layer: no LAMMPS, under 30 s"
+        "-m 'not slow' is the unit layer: no LAMMPS, about a minute"
     )
     config.addinivalue_line(
         "markers", "styles: tests of pair lucy and fix reflect/internal alone, for any LAMMPS; "
