@@ -2,8 +2,8 @@
 
 Run with Debian's interpreter (it carries python3-lammps and numpy):
 
-    /usr/bin/python3 -m pytest -q tests                 # everything (about 10 minutes)
-    /usr/bin/python3 -m pytest -q -m "not slow" tests   # the unit layer: no LAMMPS, seconds
+    /usr/bin/python3 -m pytest -q tests                 # everything (about 12 minutes on 2 cores)
+    /usr/bin/python3 -m pytest -q -m "not slow" tests   # the unit layer: no LAMMPS, about a minute
 
 Tests that run LAMMPS (in-process, lmp or mpirun) are marked slow; synthetic
 data for the others comes from synthetic.py.
@@ -13,7 +13,9 @@ lammps at module level).  The tests that run LAMMPS (marked slow) use the
 fixture `plugin`: the first of them brings build/lucyplugin.so and the include
 file build/lucyplugin.lmp up to date with CMake (building them if missing) and
 the session stops with a clear message if that fails.  Tests are never skipped
-for a missing build.
+for a missing build.  A module-scoped fixture that runs LAMMPS for several tests asks for
+`plugin` itself: pytest sets it up before any function-scoped fixture of the first test that
+uses it, so on a fresh clone it would otherwise run before the build.
 
 Debian's LAMMPS is built without C++ exceptions: an ERROR inside an
 in-process ``lammps`` instance terminates the whole Python process.  Every
@@ -34,6 +36,11 @@ need Debian's (its PYTHON package runs the decks' Python inside lmp) and skip, s
 
     LUCY_LAMMPS=current /usr/bin/python3 -m pytest -q -m styles tests
     .venv-lammps/bin/python -m pytest -q tests
+
+The unit layer runs there too: in that environment it runs on PyPI's numpy, scipy and STACIE,
+not Debian's, so it is no repeat of the Debian suite's.  The one exception skips on the current
+LAMMPS: test_package's pip install into a venv, which the base interpreter makes (Debian's
+Python in CI) whichever environment runs the tests, and so would repeat the Debian suite's.
 """
 
 import importlib.util
@@ -238,7 +245,7 @@ def error_lines(output):
 def pytest_configure(config):
     config.addinivalue_line(
         "markers", "slow: runs LAMMPS (plugin and deck tests, long runs); "
-        "-m 'not slow' is the unit layer: no LAMMPS, under 30 s"
+        "-m 'not slow' is the unit layer: no LAMMPS, about a minute"
     )
     config.addinivalue_line(
         "markers", "styles: tests of pair lucy and fix reflect/internal alone, for any LAMMPS; "
