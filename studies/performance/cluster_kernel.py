@@ -29,7 +29,7 @@ from pathlib import Path
 
 from lucy_kappa.study import REPO, Study
 from modify_shares import TEMPERATURES  # the deck lengths (studies/performance/modify_shares.py)
-from timing import cpu_model, ns_per_atom_step, parse_cpu_breakdown, with_timer_full
+from timing import cpu_model, ns_per_atom_step, parse_cpu_breakdown, with_neigh, with_timer_full
 
 STUDY = Study.of(__file__)
 WAYS = {"reference": "neigh own", "cluster": "neigh cluster"}
@@ -37,13 +37,11 @@ WAYS = {"reference": "neigh own", "cluster": "neigh cluster"}
 
 def decks(scratch):
     deck = (REPO / "inputs" / "kappa.in").read_text()
-    line = re.compile(r"^(pair_style +lucy \$\{h\}) neigh \w+$", re.M)
-    assert len(line.findall(deck)) == 1
     timed = with_timer_full(deck)
     paths = {}
     for way, neigh in WAYS.items():
         paths[way] = Path(scratch) / f"kappa_{way}.in"
-        paths[way].write_text(line.sub(rf"\1 {neigh}", timed))
+        paths[way].write_text(with_neigh(timed, neigh.split()[1]))
     return paths
 
 

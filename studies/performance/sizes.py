@@ -21,14 +21,14 @@ grow with size; 4(144x144) holds as many atoms as the width campaign's widest st
 import argparse
 import json
 import os
-import re
 import statistics
 import subprocess
 import tempfile
 from pathlib import Path
 
 from lucy_kappa.study import REPO, Study
-from timing import SECTIONS, cpu_model, ns_per_atom_step, parse_cpu_breakdown, with_timer_full
+from timing import (SECTIONS, cpu_model, ns_per_atom_step, parse_cpu_breakdown, with_neigh,
+                    with_timer_full)
 
 STUDY = Study.of(__file__)
 BLOCKS = 8  # the deck's records need blocks; 8 is the analysis's minimum of production
@@ -93,10 +93,7 @@ def main():
     deck = scratch / "kappa_timed.in"
     text = with_timer_full((REPO / "inputs" / "kappa.in").read_text())
     if args.neigh:
-        text, count = re.subn(r"^(pair_style +lucy \$\{h\}) neigh \w+$", rf"\1 neigh {args.neigh}",
-                              text, flags=re.M)
-        if count != 1:
-            raise SystemExit("inputs/kappa.in: no `pair_style lucy ${h} neigh ...` line")
+        text = with_neigh(text, args.neigh)
     deck.write_text(text)
     sizes, temperatures = args.sizes.split(","), args.temperatures.split(",")
     runs = {(size, T): [] for T in temperatures for size in sizes}

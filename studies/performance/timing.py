@@ -39,6 +39,16 @@ def with_timer_full(deck):
     return deck.replace(run, "\ntimer           full" + run)
 
 
+def with_neigh(deck, neigh):
+    """The text of a kappa deck with pair lucy's neigh keyword set to neigh (lammps, own or
+    cluster)."""
+    text, count = re.subn(r"^(pair_style +lucy \$\{h\}) neigh \w+$", rf"\1 neigh {neigh}", deck,
+                          flags=re.M)
+    if count != 1:
+        raise ValueError("the deck has no single `pair_style lucy ${h} neigh ...` line")
+    return text
+
+
 def parse_cpu_breakdown(text):
     """Seconds per section of the last run of a screen output of a `timer full` run: wall
     (Pair, Neigh, ...) and CPU (Pair_cpu, ...: wall times %CPU, the less noisy figure on a
