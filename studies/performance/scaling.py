@@ -21,10 +21,12 @@ from pathlib import Path
 
 from lucy_kappa.runner import deck_command, deck_environment
 from lucy_kappa.study import REPO, Study
+from timing import cpu_model  # studies/performance/timing.py
 
 STUDY = Study.of(__file__)
 
 ENV = deck_environment()
+KERNELS = set()   # the pair lucy kernels that the timed runs logged
 
 
 def command(N, M, ranks, out, run):
@@ -35,10 +37,17 @@ def loop_seconds(output):
     return float(re.findall(r"Loop time of ([\d.e+-]+) on", output)[-1])
 
 
+def kernel(output):
+    """The pair lucy kernel that the run logged (None if it named none)."""
+    found = re.findall(r"^pair lucy: (.*\bkernel \S+)", output, re.M)
+    return found[-1] if found else None
+
+
 def run(N, M, ranks, work, run_length):
     out = Path(tempfile.mkdtemp(dir=work))
     proc = subprocess.run(command(N, M, ranks, out / "o", run_length), cwd=REPO, capture_output=True,
                           text=True, env=ENV, check=True)
+    KERNELS.add(kernel(proc.stdout) or "none named")
     return loop_seconds(proc.stdout)
 
 
@@ -82,6 +91,7 @@ def main():
                    "wall_two_1_rank_runs_together": pairs[0],
                    "wall_two_2_rank_runs_in_turn": sequential[0]}
             row["throughput_gain_of_independent_runs"] = sequential[0] / pairs[0]
+            row.update(cpu=cpu_model(), kernels=sorted(KERNELS))
             rows.append(row)
             print(json.dumps(row), flush=True)
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
