@@ -7,8 +7,8 @@ equilibrium):
     .venv/bin/python studies/one_answer/report.py
 
 Reads only committed results: results/long_strips/{kappa_vs_N.csv, fits.json},
-results/width/width.json, results/green_kubo/{green_kubo.json, tail.json} (the mode-coupling
-estimate A' and the measured tail) and the Enskog formula of lucy_kappa.theory.  The strips' kappa belongs to their fitted interior's
+results/width/width.json, results/green_kubo/{green_kubo.json, tail.json, channel_fit.json}
+(the mode-coupling estimate A', the measured tail and the channels' running integrals) and the Enskog formula of lucy_kappa.theory.  The strips' kappa belongs to their fitted interior's
 temperature, not to the reservoirs' mean T: the periodic fluid is set against them at that
 temperature, from the Green-Kubo power law kappa(T) of the box side where it was measured
 (green_kubo report), both as measured there and scaled to the boxes' size-independent value
@@ -29,6 +29,7 @@ WIDTH = Study("width").results / "width.json"
 GREEN_KUBO = Study("green_kubo").results / "green_kubo.json"
 TAIL = Study("green_kubo").results / "tail.json"
 RUNS = Study("green_kubo").results / "runs.csv"
+CHANNEL_FIT = Study("green_kubo").results / "channel_fit.json"
 H = 3.0
 PAPER = {0.07: 2.0, 0.54: 8.0}  # the paper's extrapolations to an infinite strip
 LONGEST = 2        # the strips quoted for a temperature: its longest LONGEST lengths of M = 9
@@ -113,9 +114,41 @@ def fluid_at(T_interior, T, green_kubo):
     return None
 
 
-def temperature_rows(T, green_kubo, width, tail):
+def channel_row(channel, channel_fits):
+    """The row of a periodic channel: STACIE's kappa_xx, or, where channel_fit.py found its
+    running integral still growing by more than 2 sigma over a window of lags, that integral
+    at the window's end (a lower bound: no plateau), with the growth and STACIE's fit beside
+    it."""
+    row = {"method": "Green-Kubo (STACIE)", "geometry": "periodic channel",
+           "size": f"{channel['Lx']} x {channel['Ly']}", "kappa": channel["kappa_xx"],
+           "kappa_err": channel["kappa_xx_err"], "state": f"T = {channel['T']:g}, density 1",
+           "law": "kappa_xx, along it"}
+    fit = next((f for f in channel_fits if (f["T"], f["Lx"], f["Ly"]) ==
+                (channel["T"], channel["Lx"], channel["Ly"])), None)
+    growing = [w for w in (fit["growth_per_e_fold"] if fit else ())
+               if w["growth"] > 2 * w["error"]]
+    if not growing:
+        return row
+    window = max(growing, key=lambda w: w["growth"] / w["error"])
+    at_end = next(lag for lag in fit["running_integral"] if lag["t"] == window["t2"])
+    lorentz = [f for f in fit["fits"] if f["model"] == "lorentz" and "value" in f
+               and f["production_time"] == fit["production_time"]]
+    zscores = ", ".join(f"{f['criterion_zscore']:.2g}" for f in lorentz)
+    return dict(row, method="Green-Kubo (running integral)",
+                size=f"{channel['Lx']} x {channel['Ly']}, lag {window['t2']:g}",
+                kappa=at_end["integral"], kappa_err=at_end["error"],
+                law=(f"kappa_xx along it has no plateau: the running integral grows by "
+                     f"{_pm(window['growth'], window['error'])} per e-fold of the lag from "
+                     f"{window['t1']:g} to {window['t2']:g} (results/green_kubo/"
+                     f"channel_fit.md), so this is a lower bound; STACIE's Lorentz fit, "
+                     f"{_pm(channel['kappa_xx'], channel['kappa_xx_err'])}, has cutoff "
+                     f"criterion Z-scores {zscores} over {len(lorentz)} segmentations "
+                     "(STACIE warns above 2)"))
+
+
+def temperature_rows(T, green_kubo, width, tail, channel_fits=()):
     """The one-answer rows of temperature T: dicts of method, geometry, size, kappa, state,
-    law."""
+    law; channel_fits: the runs of results/green_kubo/channel_fit.json."""
     entry = green_kubo["temperatures"][f"{T:g}"]
     rows = []
     strips = longest_strips(T)
@@ -164,10 +197,7 @@ def temperature_rows(T, green_kubo, width, tail):
                             if log_L else ""))})
     for channel in green_kubo.get("channels", []):
         if channel["T"] == T and channel["finished"] != "no":
-            rows.append({"method": "Green-Kubo (STACIE)", "geometry": "periodic channel",
-                         "size": f"{channel['Lx']} x {channel['Ly']}",
-                         "kappa": channel["kappa_xx"], "kappa_err": channel["kappa_xx_err"],
-                         "state": f"T = {T:g}, density 1", "law": "kappa_xx, along it"})
+            rows.append(channel_row(channel, channel_fits))
     interiors = sorted({float(f"{T_interior:.3g}") for T_interior in compared})  # as printed
     for T_interior in interiors:
         fluid = fluid_at(T_interior, T, green_kubo)
@@ -253,10 +283,11 @@ def main():
     green_kubo = json.loads(GREEN_KUBO.read_text())
     width = json.loads(WIDTH.read_text()) if WIDTH.exists() else {}
     tail = json.loads(TAIL.read_text()) if TAIL.exists() else {}
+    channel_fits = json.loads(CHANNEL_FIT.read_text()) if CHANNEL_FIT.exists() else []
     data = {}
     lines = []
     for T in (0.07, 0.54):
-        rows = temperature_rows(T, green_kubo, width, tail)
+        rows = temperature_rows(T, green_kubo, width, tail, channel_fits)
         data[f"{T:g}"] = {"rows": rows, "sentence": sentence(T, rows)}
         lines += [f"**T = {T:g}**", "",
                   "| method | geometry | size | kappa (or the size column's quantity) | state "

@@ -1,0 +1,215 @@
+#!/usr/bin/env python3
+"""Why the 216 x 9 channel's STACIE error grew with more data: its fit against run length,
+segment count and spectrum model, and the running integral of the heat current along the
+channel to long lags, beside the square box of the same number of particles.
+
+Usage, from the repository root:
+    .venv/bin/python studies/green_kubo/channel_fit.py [--folders F [F ...]]
+        [--scratch /tmp/channel_fit]
+
+The saved states (results/green_kubo/state/<folder>/) are unpacked into --scratch (never into
+runs/, where a campaign runs). For each folder's kappa along x (J_x alone in a channel, J_x
+and J_y pooled in a square box, as the analysis does) it fits, on the first t of the
+production for each t of LENGTHS shorter than the run (and all of it) and each segment count
+of SEGMENT_COUNTS, STACIE's Lorentz model as lucy_kappa.green_kubo.spectral_integral does, and
+on the whole production also STACIE's ExpPoly model of degrees 0 and 0, 2 (a polynomial in
+frequency near zero: no correlation time assumed). Each fit: value, error, cutoff frequency,
+effective points, exponential correlation time and Z-scores (the analysis warns above 2).
+The running integral of the autocorrelation (mean over SEGMENTS_RUNNING segments, with their
+Student-t error) is given at the lags of LAGS, with the sound crossing time Lx / c_s
+(c_s^2 = (c_p / c_v) (dP/dn)_T from results/equilibrium/equilibrium.json at the run's T), and
+its growth in each window [t1, t2] of GROWTH_WINDOWS, (I(t2) - I(t1)) / ln(t2 / t1) per
+segment with the segments' error: the mean of t C(t) over ln t, which is A if the
+autocorrelation decays like A / t there and zero on a plateau.
+
+Writes results/green_kubo/channel_fit.{json,md,png}.
+"""
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from lucy_kappa import fluid
+from lucy_kappa import green_kubo as gk
+from lucy_kappa.campaign import Campaign
+from lucy_kappa.study import Study
+
+STUDY = Study.of(__file__)
+OUT = STUDY.results
+EQUILIBRIUM = Study("equilibrium").results / "equilibrium.json"
+FOLDERS = ("T0.07_L216x9_rate0_dt0.02", "T0.07_L44_rate0_dt0.02")
+LENGTHS = (30000.0, 63580.0)      # production prefixes, time units (63 580: an earlier save)
+SEGMENT_COUNTS = (10, 20, 40)
+SEGMENTS_RUNNING = 20
+LAGS = (10, 30, 100, 200, 400, 800, 1600)   # time units
+GROWTH_WINDOWS = ((100, 400), (400, 1600))   # lags between which the growth is measured
+
+
+def restore(folder, scratch):
+    """Unpack results/green_kubo/state/<folder> into scratch/<folder> (kept if there already)."""
+    Campaign(points=(), results=OUT, kind="fluid", target=0.0, repo=Path(scratch)).restore(folder)
+    return Path(scratch) / folder
+
+
+def sound_speed(T):
+    """Adiabatic sound speed at density 1 and temperature T (string key of the equilibrium
+    study's constant_pressure), None where that study has no entry."""
+    entry = json.loads(EQUILIBRIUM.read_text())["constant_pressure"].get(f"{T:g}")
+    if entry is None:
+        return None
+    return math.sqrt(entry["c_p"][0] / entry["c_v"][0] * entry["dP_dn"]["value"])
+
+
+def fit(pieces, prefactor, sample_time, model):
+    """STACIE's estimate of the integral of pieces (segments, length, components), every
+    component of every segment one sequence, with `model`: a dict of its figures (the
+    failure's message where it found none)."""
+    stacie = gk.import_stacie()
+    sequences = np.ascontiguousarray(np.moveaxis(pieces, 2, 1)).reshape(-1, pieces.shape[1])
+    spectrum = stacie.compute_spectrum(sequences, prefactors=prefactor, timestep=sample_time)
+    try:
+        r = stacie.estimate_acint(spectrum, model, rng=np.random.default_rng(0))
+    except ValueError as failure:
+        return {"failure": str(failure)}
+    props = r.props
+    return {"value": float(r.acint), "error": float(r.acint_std),
+            "cutoff_frequency": float(r.fcut), "neff": float(r.neff),
+            "corrtime_exp": float(props.get("corrtime_exp", math.nan)),
+            "cost_zscore": float(props["cost_zscore"]),
+            "criterion_zscore": float(props["criterion_zscore"])}
+
+
+def examine(folder, scratch):
+    """The fits and running integral of one saved run (a dict, see the module's text)."""
+    stacie = gk.import_stacie()
+    series, _, p, _ = fluid.load_folder(restore(folder, scratch))
+    d = p.derived
+    sample_time = d.recordsteps * p.dt
+    production = series["step"] > d.equilsteps
+    components = ("Jx", "Jy") if d.square else ("Jx",)
+    flux = np.column_stack([series[c][production] for c in components])
+    temperature = float(series["temp"][production].mean())
+    prefactor = 1.0 / (d.area * temperature**2)
+    total = len(flux) * sample_time
+    fits = []
+    for length in (*(t for t in LENGTHS if t < total), total):
+        n = int(round(length / sample_time))
+        for count in SEGMENT_COUNTS:
+            fits.append({"production_time": n * sample_time, "segments": count,
+                         "model": "lorentz", **fit(gk.segments(flux[:n], count), prefactor,
+                                                   sample_time, stacie.LorentzModel())})
+            print(folder, json.dumps(fits[-1]), flush=True)
+    for degrees in ((0,), (0, 2)):
+        fits.append({"production_time": total, "segments": SEGMENTS_RUNNING,
+                     "model": "exppoly" + "".join(f"_{k}" for k in degrees),
+                     **fit(gk.segments(flux, SEGMENTS_RUNNING), prefactor, sample_time,
+                           stacie.ExpPolyModel(list(degrees)))})
+        print(folder, json.dumps(fits[-1]), flush=True)
+    pieces = gk.segments(flux, SEGMENTS_RUNNING)
+    running = gk.running_integrals(pieces, sample_time, int(round(max(LAGS) / sample_time)))
+    integral, error = gk.segment_mean(running.integrals * prefactor)
+    growth = []
+    for t1, t2 in GROWTH_WINDOWS:
+        rise = (running.integrals[:, round(t2 / sample_time)]
+                - running.integrals[:, round(t1 / sample_time)]) * prefactor
+        value, err = gk.segment_mean(rise / math.log(t2 / t1))
+        growth.append({"t1": t1, "t2": t2, "growth": float(value), "error": float(err)})
+    c_s = sound_speed(p.T)
+    return {"folder": folder, "Lx": d.Lx, "Ly": d.Ly, "atoms": d.atoms, "T": p.T,
+            "T_mean": temperature, "components": list(components), "production_time": total,
+            "sound_speed": c_s, "sound_crossing_time": d.Lx / c_s if c_s else None,
+            "fits": fits,
+            "running_integral": [{"t": t, "integral": float(integral[round(t / sample_time)]),
+                                  "error": float(error[round(t / sample_time)])}
+                                 for t in LAGS],
+            "growth_per_e_fold": growth,
+            "curve": {"t": running.t.tolist(), "integral": integral.tolist(),
+                      "error": error.tolist()}}
+
+
+def markdown(runs):
+    lines = ["# STACIE's fit of the channel's kappa along x, beside the square box", "",
+             "Written by studies/green_kubo/channel_fit.py from results/green_kubo/state.", ""]
+    for r in runs:
+        crossing = (f", sound crossing time Lx / c_s = {r['sound_crossing_time']:.0f}"
+                    if r["sound_crossing_time"] else "")
+        lines += [f"## {r['Lx']:g} x {r['Ly']:g} ({r['atoms']} particles, T = {r['T']:g}, "
+                  f"measured {r['T_mean']:.4g}; {'+'.join(r['components'])}{crossing})", "",
+                  "| production | segments | model | kappa | error | f_cut | neff | tau_exp | "
+                  "cost Z | criterion Z |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for f in r["fits"]:
+            head = f"| {f['production_time']:.0f} | {f['segments']} | {f['model']} |"
+            if "failure" in f:
+                lines.append(f"{head} no fit: {f['failure']} | | | | | | |")
+                continue
+            lines.append(f"{head} {f['value']:.3f} | {f['error']:.2g} | "
+                         f"{f['cutoff_frequency']:.3g} | {f['neff']:.0f} | "
+                         f"{f['corrtime_exp']:.3g} | {f['cost_zscore']:.2g} | "
+                         f"{f['criterion_zscore']:.2g} |")
+        lines.append("")
+    lines += [f"Running integrals of the autocorrelation ({SEGMENTS_RUNNING} segments, "
+              "Student-t errors):", "",
+              "| lag | " + " | ".join(f"{r['Lx']:g} x {r['Ly']:g}" for r in runs) + " |",
+              "|---|" + "---|" * len(runs)]
+    for k, t in enumerate(LAGS):
+        lines.append(f"| {t:g} | " + " | ".join(
+            f"{r['running_integral'][k]['integral']:.3f} +/- "
+            f"{r['running_integral'][k]['error']:.2g}" for r in runs) + " |")
+    lines += ["", "Growth of the running integral per e-fold of the lag, (I(t2) - I(t1)) / "
+              "ln(t2 / t1) (the mean of t C(t) over ln t):", "",
+              "| window | " + " | ".join(f"{r['Lx']:g} x {r['Ly']:g}" for r in runs) + " |",
+              "|---|" + "---|" * len(runs)]
+    for k, (t1, t2) in enumerate(GROWTH_WINDOWS):
+        lines.append(f"| {t1:g} to {t2:g} | " + " | ".join(
+            f"{r['growth_per_e_fold'][k]['growth']:.3f} +/- "
+            f"{r['growth_per_e_fold'][k]['error']:.2g}" for r in runs) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def figure(runs, path):
+    """The running integrals against lag, with each run's Lorentz fit on all its data."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for r, color in zip(runs, ("C0", "C1", "C2")):
+        t, integral, error = (np.asarray(r["curve"][k]) for k in ("t", "integral", "error"))
+        label = f"{r['Lx']:g} x {r['Ly']:g}"
+        ax.plot(t[1:], integral[1:], color=color, lw=1, label=f"{label}: running integral")
+        ax.fill_between(t[1:], (integral - error)[1:], (integral + error)[1:], color=color,
+                        alpha=0.2, lw=0)
+        whole = [f for f in r["fits"] if f["production_time"] == r["production_time"]
+                 and f["model"] == "lorentz" and f["segments"] == SEGMENTS_RUNNING
+                 and "value" in f]
+        for f in whole:
+            ax.errorbar([t[-1] * 1.3], [f["value"]], [f["error"]], color=color, marker="s",
+                        label=f"{label}: STACIE Lorentz")
+        if r["sound_crossing_time"]:
+            ax.axvline(r["sound_crossing_time"], color=color, ls=":", lw=1)
+    ax.set_xscale("log")
+    ax.set_xlabel("lag t (time units); dotted: sound crossing time Lx / c_s")
+    ax.set_ylabel("running integral of kappa along x")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--folders", nargs="+", default=list(FOLDERS))
+    parser.add_argument("--scratch", default="/tmp/channel_fit")
+    args = parser.parse_args()
+    runs = [examine(folder, args.scratch) for folder in args.folders]
+    OUT.mkdir(parents=True, exist_ok=True)
+    (OUT / "channel_fit.json").write_text(
+        json.dumps([{k: v for k, v in r.items() if k != "curve"} for r in runs], indent=1)
+        + "\n")
+    (OUT / "channel_fit.md").write_text(markdown(runs))
+    figure(runs, OUT / "channel_fit.png")
+
+
+if __name__ == "__main__":
+    main()
