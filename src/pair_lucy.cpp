@@ -100,6 +100,8 @@ void PairLucy::compute(int eflag, int vflag)
     if (!evflag) {
       lucy_cluster_forces_2d_avx2(*clusterlist, hinv[1][1], fcoeff[1][1]);
       clusterlist->add_forces(atom->f[0]);
+      // evflag is 0 on a step with the pressure alone (newton_pair on): f dot r still
+      if (vflag_fdotr) virial_fdotr_compute();
       return;
     }
 #endif

@@ -467,6 +467,41 @@ def test_cluster_kernel_gives_what_the_own_list_gives(geometry, newton, nprocs, 
     assert per_atom < 1e-12 and sums < 1e-12
 
 
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_cluster_kernel_pressure_without_energy(newton, tmp_path):
+    """Thermo of the pressure alone: with newton_pair on LAMMPS asks for the virial from f dot
+    r (evflag 0), with it off for the pairs' virial; both within 1e-13 of neigh own's, atoms at
+    rest (the pressure is the virial's), on 2 ranks."""
+    pressures = {}
+    for neigh in ("own", "cluster"):
+        deck = f"""{INCLUDE_PLUGIN}
+units lj
+dimension 2
+atom_style atomic
+newton {newton}
+boundary p p p
+region box prism 0 12 0 9 -0.5 0.5 2.5 0 0
+create_box 1 box
+create_atoms 1 random 300 58213 NULL
+mass 1 1.0
+pair_style lucy 3.0 neigh {neigh}
+pair_coeff * *
+neighbor 0.7 bin
+thermo 1
+thermo_style custom step pxx pyy pxy
+thermo_modify format float %20.15g
+run 2 post no
+"""
+        code, out = run_lmp([], deck, np=2, cwd=tmp_path)
+        assert code == 0, out
+        pressures[neigh] = np.array(parse_thermo(out)[-1][1])[:, 1:]
+    own, cluster = pressures["own"], pressures["cluster"]
+    assert own.shape == (3, 3) and np.abs(own).max() > 0.1
+    deviation = float(np.abs(own - cluster).max() / np.abs(own).max())
+    print(f"\n[neigh cluster, pressure only] newton {newton}: {deviation:.1e}")
+    assert deviation < 1e-13
+
+
 def walls_deck(neigh, newton, folder):
     """NVE of a hot 2d fluid in two strips behind fix reflect/internal walls (the decks'
     geometry), 400 steps: LAMMPS reneighbors, the cluster list prunes on many steps between."""
