@@ -94,6 +94,11 @@ target_compile_definitions(lucyplugin PRIVATE "LAMMPS_VERSION=\"${LUCY_LAMMPS_VE
 # no errno from sqrt() (the bare sqrt instruction) and "omp simd" vectorization of the pair loop
 target_compile_options(lucyplugin PRIVATE -Wall -Wextra -fno-math-errno -fopenmp-simd)
 target_link_libraries(lucyplugin PRIVATE LAMMPS::lammps)
+# the cluster kernel's ev form gives the plain form's forces to the bit only if GCC fuses
+# no multiply-add of its own (where it fuses depends on the code around, which the forms differ
+# in): its FMAs are the ones the source writes
+set_source_files_properties(src/lucy_kernel_2d_cluster.cpp PROPERTIES
+  COMPILE_OPTIONS -ffp-contract=off)
 
 # lucyversion.so: only LAMMPS's C library interface (the same in every version), so it loads
 # into any LAMMPS and tells the loaders which LAMMPS the plugin was built for and which runs

@@ -346,6 +346,39 @@ void LucyClusterList::add_forces(double *f) const
   }
 }
 
+/* ----------------------------------------------------------------------
+   Pair::ev_tally()'s split: half of a pair to each atom that keeps it (both
+   with newton_pair, ghosts included; with it off, the owned ones, as each
+   processor computes an owned-ghost pair), so the global sums are those of
+   these atoms.  0.5 times a sum is the sum of the halves exactly.
+------------------------------------------------------------------------- */
+
+void LucyClusterList::tally(double *eng, double *virial, double *eatom, double **vatom) const
+{
+  double esum = 0.0, vxxsum = 0.0, vyysum = 0.0, vxysum = 0.0;
+  for (int a = 0; a < nback; a++) {
+    const int at = place[a];
+    const double e = 0.5 * eng_vxy[at], vxy = 0.5 * eng_vxy[at + CL];
+    const double vxx = 0.5 * vxx_vyy[at], vyy = 0.5 * vxx_vyy[at + CL];
+    if (eatom) eatom[a] += e;
+    if (vatom) {
+      vatom[a][0] += vxx;
+      vatom[a][1] += vyy;
+      vatom[a][3] += vxy;
+    }
+    esum += e;
+    vxxsum += vxx;
+    vyysum += vyy;
+    vxysum += vxy;
+  }
+  if (eng) *eng += esum;
+  if (virial) {
+    virial[0] += vxxsum;
+    virial[1] += vyysum;
+    virial[3] += vxysum;
+  }
+}
+
 /* ---------------------------------------------------------------------- */
 
 double LucyClusterList::memory_usage() const
@@ -353,6 +386,7 @@ double LucyClusterList::memory_usage() const
   double bytes = 0.0;
   bytes += (double) (xy.capacity() + fxy.capacity() + xy_pruned.capacity() + box.capacity()) *
       sizeof(double);
+  bytes += (double) (eng_vxy.capacity() + vxx_vyy.capacity()) * sizeof(double);
   bytes += (double) (ci.capacity() + start.capacity() + jc.capacity()) * sizeof(int);
   bytes += (double) (outer_start.capacity() + outer_j.capacity()) * sizeof(int);
   bytes += (double) (mask.capacity() + outer_mask.capacity()) * sizeof(uint16_t);

@@ -34,7 +34,10 @@
    The kernel (lucy_kernel_2d_cluster.cpp) computes an i-cluster against a
    j-cluster in SIMD registers from the clusters' coordinates, which are
    copied into cluster order on each step, and accumulates the forces in
-   cluster order; add_forces() adds them to LAMMPS's f.
+   cluster order; add_forces() adds them to LAMMPS's f.  On the steps with
+   energy or virial its ev form also sums each atom's pair energies and
+   virials in cluster order, which tally() hands to LAMMPS as ev_tally()
+   would.
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_LUCY_CLUSTER_LIST_H
@@ -55,6 +58,11 @@ class LucyClusterList {
   std::vector<double> xy, fxy;
   int nclusters = 0;
 
+  // the ev kernel's sums over the pairs of each atom, the layout of xy: eng_vxy[8 c + k] the
+  // energies phi, eng_vxy[8 c + 4 + k] delx dely fpair; vxx_vyy delx^2 fpair and dely^2 fpair
+  // (whole pairs: tally() gives each atom half, as ev_tally() does)
+  std::vector<double> eng_vxy, vxx_vyy;
+
   // the inner list: i-cluster ci[n] against j-clusters jc[start[n] .. start[n + 1]), whose
   // masks are mask[...]
   std::vector<int> ci, start, jc;
@@ -71,6 +79,10 @@ class LucyClusterList {
   void update(const double *x);
   // f += the cluster forces, to the owned atoms (and the ghosts with newton_pair)
   void add_forces(double *f) const;
+  // after the ev kernel, ev_tally()'s sums for the same atoms: half of each pair's energy and
+  // virial to each of its atoms, into eng and virial (xx, yy, xy) and per atom into eatom and
+  // vatom; a nullptr is a sum not asked for
+  void tally(double *eng, double *virial, double *eatom, double **vatom) const;
   double memory_usage() const;
 
  private:
@@ -96,6 +108,10 @@ class LucyClusterList {
 // the cluster kernel, AVX2 and FMA (4 x 4 atom pairs per cluster pair): fxy = the forces of
 // the inner list's pairs, -phi'(r)/r = fcoeff (1 - r hinv)^2 for r < 1/hinv
 void lucy_cluster_forces_2d_avx2(LucyClusterList &, double hinv, double fcoeff);
+// the same forces, to the bit, and the sums eng_vxy and vxx_vyy of the pairs within the
+// cutoff (r^2 < cutsq, as eval() tallies), phi = ecoeff (1 + 3 r hinv) (1 - r hinv)^3
+void lucy_cluster_forces_ev_2d_avx2(LucyClusterList &, double hinv, double fcoeff,
+                                    double ecoeff, double cutsq);
 #endif
 
 }    // namespace LAMMPS_NS

@@ -91,21 +91,27 @@ void PairLucy::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
 
-  // neigh cluster: the cluster kernel on the steps without energy or virial (the half list
-  // and eval() on the others, as for neigh own)
+  // neigh cluster: the cluster kernel on every step; on those with energy or virial its ev
+  // form, tallied as ev_tally() would (cvatom is never asked for: pair lucy is
+  // CENTROID_SAME, so LAMMPS asks for vatom instead)
 
+#if defined(__x86_64__)
   if (cluster_kernel()) {
     use_clusters();
-#if defined(__x86_64__)
-    if (!evflag) {
+    if (evflag) {
+      lucy_cluster_forces_ev_2d_avx2(*clusterlist, hinv[1][1], fcoeff[1][1], ecoeff[1][1],
+                                     cutsq[1][1]);
+      clusterlist->tally(eflag_global ? &eng_vdwl : nullptr, vflag_global ? virial : nullptr,
+                         eflag_atom ? eatom : nullptr, vflag_atom ? vatom : nullptr);
+    } else {
       lucy_cluster_forces_2d_avx2(*clusterlist, hinv[1][1], fcoeff[1][1]);
-      clusterlist->add_forces(atom->f[0]);
-      // evflag is 0 on a step with the pressure alone (newton_pair on): f dot r still
-      if (vflag_fdotr) virial_fdotr_compute();
-      return;
     }
-#endif
+    clusterlist->add_forces(atom->f[0]);
+    // evflag is 0 on a step with the pressure alone (newton_pair on): f dot r still
+    if (vflag_fdotr) virial_fdotr_compute();
+    return;
   }
+#endif
   use_list();
 
   // the Lucy fluid's case, a 2d system of one atom type without special
@@ -246,13 +252,10 @@ void PairLucy::use_list()
     return;
   }
 
-  // with the cluster kernel, the half list serves the steps with energy or virial only:
-  // built for each of them, at its positions
-
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   if (neighbor->ago == 0 || !ownlist->valid || ownlist->built_nlocal != nlocal ||
-      ownlist->built_nall != nall || cluster_kernel()) {
+      ownlist->built_nall != nall) {
     const double binsize = neighbor->binsizeflag ? neighbor->binsize_user : 0.0;
     if (!ownlist->build(atom->x[0], atom->type, nlocal, nall, domain->dimension,
                         force->newton_pair, atom->ntypes, neighbor->cutneighmax,
@@ -281,10 +284,10 @@ bool PairLucy::cluster_kernel() const
 /* ----------------------------------------------------------------------
    the cluster-pair list of this step: built where LAMMPS has reneighbored
    (or where it does not match the atoms), else the positions brought into
-   cluster order (on the steps the cluster kernel runs) and the inner list
-   pruned where needed.  Its outer list reaches the neighbor cutoff (force
-   cutoff + skin, which LAMMPS keeps valid until it reneighbors), its inner
-   list a quarter of the skin beyond the force cutoff.
+   cluster order and the inner list pruned where needed.  Its outer list
+   reaches the neighbor cutoff (force cutoff + skin, which LAMMPS keeps
+   valid until it reneighbors), its inner list a quarter of the skin beyond
+   the force cutoff.
 ------------------------------------------------------------------------- */
 
 void PairLucy::use_clusters()
@@ -298,7 +301,7 @@ void PairLucy::use_clusters()
       error->one(FLERR,
                  std::string("pair_style lucy neigh cluster: an atom coordinate is not finite: "
                              "cannot build the cluster-pair list"));
-  } else if (!evflag) {
+  } else {
     clusterlist->update(atom->x[0]);
   }
 }
@@ -352,8 +355,8 @@ void PairLucy::init_style()
                        (cluster_kernel() ? "avx2-cluster" : kernel->name()) + "\n");
   if (cluster_kernel() && comm->me == 0)
     utils::logmesg(lmp, std::string("pair lucy: neigh cluster: the pair style builds its "
-                                    "cluster-pair list, and its half neighbor list on the steps "
-                                    "with energy or virial\n"));
+                                    "cluster-pair list, which serves every step, those with "
+                                    "energy or virial included\n"));
   else if (neigh_own && comm->me == 0)
     utils::logmesg(lmp, std::string("pair lucy: neigh own: the pair style builds its half "
                                     "neighbor list\n"));

@@ -21,7 +21,7 @@
    steps that need no energy or virial.  "neigh cluster" is "neigh own"
    whose 2d one-type case, where the CPU has AVX2, runs instead a
    cluster-pair list and kernel (LucyClusterList, lucy_cluster_list.h) on
-   those steps, and the half list on the others.
+   every step, energy and virial included.
 ------------------------------------------------------------------------- */
 
 #ifdef PAIR_CLASS

@@ -392,8 +392,8 @@ def cluster_kernel_name():
 
 def cluster_deck(geometry, neigh, newton, x, dump):
     """The atoms x of a 2d one-type geometry, no integrator: step 1 needs no energy (the
-    cluster kernel with neigh cluster), steps 0 and 2 print thermo (energy and virial: the
-    half list's path); every step dumps forces, steps 0 and 2 per-atom energy and virial."""
+    cluster kernel with neigh cluster), steps 0 and 2 print thermo (energy and virial: its ev
+    form); every step dumps forces, steps 0 and 2 per-atom energy and virial."""
     dim, region, n, ntypes, boundary = GEOMETRIES[geometry]
     assert dim == 2 and ntypes == 1
     atoms = "\n".join(f"create_atoms 1 single {float(p[0])!r} {float(p[1])!r} {float(p[2])!r} "
@@ -437,7 +437,9 @@ def dump_frames(path, n):
 def test_cluster_kernel_gives_what_the_own_list_gives(geometry, newton, nprocs, tmp_path):
     """Random atoms (coincident, 1e-12 apart, equal y), 1 and 2 ranks: the forces of the
     cluster kernel's step within 1e-13 of neigh own's (its list kernel), and energy, virial,
-    per-atom energy and virial of the other steps within 1e-12."""
+    per-atom energy and virial of the other steps, the cluster kernel's ev form, within 1e-13
+    of neigh own's general path.  The ev form ran: the forces of step 2 are those of step 1,
+    without energy, to the bit (the half list sums them in another order)."""
     dim, region, n, _, _ = GEOMETRIES[geometry]
     x = positions(np.random.default_rng(100 + list(GEOMETRIES).index(geometry)), dim, region, n)
     frames, thermo = {}, {}
@@ -450,6 +452,9 @@ def test_cluster_kernel_gives_what_the_own_list_gives(geometry, newton, nprocs, 
         assert grid and np.prod([int(g) for g in grid.groups()]) == nprocs, out
         if neigh == "cluster":
             assert f"pair lucy: 2d one-type kernel {cluster_kernel_name()}\n" in out, out
+            if cluster_kernel_name() == "avx2-cluster":
+                assert "pair lucy: neigh cluster: the pair style builds its cluster-pair list, " \
+                    "which serves every step, those with energy or virial included\n" in out
         frames[neigh] = (dump_frames(Path(f"{dump}.forces"), n),
                          dump_frames(Path(f"{dump}.state"), n))
         thermo[neigh] = np.array(parse_thermo(out)[-1][1])
@@ -458,13 +463,20 @@ def test_cluster_kernel_gives_what_the_own_list_gives(geometry, newton, nprocs, 
     per_atom = max(float(np.abs(own[s] - cluster[s]).max() / np.abs(own[s]).max()) for s in (0, 2))
     per_atom = max(per_atom, max(float(np.abs(own_state[s] - cluster_state[s]).max()
                                        / np.abs(own_state[s]).max()) for s in (0, 2)))
-    sums = float((np.abs(thermo["own"] - thermo["cluster"])[:, 1:]
-                  / np.abs(thermo["own"][:, 1:]).max(axis=0)).max())
+    # energy against itself, the virial's components against the largest (pxy is a sum of
+    # terms of both signs, whose round-off is that of the diagonal's size)
+    difference = np.abs(thermo["own"] - thermo["cluster"])
+    sums = max(float((difference[:, 1] / np.abs(thermo["own"][:, 1])).max()),
+               float(difference[:, 2:].max() / np.abs(thermo["own"][:, 2:]).max()))
     print(f"\n[neigh cluster] {geometry}, newton {newton}, {nprocs} rank(s): forces of the "
           f"kernel's step {forces:.1e}, per-atom {per_atom:.1e}, energy and virial {sums:.1e}")
     assert np.abs(own[1]).max() > 0.1
     assert forces < 1e-13
-    assert per_atom < 1e-12 and sums < 1e-12
+    assert per_atom < 1e-13 and sums < 1e-13
+    if cluster_kernel_name() == "avx2-cluster":
+        # (step 0's ghosts in a triclinic box come from borders() through lamda coordinates,
+        # the others' from forward communication: not the same to the bit)
+        assert np.array_equal(cluster[2], cluster[1])
 
 
 @pytest.mark.parametrize("newton", ["on", "off"])

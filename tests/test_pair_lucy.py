@@ -507,7 +507,9 @@ def test_every_kernel_matches_general_path(monkeypatch, tmp_path, kernel, newton
     """Each SIMD form of the one-type 2d path (LUCY_SIMD picks it) gives the general
     path's forces, with and without newton_pair, on 2 ranks (ghost neighbours).  With neigh
     cluster, where LUCY_SIMD allows AVX2 and the CPU has it, the form is the cluster kernel
-    (`avx2-cluster`); elsewhere neigh cluster runs the list kernel LUCY_SIMD picks."""
+    (`avx2-cluster`), which runs the step with energy and virial too and gives it the same
+    forces to the bit (test_neigh_own.py compares them with the general path); elsewhere
+    neigh cluster runs the list kernel LUCY_SIMD picks."""
     monkeypatch.setenv("LUCY_SIMD", kernel)
     deck = f"""{INCLUDE_PLUGIN}
 units lj
@@ -540,6 +542,8 @@ run 2 post no
     deviation = np.abs(fast - general).max() / np.abs(general).max()
     print(f"\n[{expected}] LUCY_SIMD={kernel}, newton {newton}: {deviation:.1e}")
     assert deviation < 1e-13
+    if expected == "avx2-cluster":
+        assert np.array_equal(fast, general)
 
 
 def test_unknown_kernel_name_is_an_error(monkeypatch):
