@@ -8,9 +8,10 @@ Each run is inputs/kappa.in at its defaults but for equil 100 and run 500 time u
 0.07; 50 and 250 at T = 0.54: 30 000 steps each), one rank, under `perf record` (999 samples
 per second of CPU time, so the shares do not depend on the machine's load).  Reported per
 T: the share of the process's samples of each of the TOP functions (perf report --sort
-symbol, self time) and of the groups that docs/performance.md discusses: the pair kernel,
-the cluster list (build, prune, positions, forces back), the sampling steps' general path
-with its half list, LAMMPS's fix nve, temp/rescale with its temperature, fix
+symbol, self time) and of the groups that docs/performance.md discusses: the sampling steps'
+cluster kernel (its ev form and tally), the pair kernel, the cluster list (build, prune,
+positions, forces back), the sampling steps' general path with its half list (neigh own, or
+neigh cluster before its ev form), LAMMPS's fix nve, temp/rescale with its temperature, fix
 reflect/internal, and the rest.  Needs perf (Debian's linux-perf).
 """
 
@@ -29,6 +30,8 @@ STUDY = Study.of(__file__)
 TEMPERATURES = {"0.07": (100, 500), "0.54": (50, 250)}
 # the groups of functions, by a pattern of their symbol
 GROUPS = {
+    "sampling steps (the cluster kernel's ev form, its tally)":
+        r"cluster_forces_avx2<1>|LucyClusterList::tally",
     "cluster kernel": r"cluster_forces",
     "cluster list": r"LucyClusterList::",
     "sampling steps (general path, own half list)": r"PairLucy::eval<|LucyNeighList::|scan_onetype",
