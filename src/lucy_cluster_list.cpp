@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 using namespace LAMMPS_NS;
 
@@ -90,63 +91,74 @@ bool LucyClusterList::build(const double *x, int nlocal, int nall, int newton, d
   const double span = (hi[0] - lo[0]) * winv;
   const int ncol = span < nall ? static_cast<int>(span) + 1 : (nall > 0 ? nall : 1);
 
-  // the atoms by column (x monotonic across columns), by y within a column
+  // the atoms by column (x monotonic across columns), by y within a column: a counting sort
+  // by (column, y bin), about one atom per bin, then each bin by y (and index) on its own
 
-  auto column = [&](int a) {
-    const double t = (x[3 * a] - lo[0]) * winv;
+  auto bin = [](double t, int nbin) {
     if (!(t > 0.0)) return 0;
-    return t >= ncol - 1 ? ncol - 1 : static_cast<int>(t);
+    return t >= nbin - 1 ? nbin - 1 : static_cast<int>(t);
   };
-  count.assign(ncol + 1, 0);
-  for (int a = 0; a < nall; a++) count[column(a) + 1]++;
-  for (int c = 0; c < ncol; c++) count[c + 1] += count[c];
-  order.resize(nall);
-  {
-    std::vector<int> cursor(count.begin(), count.end() - 1);
-    for (int a = 0; a < nall; a++) order[cursor[column(a)]++] = a;
+  const int nybin = nall / ncol > 1 ? nall / ncol : 1;
+  const double ybinv = hi[1] > lo[1] ? nybin / (hi[1] - lo[1]) : 0.0;
+  const int ncell = ncol * nybin;
+  cell_end.assign(ncell, 0);
+  atom_cell.resize(nall);
+  for (int a = 0; a < nall; a++) {
+    const int cell = bin((x[3 * a] - lo[0]) * winv, ncol) * nybin +
+        bin((x[3 * a + 1] - lo[1]) * ybinv, nybin);
+    atom_cell[a] = cell;
+    cell_end[cell]++;
   }
-  for (int c = 0; c < ncol; c++)
-    std::sort(order.begin() + count[c], order.begin() + count[c + 1], [x](int a, int b) {
-      const double ya = x[3 * a + 1], yb = x[3 * b + 1];
-      return ya < yb || (ya == yb && a < b);
-    });
+  for (int cell = 0, sum = 0; cell < ncell; cell++) {
+    sum += cell_end[cell];
+    cell_end[cell] = sum - cell_end[cell];    // for now the cell's first place
+  }
+  order.resize(nall);
+  for (int a = 0; a < nall; a++) order[cell_end[atom_cell[a]]++] = a;
+  auto below = [x](int a, int b) {
+    const double ya = x[3 * a + 1], yb = x[3 * b + 1];
+    return ya < yb || (ya == yb && a < b);
+  };
+  for (int cell = 0, first = 0; cell < ncell; first = cell_end[cell++]) {
+    int *const begin = order.data() + first, *const end = order.data() + cell_end[cell];
+    if (end - begin > 16) {
+      std::sort(begin, end, below);
+    } else {
+      for (int *p = begin + 1; p < end; p++)
+        for (int *q = p; q > begin && below(q[0], q[-1]); q--) std::swap(q[0], q[-1]);
+    }
+  }
 
   // clusters: each column's atoms 4 at a time; a padding slot repeats its cluster's first
   // atom (its pairs are masked out, so it adds exactly zero to that atom)
 
+  auto column_end = [&](int c) { return cell_end[c * nybin + nybin - 1]; };
   col_start.assign(ncol + 1, 0);
-  for (int c = 0; c < ncol; c++)
-    col_start[c + 1] = col_start[c] + (count[c + 1] - count[c] + CL - 1) / CL;
+  for (int c = 0, first = 0; c < ncol; first = column_end(c++))
+    col_start[c + 1] = col_start[c] + (column_end(c) - first + CL - 1) / CL;
   nclusters = col_start[ncol];
   slot_atom.resize((size_t) CL * nclusters);
   valid_slots.resize(nclusters);
-  std::vector<uint8_t> owned4(nclusters);
-  for (int c = 0; c < ncol; c++)
-    for (int p = count[c], cl = col_start[c]; p < count[c + 1]; p += CL, cl++) {
+  owned_slots.resize(nclusters);
+  for (int c = 0, first = 0; c < ncol; first = column_end(c++))
+    for (int p = first, cl = col_start[c]; p < column_end(c); p += CL, cl++) {
       unsigned v = 0, o = 0;
       for (int k = 0; k < CL; k++) {
-        const bool real = p + k < count[c + 1];
+        const bool real = p + k < column_end(c);
         const int a = order[real ? p + k : p];
         slot_atom[CL * cl + k] = a;
         v |= (unsigned) real << k;
         o |= (unsigned) (real && a < nlocal) << k;
       }
       valid_slots[cl] = (uint8_t) v;
-      owned4[cl] = (uint8_t) o;
+      owned_slots[cl] = (uint8_t) o;
     }
 
-  // where each atom's x lies in xy (its y CL further), and the padding slots with the
-  // slot they repeat
+  // where each atom's x lies in xy (its y CL further)
 
   place.resize(nall);
-  padding.clear();
-  for (int s = 0; s < CL * nclusters; s++) {
-    const int at = 8 * (s / CL) + s % CL;
-    if (valid_slots[s / CL] >> (s % CL) & 1u)
-      place[slot_atom[s]] = at;
-    else
-      padding.push_back({at, 8 * (s / CL)});
-  }
+  for (int s = 0; s < CL * nclusters; s++)
+    if (valid_slots[s / CL] >> (s % CL) & 1u) place[slot_atom[s]] = 8 * (s / CL) + s % CL;
   xy.resize(8 * (size_t) nclusters);
   fxy.resize(8 * (size_t) nclusters);
   positions(x);
@@ -157,10 +169,13 @@ bool LucyClusterList::build(const double *x, int nlocal, int nall, int newton, d
 
   const double reach = cutneigh * (1.0 + 1e-9);
   const double reachsq = reach * reach;
-  std::vector<double> colxlo(ncol, HUGE_VAL);
+  col_xlo.assign(ncol, HUGE_VAL);
+  col_xhi.assign(ncol, -HUGE_VAL);
   for (int c = 0; c < ncol; c++)
-    for (int cl = col_start[c]; cl < col_start[c + 1]; cl++)
-      colxlo[c] = std::min(colxlo[c], box[4 * cl]);
+    for (int cl = col_start[c]; cl < col_start[c + 1]; cl++) {
+      col_xlo[c] = std::min(col_xlo[c], box[4 * cl]);
+      col_xhi[c] = std::max(col_xhi[c], box[4 * cl + 1]);
+    }
   const unsigned diagonal = diagonal_mask();
 
   // newton_pair: the 16 bits "slot k ^ r of J lies above slot k of I" (higher y, or equal y
@@ -181,54 +196,69 @@ bool LucyClusterList::build(const double *x, int nlocal, int nall, int newton, d
     return bits;
   };
 
-  outer_start.assign(nclusters + 1, 0);
-  outer_j.clear();
-  outer_mask.clear();
-  for (int c = 0; c < ncol; c++)
-    for (int I = col_start[c]; I < col_start[c + 1]; I++) {
-      outer_start[I] = (int) outer_j.size();
-      const double *bi = &box[4 * I];
-      const unsigned vi = as_i(valid_slots[I]), oi = as_i(owned4[I]);
+  // the candidates of a column are written in turn, each over the last one unless kept
+  // (branch-free); outer_j and outer_mask only grow, outer_start[nclusters] counts the list
+  const double *const bx = box.data();
+  const uint8_t *const valid_of = valid_slots.data(), *const owned_of = owned_slots.data();
+  // per cluster as a j-cluster: its real slots (low 16 bits) and owned slots (high 16)
+  j_slots.resize(nclusters);
+  for (int c = 0; c < nclusters; c++) j_slots[c] = as_j(valid_of[c]) | as_j(owned_of[c]) << 16;
+  const uint32_t *const slots_j = j_slots.data();
+  const int *const col = col_start.data();
+  outer_start.resize(nclusters + 1);
+  col_first.resize(ncol);
+  int n = 0;
+  for (int c = 0; c < ncol; c++) {
+    // per later column within reach, the first cluster not below the current I's box minus
+    // the reach: it only moves up the column as I moves up column c (y is sorted)
+    for (int cj = c + 1; cj < ncol; cj++) {
+      if (col[cj] == col[cj + 1]) continue;
+      if (col_xlo[cj] - col_xhi[c] > reach) break;
+      col_first[cj] = col[cj];
+    }
+    for (int I = col[c]; I < col[c + 1]; I++) {
+      outer_start[I] = n;
+      const double *bi = bx + 4 * I;
+      const double ybottom = bi[2] - reach, ytop = bi[3] + reach;
+      const unsigned vi = as_i(valid_of[I]), oi = as_i(owned_of[I]);
       for (int cj = c; cj < ncol; cj++) {
-        if (col_start[cj] == col_start[cj + 1]) continue;
-        if (colxlo[cj] - bi[1] > reach) break;
-        // the first cluster of the column not below I's box minus the reach (y is sorted)
-        int J = col_start[cj];
-        if (cj == c) {
-          J = I;
-        } else {
-          int n = col_start[cj + 1] - J;
-          while (n > 0) {
-            const int half = n / 2;
-            if (box[4 * (J + half) + 3] < bi[2] - reach) {
-              J += half + 1;
-              n -= half + 1;
-            } else {
-              n = half;
-            }
-          }
+        if (col[cj] == col[cj + 1]) continue;
+        if (col_xlo[cj] - bi[1] > reach) break;
+        int J = I;
+        if (cj != c) {
+          int &first = col_first[cj];
+          while (first < col[cj + 1] && bx[4 * first + 3] < ybottom) first++;
+          J = first;
         }
-        for (; J < col_start[cj + 1] && box[4 * J + 2] <= bi[3] + reach; J++) {
-          if ((owned4[I] | owned4[J]) == 0) continue;    // two ghost clusters
-          const double *bj = &box[4 * J];
+        if (outer_j.size() < (size_t) (n + col[cj + 1] - J)) {
+          outer_j.resize(2 * (size_t) (n + col[cj + 1] - J));
+          outer_mask.resize(outer_j.size());
+        }
+        int *const js = outer_j.data();
+        uint16_t *const masks = outer_mask.data();
+        for (; J < col[cj + 1] && bx[4 * J + 2] <= ytop; J++) {
+          const double *bj = bx + 4 * J;
           const double gx = std::max(0.0, std::max(bj[0] - bi[1], bi[0] - bj[1]));
           const double gy = std::max(0.0, std::max(bj[2] - bi[3], bi[2] - bj[3]));
-          if (gx * gx + gy * gy > reachsq) continue;
-          const unsigned vj = as_j(valid_slots[J]), oj = as_j(owned4[J]);
-          unsigned m = vi & vj & (oi | oj);
-          if (I == J) m &= diagonal;
-          if (newton && (m & (oi ^ oj))) {
-            // an owned atom with a ghost: only where the ghost lies above it
-            const unsigned up = above(I, J);
-            m &= ~(oi ^ oj) | (oi & up) | (oj & ~up);
-          }
-          if (m == 0) continue;
-          outer_j.push_back(J);
-          outer_mask.push_back((uint16_t) m);
+          const unsigned vj = slots_j[J] & 0xffffu, oj = slots_j[J] >> 16;
+          // nothing of two ghost clusters or of boxes beyond the reach
+          const unsigned within = 0u - (unsigned) (gx * gx + gy * gy <= reachsq);
+          unsigned m = within & vi & vj & (oi | oj);
+          if (J == I) m &= diagonal;
+          // an owned atom with a ghost (newton_pair): only where the ghost lies above it;
+          // all of J does where the boxes do not overlap in y, none where J lies below
+          const unsigned mixed = newton ? m & (oi ^ oj) : 0u;
+          unsigned up = bj[2] > bi[3] ? 0xffffu : 0u;
+          if (mixed && !(bj[2] > bi[3]) && !(bj[3] < bi[2])) up = above(I, J);
+          m &= ~mixed | (oi & up) | (oj & ~up);
+          js[n] = J;
+          masks[n] = (uint16_t) m;
+          n += m != 0;
         }
       }
     }
-  outer_start[nclusters] = (int) outer_j.size();
+  }
+  outer_start[nclusters] = n;
 
   // the atoms whose forces go back to LAMMPS: the owned ones (and the ghosts with
   // newton_pair, whose forces LAMMPS sends to their owners)
@@ -241,7 +271,8 @@ bool LucyClusterList::build(const double *x, int nlocal, int nall, int newton, d
 }
 
 /* ----------------------------------------------------------------------
-   each cluster's bounding box (xlo, xhi, ylo, yhi) over its real atoms
+   each cluster's bounding box (xlo, xhi, ylo, yhi) over its atoms (a padding
+   slot repeats the real slot 0)
 ------------------------------------------------------------------------- */
 
 void LucyClusterList::bounding_boxes()
@@ -249,44 +280,47 @@ void LucyClusterList::bounding_boxes()
   box.resize(4 * (size_t) nclusters);
   for (int c = 0; c < nclusters; c++) {
     const double *px = &xy[8 * c], *py = px + CL;
-    double b[4] = {px[0], px[0], py[0], py[0]};    // slot 0 is always real
-    for (int k = 1; k < CL; k++)
-      if (valid_slots[c] >> k & 1u) {
-        b[0] = std::min(b[0], px[k]);
-        b[1] = std::max(b[1], px[k]);
-        b[2] = std::min(b[2], py[k]);
-        b[3] = std::max(b[3], py[k]);
-      }
+    double b[4] = {px[0], px[0], py[0], py[0]};
+    for (int k = 1; k < CL; k++) {
+      b[0] = std::min(b[0], px[k]);
+      b[1] = std::max(b[1], px[k]);
+      b[2] = std::min(b[2], py[k]);
+      b[3] = std::max(b[3], py[k]);
+    }
     for (int d = 0; d < 4; d++) box[4 * c + d] = b[d];
   }
 }
 
 /* ----------------------------------------------------------------------
-   the inner list from the outer one at the current positions: the pairs
-   whose boxes lie within the force cutoff + rprune
+   the inner list from the outer one at the current positions (and their
+   bounding boxes): the pairs whose boxes lie within the force cutoff + rprune
 ------------------------------------------------------------------------- */
 
 void LucyClusterList::prune()
 {
-  bounding_boxes();
   xy_pruned = xy;
   const double reach = (cutforce_ + rprune_) * (1.0 + 1e-9);
   const double reachsq = reach * reach;
-  jc.resize(outer_j.size());
-  mask.resize(outer_j.size());
+  jc.resize(outer_start[nclusters]);
+  mask.resize(outer_start[nclusters]);
   ci.resize(nclusters);
   start.resize(nclusters + 1);
+  const double *const bx = box.data();
+  const int *const outer = outer_j.data();
+  const uint16_t *const outer_masks = outer_mask.data();
+  int *const js = jc.data();
+  uint16_t *const masks = mask.data();
   int n = 0, ni = 0;
   for (int I = 0; I < nclusters; I++) {
-    const double *bi = &box[4 * I];
+    const double *bi = bx + 4 * I;
     const int before = n;
     // branch-free: every pair is written, the count advances past the kept ones
     for (int e = outer_start[I]; e < outer_start[I + 1]; e++) {
-      const double *bj = &box[4 * outer_j[e]];
+      const double *bj = bx + 4 * outer[e];
       const double gx = std::max(0.0, std::max(bj[0] - bi[1], bi[0] - bj[1]));
       const double gy = std::max(0.0, std::max(bj[2] - bi[3], bi[2] - bj[3]));
-      jc[n] = outer_j[e];
-      mask[n] = outer_mask[e];
+      js[n] = outer[e];
+      masks[n] = outer_masks[e];
       n += gx * gx + gy * gy <= reachsq;
     }
     ci[ni] = I;
@@ -307,33 +341,38 @@ void LucyClusterList::prune()
 
 void LucyClusterList::update(const double *x)
 {
-  positions(x);
-  double movedsq = 0.0;
   const double *const old = xy_pruned.data();
-  const double *const now = xy.data();
+  double *const now = xy.data();
+  double movedsq = 0.0;
   for (int c = 0; c < nclusters; c++)
     for (int k = 0; k < CL; k++) {
-      const double dx = now[8 * c + k] - old[8 * c + k];
-      const double dy = now[8 * c + CL + k] - old[8 * c + CL + k];
+      const double *xa = &x[3 * slot_atom[CL * c + k]];
+      now[8 * c + k] = xa[0];
+      now[8 * c + CL + k] = xa[1];
+      const double dx = xa[0] - old[8 * c + k];
+      const double dy = xa[1] - old[8 * c + CL + k];
       const double dsq = dx * dx + dy * dy;
       movedsq = dsq > movedsq ? dsq : movedsq;
     }
-  if (movedsq > 0.25 * rprune_ * rprune_) prune();
+  if (movedsq > 0.25 * rprune_ * rprune_) {
+    bounding_boxes();
+    prune();
+  }
 }
 
-/* ---------------------------------------------------------------------- */
+/* ----------------------------------------------------------------------
+   the positions into cluster order, slot by slot (a padding slot gets its
+   cluster's first atom)
+------------------------------------------------------------------------- */
 
 void LucyClusterList::positions(const double *x)
 {
-  const int nall = (int) place.size();
-  for (int a = 0; a < nall; a++) {
-    xy[place[a]] = x[3 * a];
-    xy[place[a] + CL] = x[3 * a + 1];
-  }
-  for (const auto &p : padding) {
-    xy[p.first] = xy[p.second];
-    xy[p.first + CL] = xy[p.second + CL];
-  }
+  for (int c = 0; c < nclusters; c++)
+    for (int k = 0; k < CL; k++) {
+      const double *xa = &x[3 * slot_atom[CL * c + k]];
+      xy[8 * c + k] = xa[0];
+      xy[8 * c + CL + k] = xa[1];
+    }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -356,9 +395,11 @@ double LucyClusterList::memory_usage() const
   bytes += (double) (ci.capacity() + start.capacity() + jc.capacity()) * sizeof(int);
   bytes += (double) (outer_start.capacity() + outer_j.capacity()) * sizeof(int);
   bytes += (double) (mask.capacity() + outer_mask.capacity()) * sizeof(uint16_t);
-  bytes += (double) padding.capacity() * 2 * sizeof(int);
+  bytes += (double) (col_xlo.capacity() + col_xhi.capacity()) * sizeof(double);
   bytes += (double) (slot_atom.capacity() + place.capacity() + col_start.capacity() +
-                     order.capacity() + count.capacity()) * sizeof(int);
-  bytes += (double) valid_slots.capacity();
+                     col_first.capacity() + order.capacity() + cell_end.capacity() +
+                     atom_cell.capacity()) * sizeof(int);
+  bytes += (double) (valid_slots.capacity() + owned_slots.capacity());
+  bytes += (double) j_slots.capacity() * sizeof(uint32_t);
   return bytes;
 }

@@ -41,7 +41,6 @@
 #define LMP_LUCY_CLUSTER_LIST_H
 
 #include <cstdint>
-#include <utility>
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -76,15 +75,20 @@ class LucyClusterList {
  private:
   std::vector<int> slot_atom;              // atom index of each slot (padding: the cluster's first)
   std::vector<uint8_t> valid_slots;        // per cluster: bit k set if slot k holds an atom
+  std::vector<uint8_t> owned_slots;        // per cluster: bit k set if slot k holds an owned atom
   std::vector<int> place;                  // per atom: where its x lies in xy (its y 4 further)
-  std::vector<std::pair<int, int>> padding;    // padding slots' places in xy, and their first's
   int nback = 0;                           // add_forces() adds to atoms 0 .. nback - 1
   std::vector<double> xy_pruned;           // the positions of the last pruning
   std::vector<double> box;                 // per cluster: xlo, xhi, ylo, yhi
-  std::vector<int> outer_start, outer_j;   // outer list: j-clusters of cluster i
+  // outer list: j-clusters of cluster i, outer_j[outer_start[i] .. outer_start[i + 1]), and
+  // their masks (the vectors are longer than the list)
+  std::vector<int> outer_start, outer_j;
   std::vector<uint16_t> outer_mask;
   std::vector<int> col_start;              // first cluster of each column (ncol + 1)
-  std::vector<int> order, count;           // sort scratch
+  std::vector<double> col_xlo, col_xhi;    // per column: its clusters' x range
+  std::vector<int> col_first;              // build scratch: a column's first candidate
+  std::vector<uint32_t> j_slots;           // build scratch: slot masks in the j-cluster order
+  std::vector<int> order, cell_end, atom_cell;    // sort scratch
   double cutforce_ = 0.0, rprune_ = 0.0;
 
   void positions(const double *x);
