@@ -219,16 +219,22 @@ bool LucyClusterList::build(const double *x, int nlocal, int nall, int newton, d
     for (int I = col[c]; I < col[c + 1]; I++) {
       outer_start[I] = n;
       const double *bi = bx + 4 * I;
-      const double ybottom = bi[2] - reach, ytop = bi[3] + reach;
+      const double ybottom = bi[2] - reach;
       const unsigned vi = as_i(valid_of[I]), oi = as_i(owned_of[I]);
       for (int cj = c; cj < ncol; cj++) {
         if (col[cj] == col[cj + 1]) continue;
         if (col_xlo[cj] - bi[1] > reach) break;
         int J = I;
+        double yreach = reach;
         if (cj != c) {
           int &first = col_first[cj];
           while (first < col[cj + 1] && bx[4 * first + 3] < ybottom) first++;
           J = first;
+          // a column gx away in x holds candidates only within sqrt(reach^2 - gx^2) in y
+          // (slightly more: the box test below decides)
+          const double gx = col_xlo[cj] - bi[1];
+          if (gx > 0.0) yreach = std::sqrt(reachsq - gx * gx) * (1.0 + 1e-9);
+          while (J < col[cj + 1] && bx[4 * J + 3] < bi[2] - yreach) J++;
         }
         if (outer_j.size() < (size_t) (n + col[cj + 1] - J)) {
           outer_j.resize(2 * (size_t) (n + col[cj + 1] - J));
@@ -236,7 +242,7 @@ bool LucyClusterList::build(const double *x, int nlocal, int nall, int newton, d
         }
         int *const js = outer_j.data();
         uint16_t *const masks = outer_mask.data();
-        for (; J < col[cj + 1] && bx[4 * J + 2] <= ytop; J++) {
+        for (; J < col[cj + 1] && bx[4 * J + 2] <= bi[3] + yreach; J++) {
           const double *bj = bx + 4 * J;
           const double gx = std::max(0.0, std::max(bj[0] - bi[1], bi[0] - bj[1]));
           const double gy = std::max(0.0, std::max(bj[2] - bi[3], bi[2] - bj[3]));
