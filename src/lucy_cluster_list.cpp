@@ -19,6 +19,11 @@ using namespace LAMMPS_NS;
 namespace {
 constexpr int CL = LucyClusterList::CLUSTER;
 
+// a cluster's 4 atoms span less of their column's width (in x) than of its length (in y),
+// so slightly wide columns make squarer clusters: at 1.4, the Lucy fluid (h = 3, density 1)
+// lists about 8 % fewer cluster pairs than at 1 (docs/performance.md)
+constexpr double COLUMN_WIDTH = 1.4;
+
 // a cluster's 4-bit slot mask m as the 16 bits of the kernel's order (bit 4 r + k: slot k of
 // the i-cluster, slot k ^ r of the j-cluster): for the i-cluster bit k of m, for the
 // j-cluster bit k ^ r
@@ -82,10 +87,11 @@ bool LucyClusterList::build(const double *x, int nlocal, int nall, int newton, d
   for (int d = 0; d < 2; d++)
     if (!std::isfinite(lo[d]) || !std::isfinite(hi[d])) return false;
 
-  // columns along x about as wide as a cluster is tall (4 atoms at the mean density),
-  // at most one per atom
+  // columns along x, at most one per atom, COLUMN_WIDTH times as wide as a square of 4 atoms
+  // at the mean density
 
-  double width = std::sqrt(CL * (hi[0] - lo[0]) * (hi[1] - lo[1]) / (nall > 0 ? nall : 1));
+  double width = COLUMN_WIDTH *
+      std::sqrt(CL * (hi[0] - lo[0]) * (hi[1] - lo[1]) / (nall > 0 ? nall : 1));
   if (!(width > 0.0) || !std::isfinite(width)) width = cutneigh;
   const double winv = 1.0 / width;
   const double span = (hi[0] - lo[0]) * winv;

@@ -13,9 +13,9 @@
    cluster" in the Lucy fluid's case (2d, one atom type), in the scheme of
    GROMACS's nbnxm (Pall and Hess, Comput. Phys. Commun. 184, 2641 (2013)):
    - when LAMMPS has reneighbored, the owned and ghost atoms are sorted into
-     columns along x (about as wide as 4 atoms are tall), by y within a
-     column, and cut into clusters of 4 consecutive atoms (the last one of a
-     column padded);
+     columns along x (1.4 times as wide as a square of 4 atoms), by y within
+     a column (a counting sort over cells of about one atom), and cut into
+     clusters of 4 consecutive atoms (the last one of a column padded);
    - the outer list holds every pair of clusters I <= J whose bounding boxes
      are within the neighbor cutoff (force cutoff + skin) of each other,
      each with a 16-bit mask of the atom pairs that count, in the order the

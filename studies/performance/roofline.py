@@ -54,6 +54,7 @@ KERNELS = {
 # the cluster kernel's atoms per cluster, and the distance of its pruned list beyond h in
 # skins (src/lucy_cluster_list.h)
 CLUSTER_SIZE = 4
+COLUMN_WIDTH = 1.4  # src/lucy_cluster_list.cpp: columns this many times a square cluster's side
 PRUNED_SKINS = 0.25
 H = 3.0
 DECK_TEMPERATURES = ("0.07", "0.54")
@@ -73,12 +74,13 @@ def deck_skin(T):
 def cluster_pairs_per_atom(reach, side=36.0, seed=0):
     """Atom pairs per atom that the cluster kernel computes (16 per cluster pair) at density
     1: uniform random atoms in a periodic side x side box, cut as src/lucy_cluster_list.cpp
-    cuts them (columns along x as wide as CLUSTER_SIZE atoms are tall, sorted by y, clusters
-    of CLUSTER_SIZE), each pair of clusters once whose bounding boxes lie within reach."""
+    cuts them (columns along x COLUMN_WIDTH times as wide as a square of CLUSTER_SIZE atoms,
+    sorted by y, clusters of CLUSTER_SIZE), each pair of clusters once whose bounding boxes
+    lie within reach."""
     rng = np.random.default_rng(seed)
     atoms = int(round(side * side))
     xy = rng.uniform(0.0, side, (atoms, 2))
-    columns = int(round(side / math.sqrt(CLUSTER_SIZE)))
+    columns = int(round(side / (COLUMN_WIDTH * math.sqrt(CLUSTER_SIZE))))
     column = np.minimum((xy[:, 0] * columns / side).astype(int), columns - 1)
     low, high = [], []
     for c in range(columns):
