@@ -1,10 +1,12 @@
 #!/usr/bin/env python3
-"""The default kappa deck with pair lucy's cluster kernel against its reference path, CPU time.
+"""A deck with pair lucy's cluster kernel against its reference path, CPU time.
 
-  .venv/bin/python studies/performance/cluster_kernel.py [--rounds 5]
+  .venv/bin/python studies/performance/cluster_kernel.py [--deck kappa|fluid] [--rounds 5]
       [--out results/performance/cluster_kernel.json]
 
-Scratch copies of inputs/kappa.in (a temporary folder: the measurement only) with `timer full`
+Scratch copies of inputs/kappa.in (or, with --deck fluid, of inputs/fluid.in: the 36 x 36
+Green-Kubo box with its stress and heat-flux samples every 5 steps, the same lengths; its
+summary line is kept instead of kappa's) (a temporary folder: the measurement only) with `timer full`
 before the run and its pair_style's neigh keyword set to `own` (the reference: the half list
 and the list kernel LUCY_SIMD allows, `pair lucy: 2d one-type kernel avx2` on an AVX2 CPU)
 and to `cluster` (the cluster-pair list and kernel, `avx2-cluster`; the deck's default).  Each round runs, one after
@@ -33,19 +35,20 @@ from timing import cpu_model, ns_per_atom_step, parse_cpu_breakdown, with_neigh,
 
 STUDY = Study.of(__file__)
 WAYS = {"reference": "neigh own", "cluster": "neigh cluster"}
+SUMMARY_LINE = {"kappa": r"^kappa = .*$", "fluid": r"^Green-Kubo: .*$"}  # each deck's last word
 
 
-def decks(scratch):
-    deck = (REPO / "inputs" / "kappa.in").read_text()
+def decks(scratch, name):
+    deck = (REPO / "inputs" / f"{name}.in").read_text()
     timed = with_timer_full(deck)
     paths = {}
     for way, neigh in WAYS.items():
-        paths[way] = Path(scratch) / f"kappa_{way}.in"
+        paths[way] = Path(scratch) / f"{name}_{way}.in"
         paths[way].write_text(with_neigh(timed, neigh.split()[1]))
     return paths
 
 
-def run_one(deck, T, scratch):
+def run_one(deck, T, scratch, summary):
     equil, run = TEMPERATURES[T]
     folder = Path(tempfile.mkdtemp(dir=scratch, prefix="run."))
     env = dict(os.environ, PYTHONPATH=str(REPO / "analysis"))
@@ -60,7 +63,7 @@ def run_one(deck, T, scratch):
     figures = parse_cpu_breakdown(text)
     figures["kernel"] = re.findall(r"pair lucy: 2d one-type kernel (\S+)", text)[-1]
     figures["process_cpu_s"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    figures["kappa_line"] = re.findall(r"^kappa = .*$", text, re.M)[-1]
+    figures["kappa_line"] = re.findall(summary, text, re.M)[-1]
     return figures
 
 
@@ -71,19 +74,21 @@ def spread(values):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--deck", choices=sorted(SUMMARY_LINE), default="kappa")
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--out", default=str(STUDY.results / "cluster_kernel.json"))
     args = parser.parse_args()
     runs = {T: {way: [] for way in WAYS} for T in TEMPERATURES}
     loads = []
     with tempfile.TemporaryDirectory(prefix="cluster_kernel.") as scratch:
-        paths = decks(scratch)
+        paths = decks(scratch, args.deck)
         for rnd in range(args.rounds):
             order = list(WAYS) if rnd % 2 == 0 else list(WAYS)[::-1]
             for T in TEMPERATURES:
                 for way in order:
                     loads.append(os.getloadavg()[0])
-                    runs[T][way].append(run_one(paths[way], T, scratch))
+                    runs[T][way].append(run_one(paths[way], T, scratch,
+                                                SUMMARY_LINE[args.deck]))
                     print(f"round {rnd + 1} T {T} {way}: Pair "
                           f"{ns_per_atom_step(runs[T][way][-1], 'Pair_cpu'):.1f} ns (CPU), loop "
                           f"{ns_per_atom_step(runs[T][way][-1], 'loop_cpu'):.1f}", flush=True)
@@ -91,6 +96,7 @@ def main():
     result = {
         "unit": "ns per atom and step (CPU time: timer full's seconds times %CPU)",
         "cpu": cpu_model(),
+        "deck": f"inputs/{args.deck}.in",
         "date": time.strftime("%Y-%m-%d"),
         "rounds": args.rounds,
         "load_average_1min": spread(loads),

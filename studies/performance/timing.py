@@ -40,7 +40,7 @@ def with_timer_full(deck):
 
 
 def with_neigh(deck, neigh):
-    """The text of a kappa deck with pair lucy's neigh keyword set to neigh (lammps, own or
+    """The text of a deck with pair lucy's neigh keyword set to neigh (lammps, own or
     cluster)."""
     text, count = re.subn(r"^(pair_style +lucy \$\{h\}) neigh \w+$", rf"\1 neigh {neigh}", deck,
                           flags=re.M)
