@@ -267,3 +267,22 @@ def pytest_collection_modifyitems(config, items):
         if item.get_closest_marker("slow") is not None and not (
                 item.get_closest_marker("styles") or item.get_closest_marker("launcher")):
             item.add_marker(skip)
+
+
+def random_2d_deck(newton, region, pair_style):
+    """The head of a deck: the plugin, a periodic 2d box `region` (LAMMPS's region arguments)
+    with 300 atoms of one type at random, `pair_style` for all pairs and a skin of 0.7."""
+    return f"""{INCLUDE_PLUGIN}
+units lj
+dimension 2
+atom_style atomic
+newton {newton}
+boundary p p p
+region box {region}
+create_box 1 box
+create_atoms 1 random 300 58213 NULL
+mass 1 1.0
+pair_style {pair_style}
+pair_coeff * *
+neighbor 0.7 bin
+"""

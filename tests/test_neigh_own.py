@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import INCLUDE_PLUGIN, parse_thermo, run_lmp
+from conftest import INCLUDE_PLUGIN, parse_thermo, random_2d_deck, run_lmp
 
 # every test here runs LAMMPS (in-process or lmp subprocesses), on any LAMMPS: the style layer
 pytestmark = [pytest.mark.slow, pytest.mark.styles]
@@ -349,19 +349,8 @@ def test_every_kernel_on_the_own_list(monkeypatch, tmp_path, kernel, newton):
     monkeypatch.setenv("LUCY_SIMD", kernel)
     frames = {}
     for neigh in ("lammps", "own"):
-        deck = f"""{INCLUDE_PLUGIN}
-units lj
-dimension 2
-atom_style atomic
-newton {newton}
-boundary p p p
-region box prism 0 12 0 9 -0.5 0.5 2.5 0 0
-create_box 1 box
-create_atoms 1 random 300 58213 NULL
-mass 1 1.0
-pair_style lucy 3.0 neigh {neigh}
-pair_coeff * *
-neighbor 0.7 bin
+        deck = random_2d_deck(newton, "prism 0 12 0 9 -0.5 0.5 2.5 0 0",
+                              f"lucy 3.0 neigh {neigh}") + f"""
 dump forces all custom 1 {tmp_path}/forces.{neigh}.dump id fx fy
 dump_modify forces sort id format float %.17g
 thermo 2
@@ -486,19 +475,8 @@ def test_cluster_kernel_pressure_without_energy(newton, tmp_path):
     rest (the pressure is the virial's), on 2 ranks."""
     pressures = {}
     for neigh in ("own", "cluster"):
-        deck = f"""{INCLUDE_PLUGIN}
-units lj
-dimension 2
-atom_style atomic
-newton {newton}
-boundary p p p
-region box prism 0 12 0 9 -0.5 0.5 2.5 0 0
-create_box 1 box
-create_atoms 1 random 300 58213 NULL
-mass 1 1.0
-pair_style lucy 3.0 neigh {neigh}
-pair_coeff * *
-neighbor 0.7 bin
+        deck = random_2d_deck(newton, "prism 0 12 0 9 -0.5 0.5 2.5 0 0",
+                              f"lucy 3.0 neigh {neigh}") + f"""
 thermo 1
 thermo_style custom step pxx pyy pxy
 thermo_modify format float %20.15g

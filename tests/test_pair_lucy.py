@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import INCLUDE_PLUGIN, parse_thermo, run_lmp
+from conftest import INCLUDE_PLUGIN, parse_thermo, random_2d_deck, run_lmp
 
 # every test here runs LAMMPS (in-process or lmp subprocesses), on any LAMMPS: the style layer
 pytestmark = [pytest.mark.slow, pytest.mark.styles]
@@ -511,19 +511,8 @@ def test_every_kernel_matches_general_path(monkeypatch, tmp_path, kernel, newton
     forces to the bit (test_neigh_own.py compares them with the general path); elsewhere
     neigh cluster runs the list kernel LUCY_SIMD picks."""
     monkeypatch.setenv("LUCY_SIMD", kernel)
-    deck = f"""{INCLUDE_PLUGIN}
-units lj
-dimension 2
-atom_style atomic
-newton {newton}
-boundary p p p
-region box block 0 12 0 9 -0.5 0.5
-create_box 1 box
-create_atoms 1 random 300 58213 NULL
-mass 1 1.0
-pair_style lucy 3.0{neigh}
-pair_coeff * *
-neighbor 0.7 bin
+    deck = random_2d_deck(newton, "block 0 12 0 9 -0.5 0.5",
+                          f"lucy 3.0{neigh}") + f"""
 dump forces all custom 1 {tmp_path}/forces.dump id fx fy
 dump_modify forces sort id format float %.17g
 thermo 2
