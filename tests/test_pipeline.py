@@ -152,6 +152,21 @@ def test_finished_run_is_extended_by_a_longer_run(tmp_path):
     assert json.loads((out / "meta.json").read_text())["segments"][1]["start_step"] == 12000
 
 
+def test_finished_run_run_again_keeps_its_restart_file_intact(tmp_path):
+    """The same command on a finished folder runs no steps: it must leave the restart file it
+    resumed from as meta.json's checksum knows it, so that the folder still resumes from its
+    last step (and a campaign's save keeps that step)."""
+    out = tmp_path / "again"
+    base = dict(N=6, M=6, T=0.07, dt=0.01, equil=20, run=100)
+    assert run_deck(out, **base)[0] == 0
+    last = runfolder.find_restart(out)
+    code, output = run_deck(out, **base)
+    assert code == 0, output
+    choice = runfolder.choose_restart(out)
+    assert choice.restart == last and not choice.damaged, (choice, output)
+    assert kappa_json(out)["production_blocks"] == 10
+
+
 def test_folder_of_another_parameter_set_is_refused(short_run):
     code, output = run_deck(short_run, screen=True, **dict(SHORT, N=6))
     assert code != 0
