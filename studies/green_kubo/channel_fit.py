@@ -5,7 +5,7 @@ channel to long lags, beside the square box of the same number of particles.
 
 Usage, from the repository root:
     .venv/bin/python studies/green_kubo/channel_fit.py [--folders F [F ...]]
-        [--scratch /tmp/channel_fit]
+        [--scratch /tmp/channel_fit] [--name channel_fit]
 
 The saved states (results/green_kubo/state/<folder>/) are unpacked into --scratch (never into
 runs/, where a campaign runs). For each folder's kappa along x (J_x alone in a channel, J_x
@@ -22,7 +22,7 @@ its growth in each window [t1, t2] of GROWTH_WINDOWS, (I(t2) - I(t1)) / ln(t2 / 
 segment with the segments' error: the mean of t C(t) over ln t, which is A if the
 autocorrelation decays like A / t there and zero on a plateau.
 
-Writes results/green_kubo/channel_fit.{json,md,png}.
+Writes results/green_kubo/<name>.{json,md,png} (name: channel_fit).
 """
 
 import argparse
@@ -130,9 +130,11 @@ def examine(folder, scratch):
                       "error": error.tolist()}}
 
 
-def markdown(runs):
-    lines = ["# STACIE's fit of the channel's kappa along x, beside the square box", "",
-             "Written by studies/green_kubo/channel_fit.py from results/green_kubo/state.", ""]
+def markdown(runs, name):
+    sides = ", ".join(f"{r['Lx']:g} x {r['Ly']:g}" for r in runs)
+    lines = [f"# STACIE's fit of kappa along x against the running integral: {sides}", "",
+             "Written by studies/green_kubo/channel_fit.py "
+             f"--name {name} from results/green_kubo/state.", ""]
     for r in runs:
         crossing = (f", sound crossing time Lx / c_s = {r['sound_crossing_time']:.0f}"
                     if r["sound_crossing_time"] else "")
@@ -175,7 +177,7 @@ def figure(runs, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4))
-    for r, color in zip(runs, ("C0", "C1", "C2")):
+    for r, color in zip(runs, [f"C{k}" for k in range(10)]):
         t, integral, error = (np.asarray(r["curve"][k]) for k in ("t", "integral", "error"))
         label = f"{r['Lx']:g} x {r['Ly']:g}"
         ax.plot(t[1:], integral[1:], color=color, lw=1, label=f"{label}: running integral")
@@ -201,14 +203,15 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--folders", nargs="+", default=list(FOLDERS))
     parser.add_argument("--scratch", default="/tmp/channel_fit")
+    parser.add_argument("--name", default="channel_fit", help="of the files written")
     args = parser.parse_args()
     runs = [examine(folder, args.scratch) for folder in args.folders]
     OUT.mkdir(parents=True, exist_ok=True)
-    (OUT / "channel_fit.json").write_text(
+    (OUT / f"{args.name}.json").write_text(
         json.dumps([{k: v for k, v in r.items() if k != "curve"} for r in runs], indent=1)
         + "\n")
-    (OUT / "channel_fit.md").write_text(markdown(runs))
-    figure(runs, OUT / "channel_fit.png")
+    (OUT / f"{args.name}.md").write_text(markdown(runs, args.name))
+    figure(runs, OUT / f"{args.name}.png")
 
 
 if __name__ == "__main__":
