@@ -7,8 +7,9 @@ equilibrium):
     .venv/bin/python studies/one_answer/report.py
 
 Reads only committed results: results/long_strips/{kappa_vs_N.csv, fits.json},
-results/width/width.json, results/green_kubo/{green_kubo.json, tail.json, channel_fit.json}
-(the mode-coupling estimate A', the measured tail and the channels' running integrals) and the Enskog formula of lucy_kappa.theory.  The strips' kappa belongs to their fitted interior's
+results/width/width.json, results/green_kubo/{green_kubo.json, tail.json, channel_fit.json,
+square_fit.json} (the mode-coupling estimate A', the measured tail, the channels' and square
+boxes' running integrals) and the Enskog formula of lucy_kappa.theory.  The strips' kappa belongs to their fitted interior's
 temperature, not to the reservoirs' mean T: the periodic fluid is set against them at that
 temperature, from the Green-Kubo power law kappa(T) of the box side where it was measured
 (green_kubo report), both as measured there and scaled to the boxes' size-independent value
@@ -30,6 +31,8 @@ GREEN_KUBO = Study("green_kubo").results / "green_kubo.json"
 TAIL = Study("green_kubo").results / "tail.json"
 RUNS = Study("green_kubo").results / "runs.csv"
 CHANNEL_FIT = Study("green_kubo").results / "channel_fit.json"
+SQUARE_FIT = Study("green_kubo").results / "square_fit.json"
+LORENTZ_CHECK_LAG = 200   # time units: past the square boxes' correlation times (11-43)
 H = 3.0
 PAPER = {0.07: 2.0, 0.54: 8.0}  # the paper's extrapolations to an infinite strip
 LONGEST = 2        # the strips quoted for a temperature: its longest LONGEST lengths of M = 9
@@ -251,9 +254,31 @@ def against_fluid(name, strip, rows):
             f"the strip reaches {_pm(share, share_err, 2)} of the fluid at its own state")
 
 
-def sentence(T, rows):
+def lorentz_caveat(T, square_fits):
+    """A sentence where the running integral of a square box at T (square_fit.json) lies above
+    STACIE's Lorentz value by more than its error at the lag LORENTZ_CHECK_LAG, else ''."""
+    above = []
+    for fit in square_fits:
+        if fit["T"] != T:
+            continue
+        lorentz = next((f for f in fit["fits"] if f["model"] == "lorentz" and "value" in f
+                        and f["segments"] == 20
+                        and f["production_time"] == fit["production_time"]), None)
+        lag = next((r for r in fit["running_integral"] if r["t"] == LORENTZ_CHECK_LAG), None)
+        if lorentz and lag and lag["integral"] - lorentz["value"] > lag["error"]:
+            above.append(f"L = {fit['Lx']:g}: {_pm(lag['integral'], lag['error'])} against "
+                         f"{_pm(lorentz['value'], lorentz['error'])}")
+    if not above:
+        return ""
+    return (f" STACIE's Lorentz values of the boxes may be low: the running integral at a lag "
+            f"of {LORENTZ_CHECK_LAG:g} lies above them ({'; '.join(above)}; "
+            "results/green_kubo/square_fit.md), which is not settled.")
+
+
+def sentence(T, rows, square_fits=()):
     """The sentences a reader can quote for temperature T: the fluid's kappa, the strips' at
-    their interior state against it, and the paper's extrapolation against both."""
+    their interior state against it, and the paper's extrapolation against both; with the
+    caveat of lorentz_caveat where square_fits (square_fit.json) give one."""
     strips = [r for r in rows if r["geometry"] == "4(N x 9) strip"]
     boxes = next(r for r in rows if r["geometry"] == "periodic L x L"
                  and r["size"].startswith("L = ") and r["method"].startswith("Green"))
@@ -274,7 +299,7 @@ def sentence(T, rows):
     ratio = boxes["kappa"] / paper
     return (text + f". The fluid's kappa at T = {T:g} is "
             f"{_pm(ratio, ratio * boxes['kappa_err'] / boxes['kappa'], 2)} times the paper's "
-            f"\"about {paper:g}\" for an infinite strip.")
+            f"\"about {paper:g}\" for an infinite strip." + lorentz_caveat(T, square_fits))
 
 
 def main():
@@ -284,11 +309,12 @@ def main():
     width = json.loads(WIDTH.read_text()) if WIDTH.exists() else {}
     tail = json.loads(TAIL.read_text()) if TAIL.exists() else {}
     channel_fits = json.loads(CHANNEL_FIT.read_text()) if CHANNEL_FIT.exists() else []
+    square_fits = json.loads(SQUARE_FIT.read_text()) if SQUARE_FIT.exists() else []
     data = {}
     lines = []
     for T in (0.07, 0.54):
         rows = temperature_rows(T, green_kubo, width, tail, channel_fits)
-        data[f"{T:g}"] = {"rows": rows, "sentence": sentence(T, rows)}
+        data[f"{T:g}"] = {"rows": rows, "sentence": sentence(T, rows, square_fits)}
         lines += [f"**T = {T:g}**", "",
                   "| method | geometry | size | kappa (or the size column's quantity) | state "
                   "| size law / note |",
