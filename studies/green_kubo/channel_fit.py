@@ -130,6 +130,11 @@ def examine(folder, scratch):
                       "error": error.tolist()}}
 
 
+def column(run):
+    """A run's column head: its sides and temperature."""
+    return f"{run['Lx']:g} x {run['Ly']:g}, T = {run['T']:g}"
+
+
 def markdown(runs, name):
     sides = ", ".join(f"{r['Lx']:g} x {r['Ly']:g}" for r in runs)
     lines = [f"# STACIE's fit of kappa along x against the running integral: {sides}", "",
@@ -154,7 +159,7 @@ def markdown(runs, name):
         lines.append("")
     lines += [f"Running integrals of the autocorrelation ({SEGMENTS_RUNNING} segments, "
               "Student-t errors):", "",
-              "| lag | " + " | ".join(f"{r['Lx']:g} x {r['Ly']:g}" for r in runs) + " |",
+              "| lag | " + " | ".join(map(column, runs)) + " |",
               "|---|" + "---|" * len(runs)]
     for k, t in enumerate(LAGS):
         lines.append(f"| {t:g} | " + " | ".join(
@@ -162,7 +167,7 @@ def markdown(runs, name):
             f"{r['running_integral'][k]['error']:.2g}" for r in runs) + " |")
     lines += ["", "Growth of the running integral per e-fold of the lag, (I(t2) - I(t1)) / "
               "ln(t2 / t1) (the mean of t C(t) over ln t):", "",
-              "| window | " + " | ".join(f"{r['Lx']:g} x {r['Ly']:g}" for r in runs) + " |",
+              "| window | " + " | ".join(map(column, runs)) + " |",
               "|---|" + "---|" * len(runs)]
     for k, (t1, t2) in enumerate(GROWTH_WINDOWS):
         lines.append(f"| {t1:g} to {t2:g} | " + " | ".join(
