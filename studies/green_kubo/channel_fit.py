@@ -177,28 +177,26 @@ def markdown(runs, name):
 
 
 def figure(runs, path):
-    """The running integrals against lag, with each run's Lorentz fit on all its data."""
+    """Each run's running integral over its STACIE Lorentz value (20 segments, all the run)
+    against lag: 1 where the two agree, above 1 where the fit is low."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4))
     for r, color in zip(runs, [f"C{k}" for k in range(10)]):
-        t, integral, error = (np.asarray(r["curve"][k]) for k in ("t", "integral", "error"))
-        label = f"{r['Lx']:g} x {r['Ly']:g}"
-        ax.plot(t[1:], integral[1:], color=color, lw=1, label=f"{label}: running integral")
-        ax.fill_between(t[1:], (integral - error)[1:], (integral + error)[1:], color=color,
-                        alpha=0.2, lw=0)
-        whole = [f for f in r["fits"] if f["production_time"] == r["production_time"]
-                 and f["model"] == "lorentz" and f["segments"] == SEGMENTS_RUNNING
-                 and "value" in f]
-        for f in whole:
-            ax.errorbar([t[-1] * 1.3], [f["value"]], [f["error"]], color=color, marker="s",
-                        label=f"{label}: STACIE Lorentz")
-        if r["sound_crossing_time"]:
-            ax.axvline(r["sound_crossing_time"], color=color, ls=":", lw=1)
+        lorentz = next((f for f in r["fits"] if f["production_time"] == r["production_time"]
+                        and f["model"] == "lorentz" and f["segments"] == SEGMENTS_RUNNING
+                        and "value" in f), None)
+        if lorentz is None:
+            continue
+        t, integral, error = (np.asarray(r["curve"][k])[1:] for k in ("t", "integral", "error"))
+        ratio, spread = integral / lorentz["value"], error / lorentz["value"]
+        ax.plot(t, ratio, color=color, lw=1, label=f"{column(r)}")
+        ax.fill_between(t, ratio - spread, ratio + spread, color=color, alpha=0.15, lw=0)
+    ax.axhline(1.0, color="k", lw=0.8)
     ax.set_xscale("log")
-    ax.set_xlabel("lag t (time units); dotted: sound crossing time Lx / c_s")
-    ax.set_ylabel("running integral of kappa along x")
+    ax.set_xlabel("lag t (time units)")
+    ax.set_ylabel("running integral / STACIE Lorentz value")
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
