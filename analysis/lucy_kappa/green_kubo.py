@@ -67,14 +67,16 @@ def segments(x, count):
     return x[:count * length].reshape(count, length, x.shape[1])
 
 
-def spectral_integral(pieces, prefactor, timestep, running):
-    """STACIE's Lorentz-model estimate of the autocorrelation integral, as a GreenKuboIntegral.
+def spectral_integral(pieces, prefactor, timestep, running, model=None):
+    """STACIE's estimate of the autocorrelation integral, as a GreenKuboIntegral.
 
     pieces: (segments, length, components) as segments() returns; every
     component of every segment is one independent sequence; prefactor: turns
     integral_0^inf <x(0) x(t)> dt into the coefficient; timestep: spacing of
     the samples (time units); running: the plateau rule's RunningIntegral of the
-    same pieces, kept as a diagnostic.
+    same pieces, kept as a diagnostic (None: not computed); model: STACIE's
+    spectrum model, its Lorentz model by default (the analysis's; a model
+    without a correlation time leaves corrtime_exp None).
     """
     stacie = import_stacie()
     sequences = np.ascontiguousarray(np.moveaxis(np.asarray(pieces, dtype=float), 2, 1)
@@ -83,7 +85,7 @@ def spectral_integral(pieces, prefactor, timestep, running):
               "running": running}
     spectrum = stacie.compute_spectrum(sequences, prefactors=prefactor, timestep=timestep)
     try:
-        result = stacie.estimate_acint(spectrum, stacie.LorentzModel(),
+        result = stacie.estimate_acint(spectrum, model or stacie.LorentzModel(),
                                        rng=np.random.default_rng(0))
     except ValueError as failure:  # no cutoff frequency with a usable fit
         return GreenKuboIntegral(**dict.fromkeys(STACIE_FIELDS), fit_failure=str(failure),
@@ -91,8 +93,8 @@ def spectral_integral(pieces, prefactor, timestep, running):
     props = result.props
     return GreenKuboIntegral(
         value=float(result.acint), error=float(result.acint_std),
-        corrtime_exp=float(props["corrtime_exp"]),
-        corrtime_exp_err=float(props["corrtime_exp_std"]),
+        corrtime_exp=float(props["corrtime_exp"]) if "corrtime_exp" in props else None,
+        corrtime_exp_err=float(props["corrtime_exp_std"]) if "corrtime_exp" in props else None,
         cutoff_frequency=float(result.fcut), neff=float(result.neff),
         parameters=len(props["pars"]), cost_zscore=float(props["cost_zscore"]),
         criterion_zscore=float(props["criterion_zscore"]), fit_failure=None, **layout)

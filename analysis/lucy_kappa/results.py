@@ -389,7 +389,7 @@ class RunningIntegral(Estimate):
 class GreenKuboIntegral:
     """A Green-Kubo coefficient: STACIE's spectral estimate (green_kubo.spectral_integral).
 
-    value, error: the Lorentz-model integral and its standard error (eta:
+    value, error: the integral of the model (Lorentz in the analysis) and its error (eta:
     energy time per area; kappa as in KappaResult), the cutoff marginalised;
     corrtime_exp, corrtime_exp_err: the exponential correlation time (time
     units); cutoff_frequency (1 / time), neff (effective spectrum points of the
@@ -398,7 +398,7 @@ class GreenKuboIntegral:
     fit_failure saying why, when STACIE finds no cutoff to fit (a run too short
     for it).  sequences: independent sequences (segments times components) of
     sequence_time each; running: the plateau rule's RunningIntegral, for
-    comparison only.
+    comparison only (None where the caller computed none; such a result is not written).
     """
 
     value: Optional[float]

@@ -28,14 +28,13 @@ Writes results/green_kubo/<name>.{json,md,png} (name: channel_fit).
 import argparse
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 
 from lucy_kappa import fluid
 from lucy_kappa import green_kubo as gk
-from lucy_kappa.campaign import Campaign
 from lucy_kappa.study import Study
+from tail import restore  # studies/green_kubo/tail.py: a saved state unpacked into scratch
 
 STUDY = Study.of(__file__)
 OUT = STUDY.results
@@ -48,12 +47,6 @@ LAGS = (10, 30, 100, 200, 400, 800, 1600)   # time units
 GROWTH_WINDOWS = ((100, 400), (400, 1600))   # lags between which the growth is measured
 
 
-def restore(folder, scratch):
-    """Unpack results/green_kubo/state/<folder> into scratch/<folder> (kept if there already)."""
-    Campaign(points=(), results=OUT, kind="fluid", target=0.0, repo=Path(scratch)).restore(folder)
-    return Path(scratch) / folder
-
-
 def sound_speed(T):
     """Adiabatic sound speed at density 1 and temperature T (string key of the equilibrium
     study's constant_pressure), None where that study has no entry."""
@@ -64,22 +57,17 @@ def sound_speed(T):
 
 
 def fit(pieces, prefactor, sample_time, model):
-    """STACIE's estimate of the integral of pieces (segments, length, components), every
-    component of every segment one sequence, with `model`: a dict of its figures (the
-    failure's message where it found none)."""
-    stacie = gk.import_stacie()
-    sequences = np.ascontiguousarray(np.moveaxis(pieces, 2, 1)).reshape(-1, pieces.shape[1])
-    spectrum = stacie.compute_spectrum(sequences, prefactors=prefactor, timestep=sample_time)
-    try:
-        r = stacie.estimate_acint(spectrum, model, rng=np.random.default_rng(0))
-    except ValueError as failure:
-        return {"failure": str(failure)}
-    props = r.props
-    return {"value": float(r.acint), "error": float(r.acint_std),
-            "cutoff_frequency": float(r.fcut), "neff": float(r.neff),
-            "corrtime_exp": float(props.get("corrtime_exp", math.nan)),
-            "cost_zscore": float(props["cost_zscore"]),
-            "criterion_zscore": float(props["criterion_zscore"])}
+    """STACIE's estimate (green_kubo.spectral_integral) of the integral of pieces (segments,
+    length, components) with `model`: a dict of its figures (the failure's message where it
+    found none; corrtime_exp NaN for a model without one)."""
+    integral = gk.spectral_integral(pieces, prefactor, sample_time, None, model)
+    if integral.fit_failure:
+        return {"failure": integral.fit_failure}
+    return {"value": integral.value, "error": integral.error,
+            "cutoff_frequency": integral.cutoff_frequency, "neff": integral.neff,
+            "corrtime_exp": (math.nan if integral.corrtime_exp is None
+                             else integral.corrtime_exp),
+            "cost_zscore": integral.cost_zscore, "criterion_zscore": integral.criterion_zscore}
 
 
 def examine(folder, scratch):
