@@ -11,7 +11,7 @@ refused), run the first part of a run there, leave a few pages free (remount
 with a smaller size), extend the run until the disk is full, give the space
 back and run the same command again.  Which write is the first to find the
 disk full is set by the free pages and the restart interval: with a long
-interval a record file fills its pages first, with a short one the restart
+interval a record file or the log fills its pages first, with a short one the restart
 file that is due next does not fit.
 """
 
@@ -170,7 +170,8 @@ CASES = {
     "kappa-restart": ("kappa", dict(KAPPA, equil=20, restart_every=20), 40, 200, 24, 2,
                       r"a write would fail at step 4000: \S+/restart\.4000 needs"),
     "fluid-record": ("fluid", dict(FLUID, equil=20, restart_every=300), 280, 880, 21, 2,
-                     r"a write failed at step \d+: \S+/(series|energy)\.15000\.dat holds"),
+                     r"a write failed at step \d+: \S+/((series|energy)\.15000\.dat|log\.lammps) "
+                     r"holds"),
     "fluid-restart": ("fluid", dict(FLUID, equil=20, restart_every=20), 20, 200, 23, 1,
                       r"a write would fail at step 3000: \S+/restart\.3000 needs"),
 }
