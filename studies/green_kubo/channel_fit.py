@@ -13,7 +13,8 @@ and J_y pooled in a square box, as the analysis does) it fits, on the first t of
 production for each t of LENGTHS shorter than the run (and all of it) and each segment count
 of SEGMENT_COUNTS, STACIE's Lorentz model as lucy_kappa.green_kubo.spectral_integral does, and
 on the whole production also STACIE's ExpPoly model of degrees 0 and 0, 2 (a polynomial in
-frequency near zero: no correlation time assumed). Each fit: value, error, cutoff frequency,
+frequency near zero: no correlation time assumed) and a Pade model of two poles (two
+correlation times, whole_run_models). Each fit: value, error, cutoff frequency,
 effective points, exponential correlation time and Z-scores (the analysis warns above 2).
 The running integral of the autocorrelation (mean over SEGMENTS_RUNNING segments, with their
 Student-t error) is given at the lags of LAGS, with the sound crossing time Lx / c_s
@@ -56,6 +57,15 @@ def sound_speed(T):
     return math.sqrt(entry["c_p"][0] / entry["c_v"][0] * entry["dP_dn"]["value"])
 
 
+def whole_run_models(stacie):
+    """(name, STACIE model) fitted to the whole production beside the Lorentz fits: ExpPoly of
+    degrees 0 and 0, 2, and the Pade model (p0 + p2 f^2) / (1 + q2 f^2 + q4 f^4), two
+    Lorentzian poles without a white-noise floor (two correlation times)."""
+    return [("exppoly_0", stacie.ExpPolyModel([0])),
+            ("exppoly_0_2", stacie.ExpPolyModel([0, 2])),
+            ("pade_0_2_over_2_4", stacie.PadeModel([0, 2], [2, 4]))]
+
+
 def fit(pieces, prefactor, sample_time, model):
     """STACIE's estimate (green_kubo.spectral_integral) of the integral of pieces (segments,
     length, components) with `model`: a dict of its figures (the failure's message where it
@@ -90,11 +100,10 @@ def examine(folder, scratch):
                          "model": "lorentz", **fit(gk.segments(flux[:n], count), prefactor,
                                                    sample_time, stacie.LorentzModel())})
             print(folder, json.dumps(fits[-1]), flush=True)
-    for degrees in ((0,), (0, 2)):
-        fits.append({"production_time": total, "segments": SEGMENTS_RUNNING,
-                     "model": "exppoly" + "".join(f"_{k}" for k in degrees),
+    for name, model in whole_run_models(stacie):
+        fits.append({"production_time": total, "segments": SEGMENTS_RUNNING, "model": name,
                      **fit(gk.segments(flux, SEGMENTS_RUNNING), prefactor, sample_time,
-                           stacie.ExpPolyModel(list(degrees)))})
+                           model)})
         print(folder, json.dumps(fits[-1]), flush=True)
     pieces = gk.segments(flux, SEGMENTS_RUNNING)
     running = gk.running_integrals(pieces, sample_time, int(round(max(LAGS) / sample_time)))
