@@ -33,6 +33,8 @@ RUNS = Study("green_kubo").results / "runs.csv"
 CHANNEL_FIT = Study("green_kubo").results / "channel_fit.json"
 SQUARE_FIT = Study("green_kubo").results / "square_fit.json"
 LORENTZ_CHECK_LAG = 200   # time units: past the square boxes' correlation times (11-43)
+LOW_FREQUENCY_MODEL = "exppoly_0_2"   # of channel_fit.py's whole-run fits
+CRITERION_Z = 2.0         # STACIE warns of a cutoff criterion Z-score above 2
 H = 3.0
 PAPER = {0.07: 2.0, 0.54: 8.0}  # the paper's extrapolations to an infinite strip
 LONGEST = 2        # the strips quoted for a temperature: its longest LONGEST lengths of M = 9
@@ -92,29 +94,89 @@ def boxes_temperature(T):
     return sum(float(r["T_mean"]) for r in rows) / len(rows)
 
 
+def kappa_of_T_fit(T_interior, green_kubo):
+    """(box side, fit) of the Green-Kubo power law kappa(T) whose temperatures bracket
+    T_interior, None if there is none."""
+    for key, fit in green_kubo.get("kappa_of_T", {}).items():
+        if min(fit["temperatures"]) <= T_interior <= max(fit["temperatures"]):
+            return key.split("_L")[1], fit
+    return None
+
+
+def scaled_to(value, error, T_from, T_interior, fit):
+    """(value, error) of a kappa measured at T_from moved to T_interior by the power law
+    fit's (T_interior / T_from)^alpha, the exponent's error included."""
+    x = math.log(T_interior / T_from)
+    scaled = value * math.exp(fit["alpha"] * x)
+    return scaled, scaled * math.hypot(error / value, abs(x) * fit["alpha_err"])
+
+
 def fluid_at(T_interior, T, green_kubo):
     """The periodic fluid's kappa at T_interior: (as measured in the box of the kappa(T) fit,
     scaled to the boxes' constant over L at T), each (value, error, label); None without a
     kappa(T) fit whose temperatures bracket T_interior."""
-    for key, fit in green_kubo.get("kappa_of_T", {}).items():
-        L = key.split("_L")[1]
-        if min(fit["temperatures"]) <= T_interior <= max(fit["temperatures"]):
-            x = math.log(T_interior / fit["reference_T"])
-            cov = fit["covariance_ln_k0_alpha"]
-            box = fit["kappa_reference"] * math.exp(fit["alpha"] * x)
-            box_err = box * math.sqrt(cov[0][0] + 2 * x * cov[0][1] + x * x * cov[1][1])
-            constant = green_kubo["temperatures"][f"{T:g}"]["fits"]["kappa"]["constant"]
-            constant_err = widened_error(constant)
-            ratio = (T_interior / boxes_temperature(T)) ** fit["alpha"]
-            scaled = constant["value"] * ratio
-            scaled_err = scaled * math.hypot(
-                constant_err / constant["value"],
-                abs(math.log(T_interior / boxes_temperature(T))) * fit["alpha_err"])
-            return {"box": (box, box_err, f"L = {L}, kappa ~ T^{fit['alpha']:.2f}"),
-                    "size_independent": (scaled, scaled_err,
-                                         f"constant over L at T = {T:g} (measured "
-                                         f"{boxes_temperature(T):.3g}), x (T_int / T)^alpha")}
-    return None
+    found = kappa_of_T_fit(T_interior, green_kubo)
+    if found is None:
+        return None
+    L, fit = found
+    x = math.log(T_interior / fit["reference_T"])
+    cov = fit["covariance_ln_k0_alpha"]
+    box = fit["kappa_reference"] * math.exp(fit["alpha"] * x)
+    box_err = box * math.sqrt(cov[0][0] + 2 * x * cov[0][1] + x * x * cov[1][1])
+    constant = green_kubo["temperatures"][f"{T:g}"]["fits"]["kappa"]["constant"]
+    scaled = scaled_to(constant["value"], widened_error(constant), boxes_temperature(T),
+                       T_interior, fit)
+    return {"box": (box, box_err, f"L = {L}, kappa ~ T^{fit['alpha']:.2f}"),
+            "size_independent": (*scaled, f"constant over L at T = {T:g} (measured "
+                                          f"{boxes_temperature(T):.3g}), x (T_int / T)^alpha")}
+
+
+def low_frequency_boxes(T, square_fits):
+    """The square boxes set to T whose whole run (square_fit.json) STACIE's ExpPoly model of
+    degrees 0, 2 fits within its cutoff criterion (|Z| <= CRITERION_Z): dicts of L, the
+    measured T, the ExpPoly fit and the Lorentz fit of the same segments.  ExpPoly assumes
+    no correlation time, only a spectrum flat at zero frequency (STACIE's advice for such
+    spectra), so it also holds where the Lorentz model's single time does not."""
+    boxes = []
+    for run in square_fits:
+        if run["T"] != T or run["Lx"] != run["Ly"]:
+            continue
+        whole = {f["model"]: f for f in run["fits"] if "value" in f
+                 and f["segments"] == 20 and f["production_time"] == run["production_time"]}
+        exppoly = whole.get(LOW_FREQUENCY_MODEL)
+        if exppoly and abs(exppoly["criterion_zscore"]) <= CRITERION_Z:
+            boxes.append({"L": run["Lx"], "T_mean": run["T_mean"], "fit": exppoly,
+                          "lorentz": whole.get("lorentz"),
+                          "production_time": run["production_time"]})
+    return sorted(boxes, key=lambda box: box["L"])
+
+
+def low_frequency_row(T, square_fits):
+    """The row of the boxes of low_frequency_boxes: their weighted mean (its error widened
+    as widened_error does), with each box's ExpPoly and Lorentz values; None without one."""
+    boxes = low_frequency_boxes(T, square_fits)
+    if not boxes:
+        return None
+    weights = [1 / box["fit"]["error"] ** 2 for box in boxes]
+    mean = sum(w * box["fit"]["value"] for w, box in zip(weights, boxes)) / sum(weights)
+    chi2 = sum(w * (box["fit"]["value"] - mean) ** 2 for w, box in zip(weights, boxes))
+    error = widened_error({"error": 1 / math.sqrt(sum(weights)), "chi2": chi2,
+                           "dof": len(boxes) - 1})
+    each = "; ".join(
+        f"L = {box['L']:g} ({box['production_time']:.0f} time units): "
+        f"{_pm(box['fit']['value'], box['fit']['error'])}"
+        + (f", Lorentz {_pm(box['lorentz']['value'], box['lorentz']['error'])} with "
+           f"criterion Z {box['lorentz']['criterion_zscore']:.2g}" if box["lorentz"] else "")
+        for box in boxes)
+    return {"method": "Green-Kubo (STACIE ExpPoly 0, 2)", "geometry": "periodic L x L",
+            "size": "L = " + ", ".join(f"{box['L']:g}" for box in boxes), "kappa": mean,
+            "kappa_err": error, "T_mean": sum(b["T_mean"] for b in boxes) / len(boxes),
+            "lorentz_failures": sum(1 for box in boxes if box["lorentz"] and
+                                    box["lorentz"]["criterion_zscore"] > CRITERION_Z),
+            "state": f"T = {T:g}, density 1",
+            "law": f"weighted mean over the boxes whose series are committed and whose "
+                   f"ExpPoly fit passes STACIE's cutoff criterion (results/green_kubo/"
+                   f"square_fit.md): {each}"}
 
 
 def channel_row(channel, channel_fits):
@@ -149,9 +211,10 @@ def channel_row(channel, channel_fits):
                      "(STACIE warns above 2)"))
 
 
-def temperature_rows(T, green_kubo, width, tail, channel_fits=()):
+def temperature_rows(T, green_kubo, width, tail, channel_fits=(), square_fits=()):
     """The one-answer rows of temperature T: dicts of method, geometry, size, kappa, state,
-    law; channel_fits: the runs of results/green_kubo/channel_fit.json."""
+    law; channel_fits, square_fits: the runs of results/green_kubo/channel_fit.json and
+    square_fit.json."""
     entry = green_kubo["temperatures"][f"{T:g}"]
     rows = []
     strips = longest_strips(T)
@@ -198,16 +261,28 @@ def temperature_rows(T, green_kubo, width, tail, channel_fits=()):
                          f"{constant['p_value']:.2g}; error times sqrt(chi2 / dof) > 1)"
                          + (f"; a + c ln L: c = {_pm(log_L['slope'], log_L['slope_err'])}"
                             if log_L else ""))})
+    low_frequency = low_frequency_row(T, square_fits)
+    if low_frequency:
+        rows.append(low_frequency)
     for channel in green_kubo.get("channels", []):
         if channel["T"] == T and channel["finished"] != "no":
             rows.append(channel_row(channel, channel_fits))
     interiors = sorted({float(f"{T_interior:.3g}") for T_interior in compared})  # as printed
     for T_interior in interiors:
+        state = f"T = {T_interior:.3g} (the strips' interior), density 1"
         fluid = fluid_at(T_interior, T, green_kubo)
         for kind, (value, error, how) in (fluid or {}).items():
             rows.append({"method": "Green-Kubo (STACIE)", "geometry": "periodic L x L",
-                         "size": how, "kappa": value, "kappa_err": error,
-                         "state": f"T = {T_interior:.3g} (the strips' interior), density 1",
+                         "size": how, "kappa": value, "kappa_err": error, "state": state,
+                         "law": "kappa(T) power law through the boxes' temperatures"})
+        found = kappa_of_T_fit(T_interior, green_kubo)
+        if low_frequency and found:
+            value, error = scaled_to(low_frequency["kappa"], low_frequency["kappa_err"],
+                                     low_frequency["T_mean"], T_interior, found[1])
+            rows.append({"method": low_frequency["method"], "geometry": "periodic L x L",
+                         "size": f"{low_frequency['size']} (measured "
+                                 f"{low_frequency['T_mean']:.3g}), x (T_int / T)^alpha",
+                         "kappa": value, "kappa_err": error, "state": state,
                          "law": "kappa(T) power law through the boxes' temperatures"})
     for T_state in [T] + interiors:
         rows.append({"method": "Enskog (kinetic theory)", "geometry": "bulk", "size": "",
@@ -237,11 +312,12 @@ def temperature_rows(T, green_kubo, width, tail, channel_fits=()):
     return rows
 
 
-def against_fluid(name, strip, rows):
+def against_fluid(name, strip, rows, method="Green-Kubo (STACIE)"):
     """'name gives kappa at its interior temperature ..., where the fluid's kappa is ...: the
-    strip reaches ... of the fluid at its own state' for a strip row of the table."""
+    strip reaches ... of the fluid at its own state' for a strip row of the table, the fluid's
+    kappa from the rows of `method` that scale a size-independent value to that state."""
     T_interior = float(strip["state"].split()[2])
-    fluid = next((r for r in rows if r["size"].startswith("constant over L")
+    fluid = next((r for r in rows if r["method"] == method and r["size"].endswith("^alpha")
                   and f"T = {T_interior:.3g} " in r["state"]), None)
     text = (f"{name} gives {_pm(strip['kappa'], strip['kappa_err'])} at its interior "
             f"temperature {T_interior:.3g}")
@@ -280,26 +356,45 @@ def sentence(T, rows, square_fits=()):
     their interior state against it, and the paper's extrapolation against both; with the
     caveat of lorentz_caveat where square_fits (square_fit.json) give one."""
     strips = [r for r in rows if r["geometry"] == "4(N x 9) strip"]
-    boxes = next(r for r in rows if r["geometry"] == "periodic L x L"
-                 and r["size"].startswith("L = ") and r["method"].startswith("Green"))
-    slope = boxes["law"].split("c = ")[1] if "c = " in boxes["law"] else None
+    lorentz = next(r for r in rows if r["geometry"] == "periodic L x L"
+                   and r["size"].startswith("L = ") and r["method"] == "Green-Kubo (STACIE)")
+    low_frequency = next((r for r in rows if r["method"].startswith("Green-Kubo (STACIE ExpPoly")
+                          and r["state"] == f"T = {T:g}, density 1"), None)
+    slope = lorentz["law"].split("c = ")[1] if "c = " in lorentz["law"] else None
     A_prime = next((r for r in rows if r["method"].startswith("mode coupling")), None)
-    text = (f"At T = {T:g} (density 1, h = 3) the periodic 2d Lucy fluid conducts kappa = "
-            f"{_pm(boxes['kappa'], boxes['kappa_err'])} (Green-Kubo, {boxes['size']}"
-            + (f"; d kappa / d ln L = {slope}" if slope else "")
-            + (f", mode coupling expects {A_prime['kappa']:.2g}" if A_prime else "") + "). ")
+    if low_frequency:
+        boxes = low_frequency
+        text = (f"At T = {T:g} (density 1, h = 3) the periodic 2d Lucy fluid conducts kappa = "
+                f"{_pm(boxes['kappa'], boxes['kappa_err'])} (Green-Kubo, STACIE's ExpPoly "
+                f"model of degrees 0, 2, {boxes['size']}, the boxes whose series are committed "
+                f"and whose fit passes STACIE's cutoff criterion). STACIE's Lorentz model "
+                f"(one correlation time) fails that criterion on "
+                f"{boxes['lorentz_failures']} of these {len(boxes['size'].split(', '))} runs; over "
+                f"{lorentz['size']} it gives {_pm(lorentz['kappa'], lorentz['kappa_err'])}, "
+                f"{boxes['kappa'] - lorentz['kappa']:.2g} below (the two fit the same "
+                f"spectra, so their errors are not independent)"
+                + (f" (d kappa / d ln L = {slope}; mode coupling expects "
+                   f"{A_prime['kappa']:.2g})" if slope and A_prime else "") + ". ")
+    else:
+        boxes = lorentz
+        text = (f"At T = {T:g} (density 1, h = 3) the periodic 2d Lucy fluid conducts kappa = "
+                f"{_pm(boxes['kappa'], boxes['kappa_err'])} (Green-Kubo, {boxes['size']}"
+                + (f"; d kappa / d ln L = {slope}" if slope else "")
+                + (f", mode coupling expects {A_prime['kappa']:.2g}" if A_prime else "") + "). ")
     longest = strips[-1]
     text += against_fluid(f"The longest strip, 4({longest['size'].split('= ')[1]} x 9),",
-                          longest, rows)
+                          longest, rows, boxes["method"])
     wide = next((r for r in rows if r["geometry"].endswith("M >= N / 2")), None)
     if wide:
         N, M = (part.split("= ")[1] for part in wide["size"].split(", "))
-        text += ". " + against_fluid(f"The longest wide strip, 4({N} x {M}),", wide, rows)
+        text += ". " + against_fluid(f"The longest wide strip, 4({N} x {M}),", wide, rows,
+                                     boxes["method"])
     paper = PAPER[T]
     ratio = boxes["kappa"] / paper
     return (text + f". The fluid's kappa at T = {T:g} is "
             f"{_pm(ratio, ratio * boxes['kappa_err'] / boxes['kappa'], 2)} times the paper's "
-            f"\"about {paper:g}\" for an infinite strip." + lorentz_caveat(T, square_fits))
+            f"\"about {paper:g}\" for an infinite strip."
+            + ("" if low_frequency else lorentz_caveat(T, square_fits)))
 
 
 def main():
@@ -313,7 +408,7 @@ def main():
     data = {}
     lines = []
     for T in (0.07, 0.54):
-        rows = temperature_rows(T, green_kubo, width, tail, channel_fits)
+        rows = temperature_rows(T, green_kubo, width, tail, channel_fits, square_fits)
         data[f"{T:g}"] = {"rows": rows, "sentence": sentence(T, rows, square_fits)}
         lines += [f"**T = {T:g}**", "",
                   "| method | geometry | size | kappa (or the size column's quantity) | state "
