@@ -309,7 +309,34 @@ def temperature_rows(T, green_kubo, width, tail, channel_fits=(), square_fits=()
                                 if abs(tC["value"]) < 2 * tC["error"] else
                                 f"mean of t C(t) over ln t against A = "
                                 f"{measured['A']['value']:.2g}"})
+    for run in square_fits:
+        if run["T"] == T and run["Lx"] == run["Ly"]:
+            rows.append(growth_row(run, prediction))
     return rows
+
+
+def growth_row(run, prediction):
+    """The row of a square box's measured growth of the running integral per e-fold of the
+    lag over its first window (square_fit.json), with what the exponential body of its
+    Lorentz fit, kappa e^(-t / tau), can add over that window in the same units, and the
+    mode-coupling A where predicted."""
+    window = run["growth_per_e_fold"][0]
+    lorentz = next((f for f in run["fits"] if f["model"] == "lorentz" and "value" in f
+                    and f["segments"] == 20 and f["production_time"] == run["production_time"]),
+                   None)
+    law = (f"growth of the running integral per e-fold of the lag, {window['t1']:g} to "
+           f"{window['t2']:g} (results/green_kubo/square_fit.md)")
+    if lorentz:
+        body = (lorentz["value"] * (math.exp(-window["t1"] / lorentz["corrtime_exp"])
+                                    - math.exp(-window["t2"] / lorentz["corrtime_exp"]))
+                / math.log(window["t2"] / window["t1"]))
+        law += f"; the Lorentz body (tau = {lorentz['corrtime_exp']:.3g}) gives {body:.2g}"
+    if prediction:
+        law += f"; mode coupling A = {prediction['A']['value']:.2g}"
+    return {"method": "tail of <J(0) J(t)> (measured)", "geometry": "periodic L x L",
+            "size": f"L = {run['Lx']:g}, {run['production_time']:.0f} time units",
+            "kappa": window["growth"], "kappa_err": window["error"],
+            "state": f"T = {run['T_mean']:.3g}", "law": law}
 
 
 def against_fluid(name, strip, rows, method="Green-Kubo (STACIE)"):
