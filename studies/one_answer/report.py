@@ -21,6 +21,7 @@ import json
 import math
 
 from lucy_kappa import theory
+from lucy_kappa.stats import constant_fit
 from lucy_kappa.study import Study, read_rows
 
 STUDY = Study.of(__file__)
@@ -34,6 +35,7 @@ CHANNEL_FIT = Study("green_kubo").results / "channel_fit.json"
 SQUARE_FIT = Study("green_kubo").results / "square_fit.json"
 LORENTZ_CHECK_LAG = 200   # time units: past the square boxes' correlation times (11-43)
 LOW_FREQUENCY_MODEL = "exppoly_0_2"   # of channel_fit.py's whole-run fits
+WHOLE_RUN_SEGMENTS = 20   # channel_fit.py's SEGMENTS_RUNNING: the segments of its whole-run fits
 CRITERION_Z = 2.0         # STACIE warns of a cutoff criterion Z-score above 2
 H = 3.0
 PAPER = {0.07: 2.0, 0.54: 8.0}  # the paper's extrapolations to an infinite strip
@@ -131,6 +133,14 @@ def fluid_at(T_interior, T, green_kubo):
                                           f"{boxes_temperature(T):.3g}), x (T_int / T)^alpha")}
 
 
+def whole_run_fits(run):
+    """{model name: fit} of a square_fit.json run's fits on its whole production with
+    WHOLE_RUN_SEGMENTS segments, those that found a value."""
+    return {f["model"]: f for f in run["fits"] if "value" in f
+            and f["segments"] == WHOLE_RUN_SEGMENTS
+            and f["production_time"] == run["production_time"]}
+
+
 def low_frequency_boxes(T, square_fits):
     """The square boxes set to T whose whole run (square_fit.json) STACIE's ExpPoly model of
     degrees 0, 2 fits within its cutoff criterion (|Z| <= CRITERION_Z): dicts of L, the
@@ -141,8 +151,7 @@ def low_frequency_boxes(T, square_fits):
     for run in square_fits:
         if run["T"] != T or run["Lx"] != run["Ly"]:
             continue
-        whole = {f["model"]: f for f in run["fits"] if "value" in f
-                 and f["segments"] == 20 and f["production_time"] == run["production_time"]}
+        whole = whole_run_fits(run)
         exppoly = whole.get(LOW_FREQUENCY_MODEL)
         if exppoly and abs(exppoly["criterion_zscore"]) <= CRITERION_Z:
             boxes.append({"L": run["Lx"], "T_mean": run["T_mean"], "fit": exppoly,
@@ -157,11 +166,8 @@ def low_frequency_row(T, square_fits):
     boxes = low_frequency_boxes(T, square_fits)
     if not boxes:
         return None
-    weights = [1 / box["fit"]["error"] ** 2 for box in boxes]
-    mean = sum(w * box["fit"]["value"] for w, box in zip(weights, boxes)) / sum(weights)
-    chi2 = sum(w * (box["fit"]["value"] - mean) ** 2 for w, box in zip(weights, boxes))
-    error = widened_error({"error": 1 / math.sqrt(sum(weights)), "chi2": chi2,
-                           "dof": len(boxes) - 1})
+    mean = constant_fit([box["fit"]["value"] for box in boxes],
+                        [box["fit"]["error"] for box in boxes])
     each = "; ".join(
         f"L = {box['L']:g} ({box['production_time']:.0f} time units): "
         f"{_pm(box['fit']['value'], box['fit']['error'])}"
@@ -169,8 +175,8 @@ def low_frequency_row(T, square_fits):
            f"criterion Z {box['lorentz']['criterion_zscore']:.2g}" if box["lorentz"] else "")
         for box in boxes)
     return {"method": "Green-Kubo (STACIE ExpPoly 0, 2)", "geometry": "periodic L x L",
-            "size": "L = " + ", ".join(f"{box['L']:g}" for box in boxes), "kappa": mean,
-            "kappa_err": error, "T_mean": sum(b["T_mean"] for b in boxes) / len(boxes),
+            "size": "L = " + ", ".join(f"{box['L']:g}" for box in boxes), "kappa": mean["value"],
+            "kappa_err": widened_error(mean), "boxes": len(boxes), "T_mean": sum(b["T_mean"] for b in boxes) / len(boxes),
             "lorentz_failures": sum(1 for box in boxes if box["lorentz"] and
                                     box["lorentz"]["criterion_zscore"] > CRITERION_Z),
             "state": f"T = {T:g}, density 1",
@@ -321,9 +327,7 @@ def growth_row(run, prediction):
     Lorentz fit, kappa e^(-t / tau), can add over that window in the same units, and the
     mode-coupling A where predicted."""
     window = run["growth_per_e_fold"][0]
-    lorentz = next((f for f in run["fits"] if f["model"] == "lorentz" and "value" in f
-                    and f["segments"] == 20 and f["production_time"] == run["production_time"]),
-                   None)
+    lorentz = whole_run_fits(run).get("lorentz")
     law = (f"growth of the running integral per e-fold of the lag, {window['t1']:g} to "
            f"{window['t2']:g} (results/green_kubo/square_fit.md)")
     if lorentz:
@@ -361,15 +365,13 @@ def lorentz_caveat(T, square_fits):
     """A sentence where the running integral of a square box at T (square_fit.json) lies above
     STACIE's Lorentz value by more than its error at the lag LORENTZ_CHECK_LAG, else ''."""
     above = []
-    for fit in square_fits:
-        if fit["T"] != T:
+    for run in square_fits:
+        if run["T"] != T:
             continue
-        lorentz = next((f for f in fit["fits"] if f["model"] == "lorentz" and "value" in f
-                        and f["segments"] == 20
-                        and f["production_time"] == fit["production_time"]), None)
-        lag = next((r for r in fit["running_integral"] if r["t"] == LORENTZ_CHECK_LAG), None)
+        lorentz = whole_run_fits(run).get("lorentz")
+        lag = next((r for r in run["running_integral"] if r["t"] == LORENTZ_CHECK_LAG), None)
         if lorentz and lag and lag["integral"] - lorentz["value"] > lag["error"]:
-            above.append(f"L = {fit['Lx']:g}: {_pm(lag['integral'], lag['error'])} against "
+            above.append(f"L = {run['Lx']:g}: {_pm(lag['integral'], lag['error'])} against "
                          f"{_pm(lorentz['value'], lorentz['error'])}")
     if not above:
         return ""
@@ -396,7 +398,7 @@ def sentence(T, rows, square_fits=()):
                 f"model of degrees 0, 2, {boxes['size']}, the boxes whose series are committed "
                 f"and whose fit passes STACIE's cutoff criterion). STACIE's Lorentz model "
                 f"(one correlation time) fails that criterion on "
-                f"{boxes['lorentz_failures']} of these {len(boxes['size'].split(', '))} runs; over "
+                f"{boxes['lorentz_failures']} of these {boxes['boxes']} runs; over "
                 f"{lorentz['size']} it gives {_pm(lorentz['kappa'], lorentz['kappa_err'])}, "
                 f"{boxes['kappa'] - lorentz['kappa']:.2g} below (the two fit the same "
                 f"spectra, so their errors are not independent)"
