@@ -71,35 +71,46 @@ def deck_skin(T):
     return params.KappaParams.from_mapping(dict(params.KappaParams.defaults(), T=T)).derived.skin
 
 
-def cluster_pairs_per_atom(reach, side=36.0, seed=0):
-    """Atom pairs per atom that the cluster kernel computes (16 per cluster pair) at density
-    1: uniform random atoms in a periodic side x side box, cut as src/lucy_cluster_list.cpp
-    cuts them (columns along x COLUMN_WIDTH times as wide as a square of CLUSTER_SIZE atoms,
-    sorted by y, clusters of CLUSTER_SIZE), each pair of clusters once whose bounding boxes
-    lie within reach."""
+def cluster_pairs_per_atom(reach, side=36.0, seed=0, j_size=CLUSTER_SIZE):
+    """Atom pairs per atom that a cluster kernel computes (CLUSTER_SIZE x j_size per cluster
+    pair) at density 1: uniform random atoms in a periodic side x side box, cut as
+    src/lucy_cluster_list.cpp cuts them (columns along x COLUMN_WIDTH times as wide as a
+    square of CLUSTER_SIZE atoms, sorted by y, i-clusters of CLUSTER_SIZE and j-clusters of
+    j_size consecutive atoms of a column), each pair of an i-cluster and a j-cluster whose
+    bounding boxes lie within reach, every atom pair once (j_size = CLUSTER_SIZE: the
+    kernel of neigh cluster)."""
     rng = np.random.default_rng(seed)
     atoms = int(round(side * side))
     xy = rng.uniform(0.0, side, (atoms, 2))
     columns = int(round(side / (COLUMN_WIDTH * math.sqrt(CLUSTER_SIZE))))
     column = np.minimum((xy[:, 0] * columns / side).astype(int), columns - 1)
-    low, high = [], []
-    for c in range(columns):
-        inside = xy[column == c]
-        inside = inside[np.argsort(inside[:, 1])]
-        for k in range(0, len(inside), CLUSTER_SIZE):
-            low.append(inside[k:k + CLUSTER_SIZE].min(axis=0))
-            high.append(inside[k:k + CLUSTER_SIZE].max(axis=0))
-    low, high = np.array(low), np.array(high)
-    gap2 = np.zeros((len(low), len(low)))
+
+    def boxes(size):
+        low, high = [], []
+        for c in range(columns):
+            inside = xy[column == c]
+            inside = inside[np.argsort(inside[:, 1])]
+            for k in range(0, len(inside), size):
+                low.append(inside[k:k + size].min(axis=0))
+                high.append(inside[k:k + size].max(axis=0))
+        return np.array(low), np.array(high)
+
+    (ilow, ihigh), (jlow, jhigh) = boxes(CLUSTER_SIZE), boxes(j_size)
+    gap2 = np.zeros((len(ilow), len(jlow)))
     for d in range(2):
         gap = np.full(gap2.shape, np.inf)
         for image in (-side, 0.0, side):  # the nearest image of each box
-            apart = np.maximum(low[:, None, d] - high[None, :, d] - image,
-                               low[None, :, d] + image - high[:, None, d])
+            apart = np.maximum(ilow[:, None, d] - jhigh[None, :, d] - image,
+                               jlow[None, :, d] + image - ihigh[:, None, d])
             gap = np.minimum(gap, np.maximum(apart, 0.0))
         gap2 += gap * gap
-    pairs = np.triu(np.sqrt(gap2) < reach).sum()
-    return CLUSTER_SIZE * CLUSTER_SIZE * pairs / atoms
+    # each atom pair once: half of the cluster pairs, an i-cluster with itself counted whole
+    # where j-clusters are i-clusters (the upper triangle of the square matrix)
+    if j_size == CLUSTER_SIZE:
+        pairs = np.triu(np.sqrt(gap2) < reach).sum()
+    else:
+        pairs = 0.5 * (np.sqrt(gap2) < reach).sum()
+    return CLUSTER_SIZE * j_size * pairs / atoms
 
 
 def main():
