@@ -11,7 +11,10 @@ from results/long_strips/kappa_vs_N.csv (pooled over their runs), as do the wide
 Table I.  For each (T, N): kappa against M, fitted as a constant and as a + b / M (a narrow
 channel's one-dimensional transport adds to kappa where M is small: b > 0), with chi-square
 and p-value.  Wide strips: those with M >= N / 2 (the paper's aspect) at T = 0.07, against N,
-fitted as a + c ln N.  Every kappa carries the mean temperature of its fitted interior.
+fitted as a + c ln N.  Every kappa carries the mean temperature of its fitted interior, and
+the fits in M are repeated with each kappa moved to its series' mean interior temperature by
+the periodic fluid's kappa ~ T^alpha (results/green_kubo/green_kubo.json), so that widths
+whose interiors sit at different temperatures are compared at one state.
 Writes results/width/{campaign.csv, width.csv, width.json, width.md, width.png}.
 """
 
@@ -30,6 +33,7 @@ STUDY = Study.of(__file__)
 OUT = STUDY.results
 CAMPAIGN = OUT / "campaign.csv"
 LONG_STRIPS = Study("long_strips").results / "kappa_vs_N.csv"
+GREEN_KUBO = Study("green_kubo").results / "green_kubo.json"
 COLUMNS = ("T", "N", "M", "kappa", "kappa_err", "interior_T", "interior_T_min",
            "interior_T_max", "production_time", "core_hours", "source")
 WIDE_ASPECT = 0.5  # M / N of the paper's strips and wider
@@ -83,6 +87,29 @@ def width_fits(group):
     return fits
 
 
+def temperature_exponent(T, path=GREEN_KUBO):
+    """alpha of the periodic fluid's kappa ~ T^alpha (green_kubo.json) whose temperatures
+    bracket T; None without one."""
+    fits = json.loads(Path(path).read_text()).get("kappa_of_T", {}) if Path(path).exists() else {}
+    return next((fit["alpha"] for fit in fits.values()
+                 if min(fit["temperatures"]) <= T <= max(fit["temperatures"])), None)
+
+
+def at_mean_interior_T(group, path=GREEN_KUBO):
+    """(T_mean, alpha, the group's points with kappa and its error times (T_mean /
+    interior_T)^alpha): every width at the group's mean interior temperature; None where a
+    point has no interior temperature or no kappa(T) brackets T_mean."""
+    if any(p["interior_T"] is None for p in group):
+        return None
+    T_mean = float(np.mean([p["interior_T"] for p in group]))
+    alpha = temperature_exponent(T_mean, path)
+    if alpha is None:
+        return None
+    moved = [dict(p, kappa=p["kappa"] * factor, kappa_err=p["kappa_err"] * factor)
+             for p in group for factor in [(T_mean / p["interior_T"]) ** alpha]]
+    return T_mean, alpha, moved
+
+
 def wide_strips(points, T=0.07):
     """The strips at T of M >= WIDE_ASPECT N, one per N (the widest), by N."""
     by_N = {}
@@ -127,6 +154,21 @@ def write_markdown(series, fits, wide, wide_fit, path):
         lines.append(f"| {T:g} | {N} | {_pm(c['value'], c['error'])} ({c['chi2']:.1f} / "
                      f"{c['dof']}{p_text}) | {inverse_text} | M = {d['M'][0]} - {d['M'][1]}: "
                      f"{d['difference']:.3g} ({d['sigma']:.1f} sigma) |")
+    moved = {key: f["at_mean_interior_T"] for key, f in fits.items() if "at_mean_interior_T" in f}
+    if moved:
+        lines += ["", "The same fits with each kappa moved to its series' mean interior temperature "
+                  "by the periodic fluid's kappa ~ T^alpha (results/green_kubo/green_kubo.json):", "",
+                  "| T | N | mean interior T, alpha | kappa by M there | constant (chi2 / dof, p) "
+                  "| a + b / M: b | narrowest - widest |", "|---|---|---|---|---|---|---|"]
+        for (T, N), f in moved.items():
+            c, d, inverse = f["constant"], f["narrowest_minus_widest"], f.get("inverse_M")
+            p_text = "" if c["p_value"] is None else f", {c['p_value']:.2g}"
+            by_M = ", ".join(f"{M}: {k:.4g}" for M, k in zip(f["M"], f["kappa"]))
+            inverse_text = _pm(inverse["slope"], inverse["slope_err"]) if inverse else "too few widths"
+            lines.append(f"| {T:g} | {N} | {f['T']:.4g}, {f['alpha']:.3g} | {by_M} | "
+                         f"{_pm(c['value'], c['error'])} ({c['chi2']:.1f} / {c['dof']}{p_text}) | "
+                         f"{inverse_text} | M = {d['M'][0]} - {d['M'][1]}: {d['difference']:.3g} "
+                         f"({d['sigma']:.1f} sigma) |")
     lines += ["", "Wide strips (M >= N / 2) at T = 0.07:", "",
               "| N | M | kappa | interior T | source |", "|---|---|---|---|---|"]
     lines += [f"| {p['N']} | {p['M']} | {_pm(p['kappa'], p['kappa_err'])} | {_interior(p)} | "
@@ -176,6 +218,13 @@ def main(argv=None):
                          p["M"] >= WIDE_ASPECT * p["N"]]
     series = width_series(points)
     fits = {key: width_fits(group) for key, group in series.items()}
+    for key, group in series.items():
+        moved = at_mean_interior_T(group)
+        if moved:
+            T_mean, alpha, points_there = moved
+            fits[key]["at_mean_interior_T"] = dict(
+                width_fits(points_there), T=T_mean, alpha=alpha,
+                M=[p["M"] for p in points_there], kappa=[p["kappa"] for p in points_there])
     wide = wide_strips(points)
     long_enough = [p for p in wide if p["N"] >= WIDE_MIN_N]
     wide_fit = (dict(line_fit(np.log([p["N"] for p in long_enough]),
