@@ -271,6 +271,14 @@ def line_fit(x, y, sigma):
             "dof": dof, "p_value": _p_value(chi2, dof)}
 
 
+def bracketing_fit(fits, T):
+    """(name, fit) of the first of fits (a mapping of name to a fit in temperature with the
+    list "temperatures" it was made from, as green_kubo.json's "kappa_of_T") whose
+    temperatures bracket T; None if none does."""
+    return next(((name, fit) for name, fit in fits.items()
+                 if min(fit["temperatures"]) <= T <= max(fit["temperatures"])), None)
+
+
 def propagate(function, values, errors, step=1e-6):
     """function(*values) and its first-order standard error for independent inputs.
 

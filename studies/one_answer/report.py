@@ -21,7 +21,7 @@ import json
 import math
 
 from lucy_kappa import theory
-from lucy_kappa.stats import constant_fit
+from lucy_kappa.stats import bracketing_fit, constant_fit
 from lucy_kappa.study import Study, read_rows
 
 STUDY = Study.of(__file__)
@@ -99,10 +99,8 @@ def boxes_temperature(T):
 def kappa_of_T_fit(T_interior, green_kubo):
     """(box side, fit) of the Green-Kubo power law kappa(T) whose temperatures bracket
     T_interior, None if there is none."""
-    for key, fit in green_kubo.get("kappa_of_T", {}).items():
-        if min(fit["temperatures"]) <= T_interior <= max(fit["temperatures"]):
-            return key.split("_L")[1], fit
-    return None
+    found = bracketing_fit(green_kubo.get("kappa_of_T", {}), T_interior)
+    return (found[0].split("_L")[1], found[1]) if found else None
 
 
 def scaled_to(value, error, T_from, T_interior, fit):

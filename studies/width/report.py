@@ -26,7 +26,7 @@ import numpy as np
 
 from lucy_kappa.campaign import merge_table
 from lucy_kappa.kappa import STRIP_COLUMNS, strip_rows
-from lucy_kappa.stats import constant_fit, line_fit
+from lucy_kappa.stats import bracketing_fit, constant_fit, line_fit
 from lucy_kappa.study import REPO, Study, read_rows
 
 STUDY = Study.of(__file__)
@@ -87,27 +87,39 @@ def width_fits(group):
     return fits
 
 
-def temperature_exponent(T, path=GREEN_KUBO):
-    """alpha of the periodic fluid's kappa ~ T^alpha (green_kubo.json) whose temperatures
-    bracket T; None without one."""
-    fits = json.loads(Path(path).read_text()).get("kappa_of_T", {}) if Path(path).exists() else {}
-    return next((fit["alpha"] for fit in fits.values()
-                 if min(fit["temperatures"]) <= T <= max(fit["temperatures"])), None)
+def kappa_of_T_fits(path=GREEN_KUBO):
+    """The periodic fluid's kappa ~ T^alpha fits of green_kubo.json ({} without the file)."""
+    return json.loads(Path(path).read_text()).get("kappa_of_T", {}) if Path(path).exists() else {}
 
 
-def at_mean_interior_T(group, path=GREEN_KUBO):
+def at_mean_interior_T(group, kappa_of_T):
     """(T_mean, alpha, the group's points with kappa and its error times (T_mean /
-    interior_T)^alpha): every width at the group's mean interior temperature; None where a
-    point has no interior temperature or no kappa(T) brackets T_mean."""
+    interior_T)^alpha): every width at the group's mean interior temperature, alpha that of
+    the kappa_of_T fit bracketing T_mean; None where a point has no interior temperature or
+    no fit brackets T_mean."""
     if any(p["interior_T"] is None for p in group):
         return None
     T_mean = float(np.mean([p["interior_T"] for p in group]))
-    alpha = temperature_exponent(T_mean, path)
-    if alpha is None:
+    found = bracketing_fit(kappa_of_T, T_mean)
+    if found is None:
         return None
+    alpha = found[1]["alpha"]
     moved = [dict(p, kappa=p["kappa"] * factor, kappa_err=p["kappa_err"] * factor)
              for p in group for factor in [(T_mean / p["interior_T"]) ** alpha]]
     return T_mean, alpha, moved
+
+
+def series_fits(group, kappa_of_T):
+    """width_fits of a (T, N) series, and where at_mean_interior_T can move it, the same fits
+    there with its temperature, alpha, widths and moved kappa ("at_mean_interior_T")."""
+    fits = width_fits(group)
+    moved = at_mean_interior_T(group, kappa_of_T)
+    if moved:
+        T_mean, alpha, points_there = moved
+        fits["at_mean_interior_T"] = dict(
+            width_fits(points_there), T=T_mean, alpha=alpha,
+            M=[p["M"] for p in points_there], kappa=[p["kappa"] for p in points_there])
+    return fits
 
 
 def wide_strips(points, T=0.07):
@@ -130,6 +142,18 @@ def _interior(p):
     return f"{p['interior_T']:.4g} ({p['interior_T_min']:.3g}-{p['interior_T_max']:.3g})"
 
 
+def _fit_cells(f):
+    """The markdown cells of a width_fits result: the constant (chi2 / dof, p), b of a + b / M
+    (chi2 / dof), narrowest minus widest."""
+    c, d, inverse = f["constant"], f["narrowest_minus_widest"], f.get("inverse_M")
+    p_text = "" if c["p_value"] is None else f", {c['p_value']:.2g}"
+    inverse_text = (f"{_pm(inverse['slope'], inverse['slope_err'])} ({inverse['chi2']:.1f}"
+                    f" / {inverse['dof']})" if inverse else "too few widths")
+    return (f"{_pm(c['value'], c['error'])} ({c['chi2']:.1f} / {c['dof']}{p_text}) | "
+            f"{inverse_text} | M = {d['M'][0]} - {d['M'][1]}: {d['difference']:.3g} "
+            f"({d['sigma']:.1f} sigma)")
+
+
 def write_markdown(series, fits, wide, wide_fit, path):
     lines = ["kappa of Gaussian 4(N x M) strips by width M at fixed length N "
              "(studies/width/report.py); interior T: the mean temperature of the fitted bins "
@@ -146,29 +170,17 @@ def write_markdown(series, fits, wide, wide_fit, path):
               "| T | N | constant (chi2 / dof, p) | a + b / M: b (chi2 / dof, p) "
               "| narrowest - widest |", "|---|---|---|---|---|"]
     for (T, N), f in fits.items():
-        c, d = f["constant"], f["narrowest_minus_widest"]
-        p_text = "" if c["p_value"] is None else f", {c['p_value']:.2g}"
-        inverse = f.get("inverse_M")
-        inverse_text = (f"{_pm(inverse['slope'], inverse['slope_err'])} ({inverse['chi2']:.1f}"
-                        f" / {inverse['dof']})" if inverse else "too few widths")
-        lines.append(f"| {T:g} | {N} | {_pm(c['value'], c['error'])} ({c['chi2']:.1f} / "
-                     f"{c['dof']}{p_text}) | {inverse_text} | M = {d['M'][0]} - {d['M'][1]}: "
-                     f"{d['difference']:.3g} ({d['sigma']:.1f} sigma) |")
+        lines.append(f"| {T:g} | {N} | {_fit_cells(f)} |")
     moved = {key: f["at_mean_interior_T"] for key, f in fits.items() if "at_mean_interior_T" in f}
     if moved:
         lines += ["", "The same fits with each kappa moved to its series' mean interior temperature "
                   "by the periodic fluid's kappa ~ T^alpha (results/green_kubo/green_kubo.json):", "",
                   "| T | N | mean interior T, alpha | kappa by M there | constant (chi2 / dof, p) "
-                  "| a + b / M: b | narrowest - widest |", "|---|---|---|---|---|---|---|"]
+                  "| a + b / M: b (chi2 / dof) | narrowest - widest |", "|---|---|---|---|---|---|---|"]
         for (T, N), f in moved.items():
-            c, d, inverse = f["constant"], f["narrowest_minus_widest"], f.get("inverse_M")
-            p_text = "" if c["p_value"] is None else f", {c['p_value']:.2g}"
             by_M = ", ".join(f"{M}: {k:.4g}" for M, k in zip(f["M"], f["kappa"]))
-            inverse_text = _pm(inverse["slope"], inverse["slope_err"]) if inverse else "too few widths"
             lines.append(f"| {T:g} | {N} | {f['T']:.4g}, {f['alpha']:.3g} | {by_M} | "
-                         f"{_pm(c['value'], c['error'])} ({c['chi2']:.1f} / {c['dof']}{p_text}) | "
-                         f"{inverse_text} | M = {d['M'][0]} - {d['M'][1]}: {d['difference']:.3g} "
-                         f"({d['sigma']:.1f} sigma) |")
+                         f"{_fit_cells(f)} |")
     lines += ["", "Wide strips (M >= N / 2) at T = 0.07:", "",
               "| N | M | kappa | interior T | source |", "|---|---|---|---|---|"]
     lines += [f"| {p['N']} | {p['M']} | {_pm(p['kappa'], p['kappa_err'])} | {_interior(p)} | "
@@ -217,14 +229,8 @@ def main(argv=None):
     points = measured + [p for p in earlier if (p["T"], p["N"]) in widths or
                          p["M"] >= WIDE_ASPECT * p["N"]]
     series = width_series(points)
-    fits = {key: width_fits(group) for key, group in series.items()}
-    for key, group in series.items():
-        moved = at_mean_interior_T(group)
-        if moved:
-            T_mean, alpha, points_there = moved
-            fits[key]["at_mean_interior_T"] = dict(
-                width_fits(points_there), T=T_mean, alpha=alpha,
-                M=[p["M"] for p in points_there], kappa=[p["kappa"] for p in points_there])
+    kappa_of_T = kappa_of_T_fits()
+    fits = {key: series_fits(group, kappa_of_T) for key, group in series.items()}
     wide = wide_strips(points)
     long_enough = [p for p in wide if p["N"] >= WIDE_MIN_N]
     wide_fit = (dict(line_fit(np.log([p["N"] for p in long_enough]),
