@@ -86,16 +86,20 @@ def cluster_pairs_per_atom(reach, side=36.0, seed=0, j_size=CLUSTER_SIZE):
     column = np.minimum((xy[:, 0] * columns / side).astype(int), columns - 1)
 
     def boxes(size):
-        low, high = [], []
+        """Bounding boxes of the clusters of size atoms, and the i-cluster each lies in."""
+        low, high, parent = [], [], []
+        first_i = 0
         for c in range(columns):
             inside = xy[column == c]
             inside = inside[np.argsort(inside[:, 1])]
             for k in range(0, len(inside), size):
                 low.append(inside[k:k + size].min(axis=0))
                 high.append(inside[k:k + size].max(axis=0))
-        return np.array(low), np.array(high)
+                parent.append(first_i + k // CLUSTER_SIZE)
+            first_i += -(-len(inside) // CLUSTER_SIZE)
+        return np.array(low), np.array(high), np.array(parent)
 
-    (ilow, ihigh), (jlow, jhigh) = boxes(CLUSTER_SIZE), boxes(j_size)
+    (ilow, ihigh, _), (jlow, jhigh, jparent) = boxes(CLUSTER_SIZE), boxes(j_size)
     gap2 = np.zeros((len(ilow), len(jlow)))
     for d in range(2):
         gap = np.full(gap2.shape, np.inf)
@@ -104,12 +108,11 @@ def cluster_pairs_per_atom(reach, side=36.0, seed=0, j_size=CLUSTER_SIZE):
                                jlow[None, :, d] + image - ihigh[:, None, d])
             gap = np.minimum(gap, np.maximum(apart, 0.0))
         gap2 += gap * gap
-    # each atom pair once: half of the cluster pairs, an i-cluster with itself counted whole
-    # where j-clusters are i-clusters (the upper triangle of the square matrix)
-    if j_size == CLUSTER_SIZE:
-        pairs = np.triu(np.sqrt(gap2) < reach).sum()
-    else:
-        pairs = 0.5 * (np.sqrt(gap2) < reach).sum()
+    # each atom pair once: an i-cluster against the j-clusters inside it counted whole (the
+    # kernel evaluates all their lanes), against the others half (each pair in one direction)
+    within = np.sqrt(gap2) < reach
+    own = within & (jparent[None, :] == np.arange(len(ilow))[:, None])
+    pairs = 0.5 * (within.sum() - own.sum()) + own.sum()
     return CLUSTER_SIZE * j_size * pairs / atoms
 
 
