@@ -141,27 +141,31 @@ def whole_run_fits(run):
 
 def low_frequency_boxes(T, square_fits):
     """The square boxes set to T whose whole run (square_fit.json) STACIE's ExpPoly model of
-    degrees 0, 2 fits within its cutoff criterion (|Z| <= CRITERION_Z): dicts of L, the
-    measured T, the ExpPoly fit and the Lorentz fit of the same segments.  ExpPoly assumes
-    no correlation time, only a spectrum flat at zero frequency (STACIE's advice for such
-    spectra), so it also holds where the Lorentz model's single time does not."""
+    degrees 0, 2 fitted: dicts of L, the measured T, the ExpPoly fit, the Lorentz fit of the
+    same segments and whether ExpPoly passes its cutoff criterion (|Z| <= CRITERION_Z).
+    ExpPoly assumes no correlation time, only a spectrum flat at zero frequency (STACIE's
+    advice for such spectra), so it also holds where the Lorentz model's single time does
+    not."""
     boxes = []
     for run in square_fits:
         if run["T"] != T or run["Lx"] != run["Ly"]:
             continue
         whole = whole_run_fits(run)
         exppoly = whole.get(LOW_FREQUENCY_MODEL)
-        if exppoly and abs(exppoly["criterion_zscore"]) <= CRITERION_Z:
+        if exppoly:
             boxes.append({"L": run["Lx"], "T_mean": run["T_mean"], "fit": exppoly,
                           "lorentz": whole.get("lorentz"),
-                          "production_time": run["production_time"]})
+                          "production_time": run["production_time"],
+                          "passes": abs(exppoly["criterion_zscore"]) <= CRITERION_Z})
     return sorted(boxes, key=lambda box: box["L"])
 
 
 def low_frequency_row(T, square_fits):
-    """The row of the boxes of low_frequency_boxes: their weighted mean (its error widened
-    as widened_error does), with each box's ExpPoly and Lorentz values; None without one."""
-    boxes = low_frequency_boxes(T, square_fits)
+    """The row of the boxes of low_frequency_boxes that pass the criterion: their weighted
+    mean (its error widened as widened_error does), with each box's ExpPoly and Lorentz
+    values and the boxes left out with their Z-score; None where none passes."""
+    tried = low_frequency_boxes(T, square_fits)
+    boxes = [box for box in tried if box["passes"]]
     if not boxes:
         return None
     mean = constant_fit([box["fit"]["value"] for box in boxes],
@@ -172,6 +176,9 @@ def low_frequency_row(T, square_fits):
         + (f", Lorentz {_pm(box['lorentz']['value'], box['lorentz']['error'])} with "
            f"criterion Z {box['lorentz']['criterion_zscore']:.2g}" if box["lorentz"] else "")
         for box in boxes)
+    left_out = "; ".join(
+        f"L = {box['L']:g}: {_pm(box['fit']['value'], box['fit']['error'])}, criterion Z "
+        f"{box['fit']['criterion_zscore']:.3g}" for box in tried if not box["passes"])
     return {"method": "Green-Kubo (STACIE ExpPoly 0, 2)", "geometry": "periodic L x L",
             "size": "L = " + ", ".join(f"{box['L']:g}" for box in boxes), "kappa": mean["value"],
             "kappa_err": widened_error(mean), "boxes": len(boxes), "T_mean": sum(b["T_mean"] for b in boxes) / len(boxes),
@@ -180,7 +187,9 @@ def low_frequency_row(T, square_fits):
             "state": f"T = {T:g}, density 1",
             "law": f"weighted mean over the boxes whose series are committed and whose "
                    f"ExpPoly fit passes STACIE's cutoff criterion (results/green_kubo/"
-                   f"square_fit.md): {each}"}
+                   f"square_fit.md): {each}"
+                   + (f"; left out, ExpPoly failing the criterion: {left_out}"
+                      if left_out else "")}
 
 
 def channel_row(channel, channel_fits):
@@ -262,7 +271,9 @@ def temperature_rows(T, green_kubo, width, tail, channel_fits=(), square_fits=()
                  "size": f"L = {sides}", "kappa": constant["value"],
                  "kappa_err": widened_error(constant), "state": f"T = {T:g}, density 1",
                  "law": (f"constant (chi2 {constant['chi2']:.1f} / {constant['dof']}, p = "
-                         f"{constant['p_value']:.2g}; error times sqrt(chi2 / dof) > 1)"
+                         f"{constant['p_value']:.2g}"
+                         + ("; error times sqrt(chi2 / dof) > 1" if constant["chi2"]
+                            > constant["dof"] else "") + ")"
                          + (f"; a + c ln L: c = {_pm(log_L['slope'], log_L['slope_err'])}"
                             if log_L else ""))})
     low_frequency = low_frequency_row(T, square_fits)
