@@ -12,7 +12,9 @@
 # (results/table1/table1.csv); long_strips reads Table I and green_kubo's mean free path and
 # box-size values (results/green_kubo/green_kubo.json); width reads the long strips' M = 9
 # values (results/long_strips/kappa_vs_N.csv); one_answer (a report only) reads long_strips,
-# width and green_kubo.  The three campaigns (green_kubo's longest runs, long_strips, width)
+# width and green_kubo (tail.py's A, which report-green_kubo rewrites after green_kubo.json,
+# and channel_fit.py's refits of the saved states, 20-30 minutes, rerun by hand when a state
+# changes: studies/green_kubo/README.md).  The three campaigns (green_kubo's longest runs, long_strips, width)
 # take many core-hours and continue across sessions from results/<study>/state/
 # (lucy_kappa.campaign); the performance benchmarks replicas.py and figure_of_merit.py read
 # Table I's errors, and the claims ledger reads every study's results, so it comes last.
@@ -48,6 +50,7 @@ reports: $(addprefix report-,$(STUDIES)) docs
 report-equilibrium report-table1 report-transport report-green_kubo report-long_strips \
   report-width report-timestep report-error_vs_length:
 	$(PYTHON) studies/$(@:report-%=%)/report.py $(call runs_of,$(@:report-%=%))
+	$(if $(filter report-green_kubo,$@),$(PYTHON) studies/green_kubo/tail.py)
 
 # from committed results only: the other studies' (one_answer), or those the benchmarks and
 # cases wrote (performance, stability)

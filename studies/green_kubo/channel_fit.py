@@ -40,7 +40,7 @@ from tail import restore  # studies/green_kubo/tail.py: a saved state unpacked i
 STUDY = Study.of(__file__)
 OUT = STUDY.results
 EQUILIBRIUM = Study("equilibrium").results / "equilibrium.json"
-FOLDERS = ("T0.07_L216x9_rate0_dt0.02", "T0.07_L44_rate0_dt0.02")
+FOLDERS = ("T0.07_L216x9_rate0_dt0.02", "T0.07_L864x9_rate0_dt0.02", "T0.07_L44_rate0_dt0.02")
 LENGTHS = (30000.0, 63580.0)      # production prefixes, time units (63 580: an earlier save)
 SEGMENT_COUNTS = (10, 20, 40)
 SEGMENTS_RUNNING = 20
