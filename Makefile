@@ -14,10 +14,11 @@
 # values (results/long_strips/kappa_vs_N.csv); one_answer (a report only) reads long_strips,
 # width and green_kubo (tail.py's A, which report-green_kubo rewrites after green_kubo.json,
 # and channel_fit.py's refits of the saved states, 20-30 minutes, rerun by hand when a state
-# changes: studies/green_kubo/README.md).  The three campaigns (green_kubo's longest runs, long_strips, width)
-# take many core-hours and continue across sessions from results/<study>/state/
-# (lucy_kappa.campaign); the performance benchmarks replicas.py and figure_of_merit.py read
-# Table I's errors, and the claims ledger reads every study's results, so it comes last.
+# changes: studies/green_kubo/README.md).  The three campaigns (green_kubo's longest runs,
+# long_strips, width) take many core-hours and continue across sessions from
+# results/<study>/state/ (lucy_kappa.campaign); the performance benchmarks replicas.py and
+# figure_of_merit.py read Table I's errors, and the claims ledger reads every study's
+# results, so it comes last.
 # A study's runs take from minutes (stability) to hours (table1, transport) of one core.
 
 PYTHON ?= .venv/bin/python
@@ -32,6 +33,8 @@ BEFORE_OWN_LIST ?= /tmp/neigh_lammps
 BEFORE_CLUSTER ?= /tmp/da920a5
 run_options_performance = --baseline $(BASELINE) --before-own-list $(BEFORE_OWN_LIST) \
   --before-cluster $(BEFORE_CLUSTER)
+# what a study's report is followed by: tail.py's A derives from green_kubo.json
+after_report_green_kubo = $(PYTHON) studies/green_kubo/tail.py
 
 .NOTPARALLEL:
 .PHONY: $(STUDIES) reports docs $(addprefix report-,$(STUDIES))
@@ -50,7 +53,7 @@ reports: $(addprefix report-,$(STUDIES)) docs
 report-equilibrium report-table1 report-transport report-green_kubo report-long_strips \
   report-width report-timestep report-error_vs_length:
 	$(PYTHON) studies/$(@:report-%=%)/report.py $(call runs_of,$(@:report-%=%))
-	$(if $(filter report-green_kubo,$@),$(PYTHON) studies/green_kubo/tail.py)
+	$(after_report_$(@:report-%=%))
 
 # from committed results only: the other studies' (one_answer), or those the benchmarks and
 # cases wrote (performance, stability)

@@ -76,10 +76,15 @@ def law_text(name, fit):
             f"{fit['dof']}, p = {fit['p_value']:.2g})")
 
 
+def birge_factor(fit):
+    """sqrt(chi2 / dof) of a constant fit where the points scatter more than their errors,
+    else 1 (Birge)."""
+    return math.sqrt(max(1.0, fit["chi2"] / max(fit["dof"], 1)))
+
+
 def widened_error(fit):
-    """The error of a constant fit, times sqrt(chi2 / dof) where the points scatter more than
-    their errors (Birge)."""
-    return fit["error"] * math.sqrt(max(1.0, fit["chi2"] / max(fit["dof"], 1)))
+    """The error of a constant fit, times birge_factor."""
+    return fit["error"] * birge_factor(fit)
 
 
 def finished_boxes(T):
@@ -181,7 +186,8 @@ def low_frequency_row(T, square_fits):
         f"{box['fit']['criterion_zscore']:.3g}" for box in tried if not box["passes"])
     return {"method": "Green-Kubo (STACIE ExpPoly 0, 2)", "geometry": "periodic L x L",
             "size": "L = " + ", ".join(f"{box['L']:g}" for box in boxes), "kappa": mean["value"],
-            "kappa_err": widened_error(mean), "boxes": len(boxes), "T_mean": sum(b["T_mean"] for b in boxes) / len(boxes),
+            "kappa_err": widened_error(mean), "boxes": len(boxes),
+            "T_mean": sum(box["T_mean"] for box in boxes) / len(boxes),
             "lorentz_failures": sum(1 for box in boxes if box["lorentz"] and
                                     box["lorentz"]["criterion_zscore"] > CRITERION_Z),
             "state": f"T = {T:g}, density 1",
@@ -272,8 +278,8 @@ def temperature_rows(T, green_kubo, width, tail, channel_fits=(), square_fits=()
                  "kappa_err": widened_error(constant), "state": f"T = {T:g}, density 1",
                  "law": (f"constant (chi2 {constant['chi2']:.1f} / {constant['dof']}, p = "
                          f"{constant['p_value']:.2g}"
-                         + ("; error times sqrt(chi2 / dof) > 1" if constant["chi2"]
-                            > constant["dof"] else "") + ")"
+                         + ("; error times sqrt(chi2 / dof) > 1"
+                            if birge_factor(constant) > 1 else "") + ")"
                          + (f"; a + c ln L: c = {_pm(log_L['slope'], log_L['slope_err'])}"
                             if log_L else ""))})
     low_frequency = low_frequency_row(T, square_fits)
