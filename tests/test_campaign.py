@@ -132,12 +132,12 @@ def test_the_studies_campaigns_name_distinct_folders_in_their_runs(study, kind):
 
 
 def test_a_points_file_with_two_rows_of_one_point_is_refused(tmp_path):
-    from lucy_kappa.campaign import kappa_points
+    from lucy_kappa.campaign import kind_points
     points = tmp_path / "points.csv"
     points.write_text("# two rows of the same point\nT,N,M,thermostat,dt,run_length\n"
                       "0.07,108,18,G,0.02,1000\n0.07,108,18,G,0.02,2000\n")
     with pytest.raises(SystemExit, match="two rows of one name: T0.07_N108_M18"):
-        kappa_points(points, tmp_path / "runs", tmp_path)
+        kind_points(points, "kappa", tmp_path / "runs", tmp_path)
 
 
 def test_a_merged_table_replaces_the_rows_of_its_folders_and_keeps_the_others(tmp_path):

@@ -1,11 +1,13 @@
 """The run-folder module and the runner's pure parts: no LAMMPS."""
 
+import inspect
 import json
 
 import pytest
 
 from lucy_kappa import runfolder, runner
 from lucy_kappa.params import KappaParams
+from lucy_kappa.plugin import REPO_ROOT
 
 
 def touch(folder, *names):
@@ -184,13 +186,16 @@ def test_dump_frames_and_thermo_lines_are_parsed_once(tmp_path):
 
 
 def test_one_registry_of_deck_kinds():
-    assert set(kinds.KINDS) == {"kappa", "fluid"}
+    assert {"kappa", "fluid"} <= set(kinds.KINDS)
     for name, kind in kinds.KINDS.items():
         assert runfolder.RESULT_FILES[name] == kind.result_file
-        assert kind.result_type is {"kappa": results.KappaResult, "fluid": results.TransportResult}[name]
-        assert kind.deck == f"inputs/{name}.in"
+        assert issubclass(kind.result_type, results._JSONResult)
+        assert kind.deck == f"inputs/{name}.in" and kind.deck_path(REPO_ROOT).is_file()
         assert deck.analysis_of(name) is kind.analysis
-        assert callable(kind.folder)
+        assert callable(kind.analysis.analyse_folder) and callable(kind.analysis.summary_line)
+        assert set(kind.analyse_options) <= set(
+            inspect.signature(kind.analysis.analyse_folder).parameters)
+    assert kinds.deck_kind("fluid").result_type is results.TransportResult
     assert kinds.deck_kind("kappa").params is KappaParams
     with pytest.raises(ValueError, match="no deck kind 'lj'"):
         kinds.deck_kind("lj")

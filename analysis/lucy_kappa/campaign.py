@@ -14,8 +14,8 @@ production time and core-hours of each folder (meta.json's segments,
 runfolder.core_seconds), kappa so far, and the production and core-hours at which kappa's
 error would reach the campaign's target: the campaign's ledger and plan.
 
-A study's campaign.py builds its Campaign from its points file (kappa_points,
-fluid_points) and calls main(campaign).
+A study's campaign.py builds its Campaign from its points file and deck kind
+(study_campaign: the kind's points rule reads the rows) and calls main(campaign).
 """
 
 import argparse
@@ -35,10 +35,6 @@ from .runfolder import RecordError
 from .study import read_rows
 from .stats import Estimate
 
-# deck variables a row of a kappa campaign's points file may set; the others keep
-# inputs/kappa.in's defaults
-KAPPA_ROW_VARIABLES = ("N", "M", "T", "thermostat", "dt", "equil", "block", "restart_every",
-                       "binwidth", "seed")
 LEDGER_TAIL = ("production_time", "core_hours", "kappa", "kappa_err",
                "projected_time_to_target", "projected_core_hours_to_target")
 
@@ -72,7 +68,7 @@ class Campaign:
     """The points of one study's campaign.
 
     points: Points; results: the study's results folder (state/ and ledger.csv go
-    there); kind: the deck, "kappa" (inputs/kappa.in) or "fluid" (inputs/fluid.in);
+    there); kind: the deck kind (kinds.KINDS);
     target: relative error of kappa each point is planned to; repo: repository root.
     """
 
@@ -254,46 +250,23 @@ class Campaign:
         return line
 
 
-def kappa_points(path, runs, repo=REPO_ROOT):
-    """The Points of an inputs/kappa.in campaign: one per row of the points file at path.
-
-    A row sets KAPPA_ROW_VARIABLES (empty cells keep the deck's defaults) and run_length
-    (production, time units); its folder is runs/<runner.point_folder name>, its name
-    T<T>_N<N>_M<M>.
-    """
-    from .sweeps import point_folder
+def kind_points(path, kind, runs, repo=REPO_ROOT):
+    """The Points of a campaign of deck kind: one per row of the points file at path, as the
+    kind's points rule reads it (kinds.DeckKind.point), its folder in runs."""
     points = []
     for row in read_rows(path):
-        variables = {name: row[name] for name in KAPPA_ROW_VARIABLES if row.get(name)}
-        variables["run"] = row["run_length"]
-        variables["out"] = str(point_folder(runs, variables).relative_to(repo))
-        points.append(Point(f"T{row['T']}_N{row['N']}_M{row['M']}", variables,
-                            {name: row[name] for name in ("N", "M", "T")}))
-    return _distinct(points, path)
-
-
-def fluid_points(path, runs, repo=REPO_ROOT):
-    """The Points of an inputs/fluid.in campaign: one per row of the points file at path
-    (runner.fluid_point_variables); named T<T>_L<L>, or T<T>_L<Lx>x<Ly> for a row that
-    gives the box's two sides."""
-    from .sweeps import fluid_folder, fluid_point_variables
-    points = []
-    for row in read_rows(path):
-        variables = fluid_point_variables(row)
-        variables["out"] = str(fluid_folder(runs, row).relative_to(repo))
-        sides = f"{row['Lx']}x{row['Ly']}" if row.get("Lx") else row["L"]
-        points.append(Point(f"T{row['T']}_L{sides}", variables,
-                            {"T": row["T"], "L": sides}))
+        spec = deck_kind(kind).point(row)
+        out = str((Path(runs) / spec.folder).relative_to(repo))
+        points.append(Point(spec.name, dict(spec.variables, out=out), spec.labels))
     return _distinct(points, path)
 
 
 def study_campaign(points_file, kind, target, repo=REPO_ROOT):
     """The Campaign of studies/<study>/<points_file>: its folders in runs/<study>/, its state
-    and ledger in results/<study>/; kind "kappa" or "fluid" (which points reader and deck),
-    target: relative error of kappa each point is planned to."""
+    and ledger in results/<study>/; kind: the deck kind (kinds.KINDS), whose points rule
+    reads the rows; target: relative error of kappa each point is planned to."""
     study = Path(points_file).parent.name
-    read = {"kappa": kappa_points, "fluid": fluid_points}[kind]
-    return Campaign(read(points_file, Path(repo) / "runs" / study, repo),
+    return Campaign(kind_points(points_file, kind, Path(repo) / "runs" / study, repo),
                     Path(repo) / "results" / study, kind=kind, target=target, repo=repo)
 
 

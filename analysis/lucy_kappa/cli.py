@@ -65,7 +65,7 @@ DECK_VARIABLES = {name: kind.params.names() + ("plugin",) for name, kind in KIND
 
 def _deck_variable(text):
     name, sep, value = text.partition("=")
-    names = tuple(dict.fromkeys(DECK_VARIABLES["kappa"] + DECK_VARIABLES["fluid"]))
+    names = tuple(dict.fromkeys(name for names in DECK_VARIABLES.values() for name in names))
     if not sep or name not in names:
         raise argparse.ArgumentTypeError(
             f"expected NAME=VALUE with NAME one of {', '.join(names)}, got '{text}'")
@@ -74,18 +74,17 @@ def _deck_variable(text):
 
 # the commands that run decks
 RUNS = ("run", "sweep", "sweep-fluid")
-# what runs the other deck, by command and deck kind (for the refusal of its variables)
-OTHER_DOOR = {("run", "kappa"): "run --deck fluid", ("run", "fluid"): "run without --deck fluid",
-              ("sweep", "kappa"): "sweep-fluid", ("sweep-fluid", "fluid"): "sweep"}
 
 
-def _deck_of(variables, kind, command):
-    """variables (NAME, VALUE pairs) as a dict, refused if the deck of kind takes one not."""
+def _deck_of(variables, kind):
+    """variables (NAME, VALUE pairs) as a dict, refused if the deck of kind takes one not,
+    naming the kinds that do take it (lucy-kappa run --deck KIND)."""
     for name, _ in variables:
         if name not in DECK_VARIABLES[kind]:
-            other = next(deck for deck in DECK_VARIABLES if deck != kind)
-            raise ValueError(f"{name} is not a variable of inputs/{kind}.in but of "
-                             f"inputs/{other}.in (lucy-kappa {OTHER_DOOR[command, kind]})")
+            others = [other for other, names in DECK_VARIABLES.items() if name in names]
+            raise ValueError(f"{name} is not a variable of {KINDS[kind].deck} but of "
+                             + " and ".join(f"{KINDS[other].deck} (--deck {other})"
+                                            for other in others))
     return dict(variables)
 
 
@@ -95,7 +94,7 @@ def _job(args, kind, **more):
     parameters first (no LAMMPS needed to tell a wrong value), then runner.check_job."""
     from .lammps_command import Job, check_job, check_parameters
     from .sweeps import sweep_points
-    job = Job(kind=kind, variables=_deck_of(args.var, kind, args.command), lmp=args.lmp,
+    job = Job(kind=kind, variables=_deck_of(args.var, kind), lmp=args.lmp,
               mpirun=args.mpirun, ranks=args.np, **more)
     if args.command == "sweep":
         for _, _, point in sweep_points(args.points, args.root, job, args.run_scale):
@@ -109,22 +108,24 @@ def _folder(text):
     return Path(text)
 
 
+# lucy-kappa analyse's options that some deck kinds' analyses take (DeckKind.analyse_options)
+ANALYSE_OPTIONS = {"exclude": "--exclude", "t_max": "--t-max", "t_cut": "--t-cut"}
+
+
 def cmd_analyse(args):
-    from .meta import read_meta
-    if read_meta(args.folder).get("deck") == "fluid":
-        from .fluid import analyse_folder, summary_line
-        if args.exclude is not None:
-            raise ValueError(f"{args.folder} is an inputs/fluid.in folder: --exclude is for "
-                             "the strips of inputs/kappa.in")
-        result = analyse_folder(args.folder, write=not args.no_write, t_max=args.t_max,
-                                t_cut=args.t_cut)
-    else:
-        from .kappa import analyse_folder, summary_line
-        if args.t_max is not None or args.t_cut is not None:
-            raise ValueError(f"{args.folder} is an inputs/kappa.in folder: --t-max and "
-                             "--t-cut are for the Green-Kubo runs of inputs/fluid.in")
-        result = analyse_folder(args.folder, write=not args.no_write, exclude=args.exclude)
-    print(json.dumps(result.to_json(), indent=1) if args.json else summary_line(result))
+    from .kinds import kind_of_folder
+    kind = kind_of_folder(args.folder)
+    options = {name: getattr(args, name) for name in ANALYSE_OPTIONS
+               if getattr(args, name) is not None}
+    foreign = [ANALYSE_OPTIONS[name] for name in options if name not in kind.analyse_options]
+    if foreign:
+        takers = [f"--deck {k.name}" for k in KINDS.values()
+                  if set(options) - set(kind.analyse_options) <= set(k.analyse_options)]
+        raise ValueError(f"{args.folder} is a {kind.deck} folder: {' and '.join(foreign)} "
+                         f"{'is' if len(foreign) == 1 else 'are'} not options of its analysis"
+                         + (f" (they are for {', '.join(takers)} folders)" if takers else ""))
+    result = kind.analysis.analyse_folder(args.folder, write=not args.no_write, **options)
+    print(json.dumps(result.to_json(), indent=1) if args.json else kind.analysis.summary_line(result))
     for message in result.warnings:
         print(f"lucy-kappa: warning: {message}", file=sys.stderr)
 
@@ -143,14 +144,15 @@ def cmd_run(args):
     from .deck_run import run_deck, run_point
     from .kinds import deck_kind
     from .target import automatic_replicas, run_to_target
+    kind = deck_kind(args.deck)
     if args.replicas == "auto":
-        args.replicas = automatic_replicas(args.target, args.np) if args.deck == "kappa" else 1
+        args.replicas = automatic_replicas(args.target, args.np) if kind.replicas else 1
     if args.np is None:
         args.np = 1
-    if args.deck == "fluid" and args.target:
-        raise ValueError("--target extends inputs/kappa.in runs, not inputs/fluid.in ones")
-    if args.deck == "fluid" and args.replicas > 1:
-        raise ValueError("--replicas runs inputs/kappa.in state points, not inputs/fluid.in")
+    if not kind.replicas and (args.target or args.replicas > 1):
+        takers = ", ".join(k.deck for k in KINDS.values() if k.replicas)
+        raise ValueError(f"--target and --replicas extend and split runs of {takers}, not of "
+                         f"{kind.deck}")
     job = _job(args, args.deck, replicas=args.replicas)
     if args.target:
         result = run_to_target(job, args.target, chunk=args.chunk, max_run=args.max_run)
@@ -161,8 +163,8 @@ def cmd_run(args):
               f"{cost.particle_steps:.3g} particle-steps, "
               f"{cost.wall_seconds_total:.0f} s wall time in all")
     else:
-        result = run_point(job) if args.deck == "kappa" else run_deck(job)
-    print(deck_kind(args.deck).analysis.summary_line(result))
+        result = run_point(job) if kind.replicas else run_deck(job)
+    print(kind.analysis.summary_line(result))
 
 
 def cmd_sweep(args):
@@ -237,7 +239,7 @@ def build_parser():
     sub = parser.add_subparsers(dest="command", required=True)
 
     analyse = sub.add_parser("analyse", help="kappa (or eta) with errors from an output folder "
-                             "of inputs/kappa.in (or inputs/fluid.in)")
+                             "of any deck kind (" + ", ".join(KINDS) + ")")
     analyse.add_argument("folder", type=_folder)
     analyse.add_argument("--exclude", type=_band, help="band next to each wall left out of the fit")
     analyse.add_argument("--t-max", type=_positive,
@@ -259,8 +261,8 @@ def build_parser():
     figure.add_argument("--exclude", type=_band)
     figure.set_defaults(func=cmd_figure)
 
-    run = sub.add_parser("run", help="run inputs/kappa.in (or inputs/fluid.in), optionally "
-                         "until a target error")
+    run = sub.add_parser("run", help="run a deck (inputs/kappa.in by default, --deck for the "
+                         "others), optionally until a target error")
     run.add_argument("var", nargs="+", type=_deck_variable, metavar="NAME=VALUE",
                      help="deck variables; out=FOLDER is required")
     run.add_argument("--np", type=_positive_int, help="MPI ranks (default 1)")
@@ -268,8 +270,10 @@ def build_parser():
                      help="independent single-rank copies run side by side and merged "
                      "(folders out/replica1, ...; seeds seed, seed + 10, ...); default auto: "
                      "with --target and no --np one per core (at most 2), else 1")
-    run.add_argument("--deck", choices=("kappa", "fluid"), default="kappa",
-                     help="inputs/kappa.in (default) or inputs/fluid.in")
+    run.add_argument("--deck", choices=tuple(KINDS), default="kappa",
+                     help="the deck kind: " + "; ".join(f"{k.name}, {k.summary}"
+                                                         for k in KINDS.values())
+                     + " (default kappa)")
     _lammps_options(run)
     run.add_argument("--target", type=_fraction, help="relative standard error to reach")
     run.add_argument("--chunk", type=_positive, default=1000.0,

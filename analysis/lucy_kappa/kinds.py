@@ -1,37 +1,71 @@
-"""The deck kinds: the one registry that the launcher, the deck's Python side and the
-readers look a deck up in.
+"""The deck kinds: the one registry that the launcher, the deck's Python side, the CLI,
+the campaigns and the readers look a deck up in.
 
-A kind names its deck file, its parameter type, its result file and result type, the
-module that analyses its run folders and the function that names a point's run folder.
+A kind is its deck file, its parameter type, the module that analyses its run folders
+(analyse_folder, summary_line), its result type and file, and how a row of a points file
+becomes one of its runs (a function of that module: row, runs folder -> PointSpec).  Each
+is named here as "module:attribute" of this package and imported when first asked for, as
+a plugin registry's entry points are, so that registering a kind imports nothing and the
+modules below the launcher can ask the registry without importing the analyses.  Adding a
+kind: its deck in inputs/, its parameter type, its analysis module with its result type
+and points rule, and one line in KINDS.
 """
 
 import importlib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
-from .fluid_params import FluidParams
-from .params import KappaParams
 from .plugin import REPO_ROOT
+
+
+class PointSpec(NamedTuple):
+    """One row of a points file as a run of a kind: name (what a campaign's --only
+    selects), variables (deck variables without out), folder (the run folder's name in
+    the runs folder) and labels (the ledger's columns naming the point)."""
+
+    name: str
+    variables: dict
+    folder: str
+    labels: dict
+
+
+def _resolve(reference):
+    """The attribute of this package that "module:attribute" (or "module") names."""
+    module, _, attribute = reference.partition(":")
+    found = importlib.import_module(f"{__package__}.{module}")
+    return getattr(found, attribute) if attribute else found
 
 
 @dataclass(frozen=True)
 class DeckKind:
     """One deck of the repository.
 
-    name: the kind ("kappa", "fluid": meta.json's 'deck', lucy-kappa run --deck); params:
-    its parameter type (whose DECK is the deck file); result_file:
-    the file its final analysis writes into the run folder; result_type_name: that file's
-    type in results; analysis_name: the module whose analyse_folder and summary_line read
-    its run folders; folder_name: the function of sweeps that names a point's run folder
-    (root, the point's values).
+    name: the kind (meta.json's 'deck', lucy-kappa run --deck); params_ref: its parameter
+    type (whose DECK is the deck file); analysis_ref: the module whose analyse_folder and
+    summary_line read its run folders; result_ref: the result type of result_file, the
+    file its final analysis writes into the run folder; point_ref: the function that turns
+    a points-file row into a PointSpec; analyse_options: the keyword options of its
+    analyse_folder that `lucy-kappa analyse` may pass (its --exclude, --t-max, ...);
+    replicas: whether its runs may be split into merged single-rank replicas and run to a
+    target error (lucy-kappa run --replicas, --target); summary: a few words on what it
+    runs, for the CLI's help.
     """
 
     name: str
-    params: type
+    params_ref: str
+    analysis_ref: str
+    result_ref: str
     result_file: str
-    result_type_name: str
-    analysis_name: str
-    folder_name: str
+    point_ref: str
+    analyse_options: tuple = ()
+    replicas: bool = False
+    summary: str = ""
+
+    @property
+    def params(self):
+        """The parameter type (params.KappaParams, fluid_params.FluidParams, ...)."""
+        return _resolve(self.params_ref)
 
     @property
     def deck(self):
@@ -44,8 +78,8 @@ class DeckKind:
 
     @property
     def result_type(self):
-        """The result type (results.KappaResult, results.TransportResult)."""
-        return getattr(importlib.import_module(f"{__package__}.results"), self.result_type_name)
+        """The result type (results.KappaResult, results.TransportResult, ...)."""
+        return _resolve(self.result_ref)
 
     def read_result(self, folder):
         """The result file of a run folder of this kind, as its result type."""
@@ -54,19 +88,24 @@ class DeckKind:
     @property
     def analysis(self):
         """The module that analyses a run folder of this kind (its analyse_folder)."""
-        return importlib.import_module(f"{__package__}.{self.analysis_name}")
+        return _resolve(self.analysis_ref)
 
-    @property
-    def folder(self):
-        """folder(root, values): the run folder of a point of this kind in root."""
-        return getattr(importlib.import_module(f"{__package__}.sweeps"), self.folder_name)
+    def point(self, row):
+        """The PointSpec of a points-file row (a dict of strings)."""
+        return _resolve(self.point_ref)(row)
+
+    def folder(self, root, row):
+        """The run folder of a points-file row of this kind in root."""
+        return Path(root) / self.point(row).folder
 
 
 KINDS = {kind.name: kind for kind in (
-    DeckKind("kappa", KappaParams, "kappa.json", "KappaResult", "kappa",
-             "point_folder"),
-    DeckKind("fluid", FluidParams, "transport.json", "TransportResult",
-             "fluid", "fluid_folder"),
+    DeckKind("kappa", "params:KappaParams", "kappa", "results:KappaResult", "kappa.json",
+             "sweeps:kappa_point", analyse_options=("exclude",), replicas=True,
+             summary="4(N x M) strips between reservoirs (inputs/kappa.in)"),
+    DeckKind("fluid", "fluid_params:FluidParams", "fluid", "results:TransportResult",
+             "transport.json", "sweeps:fluid_point", analyse_options=("t_max", "t_cut"),
+             summary="the periodic fluid: Green-Kubo or sheared (inputs/fluid.in)"),
 )}
 
 
@@ -76,3 +115,10 @@ def deck_kind(name):
         return KINDS[name]
     except KeyError:
         raise ValueError(f"no deck kind {name!r} (the kinds are {', '.join(KINDS)})") from None
+
+
+def kind_of_folder(folder):
+    """The DeckKind of a run folder, from its meta.json's 'deck' (kappa for folders written
+    before meta.json named its deck)."""
+    from .meta import read_meta
+    return deck_kind(read_meta(folder).get("deck", "kappa"))

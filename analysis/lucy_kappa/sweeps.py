@@ -16,6 +16,7 @@ from .params import KappaParams
 from .runfolder import read_meta, replica_folders
 from .stopping import run_all, say
 from .study import read_rows
+from .kinds import PointSpec
 from .target import point_is_finished, run_to_target
 
 
@@ -73,6 +74,23 @@ def point_folder(root, variables):
         if str(p[key]) != str(default) and float(p[key]) != float(default):
             name += f"_{key}{p[key]}"
     return Path(root) / name
+
+
+# deck variables a row of a kappa points file may set; the others keep inputs/kappa.in's
+# defaults
+KAPPA_ROW_VARIABLES = ("N", "M", "T", "thermostat", "dt", "equil", "block", "restart_every",
+                       "binwidth", "seed")
+
+
+def kappa_point(row):
+    """The PointSpec of a row of an inputs/kappa.in points file: KAPPA_ROW_VARIABLES (empty
+    cells keep the deck's defaults) and run_length (production, time units); folder as
+    point_folder names it, name T<T>_N<N>_M<M>."""
+    variables = {name: row[name] for name in KAPPA_ROW_VARIABLES if row.get(name)}
+    variables["run"] = row["run_length"]
+    return PointSpec(f"T{row['T']}_N{row['N']}_M{row['M']}", variables,
+                     point_folder("", variables).name,
+                     {name: row[name] for name in ("N", "M", "T")})
 
 
 TABLE_COLUMNS = ("N", "M", "thermostat", "T", "run_length", "dt", "kappa", "kappa_err",
@@ -175,6 +193,14 @@ def fluid_folder(root, row):
     dynamics = "" if float(rate) == 0 else f"_{row['shear_dynamics']}"
     sides = f"{row['Lx']}x{row['Ly']}" if row.get("Lx") else row["L"]
     return Path(root) / f"T{row['T']}_L{sides}_rate{rate}{dynamics}_dt{row['dt']}"
+
+
+def fluid_point(row):
+    """The PointSpec of a row of an inputs/fluid.in points file (fluid_point_variables):
+    named T<T>_L<L>, or T<T>_L<Lx>x<Ly> for a row that gives the box's two sides."""
+    sides = f"{row['Lx']}x{row['Ly']}" if row.get("Lx") else row["L"]
+    return PointSpec(f"T{row['T']}_L{sides}", fluid_point_variables(row),
+                     fluid_folder("", row).name, {"T": row["T"], "L": sides})
 
 
 def sweep_fluid(points_csv, root, job=None, jobs=1, log=say):
