@@ -11,13 +11,15 @@ disk              why a write fails; the room a running deck keeps
 runfolder         completeness of the records, the restart a run resumes from, replicas
 records           the block records as arrays (through lammps_output)
 audit             the trajectory dump against the records (MDAnalysis)
-kinds             the registry of deck kinds (deck, parameters, result, analysis, folder name)
+kinds             the registry of deck kinds (deck, parameters, analysis, result, points rule)
 
 Parameters, analyses and results:
 params            parameters of inputs/kappa.in
 fluid_params      parameters of inputs/fluid.in
+nemd_params       parameters of inputs/nemd.in
 kappa             kappa from a 4(N x M) run's records
 fluid             viscosity and Green-Kubo kappa of the periodic fluid
+nemd              wall-free NEMD kappa of the periodic fluid (fix ehex)
 green_kubo        Green-Kubo integrals of equilibrium series
 equilibrium       equilibrium properties of the periodic fluid
 stats             standard errors of correlated series

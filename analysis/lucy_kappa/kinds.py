@@ -106,6 +106,9 @@ KINDS = {kind.name: kind for kind in (
     DeckKind("fluid", "fluid_params:FluidParams", "fluid", "results:TransportResult",
              "transport.json", "sweeps:fluid_point", analyse_options=("t_max", "t_cut"),
              summary="the periodic fluid: Green-Kubo or sheared (inputs/fluid.in)"),
+    DeckKind("nemd", "nemd_params:NemdParams", "nemd", "nemd:NemdResult", "nemd.json",
+             "nemd:nemd_point",
+             summary="wall-free NEMD of the periodic fluid with fix ehex (inputs/nemd.in)"),
 )}
 
 
