@@ -62,3 +62,30 @@ def test_propagate_a_product_and_an_input_without_error():
     value, error = stats.propagate(lambda x, y, z: x * y + z, [2.0, 3.0, 1.0], [0.1, 0.2, 0.0])
     assert value == pytest.approx(7.0)
     assert error == pytest.approx(np.hypot(3.0 * 0.1, 2.0 * 0.2), rel=1e-6)
+
+
+def test_sound_speed_and_damping():
+    # ideal 2d gas, n = 1, T = 0.5: c^2 = (c_p / c_v) T = 2 x 0.5; Gamma with eta_L = 1, D_T = 1
+    assert theory.adiabatic_sound_speed(0.5, 2.0, 1.0) == pytest.approx(1.0)
+    assert theory.sound_damping(0.6, 0.4, 1.0, 2.0, 1.0, 1.0) == pytest.approx(1.0)
+
+
+def test_the_box_sum_of_the_sound_tail_grows_by_twice_its_amplitude_per_e_fold():
+    c, Gamma = 1.05, 0.33
+    A = theory.sound_tail_amplitude(c, Gamma)
+    assert A == pytest.approx(c**2 / (16 * np.pi * Gamma))
+    slope = (theory.periodic_box_sound_sum(288, c, Gamma)
+             - theory.periodic_box_sound_sum(144, c, Gamma)) / np.log(2)
+    assert slope == pytest.approx(2 * A, rel=0.01)
+    # a square box counts k_x^2 / k^2 = 1/2 on average: its sum is the rectangle's of Ly = Lx
+    assert theory.periodic_box_sound_sum(36, c, Gamma) == \
+        theory.periodic_box_sound_sum(36, c, Gamma, Ly=36)
+    # the running integral reaches the whole sum at long lags, and none of it at lag 0
+    assert theory.periodic_box_sound_sum(24, c, Gamma, t=0.0) == 0.0
+    assert theory.periodic_box_sound_sum(24, c, Gamma, t=1e6) == pytest.approx(
+        theory.periodic_box_sound_sum(24, c, Gamma))
+    # a long narrow box: its k_y = 0 modes alone grow like Lx / Ly (c^2 Lx / (24 Gamma Ly))
+    long, longer = (theory.periodic_box_sound_sum(Lx, c, Gamma, Ly=9) for Lx in (864, 1728))
+    assert longer - long == pytest.approx(c**2 * 864 / (24 * Gamma * 9), rel=0.05)
+    with pytest.raises(ValueError, match="the 2d form"):
+        theory.sound_tail_amplitude(c, Gamma, d=3)

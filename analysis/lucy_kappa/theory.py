@@ -90,3 +90,66 @@ def transverse_wavenumber_times_path(W, mean_free_path):
     """k_y l = 2 pi l / W of the first transverse mode of a channel of width W (dimensionless):
     the mode is hydrodynamic only where it is << 1."""
     return 2.0 * np.pi * np.asarray(mean_free_path, dtype=float) / np.asarray(W, dtype=float)
+
+
+# ---------------------------------------------------------------- sound in the heat current
+
+def adiabatic_sound_speed(dP_dn, c_p, c_v, m=1.0):
+    """c = sqrt((c_p / c_v) (dP/dn)_T / m) (length / time): the adiabatic sound speed from
+    the isothermal compressibility and the heat capacities per particle."""
+    return np.sqrt(np.asarray(c_p, dtype=float) / np.asarray(c_v, dtype=float)
+                   * np.asarray(dP_dn, dtype=float) / m)
+
+
+def sound_damping(eta, zeta, D_T, c_p, c_v, n, m=1.0):
+    """Hydrodynamic sound damping Gamma = [eta_L / (m n) + D_T (c_p / c_v - 1)] / 2 (area /
+    time), eta_L = eta + zeta in 2d: a sound mode of wavenumber k decays as
+    exp(-Gamma k^2 t).  Where omega tau is not small (a viscoelastic fluid) the measured
+    Gamma(k) falls below it."""
+    eta_L = np.asarray(eta, dtype=float) + np.asarray(zeta, dtype=float)
+    return 0.5 * (eta_L / (m * np.asarray(n, dtype=float))
+                  + np.asarray(D_T, dtype=float) * (np.asarray(c_p, dtype=float)
+                                                    / np.asarray(c_v, dtype=float) - 1.0))
+
+
+def sound_tail_amplitude(c, Gamma, d=2, k_B=1.0):
+    """A_s of the sound-sound part of the heat-current tail, <J_x(0) J_x(t)> / (k_B T^2 V)
+    -> A_s / t in 2d (units of kappa: k_B / time).
+
+    The heat current's part quadratic in the sound modes is the acoustic (Umov) energy flux
+    delta P u = m c^2 delta n u (local equilibrium: J_q = (n T delta s + delta P) u to second
+    order, and a sound mode has delta s = 0; Landau and Lifshitz, Fluid Mechanics, section
+    65).  Two sound waves of one k travelling apart give it a non-oscillating part whose
+    correlation decays as exp(-2 Gamma k^2 t); with Gaussian amplitudes and equipartition,
+    C(t) = k_B c^2 integral d^dk / (2 pi)^d (1/d) exp(-2 Gamma k^2 t)
+         = (k_B c^2 / d) (8 pi Gamma t)^(-d/2),
+    so A_s = k_B c^2 / (16 pi Gamma) in 2d.  Derived here from that vertex alone: the full
+    mode-coupling result (Ernst, Hauge and van Leeuwen, J. Stat. Phys. 15, 7 (1976)) may
+    carry thermodynamic factors this estimate lacks; it is an order of magnitude.
+    """
+    if d != 2:
+        raise ValueError("sound_tail_amplitude: A / t is the 2d form; in d dimensions the "
+                         "tail is (k_B c^2 / d) (8 pi Gamma t)^(-d/2)")
+    return k_B * np.asarray(c, dtype=float) ** 2 / (16.0 * np.pi * np.asarray(Gamma, dtype=float))
+
+
+def periodic_box_sound_sum(Lx, c, Gamma, Ly=None, t=np.inf, k_max=np.pi, k_B=1.0):
+    """The sound-sound share of kappa_xx in a periodic Lx x Ly box (Ly None: square), its
+    running integral to lag t: (k_B c^2 / (2 Gamma Lx Ly)) sum over k = 2 pi (n_x / Lx,
+    n_y / Ly), 0 < |k| <= k_max, of (k_x / k)^2 (1 - exp(-2 Gamma k^2 t)) / k^2 (units of
+    kappa).  The box's discrete modes cut the 2d tail (sound_tail_amplitude) where
+    2 Gamma k_min^2 t ~ 1; in a box with Lx >> Ly the modes of k_y = 0 alone give a share
+    that grows like Lx / Ly (one-dimensional sound).  Gamma may be a function of k (a
+    callable), for the measured Gamma(k).  k_max: the largest k counted (default pi:
+    wavelengths above two lattice spacings)."""
+    Ly = Lx if Ly is None else Ly
+    nx_max = int(np.floor(k_max * Lx / (2.0 * np.pi)))
+    ny_max = int(np.floor(k_max * Ly / (2.0 * np.pi)))
+    nx, ny = np.meshgrid(np.arange(-nx_max, nx_max + 1), np.arange(-ny_max, ny_max + 1))
+    kx, ky = 2.0 * np.pi * nx / Lx, 2.0 * np.pi * ny / Ly
+    k = np.hypot(kx, ky)
+    keep = (k > 0) & (k <= k_max)
+    k, kx = k[keep], kx[keep]
+    rate = 2.0 * (Gamma(k) if callable(Gamma) else Gamma) * k**2
+    grown = 1.0 - np.exp(-rate * t) if np.isfinite(t) else 1.0
+    return float(k_B * c**2 / (Lx * Ly) * np.sum((kx / k) ** 2 * grown / rate))
