@@ -1,5 +1,6 @@
-# lucy-kappa: the LUCY plugin (pair_style lucy, fix reflect/internal), built against an
-# installed LAMMPS as in examples/plugins.  One route for every LAMMPS install with headers:
+# lucy-kappa: the LUCY plugin (pair_style lucy, fix reflect/internal, compute fourier/modes),
+# built against an installed LAMMPS as in examples/plugins.  One route for every LAMMPS install
+# with headers:
 #
 #   cmake -B build                                   # the system's LAMMPS (Debian: liblammps-dev)
 #   cmake -B build-X -D LAMMPS_ROOT=<prefix>         # any other: a source build's `make install`
@@ -83,7 +84,8 @@ add_library(lucyplugin MODULE
   src/lucy_kernel_2d_generic.cpp
   src/lucy_kernel_2d_avx512.cpp
   src/lucy_simd.cpp
-  src/fix_reflect_internal.cpp)
+  src/fix_reflect_internal.cpp
+  src/compute_fourier_modes.cpp)
 if(NOT _lucy_bundled_fmt)
   # fmt_compat stands in for the fmt headers liblammps-dev lacks (a LAMMPS that installs its
   # bundled fmt, as PyPI's does, needs none)

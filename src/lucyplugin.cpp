@@ -1,6 +1,7 @@
 /* ----------------------------------------------------------------------
    lucy-kappa - the LUCY plugin for LAMMPS (pair_style lucy,
-   fix reflect/internal), built against the 29 Sep 2021 API
+   fix reflect/internal, compute fourier/modes), built against the
+   29 Sep 2021 API
 
    Copyright (C) the lucy-kappa developers.  This software is distributed
    under the GNU General Public License, version 2 or later, as LAMMPS.
@@ -22,6 +23,7 @@
 
 #include "lammpsplugin.h"
 
+#include "compute_fourier_modes.h"
 #include "fix_reflect_internal.h"
 #include "force.h"
 #include "lammps.h"
@@ -44,6 +46,11 @@ static Fix *reflect_internal_creator(LAMMPS *lmp, int argc, char **argv)
   return new FixReflectInternal(lmp, argc, argv);
 }
 
+static Compute *fourier_modes_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new ComputeFourierModes(lmp, argc, argv);
+}
+
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
   lammpsplugin_t plugin;
@@ -63,6 +70,12 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.info = "Internal reflecting walls fix style v1.0";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &reflect_internal_creator;
   (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "compute";
+  plugin.name = "fourier/modes";
+  plugin.info = "Fourier modes of density and currents compute style v1.0";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &fourier_modes_creator;
+  (*register_plugin)(&plugin, lmp);
 }
 
 extern "C" void lucy_register(void *lmp_handle)
@@ -70,4 +83,5 @@ extern "C" void lucy_register(void *lmp_handle)
   auto lmp = (LAMMPS *) lmp_handle;
   (*lmp->force->pair_map)["lucy"] = &lucy_pair_creator;
   (*lmp->modify->fix_map)["reflect/internal"] = &reflect_internal_creator;
+  (*lmp->modify->compute_map)["fourier/modes"] = &fourier_modes_creator;
 }
