@@ -81,6 +81,27 @@ def test_a_restart_file_without_a_recorded_checksum_is_not_read(tmp_path):
     assert runfolder.choose_restart(tmp_path) == runfolder.RestartChoice()  # starts afresh
 
 
+def test_damaged_records_are_named_and_never_silently_rewritten(tmp_path):
+    """A garbage line in the middle of a finished run's records (issue 37, item 4): the
+    intact restart files lie beyond what the records reach, so none qualifies; the folder
+    is refused by name instead of being started again from step 0."""
+    folder_with_restarts(tmp_path, (2000, 3000), recorded=(2000, 3000))
+    lines = (tmp_path / "energy.0.dat").read_text().splitlines(keepends=True)
+    (tmp_path / "energy.0.dat").write_text("".join(lines[:4] + ["garbage\n"] + lines[4:]))
+    choice = runfolder.choose_restart(tmp_path)
+    assert choice.restart is None and choice.short == {"energy": (1000, 3000)}
+    assert choice.short_text(tmp_path) == ("the energy records (energy.0.dat) are unbroken "
+                                           "only up to step 1000, short of restart step 3000")
+
+
+def test_an_empty_meta_json_beside_restart_files_is_named(tmp_path):
+    folder_with_restarts(tmp_path, (2000,), recorded=(2000,))
+    (tmp_path / "meta.json").write_text("{}")
+    with pytest.raises(runfolder.RecordError, match=r"meta.json: no 'params' and 'derived' "
+                       r"objects \(it holds nothing\): an empty or partial meta.json"):
+        runfolder.choose_restart(tmp_path)
+
+
 def test_a_folder_from_before_checksums_resumes_unverified_once(tmp_path):
     folder_with_restarts(tmp_path, (2000, 3000), recorded=None)
     choice = runfolder.choose_restart(tmp_path)

@@ -97,6 +97,20 @@ def test_entries_a_result_type_does_not_have_are_refused():
         KappaResult.from_json(data)
 
 
+def test_values_of_the_wrong_type_are_refused_by_name(tmp_path):
+    """kappa.json holding "kappa": "banana" (issue 37, item 4) is no KappaResult."""
+    data = analyse(*synthetic_run(np.random.default_rng(20))).to_json()
+    path = tmp_path / "kappa.json"
+    path.write_text(json.dumps(dict(data, kappa="banana")))
+    with pytest.raises(RecordError, match=f"{path}: not a Estimate: value: 'banana' is not a "
+                                          "float"):
+        KappaResult.read(path)
+    with pytest.raises(RecordError, match="not a KappaResult: N: 18.5 is not a int"):
+        KappaResult.from_json(dict(data, N=18.5))
+    with pytest.raises(RecordError, match="not a KappaResult: T: True is not a float"):
+        KappaResult.from_json(dict(data, T=True))
+
+
 def test_results_are_frozen():
     result = analyse(*synthetic_run(np.random.default_rng(20)))
     with pytest.raises(dataclasses.FrozenInstanceError):

@@ -12,6 +12,8 @@ folder says where it stands, and the exit status is 128 + the signal's number.
 import argparse
 import json
 import math
+import os
+import re
 import sys
 from contextlib import nullcontext
 from pathlib import Path
@@ -94,7 +96,10 @@ def _job(args, kind, **more):
     parameters first (no LAMMPS needed to tell a wrong value), then runner.check_job."""
     from .lammps_command import Job, check_job, check_parameters
     from .sweeps import sweep_points
-    job = Job(kind=kind, variables=_deck_of(args.var, kind), lmp=args.lmp,
+    variables = _deck_of(args.var, kind)
+    if "out" in variables:  # the folder the user means: lmp runs in the repository
+        variables["out"] = os.path.abspath(variables["out"])
+    job = Job(kind=kind, variables=variables, lmp=args.lmp,
               mpirun=args.mpirun, ranks=args.np, **more)
     if args.command == "sweep":
         for _, _, point in sweep_points(args.points, args.root, job, args.run_scale):
@@ -223,6 +228,17 @@ def cmd_audit(args):
     print(json.dumps(audit_folder(args.folder).as_dict(), indent=1))
 
 
+def _variables_epilog():
+    """The deck variables of every kind with their defaults, for run --help."""
+    lines = ["deck variables (NAME=VALUE), by --deck, with their defaults:"]
+    for kind in KINDS.values():
+        defaults = kind.params.defaults()
+        words = [f"{name}={'(named by the deck)' if value is None else value}"
+                 for name, value in defaults.items()]
+        lines.append(f"  {kind.name} ({kind.deck}): " + " ".join(words))
+    return "\n".join(lines)
+
+
 def _lammps_options(parser):
     """--lmp and --mpirun: the LAMMPS a command runs its decks on (runner.Job)."""
     from .lammps_command import LMP_VARIABLE, default_lmp
@@ -262,7 +278,9 @@ def build_parser():
     figure.set_defaults(func=cmd_figure)
 
     run = sub.add_parser("run", help="run a deck (inputs/kappa.in by default, --deck for the "
-                         "others), optionally until a target error")
+                         "others), optionally until a target error",
+                         epilog=_variables_epilog(),
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
     run.add_argument("var", nargs="+", type=_deck_variable, metavar="NAME=VALUE",
                      help="deck variables; out=FOLDER is required")
     run.add_argument("--np", type=_positive_int, help="MPI ranks (default 1)")
@@ -337,6 +355,12 @@ def _stops(command):
     return stop_on_signals()
 
 
+def _unprefixed(error):
+    """The message of an error without the ERROR: of the LAMMPS line it may carry (the
+    command's own prefix says it is one)."""
+    return re.sub(r"^ERROR( on proc \d+)?: ", "", str(error))
+
+
 def main(argv=None):
     """Entry point; returns the exit status."""
     parser = build_parser()
@@ -352,15 +376,17 @@ def main(argv=None):
         parser.error(f"unrecognized arguments: {' '.join(rest)}")
     if args.command == "run" and "out" not in dict(args.var):
         parser.error("run needs out=FOLDER among the deck variables")
+    if getattr(args, "root", None):  # the sweeps' folders, where the user means: lmp runs in
+        args.root = os.path.abspath(args.root)  # the repository
     if args.command == "sweep" and (args.submit or args.sbatch) and not args.slurm:
         parser.error("--submit and --sbatch go with --slurm")
     try:
         with _stops(args.command):
             args.func(args)
     except (RecordError, deck_params.ParameterError, ValueError, OSError) as error:
-        parser.exit(2, f"lucy-kappa: error: {error}\n")
+        parser.exit(2, f"lucy-kappa: error: {_unprefixed(error)}\n")
     except RuntimeError as error:  # RunError: LAMMPS stopped with an ERROR line
-        parser.exit(1, f"lucy-kappa: error: {error}\n")
+        parser.exit(1, f"lucy-kappa: error: {_unprefixed(error)}\n")
     return 0
 
 

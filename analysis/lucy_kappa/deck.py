@@ -200,7 +200,7 @@ def _prepare(setter, params_text, kind, rank, lammps_version, ranks):
         if replica_folders(folder):
             raise deck_params.ParameterError(
                 f"output folder {folder} holds replicas of a state point ({REPLICA_PREFIX}1, "
-                "...): continue them with lucy-kappa run --replicas, or choose another -var out")
+                "...): continue them with lucy-kappa run --replicas, or choose another output folder (out)")
         if rank == 0:
             acquire_lock(folder)  # held until finish(), or until this process ends
     except (deck_params.ParameterError, FolderInUse, OSError, ValueError) as error:
@@ -226,13 +226,18 @@ def _start_segment(setter, p, spec, kind, folder, rank, lammps_version, ranks):
                 raise deck_params.ParameterError(
                     f"output folder {folder} holds a run with different parameters "
                     f"({', '.join(f'{n}: {old.get(n)} vs {getattr(p, n)}' for n in conflicts)}); "
-                    "choose another -var out")
+                    "choose another output folder (out)")
         choice = choose_restart(folder)
+        if choice.short and choice.restart is None:
+            raise deck_params.ParameterError(
+                f"{folder} holds a run whose records are damaged: {choice.short_text(folder)}; "
+                "starting again from step 0 would overwrite them: repair or remove the damaged "
+                "lines (lucy-kappa analyse names them), or choose another out=")
         if choice.damaged and choice.restart is None:
             raise deck_params.ParameterError(
                 f"no restart file of {folder} passes its checks: {_damaged_text(choice)}, and "
                 "no older one is complete with its records and checksum; put back an intact "
-                "copy (a saved state of a campaign, a backup) or choose another -var out")
+                "copy (a saved state of a campaign, a backup) or choose another output folder (out)")
     except (deck_params.ParameterError, OSError, ValueError) as error:
         return None, error
 
@@ -288,6 +293,9 @@ def _damaged_text(choice):
 def _restart_warnings(choice):
     """The warnings of a RestartChoice: files that failed their checksum, or a restart file
     read unverified (written before checksums were recorded)."""
+    if choice.short:
+        return (f"{choice.short_text(choice.restart[1].parent)}; the run resumes from "
+                f"{choice.restart[1].name} and computes the steps after it again",)
     if choice.damaged:
         return (f"{_damaged_text(choice)}; the run resumes from {choice.restart[1].name}",)
     if choice.unverified:

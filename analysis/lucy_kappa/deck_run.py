@@ -133,7 +133,7 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
                            "was removed, though lucy-kappa asked for no stop: the same command "
                            "resumes it")
         detail = errors[0] if errors else (result.stderr.strip().splitlines() or ["no output"])[-1]
-        raise RunError(f"{shlex.join(command)} failed (exit {result.returncode}): {detail}")
+        raise RunError(f"{detail}\n  (exit {result.returncode} of: {shlex.join(command)})")
     result_file = folder / deck_kind(kind).result_file
     if not result_file.is_file():
         warnings = [line for line in result.stdout.splitlines() if "WARNING: no result" in line]

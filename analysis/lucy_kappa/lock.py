@@ -34,7 +34,7 @@ def acquire_lock(folder):
         holder = handle.read().strip() or "a process that has not yet written its name"
         handle.close()
         raise FolderInUse(f"output folder {folder} is in use by {holder} (lock file {path}); "
-                          "wait for that run to end or choose another -var out") from None
+                          "wait for that run to end or choose another output folder (out)") from None
     handle.truncate(0)
     handle.write(f"pid {os.getpid()} on host {socket.gethostname()} since "
                  f"{time.strftime('%Y-%m-%dT%H:%M:%S%z')}\n")

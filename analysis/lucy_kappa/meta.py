@@ -31,7 +31,7 @@ def read_meta(folder):
         meta = json.loads(path.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as error:
         raise RecordError(f"{path}: not valid JSON ({error}); a damaged meta.json: "
-                          "move the folder aside or choose another -var out") from None
+                          "move the folder aside or choose another output folder (out)") from None
     if not isinstance(meta, dict) or not isinstance(meta.get("params", {}), dict):
         raise RecordError(f"{path}: not the meta.json of a lucy-kappa deck (no 'params' object)")
     return meta
@@ -90,9 +90,12 @@ def parameter_conflicts(old, new, resumable):
 
     old, new: parameter dicts (old completed with the deck's ADDED_PARAMETERS,
     DeckParameters.completed); resumable: names that may change when a run is
-    resumed (the deck's RESUMABLE_CHANGES).
+    resumed (the deck's RESUMABLE_CHANGES).  out is where the folder is, not what it holds:
+    a folder named another way (a relative or absolute path) or moved elsewhere resumes
+    there, and meta.json records where it ran last.
     """
-    return sorted(name for name in new if name not in resumable and old.get(name) != new[name])
+    return sorted(name for name in new if name not in resumable and name != "out"
+                  and old.get(name) != new[name])
 
 
 def kernels(metas):

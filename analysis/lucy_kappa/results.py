@@ -96,7 +96,14 @@ def _decode(hint, data):
     if origin is dict:
         value_hint = typing.get_args(kind)[1]
         return {k: _decode(value_hint, v) for k, v in data.items()}
+    if kind in SCALARS and not (isinstance(data, SCALARS[kind]) and
+                                (kind is bool or not isinstance(data, bool))):
+        raise RecordError(f"{data!r} is not a {kind.__name__}")
     return data
+
+
+# the JSON values a scalar field of each type reads (a bool is not a number here)
+SCALARS = {float: (int, float), int: (int,), str: (str,), bool: (bool,)}
 
 
 def _has_fields(kind, data):
@@ -126,7 +133,10 @@ def _decode_fields(kind, data):
                 values[f.name] = _decode_fields(alternative, part)
                 used.update(_flat_key(f.name, attribute) for attribute in part)
         elif f.name in data:
-            values[f.name] = _decode(hints[f.name], data[f.name])
+            try:
+                values[f.name] = _decode(hints[f.name], data[f.name])
+            except RecordError as error:
+                raise RecordError(f"not a {kind.__name__}: {f.name}: {error}") from None
             used.add(f.name)
     unknown = sorted(set(data) - used)
     if unknown:

@@ -27,7 +27,7 @@ The names of meta, segments, lock and disk are importable from here as before.
 
 import hashlib
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional
 
@@ -137,6 +137,8 @@ def record_interval(meta, kind):
         return int(meta["derived"].get("recordsteps", meta["params"]["sample"]))
     if kind == "traj":
         return int(meta["params"].get("dump_every", 0))
+    if kind == "modes":  # inputs/fluid.in's Fourier modes, every sample (none before modes)
+        return int(meta["params"]["sample"]) if meta["params"].get("modes", 0) else 0
     return int(meta["derived"]["blocksteps"])
 
 
@@ -163,17 +165,40 @@ def file_sha256(path):
 
 @dataclass(frozen=True)
 class RestartChoice:
-    """The restart file a run resumes from, and the newer ones that failed their checksum.
+    """The restart file a run resumes from, and the newer ones that failed their checks.
 
     restart: (step, path), or None (no restart file qualifies); damaged: paths of newer
     restart files whose bytes no longer match the checksum meta.json recorded for them,
     newest first; unverified: True if restart comes from a folder whose meta.json records
-    no checksums (a run from before they were recorded), accepted without one.
+    no checksums (a run from before they were recorded), accepted without one; short:
+    for the newest intact restart file passed over because the records do not reach its
+    step, record kind -> (the step up to which that kind's records are unbroken, the
+    restart's step) (empty if none was).
     """
 
     restart: Optional[tuple] = None
     damaged: tuple = ()
     unverified: bool = False
+    short: dict = field(default_factory=dict)
+
+    def short_text(self, folder):
+        """What the records of `short` lack, naming their files, as one clause."""
+        return "; ".join(
+            f"the {kind} records ({', '.join(p.name for _, p in segment_files(folder, kind))}) "
+            f"are unbroken only up to step {reach}, short of restart step {step}"
+            for kind, (reach, step) in sorted(self.short.items()))
+
+
+def _run_meta(folder):
+    """meta.json of a folder that holds restart files: it must name the run's parameters and
+    what follows from them, or nothing in the folder can be matched to a run."""
+    meta = read_meta(folder)
+    if not isinstance(meta.get("params"), dict) or not isinstance(meta.get("derived"), dict):
+        raise RecordError(f"{Path(folder) / META}: no 'params' and 'derived' objects (it holds "
+                          f"{', '.join(sorted(meta)) or 'nothing'}): an empty or partial "
+                          "meta.json beside restart files, which cannot be matched to a run "
+                          "without it: move the folder aside or choose another out=")
+    return meta
 
 
 def choose_restart(folder):
@@ -181,27 +206,31 @@ def choose_restart(folder):
 
     A restart file qualifies if it is complete (restart_is_complete), every kind
     of record of the folder is unbroken up to its step (records_reach: a kill or
-    a full disk can cut either short) and its SHA-256 is the one meta.json
-    recorded for it; a file with no recorded checksum (a kill came before the
-    deck found it complete) is passed over, one whose bytes changed is passed over
-    and named in damaged.  Records after the chosen step are superseded by the
-    resumed segment (the merge rule).
+    a full disk can cut either short, a damaged line breaks them) and its SHA-256
+    is the one meta.json recorded for it; a file with no recorded checksum (a kill
+    came before the deck found it complete) is passed over, one whose bytes changed
+    is passed over and named in damaged, an intact one beyond the records' reach is
+    passed over and named in short.  Records after the chosen step are superseded by
+    the resumed segment (the merge rule).
     """
     candidates = segment_files(folder, "restart")
     if not candidates:
         return RestartChoice()
-    meta = read_meta(folder)
+    meta = _run_meta(folder)
     recorded = meta.get(CHECKSUMS)
     intervals = {kind: record_interval(meta, kind) for kind in RECORD_KINDS
                  if segment_files(folder, kind)}
     reach = {kind: records_reach(folder, kind, interval)
              for kind, interval in intervals.items() if interval > 0}
-    damaged = []
+    damaged, short = [], {}
     for step, path in reversed(candidates):
-        if not (restart_is_complete(path) and all(
-                r >= step - step % intervals[kind] for kind, r in reach.items())):
+        if not restart_is_complete(path):
             continue
+        lacking = {kind: (r, step) for kind, r in reach.items()
+                   if r < step - step % intervals[kind]}
         if recorded is None:
+            if lacking:
+                continue
             return RestartChoice((step, path), unverified=True)
         if path.name not in recorded:
             continue
@@ -209,10 +238,13 @@ def choose_restart(folder):
             intact = file_sha256(path) == recorded[path.name]
         except OSError:  # gone meanwhile (a running deck prunes old restart files)
             continue
-        if intact:
-            return RestartChoice((step, path), tuple(damaged))
-        damaged.append(path)
-    return RestartChoice(damaged=tuple(damaged))
+        if not intact:
+            damaged.append(path)
+        elif lacking:
+            short = short or lacking
+        else:
+            return RestartChoice((step, path), tuple(damaged), short=short)
+    return RestartChoice(damaged=tuple(damaged), short=short)
 
 
 def find_restart(folder):
