@@ -85,8 +85,8 @@ def test_nemd_viscosity_from_a_synthetic_stress_series():
     rng = np.random.default_rng(3)
     p = FluidParams.parse("T=0.07 L=36 Lx=0 Ly=0 h=3 dt=0.02 shear_rate=0.01 shear_dynamics=newton "
                            "tdamp=2 equil=0 "
-                           "run=100 seed=1 sample=5 average=1 block=10 restart_every=100 skin=auto "
-                           "out=x")
+                           "run=100 seed=1 sample=5 average=1 modes=0 block=10 restart_every=100 "
+                           "skin=auto out=x")
     n = 4000
     series = {"pxy": -0.006 + 0.001 * ar1(rng, n, 0.9, 1.0),
               "nxy": np.zeros(n), "temp": np.full(n, 0.07)}

@@ -1,7 +1,9 @@
 """Parameters of inputs/fluid.in: a periodic Lucy fluid at density 1, at rest or sheared.
 
 shear_rate = 0: thermostatted equilibration (fix temp/rescale), then plain NVE; the deck
-records the stress and heat-flux series for Green-Kubo integrals.
+records the stress and heat-flux series for Green-Kubo integrals, and with modes = n > 0 the
+Fourier modes of the density and currents for the wave vectors 0 < |n| <= n (compute
+fourier/modes, modes.<start>.dat every `sample` steps: lucy_kappa.sound).
 shear_rate > 0: planar Couette flow by fix deform (xy erate, remap v) throughout, with
 Newton's equations and fix temp/rescale on the velocities relative to the flow
 (shear_dynamics newton) or with fix nvt/sllod (sllod); the mean shear stress gives
@@ -79,9 +81,9 @@ class FluidParams(DeckParameters):
 
     DECK: ClassVar[Path] = REPO_ROOT / "inputs" / "fluid.in"
     # runs made before skin = auto ran at the fixed skin SKIN, runs made before average
-    # recorded every sample
+    # recorded every sample, runs made before modes recorded no Fourier modes
     ADDED_PARAMETERS: ClassVar[dict[str, object]] = {"skin": repr(SKIN), "average": 1,
-                                                     "Lx": 0, "Ly": 0}
+                                                     "Lx": 0, "Ly": 0, "modes": 0}
 
     # parameters that may change when a run is resumed: they do not alter the trajectory
     RESUMABLE_CHANGES: ClassVar[tuple[str, ...]] = ("run",)
@@ -100,6 +102,7 @@ class FluidParams(DeckParameters):
     seed: int
     sample: int
     average: int
+    modes: int
     block: float
     restart_every: float
     skin: str
@@ -124,6 +127,11 @@ class FluidParams(DeckParameters):
         require(1 <= self.seed < 2**31, f"seed must be an integer in [1, 2^31), got {self.seed}")
         require(self.sample >= 1, f"sample must be >= 1 step, got {self.sample}")
         require(self.average >= 1, f"average must be >= 1 sample, got {self.average}")
+        require(self.modes >= 0, f"modes (nmax of the recorded Fourier modes; 0 = none) must be "
+                                 f">= 0, got {self.modes}")
+        require(self.modes == 0 or self.shear_rate == 0,
+                f"modes = {self.modes} needs shear_rate = 0: compute fourier/modes takes the "
+                "wave vectors of an orthogonal box, and the sheared box is triclinic")
         require(bool(self.out) and not any(c.isspace() for c in self.out),
                 f"out (output folder) must be one word, got '{self.out}'")
         if self.skin != "auto":
@@ -174,6 +182,13 @@ class FluidParams(DeckParameters):
             found.append(f"dt sqrt(T) / h = {step_fraction:.3g} is above {MAX_STEP_FRACTION}: "
                          "the energy drift may bias the result (the analysis reports it)")
         return found
+
+    def mode_vectors(self):
+        """The number of wave vectors of compute fourier/modes at nmax = modes in 2d: integer
+        (nx, ny) with 0 < nx^2 + ny^2 <= modes^2, one of each +-pair (0 if modes = 0)."""
+        n = self.modes
+        return sum(1 for nx in range(-n, n + 1) for ny in range(-n, n + 1)
+                   if 0 < nx * nx + ny * ny <= n * n) // 2
 
     def sides(self):
         """(Lx, Ly) of the box: the given sides, or L, L."""

@@ -2,7 +2,7 @@
 started, and the rule that merges the segments.
 
     flux.<start>.dat  energy.<start>.dat  profile.<start>.dat  series.<start>.dat
-    traj.<start>.lammpstrj  restart.<step>
+    modes.<start>.dat  traj.<start>.lammpstrj  restart.<step>
 
 Merge rule: a run resumed from the restart file of step S supersedes every record of
 earlier segments after step S (those came from a trajectory that was interrupted and
@@ -18,10 +18,10 @@ import numpy as np
 from .lammps_output import AveChunkFile, AveTimeFile, DumpFile, ThermoLog
 
 # the files a run segment writes from its start step on (restart files are not segments)
-RECORD_KINDS = ("flux", "energy", "profile", "series", "traj")
+RECORD_KINDS = ("flux", "energy", "profile", "series", "modes", "traj")
 # the LAMMPS output format of each kind of file (and log.lammps's thermo lines: "log")
 FORMATS = {"flux": AveTimeFile, "energy": AveTimeFile, "series": AveTimeFile,
-           "profile": AveChunkFile, "traj": DumpFile, "log": ThermoLog}
+           "modes": AveTimeFile, "profile": AveChunkFile, "traj": DumpFile, "log": ThermoLog}
 _SEGMENT_FILE = re.compile(r"^(?P<kind>[a-z]+)\.(?P<step>\d+)(\.dat|\.lammpstrj)?$")
 
 
