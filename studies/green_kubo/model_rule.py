@@ -1,0 +1,162 @@
+#!/usr/bin/env python3
+"""One rule for the Green-Kubo model of every box, from where the spectrum's slowest part lives.
+
+Usage, from the repository root (after channel_fit.py --name square_fit):
+    .venv/bin/python studies/green_kubo/model_rule.py
+
+The rule (issue 34, item 3), the same for every box at every temperature and set by the
+box's physics, not by a fit's score: the heat-current spectrum of a periodic L x L box holds,
+beside the body that decays in the correlation time, the sound-sound part, a sum of
+Lorentzians of rates 2 Gamma k^2 over the box's modes (lucy_kappa.theory.sound_tail_amplitude),
+the slowest at k_min = 2 pi / L, of half-width f_s = Gamma k_min^2 / pi in frequency.  A
+model's zero-frequency value counts that part only if its fitted window lies inside it:
+a fit is admissible when its cutoff frequency f_cut <= f_s.  Gamma is the hydrodynamic
+sound damping with zeta = 0 (lucy_kappa.theory.sound_damping: the smallest it can be with
+the measured eta, kappa, c_p and c_v, so the rule is as permissive as hydrodynamics allows;
+a viscoelastic Gamma(k) below it would admit fewer fits).  Of the box's fits at its whole
+production and 20 segments (results/green_kubo/square_fit.json: STACIE's Lorentz, ExpPoly
+(0), ExpPoly (0, 2) and Pade models), the admissible ones give the box's kappa: their mean,
+its statistical error the median of theirs (one series: their errors are not independent),
+its model error half their range, in quadrature the total.  A box with no admissible fit has
+no kappa from this run; the production that would admit one is about production x f_cut /
+f_s for the fit of the narrowest window (a window holds a fixed number of STACIE's
+frequency points, whose spacing is 1 / production).  The thermodynamics of the nearest
+temperature of results/equilibrium/equilibrium.json serve where a box's own is not there.
+
+Writes results/green_kubo/model_rule.{json,md}.
+"""
+
+import json
+from dataclasses import asdict, dataclass
+from typing import Optional
+
+import numpy as np
+
+from lucy_kappa import theory
+from lucy_kappa.results import Estimate
+from lucy_kappa.study import Study
+
+STUDY = Study.of(__file__)
+OUT = STUDY.results
+SQUARE_FIT = OUT / "square_fit.json"
+GREEN_KUBO = OUT / "green_kubo.json"
+EQUILIBRIUM = Study("equilibrium").results / "equilibrium.json"
+SEGMENTS = 20
+SCHEMA_VERSION = 1
+
+
+@dataclass(frozen=True)
+class ModelFit:
+    """One of STACIE's fits of a box: model, kappa (Estimate), cutoff frequency f_cut
+    (cycles per time unit), STACIE's criterion Z-score, and whether the rule admits it."""
+
+    model: str
+    kappa: Estimate
+    f_cut: float
+    criterion_zscore: float
+    admissible: bool
+
+
+@dataclass(frozen=True)
+class BoxKappa:
+    """The rule's kappa of one box: T (set), T_mean (measured), L, production (time units);
+    Gamma (area / time) and f_s (cycles per time unit) of its slowest sound mode; the fits;
+    kappa (Estimate: total error) with its statistical and model errors, None if no fit is
+    admissible."""
+
+    T: float
+    T_mean: float
+    L: int
+    production: float
+    Gamma: float
+    f_s: float
+    fits: tuple
+    kappa: Optional[Estimate]
+    statistical_error: Optional[float]
+    model_error: Optional[float]
+
+
+def thermodynamics(T, equilibrium):
+    """(c_p, c_v, (dP/dn)_T) at the temperature of equilibrium.json's constant_pressure nearest
+    T, and that temperature."""
+    table = equilibrium["constant_pressure"]
+    nearest = min(table, key=lambda t: abs(float(t) - T))
+    row = table[nearest]
+    return row["c_p"][0], row["c_v"][0], row["dP_dn"]["value"], float(nearest)
+
+
+def transport(T, green_kubo):
+    """(kappa, eta) of the temperature of green_kubo.json nearest T: the constant fits over
+    the boxes where there are several, else the one box's values."""
+    table = green_kubo["temperatures"]
+    row = table[min(table, key=lambda t: abs(float(t) - T))]
+    fits = row.get("fits", {})
+    if "kappa" in fits and "eta" in fits:
+        return fits["kappa"]["constant"]["value"], fits["eta"]["constant"]["value"]
+    box = next(iter(row["kappa_by_L"]))
+    return row["kappa_by_L"][box]["kappa"], row["eta_by_L"][box]["eta"]
+
+
+def box_kappa(box, green_kubo, equilibrium):
+    """The BoxKappa of one square box of square_fit.json."""
+    T, L = box["T"], box["Lx"]
+    c_p, c_v, _, _ = thermodynamics(T, equilibrium)
+    kappa, eta = transport(T, green_kubo)
+    Gamma = float(theory.sound_damping(eta, 0.0, theory.thermal_diffusivity(kappa, 1.0, c_p),
+                                       c_p, c_v, 1.0))
+    f_s = Gamma * (2.0 * np.pi / L) ** 2 / np.pi
+    production = max(f["production_time"] for f in box["fits"])
+    fits = tuple(
+        ModelFit(f["model"], Estimate(f["value"], f["error"]), f["cutoff_frequency"],
+                 f["criterion_zscore"], f["cutoff_frequency"] <= f_s)
+        for f in box["fits"] if f["production_time"] == production and f["segments"] == SEGMENTS)
+    admitted = [f for f in fits if f.admissible]
+    if not admitted:
+        return BoxKappa(T, box["T_mean"], L, production, Gamma, f_s, fits, None, None, None)
+    values = np.array([f.kappa.value for f in admitted])
+    statistical = float(np.median([f.kappa.error for f in admitted]))
+    model = float(np.ptp(values) / 2.0)
+    return BoxKappa(T, box["T_mean"], L, production, Gamma, f_s, fits,
+                    Estimate(float(values.mean()), float(np.hypot(statistical, model))),
+                    statistical, model)
+
+
+def markdown(boxes):
+    lines = ["# One Green-Kubo model rule for every box", "",
+             "Written by studies/green_kubo/model_rule.py from results/green_kubo/square_fit.json "
+             "(the rule is in its docstring): a fit counts when its cutoff frequency f_cut lies "
+             "inside the half-width f_s = Gamma k_min^2 / pi of the box's slowest sound mode "
+             "(hydrodynamic Gamma, zeta = 0). kappa = mean of the admissible fits; error = "
+             "median statistical error and half their range in quadrature.", "",
+             "| T (measured) | L | production | Gamma | f_s | fits: kappa (f_cut, criterion Z), "
+             "admitted in bold | kappa | statistical | model |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for b in sorted(boxes, key=lambda b: (b.T, b.L)):
+        fits = "; ".join((f"**{f.model} {f.kappa}**" if f.admissible else
+                          f"{f.model} {f.kappa}") + f" ({f.f_cut:.2g}, {f.criterion_zscore:.1f})"
+                         for f in b.fits)
+        kappa = ("none admissible: about {:.1e} time units would admit one".format(
+            min(f.f_cut for f in b.fits) / b.f_s * b.production) if b.kappa is None
+            else str(b.kappa))
+        lines.append(f"| {b.T:g} ({b.T_mean:.4g}) | {b.L} | {b.production:g} | {b.Gamma:.3g} | "
+                     f"{b.f_s:.2g} | {fits} | {kappa} | "
+                     f"{'' if b.statistical_error is None else f'{b.statistical_error:.2g}'} | "
+                     f"{'' if b.model_error is None else f'{b.model_error:.2g}'} |")
+    lines.append("")
+    return "\n".join(lines)
+
+
+def main():
+    STUDY.arguments(__doc__, runs=False)
+    boxes = [box_kappa(box, json.loads(GREEN_KUBO.read_text()),
+                       json.loads(EQUILIBRIUM.read_text()))
+             for box in json.loads(SQUARE_FIT.read_text()) if box["Lx"] == box["Ly"]]
+    (OUT / "model_rule.json").write_text(json.dumps(
+        {"schema_version": SCHEMA_VERSION, "segments": SEGMENTS,
+         "boxes": [asdict(b) for b in boxes]}, indent=1) + "\n")
+    (OUT / "model_rule.md").write_text(markdown(boxes))
+    print((OUT / "model_rule.md").read_text())
+
+
+if __name__ == "__main__":
+    main()
