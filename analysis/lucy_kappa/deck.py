@@ -164,7 +164,7 @@ def prepare_outside(params_text, kind, lammps_version, ranks):
         raise deck_params.ParameterError(str(refusal))
     return segment, "".join([f"variable lk_{name} string '{_printable(value)}'\n"
                              for name, value in values.items()]
-                            + [f'print """WARNING: {_printable(message)}"""\n'
+                            + [f'print """WARNING: {_printable_warning(message)}"""\n'
                                for message in segment.warnings])
 
 
@@ -305,14 +305,21 @@ def _restart_warnings(choice):
 
 
 def _printable(text):
-    """text made safe inside a quoted LAMMPS command: no quotes, no $ substitution."""
+    """text made safe inside a '...' quoted LAMMPS string: no ', no $ substitution."""
     return str(text).replace("'", '"').replace('"""', '"').replace("$", "S")
+
+
+def _printable_warning(text):
+    """text made safe inside LAMMPS's triple-quoted print: no quotes (a current LAMMPS
+    reads one inside triple quotes from a file as unmatched: they become `), no $
+    substitution."""
+    return str(text).replace('"', "`").replace("'", "`").replace("$", "S")
 
 
 def _print_warnings(lmp, messages):
     """Print messages as WARNING lines through LAMMPS (screen and the folder's log)."""
     for message in messages:
-        lmp.command(f'print """WARNING: {_printable(message)}"""')
+        lmp.command(f'print """WARNING: {_printable_warning(message)}"""')
 
 
 def warn(lmp_capsule, segment):

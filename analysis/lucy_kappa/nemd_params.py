@@ -177,7 +177,7 @@ class NemdParams(DeckParameters):
         relaxation = self.relaxation_time()
         if self.equil - self.melt < relaxation:
             found.append(f"equil - melt = {self.equil - self.melt:g} is shorter than the "
-                         f"profile's slowest relaxation time, about {relaxation:.3g} "
+                         f"slowest relaxation time of the profile, about {relaxation:.3g} "
                          "(Lx^2 / (4 pi^2 D_T) with the guessed kappa): the production may "
                          "start before the steady state")
         return found
