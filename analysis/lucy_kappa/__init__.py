@@ -19,6 +19,7 @@ fluid_params      parameters of inputs/fluid.in
 nemd_params       parameters of inputs/nemd.in
 kappa             kappa from a 4(N x M) run's records
 fluid             viscosity and Green-Kubo kappa of the periodic fluid
+sound             sound modes (c, Gamma by |k|) and their energy flux against the heat current
 nemd              wall-free NEMD kappa of the periodic fluid (fix ehex)
 green_kubo        Green-Kubo integrals of equilibrium series
 equilibrium       equilibrium properties of the periodic fluid
