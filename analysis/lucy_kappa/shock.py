@@ -1,0 +1,788 @@
+"""A plane shock in the 2d Lucy fluid (inputs/shock.in): its speed, profiles, widths and the
+Rankine-Hugoniot check.
+
+Units: LAMMPS lj with m = k = 1 (densities per area, pressures energy per length, heat fluxes
+energy per length and time); positions x from the wall at x = 0; times t after the stream
+starts (the start of production), each block at the middle of its averaging interval.
+
+The records: per block and bin of width b along x (fix ave/chunk, bins of area b Ly), the number
+density n and per-atom means <a> over the atoms in the bin and the block's samples of
+vx, vy, vx^2, vy^2, vx vy, vx^3, vx vy^2, pe, W_xx, W_yy, W_xy, pe vx, W_xx vx, W_xy vy, where pe
+is compute pe/atom (half of each pair's energy) and W_ab = -(compute stress/atom NULL virial)_ab,
+the virial part of the per-atom pressure tensor times the area (half of each pair's
+r_ab F_b).  n <a> is the block mean of the sum of a over the bin per area.  From them, per block
+and bin (local_fields):
+
+    u_x = <vx>,  u_y = <vy>                       the local flow velocity (lab frame)
+    T_xx = <vx^2> - u_x^2,  T_yy = <vy^2> - u_y^2   the kinetic temperatures (k = m = 1)
+    P_xx = n (T_xx + <W_xx>),  P_yy = n (T_yy + <W_yy>),  P_xy = n (<vx vy> - u_x u_y + <W_xy>)
+    e = <pe> + (T_xx + T_yy) / 2                  internal energy per particle
+    J_x = n [(<vx^3> + <vx vy^2>) / 2 + <pe vx> + <W_xx vx> + <W_xy vy>]   energy flux (lab)
+    q_x = J_x - n u_x (|u|^2 / 2 + e) - P_xx u_x - P_xy u_y                 heat flux
+
+q_x is the energy flux in the local flow frame: with c_i = v_i - u, the sum over a bin of
+(c_i^2 / 2 + pe_i) c_ix + W_i,xb c_ib per area; J_x minus the convected total energy and the
+work of the pressure tensor on the flow is exactly that (the cross terms vanish since the
+c_i sum to zero).  Assigning pair energies and virials half to each atom (rather than along the
+line between them, Irving-Kirkwood) is exact in the plateaus and smooths the front by about
+the kernel range h.  The bin's own mean velocity is subtracted, so T_xx and T_yy (and the
+kinetic parts of P and e) are low by up to T / N for the N = n Ly b atoms of a bin (a block's
+samples of a bin hold mostly the same atoms): 3 % at Ly = 30, b = 1 for fluid at rest in the
+bins, less where it streams through them; alike in T_xx and T_yy.
+
+The analysis (analyse):
+  - the front of each block: where the (3-bin smoothed) density crosses the midpoint
+    (rho0 + rho1) / 2 of the plateaus ahead and behind, nearest to where the flow velocity
+    crosses -u_p / 2 (found first, scanning out from the wall);
+  - the usable blocks: the front at least MIN_FRONT_H h from the wall (the shock has formed)
+    and at least MIN_AHEAD_H h behind the rarefaction's head, taken at each block's end as the
+    nearer of the mean-field estimate x_r = Lx - (u_p + c0) t (shock_params) and the head
+    detected in the block's profile (the first bin, from xhi inwards, whose 5-bin smoothed flow
+    velocity is back within HEAD_FRACTION u_p of -u_p; in a block where it is lost after it
+    was found, merged with the front, the line fitted to the heads found);
+  - the trajectory: a straight line x_f(t) = a + D t fitted to the usable fronts; the lab front
+    speed D, and U_s = D + u_p, the shock speed into the fluid at rest ahead; the error is the
+    larger of the least-squares error scaled by the ratio of the block-averaged
+    (stats.block_mean) to the naive error of the residuals' mean (they correlate from block
+    to block) and the jackknife error of the slope over the time windows below (the front
+    wanders about the line on times of tens of blocks);
+  - the profiles in the shock frame, xi = x - x_f(t) (xi > 0 ahead): each block's fields,
+    shifted by the fitted trajectory and interpolated onto a grid of spacing b, averaged over
+    the usable blocks (at each xi over the blocks where it lies between MIN_WALL_H h from the
+    wall and the rarefaction's head): density, velocity u_x + u_p (the frame of the fluid
+    ahead: 0 ahead, u_p behind), T_xx, T_yy, P_xx, P_yy, e and q_x.  Fields are averaged, not
+    moments: the front's wander between blocks does not enter the temperatures (within a
+    block the front moves D block, which does);
+  - the plateaus: the means of the profiles over xi in [gap, window] ahead and [-window, -gap]
+    behind, gap = max(PLATEAU_GAP_H h, 2 w_10-90);
+  - the widths: 10-90 % (the distance between the levels rho0 + 0.1 (rho1 - rho0) and
+    rho0 + 0.9 (rho1 - rho0) next to the front), maximum gradient (rho1 - rho0) / max
+    |d rho / d xi| (five-point derivative, refined by a parabola) and tanh, 2 l of the fit
+    rho = m - d tanh((xi - xi0) / l) (for a tanh profile the same as the maximum-gradient
+    width; the 10-90 % width is 2 atanh(0.8) l = 2.197 l);
+  - the Rankine-Hugoniot residuals, relative: mass rho1 (U_s - u_p) / (rho0 U_s) - 1, momentum
+    (P1 - P0) / (rho0 U_s u_p) - 1, energy (e1 - e0) / ((P0 + P1) (1/rho0 - 1/rho1) / 2) - 1,
+    with P = P_xx of the plateaus;
+  - the errors of the plateaus, widths and residuals: a jackknife over time windows.  The
+    usable blocks are cut into `windows` consecutive windows; each part (the usable blocks
+    less one window, so that every part still holds late blocks, which reach far behind the
+    front) is analysed with the fitted trajectory and the whole's plateau ranges, and the
+    error is sqrt((n - 1) / n sum (v_i - mean)^2) over the n parts, Student-t corrected (the
+    residuals' combined with their change through the error of U_s).
+"""
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import ClassVar, Optional
+
+import numpy as np
+from scipy.ndimage import uniform_filter1d
+from scipy.optimize import curve_fit
+
+from . import records, runfolder, stats
+from .kinds import PointSpec
+from .results import _JSONResult
+from .shock_params import RHO0, ShockParams
+from .stats import Estimate
+
+# name -> column of the profile file's header: the fix ave/chunk values of inputs/shock.in
+PROFILE_COLUMNS = {"density": "density/number", "vx": "vx", "vy": "vy", "vx2": "v_vx2",
+                   "vy2": "v_vy2", "vxvy": "v_vxvy", "vx3": "v_vx3", "vxvy2": "v_vxvy2",
+                   "pe": "c_pe_atom", "Wxx": "v_Wxx", "Wyy": "v_Wyy", "Wxy": "v_Wxy",
+                   "pevx": "v_pevx", "Wxxvx": "v_Wxxvx", "Wxyvy": "v_Wxyvy"}
+ENERGY_COLUMNS = {"step": "TimeStep", "etotal": "v_etotal", "ke": "v_ke", "pe": "v_pe"}
+# the profiles of the result, in the shock frame
+PROFILE_FIELDS = ("density", "velocity", "T_xx", "T_yy", "P_xx", "P_yy", "energy", "q_x")
+
+MIN_FRONT_H = 4.0      # a usable block's front is this many h from the wall, at least
+MIN_AHEAD_H = 3.0      # ... and this many h behind the rarefaction's head
+MIN_WALL_H = 2.0       # profiles leave out the wall's layer: x < MIN_WALL_H h
+WINDOW_H = 25.0        # default half-width of the shock-frame profiles, in h (the 10-90 % width
+#                        is about 7 h at Mach 1.4, T0 = 0.07: the plateaus lie beyond 2 widths)
+PLATEAU_GAP_H = 2.0    # plateaus start this many h (at least) from the front
+HEAD_FRACTION = 0.1    # the head: the flow back within this fraction of u_p of -u_p
+WINDOWS = 4            # time windows for the errors
+MIN_WINDOW_BLOCKS = 2  # usable blocks per window, at least
+MAX_DRIFT_PER_ATOM = 0.01  # |change of etotal| / (atoms T0) over the production run
+MAX_RESIDUAL = 0.05    # Rankine-Hugoniot residuals beyond this are reported
+
+
+@dataclass(frozen=True)
+class Profiles:
+    """The block records of a shock run.
+
+    steps: (nblocks,) step at the end of each block; x: (nbins,) bin centres (length);
+    moments: name (PROFILE_COLUMNS) -> (nblocks, nbins) per-area density or per-atom mean.
+    """
+
+    steps: np.ndarray
+    x: np.ndarray
+    moments: dict
+
+
+# ---------------------------------------------------------------- result types
+
+@dataclass(frozen=True, kw_only=True)
+class ShockState:
+    """A plateau of the shock-frame profiles (ahead: upstream, behind: downstream).
+
+    density (per area); velocity u_x + u_p (frame of the fluid ahead); T_xx, T_yy (energy);
+    P_xx, P_yy (energy per area); energy: internal energy per particle; range: the xi
+    interval averaged (length).  Errors: the jackknife over time windows.
+    """
+
+    density: Estimate
+    velocity: Estimate
+    T_xx: Estimate
+    T_yy: Estimate
+    P_xx: Estimate
+    P_yy: Estimate
+    energy: Estimate
+    range: tuple[float, float]
+
+
+@dataclass(frozen=True, kw_only=True)
+class ShockWidths:
+    """The front's width three ways (length): ten_ninety (10-90 % of the density jump),
+    max_gradient ((rho1 - rho0) / max |d rho / d xi|), tanh (2 l of the tanh fit, whose
+    centre is tanh_center in the shock frame)."""
+
+    ten_ninety: Estimate
+    max_gradient: Estimate
+    tanh: Estimate
+    tanh_center: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class RankineHugoniotCheck:
+    """Relative residuals of the jump conditions (module docstring): mass, momentum, energy
+    (dimensionless; 0 for a steady shock between uniform states)."""
+
+    mass: Estimate
+    momentum: Estimate
+    energy: Estimate
+
+
+@dataclass(frozen=True, kw_only=True)
+class UsableWindow:
+    """The blocks the analysis used: t_start, t_end (time units after the stream started,
+    block middles), blocks, windows (jackknife parts that gave a profile); head_speed: the lab speed
+    u_p + c0 of the rarefaction's head assumed (mean-field c0); head_speed_detected: the
+    speed of the head found in the profiles (least squares over the blocks where it was found,
+    None if in fewer than 4; the level HEAD_FRACTION puts it behind the true head, the more
+    the wider the fan); meeting_time:
+    Lx / (U_s + c0) with the measured U_s."""
+
+    t_start: float
+    t_end: float
+    blocks: int
+    windows: int
+    head_speed: float
+    head_speed_detected: Optional[float]
+    meeting_time: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class ShockResult(_JSONResult):
+    """The shock of a run of inputs/shock.in: shock.json.
+
+    U_s: shock speed into the fluid at rest ahead (front_speed + u_p); front_speed: the
+    front's lab speed D (length per time); mach: U_s / c0 with the mean-field c0;
+    front_wander: rms distance of the usable blocks' fronts from the fitted line (length).
+    *_mean_field: the estimates of shock_params (c0, U_s, rho1, T1).  upstream, downstream:
+    the plateaus (ShockState); widths (ShockWidths); rankine_hugoniot (RankineHugoniotCheck);
+    profiles: the shock-frame profiles, lists over xi (length; > 0 ahead) of PROFILE_FIELDS
+    and blocks (how many blocks each point averages; null values where none);
+    trajectory: t, x_front (null where none was found), usable (0/1) and head (the
+    rarefaction's head detected; where it was lost after it had been found, the line fitted
+    to the heads found; null before it is found) of every production block; usable (UsableWindow);
+    energy_drift_per_atom: change of etotal over production per atom, in units of T0;
+    warnings.  T0 ... run: the run's parameters; atoms; wall_seconds, core_seconds,
+    mpi_ranks, kernels: the cost from meta.json (as TransportResult).
+    """
+
+    schema_version: ClassVar[int] = 1
+
+    deck: str = "shock"
+    T0: float
+    u_p: float
+    Lx: int
+    Ly: int
+    h: float
+    dt: float
+    binwidth: float
+    block: float
+    equil: float
+    run: float
+    atoms: int
+    c0_mean_field: float
+    U_s_mean_field: float
+    rho1_mean_field: float
+    T1_mean_field: float
+    U_s: Estimate
+    front_speed: Estimate
+    mach: Estimate
+    front_wander: float
+    upstream: ShockState
+    downstream: ShockState
+    widths: ShockWidths
+    rankine_hugoniot: RankineHugoniotCheck
+    usable: UsableWindow
+    energy_drift_per_atom: Optional[float]
+    warnings: tuple[str, ...]
+    profiles: dict[str, list]
+    trajectory: dict[str, list]
+    wall_seconds: Optional[float] = None
+    core_seconds: Optional[float] = None
+    mpi_ranks: Optional[tuple[int, ...]] = None
+    kernels: Optional[tuple[str, ...]] = None
+
+
+# ---------------------------------------------------------------- local fields
+
+def local_fields(m):
+    """The fields of the module docstring from moments m (PROFILE_COLUMNS names -> arrays of
+    one shape), as a dict: density, ux, uy, T_xx, T_yy, P_xx, P_yy, P_xy, energy,
+    energy_flux (J_x) and q_x; NaN where a bin was empty."""
+    n = np.asarray(m["density"], dtype=float)
+    empty = n <= 0
+
+    def mean(name):
+        return np.where(empty, np.nan, np.asarray(m[name], dtype=float))
+
+    ux, uy = mean("vx"), mean("vy")
+    T_xx, T_yy = mean("vx2") - ux**2, mean("vy2") - uy**2
+    P_xx = n * (T_xx + mean("Wxx"))
+    P_yy = n * (T_yy + mean("Wyy"))
+    P_xy = n * (mean("vxvy") - ux * uy + mean("Wxy"))
+    energy = mean("pe") + 0.5 * (T_xx + T_yy)
+    flux = n * (0.5 * (mean("vx3") + mean("vxvy2")) + mean("pevx") + mean("Wxxvx")
+                + mean("Wxyvy"))
+    q_x = flux - n * ux * (0.5 * (ux**2 + uy**2) + energy) - P_xx * ux - P_xy * uy
+    return {"density": np.where(empty, 0.0, n), "ux": ux, "uy": uy, "T_xx": T_xx,
+            "T_yy": T_yy, "P_xx": P_xx, "P_yy": P_yy, "P_xy": P_xy, "energy": energy,
+            "energy_flux": flux, "q_x": q_x}
+
+
+# ---------------------------------------------------------------- fronts
+
+def _smooth(a, size=3):
+    """Running mean over `size` bins along the last axis (NaN taken as 0)."""
+    return uniform_filter1d(np.nan_to_num(np.asarray(a, dtype=float)), size, axis=-1,
+                            mode="nearest")
+
+
+def _interpolated_crossing(x, y, i, level):
+    """x where y crosses level between bins i and i + 1 (linear)."""
+    dy = y[i + 1] - y[i]
+    w = 0.5 if dy == 0 else (level - y[i]) / dy
+    return float(x[i] + min(max(w, 0.0), 1.0) * (x[i + 1] - x[i]))
+
+
+def _cubic_crossing(x, y, i, level):
+    """x where the cubic through the bins i - 1 ... i + 2 crosses level between bins i and
+    i + 1 (the linear crossing where those four are not all there, or the cubic does not
+    cross there); x equally spaced."""
+    if i < 1 or i + 2 >= y.size or not np.all(np.isfinite(y[i - 1:i + 3])):
+        return _interpolated_crossing(x, y, i, level)
+    cubic = np.polyfit([-1.0, 0.0, 1.0, 2.0], y[i - 1:i + 3] - level, 3)
+    roots = [r.real for r in np.roots(cubic) if abs(r.imag) < 1e-9 and -1e-9 <= r.real <= 1 + 1e-9]
+    if not roots:
+        return _interpolated_crossing(x, y, i, level)
+    linear = _interpolated_crossing(x, y, i, level)
+    found = [float(x[i] + r * (x[i + 1] - x[i])) for r in roots]
+    return min(found, key=lambda value: abs(value - linear))
+
+
+def velocity_fronts(x, ux, u_p, x_min):
+    """Per block, where the smoothed flow velocity first drops below -u_p / 2 scanning out
+    from x_min (the shocked fluid behind is at rest): (nblocks,) positions, NaN if none."""
+    s = _smooth(ux)
+    fronts = np.full(s.shape[0], np.nan)
+    start = int(np.searchsorted(x, x_min))
+    for b, row in enumerate(s):
+        below = np.flatnonzero(row[start:] < -0.5 * u_p)
+        if below.size:
+            i = start + below[0]
+            fronts[b] = x[i] if i == start else _interpolated_crossing(x, row, i - 1,
+                                                                       -0.5 * u_p)
+    return fronts
+
+
+def density_fronts(x, density, middle, guesses):
+    """Per block, where the smoothed density crosses `middle` nearest to its guess (the
+    velocity front): (nblocks,) positions, NaN where no crossing or no guess."""
+    s = _smooth(density)
+    fronts = np.full(s.shape[0], np.nan)
+    for b, row in enumerate(s):
+        if not np.isfinite(guesses[b]):
+            continue
+        sign = np.sign(row - middle)
+        crossings = np.flatnonzero(sign[:-1] * sign[1:] <= 0)
+        if crossings.size:
+            i = crossings[np.argmin(np.abs(x[crossings] - guesses[b]))]
+            fronts[b] = _interpolated_crossing(x, row, i, middle)
+    return fronts
+
+
+def rarefaction_heads(x, ux, u_p):
+    """Per block, the detected head of the rarefaction from xhi: scanning from xhi inwards,
+    the first bin whose smoothed flow velocity is back below -u_p (1 - HEAD_FRACTION);
+    NaN where the whole row is disturbed or none is found."""
+    s = _smooth(ux, 5)
+    heads = np.full(s.shape[0], np.nan)
+    level = -u_p * (1.0 - HEAD_FRACTION)
+    for b, row in enumerate(s):
+        back = np.flatnonzero(row[::-1] < level)
+        if back.size and back[0] > 0:
+            heads[b] = x[x.size - 1 - back[0]]
+    return heads
+
+
+# ---------------------------------------------------------------- shock frame
+
+def _lagrange_weights(w):
+    """Weights of the cubic through the bins i - 1, i, i + 1, i + 2 at i + w (0 <= w < 1)."""
+    return ((-w * (w - 1) * (w - 2) / 6), ((w + 1) * (w - 1) * (w - 2) / 2),
+            (-(w + 1) * w * (w - 2) / 2), ((w + 1) * w * (w - 1) / 6))
+
+
+def shock_frame(x, fields, shifts, valid, grid):
+    """Fields of the blocks shifted by `shifts` (xi = x - shift) and interpolated onto grid.
+
+    fields: name -> (nblocks, nbins); valid: (nblocks, nbins) bins to use; x: equally spaced
+    bin centres.  The interpolation is the cubic through the four bins around each point
+    (linear interpolation would widen a front: by a variance b^2 / 6 averaged over the
+    shifts).  Returns name -> (nblocks, ngrid), NaN where a grid point is not inside four
+    valid bins."""
+    spacing = x[1] - x[0]
+    where = (grid[None, :] + shifts[:, None] - x[0]) / spacing
+    i = np.floor(where).astype(int)
+    w = where - i
+    inside = (i >= 1) & (i < x.size - 2)
+    i = np.clip(i, 1, x.size - 3)
+    rows = np.arange(shifts.size)[:, None]
+    ok = inside & valid[rows, i - 1] & valid[rows, i] & valid[rows, i + 1] & valid[rows, i + 2]
+    weights = _lagrange_weights(w)
+    shifted = {}
+    for name, value in fields.items():
+        v = sum(weight * value[rows, i + k] for k, weight in zip((-1, 0, 1, 2), weights))
+        shifted[name] = np.where(ok & np.isfinite(v), v, np.nan)
+    return shifted
+
+
+def average_blocks(shifted, blocks):
+    """(name -> mean over the chosen blocks at each grid point, NaN where none; counts of
+    the density's blocks at each grid point)."""
+    means = {}
+    for name, value in shifted.items():
+        chosen = value[blocks]
+        count = np.sum(np.isfinite(chosen), axis=0)
+        with np.errstate(invalid="ignore"):
+            means[name] = np.where(count > 0, np.nansum(chosen, axis=0) / np.maximum(count, 1),
+                                   np.nan)
+    return means, np.sum(np.isfinite(shifted["density"][blocks]), axis=0)
+
+
+def plateau(grid, profile, low, high):
+    """Mean of a profile over low <= xi <= high where it is defined; NaN if nowhere."""
+    keep = (grid >= low) & (grid <= high) & np.isfinite(profile)
+    return float(profile[keep].mean()) if keep.any() else float("nan")
+
+
+# ---------------------------------------------------------------- widths
+
+def _center_index(grid, n):
+    """Index next to the crossing of the normalised profile n through 1/2 nearest xi = 0."""
+    finite = np.isfinite(n)
+    sign = np.sign(np.where(finite, n - 0.5, 0.0))
+    crossings = np.flatnonzero((sign[:-1] * sign[1:] <= 0) & finite[:-1] & finite[1:])
+    if not crossings.size:
+        raise ValueError("the density profile does not cross its midpoint")
+    return int(crossings[np.argmin(np.abs(grid[crossings]))])
+
+
+def width_10_90(grid, density, rho0, rho1):
+    """Distance between the 90 % and 10 % levels of the density jump next to the front."""
+    n = (density - rho0) / (rho1 - rho0)
+    c = _center_index(grid, n)
+    i = c
+    while i >= 0 and np.isfinite(n[i]) and n[i] < 0.9:
+        i -= 1
+    j = c + 1
+    while j < n.size and np.isfinite(n[j]) and n[j] > 0.1:
+        j += 1
+    if i < 0 or j >= n.size or not (np.isfinite(n[i]) and np.isfinite(n[j])):
+        raise ValueError("the density profile does not reach 90 % and 10 % of its jump "
+                         "inside the window")
+    behind = _cubic_crossing(grid, n, i, 0.9)
+    ahead = _cubic_crossing(grid, n, j - 1, 0.1)
+    return ahead - behind
+
+
+def width_max_gradient(grid, density, rho0, rho1, near):
+    """(rho1 - rho0) / max |d rho / d xi| over |xi| <= near (five-point derivative, its
+    maximum refined by a parabola through the three points around it)."""
+    step = grid[1] - grid[0]
+    d = np.full(density.size, np.nan)
+    d[2:-2] = (-density[4:] + 8 * density[3:-1] - 8 * density[1:-3] + density[:-4]) / (12 * step)
+    slope = np.where((np.abs(grid) <= near) & np.isfinite(d), -d * np.sign(rho1 - rho0), -np.inf)
+    k = int(np.argmax(slope))
+    if not np.isfinite(slope[k]) or slope[k] <= 0:
+        raise ValueError("no density gradient next to the front")
+    top = slope[k]
+    if 0 < k < slope.size - 1 and np.isfinite(slope[k - 1]) and np.isfinite(slope[k + 1]):
+        a, b, c = slope[k - 1], slope[k], slope[k + 1]
+        curvature = a - 2 * b + c
+        if curvature < 0:
+            top = b - (a - c) ** 2 / (8 * curvature)
+    return abs(rho1 - rho0) / top
+
+
+def _tanh(xi, middle, half, center, length):
+    return middle - half * np.tanh((xi - center) / length)
+
+
+def tanh_fit(grid, density, rho0, rho1, guess):
+    """(2 l, xi0) of the least-squares fit rho = m - d tanh((xi - xi0) / l) over the defined
+    points of the profile; guess: a width to start from."""
+    keep = np.isfinite(density)
+    start = (0.5 * (rho0 + rho1), 0.5 * (rho1 - rho0), 0.0, max(guess / 2.197, 1e-3))
+    try:
+        params, _ = curve_fit(_tanh, grid[keep], density[keep], p0=start, maxfev=5000)
+    except RuntimeError as error:
+        raise ValueError(f"the tanh fit failed: {error}") from None
+    return 2.0 * abs(params[3]), float(params[2])
+
+
+# ---------------------------------------------------------------- one set of blocks
+
+@dataclass(frozen=True)
+class _Window:
+    """What one set of blocks gives: profiles (name -> grid array, with 'blocks'),
+    plateaus ahead and behind (name -> value), gap and widths."""
+
+    profiles: dict
+    upstream: dict
+    downstream: dict
+    gap: float
+    ten_ninety: float
+    max_gradient: float
+    tanh: float
+    tanh_center: float
+
+
+def _analyse_window(shifted, blocks, grid, u_p, h, gap=None):
+    """Profiles, plateaus and widths of the chosen blocks (see the module docstring); gap:
+    where the plateaus start (None: PLATEAU_GAP_H h, widened to twice the 10-90 % width
+    while the window holds that)."""
+    means, counts = average_blocks(shifted, blocks)
+    profiles = {"density": means["density"], "velocity": means["ux"] + u_p,
+                **{name: means[name] for name in PROFILE_FIELDS[2:]}, "blocks": counts}
+    edge = float(grid[-1])
+    passes = 2 if gap is None else 1
+    gap = PLATEAU_GAP_H * h if gap is None else gap
+    for _ in range(passes):  # the gap follows the width
+        up = {name: plateau(grid, profiles[name], gap, edge) for name in PROFILE_FIELDS}
+        down = {name: plateau(grid, profiles[name], -edge, -gap) for name in PROFILE_FIELDS}
+        if not (np.isfinite(up["density"]) and np.isfinite(down["density"])):
+            raise ValueError("no plateau ahead or behind the front inside the window")
+        rho0, rho1 = up["density"], down["density"]
+        ten_ninety = width_10_90(grid, profiles["density"], rho0, rho1)
+        wider = max(PLATEAU_GAP_H * h, 2.0 * ten_ninety)
+        if wider <= gap or wider >= 0.8 * edge:
+            break
+        gap = wider
+    max_gradient = width_max_gradient(grid, profiles["density"], rho0, rho1, gap)
+    tanh, center = tanh_fit(grid, profiles["density"], rho0, rho1, ten_ninety)
+    return _Window(profiles, up, down, gap, ten_ninety, max_gradient, tanh, center)
+
+
+def rankine_hugoniot(rho0, rho1, P0, P1, e0, e1, U_s, u_p):
+    """(mass, momentum, energy) relative residuals of the jump conditions."""
+    mass = rho1 * (U_s - u_p) / (rho0 * U_s) - 1.0
+    momentum = (P1 - P0) / (rho0 * U_s * u_p) - 1.0
+    energy = (e1 - e0) / (0.5 * (P0 + P1) * (1.0 / rho0 - 1.0 / rho1)) - 1.0
+    return mass, momentum, energy
+
+
+def _spread(values):
+    """Jackknife standard error from the leave-one-window-out values (Student-t corrected
+    for their number): sqrt((n - 1) / n sum (v_i - mean)^2)."""
+    values = np.asarray(values, dtype=float)
+    n = values.size
+    return float(math.sqrt((n - 1) / n * np.sum((values - values.mean()) ** 2))
+                 * stats.student_factor(n))
+
+
+def _estimate(value, window_values):
+    return Estimate(float(value), _spread(window_values))
+
+
+# ---------------------------------------------------------------- the analysis
+
+def _line_fit(t, x):
+    """(intercept, slope, slope error, residuals) of the least-squares line x = a + D t, the
+    slope's error scaled by the residuals' blocking ratio (module docstring)."""
+    design = np.vstack([np.ones_like(t), t]).T
+    params, *_ = np.linalg.lstsq(design, x, rcond=None)
+    residuals = x - design @ params
+    dof = max(t.size - 2, 1)
+    variance = float(residuals @ residuals) / dof
+    covariance = variance * np.linalg.inv(design.T @ design)
+    error = math.sqrt(covariance[1, 1])
+    if residuals.size >= stats.MIN_BLOCKS and np.std(residuals) > 0:
+        naive = np.std(residuals, ddof=1) / math.sqrt(residuals.size)
+        error *= max(1.0, stats.block_mean(residuals).error / naive)
+    return float(params[0]), float(params[1]), error, residuals
+
+
+def analyse(profiles, energy, p, window=None, windows=WINDOWS):
+    """The ShockResult (without the cost fields) of a run's records.
+
+    profiles: Profiles; energy: the energy records (name -> array, ENERGY_COLUMNS) or None;
+    p: ShockParams; window: half-width of the shock-frame profiles (length, default
+    WINDOW_H h); windows: time windows of the jackknife errors.  Raises RecordError when the
+    records hold too few usable blocks.
+    """
+    d = p.derived
+    h, u_p, dt = p.h, p.u_p, p.dt
+    window = WINDOW_H * h if window is None else float(window)
+    production = profiles.steps > d.equilsteps
+    if production.sum() < stats.MIN_BLOCKS:
+        raise records.RecordError(f"only {int(production.sum())} production blocks: run longer")
+    steps = profiles.steps[production]
+    x = profiles.x
+    moments = {name: np.asarray(value)[production] for name, value in profiles.moments.items()}
+    fields = local_fields(moments)
+    t_end = (steps - d.equilsteps) * dt
+    t_mid = t_end - 0.5 * p.block
+
+    # the rarefaction's head at each block's end: estimate and detection
+    head_estimate = p.Lx - (u_p + d.c0) * t_end
+    heads = rarefaction_heads(x, fields["ux"], u_p)
+    detected = np.isfinite(heads)
+    head_speed_detected = None
+    if detected.sum() >= stats.MIN_BLOCKS:
+        # a head lost after it was found has merged with the front (or noise hid it): the
+        # line through the heads found stands in for it
+        slope, intercept = np.polyfit(t_end[detected], heads[detected], 1)
+        head_speed_detected = float(-slope)
+        lost = ~detected & (np.arange(heads.size) > np.flatnonzero(detected)[0])
+        heads = np.where(lost, intercept + slope * t_end, heads)
+    head = np.fmin(head_estimate, heads)
+    valid = ((x[None, :] >= MIN_WALL_H * h) & (x[None, :] <= head[:, None])
+             & (fields["density"] > 0))
+
+    # fronts: by the velocity first, then by the density's midpoint (twice: the plateaus
+    # come from the averaged profile)
+    guesses = velocity_fronts(x, fields["ux"], u_p, MIN_WALL_H * h)
+    middle = 0.5 * (RHO0 + d.rho1)
+    grid = np.arange(-round(window / p.binwidth), round(window / p.binwidth) + 1) * p.binwidth
+    for _ in range(2):
+        fronts = density_fronts(x, fields["density"], middle, guesses)
+        usable = (np.isfinite(fronts) & (fronts >= MIN_FRONT_H * h)
+                  & (head - fronts >= MIN_AHEAD_H * h))
+        chosen = np.flatnonzero(usable)
+        if chosen.size < max(stats.MIN_BLOCKS, 2 * MIN_WINDOW_BLOCKS):
+            raise records.RecordError(
+                f"only {chosen.size} usable blocks (front {MIN_FRONT_H:g} h from the wall and "
+                f"{MIN_AHEAD_H:g} h behind the rarefaction's head): run longer, or a longer box")
+        a, D, D_error, residuals = _line_fit(t_mid[chosen], fronts[chosen])
+        shifted = shock_frame(x, fields, a + D * t_mid, valid, grid)
+        whole = _analyse_window(shifted, chosen, grid, u_p, h)
+        middle = 0.5 * (whole.upstream["density"] + whole.downstream["density"])
+
+    # the errors: the usable blocks less one time window, for each window (jackknife: each
+    # part keeps most blocks, so the late ones that reach far behind the front too)
+    count = max(2, min(windows, chosen.size // MIN_WINDOW_BLOCKS))
+    parts, slopes = [], []
+    for piece in np.array_split(chosen, count):
+        keep = np.setdiff1d(chosen, piece)
+        slopes.append(np.polyfit(t_mid[keep], fronts[keep], 1)[0])
+        try:
+            parts.append(_analyse_window(shifted, keep, grid, u_p, h, gap=whole.gap))
+        except ValueError:
+            continue
+    if len(parts) < 2:
+        raise records.RecordError(f"fewer than 2 of {count} jackknife parts give a shock "
+                                  "profile: run longer")
+    # the front wanders on times longer than a few blocks, which the blocking of a short
+    # trajectory may miss: the larger of the two errors
+    D_error = max(D_error, _spread(slopes))
+
+    U_s = Estimate(D + u_p, D_error)
+    up, down = whole.upstream, whole.downstream
+    residual_values = rankine_hugoniot(up["density"], down["density"], up["P_xx"],
+                                       down["P_xx"], up["energy"], down["energy"], U_s.value, u_p)
+    window_residuals = np.array([rankine_hugoniot(w.upstream["density"], w.downstream["density"],
+                                                  w.upstream["P_xx"], w.downstream["P_xx"],
+                                                  w.upstream["energy"], w.downstream["energy"],
+                                                  U_s.value, u_p) for w in parts])
+    speed_errors = []
+    for k in range(3):
+        shifted_speed = stats.propagate(
+            lambda s, k=k: rankine_hugoniot(up["density"], down["density"], up["P_xx"],
+                                            down["P_xx"], up["energy"], down["energy"], s,
+                                            u_p)[k], [U_s.value], [U_s.error])
+        speed_errors.append(shifted_speed.error)
+    rh = RankineHugoniotCheck(**{
+        name: Estimate(float(residual_values[k]),
+                       math.hypot(_spread(window_residuals[:, k]), speed_errors[k]))
+        for k, name in enumerate(("mass", "momentum", "energy"))})
+
+    def state(side, low, high):
+        return ShockState(range=(low, high), **{
+            name: _estimate(getattr(whole, side)[name], [getattr(w, side)[name] for w in parts])
+            for name in ("density", "velocity", "T_xx", "T_yy", "P_xx", "P_yy", "energy")})
+
+    widths = ShockWidths(
+        ten_ninety=_estimate(whole.ten_ninety, [w.ten_ninety for w in parts]),
+        max_gradient=_estimate(whole.max_gradient, [w.max_gradient for w in parts]),
+        tanh=_estimate(whole.tanh, [w.tanh for w in parts]), tanh_center=whole.tanh_center)
+
+    drift = None
+    if energy is not None:
+        keep = energy["step"] > d.equilsteps
+        if keep.sum() >= 2:
+            conserved = energy["etotal"][keep]
+            drift = float((conserved[-1] - conserved[0]) / (d.atoms * p.T0))
+
+    def listed(values):
+        return [None if not np.isfinite(v) else float(v) for v in values]
+
+    result = ShockResult(
+        T0=p.T0, u_p=u_p, Lx=p.Lx, Ly=p.Ly, h=h, dt=dt, binwidth=p.binwidth, block=p.block,
+        equil=p.equil, run=p.run, atoms=d.atoms, c0_mean_field=d.c0, U_s_mean_field=d.U_s,
+        rho1_mean_field=d.rho1, T1_mean_field=d.T1, U_s=U_s, front_speed=Estimate(D, D_error),
+        mach=Estimate(U_s.value / d.c0, U_s.error / d.c0),
+        front_wander=float(np.sqrt(np.mean(residuals**2))),
+        upstream=state("upstream", whole.gap, float(grid[-1])),
+        downstream=state("downstream", -float(grid[-1]), -whole.gap),
+        widths=widths, rankine_hugoniot=rh,
+        usable=UsableWindow(t_start=float(t_mid[chosen[0]]), t_end=float(t_mid[chosen[-1]]),
+                            blocks=int(chosen.size), windows=len(parts), head_speed=u_p + d.c0,
+                            head_speed_detected=head_speed_detected,
+                            meeting_time=p.Lx / (U_s.value + d.c0)),
+        energy_drift_per_atom=drift, warnings=(),
+        profiles={"xi": listed(grid), **{name: listed(whole.profiles[name])
+                                         for name in PROFILE_FIELDS},
+                  "blocks": [int(c) for c in whole.profiles["blocks"]]},
+        trajectory={"t": listed(t_mid), "x_front": listed(fronts),
+                    "usable": [int(u) for u in usable], "head": listed(heads)})
+    return dataclasses.replace(result, warnings=tuple(checks(p, result)))
+
+
+def checks(p, r):
+    """Warnings that the shock's numbers cannot be trusted as they stand."""
+    warnings = p.warnings()
+    if r.energy_drift_per_atom is not None and abs(r.energy_drift_per_atom) > MAX_DRIFT_PER_ATOM:
+        warnings.append(f"the total energy changed by {r.energy_drift_per_atom:.3g} T0 per atom "
+                        "over the production run: the timestep is too large")
+    for name in ("mass", "momentum", "energy"):
+        residual = getattr(r.rankine_hugoniot, name)
+        if abs(residual.value) > max(MAX_RESIDUAL, 3 * residual.error):
+            warnings.append(f"the {name} jump condition misses by {residual.value:+.3g} "
+                            f"(+/- {residual.error:.2g}): the plateaus are not steady, or the "
+                            "window reaches the wall's layer or the rarefaction")
+    if abs(r.upstream.velocity.value) > 0.05 * p.u_p:
+        warnings.append(f"the fluid ahead moves at {r.upstream.velocity.value:+.3g} in the frame "
+                        "of the stream: the upstream plateau is disturbed (precursor, "
+                        "rarefaction)")
+    if r.upstream.range[0] < 1.99 * r.widths.ten_ninety.value:
+        warnings.append(f"the plateaus start {r.upstream.range[0]:.3g} from the front, within "
+                        f"twice its 10-90 % width {r.widths.ten_ninety.value:.3g}: they hold "
+                        "the front's tails (analyse_folder's window widens them where the "
+                        "records reach further)")
+    if r.front_wander > r.widths.ten_ninety.value:
+        warnings.append(f"the front wanders by {r.front_wander:.3g} about its fitted line, more "
+                        f"than its 10-90 % width {r.widths.ten_ninety.value:.3g}: the shock is "
+                        "not steady in the usable blocks")
+    return warnings
+
+
+# ---------------------------------------------------------------- run folders
+
+def read_profiles(folder, blocksteps):
+    """The merged profile records of a run folder as Profiles (records' merge rule)."""
+    def reader(path, until):
+        steps, x, values = records.read_chunks(path, PROFILE_COLUMNS, until)
+        return steps, values, x
+    pieces = [piece for piece in records._merged(folder, "profile", reader) if piece[0].size]
+    if not pieces:
+        raise records.RecordError(f"{folder}: the profile records hold no complete block")
+    x = pieces[0][2]
+    for piece in pieces[1:]:
+        if piece[2].shape != x.shape or not np.allclose(piece[2], x):
+            raise records.RecordError(f"{folder}: profile bins differ between segments")
+    steps = np.concatenate([piece[0] for piece in pieces]).astype(np.int64)
+    values = np.concatenate([piece[1] for piece in pieces])
+    records._check_contiguous(folder, "profile", steps, blocksteps)
+    return Profiles(steps=steps, x=x, moments={name: values[:, :, k]
+                                               for k, name in enumerate(PROFILE_COLUMNS)})
+
+
+def load_folder(folder):
+    """(profiles, energy, p, meta) of an inputs/shock.in output folder."""
+    p, meta = runfolder.read_params(folder, ShockParams, "shock")
+    d = p.derived
+    profiles = read_profiles(folder, d.blocksteps)
+    energy = records.read_series(folder, "energy", ENERGY_COLUMNS, d.blocksteps)
+    return profiles, energy, p, meta
+
+
+def analyse_folder(folder, write=False, window=None, windows=WINDOWS):
+    """Analyse an output folder; with write=True also write <folder>/shock.json."""
+    profiles, energy, p, meta = load_folder(folder)
+    result = dataclasses.replace(
+        analyse(profiles, energy, p, window=window, windows=windows),
+        wall_seconds=meta.get("wall_seconds"),
+        core_seconds=round(runfolder.core_seconds(meta), 3),
+        mpi_ranks=tuple(sorted({s["mpi_ranks"] for s in meta.get("segments", [])})),
+        kernels=runfolder.kernels([meta]) or None)
+    if write:
+        result.write(Path(folder) / runfolder.RESULT_FILES["shock"])
+    return result
+
+
+def summary_line(result):
+    """One line of a ShockResult: U_s, Mach, the widths and the Rankine-Hugoniot residuals."""
+    r = result
+    w, rh = r.widths, r.rankine_hugoniot
+    return (f"shock: U_s = {r.U_s} (Mach {r.mach.value:.3g} against mean-field c0 "
+            f"{r.c0_mean_field:.4g}), rho1 = {r.downstream.density}; widths 10-90 "
+            f"{w.ten_ninety}, max-gradient {w.max_gradient}, tanh {w.tanh}; Rankine-Hugoniot "
+            f"residuals mass {rh.mass.value:+.3f}, momentum {rh.momentum.value:+.3f}, energy "
+            f"{rh.energy.value:+.3f}; T0={r.T0:g} u_p={r.u_p:g} Lx x Ly = {r.Lx} x {r.Ly}, "
+            f"t {r.usable.t_start:g}-{r.usable.t_end:g} ({r.usable.blocks} blocks)")
+
+
+# ---------------------------------------------------------------- points files
+
+# columns of an inputs/shock.in points file: required, and optional (empty or absent: the
+# deck's default)
+SHOCK_POINT_COLUMNS = ("T0", "u_p", "Lx", "run")
+SHOCK_OPTIONAL_COLUMNS = ("Ly", "seed", "dt", "equil", "h", "binwidth", "sample", "block",
+                          "restart_every", "skin")
+
+
+def shock_point(row):
+    """The PointSpec of a row of an inputs/shock.in points file: SHOCK_POINT_COLUMNS and any
+    of SHOCK_OPTIONAL_COLUMNS; named T<T0>_up<u_p>_Lx<Lx>_seed<seed>, its folder
+    T<T0>_up<u_p>_Lx<Lx>_Ly<Ly>_seed<seed> (with _dt<dt> where the row gives dt)."""
+    missing = [name for name in SHOCK_POINT_COLUMNS if not row.get(name)]
+    if missing:
+        raise ValueError(f"shock point {row} has no {', '.join(missing)}")
+    variables = {name: row[name] for name in SHOCK_POINT_COLUMNS + SHOCK_OPTIONAL_COLUMNS
+                 if row.get(name)}
+    defaults = ShockParams.defaults()
+    Ly, seed = variables.get("Ly", defaults["Ly"]), variables.get("seed", defaults["seed"])
+    name = f"T{row['T0']}_up{row['u_p']}_Lx{row['Lx']}_seed{seed}"
+    folder = f"T{row['T0']}_up{row['u_p']}_Lx{row['Lx']}_Ly{Ly}_seed{seed}"
+    if row.get("dt"):
+        folder += f"_dt{row['dt']}"
+    return PointSpec(name, variables, folder,
+                     {"T0": row["T0"], "u_p": row["u_p"], "Lx": row["Lx"], "Ly": str(Ly),
+                      "seed": str(seed)})
