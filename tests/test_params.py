@@ -13,11 +13,14 @@ from conftest import REPO_ROOT
 from lucy_kappa import kappa, stats
 from lucy_kappa.deck import FILE_VARIABLES
 from lucy_kappa.fluid_params import FluidParams
+from lucy_kappa.kinds import KINDS
 from lucy_kappa.params import (MIN_PRODUCTION_BLOCKS, DeckError, DeckParameters, KappaParams,
                                ParameterError, nose_hoover_tau, reservoir_temperatures)
 from lucy_kappa.runfolder import read_params
 
 DECKS = [(KappaParams, "inputs/kappa.in"), (FluidParams, "inputs/fluid.in")]
+# every registered deck kind, for the lists of docs/usage.md
+KIND_DECKS = [(kind.params, kind.deck) for kind in KINDS.values()]
 
 
 def deck_index_defaults(deck):
@@ -27,11 +30,11 @@ def deck_index_defaults(deck):
     return {m[1]: m[2] for m in found if m}
 
 
-def readme_variables(deck):
-    """The names of the README's list 'Deck variables (defaults in `deck`): `...`'."""
-    text = (REPO_ROOT / "README.md").read_text()
+def usage_variables(deck):
+    """The names of docs/usage.md's list 'Deck variables (defaults in `deck`): `...`'."""
+    text = (REPO_ROOT / "docs" / "usage.md").read_text()
     listed = re.search(rf"Deck variables \(defaults in `{re.escape(deck)}`\): `([^`]*)`", text)
-    assert listed, f"README.md lists no deck variables of {deck}"
+    assert listed, f"docs/usage.md lists no deck variables of {deck}"
     return [re.sub(r"\(.*\)", "", word) for word in listed[1].split()]
 
 
@@ -132,9 +135,9 @@ def test_a_type_cannot_give_a_default_of_its_own():
             N: int = 18
 
 
-@pytest.mark.parametrize("kind, deck", DECKS, ids=["kappa", "fluid"])
-def test_readme_lists_the_types_parameters(kind, deck):
-    assert readme_variables(deck) == list(kind.names())
+@pytest.mark.parametrize("kind, deck", KIND_DECKS, ids=list(KINDS))
+def test_the_usage_page_lists_every_kinds_parameters(kind, deck):
+    assert usage_variables(deck) == list(kind.names())
 
 
 def test_parse_gives_the_type_and_checks_every_name():

@@ -229,13 +229,18 @@ def cmd_audit(args):
 
 
 def _variables_epilog():
-    """The deck variables of every kind with their defaults, for run --help."""
-    lines = ["deck variables (NAME=VALUE), by --deck, with their defaults:"]
+    """The deck variables of every kind with their defaults, for run --help (their names
+    alone, and why, where the decks that hold the defaults are not there)."""
+    lines, missing = ["deck variables (NAME=VALUE), by --deck, with their defaults:"], None
     for kind in KINDS.values():
-        defaults = kind.params.defaults()
-        words = [f"{name}={'(named by the deck)' if value is None else value}"
-                 for name, value in defaults.items()]
-        lines.append(f"  {kind.name} ({kind.deck}): " + " ".join(words))
+        try:
+            words = [f"{name}={'(named by the deck)' if value is None else value}"
+                     for name, value in kind.params.defaults().items()]
+        except deck_params.DeckError as error:
+            words, missing = list(kind.params.names()), error
+        lines.append(f"  {kind.name}: " + " ".join(words))
+    if missing is not None:
+        lines.append(f"(no defaults: {missing})")
     return "\n".join(lines)
 
 
