@@ -184,6 +184,27 @@ def test_sigterm_stops_both_replicas_on_the_current_lammps_without_python(tmp_pa
 
 
 @pytest.mark.slow
+def test_kill_9_of_the_launcher_leaves_no_lmp_of_the_current_lammps(tmp_path, current_lammps):
+    """PyPI's lmp is a Python script that starts the real binary (issue 37, item 1): the
+    launcher starts the binary itself, so that PR_SET_PDEATHSIG reaches it; the snapshot
+    of the killed launcher goes with the next run, which resumes the folder.  Blocks of 200
+    time units (10 000 steps, seconds): an lmp orphaned by the kill would still be running
+    its block a second later."""
+    out, tmp = tmp_path / "run", tmp_path / "tmp"
+    lmp_args = ("--lmp", current_lammps["lmp"], f"plugin={current_lammps['plugin']}")
+    more = ("equil=200", "run=1600", "block=200", "restart_every=200")
+    code, _, took, started = interrupt(out, tmp, [signal.SIGKILL], lmp_args, more,
+                                       reach=20000)
+    assert code == -signal.SIGKILL and started
+    time.sleep(1.0)
+    assert processes_naming(str(out)) == []
+    assert len(list(tmp.glob("lucy-kappa-decks-*"))) == 1  # a kill -9 leaves it
+    rerun(out, tmp, lmp_args, more)
+    assert list(tmp.glob("lucy-kappa-decks-*")) == []
+    assert read_meta(out)["finished_step"] == 90000 and (out / "kappa.json").is_file()
+
+
+@pytest.mark.slow
 @pytest.mark.launcher
 def test_sigint_stops_a_single_run_and_the_rerun_resumes_it(tmp_path):
     out, tmp = tmp_path / "run", tmp_path / "tmp"

@@ -8,6 +8,7 @@ decks' Python side; run_deck then does its work itself before and after lmp
 """
 
 import ctypes
+import os
 import shlex
 import shutil
 import signal
@@ -29,6 +30,24 @@ from .runfolder import RecordError, latest_record_step, read_meta, replica_folde
 from .stopping import RUN_WHILE, STOPPED_STATUS, STOPPING, run_all, say
 
 
+SNAPSHOT_PREFIX = "lucy-kappa-decks-"
+
+
+def _remove_orphan_snapshots():
+    """Remove the deck snapshots in the temporary folder whose launcher (the pid in the
+    name) is gone: a kill -9 leaves its snapshot behind."""
+    for path in Path(tempfile.gettempdir()).glob(f"{SNAPSHOT_PREFIX}*-*"):
+        pid = path.name[len(SNAPSHOT_PREFIX):].split("-", 1)[0]
+        if not pid.isdigit():
+            continue
+        try:
+            os.kill(int(pid), 0)
+        except ProcessLookupError:
+            shutil.rmtree(path, ignore_errors=True)
+        except PermissionError:  # somebody else's live process
+            continue
+
+
 @contextmanager
 def deck_snapshot(inputs=INPUTS):
     """A temporary copy of the decks to run from; yields its root, to be given as -var repo.
@@ -38,9 +57,11 @@ def deck_snapshot(inputs=INPUTS):
     ${repo}/analysis, and imports some modules only at the end of the run: a package
     edited meanwhile would otherwise finish the run with other code than it began
     with), build/ linked to the repository's (the plugin is loaded once, at the
-    start).  Removed when the block ends.
+    start).  Removed when the block ends; the snapshots of launchers killed outright (named
+    by their pid) are removed when the next one is made.
     """
-    with tempfile.TemporaryDirectory(prefix="lucy-kappa-decks-") as root:
+    _remove_orphan_snapshots()
+    with tempfile.TemporaryDirectory(prefix=f"{SNAPSHOT_PREFIX}{os.getpid()}-") as root:
         root = Path(root)
         (root / "inputs").mkdir()
         for deck in Path(inputs).glob("*.in"):
@@ -107,7 +128,7 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
             result = None
             try:
                 result = _run_stoppable(command, dict(snapshot_environment(snapshot),
-                                                      **job.environment), run_while)
+                                                      **job.launch_environment), run_while)
             finally:
                 errors = [line for line in (result.stdout + result.stderr).splitlines()
                           if "ERROR" in line] if result else ["interrupted"]

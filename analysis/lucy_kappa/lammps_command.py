@@ -73,6 +73,42 @@ def deck_environment(base=None, package_root=Path(__file__).resolve().parents[1]
     return dict(env, **MPI_ENV)
 
 
+# PyPI's lammps package installs lmp as a Python console script that starts the binary beside
+# its module with subprocess.call: a signal, or PR_SET_PDEATHSIG, aimed at the script does not
+# reach the binary, which then outlives a launcher killed outright.  The launcher starts that
+# binary itself, with the library path the script would have given it.
+WHEEL_SCRIPT = b"from lammps.executable import lmp"
+_WHEEL_PROBE = ("import os, lammps.executable as e; print(os.path.join(e.ROOT_DIR, 'lmp')); "
+                "print(os.environ.get('LD_LIBRARY_PATH', ''))")
+
+
+@lru_cache(maxsize=None)
+def executable_of(lmp):
+    """(the program to start, the environment it needs besides the deck's) for the LAMMPS
+    executable lmp: lmp itself and nothing, or for PyPI's console script the binary beside
+    its lammps module and the LD_LIBRARY_PATH of its MPICH (asked of the script's Python)."""
+    path = shutil.which(lmp)
+    try:
+        head = Path(path).read_bytes()[:4096] if path else b""
+    except OSError:
+        head = b""
+    if not (head.startswith(b"#!") and WHEEL_SCRIPT in head):
+        return lmp, {}
+    python = head[2:].split(b"\n", 1)[0].decode().strip()
+    try:
+        probe = subprocess.run([python, "-c", _WHEEL_PROBE], capture_output=True, text=True,
+                               timeout=60, stdin=subprocess.DEVNULL)
+    except OSError as error:
+        raise RunError(f"{lmp} is PyPI's lmp script, whose Python {python} cannot run: "
+                       f"{error}") from None
+    found = probe.stdout.splitlines()
+    if probe.returncode != 0 or not found or not Path(found[0]).is_file():
+        raise RunError(f"{lmp} is PyPI's lmp script, but its Python {python} names no LAMMPS "
+                       f"binary: {(probe.stderr.strip().splitlines() or ['no output'])[-1]}")
+    library_path = found[1] if len(found) > 1 else ""
+    return found[0], ({"LD_LIBRARY_PATH": library_path} if library_path else {})
+
+
 def default_lmp(environ=None):
     """The LAMMPS executable of a job that names none: $LUCY_KAPPA_LMP, else PATH's lmp."""
     return (os.environ if environ is None else environ).get(LMP_VARIABLE) or "lmp"
@@ -116,8 +152,16 @@ class Job:
         """The deck command line (deck_command) of variables (default this job's) on deck
         (default the job's deck in the repository)."""
         return deck_command(self.variables if variables is None else variables, self.ranks,
-                            lmp=self.lmp, mpirun=self.mpirun,
+                            lmp=executable_of(self.lmp)[0],
+                            mpirun=self.mpirun or (mpirun_of(self.lmp) if self.ranks > 1
+                                                   else None),
                             deck=deck or deck_kind(self.kind).deck_path(REPO_ROOT))
+
+    @property
+    def launch_environment(self):
+        """What the deck's environment gains for this job: the LAMMPS binary's own
+        (executable_of) and the job's environment."""
+        return dict(executable_of(self.lmp)[1], **self.environment)
 
     def lucy_kappa_command(self):
         """The same job as a `lucy-kappa run` command line, run by this Python: the form the
