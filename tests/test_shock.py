@@ -66,7 +66,11 @@ def test_the_deck_is_its_types_defaults():
     assert (d.atoms, d.blocksteps, d.nrepeat, d.equilsteps, d.nsteps) == (4800, 50, 10, 500, 4500)
     assert d.meeting_time == pytest.approx(240 / (d.U_s + d.c0))
     assert set(d.deck_variables()) == {"nsteps", "equilsteps", "blocksteps", "nrepeat",
-                                       "restartsteps", "Lx", "Ly", "skin"}
+                                       "restartsteps", "dumpsteps", "front_speed", "Lx", "Ly",
+                                       "skin"}
+    # no atom dumps unless asked; dump_every in whole blocks
+    assert defaults["dump_every"] == 0 and d.dumpsteps == 0
+    assert params(dump_every="250").derived.dumpsteps == 250
 
 
 @pytest.mark.parametrize("changes, expected", [
@@ -80,6 +84,8 @@ def test_the_deck_is_its_types_defaults():
     ({"Ly": "6"}, "box side Ly = 6 is below"),
     ({"sample": "7"}, "sample (7) must divide the 50 steps of a block"),
     ({"dt": "0.2"}, "more than h / 10; choose a smaller dt"),
+    ({"dump_every": "-1"}, "dump_every (steps between dumps of the atoms near the front; 0 = "
+                           "none) must be >= 0, got -1"),
 ])
 def test_bad_parameters_are_refused_by_name(changes, expected):
     with pytest.raises(ParameterError, match=re.escape(expected)):
@@ -122,6 +128,15 @@ def test_the_heat_flux_is_the_energy_flux_of_the_peculiar_velocities():
          "Wyy": W[:, 1, 1].mean(), "Wxy": W[:, 0, 1].mean(), "pevx": (pe * v[:, 0]).mean(),
          "Wxxvx": (W[:, 0, 0] * v[:, 0]).mean(), "Wxyvy": (W[:, 0, 1] * v[:, 1]).mean()}
     f = shock.local_fields(m)
+    corrected = shock.local_fields(m, bin_area=area)
+    # Bessel's factor on the temperatures, the pressures' and energy's kinetic parts; q_x as is
+    factor = n_atoms / (n_atoms - 1)
+    assert corrected["T_xx"] == pytest.approx(f["T_xx"] * factor)
+    assert corrected["T_yy"] == pytest.approx(f["T_yy"] * factor)
+    assert corrected["P_xx"] - f["P_xx"] == pytest.approx(f["density"] * f["T_xx"] / (n_atoms - 1))
+    assert corrected["energy"] - f["energy"] == pytest.approx(
+        0.5 * (f["T_xx"] + f["T_yy"]) / (n_atoms - 1))
+    assert corrected["q_x"] == f["q_x"]
     c = v - v.mean(axis=0)
     q_x = (np.sum((0.5 * (c**2).sum(axis=1) + pe) * c[:, 0])
            + np.sum(W[:, 0, 0] * c[:, 0] + W[:, 0, 1] * c[:, 1])) / area
@@ -133,6 +148,31 @@ def test_the_heat_flux_is_the_energy_flux_of_the_peculiar_velocities():
     # an empty bin has no fields
     empty = shock.local_fields({**m, "density": 0.0})
     assert empty["density"] == 0.0 and np.isnan(empty["T_xx"]) and np.isnan(empty["q_x"])
+
+
+def test_bin_temperatures_are_not_low_by_T_over_N():
+    """Gaussian atoms of temperature T streaming at -u_p through bins of N = 30 atoms (the
+    samples of a block hold the same atoms): the bin's <v^2> - <v>^2 reads T (1 - 1/N); the
+    fields read T, and the stream's q_x reads 0, to well inside the old bias T / N."""
+    rng = np.random.default_rng(11)
+    T, N, bins, u_p = 0.07, 30, 20000, 0.5
+    v = rng.normal(size=(bins, N, 2)) * math.sqrt(T) + [-u_p, 0.0]
+    zero = np.zeros(bins)
+    m = {"density": np.full(bins, 1.0), "vx": v[..., 0].mean(1), "vy": v[..., 1].mean(1),
+         "vx2": (v[..., 0] ** 2).mean(1), "vy2": (v[..., 1] ** 2).mean(1),
+         "vxvy": (v[..., 0] * v[..., 1]).mean(1), "vx3": (v[..., 0] ** 3).mean(1),
+         "vxvy2": (v[..., 0] * v[..., 1] ** 2).mean(1), "pe": zero + 0.5, "Wxx": zero + 0.5,
+         "Wyy": zero + 0.5, "Wxy": zero, "pevx": 0.5 * v[..., 0].mean(1),
+         "Wxxvx": 0.5 * v[..., 0].mean(1), "Wxyvy": zero}
+    f = shock.local_fields(m, bin_area=float(N))   # density 1: N atoms in the bin
+    error = T * math.sqrt(2.0 / (bins * N))        # of a mean of squares of Gaussians
+    for name in ("T_xx", "T_yy"):
+        assert abs(np.mean(f[name]) - T) < 4 * error < 0.25 * T / N, name
+        raw = np.mean(shock.local_fields(m)[name])
+        assert abs(raw - T * (1 - 1 / N)) < 4 * error
+    assert np.mean(f["P_xx"]) == pytest.approx(T + 0.5, abs=4 * error)
+    assert np.mean(f["energy"]) == pytest.approx(T + 0.5, abs=4 * error)
+    assert abs(np.mean(f["q_x"])) < 4 * T**1.5 * math.sqrt(6.0 / (bins * N))
 
 
 # ---- the analysis on synthetic shocks
@@ -156,6 +196,8 @@ def synthetic(p, length, noise=0.0, seed=1):
     at_rest = steps <= d.equilsteps
     ux[at_rest], rho[at_rest], T[at_rest] = 0.0, 1.0, p.T0
     zero = np.zeros_like(ux)
+    # the bin's atoms about their own mean velocity: T (1 - 1/N), N = rho Ly b atoms
+    T = T * (1.0 - 1.0 / (rho * p.Ly * p.binwidth))
     moments = {"density": rho, "vx": ux, "vy": zero, "vx2": ux**2 + T, "vy2": T, "vxvy": zero,
                "vx3": ux**3 + 3 * ux * T, "vxvy2": ux * T, "pe": rho / 2, "Wxx": rho / 2,
                "Wyy": rho / 2, "Wxy": zero, "pevx": rho / 2 * ux, "Wxxvx": rho / 2 * ux,
@@ -187,8 +229,12 @@ def test_a_tanh_shock_has_its_speed_widths_and_states(exact_shock):
     assert r.downstream.T_xx.value == pytest.approx(hug.T1, rel=1e-4)
     assert r.downstream.P_xx.value == pytest.approx(hug.P1, rel=1e-4)
     assert r.downstream.energy.value == pytest.approx(hug.e1, rel=1e-4)
+    assert r.downstream.T_yy.value == pytest.approx(hug.T1, rel=1e-4)
+    assert r.upstream.T_xx.value == pytest.approx(p.T0, rel=1e-4)
     for name in ("mass", "momentum", "energy"):
         assert abs(getattr(r.rankine_hugoniot, name).value) < 1e-3, name
+        assert abs(getattr(r.rankine_hugoniot_piston, name).value) < 1e-3, name
+    assert r.rankine_hugoniot.du == pytest.approx(p.u_p, rel=1e-4)
     # Gaussian velocities at the local flow carry no heat
     assert max(abs(q) for q in r.profiles["q_x"] if q is not None) < 1e-12
     assert r.usable.blocks > 80 and r.usable.windows == 4 and not r.warnings
@@ -219,6 +265,35 @@ def test_the_rarefactions_head_ends_the_usable_blocks():
         assert not usable or found - x >= shock.MIN_AHEAD_H * p.h
 
 
+def test_rankine_hugoniot_takes_the_measured_velocity_jump():
+    """The shocked fluid still drifts at 0.05 towards the wall (the stream at -u_p - 0.05
+    behind, the whole pattern moving with it): the jump conditions hold with the measured
+    velocities and miss by the drift with the piston's u_p."""
+    p = ShockParams(out="x", Lx=300, run=100, equil=10)
+    profiles, hug = synthetic(p, 3.0)
+    drift = 0.05
+    prod = profiles.steps > p.derived.equilsteps
+    profiles.moments["vx"][prod] -= drift
+    m = profiles.moments
+    T = m["vy2"]
+    ux = m["vx"]
+    m["vx2"][:], m["vx3"][:], m["vxvy2"][:] = ux**2 + T, ux**3 + 3 * ux * T, ux * T
+    m["pevx"][:], m["Wxxvx"][:] = m["pe"] * ux, m["Wxx"] * ux
+    # the front moves at D - drift in the lab: the measured U_s = D + u_p is low by drift
+    x0 = profiles.x
+    t_mid = (profiles.steps - p.derived.equilsteps) * p.dt - p.block / 2
+    for name, value in m.items():
+        for b in np.flatnonzero(prod):
+            value[b] = np.interp(x0 + drift * t_mid[b], x0, value[b])
+    r = shock.analyse(profiles, None, p)
+    assert r.U_s.value == pytest.approx(hug.U_s - drift, abs=2e-3)
+    assert r.rankine_hugoniot.du == pytest.approx(p.u_p, abs=2e-3)
+    assert r.rankine_hugoniot.U == pytest.approx(hug.U_s, abs=2e-3)
+    for name in ("mass", "momentum"):
+        assert abs(getattr(r.rankine_hugoniot, name).value) < 3e-3, name
+        assert abs(getattr(r.rankine_hugoniot_piston, name).value) > 0.01, name
+
+
 def test_noisy_shocks_are_covered_by_their_errors():
     p = ShockParams(out="x", Lx=300, run=100, equil=10)
     inside, total = 0, 0
@@ -246,7 +321,7 @@ def test_shock_json_reads_back_as_the_result(tmp_path, exact_shock):
     r.write(tmp_path / "shock.json")
     assert shock.ShockResult.read(tmp_path / "shock.json") == r
     data = json.loads((tmp_path / "shock.json").read_text())
-    assert data["schema_version"] == 1 and data["deck"] == "shock"
+    assert data["schema_version"] == 2 and data["deck"] == "shock"
     assert set(data["profiles"]) == {"xi", "blocks", *shock.PROFILE_FIELDS}
     assert "shock: U_s = " in shock.summary_line(r)
 
@@ -263,6 +338,10 @@ def test_the_registry_holds_the_kind_and_its_points_rule():
     assert spec.labels == {"T0": "0.07", "u_p": "0.5", "Lx": "600", "Ly": "30", "seed": "7"}
     assert kind.point({"T0": "0.07", "u_p": "1", "Lx": "900", "run": "200", "Ly": "120",
                        "dt": "0.01"}).folder == "T0.07_up1_Lx900_Ly120_seed2024_dt0.01"
+    assert kind.point({"T0": "0.07", "u_p": "1", "Lx": "900", "run": "200", "Ly": "120"}
+                      ).name == "T0.07_up1_Lx900_seed2024_Ly120"
+    assert kind.point({"T0": "0.07", "u_p": "1", "Lx": "900", "run": "200", "Ly": "30"}
+                      ).name == "T0.07_up1_Lx900_seed2024"
     with pytest.raises(ValueError, match="has no run"):
         kind.point({"T0": "0.07", "u_p": "0.5", "Lx": "600"})
 

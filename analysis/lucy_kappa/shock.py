@@ -14,7 +14,8 @@ r_ab F_b).  n <a> is the block mean of the sum of a over the bin per area.  From
 and bin (local_fields):
 
     u_x = <vx>,  u_y = <vy>                       the local flow velocity (lab frame)
-    T_xx = <vx^2> - u_x^2,  T_yy = <vy^2> - u_y^2   the kinetic temperatures (k = m = 1)
+    T_xx = (<vx^2> - u_x^2) N / (N - 1),  T_yy = (<vy^2> - u_y^2) N / (N - 1)
+                                                  the kinetic temperatures (k = m = 1), N = n Ly b
     P_xx = n (T_xx + <W_xx>),  P_yy = n (T_yy + <W_yy>),  P_xy = n (<vx vy> - u_x u_y + <W_xy>)
     e = <pe> + (T_xx + T_yy) / 2                  internal energy per particle
     J_x = n [(<vx^3> + <vx vy^2>) / 2 + <pe vx> + <W_xx vx> + <W_xy vy>]   energy flux (lab)
@@ -25,10 +26,16 @@ q_x is the energy flux in the local flow frame: with c_i = v_i - u, the sum over
 work of the pressure tensor on the flow is exactly that (the cross terms vanish since the
 c_i sum to zero).  Assigning pair energies and virials half to each atom (rather than along the
 line between them, Irving-Kirkwood) is exact in the plateaus and smooths the front by about
-the kernel range h.  The bin's own mean velocity is subtracted, so T_xx and T_yy (and the
-kinetic parts of P and e) are low by up to T / N for the N = n Ly b atoms of a bin (a block's
-samples of a bin hold mostly the same atoms): 3 % at Ly = 30, b = 1 for fluid at rest in the
-bins, less where it streams through them; alike in T_xx and T_yy.
+the kernel range h.  The bin's own mean velocity u is subtracted, so <vx^2> - u_x^2 is low by
+the variance of u_x, about T / N for the N = n Ly b atoms of a bin (a block's samples of a bin
+hold mostly the same atoms, with the same velocities): 3 % at Ly = 30, b = 1.  The factor
+N / (N - 1) removes it (Bessel's correction, N the bin's atoms per sample); it enters T_xx,
+T_yy, P_xx, P_yy and e.  q_x is taken from the uncorrected fields: the sum over a bin of odd
+powers of the velocities relative to the bin's mean has no such bias (zero for a Gaussian
+stream), and correcting e and P there would bias it by -n u_x (Delta e + Delta T_xx).  (In
+the demonstration run the variance over blocks of u_y in the plateaus was T_yy / 31.7 ahead,
+where N = 30.0, and T_yy / 53 behind, where N = 44.9: the correction is right to about 0.5 %
+of T.)
 
 The analysis (analyse):
   - the front of each block: where the (3-bin smoothed) density crosses the midpoint
@@ -60,9 +67,12 @@ The analysis (analyse):
     |d rho / d xi| (five-point derivative, refined by a parabola) and tanh, 2 l of the fit
     rho = m - d tanh((xi - xi0) / l) (for a tanh profile the same as the maximum-gradient
     width; the 10-90 % width is 2 atanh(0.8) l = 2.197 l);
-  - the Rankine-Hugoniot residuals, relative: mass rho1 (U_s - u_p) / (rho0 U_s) - 1, momentum
-    (P1 - P0) / (rho0 U_s u_p) - 1, energy (e1 - e0) / ((P0 + P1) (1/rho0 - 1/rho1) / 2) - 1,
-    with P = P_xx of the plateaus;
+  - the Rankine-Hugoniot residuals, relative: mass rho1 (U - du) / (rho0 U) - 1, momentum
+    (P1 - P0) / (rho0 U du) - 1, energy (e1 - e0) / ((P0 + P1) (1/rho0 - 1/rho1) / 2) - 1,
+    with P = P_xx of the plateaus, twice: with the measured flow velocities u0 ahead and u1
+    behind (frame of the stream), du = u1 - u0 and U = U_s - u0 the shock's speed into the
+    fluid ahead as it moves (rankine_hugoniot), and with the piston's du = u_p, U = U_s
+    (rankine_hugoniot_piston; the energy condition is the same in both);
   - the errors of the plateaus, widths and residuals: a jackknife over time windows.  The
     usable blocks are cut into `windows` consecutive windows; each part (the usable blocks
     less one window, so that every part still holds late blocks, which reach far behind the
@@ -158,11 +168,14 @@ class ShockWidths:
 @dataclass(frozen=True, kw_only=True)
 class RankineHugoniotCheck:
     """Relative residuals of the jump conditions (module docstring): mass, momentum, energy
-    (dimensionless; 0 for a steady shock between uniform states)."""
+    (dimensionless; 0 for a steady shock between uniform states); U, du: the shock speed
+    into the fluid ahead and the velocity jump they used."""
 
     mass: Estimate
     momentum: Estimate
     energy: Estimate
+    U: float
+    du: float
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -192,7 +205,8 @@ class ShockResult(_JSONResult):
     front's lab speed D (length per time); mach: U_s / c0 with the mean-field c0;
     front_wander: rms distance of the usable blocks' fronts from the fitted line (length).
     *_mean_field: the estimates of shock_params (c0, U_s, rho1, T1).  upstream, downstream:
-    the plateaus (ShockState); widths (ShockWidths); rankine_hugoniot (RankineHugoniotCheck);
+    the plateaus (ShockState); widths (ShockWidths); rankine_hugoniot (RankineHugoniotCheck
+    with the measured flow velocities), rankine_hugoniot_piston (with u_p);
     profiles: the shock-frame profiles, lists over xi (length; > 0 ahead) of PROFILE_FIELDS
     and blocks (how many blocks each point averages; null values where none);
     trajectory: t, x_front (null where none was found), usable (0/1) and head (the
@@ -203,7 +217,9 @@ class ShockResult(_JSONResult):
     mpi_ranks, kernels: the cost from meta.json (as TransportResult).
     """
 
-    schema_version: ClassVar[int] = 1
+    # 2: temperatures with N / (N - 1); rankine_hugoniot with the measured velocities,
+    # rankine_hugoniot_piston with u_p; ShockParams.dump_every
+    schema_version: ClassVar[int] = 2
 
     deck: str = "shock"
     T0: float
@@ -229,6 +245,7 @@ class ShockResult(_JSONResult):
     downstream: ShockState
     widths: ShockWidths
     rankine_hugoniot: RankineHugoniotCheck
+    rankine_hugoniot_piston: RankineHugoniotCheck
     usable: UsableWindow
     energy_drift_per_atom: Optional[float]
     warnings: tuple[str, ...]
@@ -242,10 +259,15 @@ class ShockResult(_JSONResult):
 
 # ---------------------------------------------------------------- local fields
 
-def local_fields(m):
+def local_fields(m, bin_area=None):
     """The fields of the module docstring from moments m (PROFILE_COLUMNS names -> arrays of
     one shape), as a dict: density, ux, uy, T_xx, T_yy, P_xx, P_yy, P_xy, energy,
-    energy_flux (J_x) and q_x; NaN where a bin was empty."""
+    energy_flux (J_x) and q_x; NaN where a bin was empty.
+
+    bin_area: the bin's area Ly b; the temperatures (and the kinetic parts of P_xx, P_yy and
+    e) get the factor N / (N - 1), N = n bin_area the bin's atoms per sample (module
+    docstring); None: the fields of the bin's atoms about their own mean velocity,
+    uncorrected.  q_x is the uncorrected one in both cases."""
     n = np.asarray(m["density"], dtype=float)
     empty = n <= 0
 
@@ -261,6 +283,14 @@ def local_fields(m):
     flux = n * (0.5 * (mean("vx3") + mean("vxvy2")) + mean("pevx") + mean("Wxxvx")
                 + mean("Wxyvy"))
     q_x = flux - n * ux * (0.5 * (ux**2 + uy**2) + energy) - P_xx * ux - P_xy * uy
+    if bin_area is not None:
+        atoms = n * float(bin_area)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            factor = np.where(atoms > 1.0, atoms / (atoms - 1.0), np.nan)
+        extra_xx, extra_yy = T_xx * (factor - 1.0), T_yy * (factor - 1.0)
+        T_xx, T_yy = T_xx + extra_xx, T_yy + extra_yy
+        P_xx, P_yy = P_xx + n * extra_xx, P_yy + n * extra_yy
+        energy = energy + 0.5 * (extra_xx + extra_yy)
     return {"density": np.where(empty, 0.0, n), "ux": ux, "uy": uy, "T_xx": T_xx,
             "T_yy": T_yy, "P_xx": P_xx, "P_yy": P_yy, "P_xy": P_xy, "energy": energy,
             "energy_flux": flux, "q_x": q_x}
@@ -556,7 +586,7 @@ def analyse(profiles, energy, p, window=None, windows=WINDOWS):
     steps = profiles.steps[production]
     x = profiles.x
     moments = {name: np.asarray(value)[production] for name, value in profiles.moments.items()}
-    fields = local_fields(moments)
+    fields = local_fields(moments, bin_area=p.Ly * p.binwidth)
     t_end = (steps - d.equilsteps) * dt
     t_mid = t_end - 0.5 * p.block
 
@@ -615,23 +645,36 @@ def analyse(profiles, energy, p, window=None, windows=WINDOWS):
 
     U_s = Estimate(D + u_p, D_error)
     up, down = whole.upstream, whole.downstream
-    residual_values = rankine_hugoniot(up["density"], down["density"], up["P_xx"],
-                                       down["P_xx"], up["energy"], down["energy"], U_s.value, u_p)
-    window_residuals = np.array([rankine_hugoniot(w.upstream["density"], w.downstream["density"],
-                                                  w.upstream["P_xx"], w.downstream["P_xx"],
-                                                  w.upstream["energy"], w.downstream["energy"],
-                                                  U_s.value, u_p) for w in parts])
-    speed_errors = []
-    for k in range(3):
-        shifted_speed = stats.propagate(
+
+    def jumps(w, measured):
+        """(U, du) of a window: measured (flow velocities) or the piston's."""
+        if not measured:
+            return U_s.value, u_p
+        return U_s.value - w.upstream["velocity"], w.downstream["velocity"] - w.upstream["velocity"]
+
+    def check(measured):
+        U, du = jumps(whole, measured)
+        values = rankine_hugoniot(up["density"], down["density"], up["P_xx"], down["P_xx"],
+                                  up["energy"], down["energy"], U, du)
+        per_window = []
+        for w in parts:
+            Uw, duw = jumps(w, measured)
+            per_window.append(rankine_hugoniot(
+                w.upstream["density"], w.downstream["density"], w.upstream["P_xx"],
+                w.downstream["P_xx"], w.upstream["energy"], w.downstream["energy"],
+                Uw, duw))
+        per_window = np.array(per_window)
+        speed_errors = [stats.propagate(
             lambda s, k=k: rankine_hugoniot(up["density"], down["density"], up["P_xx"],
-                                            down["P_xx"], up["energy"], down["energy"], s,
-                                            u_p)[k], [U_s.value], [U_s.error])
-        speed_errors.append(shifted_speed.error)
-    rh = RankineHugoniotCheck(**{
-        name: Estimate(float(residual_values[k]),
-                       math.hypot(_spread(window_residuals[:, k]), speed_errors[k]))
-        for k, name in enumerate(("mass", "momentum", "energy"))})
+                                            down["P_xx"], up["energy"], down["energy"],
+                                            s - (U_s.value - U), du)[k],
+            [U_s.value], [U_s.error]).error for k in range(3)]
+        return RankineHugoniotCheck(U=float(U), du=float(du), **{
+            name: Estimate(float(values[k]), math.hypot(_spread(per_window[:, k]),
+                                                        speed_errors[k]))
+            for k, name in enumerate(("mass", "momentum", "energy"))})
+
+    rh, rh_piston = check(True), check(False)
 
     def state(side, low, high):
         return ShockState(range=(low, high), **{
@@ -661,7 +704,7 @@ def analyse(profiles, energy, p, window=None, windows=WINDOWS):
         front_wander=float(np.sqrt(np.mean(residuals**2))),
         upstream=state("upstream", whole.gap, float(grid[-1])),
         downstream=state("downstream", -float(grid[-1]), -whole.gap),
-        widths=widths, rankine_hugoniot=rh,
+        widths=widths, rankine_hugoniot=rh, rankine_hugoniot_piston=rh_piston,
         usable=UsableWindow(t_start=float(t_mid[chosen[0]]), t_end=float(t_mid[chosen[-1]]),
                             blocks=int(chosen.size), windows=len(parts), head_speed=u_p + d.c0,
                             head_speed_detected=head_speed_detected,
@@ -765,12 +808,13 @@ def summary_line(result):
 # deck's default)
 SHOCK_POINT_COLUMNS = ("T0", "u_p", "Lx", "run")
 SHOCK_OPTIONAL_COLUMNS = ("Ly", "seed", "dt", "equil", "h", "binwidth", "sample", "block",
-                          "restart_every", "skin")
+                          "restart_every", "dump_every", "skin")
 
 
 def shock_point(row):
     """The PointSpec of a row of an inputs/shock.in points file: SHOCK_POINT_COLUMNS and any
-    of SHOCK_OPTIONAL_COLUMNS; named T<T0>_up<u_p>_Lx<Lx>_seed<seed>, its folder
+    of SHOCK_OPTIONAL_COLUMNS; named T<T0>_up<u_p>_Lx<Lx>_seed<seed> (with _Ly<Ly> where Ly is
+    not the deck's default), its folder
     T<T0>_up<u_p>_Lx<Lx>_Ly<Ly>_seed<seed> (with _dt<dt> where the row gives dt)."""
     missing = [name for name in SHOCK_POINT_COLUMNS if not row.get(name)]
     if missing:
@@ -780,6 +824,8 @@ def shock_point(row):
     defaults = ShockParams.defaults()
     Ly, seed = variables.get("Ly", defaults["Ly"]), variables.get("seed", defaults["seed"])
     name = f"T{row['T0']}_up{row['u_p']}_Lx{row['Lx']}_seed{seed}"
+    if int(Ly) != int(defaults["Ly"]):
+        name += f"_Ly{Ly}"
     folder = f"T{row['T0']}_up{row['u_p']}_Lx{row['Lx']}_Ly{Ly}_seed{seed}"
     if row.get("dt"):
         folder += f"_dt{row['dt']}"

@@ -113,8 +113,8 @@ class ShockDerived(MetaRecord):
 
     blocksteps: steps per profile and energy record; nrepeat: samples per block;
     equilsteps, nsteps: equilibration and total steps, whole blocks; restartsteps: steps
-    between restart files; Lx, Ly: the box's sides (length); atoms: Lx Ly (density 1);
-    skin: neighbour skin (length).  Mean-field estimates (module docstring): c0 (sound speed
+    between restart files; dumpsteps: steps between atom dumps (0: none); Lx, Ly: the box's sides (length); atoms: Lx Ly (density 1);
+    skin: neighbour skin (length); u_p: the piston speed.  Mean-field estimates (module docstring): c0 (sound speed
     ahead), U_s (shock speed into the fluid at rest), rho1 and T1 (shocked state),
     meeting_time = Lx / (U_s + c0) and usable_time = (Lx - MARGIN_H h) / (U_s + c0) (time
     units after the stream starts).
@@ -125,10 +125,12 @@ class ShockDerived(MetaRecord):
     equilsteps: int
     nsteps: int
     restartsteps: int
+    dumpsteps: int
     Lx: int
     Ly: int
     atoms: int
     skin: float
+    u_p: float
     c0: float
     U_s: float
     rho1: float
@@ -140,7 +142,8 @@ class ShockDerived(MetaRecord):
         """The lk_* values inputs/shock.in reads besides ok/resume/restart/start."""
         return {"nsteps": self.nsteps, "equilsteps": self.equilsteps,
                 "blocksteps": self.blocksteps, "nrepeat": self.nrepeat,
-                "restartsteps": self.restartsteps, "Lx": self.Lx, "Ly": self.Ly,
+                "restartsteps": self.restartsteps, "dumpsteps": self.dumpsteps,
+                "front_speed": repr(self.U_s - self.u_p), "Lx": self.Lx, "Ly": self.Ly,
                 "skin": repr(self.skin)}
 
 
@@ -157,7 +160,9 @@ class ShockParams(DeckParameters):
 
     DECK: ClassVar[Path] = REPO_ROOT / "inputs" / "shock.in"
     # parameters that may change when a run is resumed: they do not alter the trajectory
-    RESUMABLE_CHANGES: ClassVar[tuple[str, ...]] = ("run",)
+    RESUMABLE_CHANGES: ClassVar[tuple[str, ...]] = ("run", "dump_every")
+    # runs made before dump_every dumped no atoms
+    ADDED_PARAMETERS: ClassVar[dict[str, object]] = {"dump_every": 0}
 
     T0: float
     u_p: float
@@ -172,6 +177,7 @@ class ShockParams(DeckParameters):
     sample: int
     block: float
     restart_every: float
+    dump_every: int
     skin: str
     out: Optional[str]
 
@@ -209,6 +215,8 @@ class ShockParams(DeckParameters):
                 f"a {self.Lx} x {self.Ly} box with h = {self.h} would need about "
                 f"{memory / 2**30:.3g} GiB; the limit is {MAX_MEMORY_BYTES / 2**30:g} GiB")
         require_step_intervals(self, self.sample)
+        require(self.dump_every >= 0, f"dump_every (steps between dumps of the atoms near the "
+                                      f"front; 0 = none) must be >= 0, got {self.dump_every}")
         hugoniot = self.hugoniot()
         fastest = self.u_p + 5.0 * math.sqrt(max(hugoniot.T1, self.T0))
         require(fastest * self.dt < 0.1 * self.h,
@@ -274,7 +282,8 @@ class ShockParams(DeckParameters):
             equilsteps=self.equilibration_blocks() * blocksteps,
             nsteps=self.total_blocks() * blocksteps,
             restartsteps=max(1, int(round(self.restart_every / self.block))) * blocksteps,
+            dumpsteps=self.dump_every,
             Lx=self.Lx, Ly=self.Ly, atoms=self.Lx * self.Ly, skin=self.neighbour_skin(),
-            c0=hugoniot.c0, U_s=hugoniot.U_s, rho1=hugoniot.rho1, T1=hugoniot.T1,
+            u_p=self.u_p, c0=hugoniot.c0, U_s=hugoniot.U_s, rho1=hugoniot.rho1, T1=hugoniot.T1,
             meeting_time=self.Lx / (hugoniot.U_s + hugoniot.c0),
             usable_time=self.usable_time())
