@@ -163,3 +163,23 @@ def test_a_short_run_records_the_modes_resumes_and_is_analysed(tmp_path):
         r.T_mean, rel=0.15)
     assert r.shells[0].c is not None and 0.8 < r.shells[0].c.value < 1.3
     assert r.flux.wave_vectors > 0 and r.flux.components == "x y"
+
+
+def test_sound_sum_is_theorys_periodic_box_sum_over_the_recorded_modes():
+    """One c and Gamma for every shell: sound.sound_sum is theory.periodic_box_sound_sum cut at
+    the largest recorded |k| (k_max = 2 pi nmax / L), at every lag."""
+    from lucy_kappa import theory
+    n = sound.wave_vectors(3)
+    modes = sound.ModeSeries(steps=None, n=n, k=2 * np.pi * n / 24.0, rho=None, jl=None, jt=None)
+    some = sound.Estimate(0.0, 0.0)
+    shells = tuple(sound.SoundShell(k=s.k, n2=s.n2, vectors=len(s.index), structure_factor=some,
+                                    current_variance=some, c=sound.Estimate(1.05, 0.0),
+                                    Gamma=sound.Estimate(0.06, 0.0))
+                   for s in sound.shells(modes, square=True))
+    result = sound.SoundResult(T=0.07, L=24, Lx=24, Ly=24, dt=0.02, sample=5, average=10, nmax=3,
+                               atoms=576, T_mean=0.07, production_time=1.0, segments=10,
+                               segment_time=1.0, shells=shells, flux=None)
+    k_max = 2 * np.pi * 3 / 24.0 * (1 + 1e-9)
+    for t in (10.0, 300.0, np.inf):
+        assert sound.sound_sum(result, t) == pytest.approx(
+            theory.periodic_box_sound_sum(24.0, 1.05, 0.06, t=t, k_max=k_max), rel=1e-12)

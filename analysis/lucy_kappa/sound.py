@@ -506,6 +506,37 @@ def analyse_folder(folder, segments=SEGMENTS, t_fast=T_FAST, t_max=None, write=F
     return result
 
 
+def sound_sum(result, t):
+    """The sound-sound part of kappa that independent Gaussian sound modes with the measured
+    c(k) and Gamma(k) give, integrated to lag t (time units; np.inf: all of it), over the
+    wave vectors of the shells with a fit (units of kappa):
+
+        (1 / A) sum over k of c(k)^2 w_k (1 - exp(-2 Gamma k^2 t)) / (Gamma k^2),
+
+    one of each +-k, w_k = 1/2 pooled over x and y in a square box, (k_x / k)^2 for x alone.
+    A mode rho_k = a e^(i omega t) + b e^(-i omega t) (the waves along +k and -k) has
+    j_L,k = c (a e^(i omega t) - b e^(-i omega t)) and Re[rho_k j_L,k*] = c (|a|^2 - |b|^2):
+    no oscillation.  With <|a|^2> = <|b|^2> = N T / (2 c^2) (the sound part of <|rho_k|^2>,
+    equipartition with <|j_L,k|^2> = N T) and complex Gaussian amplitudes decaying as
+    exp(-Gamma k^2 t), C_UU(t) = 2 T^2 sum c^2 w_k exp(-2 Gamma k^2 t), whose integral over
+    A T^2 is the sum above: theory.periodic_box_sound_sum's formula, with c and Gamma of
+    every shell, over the recorded wave vectors."""
+    lengths = np.array([result.Lx, result.Ly], dtype=float)
+    total = 0.0
+    for shell in result.shells:
+        if shell.c is None:
+            continue
+        for n in wave_vectors(result.nmax):
+            k = 2.0 * np.pi * n / lengths
+            if abs(np.hypot(*k) / shell.k - 1) > 1e-9:
+                continue
+            w = 0.5 if result.Lx == result.Ly else (k[0] / shell.k) ** 2
+            rate = shell.Gamma.value * shell.k ** 2
+            grown = 1.0 if np.isinf(t) else -np.expm1(-2.0 * rate * t)
+            total += shell.c.value ** 2 * w * grown / rate
+    return float(total / (result.Lx * result.Ly))
+
+
 def _text(e, digits=3):
     return "-" if e is None else f"{e.value:.{digits}g} +/- {e.error:.2g}"
 
