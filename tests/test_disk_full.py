@@ -211,6 +211,48 @@ def test_full_disk_stops_the_run_and_the_same_command_resumes_it(tmp_path, disk,
     assert result(out, kind) == result(reference, kind)
 
 
+def launcher_run(lammps, variables):
+    """lucy-kappa run of the kappa deck on the current LAMMPS (no PYTHON: the launcher
+    checks the writes while lmp runs and after it)."""
+    words = [f"{name}={value}" for name, value in variables.items()]
+    return run_command(["nice", "-n", "19", *CLI, "run", "--lmp", lammps["lmp"],
+                        f"plugin={lammps['plugin']}", *words])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", ["kappa-record", "kappa-restart"])
+def test_full_disk_on_the_current_lammps_stops_with_the_same_error_and_resumes(
+        tmp_path, disk, current_lammps, case):
+    """The pip route (issue 37, item 3): one ERROR line naming the file, the bytes and
+    ENOSPC and the command that resumes, not LAMMPS's own 'I/O error while writing
+    restart'; with space again the same command resumes, and the result is that of a run
+    never interrupted.  The launcher checks every 2 s and once more after lmp: the file
+    it names may be another than the deck's Python names at its checkpoint."""
+    _, variables, first, run, free, _, _ = CASES[case]
+    first = max(first, 100)  # through the launcher a first part needs a result: 8 blocks
+    named = (r"a write (failed|would fail) at step \d+: \S+/(restart\.\d+|(flux|energy|profile)"
+             r"\.\d+\.dat|log\.lammps) (is cut short|holds|needs)")
+    reference = tmp_path / "uninterrupted"
+    code, output = launcher_run(current_lammps, dict(variables, run=run, out=reference))
+    assert code == 0, output
+    out = disk / "run"
+    code, output = launcher_run(current_lammps, dict(variables, run=first, out=out))
+    assert code == 0, output
+    start = runfolder.read_meta(out)["finished_step"]
+    resize(disk, free)
+    code, output = launcher_run(current_lammps, dict(variables, run=run, out=out))
+    errors = [line for line in output.splitlines() if line.startswith("lucy-kappa: error: ")]
+    assert code == 1 and len(errors) == 1, output
+    assert re.search(named, errors[0]) and "(No space left on device (ENOSPC))" in errors[0], \
+        errors[0]
+    assert errors[0].endswith(f"rerun the same command and it resumes from restart.{start}"), \
+        errors[0]
+    resize(disk)
+    code, output = launcher_run(current_lammps, dict(variables, run=run, out=out))
+    assert code == 0, output
+    assert result(out, "kappa") == result(reference, "kappa")
+
+
 @pytest.mark.slow
 def test_sweep_marks_the_points_of_a_full_disk_failed_and_goes_on(tmp_path, disk):
     points = tmp_path / "points.csv"
@@ -222,8 +264,7 @@ def test_sweep_marks_the_points_of_a_full_disk_failed_and_goes_on(tmp_path, disk
     code, output = run_command(["nice", "-n", "19"] + command)
     assert code == 1, output
     failed = [line for line in output.splitlines()
-              if re.match(r"^state point \d failed: .* failed \(exit 1\): ERROR: .*"
-                          r"No space left on device", line)]
+              if re.match(r"^state point \d failed: ERROR: .*No space left on device", line)]
     assert len(failed) == 2, output  # the second point was tried after the first failed
     resize(disk)
     code, output = run_command(["nice", "-n", "19"] + command)

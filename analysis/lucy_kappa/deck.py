@@ -62,8 +62,8 @@ from .lock import FolderInUse, acquire_lock, release_lock
 from .meta import CHECKSUMS, META, git_commit, parameter_conflicts, read_meta, write_meta
 from .plugin import REPO_ROOT
 from .runfolder import (LOG, REPLICA_PREFIX, choose_restart, contiguous_reach, file_sha256,
-                        find_restart, record_interval, record_steps, replica_folders,
-                        restart_is_complete)
+                        find_restart, latest_record_step, record_interval, record_steps,
+                        replica_folders, restart_is_complete)
 from .segments import RECORD_KINDS, segment_files
 
 
@@ -492,6 +492,23 @@ def finish_outside(segment):
     return summary, warnings, _explain(segment, failure) if failure else None
 
 
+def checkpoint_outside(segment):
+    """checkpoint() for a LAMMPS without PYTHON, made by the launcher while lmp runs
+    (deck_run), one block behind the newest record, which lmp has surely finished writing:
+    the writes checked up to there, the checksums of the restart files completed by then
+    recorded, all but the newest KEEP_RESTARTS removed, meta.json updated, the room for
+    the next restart file checked.  Returns why a write failed or would (with its cause
+    and the way on), or None."""
+    step = latest_record_step(segment.folder) - int(segment.meta["derived"]["blocksteps"])
+    if segment.failed or step <= segment.start:
+        return None
+    failure = (failed_write(segment, step) or room_for_restart(segment, step)
+               or _prune_and_record(segment, step))
+    if failure:
+        segment.failed = _explain(segment, failure)
+    return segment.failed
+
+
 def _stopped(segment, step):
     """Check the writes of a segment that a stop request ended at step, record the restart
     file written there (and those before it), unlock the folder; the failure, or None."""
@@ -523,19 +540,26 @@ def stopped_outside(segment):
 
 
 def abandon_outside(segment):
-    """Record the restart files that the segment's lmp completed, unlock the folder.
+    """Record the restart files that the segment's lmp completed, unlock the folder; return
+    the write that failed (with its cause and the way on), if one did, else None.
 
     For an lmp that stopped with an error or was stopped (lucy-kappa run): it has
     ended, so its complete restart files are final.  If meta.json cannot be written
-    they stay unrecorded, and the next run resumes from an older one.
+    they stay unrecorded, and the next run resumes from an older one.  An lmp that a
+    full disk stopped (LAMMPS's own 'I/O error while writing restart') left a record or
+    restart file cut short: that is named, as the deck's Python names it.
     """
+    failure = None
     try:
+        failure = failed_write(segment, max(latest_record_step(segment.folder), segment.start),
+                               final=True)
         _record_checksums(segment, segment.meta["derived"]["nsteps"])
         write_meta(segment.folder, segment.meta)
     except OSError:
         pass
     finally:
         release_lock(segment.folder)
+    return _explain(segment, failure) if failure else None
 
 
 def kernel_of(log):

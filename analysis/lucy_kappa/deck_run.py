@@ -126,25 +126,36 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
                     variables, kind, version, job.ranks, snapshot)
             command = job.command(deck_variables, deck=deck_kind(kind).deck_path(snapshot))
             result = None
+            watch = threading.Event()
+            if outside:
+                threading.Thread(target=_checkpoints_outside, args=(segment, run_while, watch),
+                                 daemon=True).start()
             try:
                 result = _run_stoppable(command, dict(snapshot_environment(snapshot),
                                                       **job.launch_environment), run_while)
             finally:
+                watch.set()
+                with _CHECKPOINTING:  # the checkpoint under way ends before the last one
+                    pass
                 errors = [line for line in (result.stdout + result.stderr).splitlines()
                           if "ERROR" in line] if result else ["interrupted"]
                 stopped = result is not None and result.returncode == STOPPED_STATUS
                 if outside and stopped and not errors:
-                    failure = deck_side.stopped_outside(segment)
+                    failure = deck_side.stopped_outside(segment) or segment.failed
                     if failure:
                         raise RunError(f"ERROR: {failure}")
                 elif outside and (result is None or result.returncode != 0 or errors):
-                    deck_side.abandon_outside(segment)
+                    failure = deck_side.abandon_outside(segment)
+                    if failure and result is not None:
+                        raise RunError(f"ERROR: {failure}")
                 elif outside:
-                    _, warnings, failure = deck_side.finish_outside(segment)
+                    summary, warnings, failure = deck_side.finish_outside(segment)
                     if failure:
                         raise RunError(f"ERROR: {failure}")
                     for message in warnings:
                         say(f"WARNING: {message}")
+                    if summary.startswith("WARNING: no result"):
+                        raise RunError(f"{folder}: {summary}")
     finally:
         stop.set()
     if result.returncode != 0 or errors:
@@ -158,7 +169,8 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
     result_file = folder / deck_kind(kind).result_file
     if not result_file.is_file():
         warnings = [line for line in result.stdout.splitlines() if "WARNING: no result" in line]
-        raise RunError(warnings[0] if warnings else f"{folder}: the run wrote no {result_file.name}")
+        raise RunError(f"{folder}: {warnings[0]}" if warnings else
+                       f"{folder}: the run wrote no {result_file.name} (log.lammps says why)")
     return deck_kind(kind).read_result(folder)
 
 
@@ -202,6 +214,29 @@ def finished_result(folder, kind):
         return deck_kind(kind).read_result(folder)
     except RecordError:
         return deck_kind(kind).analysis.analyse_folder(folder, write=True)
+
+
+# how often the launcher checks the writes of an lmp without PYTHON while it runs (seconds)
+CHECKPOINT_SECONDS = 2.0
+_CHECKPOINTING = threading.Lock()
+
+
+def _checkpoints_outside(segment, run_while, done, every=CHECKPOINT_SECONDS):
+    """The checkpoints of a LAMMPS without PYTHON, made from the launcher every `every`
+    seconds until done is set (deck.checkpoint_outside): restart files recorded and pruned
+    as the deck's Python does it; a write that failed, or a restart file that would not
+    fit, removes run_while, so that lmp stops at the end of its block."""
+    while not done.wait(every):
+        with _CHECKPOINTING:
+            if done.is_set():
+                return
+            try:
+                failure = deck_side.checkpoint_outside(segment)
+            except (OSError, ValueError):  # a file read while lmp rewrites it: next time
+                continue
+            if failure:
+                run_while.unlink(missing_ok=True)
+                return
 
 
 def _prepare_outside(variables, kind, version, ranks, snapshot):
