@@ -155,7 +155,7 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
                     for message in warnings:
                         say(f"WARNING: {message}")
                     if summary.startswith("WARNING: no result"):
-                        raise RunError(f"{folder}: {summary}")
+                        raise RunError(summary.removeprefix("WARNING: "))
     finally:
         stop.set()
     if result.returncode != 0 or errors:
@@ -169,7 +169,7 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
     result_file = folder / deck_kind(kind).result_file
     if not result_file.is_file():
         warnings = [line for line in result.stdout.splitlines() if "WARNING: no result" in line]
-        raise RunError(f"{folder}: {warnings[0]}" if warnings else
+        raise RunError(warnings[0].split("WARNING: ", 1)[1] if warnings else
                        f"{folder}: the run wrote no {result_file.name} (log.lammps says why)")
     return deck_kind(kind).read_result(folder)
 
