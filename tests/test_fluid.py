@@ -276,7 +276,7 @@ def test_cli_analyses_a_fluid_folder_with_a_chosen_cut(equilibrium_run):
     assert "Green-Kubo: eta = " in output and "at t_cut 0.5)" in output
     code, output = run_command(cli + ["--exclude", "2"], timeout=60)
     assert code == 2
-    assert "--exclude is not an option of its analysis (they are for --deck kappa folders)" \
+    assert "--exclude is not an option of its analysis (it is for --deck kappa folders)" \
         in output and "Traceback" not in output
 
 

@@ -126,9 +126,11 @@ def cmd_analyse(args):
     if foreign:
         takers = [f"--deck {k.name}" for k in KINDS.values()
                   if set(options) - set(kind.analyse_options) <= set(k.analyse_options)]
+        one = len(foreign) == 1
         raise ValueError(f"{args.folder} is a {kind.deck} folder: {' and '.join(foreign)} "
-                         f"{'is' if len(foreign) == 1 else 'are'} not options of its analysis"
-                         + (f" (they are for {', '.join(takers)} folders)" if takers else ""))
+                         f"{'is not an option' if one else 'are not options'} of its analysis"
+                         + (f" ({'it is' if one else 'they are'} for {', '.join(takers)} "
+                            "folders)" if takers else ""))
     result = kind.analysis.analyse_folder(args.folder, write=not args.no_write, **options)
     print(json.dumps(result.to_json(), indent=1) if args.json else kind.analysis.summary_line(result))
     for message in result.warnings:
