@@ -174,7 +174,7 @@ def sweep(points_csv, root, job=None, jobs=1, run_scale=1.0, target=None, max_ru
 # columns of an inputs/fluid.in points file; the optional ones (empty or absent: the deck's
 # default) let a file keep the settings of runs made before the defaults changed
 FLUID_POINT_COLUMNS = ("T", "L", "shear_rate", "run", "dt", "shear_dynamics")
-FLUID_OPTIONAL_COLUMNS = ("Lx", "Ly", "sample", "average", "skin")
+FLUID_OPTIONAL_COLUMNS = ("Lx", "Ly", "sample", "average", "skin", "modes")
 
 
 def fluid_point_variables(row):
