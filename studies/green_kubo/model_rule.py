@@ -23,9 +23,15 @@ f_s for the fit of the narrowest window (a window holds a fixed number of STACIE
 frequency points, whose spacing is 1 / production).  The thermodynamics of the nearest
 temperature of results/equilibrium/equilibrium.json serve where a box's own is not there.
 
+The sound modes measured in situ (results/sound/sound.json, lucy_kappa.sound) damp several
+times less than hydrodynamics says: the same rule with the measured Gamma (that of the
+measured shell nearest the box's k_min, at the box's temperature) is the strict one, given
+beside it (f_s_measured, kappa_measured_rule) for the temperatures where modes were measured.
+
 Writes results/green_kubo/model_rule.{json,md}.
 """
 
+import dataclasses
 import json
 from dataclasses import asdict, dataclass
 from typing import Optional
@@ -41,6 +47,7 @@ OUT = STUDY.results
 SQUARE_FIT = OUT / "square_fit.json"
 GREEN_KUBO = OUT / "green_kubo.json"
 EQUILIBRIUM = Study("equilibrium").results / "equilibrium.json"
+SOUND = Study("sound").results / "sound.json"
 SEGMENTS = 20
 SCHEMA_VERSION = 1
 
@@ -62,7 +69,8 @@ class BoxKappa:
     """The rule's kappa of one box: T (set), T_mean (measured), L, production (time units);
     Gamma (area / time) and f_s (cycles per time unit) of its slowest sound mode; the fits;
     kappa (Estimate: total error) with its statistical and model errors, None if no fit is
-    admissible."""
+    admissible; f_s_measured and kappa_measured_rule: the same with the measured Gamma
+    (None where the sound modes at T were not measured)."""
 
     T: float
     T_mean: float
@@ -74,6 +82,8 @@ class BoxKappa:
     kappa: Optional[Estimate]
     statistical_error: Optional[float]
     model_error: Optional[float]
+    f_s_measured: Optional[float] = None
+    kappa_measured_rule: Optional[Estimate] = None
 
 
 def thermodynamics(T, equilibrium):
@@ -97,28 +107,56 @@ def transport(T, green_kubo):
     return row["kappa_by_L"][box]["kappa"], row["eta_by_L"][box]["eta"]
 
 
-def box_kappa(box, green_kubo, equilibrium):
+def measured_damping(T, k, sound):
+    """Gamma (area / time) of the measured sound shell nearest k at temperature T (the
+    entries of sound.json), or None if no run there recorded modes."""
+    shells = [shell for entry in sound.get("entries", ())
+              if abs(entry["result"]["T"] - T) < 1e-9 for shell in entry["result"]["shells"]]
+    if not shells:
+        return None
+    return min(shells, key=lambda shell: abs(shell["k"] - k))["Gamma"]["value"]
+
+
+def admitted_kappa(fits):
+    """(kappa: Estimate with the total error, statistical error, model error) of the
+    admissible fits, or (None, None, None)."""
+    admitted = [f for f in fits if f.admissible]
+    if not admitted:
+        return None, None, None
+    values = np.array([f.kappa.value for f in admitted])
+    statistical = float(np.median([f.kappa.error for f in admitted]))
+    model = float(np.ptp(values) / 2.0)
+    return (Estimate(float(values.mean()), float(np.hypot(statistical, model))), statistical,
+            model)
+
+
+def box_kappa(box, green_kubo, equilibrium, sound):
     """The BoxKappa of one square box of square_fit.json."""
     T, L = box["T"], box["Lx"]
     c_p, c_v, _, _ = thermodynamics(T, equilibrium)
     kappa, eta = transport(T, green_kubo)
     Gamma = float(theory.sound_damping(eta, 0.0, theory.thermal_diffusivity(kappa, 1.0, c_p),
                                        c_p, c_v, 1.0))
-    f_s = Gamma * (2.0 * np.pi / L) ** 2 / np.pi
+    k_min = 2.0 * np.pi / L
+    f_s = Gamma * k_min**2 / np.pi
     production = max(f["production_time"] for f in box["fits"])
     fits = tuple(
         ModelFit(f["model"], Estimate(f["value"], f["error"]), f["cutoff_frequency"],
                  f["criterion_zscore"], f["cutoff_frequency"] <= f_s)
         for f in box["fits"] if f["production_time"] == production and f["segments"] == SEGMENTS)
-    admitted = [f for f in fits if f.admissible]
-    if not admitted:
-        return BoxKappa(T, box["T_mean"], L, production, Gamma, f_s, fits, None, None, None)
-    values = np.array([f.kappa.value for f in admitted])
-    statistical = float(np.median([f.kappa.error for f in admitted]))
-    model = float(np.ptp(values) / 2.0)
-    return BoxKappa(T, box["T_mean"], L, production, Gamma, f_s, fits,
-                    Estimate(float(values.mean()), float(np.hypot(statistical, model))),
-                    statistical, model)
+    measured = measured_damping(T, k_min, sound)
+    f_s_measured = None if measured is None else measured * k_min**2 / np.pi
+    strict = None if measured is None else admitted_kappa(
+        [dataclasses.replace(f, admissible=f.f_cut <= f_s_measured) for f in fits])[0]
+    return BoxKappa(T, box["T_mean"], L, production, Gamma, f_s, fits, *admitted_kappa(fits),
+                    f_s_measured=f_s_measured, kappa_measured_rule=strict)
+
+
+def strict_text(box):
+    """The measured-Gamma rule's kappa of a box, as a table cell."""
+    if box.f_s_measured is None:
+        return "no modes measured at this T"
+    return "none admissible" if box.kappa_measured_rule is None else str(box.kappa_measured_rule)
 
 
 def markdown(boxes):
@@ -129,8 +167,9 @@ def markdown(boxes):
              "(hydrodynamic Gamma, zeta = 0). kappa = mean of the admissible fits; error = "
              "median statistical error and half their range in quadrature.", "",
              "| T (measured) | L | production | Gamma | f_s | fits: kappa (f_cut, criterion Z), "
-             "admitted in bold | kappa | statistical | model |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "admitted in bold | kappa | statistical | model | f_s, measured Gamma | kappa, "
+             "measured Gamma |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for b in sorted(boxes, key=lambda b: (b.T, b.L)):
         fits = "; ".join((f"**{f.model} {f.kappa}**" if f.admissible else
                           f"{f.model} {f.kappa}") + f" ({f.f_cut:.2g}, {f.criterion_zscore:.1f})"
@@ -141,15 +180,18 @@ def markdown(boxes):
         lines.append(f"| {b.T:g} ({b.T_mean:.4g}) | {b.L} | {b.production:g} | {b.Gamma:.3g} | "
                      f"{b.f_s:.2g} | {fits} | {kappa} | "
                      f"{'' if b.statistical_error is None else f'{b.statistical_error:.2g}'} | "
-                     f"{'' if b.model_error is None else f'{b.model_error:.2g}'} |")
+                     f"{'' if b.model_error is None else f'{b.model_error:.2g}'} | "
+                     f"{'' if b.f_s_measured is None else f'{b.f_s_measured:.2g}'} | "
+                     f"{strict_text(b)} |")
     lines.append("")
     return "\n".join(lines)
 
 
 def main():
     STUDY.arguments(__doc__, runs=False)
+    sound = json.loads(SOUND.read_text()) if SOUND.exists() else {}
     boxes = [box_kappa(box, json.loads(GREEN_KUBO.read_text()),
-                       json.loads(EQUILIBRIUM.read_text()))
+                       json.loads(EQUILIBRIUM.read_text()), sound)
              for box in json.loads(SQUARE_FIT.read_text()) if box["Lx"] == box["Ly"]]
     (OUT / "model_rule.json").write_text(json.dumps(
         {"schema_version": SCHEMA_VERSION, "segments": SEGMENTS,
