@@ -401,3 +401,63 @@ def test_a_short_shock_meets_rankine_hugoniot_and_resumes(tmp_path):
         residual = getattr(r.rankine_hugoniot, name)
         assert abs(residual.value) < max(0.1, 3 * residual.error), (name, residual)
     assert r.widths.max_gradient.value > 0 and r.widths.ten_ninety.value > 0
+
+
+# ---- behind and ahead of the front
+
+def profiled(result, **fields):
+    """result with its profiles' fields replaced (arrays over its xi)."""
+    profiles = dict(result.profiles)
+    profiles.update({name: [float(v) for v in value] for name, value in fields.items()})
+    return dataclasses.replace(result, profiles=profiles)
+
+
+def test_the_anisotropy_behind_the_front_decays_at_its_length(exact_shock):
+    p, hug, r = exact_shock
+    xi = np.array(r.profiles["xi"])
+    T_yy = np.array(r.profiles["T_yy"])
+    peak_at, length, peak = -1.0, 7.0, 0.03
+    delta = np.where(xi <= peak_at, peak * np.exp((xi - peak_at) / length),
+                     peak * np.exp(-(xi - peak_at) ** 2 / 4.0))
+    a = shock.anisotropy(profiled(r, T_xx=T_yy + delta))
+    assert a.peak == pytest.approx(peak, rel=1e-3) and a.peak_at == peak_at
+    assert a.decay_length == pytest.approx(length, rel=0.02)
+    w1 = r.rankine_hugoniot.U - r.rankine_hugoniot.du
+    assert a.decay_time == pytest.approx(length / w1, rel=0.02)
+    assert abs(a.downstream) < 1e-3
+    # none: no decay length
+    assert shock.anisotropy(profiled(r, T_xx=T_yy)).peak == pytest.approx(0.0, abs=1e-12)
+
+
+def test_the_precursor_reaches_as_far_as_its_excess_stands_above_the_noise(exact_shock):
+    p, hug, r = exact_shock
+    xi = np.array(r.profiles["xi"])
+    rng = np.random.default_rng(3)
+    noise = 0.001 * rng.normal(size=xi.size)
+    # T_xx ahead: T0 plus a tail 0.01 exp(-xi / 10): above 2 sigma = 0.002 to xi = 10 ln 5
+    tail = np.where(xi > 0, 0.01 * np.exp(-xi / 10.0), 0.0)
+    T_xx = np.where(xi > 0, p.T0 + tail + noise, np.array(r.profiles["T_xx"]))
+    # the tanh's density, jump 0.5 and l = 3, with noise 0.002: its excess 0.5 exp(-2 xi / 3)
+    # falls below 2 sigma at xi = 1.5 ln 125
+    density = np.array(r.profiles["density"]) + 0.002 * rng.normal(size=xi.size)
+    found = {f.field: f for f in shock.precursor(profiled(r, T_xx=T_xx, density=density))}
+    assert found["T_xx"].sigma == pytest.approx(0.001, rel=0.3)
+    assert found["T_xx"].reach == pytest.approx(10 * math.log(5), abs=3.0)
+    assert found["density"].reach == pytest.approx(1.5 * math.log(0.5 * (hug.rho1 - 1) / 0.004),
+                                                   abs=2.0)
+
+
+def test_a_bimodal_velocity_distribution_is_told_from_a_gaussian():
+    rng = np.random.default_rng(8)
+    ahead, behind = (0.0, 0.07), (1.5, 0.3)
+    gaussian = shock.distribution(rng.normal(0.0, math.sqrt(0.07), 20000), ahead, behind)
+    assert gaussian.modes == 1 and gaussian.mixture < 0.02
+    assert gaussian.bimodality == pytest.approx(1 / 3, abs=0.02)
+    assert gaussian.chi2_gauss < 2 and abs(gaussian.skewness) < 0.05
+    both = np.concatenate([rng.normal(0.0, math.sqrt(0.07), 12000),
+                           rng.normal(1.5, math.sqrt(0.3), 8000)])
+    mixed = shock.distribution(both, ahead, behind)
+    assert mixed.modes == 2 and mixed.bimodality > 5 / 9
+    assert mixed.mixture == pytest.approx(0.4, abs=0.02)
+    assert mixed.chi2_mixture < 2 < mixed.chi2_gauss
+    assert sum(mixed.density) * (mixed.edges[1] - mixed.edges[0]) == pytest.approx(1, abs=0.01)

@@ -746,6 +746,244 @@ def checks(p, r):
     return warnings
 
 
+# ---------------------------------------------------------------- behind and ahead of the front
+
+@dataclass(frozen=True, kw_only=True)
+class Anisotropy:
+    """T_xx - T_yy of the shock-frame profiles.
+
+    peak: the largest T_xx - T_yy within the front (energy), at xi = peak_at (length); peak_ratio:
+    (T_xx / T_yy - 1) there; downstream: its mean over the downstream plateau; decay_length:
+    l of the fit T_xx - T_yy = A exp((xi - peak_at) / l) + B behind the peak (xi from
+    -window to peak_at; length; None where the fit fails); decay_time: l / w1, w1 = U - du the
+    speed at which the shocked fluid leaves the front (time units)."""
+
+    peak: float
+    peak_at: float
+    peak_ratio: float
+    downstream: float
+    decay_length: Optional[float]
+    decay_time: Optional[float]
+
+
+def anisotropy(result):
+    """The Anisotropy of a ShockResult's profiles."""
+    xi = np.array(result.profiles["xi"], dtype=float)
+    get = lambda name: np.array([np.nan if v is None else v for v in result.profiles[name]],
+                                dtype=float)
+    T_xx, T_yy = get("T_xx"), get("T_yy")
+    delta = T_xx - T_yy
+    near = np.isfinite(delta) & (np.abs(xi) <= max(2.0 * result.widths.ten_ninety.value,
+                                                   2.0 * result.h))
+    k = int(np.flatnonzero(near)[np.argmax(delta[near])])
+    low, high = result.downstream.range
+    plateau_mask = (xi >= low) & (xi <= high) & np.isfinite(delta)
+    downstream = float(delta[plateau_mask].mean()) if plateau_mask.any() else float("nan")
+    behind = (xi <= xi[k]) & np.isfinite(delta)
+    length = time = None
+    if behind.sum() >= 6:
+        x, y = xi[behind] - xi[k], delta[behind]
+        try:
+            params, _ = curve_fit(lambda s, a, lam, b: a * np.exp(s / lam) + b, x, y,
+                                  p0=(delta[k] - downstream, max(result.widths.ten_ninety.value
+                                                                 / 2, 1.0), downstream),
+                                  maxfev=5000)
+            if params[1] > 0 and params[0] > 0 and params[1] < -x.min():
+                length = float(params[1])
+                w1 = result.rankine_hugoniot.U - result.rankine_hugoniot.du
+                time = length / w1 if w1 > 0 else None
+        except RuntimeError:
+            pass
+    return Anisotropy(peak=float(delta[k]), peak_at=float(xi[k]),
+                      peak_ratio=float(T_xx[k] / T_yy[k] - 1.0), downstream=downstream,
+                      decay_length=length, decay_time=time)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Precursor:
+    """How far ahead of the front (xi = 0, the density's midpoint) a field of the shock-frame
+    profiles stays above the fluid ahead: per field (density, T_xx, T_yy), reach: the first xi
+    > 0 where the excess over the baseline falls below NOISE_SIGMAS sigma (length; None if it
+    stays above to the edge); baseline and sigma: the mean and standard deviation of the
+    profile over the far half of the window ahead (xi from edge / 2 to the edge); the
+    excess at one 10-90 % width ahead (xi = w), over the baseline."""
+
+    field: str
+    reach: Optional[float]
+    baseline: float
+    sigma: float
+    excess_at_width: float
+
+
+NOISE_SIGMAS = 2.0
+
+
+def precursor(result, fields=("density", "T_xx", "T_yy")):
+    """The Precursor of each field of a ShockResult's profiles (a tuple)."""
+    xi = np.array(result.profiles["xi"], dtype=float)
+    edge = float(xi[-1])
+    width = result.widths.ten_ninety.value
+    found = []
+    for name in fields:
+        y = np.array([np.nan if v is None else v for v in result.profiles[name]], dtype=float)
+        far = (xi >= edge / 2) & np.isfinite(y)
+        baseline, sigma = float(y[far].mean()), float(y[far].std(ddof=1))
+        sign = 1.0 if name != "density" or result.downstream.density.value > baseline else -1.0
+        ahead = np.flatnonzero((xi > 0) & np.isfinite(y))
+        reach = None
+        for i in ahead:
+            if sign * (y[i] - baseline) < NOISE_SIGMAS * sigma:
+                reach = float(xi[i])
+                break
+        at = int(np.argmin(np.abs(xi - width)))
+        found.append(Precursor(field=name, reach=reach, baseline=baseline, sigma=sigma,
+                               excess_at_width=float(y[at] - baseline)))
+    return tuple(found)
+
+
+@dataclass(frozen=True, kw_only=True)
+class VelocityDistribution:
+    """f(v_x) of the atoms in a slab xi_low <= xi < xi_high of the shock frame (xi > 0 ahead),
+    v_x in the frame of the fluid ahead (v_x + u_p): the dumped atoms of the frames inside the
+    usable blocks' time window.
+
+    samples: atoms counted; frames; mean, T_xx (variance), skewness, excess kurtosis;
+    bimodality: Sarle's coefficient (skew^2 + 1) / (kurtosis + 3 (n - 1)^2 / ((n - 2)(n - 3)))
+    (5/9 for a uniform, above it bimodal or heavy-skewed; 1/3 for a Gaussian); modes: local
+    maxima of the histogram, 3-bin smoothed, that stand above the minimum between them by
+    more than twice its Poisson error; mixture: the weight w of the downstream Maxwellian in
+    w M(u1, T1_xx) + (1 - w) M(u0, T0_xx) from the mean (Mott-Smith), the plateaus' u and
+    T_xx; chi2_gauss, chi2_mixture: chi^2 per bin of the histogram against the Gaussian of
+    the sample's mean and variance and against that mixture; edges, density: the histogram."""
+
+    xi_low: float
+    xi_high: float
+    samples: int
+    frames: int
+    mean: float
+    T_xx: float
+    skewness: float
+    kurtosis: float
+    bimodality: float
+    modes: int
+    mixture: float
+    chi2_gauss: float
+    chi2_mixture: float
+    edges: tuple[float, ...]
+    density: tuple[float, ...]
+
+
+def read_dump_frames(path):
+    """(step, array of rows) of each complete frame of a dump of x vx vy."""
+    frames = []
+    with open(path) as handle:
+        lines = handle.read().split("\n")
+    i = 0
+    while i + 9 <= len(lines) and lines[i] == "ITEM: TIMESTEP":
+        step, natoms = int(lines[i + 1]), int(lines[i + 3])
+        body = lines[i + 9:i + 9 + natoms]
+        if len(body) < natoms or (body and not body[-1].strip()):
+            break
+        frames.append((step, np.loadtxt(body, ndmin=2) if natoms else np.zeros((0, 3))))
+        i += 9 + natoms
+    return frames
+
+
+def _maxwellian(v, mean, T):
+    return np.exp(-(v - mean) ** 2 / (2 * T)) / math.sqrt(2 * math.pi * T)
+
+
+def _count_modes(counts):
+    """Local maxima of the 3-bin smoothed counts separated by a dip deeper than twice its
+    Poisson error below the lower of the two."""
+    s = np.convolve(counts, np.ones(3) / 3, mode="same")
+    peaks = [i for i in range(1, s.size - 1) if s[i] > s[i - 1] and s[i] >= s[i + 1]
+             and s[i] > 0]
+    kept = []
+    for i in peaks:
+        if not kept:
+            kept.append(i)
+            continue
+        dip = s[kept[-1]:i + 1].min()
+        if min(s[kept[-1]], s[i]) - dip > 2 * math.sqrt(max(dip, 1.0) / 3):
+            kept.append(i)
+        elif s[i] > s[kept[-1]]:
+            kept[-1] = i
+    return len(kept)
+
+
+def velocity_distribution(folder, result, slabs, bins=60):
+    """The VelocityDistribution of each (xi_low, xi_high) of slabs from the dumps
+    (traj.<start>.lammpstrj, dump_every > 0) of a run folder and its ShockResult; the front at
+    the line fitted to the usable blocks' fronts (the analysis's x_f(t) = a + D t)."""
+    folder = Path(folder)
+    p, _ = runfolder.read_params(folder, ShockParams, "shock")
+    d = p.derived
+    t = np.array(result.trajectory["t"], dtype=float)
+    x = np.array([np.nan if v is None else v for v in result.trajectory["x_front"]])
+    use = np.array(result.trajectory["usable"], dtype=bool) & np.isfinite(x)
+    D, a = np.polyfit(t[use], x[use], 1)
+    t_low, t_high = result.usable.t_start, result.usable.t_end
+    frames = []
+    for _, path in runfolder.segment_files(folder, "traj"):
+        frames.extend(read_dump_frames(path))
+    seen, chosen = set(), []
+    for step, rows in frames:
+        time = (step - d.equilsteps) * p.dt
+        if step in seen or not (t_low <= time <= t_high) or rows.size == 0:
+            continue
+        seen.add(step)
+        chosen.append((time, rows))
+    if not chosen:
+        raise records.RecordError(f"{folder}: no dumped atoms in the usable blocks' time "
+                                  "(run with dump_every > 0)")
+    u0, u1 = result.upstream.velocity.value, result.downstream.velocity.value
+    T0x, T1x = result.upstream.T_xx.value, result.downstream.T_xx.value
+    found = []
+    for low, high in slabs:
+        v = np.concatenate([rows[:, 1][(rows[:, 0] - (a + D * time) >= low)
+                                       & (rows[:, 0] - (a + D * time) < high)]
+                            for time, rows in chosen]) + p.u_p
+        found.append(distribution(v, (u0, T0x), (u1, T1x), bins=bins, xi_low=low,
+                                  xi_high=high, frames=len(chosen)))
+    return tuple(found)
+
+
+def distribution(v, ahead, behind, bins=60, xi_low=float("nan"), xi_high=float("nan"),
+                 frames=0):
+    """The VelocityDistribution of velocities v (frame of the fluid ahead); ahead, behind:
+    (u, T_xx) of the plateaus, for the histogram's range and the mixture."""
+    (u0, T0x), (u1, T1x) = ahead, behind
+    v = np.asarray(v, dtype=float)
+    n = v.size
+    if n < 10:
+        raise ValueError(f"only {n} atoms in the slab {xi_low:g} <= xi < {xi_high:g}")
+    mean, var = float(v.mean()), float(v.var())
+    c = (v - mean) / math.sqrt(var)
+    skew, kurt = float(np.mean(c**3)), float(np.mean(c**4) - 3.0)
+    sarle = (skew**2 + 1) / (kurt + 3 * (n - 1) ** 2 / ((n - 2) * (n - 3)))
+    lo = min(u0 - 4 * math.sqrt(T0x), u1 - 4 * math.sqrt(T1x))
+    hi = max(u0 + 4 * math.sqrt(T0x), u1 + 4 * math.sqrt(T1x))
+    counts, edges = np.histogram(v, bins=bins, range=(lo, hi))
+    width = edges[1] - edges[0]
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    w = min(max((mean - u0) / (u1 - u0), 0.0), 1.0)
+    gauss = n * width * _maxwellian(centres, mean, var)
+    mixture = n * width * (w * _maxwellian(centres, u1, T1x)
+                           + (1 - w) * _maxwellian(centres, u0, T0x))
+    ok = counts > 0
+
+    def chi2(model):
+        return float(np.sum((counts[ok] - model[ok]) ** 2 / counts[ok]) / ok.sum())
+
+    return VelocityDistribution(
+        xi_low=float(xi_low), xi_high=float(xi_high), samples=int(n), frames=int(frames),
+        mean=mean, T_xx=var, skewness=skew, kurtosis=kurt, bimodality=float(sarle),
+        modes=_count_modes(counts), mixture=float(w), chi2_gauss=chi2(gauss),
+        chi2_mixture=chi2(mixture), edges=tuple(float(e) for e in edges),
+        density=tuple(float(c) for c in counts / (n * width)))
+
+
 # ---------------------------------------------------------------- run folders
 
 def read_profiles(folder, blocksteps):

@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""Write studies/shock/points.csv: the shock campaign's boxes, sized from the demonstration run.
+
+Usage, from the repository root:  .venv/bin/python studies/shock/plan.py
+
+Each box's Lx is the shortest multiple of 30 in which the shock, at the mean-field kinematics
+the deck refuses by (shock_params: front at (U_s - u_p) t, the rarefaction's head from xhi at
+-(u_p + c0)), travels TRAVEL_WIDTHS of its expected 10-90 % width beyond the first usable
+block (front MIN_FRONT_H h from the wall) before the head comes within MARGIN_H h; the run is
+the usable time, whole time units.  The expected width: at T0 = 0.07 the demonstration's
+10-90 % width, 21.0 at u_p = 0.5 (results/shock/demo_T0.07_up0.5_Lx600.json), scaled as
+1 / u_p (weak shocks are wide; Taylor), at least 4 h; at T0 = 0.54 no shock has been run, and
+the width is taken as 1.1 times the Taylor width 4 delta_a / (beta u_p) (a tanh's 10-90 %
+width is 1.1 times its maximum-gradient width) with the Green-Kubo eta and kappa of the
+hot fluid (report.py's taylor_width; beta = 3/2, zeta = 0).  The cost: 10.3 us of CPU per atom
+and time unit, measured in the demonstration (results/shock/demo_T0.07_up0.5_Lx600_extra.json;
+the shocked fluid is denser and costs more: an estimate from below).  Seed 1 of each
+strength at Ly = 30 dumps the atoms near the front every 100 steps (the precursor's f(v_x)).
+"""
+
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from report import taylor_inputs, taylor_width  # noqa: E402
+
+from lucy_kappa.shock import MIN_FRONT_H  # noqa: E402
+from lucy_kappa.shock_params import MARGIN_H, ShockParams  # noqa: E402
+
+HERE = Path(__file__).parent
+REPO = HERE.parent.parent
+TRAVEL_WIDTHS = 10.0
+DEMO_WIDTH, DEMO_UP = 21.0, 0.5
+SEEDS = (2024, 2025, 2026)
+CPU_PER_ATOM_TIME = 10.3e-6
+EQUIL = 50
+H = 3.0
+
+
+def expected_width(T0, u_p):
+    if T0 < 0.1:
+        return max(DEMO_WIDTH * DEMO_UP / u_p, 4 * H)
+    return 1.1 * taylor_width(taylor_inputs(T0), u_p, zeta=0.0)
+
+
+def box(T0, u_p, Ly):
+    width = expected_width(T0, u_p)
+    travel = TRAVEL_WIDTHS * width + MIN_FRONT_H * H
+    probe = ShockParams(out="x", T0=T0, u_p=u_p, Lx=600, Ly=Ly, run=1, equil=EQUIL)
+    hug = probe.hugoniot()
+    Lx = travel * (hug.U_s + hug.c0) / (hug.U_s - u_p) + MARGIN_H * H
+    Lx = int(math.ceil(Lx / 30.0) * 30)
+    p = ShockParams(out="x", T0=T0, u_p=u_p, Lx=Lx, Ly=Ly, run=1, equil=EQUIL)
+    run = int(math.floor(p.usable_time()))
+    return width, Lx, run
+
+
+def main():
+    rows = []
+    plan = [(0.07, u_p, 30, seed) for seed in SEEDS for u_p in (0.25, 0.5, 0.75, 1.0, 1.5)]
+    plan += [(0.07, 0.5, 120, SEEDS[0])]
+    plan += [(0.54, u_p, 30, SEEDS[0]) for u_p in (1.0, 2.0)]
+    plan += [(0.54, u_p, 30, seed) for seed in SEEDS[1:] for u_p in (1.0, 2.0)]
+    total = 0.0
+    for T0, u_p, Ly, seed in plan:
+        width, Lx, run = box(T0, u_p, Ly)
+        cpu = CPU_PER_ATOM_TIME * Lx * Ly * (EQUIL + run)
+        total += cpu
+        dump = 100 if (seed == SEEDS[0] and Ly == 30) else ""
+        rows.append({"T0": T0, "u_p": u_p, "Lx": Lx, "Ly": Ly, "run": run, "seed": seed,
+                     "equil": EQUIL, "dump_every": dump,
+                     "expected_width": f"{width:.3g}", "cpu_seconds_estimate": f"{cpu:.0f}"})
+        print(f"T0 {T0} u_p {u_p} Ly {Ly} seed {seed}: width ~{width:.3g}, Lx {Lx}, run {run}, "
+              f"~{cpu:.0f} CPU s (total {total:.0f})")
+    with open(HERE / "points.csv", "w", newline="") as handle:
+        handle.write("# The shock campaign (issue 35, item 4): written by studies/shock/plan.py, "
+                     "which says how the boxes are sized;\n# expected_width and "
+                     "cpu_seconds_estimate are the plan's, not deck variables.\n")
+        writer = csv.DictWriter(handle, list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+if __name__ == "__main__":
+    main()
