@@ -42,7 +42,7 @@ MAX_DRIFT_PER_ATOM = 0.01  # |change of the energy| / (atoms T) over the product
 class NemdResult(_JSONResult):
     """kappa of a run of inputs/nemd.in: nemd.json.
 
-    T, Lx, Ly, h, dt: the run's parameters; F: energy per time unit through the slabs;
+    T, Lx, Ly, h, dt, slab: the run's parameters; F: energy per time unit through the slabs;
     flux: J = F / (2 Ly), energy per time unit and length; gradient: the mean |dT/dx| of
     the fitted bins (Estimate, temperature per length); kappa: J / gradient (Estimate);
     kappa_hot_to_cold, kappa_cold_to_hot: the halves [slab, Lx/2] and [Lx/2 + slab, Lx]
@@ -61,6 +61,7 @@ class NemdResult(_JSONResult):
     Ly: int
     h: float
     dt: float
+    slab: float
     F: float
     flux: float
     gradient: Estimate
@@ -143,7 +144,7 @@ def analyse(profile, energy, p):
     in_energy = energy["step"] > d.equilsteps
     etotal = energy["etotal"][in_energy]
     fields = dict(
-        T=p.T, Lx=p.Lx, Ly=p.Ly, h=p.h, dt=p.dt, F=d.F, flux=d.flux,
+        T=p.T, Lx=p.Lx, Ly=p.Ly, h=p.h, dt=p.dt, slab=p.slab, F=d.F, flux=d.flux,
         gradient=gradient.estimate(), kappa=kappa,
         kappa_hot_to_cold=kappa_of(d.flux, hot_to_cold)[0],
         kappa_cold_to_hot=kappa_of(d.flux, cold_to_hot)[0],
