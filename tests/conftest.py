@@ -242,21 +242,6 @@ def error_lines(output):
     return [line for line in output.splitlines() if re.match(r"^ERROR( on proc \d+)?:", line)]
 
 
-def pytest_configure(config):
-    config.addinivalue_line(
-        "markers", "slow: runs LAMMPS (plugin and deck tests, long runs); "
-        "-m 'not slow' is the unit layer: no LAMMPS, about a minute"
-    )
-    config.addinivalue_line(
-        "markers", "styles: tests of pair lucy and fix reflect/internal alone, for any LAMMPS; "
-        "LUCY_LAMMPS=current runs them on the current LAMMPS"
-    )
-    config.addinivalue_line(
-        "markers", "launcher: deck runs through lucy-kappa run, for any LAMMPS; on the current "
-        "LAMMPS they run with the style tests"
-    )
-
-
 def pytest_collection_modifyitems(config, items):
     if not ON_CURRENT:
         return
