@@ -40,6 +40,8 @@ LENGTH_FITS = "results/long_strips/fits.json"
 GREEN_KUBO = "results/green_kubo/green_kubo.json"
 CALIBRATION = "results/error_vs_length/calibration_T0.07_G_N18_M18_run16000.json"
 ONE_ANSWER = "results/one_answer/one_answer.md"
+MODEL_RULE = "results/green_kubo/model_rule.json"
+NEMD = "results/nemd/nemd.json"
 
 
 @dataclass(frozen=True)
@@ -53,6 +55,8 @@ class Results:
     calibration: dict       # a kappa.json of schema version 1, which KappaResult.read refuses
     equilibrium: dict
     one_answer: str         # results/one_answer/one_answer.md: every method side by side
+    model_rule: dict        # results/green_kubo/model_rule.json: the boxes by one model rule
+    nemd: dict              # results/nemd/nemd.json: the wall-free eHEX boxes and size laws
 
 
 def load_results(repo=REPO):
@@ -68,6 +72,8 @@ def load_results(repo=REPO):
         calibration=json.loads((Path(repo) / CALIBRATION).read_text()),
         equilibrium=json.loads((results / "equilibrium/equilibrium.json").read_text()),
         one_answer=(Path(repo) / ONE_ANSWER).read_text(),
+        model_rule=json.loads((Path(repo) / MODEL_RULE).read_text()),
+        nemd=json.loads((Path(repo) / NEMD).read_text()),
     )
 
 
@@ -100,6 +106,24 @@ def green_kubo(r, T, name):
     gk = r.green_kubo[T][f"{name}_by_L"][REFERENCE_BOX]
     return Measurement(gk[name], gk[f"{name}_err"],
                        f"{GREEN_KUBO} [{T}][{name}_by_L][{REFERENCE_BOX}]")
+
+
+def largest_ruled_box(r, T):
+    """The Green-Kubo kappa of the largest box at T that the model rule determines
+    (studies/green_kubo/model_rule.py), and its side."""
+    boxes = [(i, b) for i, b in enumerate(r.model_rule["boxes"])
+             if abs(b["T"] - float(T)) < 1e-9 and b["kappa"] is not None]
+    i, box = max(boxes, key=lambda ib: ib[1]["L"])
+    return (Measurement(box["kappa"]["value"], box["kappa"]["error"],
+                        f"{MODEL_RULE} [boxes][{i}][kappa]"), box["L"])
+
+
+def nemd_log_slope(r, T):
+    """The c of the eHEX boxes' a + c ln Lx at T, as text, or None."""
+    law = next((law for law in r.nemd.get("size_laws", ())
+                if law["form"] == "log" and abs(law["T"] - float(T)) < 1e-9), None)
+    return None if law is None else format_value(law["parameters"]["c"],
+                                                 law["parameters"]["c_err"])
 
 
 def shear_eta(r, T):
@@ -271,14 +295,19 @@ def conductivity_claims(r):
     claims = []
     for T, paper in (("0.07", 2.0), ("0.54", 8.0)):
         fits = r.length_fit[T]["fits"]
+        measured, side = largest_ruled_box(r, T)
+        slope = nemd_log_slope(r, T)
         claims.append(Claim(
             f"kappa at infinite length, T = {T}",
             f"extrapolating to about {paper:g} for an infinite strip (with considerable "
-            "uncertainty)", f"{paper:g}", around(paper), green_kubo(r, T, "kappa"),
-            note="bulk: Green-Kubo of the periodic fluid; strips' 1/N intercept "
+            "uncertainty)", f"{paper:g}", around(paper), measured,
+            note=f"bulk: Green-Kubo of the periodic fluid, the largest box the model rule "
+                 f"determines (L = {side}); kappa is a size law, not one number: strips "
+                 f"d kappa / d ln N {format_value(fits['log_N']['slope'], fits['log_N']['slope_err'])}"
+                 + ("" if slope is None else f", eHEX boxes d kappa / d ln Lx {slope}")
+                 + "; strips' 1/N intercept "
                  + format_value(fits["inverse_N"]["intercept"], fits["inverse_N"]["intercept_err"])
-                 + f" (chi2 {fits['inverse_N']['chi2']:.1f}/{fits['inverse_N']['dof']}), "
-                 + f"d kappa / d ln N {format_value(fits['log_N']['slope'], fits['log_N']['slope_err'])}"))
+                 + f" (chi2 {fits['inverse_N']['chi2']:.1f}/{fits['inverse_N']['dof']})"))
     enskog = {T: computed(theory.kappa_enskog(float(T), H), "") for T in ("0.07", "0.54")}
     claims.append(Claim(
         "several times Enskog, T = 0.07",
