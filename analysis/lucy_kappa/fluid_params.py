@@ -16,10 +16,10 @@ from functools import cached_property
 from pathlib import Path
 from typing import ClassVar, Optional
 
-from .params import (BYTES_PER_ATOM, BYTES_PER_NEIGHBOUR, FAST_SPEED, MAX_MEMORY_BYTES,
-                     MAX_STEP_FRACTION, MIN_PRODUCTION_BLOCKS, SKIN, DeckParameters, MetaRecord,
-                     ParameterError, _convert, neighbour_skin, neighbours_per_atom, require,
-                     require_step_intervals)
+from .params import (BYTES_PER_ATOM, BYTES_PER_NEIGHBOUR, FAST_SPEED, MAX_MEMORY_BYTES, SKIN,
+                     DeckParameters, MetaRecord, ParameterError, _convert, neighbour_skin,
+                     neighbours_per_atom, require, require_step_intervals,
+                     require_thermal_step, run_warnings)
 from .plugin import REPO_ROOT
 
 SHEAR_DYNAMICS = {"newton": "fix nve + fix temp/rescale on temp/deform",
@@ -164,24 +164,11 @@ class FluidParams(DeckParameters):
         records = self.sample * self.average
         require_step_intervals(self, records, f"sample x average ({self.sample} x "
                                               f"{self.average} = {records} steps)")
-        # 5-sigma particles crossing a tenth of the kernel range in one step
-        require(5.0 * math.sqrt(self.T) * self.dt < 0.1 * self.h,
-                f"T = {self.T:.3g} with dt = {self.dt}: a thermal particle (5 sigma) would move "
-                f"{5.0 * math.sqrt(self.T) * self.dt:.3g} per step, more than h / 10; choose a "
-                "smaller dt")
+        require_thermal_step(self)
 
     def warnings(self):
         """Settings that run but make the transport coefficients doubtful, as messages."""
-        found = []
-        production = self.total_blocks() - self.equilibration_blocks()
-        if production < MIN_PRODUCTION_BLOCKS:
-            found.append(f"run = {self.run:g} gives {production} production block(s) of "
-                         f"{self.block:g}: the analysis needs at least {MIN_PRODUCTION_BLOCKS}")
-        step_fraction = self.dt * math.sqrt(self.T) / self.h
-        if step_fraction > MAX_STEP_FRACTION:
-            found.append(f"dt sqrt(T) / h = {step_fraction:.3g} is above {MAX_STEP_FRACTION}: "
-                         "the energy drift may bias the result (the analysis reports it)")
-        return found
+        return run_warnings(self)
 
     def mode_vectors(self):
         """The number of wave vectors of compute fourier/modes at nmax = modes in 2d: integer

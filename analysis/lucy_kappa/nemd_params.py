@@ -14,9 +14,8 @@ from pathlib import Path
 from typing import ClassVar, Optional
 
 from .params import (BYTES_PER_ATOM, BYTES_PER_NEIGHBOUR, FAST_SPEED, MAX_MEMORY_BYTES,
-                     MAX_STEP_FRACTION, MIN_PRODUCTION_BLOCKS, DeckParameters, MetaRecord,
-                     _convert, neighbour_skin, neighbours_per_atom, require,
-                     require_step_intervals)
+                     DeckParameters, MetaRecord, _convert, neighbour_skin, neighbours_per_atom,
+                     require, require_step_intervals, require_thermal_step, run_warnings)
 from .plugin import REPO_ROOT
 
 # kappa(T) to aim F at (F = auto): the Green-Kubo boxes at density 1, h = 3 give about 2.2
@@ -158,22 +157,11 @@ class NemdParams(DeckParameters):
         require(self.heat_rate() < 0.1 * slab_energy,
                 f"F = {self.heat_rate():.3g} would take more than a tenth of the cold slab's "
                 f"kinetic energy ({slab_energy:.3g}) every time unit; choose a smaller F or dT")
-        require(5.0 * math.sqrt(self.T) * self.dt < 0.1 * self.h,
-                f"T = {self.T:.3g} with dt = {self.dt}: a thermal particle (5 sigma) would move "
-                f"{5.0 * math.sqrt(self.T) * self.dt:.3g} per step, more than h / 10; choose a "
-                "smaller dt")
+        require_thermal_step(self)
 
     def warnings(self):
         """Settings that run but make kappa doubtful, as messages."""
-        found = []
-        production = self.total_blocks() - self.equilibration_blocks()
-        if production < MIN_PRODUCTION_BLOCKS:
-            found.append(f"run = {self.run:g} gives {production} production block(s) of "
-                         f"{self.block:g}: the analysis needs at least {MIN_PRODUCTION_BLOCKS}")
-        step_fraction = self.dt * math.sqrt(self.T) / self.h
-        if step_fraction > MAX_STEP_FRACTION:
-            found.append(f"dt sqrt(T) / h = {step_fraction:.3g} is above {MAX_STEP_FRACTION}: "
-                         "the energy drift may bias the result (the analysis reports it)")
+        found = run_warnings(self)
         relaxation = self.relaxation_time()
         if self.equil - self.melt < relaxation:
             found.append(f"equil - melt = {self.equil - self.melt:g} is shorter than the "

@@ -309,6 +309,30 @@ def require_step_intervals(p, sample, label=None):
             f"LAMMPS's largest step interval {MAX_INT}")
 
 
+def require_thermal_step(p):
+    """Refuse a dt at which a 5-sigma thermal particle at p.T would cross more than a tenth
+    of the kernel range p.h in one step (the decks of the periodic fluid)."""
+    require(5.0 * math.sqrt(p.T) * p.dt < 0.1 * p.h,
+            f"T = {p.T:.3g} with dt = {p.dt}: a thermal particle (5 sigma) would move "
+            f"{5.0 * math.sqrt(p.T) * p.dt:.3g} per step, more than h / 10; choose a "
+            "smaller dt")
+
+
+def run_warnings(p):
+    """The warnings of the periodic fluid's decks on p's run: fewer production blocks than
+    the analysis needs, or a dt sqrt(T) / h above MAX_STEP_FRACTION (energy drift)."""
+    found = []
+    production = p.total_blocks() - p.equilibration_blocks()
+    if production < MIN_PRODUCTION_BLOCKS:
+        found.append(f"run = {p.run:g} gives {production} production block(s) of "
+                     f"{p.block:g}: the analysis needs at least {MIN_PRODUCTION_BLOCKS}")
+    step_fraction = p.dt * math.sqrt(p.T) / p.h
+    if step_fraction > MAX_STEP_FRACTION:
+        found.append(f"dt sqrt(T) / h = {step_fraction:.3g} is above {MAX_STEP_FRACTION}: "
+                     "the energy drift may bias the result (the analysis reports it)")
+    return found
+
+
 def sample_steps(p):
     """Steps between samples inside a block.
 
