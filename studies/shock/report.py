@@ -12,6 +12,8 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
+
 REPO = Path(__file__).resolve().parent.parent.parent
 EQUILIBRIUM = REPO / "results" / "equilibrium" / "equilibrium.json"
 MODEL_RULE = REPO / "results" / "green_kubo" / "model_rule.json"
@@ -46,10 +48,26 @@ def taylor_inputs(T):
              if abs(b["T"] - T) < 1e-9 and b.get("kappa")]
     kappa, kappa_err = _mean_spread([b["kappa"]["value"] for b in boxes],
                                     [b["kappa"]["error"] for b in boxes])
+    # the isothermal analogue of beta from the equation of state's points at this T (a
+    # parabola through P(n), n = 0.9 ... 1.1): 1 + n P'' / (2 P'), a check of the mean field's 3/2
+    points = sorted((q["n"], q["pressure"]) for q in json.loads(EQUILIBRIUM.read_text())["points"]
+                    if abs(q["T"] - (0.49 if T == 0.54 else T)) < 1e-9)
+    curvature, slope, _ = np.polyfit([q[0] - 1.0 for q in points], [q[1] for q in points], 2)
+    beta_T = 1.0 + 2.0 * curvature / (2.0 * slope)
     return {"T": T, "dP_dn": dPdn, "c_v": c_v, "c_p": c_p, "c0": c0, "c0_error": c0_err,
+            "beta_isothermal": float(beta_T),
+            "beta_isothermal_T": 0.49 if T == 0.54 else T,
             "eta": eta, "eta_error": eta_err, "eta_boxes": sorted(int(L) for L in gk),
             "kappa": kappa, "kappa_error": kappa_err,
             "kappa_boxes": sorted(b["L"] for b in boxes), "beta": BETA_MEAN_FIELD}
+
+
+def pair_barrier(h=3.0):
+    """Lucy's pair energy at contact, phi(0) = 5 / (pi h^2) in 2d (docs/method.md), and the
+    relative speed g = 2 sqrt(phi(0)) above which two atoms meeting head on pass through each
+    other (relative kinetic energy g^2 / 4 at reduced mass 1/2): a two-body picture."""
+    phi0 = 5.0 / (math.pi * h * h)
+    return {"h": h, "phi0": phi0, "pass_speed": 2.0 * math.sqrt(phi0)}
 
 
 def sound_diffusivity(inputs, zeta=0.0):
@@ -83,7 +101,8 @@ from lucy_kappa.study import read_rows  # noqa: E402
 HERE = Path(__file__).resolve().parent
 RESULTS = REPO / "results" / "shock"
 SCHEMA_VERSION = 1
-PROFILE_STRENGTH = (0.07, 1.0)   # (T0, u_p) of profiles.png
+PROFILE_STRENGTH = (0.07, 1.0)   # (T0, u_p) of profiles.png (its longest box)
+TRAVEL_WIDTHS = 10.0             # a box whose shock travels fewer 10-90 % widths is too short
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -131,7 +150,7 @@ class RunRow:
 
 @dataclass(frozen=True, kw_only=True)
 class StrengthRow:
-    """One (T0, u_p, Ly): the seeds' mean, the error the seeds' standard error (one seed: its
+    """One (T0, u_p, Ly, Lx): the seeds' mean, the error the seeds' standard error (one seed: its
     own jackknife error; seeds: how many); Mach = U_s / c0 with the measured c0; the widths
     (ten_ninety, max_gradient, tanh), the Taylor width (zeta = 0) and the ratio of the
     maximum-gradient width to it; RH residuals with the measured velocities; T_xx - T_yy:
@@ -250,9 +269,9 @@ def analyse_run(point, row, repo=REPO):
 def strength_rows(runs):
     groups = {}
     for run in runs:
-        groups.setdefault((run.T0, run.u_p, run.Ly), []).append(run)
+        groups.setdefault((run.T0, run.u_p, run.Ly, run.Lx), []).append(run)
     rows = []
-    for (T0, u_p, Ly), members in sorted(groups.items()):
+    for (T0, u_p, Ly, Lx), members in sorted(groups.items()):
         def over(get):
             pairs = [get(m) for m in members]
             return combine([p[0] for p in pairs], [p[1] for p in pairs])
@@ -267,7 +286,7 @@ def strength_rows(runs):
             reach[field] = over(lambda m, f=field: next(
                 ((q["reach"], 0.0) for q in m.precursor if q["field"] == f), (None, None)))
         rows.append(StrengthRow(
-            T0=T0, u_p=u_p, Ly=Ly, Lx=members[0].Lx, seeds=len(members),
+            T0=T0, u_p=u_p, Ly=Ly, Lx=Lx, seeds=len(members),
             U_s=over(lambda m: (m.U_s.value, m.U_s.error)),
             mach=over(lambda m: (m.mach.value, m.mach.error)), widths=widths,
             taylor_width=taylor, max_gradient_over_taylor=widths["max_gradient"].value / taylor,
@@ -311,6 +330,7 @@ def figures(results, strengths, inputs):
     # profiles.png: one strength, the seeds' profiles and their mean
     T0, u_p = PROFILE_STRENGTH
     chosen = [r for r in results if r.T0 == T0 and r.u_p == u_p and r.Ly == 30]
+    chosen = [r for r in chosen if r.Lx == max(c.Lx for c in chosen)]
     if chosen:
         fields = [("density", "density n"), ("velocity", "u_x + u_p"),
                   (("T_xx", "T_yy"), "T_xx, T_yy"), ("P_xx", "P_xx"), ("q_x", "q_x"),
@@ -331,8 +351,8 @@ def figures(results, strengths, inputs):
                 ax.legend()
         for ax in axes[-1]:
             ax.set_xlabel("xi = x - x_front (ahead > 0)")
-        fig.suptitle(f"shock-frame profiles, T0 = {T0}, u_p = {u_p}, {len(chosen)} seeds "
-                     f"(thin: seeds, thick: mean)")
+        fig.suptitle(f"shock-frame profiles, T0 = {T0}, u_p = {u_p}, {chosen[0].Lx} x 30, "
+                     f"{len(chosen)} seed(s) (thin: seeds, thick: mean)")
         fig.tight_layout()
         fig.savefig(RESULTS / "profiles.png", dpi=110)
         plt.close(fig)
@@ -340,16 +360,24 @@ def figures(results, strengths, inputs):
     fig, ax = plt.subplots(figsize=(7, 5))
     marks = {"ten_ninety": "o", "max_gradient": "s", "tanh": "^"}
     for T0, colour in ((0.07, "C0"), (0.54, "C3")):
-        rows = [s for s in strengths if s.T0 == T0 and s.Ly == 30]
-        if not rows:
+        every = [s for s in strengths if s.T0 == T0 and s.Ly == 30]
+        rows = [s for s in every if s.travel_widths >= TRAVEL_WIDTHS]
+        short = [s for s in every if s.travel_widths < TRAVEL_WIDTHS]
+        if not every:
             continue
         for key, mark in marks.items():
             ax.errorbar([s.mach.value for s in rows], [s.widths[key].value for s in rows],
                         yerr=[s.widths[key].error for s in rows], fmt=mark, color=colour,
                         mfc="none" if key != "max_gradient" else colour,
                         label=f"T0 = {T0}: {key.replace('_', ' ')}")
+            if short:
+                ax.errorbar([s.mach.value for s in short], [s.widths[key].value for s in short],
+                            yerr=[s.widths[key].error for s in short], fmt=mark,
+                            color="0.6", mfc="none",
+                            label=(f"T0 = {T0}: box too short (< {TRAVEL_WIDTHS:g} widths)"
+                                   if key == "ten_ninety" else None))
         inp = inputs[T0]
-        u = np.linspace(0.2, max(s.u_p for s in rows) * 1.05, 100)
+        u = np.linspace(0.2, max(s.u_p for s in every) * 1.05, 100)
         hug = [shock.ShockParams(out="x", T0=T0, u_p=float(v), Lx=6000, run=1).hugoniot()
                for v in u]
         mach = [h.U_s / h.c0 for h in hug]
@@ -371,13 +399,13 @@ def figures(results, strengths, inputs):
     dumped = [r for r in RUN_ROWS if r.velocity_distributions and r.T0 == 0.07]
     if dumped:
         fig, axes = plt.subplots(1, len(dumped), figsize=(3.2 * len(dumped), 3.4), squeeze=False)
-        for ax, run in zip(axes[0], sorted(dumped, key=lambda r: r.u_p)):
+        for ax, run in zip(axes[0], sorted(dumped, key=lambda r: (r.u_p, r.Lx))):
             for k, dist in enumerate(run.velocity_distributions):
                 edges = np.array(dist["edges"])
                 centres = 0.5 * (edges[1:] + edges[:-1])
                 ax.plot(centres, dist["density"], color=f"C{k}", lw=1,
                         label=f"xi {dist['xi_low']:.1f}..{dist['xi_high']:.1f}")
-            ax.set_title(f"u_p = {run.u_p}", fontsize=9)
+            ax.set_title(f"u_p = {run.u_p}, Lx = {run.Lx}", fontsize=9)
             ax.set_xlabel("v_x + u_p")
         axes[0][0].set_ylabel("f(v_x)")
         axes[0][0].legend(fontsize=6)
@@ -420,10 +448,12 @@ def main(argv=None):
     RESULTS.mkdir(parents=True, exist_ok=True)
     data = {"schema_version": SCHEMA_VERSION,
             "source": "studies/shock/report.py from the run folders of studies/shock/points.csv",
-            "taylor_inputs": {f"{T:g}": {**v, "delta_a_zeta0": sound_diffusivity(v)}
+            "taylor_inputs": {f"{T:g}": {**v, "delta_a_zeta0": sound_diffusivity(v),
+                                         "kappa_part": v["kappa"] * (1 / v["c_v"] - 1 / v["c_p"])}
                               for T, v in inputs.items()},
             "strengths": _json(strengths), "runs": _json(runs),
-            "core_seconds": sum(r.core_seconds or 0.0 for r in runs)}
+            "core_seconds": sum(r.core_seconds or 0.0 for r in runs),
+            "pair_barrier": pair_barrier()}
     (RESULTS / "shock.json").write_text(json.dumps(data, indent=1) + "\n")
     write_markdown(strengths, runs, inputs)
     figures(results, strengths, inputs)
@@ -442,6 +472,8 @@ def write_markdown(strengths, runs, inputs):
                      f"{v['eta_error']:.2g}, kappa = {v['kappa']:.3g} +/- {v['kappa_error']:.2g},"
                      f" c_v = {v['c_v']:.4g}, c_p = {v['c_p']:.4g}, delta_a = "
                      f"{sound_diffusivity(v):.3g}")
+    tables = {}
+    start = len(lines) + 1
     lines += ["", "| T0 | u_p | Ly | Lx | seeds | Mach | U_s | 10-90 | max gradient | tanh | "
               "Taylor | max grad / Taylor | travel / width | RH mass | RH momentum | RH energy |",
               "|" + "---|" * 16]
@@ -453,34 +485,40 @@ def write_markdown(strengths, runs, inputs):
                      f"{s.taylor_width:.3g} | {s.max_gradient_over_taylor:.3g} | "
                      f"{s.travel_widths:.3g} | {fmt(rh['mass'])} | {fmt(rh['momentum'])} | "
                      f"{fmt(rh['energy'])} |")
+    tables["widths"] = lines[start:]
     lines += ["", "Rankine-Hugoniot with the piston's u_p in place of the measured jump:", "",
-              "| T0 | u_p | Ly | mass | momentum | energy |", "|---|---|---|---|---|---|"]
+              "| T0 | u_p | Ly | Lx | mass | momentum | energy |", "|---|---|---|---|---|---|---|"]
     for s in strengths:
         rh = s.rankine_hugoniot_piston
-        lines.append(f"| {s.T0} | {s.u_p} | {s.Ly} | {fmt(rh['mass'])} | "
+        lines.append(f"| {s.T0} | {s.u_p} | {s.Ly} | {s.Lx} | {fmt(rh['mass'])} | "
                      f"{fmt(rh['momentum'])} | {fmt(rh['energy'])} |")
+    tables["rh_piston"] = lines[len(lines) - len(strengths) - 2:]
     lines += ["", "T_xx - T_yy and the precursor (seed means; reach: from the density's "
               "midpoint, where the excess over the far field falls below 2 sigma):", "",
-              "| T0 | u_p | Ly | peak T_xx - T_yy | T_xx / T_yy - 1 | decay length | decay time "
-              "| density reach | T_xx reach |", "|---|---|---|---|---|---|---|---|---|"]
+              "| T0 | u_p | Ly | Lx | peak T_xx - T_yy | T_xx / T_yy - 1 | decay length | "
+              "decay time | density reach | T_xx reach |", "|---|---|---|---|---|---|---|---|---|---|"]
     for s in strengths:
         a, q = s.anisotropy, s.precursor_reach
-        lines.append(f"| {s.T0} | {s.u_p} | {s.Ly} | {fmt(a['peak'])} | {fmt(a['peak_ratio'])} "
+        lines.append(f"| {s.T0} | {s.u_p} | {s.Ly} | {s.Lx} | {fmt(a['peak'])} | "
+                     f"{fmt(a['peak_ratio'])} "
                      f"| {fmt(a['decay_length'])} | {fmt(a['decay_time'])} | "
                      f"{fmt(q['density'])} | {fmt(q['T_xx'])} |")
+    tables["relaxation"] = lines[len(lines) - len(strengths) - 2:]
     lines += ["", "f(v_x) in slabs of the shock frame (seed 2024 runs with dumps): samples, "
               "T_xx, skewness, Sarle's bimodality coefficient (1/3 Gaussian, > 5/9 bimodal), "
               "histogram modes, the downstream Maxwellian's weight w, chi^2 per bin against a "
               "Gaussian and against the two-Maxwellian mixture:", "",
-              "| T0 | u_p | slab | samples | T_xx | skew | Sarle | modes | w | chi2 Gauss | "
-              "chi2 mixture |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+              "| T0 | u_p | Lx | slab | samples | T_xx | skew | Sarle | modes | w | chi2 Gauss | "
+              "chi2 mixture |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for run in runs:
         for dist in run.velocity_distributions:
-            lines.append(f"| {run.T0} | {run.u_p} | {dist['xi_low']:.3g} .. "
+            lines.append(f"| {run.T0} | {run.u_p} | {run.Lx} | {dist['xi_low']:.3g} .. "
                          f"{dist['xi_high']:.3g} | {dist['samples']} | {dist['T_xx']:.4g} | "
                          f"{dist['skewness']:.3g} | {dist['bimodality']:.3g} | "
                          f"{dist['modes']} | {dist['mixture']:.3g} | {dist['chi2_gauss']:.3g} "
                          f"| {dist['chi2_mixture']:.3g} |")
+    fvx_start = max(i for i, line in enumerate(lines) if line.startswith("| T0 | u_p | Lx | slab"))
+    tables["fvx"] = lines[fvx_start:]
     lines += ["", "Bessel's correction against the data (N: atoms of a bin per sample; N_eff = "
               "T_yy / var(u_y) over the plateaus' bins and blocks):", "",
               "| run | N ahead | N_eff ahead | N behind | N_eff behind |", "|---|---|---|---|---|"]
@@ -489,12 +527,17 @@ def write_markdown(strengths, runs, inputs):
             b = run.bias
             lines.append(f"| {Path(run.folder).name} | {b.N_ahead:.3g} | {b.N_eff_ahead:.3g} | "
                          f"{b.N_behind:.3g} | {b.N_eff_behind:.3g} |")
+    bias_start = max(i for i, line in enumerate(lines) if line.startswith("| run | N ahead"))
+    tables["bias"] = lines[bias_start:]
     lines += ["", f"Core-seconds of the runs analysed: {sum(r.core_seconds or 0 for r in runs):.0f}"
               f" ({sum(r.core_seconds or 0 for r in runs) / 3600:.3g} core-hours).", ""]
     warned = [(Path(r.folder).name, w) for r in runs for w in r.warnings]
     if warned:
         lines += ["Warnings of the analysis:", ""] + [f"- {n}: {w}" for n, w in warned] + [""]
     (RESULTS / "shock.md").write_text("\n".join(lines))
+    # the tables alone, for docs/shock.md's include blocks (studies/include_tables.py)
+    for name, table in tables.items():
+        (RESULTS / f"table_{name}.md").write_text("\n".join(table) + "\n")
 
 
 if __name__ == "__main__":
