@@ -35,6 +35,7 @@ import numpy as np
 from . import green_kubo as gk
 from . import records, runfolder, stats
 from .fluid_params import FluidParams
+from .meta import run_cost
 from .results import Estimate, GreenKuboIntegral, TransportResult
 
 # name -> column of the record file's header line: the fix ave/time arguments of inputs/fluid.in
@@ -205,12 +206,8 @@ def load_folder(folder):
 def analyse_folder(folder, write=False, t_max=None, t_cut=None):
     """Analyse an output folder; with write=True also write <folder>/transport.json."""
     series, energy, p, meta = load_folder(folder)
-    result = dataclasses.replace(
-        analyse(series, energy, p, t_max=t_max, t_cut=t_cut),
-        wall_seconds=meta.get("wall_seconds"),
-        core_seconds=round(runfolder.core_seconds(meta), 3),
-        mpi_ranks=tuple(sorted({s["mpi_ranks"] for s in meta.get("segments", [])})),
-        kernels=runfolder.kernels([meta]) or None)
+    result = dataclasses.replace(analyse(series, energy, p, t_max=t_max, t_cut=t_cut),
+                                 **run_cost(meta))
     if write:
         result.write(Path(folder) / runfolder.RESULT_FILES["fluid"])
     return result

@@ -116,6 +116,16 @@ def core_seconds(meta):
                * segment.get("mpi_ranks", 1) for segment in meta.get("segments", []))
 
 
+def run_cost(meta):
+    """The run-cost fields every result type of the periodic fluid's decks carries, from
+    meta.json: wall_seconds, core_seconds (core_seconds), mpi_ranks (each segment's, once)
+    and kernels (None if none was recorded)."""
+    return {"wall_seconds": meta.get("wall_seconds"),
+            "core_seconds": round(core_seconds(meta), 3),
+            "mpi_ranks": tuple(sorted({s["mpi_ranks"] for s in meta.get("segments", [])})),
+            "kernels": kernels([meta]) or None}
+
+
 def git_commit(repo):
     """Commit of the repository the deck runs from, or 'unknown'."""
     try:

@@ -25,6 +25,7 @@ import numpy as np
 
 from . import records, runfolder, stats
 from .kinds import PointSpec
+from .meta import run_cost
 from .nemd_params import NemdParams
 from .results import Estimate, InteriorState, _JSONResult
 
@@ -196,12 +197,7 @@ def load_folder(folder):
 def analyse_folder(folder, write=False):
     """Analyse an output folder; with write=True also write <folder>/nemd.json."""
     profile, energy, p, meta = load_folder(folder)
-    result = dataclasses.replace(
-        analyse(profile, energy, p),
-        wall_seconds=meta.get("wall_seconds"),
-        core_seconds=round(runfolder.core_seconds(meta), 3),
-        mpi_ranks=tuple(sorted({s["mpi_ranks"] for s in meta.get("segments", [])})),
-        kernels=runfolder.kernels([meta]) or None)
+    result = dataclasses.replace(analyse(profile, energy, p), **run_cost(meta))
     if write:
         result.write(Path(folder) / runfolder.RESULT_FILES["nemd"])
     return result
