@@ -18,13 +18,14 @@ params            parameters of inputs/kappa.in
 fluid_params      parameters of inputs/fluid.in
 nemd_params       parameters of inputs/nemd.in
 shock_params      parameters of inputs/shock.in; the mean-field Hugoniot that sizes its box
+equilibrium_params  parameters of inputs/equilibrium.in
 kappa             kappa from a 4(N x M) run's records
 fluid             viscosity and Green-Kubo kappa of the periodic fluid
 sound             sound modes (c, Gamma by |k|) and their energy flux against the heat current
 nemd              wall-free NEMD kappa of the periodic fluid (fix ehex)
 shock             a plane shock's speed, profiles, widths and Rankine-Hugoniot check
 green_kubo        Green-Kubo integrals of equilibrium series
-equilibrium       equilibrium properties of the periodic fluid
+equilibrium       equilibrium properties of the periodic fluid (inputs/equilibrium.in's runs)
 stats             standard errors of correlated series
 theory            Enskog predictions
 results           the result types (kappa.json, transport.json)

@@ -112,6 +112,9 @@ KINDS = {kind.name: kind for kind in (
     DeckKind("nemd", "nemd_params:NemdParams", "nemd", "nemd:NemdResult", "nemd.json",
              "nemd:nemd_point",
              summary="wall-free NEMD of the periodic fluid with fix ehex (inputs/nemd.in)"),
+    DeckKind("equilibrium", "equilibrium_params:EquilibriumParams", "equilibrium",
+             "equilibrium:EquilibriumResult", "equilibrium.json", "equilibrium:equilibrium_point",
+             summary="the periodic fluid at density n, canonical (inputs/equilibrium.in)"),
 )}
 
 
