@@ -11,9 +11,12 @@ at density 1; (dP/dn)_T, (dP/dT)_n and c_p at CP_TEMPERATURES; the mean-field va
 time) and results/equilibrium/equilibrium.png.  Errors: one standard error (block averaging; the
 slopes from the fit's covariance; c_p by first-order propagation, stats.propagate).
 
-The run folders are not committed: a point whose folder under --root is missing is taken from
-the committed results/equilibrium/equilibrium.json (its row and run record), as run.py skips it;
-without --runs (--root is the same), the folders are looked for in runs/equilibrium/.
+The run folders are not committed.  A point is analysed from its run folder of the deck kind
+"equilibrium" (run.py, lucy_kappa.equilibrium.equilibrium_point) when that holds its
+equilibrium.json, else from a folder of the deck before it was a kind (T<T>_L<L>[_n<n>]/ with
+point.json and samples.dat), else taken from the committed results/equilibrium/equilibrium.json
+(its row and run record: the committed scan was run by that older deck); without --runs (--root
+is the same), the folders are looked for in runs/equilibrium/.
 """
 
 import csv
@@ -25,11 +28,13 @@ from pathlib import Path
 import numpy as np
 
 from lucy_kappa import equilibrium, stats, theory
-from lucy_kappa.study import Study
-from run import RESULTS, committed_run, committed_runs, folder_name, read_points
+from lucy_kappa.study import Study, read_rows
 
 STUDY = Study.of(__file__)
 OUT = STUDY.results
+POINTS = STUDY.points
+RESULTS = STUDY.results / "equilibrium.json"
+PARAMETERS = ("T", "L", "n", "dt", "run", "equil", "tdamp", "seed")  # the columns of points.csv
 STATE_POINTS = (0.07, 0.54)   # the paper's two mean temperatures
 CP_TEMPERATURES = (0.07, 0.49, 0.54)  # with density scans; 0.49: the hot strips' interior
 DENSITY_FIT_DEGREE = 2  # P(n) near n = 1: mean field n T + n^2 / 2 is a quadratic
@@ -37,17 +42,69 @@ QUANTITIES = ("energy", "kinetic", "potential", "pressure", "pressure_kinetic",
               "pressure_virial", "cv_fluctuation", "cv_kinetic_fluctuation")
 
 
+def read_points(path=POINTS):
+    """The rows of a points file as dicts of floats (comment lines start with #)."""
+    return [{key: float(value) for key, value in row.items()} for row in read_rows(path)]
+
+
+def folder_name(point):
+    """The run folder of one point of the deck before it was a kind: T0.07_L24 at density 1,
+    T0.07_L24_n0.9 at another."""
+    density = "" if point["n"] == 1.0 else f"_n{point['n']:g}"
+    return f"T{point['T']:g}_L{int(point['L'])}{density}"
+
+
+def kind_folder(point):
+    """The run folder's name of one point as a run of the deck kind (run.py's campaign)."""
+    return equilibrium.equilibrium_point({key: f"{value:g}" for key, value in point.items()}
+                                         ).folder
+
+
+def committed_runs(path=RESULTS):
+    """The run records (point.json of each run) that the committed results were made from.
+
+    Results written before the density column existed have no "n": their runs are at n = 1.
+    """
+    if not path.exists():
+        return []
+    return [{"n": 1.0, **run} for run in json.loads(path.read_text())["runs"]]
+
+
+def committed_run(point, runs):
+    """The record in runs (committed_runs) of the same point, or None."""
+    return next((run for run in runs if all(run[key] == point[key] for key in PARAMETERS)), None)
+
+
+def kind_row(result):
+    """The row (as row() gives it) of an EquilibriumResult."""
+    out = {"T": result.T, "n": result.n, "n_atoms": result.atoms, "area": result.area,
+           "samples": result.samples, "drift_sigma": round(result.drift_sigma, 3)}
+    for name in QUANTITIES:
+        out[name] = getattr(result, name).value
+        out[f"{name}_err"] = getattr(result, name).error
+    return out
+
+
 def load(root):
     """(row, run record) of every finished point of points.csv, in its order.
 
-    A point with point.json under root is analysed there (row of its EquilibriumPoint); one
-    without is taken from the committed results when they hold its run, else named on stderr
-    and left out.
+    A point whose run folder of the deck kind holds equilibrium.json of its run length is taken
+    from it; one with point.json of the older deck under root is analysed there (row of its
+    EquilibriumPoint); one with neither is taken from the committed results when they hold its
+    run, else named on stderr and left out.
     """
     runs = committed_runs()
     committed_rows = json.loads(RESULTS.read_text())["points"] if RESULTS.exists() else []
     loaded = []
     for point in read_points():
+        folder = Path(root) / kind_folder(point)
+        result = (equilibrium.EquilibriumResult.read(folder / "equilibrium.json")
+                  if (folder / "equilibrium.json").exists() else None)
+        # the folder of a shorter run of the same state (eos_points.csv) is not this point's
+        if result is not None and np.isclose(result.production_time, point["run"]):
+            loaded.append((kind_row(result),
+                           dict(point, cpu_seconds=round(result.core_seconds or 0.0, 1))))
+            continue
         folder = Path(root) / folder_name(point)
         if (folder / "point.json").exists():
             record = json.loads((folder / "point.json").read_text())

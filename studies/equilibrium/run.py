@@ -1,100 +1,62 @@
 #!/usr/bin/env python3
-"""Run the canonical points of studies/equilibrium/points.csv, one LAMMPS process at a time.
+"""Canonical runs of inputs/equilibrium.in through the launcher: run, save, restore, status.
 
 Usage, from the repository root:
-    .venv/bin/python studies/equilibrium/run.py [--root runs/equilibrium] [--plugin PATH]
+    .venv/bin/python studies/equilibrium/run.py [--points eos_points.csv] run --jobs 1 [--only NAME ...]
+    .venv/bin/python studies/equilibrium/run.py [--points eos_points.csv] save
+    .venv/bin/python studies/equilibrium/run.py [--points eos_points.csv] status
 
-Each point runs ``nice -n NICE lmp -in inputs/equilibrium.in`` (NICE 19 unless --nice says
-otherwise) in ROOT/T<T>_L<L>/ (T<T>_L<L>_n<n>/ at a density n other than 1) and, when LAMMPS
-exits cleanly, writes point.json there (the point's parameters, atoms, area, CPU seconds).
-A point is skipped when its folder already has point.json, so an interrupted scan continues,
-or when the committed results/equilibrium/equilibrium.json already holds its run (the scan's
-run folders are not committed: report.py takes those points from the committed results).
+--points names the points file of studies/equilibrium/: points.csv (default: the temperature
+scan at density 1 and the densities around 1 of the committed results) or eos_points.csv (the
+equation of state over the shocked states, eos.py).  Every row is one run folder in
+runs/equilibrium/ (named by lucy_kappa.equilibrium.equilibrium_point), run to its run length
+through the launcher of lucy-kappa run (lock, meta.json, resume from the newest verified
+restart, the job's checks; the deck kind "equilibrium"); lucy_kappa.campaign restores, saves
+and keeps the ledger (results/equilibrium/ledger.csv).  A canonical run has no kappa to plan to:
+the ledger holds the time reached and the core-hours, and only unfinished points are saved to
+results/equilibrium/state/ (a finished point's series stay in runs/; report.py and eos.py commit
+its equilibrium.json to results/equilibrium/runs/).  This script never runs lmp itself.
 """
 
-import json
-import resource
-import subprocess
-import time
-from pathlib import Path
+import argparse
+import dataclasses
+import sys
 
-from lucy_kappa.study import REPO, Study, read_rows
+from lucy_kappa import runfolder
+from lucy_kappa.campaign import Campaign, main, study_campaign
+from lucy_kappa.equilibrium_params import EquilibriumParams
+from lucy_kappa.study import Study
 
 STUDY = Study.of(__file__)
-POINTS = STUDY.points
-RESULTS = STUDY.results / "equilibrium.json"
-PARAMETERS = ("T", "L", "n", "dt", "run", "equil", "tdamp", "seed")  # the columns of points.csv
+POINTS_FILES = ("points.csv", "eos_points.csv")
+TARGET = 1.0  # no error target: the campaign's projection is None
 
 
-def read_points(path=POINTS):
-    """The rows of a points file as dicts of floats (comment lines start with #)."""
-    return [{key: float(value) for key, value in row.items()} for row in read_rows(path)]
+class EquilibriumCampaign(Campaign):
+    """A Campaign of canonical runs: no kappa, so no projection to a target; a finished
+    point's state is not saved (its series stay in runs/), an unfinished one's is."""
+
+    def projection(self, folder, reached, core_hours):
+        return None
+
+    def save(self, folder):
+        restart = runfolder.find_restart(self.repo / folder)
+        if restart is not None:
+            p, _ = runfolder.read_params(self.repo / folder, EquilibriumParams, "equilibrium")
+            if restart[0] >= p.derived.nsteps:
+                return restart[0]
+        return super().save(folder)
 
 
-def folder_name(point):
-    """Run folder of one point, e.g. T0.07_L24 at density 1, T0.07_L24_n0.9 at another."""
-    density = "" if point["n"] == 1.0 else f"_n{point['n']:g}"
-    return f"T{point['T']:g}_L{int(point['L'])}{density}"
-
-
-def committed_runs(path=RESULTS):
-    """The run records (point.json of each run) that the committed results were made from.
-
-    Results written before the density column existed have no "n": their runs are at n = 1.
-    """
-    if not path.exists():
-        return []
-    return [{"n": 1.0, **run} for run in json.loads(path.read_text())["runs"]]
-
-
-def committed_run(point, runs):
-    """The record in runs (committed_runs) of the same point, or None."""
-    return next((run for run in runs if all(run[key] == point[key] for key in PARAMETERS)), None)
-
-
-def run_point(point, folder, plugin, niceness):
-    """Run one point in folder at nice level niceness; write folder/point.json on success.
-
-    Returns CPU seconds.
-    """
-    folder.mkdir(parents=True, exist_ok=True)
-    variables = {"T": f"{point['T']:g}", "L": int(point["L"]), "n": f"{point['n']:g}",
-                 "dt": point["dt"], "run": point["run"], "equil": point["equil"],
-                 "tdamp": point["tdamp"], "seed": int(point["seed"]), "out": folder,
-                 "plugin": plugin}
-    command = ["nice", "-n", str(niceness), "lmp", "-in", str(REPO / "inputs/equilibrium.in"),
-               "-log", str(folder / "log.lammps"), "-screen", "none"]
-    for name, value in variables.items():
-        command += ["-var", name, str(value)]
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    start = time.monotonic()
-    subprocess.run(command, check=True, cwd=REPO)
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    record = dict(point, n_atoms=int(point["L"]) ** 2, area=float(point["L"]) ** 2 / point["n"],
-                  cpu_seconds=round(cpu, 1), wall_seconds=round(time.monotonic() - start, 1))
-    (folder / "point.json").write_text(json.dumps(record, indent=1) + "\n")
-    return cpu
-
-
-def main():
-    parser = STUDY.parser(__doc__, runs=False)
-    parser.add_argument("--root", type=Path, default=STUDY.runs)
-    parser.add_argument("--plugin", type=Path, default=REPO / "build/lucyplugin.lmp")
-    parser.add_argument("--nice", type=int, default=19, help="nice level of lmp (default 19)")
-    args = parser.parse_args()
-    committed = committed_runs()
-    for point in read_points():
-        folder = args.root / folder_name(point)
-        if (folder / "point.json").exists():
-            print(f"{folder}: done, skipped", flush=True)
-            continue
-        if committed_run(point, committed) is not None:
-            print(f"{folder}: in {RESULTS.relative_to(REPO)}, skipped", flush=True)
-            continue
-        cpu = run_point(point, folder, args.plugin.resolve(), args.nice)
-        print(f"{folder}: {cpu:.0f} CPU seconds", flush=True)
+def campaign(points_file="points.csv"):
+    """The EquilibriumCampaign of a points file of studies/equilibrium/."""
+    base = study_campaign(STUDY.folder / points_file, "equilibrium", TARGET)
+    return EquilibriumCampaign(**{field.name: getattr(base, field.name)
+                                  for field in dataclasses.fields(Campaign)})
 
 
 if __name__ == "__main__":
-    main()
+    chooser = argparse.ArgumentParser(add_help=False)
+    chooser.add_argument("--points", choices=POINTS_FILES, default="points.csv")
+    chosen, rest = chooser.parse_known_args()
+    sys.exit(main(campaign(chosen.points), rest, description=__doc__.splitlines()[0]))

@@ -1,0 +1,215 @@
+#!/usr/bin/env python3
+"""The equation of state over the shocked states: results/equilibrium/eos.{json,md}.
+
+Usage, from the repository root, after  studies/equilibrium/run.py --points eos_points.csv run:
+    .venv/bin/python studies/equilibrium/eos.py [--runs runs/equilibrium]
+
+Every row of studies/equilibrium/eos_points.csv is one canonical run of the deck kind
+"equilibrium" (run.py).  A finished run's equilibrium.json is copied to
+results/equilibrium/runs/<folder>.json (the run folders are not committed); a point whose folder
+is missing or unfinished is taken from there.  lucy_kappa.equilibrium.eos_table gives, at each
+(n, T), P, E/N, c_v (fluctuation route; the slope route d(E/N)/dT beside it), (dP/dn)_T and
+(dP/dT)_n (local cubics through the five grid points nearest in ln n or ln T), c_p = c_v +
+T (dP/dT)_n^2 / (n^2 (dP/dn)_T) and the adiabatic c^2 = (c_p / c_v)(dP/dn)_T, with the mean-field
+values beside them (lucy_kappa.equilibrium.mean_field_state).  eos.md also gives the
+Rankine-Hugoniot end states from (n0, T0) = (1, 0.07) with the mean-field equation of state and
+with the measured one (bicubic splines of P and E/N on the grid; states outside it are marked).
+Errors: one standard error (block averaging, the fits' covariances, first-order propagation).
+"""
+
+import platform
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from lucy_kappa.equilibrium import EquilibriumResult, eos_table, mean_field_state
+from lucy_kappa.study import Study
+from run import campaign
+
+STUDY = Study.of(__file__)
+OUT = STUDY.results
+RUNS_COPY = OUT / "runs"
+PISTON_SPEEDS = (0.25, 0.5, 0.75, 1.0, 1.25, 1.5)
+INITIAL = (1.0, 0.07)  # (n0, T0) of the shock campaign at T0 = 0.07
+
+
+def load(runs):
+    """(results, folder names) of the finished points of eos_points.csv, and the points."""
+    points = campaign("eos_points.csv").points
+    results, folders = [], []
+    RUNS_COPY.mkdir(parents=True, exist_ok=True)
+    for point in points:
+        name = Path(point.variables["out"]).name
+        fresh, kept = Path(runs) / name / "equilibrium.json", RUNS_COPY / f"{name}.json"
+        result = None
+        if fresh.exists():
+            result = EquilibriumResult.read(fresh)
+            if np.isclose(result.production_time, float(point.variables["run"])):
+                shutil.copyfile(fresh, kept)
+            else:
+                result = None
+        if result is None and kept.exists():
+            result = EquilibriumResult.read(kept)
+        if result is not None:
+            results.append(result)
+            folders.append(name)
+    return results, folders, points
+
+
+def grid_of(points):
+    """The densities and temperatures of the points, sorted."""
+    densities = sorted({float(p.labels["n"]) for p in points})
+    temperatures = sorted({float(p.labels["T"]) for p in points})
+    return densities, temperatures
+
+
+def hugoniot(pressure, energy, u_p, n0, T0):
+    """(n, T, P, U_s) behind a shock driven at u_p into (n0, T0) at rest, for the equation of
+    state pressure(n, T), energy(n, T) (per particle): the Rankine-Hugoniot conditions
+    n0 U_s = n (U_s - u_p), P - P0 = n0 U_s u_p, e - e0 = (P + P0)(1/n0 - 1/n) / 2, solved for
+    n (the first sign change of the energy condition on a grid of n in (n0, 4 n0), then
+    scipy's brentq) with T from the pressure; None where there is none."""
+    from scipy.optimize import brentq
+    P0, e0 = pressure(n0, T0), energy(n0, T0)
+
+    def state(n):
+        U_s = n * u_p / (n - n0)
+        P = P0 + n0 * U_s * u_p
+        if pressure(n, 1e-4) > P:
+            return None
+        T = brentq(lambda t: pressure(n, t) - P, 1e-4, 1e4)
+        return T, P, U_s
+
+    def residual(n):
+        found = state(n)
+        if found is None:
+            return None
+        T, P, _ = found
+        return energy(n, T) - e0 - 0.5 * (P + P0) * (1.0 / n0 - 1.0 / n)
+    grid = n0 * (1.0 + np.geomspace(1e-3, 3.0, 400))
+    values = [residual(n) for n in grid]
+    for a, b, ra, rb in zip(grid, grid[1:], values, values[1:]):
+        if ra is not None and rb is not None and ra * rb <= 0:
+            n = brentq(lambda x: residual(x), a, b)
+            T, P, U_s = state(n)
+            return n, T, P, U_s
+    return None
+
+
+def measured_eos(table):
+    """pressure(n, T) and energy(n, T) of the table's full grid (bicubic splines), or None if
+    the grid has holes."""
+    from scipy.interpolate import RectBivariateSpline
+    if table.missing:
+        return None
+    n, T = np.array(table.densities), np.array(table.temperatures)
+    by = {(s.n, s.T): s for s in table.states}
+    P = np.array([[by[(a, b)].pressure.value for b in T] for a in n])
+    E = np.array([[by[(a, b)].energy.value for b in T] for a in n])
+    p_spline, e_spline = RectBivariateSpline(n, T, P), RectBivariateSpline(n, T, E)
+    return (lambda a, b: float(p_spline(a, b, grid=False)),
+            lambda a, b: float(e_spline(a, b, grid=False)))
+
+
+def machine():
+    """The CPU name and the kernel line of this machine."""
+    cpu = next((line.split(":", 1)[1].strip() for line in
+                subprocess.run(["lscpu"], capture_output=True, text=True).stdout.splitlines()
+                if line.startswith("Model name")), platform.processor())
+    return cpu, " ".join(platform.uname())
+
+
+def fmt(estimate, digits=4):
+    return "-" if estimate is None else f"{estimate.value:.{digits}f} +/- {estimate.error:.{digits}f}"
+
+
+def markdown(table, hugoniots, cpu, kernel):
+    lines = [
+        "# Equation of state of the Lucy fluid over the shocked states (h = 3)",
+        "",
+        f"Canonical runs of `inputs/equilibrium.in` (the deck kind `equilibrium`, "
+        f"`studies/equilibrium/run.py --points eos_points.csv`): N = {table.atoms}, L = 24, "
+        "dt = 0.01, fix langevin (tdamp = 1) + fix nve, 200 time units discarded, 2000 recorded "
+        f"every 0.1; {len(table.states)} of {len(table.states) + len(table.missing)} grid "
+        f"points, {table.core_seconds / 60:.1f} CPU minutes on {cpu} ({kernel}), run at nice "
+        "10 one at a time beside other campaigns. Written by `studies/equilibrium/eos.py` "
+        "from `results/equilibrium/runs/*.json`; the typed table is `eos.json` "
+        "(`lucy_kappa.equilibrium.EosTable`).",
+        "",
+        "Columns: value +/- one standard error, the mean field [in brackets] (P = n^2/2 + n T, "
+        "E/N = T + n/2, c_v = 1, (dP/dn)_T = n + T, (dP/dT)_n = n, c_p = 1 + T/(n + T), c^2 = "
+        "n + 2T). c_v is the fluctuation route var(E)/(N T^2), which c_p and c^2 use; the slope "
+        f"route d(E/N)/dT is beside it. Derivatives: local polynomials of degree "
+        f"{table.fit_degree} through the {table.fit_points} grid points nearest in ln n or ln T "
+        "(`equilibrium.local_slope`; the Birge factor where chi2/dof > 1). The mean field's "
+        "finite-N correction, P_virial (1 - 1/N), is 0.2 % and is not applied.",
+        "",
+        "| n | T | P | E/N | c_v (fluct.) | c_v (slope) | (dP/dn)_T | (dP/dT)_n | c_p | c^2 |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for s in table.states:
+        m = s.mean_field
+        lines.append(
+            f"| {s.n:g} | {s.T:g} | {fmt(s.pressure)} [{m.pressure:.4f}] | "
+            f"{fmt(s.energy)} [{m.energy:.4f}] | {fmt(s.cv_fluctuation, 3)} | "
+            f"{fmt(s.cv_slope and s.cv_slope.estimate(), 3)} | "
+            f"{fmt(s.dP_dn and s.dP_dn.estimate(), 3)} [{m.dP_dn:.3f}] | "
+            f"{fmt(s.dP_dT and s.dP_dT.estimate(), 3)} [{m.dP_dT:.3f}] | "
+            f"{fmt(s.c_p, 3)} [{m.c_p:.3f}] | {fmt(s.c2, 3)} [{m.sound_speed_squared:.3f}] |")
+    if table.missing:
+        lines += ["", "Missing grid points (no finished run): "
+                  + ", ".join(f"(n {n:g}, T {T:g})" for n, T in table.missing) + "."]
+    warned = [s for s in table.states if s.warnings]
+    lines += ["", "Runs with warnings: " + ("none" if not warned else "; ".join(
+        f"n {s.n:g}, T {s.T:g}: {' '.join(s.warnings)}" for s in warned)) + "."]
+    if hugoniots:
+        n_max, T_max = max(table.densities), max(table.temperatures)
+        lines += ["", f"## Rankine-Hugoniot end states from n0 = {INITIAL[0]:g}, T0 = "
+                  f"{INITIAL[1]:g}", "",
+                  "| u_p | mean field: n, T, P, U_s | measured EOS: n, T, P, U_s |",
+                  "|---|---|---|"]
+        for u_p, mf, measured in hugoniots:
+            def cell(state):
+                if state is None:
+                    return "-"
+                n, T, P, U_s = state
+                outside = " (outside the grid)" if n > n_max or T > T_max else ""
+                return f"{n:.3f}, {T:.3f}, {P:.3f}, {U_s:.3f}{outside}"
+            lines.append(f"| {u_p:g} | {cell(mf)} | {cell(measured)} |")
+        lines += ["", "The measured states use bicubic splines of P(n, T) and E/N(n, T) through "
+                  "the grid's means; outside the grid they are extrapolations."]
+    return "\n".join(lines) + "\n"
+
+
+def main():
+    args = STUDY.arguments(__doc__)
+    results, folders, points = load(args.runs or STUDY.runs)
+    densities, temperatures = grid_of(points)
+    table = eos_table(results, densities, temperatures, folders=folders)
+    OUT.mkdir(parents=True, exist_ok=True)
+    table.write(OUT / "eos.json")
+    hugoniots = []
+    measured = measured_eos(table)
+
+    def mf_pressure(n, T):
+        return mean_field_state(n, T).pressure
+
+    def mf_energy(n, T):
+        return mean_field_state(n, T).energy
+    for u_p in PISTON_SPEEDS:
+        hugoniots.append((u_p, hugoniot(mf_pressure, mf_energy, u_p, *INITIAL),
+                          measured and hugoniot(*measured, u_p, *INITIAL)))
+    cpu, kernel = machine()
+    (OUT / "eos.md").write_text(markdown(table, hugoniots, cpu, kernel))
+    for s in table.states:
+        print(f"n {s.n:g} T {s.T:g}: P {fmt(s.pressure)} (mf {s.mean_field.pressure:.4f}), "
+              f"c_v {fmt(s.cv_fluctuation, 3)}, c_p {fmt(s.c_p, 3)}, c^2 {fmt(s.c2, 3)} "
+              f"(mf {s.mean_field.sound_speed_squared:.3f})")
+    print(f"{len(table.states)} states, {len(table.missing)} missing, "
+          f"{table.core_seconds / 60:.1f} CPU minutes")
+
+
+if __name__ == "__main__":
+    main()
