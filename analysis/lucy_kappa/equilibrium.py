@@ -5,8 +5,10 @@ kinetic energy K, potential energy U and the virial part of the pressure, every 
 Langevin run at temperature T; the segments merged by lucy_kappa.records, the samples before
 equil discarded), or a ``samples.dat`` of the deck's runs from before it was a deck kind
 (read_samples).  analyse_folder reads a run folder and writes its EquilibriumResult
-(equilibrium.json); equilibrium_point is the kind's points rule.  Units: LAMMPS lj with m = k = 1; in 2d the "volume" V is the
-box area.  Errors are one standard error from block averaging (``stats.block_mean``).
+(equilibrium.json); equilibrium_point is the kind's points rule; eos_table gives the equation
+of state, c_p and the sound speed on a grid of runs (EosTable).  Units: LAMMPS lj with m = k =
+1; in 2d the "volume" V is the box area.  Errors are one standard error from block averaging
+(``stats.block_mean``).
 
 Two independent routes to the heat capacity per particle at constant volume:
 

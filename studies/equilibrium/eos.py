@@ -122,7 +122,10 @@ def machine():
 
 
 def fmt(estimate, digits=4):
-    return "-" if estimate is None else f"{estimate.value:.{digits}f} +/- {estimate.error:.{digits}f}"
+    """value +/- error with digits decimals, or - for None."""
+    if estimate is None:
+        return "-"
+    return f"{estimate.value:.{digits}f} +/- {estimate.error:.{digits}f}"
 
 
 def markdown(table, hugoniots, cpu, kernel):
