@@ -12,9 +12,11 @@ slope 2 A per e-fold of L (lucy_kappa.theory):
   of one k travelling apart (theory.sound_tail_amplitude: derived from that vertex alone,
   an order of magnitude), with Gamma the sound damping: the hydrodynamic one
   (theory.sound_damping, zeta = 0), which holds where omega tau << 1 (the largest boxes),
-  and the one measured in situ (results/sound/sound.json, the mean over the shells of each
-  run; omega tau >> 1 there: sound lives several times longer), which holds at the
-  measured wavelengths.  The slope lies between the two as L grows past the crossover.
+  and the one measured in situ (results/sound/sound.json) at the smallest wave number
+  measured at T, k_measured: Gamma(k) rises toward the hydrodynamic value as k falls
+  (omega tau >> 1 at the measured wavelengths: sound lives several times longer there),
+  so this is the slope of boxes of about 2 pi / k_measured, and the hydrodynamic one that
+  of boxes far larger.
 Inputs: c_p, c_v and (dP/dn)_T of results/equilibrium/equilibrium.json, kappa and eta of
 results/green_kubo/green_kubo.json (its constant fits), the measured c and Gamma of
 results/sound/sound.json.  Measured slopes beside them: the 4(N x 9) strips' a + c ln N
@@ -26,8 +28,6 @@ Writes results/sound/size_law.{json,md}.
 import json
 from dataclasses import asdict, dataclass
 from typing import Optional
-
-import numpy as np
 
 from lucy_kappa import theory
 from lucy_kappa.study import Study
@@ -47,8 +47,8 @@ SCHEMA_VERSION = 1
 class SlopePrediction:
     """d kappa / d ln L at temperature T (units of kappa per e-fold of L): heat_shear
     (2 A), sound_hydrodynamic (2 A_s with the hydrodynamic Gamma_hydrodynamic, area / time),
-    sound_measured (2 A_s with the measured Gamma_measured; None where no modes were
-    measured at T), c (the adiabatic sound speed of the equation of state, length / time),
+    sound_measured (2 A_s with the measured Gamma_measured at the smallest measured wave
+    number k_measured, 1 / length; None where no modes were measured at T), c (the adiabatic sound speed of the equation of state, length / time),
     and the measured slopes: strips_log_N (Estimate-like dict: value, error, chi2, dof) and
     nemd_log_Lx (None until the NEMD boxes have a log fit at T)."""
 
@@ -56,6 +56,7 @@ class SlopePrediction:
     c: float
     Gamma_hydrodynamic: float
     Gamma_measured: Optional[float]
+    k_measured: Optional[float]
     heat_shear: float
     sound_hydrodynamic: float
     sound_measured: Optional[float]
@@ -64,11 +65,15 @@ class SlopePrediction:
 
 
 def measured_damping(sound, T):
-    """The mean measured Gamma over the shells of the sound runs at T, or None."""
-    values = [shell["Gamma"]["value"] for entry in sound.get("entries", ())
+    """(Gamma, k) of the measured shell of smallest k among the sound runs at T, or
+    (None, None)."""
+    shells = [shell for entry in sound.get("entries", ())
               if abs(entry["result"]["T"] - T) < 1e-9 for shell in entry["result"]["shells"]
               if shell.get("Gamma")]
-    return float(np.mean(values)) if values else None
+    if not shells:
+        return None, None
+    lowest = min(shells, key=lambda shell: shell["k"])
+    return lowest["Gamma"]["value"], lowest["k"]
 
 
 def measured_slope(fit):
@@ -86,11 +91,11 @@ def prediction(T_text, equilibrium, green_kubo, sound, strips, nemd):
     D_T, nu = theory.thermal_diffusivity(kappa, 1.0, c_p), theory.kinematic_viscosity(eta, 1.0)
     c = float(theory.adiabatic_sound_speed(dP_dn, c_p, c_v))
     Gamma = float(theory.sound_damping(eta, 0.0, D_T, c_p, c_v, 1.0))
-    measured = measured_damping(sound, T)
+    measured, k_measured = measured_damping(sound, T)
     nemd_law = next((law for law in nemd.get("size_laws", ())
                      if law["form"] == "log" and abs(law["T"] - T) < 1e-9), None)
     return SlopePrediction(
-        T=T, c=c, Gamma_hydrodynamic=Gamma, Gamma_measured=measured,
+        T=T, c=c, Gamma_hydrodynamic=Gamma, Gamma_measured=measured, k_measured=k_measured,
         heat_shear=float(theory.periodic_box_log_coefficient(T, c_p, D_T, nu)),
         sound_hydrodynamic=float(2.0 * theory.sound_tail_amplitude(c, Gamma)),
         sound_measured=None if measured is None else float(
@@ -114,13 +119,16 @@ def markdown(rows):
     lines = ["# d kappa / d ln L: mode coupling, every term, against the measured size laws", "",
              "Written by studies/sound/size_law.py (the formulas and inputs are in its "
              "docstring). Units: kappa per e-fold of the length.", "",
-             "| T | c | Gamma, hydrodynamic | Gamma, measured | heat-shear 2A | sound-sound 2A_s, "
+             "| T | c | Gamma, hydrodynamic | Gamma, measured (at k) | heat-shear 2A | "
+             "sound-sound 2A_s, "
              "hydrodynamic Gamma | sound-sound 2A_s, measured Gamma | strips, c of a + c ln N "
              "| NEMD, c of a + c ln Lx |",
              "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r.T:g} | {cell(r.c)} | {cell(r.Gamma_hydrodynamic)} | "
-                     f"{cell(r.Gamma_measured)} | {cell(r.heat_shear)} | "
+                     f"{cell(r.Gamma_measured)}"
+                     f"{'' if r.k_measured is None else f' (k = {r.k_measured:.3g})'} | "
+                     f"{cell(r.heat_shear)} | "
                      f"{cell(r.sound_hydrodynamic)} | {cell(r.sound_measured)} | "
                      f"{cell(r.strips_log_N)} | {cell(r.nemd_log_Lx)} |")
     lines.append("")
