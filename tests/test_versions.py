@@ -153,3 +153,17 @@ def test_a_plain_lmp_without_python_says_what_to_run(current_lammps, deck, tmp_p
     (line,) = error_lines(output)
     assert "this LAMMPS has no PYTHON package" in line and "lucy-kappa run --lmp" in line
     assert not (tmp_path / "run").exists()
+
+
+def test_debians_lmp_from_the_pip_venv_is_refused_before_it_starts(current_lammps, tmp_path):
+    """Debian's lmp (with PYTHON) run by the pip venv's launcher would import the venv's
+    lammps module of 22 Jul 2025 in its embedded Python and fail at the deck's first python
+    command (undefined symbols): refused up front, with the reason (issue 37, item 5)."""
+    python = current_lammps["venv"] / "bin" / "python"
+    proc = subprocess.run([str(python), "-m", "lucy_kappa", "run", "--lmp", "/usr/bin/lmp",
+                           f"out={tmp_path / 'run'}", *TINY], cwd=REPO_ROOT,
+                          capture_output=True, text=True, timeout=120, env=subprocess_env())
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert ("is LAMMPS 20210929 with PYTHON, and its embedded Python would import this "
+            "environment's lammps module") in proc.stderr
+    assert "LAMMPS 20250722's" in proc.stderr and not (tmp_path / "run").exists()

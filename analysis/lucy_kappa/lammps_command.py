@@ -216,6 +216,7 @@ def check_job(job, repo=REPO_ROOT):
     if shutil.which(job.lmp) is None:
         raise RunError(f"no LAMMPS executable {job.lmp} (on PATH or as a path): give --lmp "
                        f"PATH or set {LMP_VARIABLE}")
+    check_embedded_python(job.lmp)
     if "plugin" in job.variables:
         plugin = repo / job.variables["plugin"]
         if not plugin.is_file():
@@ -232,6 +233,36 @@ def check_job(job, repo=REPO_ROOT):
                        "(Debian's LAMMPS: cmake -B build && cmake --build build), or give "
                        "plugin=<its build>/lucyplugin.lmp")
     return job.with_variables(plugin=str(plugin))
+
+
+@lru_cache(maxsize=None)
+def lammps_module_version(python=sys.executable):
+    """The version of the lammps Python module that python imports (as lammps.__version__,
+    e.g. 20210929), or None if it imports none."""
+    try:
+        found = subprocess.run([python, "-c", "import lammps; print(lammps.__version__)"],
+                               capture_output=True, text=True, timeout=60,
+                               env=deck_environment(), stdin=subprocess.DEVNULL)
+    except OSError:
+        return None
+    words = found.stdout.split()
+    return words[-1] if found.returncode == 0 and words else None
+
+
+def check_embedded_python(lmp):
+    """Refuse a LAMMPS with PYTHON whose embedded Python, which takes this environment's
+    (deck_environment), would import another LAMMPS's lammps module: Debian's lmp from the
+    pip venv of PyPI's LAMMPS fails at its first python command with undefined symbols."""
+    version, packages = lammps_of(lmp)
+    if "PYTHON" not in packages:
+        return
+    module = lammps_module_version()
+    if module is not None and module != str(version):
+        raise RunError(f"{lmp} is LAMMPS {version} with PYTHON, and its embedded Python would "
+                       f"import this environment's lammps module ({sys.prefix}), which is "
+                       f"LAMMPS {module}'s and does not load into it: run it from an "
+                       "environment of its own LAMMPS (README, Quick start: .venv), or give "
+                       "--lmp this environment's LAMMPS")
 
 
 def _parameters_text(variables, kind="kappa"):
