@@ -294,6 +294,15 @@ def test_bad_parameters_are_refused_before_anything_runs(tmp_path, changes, expe
     assert "Traceback" not in output and not (tmp_path / "r").exists()
 
 
+def test_bin_lucy_kappa_refuses_by_name(tmp_path):
+    """The checkout's bin/lucy-kappa (the README's command): exit 2, the parameter named, no
+    folder made."""
+    code, output = run_command([str(REPO / "bin" / "lucy-kappa"), "run", "--deck", "equilibrium",
+                                f"out={tmp_path / 'r'}", "T=0.07", "tdamp=0"])
+    assert code == 2 and "tdamp (Langevin damping time) must be > 0, got 0.0" in output
+    assert "Traceback" not in output and not (tmp_path / "r").exists()
+
+
 def test_a_variable_of_another_deck_is_refused(tmp_path):
     code, output = run_command([*CLI, "run", "--deck", "equilibrium", f"out={tmp_path}/r",
                                 "Lx=18"])

@@ -12,9 +12,10 @@ is missing or unfinished is taken from there.  lucy_kappa.equilibrium.eos_table 
 (dP/dT)_n (local cubics through the five grid points nearest in ln n or ln T), c_p = c_v +
 T (dP/dT)_n^2 / (n^2 (dP/dn)_T) and the adiabatic c^2 = (c_p / c_v)(dP/dn)_T, with the mean-field
 values beside them (lucy_kappa.equilibrium.mean_field_state).  eos.md also gives the
-Rankine-Hugoniot end states from (n0, T0) = (1, 0.07) with the mean-field equation of state and
+Rankine-Hugoniot end states from (n0, T0) = (1, 0.07) and (1, 0.54) with the mean-field equation of state and
 with the measured one (bicubic splines of P and E/N on the grid; states outside it are marked).
 Errors: one standard error (block averaging, the fits' covariances, first-order propagation).
+eos.png: P minus the mean field and c^2 against n at each T.
 """
 
 import platform
@@ -31,8 +32,9 @@ from run import campaign
 STUDY = Study.of(__file__)
 OUT = STUDY.results
 RUNS_COPY = OUT / "runs"
-PISTON_SPEEDS = (0.25, 0.5, 0.75, 1.0, 1.25, 1.5)
-INITIAL = (1.0, 0.07)  # (n0, T0) of the shock campaign at T0 = 0.07
+# studies/shock/points.csv's piston speeds and those between
+PISTON_SPEEDS = (0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 2.0)
+INITIALS = ((1.0, 0.07), (1.0, 0.54))  # (n0, T0) of the shock campaign's two series
 
 
 def load(runs):
@@ -113,6 +115,36 @@ def measured_eos(table):
             lambda a, b: float(e_spline(a, b, grid=False)))
 
 
+def figure(table, path):
+    """P - P_mean-field and c^2 against n at each T of the grid, the mean field's c^2 = n + 2 T
+    dotted."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(6, 8), sharex=True)
+    for T in table.temperatures:
+        states = [s for s in table.states if s.T == T]
+        if not states:
+            continue
+        n = np.array([s.n for s in states])
+        line = top.errorbar(n, [s.pressure.value - s.mean_field.pressure for s in states],
+                            [s.pressure.error for s in states], marker="o", ms=3,
+                            label=f"T = {T:g}")
+        with_c2 = [s for s in states if s.c2 is not None]
+        bottom.errorbar([s.n for s in with_c2], [s.c2.value for s in with_c2],
+                        [s.c2.error for s in with_c2], marker="o", ms=3, ls="none",
+                        color=line[0].get_color())
+        bottom.plot(n, n + 2 * T, color=line[0].get_color(), lw=0.8, ls=":")
+    top.axhline(0.0, color="grey", lw=0.5)
+    top.set_ylabel("P - (n^2/2 + n T)")
+    top.legend(fontsize=8)
+    bottom.set_ylabel("c^2 = (c_p/c_v)(dP/dn)_T (dotted: n + 2T)")
+    bottom.set_xlabel("density n")
+    fig.suptitle(f"Lucy fluid, h = 3, N = {table.atoms}, canonical (Langevin)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
 def machine():
     """The CPU name and the kernel line of this machine."""
     cpu = next((line.split(":", 1)[1].strip() for line in
@@ -167,22 +199,23 @@ def markdown(table, hugoniots, cpu, kernel):
     warned = [s for s in table.states if s.warnings]
     lines += ["", "Runs with warnings: " + ("none" if not warned else "; ".join(
         f"n {s.n:g}, T {s.T:g}: {' '.join(s.warnings)}" for s in warned)) + "."]
-    if hugoniots:
-        n_max, T_max = max(table.densities), max(table.temperatures)
-        lines += ["", f"## Rankine-Hugoniot end states from n0 = {INITIAL[0]:g}, T0 = "
-                  f"{INITIAL[1]:g}", "",
+    n_max, T_max = max(table.densities), max(table.temperatures)
+
+    def cell(state):
+        if state is None:
+            return "-"
+        n, T, P, U_s = state
+        outside = " (outside the grid)" if n > n_max or T > T_max else ""
+        return f"{n:.3f}, {T:.3f}, {P:.3f}, {U_s:.3f}{outside}"
+    for (n0, T0), rows in hugoniots.items():
+        lines += ["", f"## Rankine-Hugoniot end states from n0 = {n0:g}, T0 = {T0:g}", "",
                   "| u_p | mean field: n, T, P, U_s | measured EOS: n, T, P, U_s |",
                   "|---|---|---|"]
-        for u_p, mf, measured in hugoniots:
-            def cell(state):
-                if state is None:
-                    return "-"
-                n, T, P, U_s = state
-                outside = " (outside the grid)" if n > n_max or T > T_max else ""
-                return f"{n:.3f}, {T:.3f}, {P:.3f}, {U_s:.3f}{outside}"
-            lines.append(f"| {u_p:g} | {cell(mf)} | {cell(measured)} |")
+        lines += [f"| {u_p:g} | {cell(mf)} | {cell(measured)} |" for u_p, mf, measured in rows]
+    if hugoniots:
         lines += ["", "The measured states use bicubic splines of P(n, T) and E/N(n, T) through "
-                  "the grid's means; outside the grid they are extrapolations."]
+                  "the grid's means (none while the grid has holes); outside the grid they are "
+                  "extrapolations."]
     return "\n".join(lines) + "\n"
 
 
@@ -193,7 +226,6 @@ def main():
     table = eos_table(results, densities, temperatures, folders=folders)
     OUT.mkdir(parents=True, exist_ok=True)
     table.write(OUT / "eos.json")
-    hugoniots = []
     measured = measured_eos(table)
 
     def mf_pressure(n, T):
@@ -201,9 +233,10 @@ def main():
 
     def mf_energy(n, T):
         return mean_field_state(n, T).energy
-    for u_p in PISTON_SPEEDS:
-        hugoniots.append((u_p, hugoniot(mf_pressure, mf_energy, u_p, *INITIAL),
-                          measured and hugoniot(*measured, u_p, *INITIAL)))
+    hugoniots = {initial: [(u_p, hugoniot(mf_pressure, mf_energy, u_p, *initial),
+                            measured and hugoniot(*measured, u_p, *initial))
+                           for u_p in PISTON_SPEEDS] for initial in INITIALS}
+    figure(table, OUT / "eos.png")
     cpu, kernel = machine()
     (OUT / "eos.md").write_text(markdown(table, hugoniots, cpu, kernel))
     for s in table.states:
