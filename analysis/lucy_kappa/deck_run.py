@@ -104,6 +104,7 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
     the run finished.
     """
     variables, kind = job.variables, job.kind
+    deck_kind(kind).load()
     folder = Path(variables["out"])
     nsteps = _parameters(variables, kind).derived.nsteps
     version, packages = lammps_of(job.lmp)

@@ -90,6 +90,14 @@ class DeckKind:
         """The module that analyses a run folder of this kind (its analyse_folder)."""
         return _resolve(self.analysis_ref)
 
+    def load(self):
+        """Import every module the kind names, now; returns the kind.  A launcher does it
+        before a run: imported only when a long run ends, a module could come from a newer
+        package on disk than the ones already loaded beside it."""
+        for reference in (self.params_ref, self.analysis_ref, self.result_ref, self.point_ref):
+            _resolve(reference)
+        return self
+
     def point(self, row):
         """The PointSpec of a points-file row (a dict of strings)."""
         return _resolve(self.point_ref)(row)
