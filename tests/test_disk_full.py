@@ -254,6 +254,26 @@ def test_full_disk_on_the_current_lammps_stops_with_the_same_error_and_resumes(
 
 
 @pytest.mark.slow
+@pytest.mark.launcher
+def test_a_disk_full_at_the_start_is_named_with_its_folder(tmp_path, disk):
+    """Issue 37, item 3: not a bare '[Errno 28] No space left on device'."""
+    out = disk / "run"
+    out.mkdir()
+    filler = os.open(disk / "filler", os.O_WRONLY | os.O_CREAT)
+    try:  # every page taken
+        while os.write(filler, b"\0" * PAGE):
+            pass
+    except OSError:
+        pass
+    finally:
+        os.close(filler)
+    code, output = run_command([*CLI, "run", f"out={out}", "T=0.07", "N=6", "M=6"])
+    assert code == 1, output
+    assert (f"cannot write the lock file {out}/lock of output folder {out}: No space left on "
+            "device") in output, output
+
+
+@pytest.mark.slow
 def test_sweep_marks_the_points_of_a_full_disk_failed_and_goes_on(tmp_path, disk):
     points = tmp_path / "points.csv"
     points.write_text("N,M,thermostat,T,run_length\n6,6,G,0.07,300\n6,6,G,0.54,300\n")

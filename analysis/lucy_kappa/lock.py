@@ -19,6 +19,10 @@ class FolderInUse(RuntimeError):
     """Another live process holds the lock of an output folder."""
 
 
+class LockWriteError(OSError):
+    """The lock file of an output folder cannot be written (a full disk, a quota)."""
+
+
 def acquire_lock(folder):
     """Make this process the only writer of folder, or raise FolderInUse.
 
@@ -35,10 +39,19 @@ def acquire_lock(folder):
         handle.close()
         raise FolderInUse(f"output folder {folder} is in use by {holder} (lock file {path}); "
                           "wait for that run to end or choose another output folder (out)") from None
-    handle.truncate(0)
-    handle.write(f"pid {os.getpid()} on host {socket.gethostname()} since "
-                 f"{time.strftime('%Y-%m-%dT%H:%M:%S%z')}\n")
-    handle.flush()
+    try:
+        handle.truncate(0)
+        handle.write(f"pid {os.getpid()} on host {socket.gethostname()} since "
+                     f"{time.strftime('%Y-%m-%dT%H:%M:%S%z')}\n")
+        handle.flush()
+    except OSError as error:  # a full disk: name the folder, not only the errno
+        try:
+            handle.close()  # (which flushes what could not be written, and fails again)
+        except OSError:
+            pass
+        raise LockWriteError(f"cannot write the lock file {path} of output folder {folder}: "
+                             f"{error.strerror} (errno {error.errno}); free space there or "
+                             "choose another output folder (out)") from None
     _held[str(folder)] = handle
 
 
