@@ -193,15 +193,22 @@ def test_kill_9_of_the_launcher_leaves_no_lmp_of_the_current_lammps(tmp_path, cu
     out, tmp = tmp_path / "run", tmp_path / "tmp"
     lmp_args = ("--lmp", current_lammps["lmp"], f"plugin={current_lammps['plugin']}")
     more = ("equil=200", "run=1600", "block=200", "restart_every=200")
+    # four blocks in: the launcher's checkpoints (every 2 s) have seen restart.10000 complete
     code, _, took, started = interrupt(out, tmp, [signal.SIGKILL], lmp_args, more,
-                                       reach=20000)
+                                       reach=40000)
     assert code == -signal.SIGKILL and started
     time.sleep(1.0)
     assert processes_naming(str(out)) == []
     assert len(list(tmp.glob("lucy-kappa-decks-*"))) == 1  # a kill -9 leaves it
+    # the launcher recorded the restart files' checksums while lmp ran (issue 37, item 2):
+    # the rerun resumes from one, not from step 0
+    restart = find_restart(out)
+    assert restart is not None and restart[0] >= 10000
     rerun(out, tmp, lmp_args, more)
     assert list(tmp.glob("lucy-kappa-decks-*")) == []
-    assert read_meta(out)["finished_step"] == 90000 and (out / "kappa.json").is_file()
+    meta = read_meta(out)
+    assert [s["start_step"] for s in meta["segments"]] == [0, restart[0]]
+    assert meta["finished_step"] == 90000 and (out / "kappa.json").is_file()
 
 
 @pytest.mark.slow

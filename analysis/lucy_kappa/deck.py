@@ -62,7 +62,7 @@ from .lock import FolderInUse, acquire_lock, release_lock
 from .meta import CHECKSUMS, META, git_commit, parameter_conflicts, read_meta, write_meta
 from .plugin import REPO_ROOT
 from .runfolder import (LOG, REPLICA_PREFIX, choose_restart, contiguous_reach, file_sha256,
-                        find_restart, latest_record_step, record_interval, record_steps,
+                        find_restart, record_interval, record_steps,
                         replica_folders, restart_is_complete)
 from .segments import RECORD_KINDS, segment_files
 
@@ -492,6 +492,17 @@ def finish_outside(segment):
     return summary, warnings, _explain(segment, failure) if failure else None
 
 
+def _newest_record(segment):
+    """The step of the newest complete record that the segment itself has written (the
+    files of earlier segments may hold later steps, which the segment supersedes)."""
+    newest = segment.start
+    for kind in RECORD_KINDS:
+        files = dict(segment_files(segment.folder, kind))
+        if segment.start in files:
+            newest = max([newest, *record_steps(files[segment.start], kind)[0]])
+    return newest
+
+
 def checkpoint_outside(segment):
     """checkpoint() for a LAMMPS without PYTHON, made by the launcher while lmp runs
     (deck_run), one block behind the newest record, which lmp has surely finished writing:
@@ -499,7 +510,7 @@ def checkpoint_outside(segment):
     recorded, all but the newest KEEP_RESTARTS removed, meta.json updated, the room for
     the next restart file checked.  Returns why a write failed or would (with its cause
     and the way on), or None."""
-    step = latest_record_step(segment.folder) - int(segment.meta["derived"]["blocksteps"])
+    step = _newest_record(segment) - int(segment.meta["derived"]["blocksteps"])
     if segment.failed or step <= segment.start:
         return None
     failure = (failed_write(segment, step) or room_for_restart(segment, step)
@@ -551,8 +562,7 @@ def abandon_outside(segment):
     """
     failure = None
     try:
-        failure = failed_write(segment, max(latest_record_step(segment.folder), segment.start),
-                               final=True)
+        failure = failed_write(segment, _newest_record(segment), final=True)
         _record_checksums(segment, segment.meta["derived"]["nsteps"])
         write_meta(segment.folder, segment.meta)
     except OSError:
