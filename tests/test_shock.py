@@ -374,11 +374,24 @@ def test_a_variable_of_another_deck_is_refused(tmp_path):
 @pytest.mark.launcher
 def test_a_short_shock_meets_rankine_hugoniot_and_resumes(tmp_path):
     out = tmp_path / "shock"
-    code, output = lucy_kappa_run(out, run="40")
+    code, output = lucy_kappa_run(out, run="40", dump_every="250")
     assert code == 0, output
     assert "shock: U_s = " in output and "Lx x Ly = 240 x 20" in output
     first = shock.ShockResult.read(out / "shock.json")
     assert first.usable.t_end == 39.5
+    # the dump: every 250 steps from step 0, the atoms from 10 h behind to 25 h ahead of the
+    # mean-field front only
+    frames = shock.read_dump_frames(out / "traj.0.lammpstrj")
+    assert [step for step, _ in frames] == list(range(0, 2501, 250))
+    d = params().derived
+    for step, rows in frames[3:]:
+        front = (step - d.equilsteps) * 0.02 * (d.U_s - 0.5)
+        assert rows[:, 0].min() >= front - 30 - 1e-6 and rows[:, 0].max() <= front + 75 + 1e-6
+        assert 0.5 * 105 * 20 < len(rows) < 1.5 * 105 * 20
+    found = shock.velocity_distribution(out, first, [(0.0, 10.0), (10.0, 30.0)])
+    assert all(f.samples > 100 and f.frames >= 3 for f in found)
+    # the fluid well ahead is the stream at rest in its own frame
+    assert abs(found[1].mean) < 0.1 and 0.03 < found[1].T_xx < 0.12
     # a longer run extends the folder from its last restart file: the result covers both
     code, output = lucy_kappa_run(out)
     assert code == 0, output
