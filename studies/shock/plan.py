@@ -78,10 +78,11 @@ def main():
     rows = []
     # (T0, u_p, Ly, seed, round): round 1 as it ran (seed 2024), then round 2 by priority
     plan = [(0.07, u_p, 30, SEEDS[0], 1) for u_p in (0.25, 0.5, 0.75, 1.0, 1.5)]
-    plan += [(0.07, u_p, 30, SEEDS[0], 2) for u_p in (0.75, 1.0, 1.5)]
+    plan += [(0.07, u_p, 30, SEEDS[0], 2) for u_p in (0.75, 1.0)]
     plan += [(0.07, u_p, 30, seed, 2) for seed in SEEDS[1:] for u_p in (0.25, 0.5)]
     plan += [(0.07, 0.5, 120, SEEDS[0], 2)]
-    plan += [(0.54, u_p, 30, SEEDS[0], 2) for u_p in (1.0, 2.0)]
+    plan += [(0.54, u_p, 30, SEEDS[0], 2) for u_p in (2.0, 1.0)]
+    plan += [(0.07, 1.5, 30, SEEDS[0], 2)]
     plan += [(0.07, u_p, 30, seed, 2) for seed in SEEDS[1:] for u_p in (0.75, 1.0, 1.5)]
     plan += [(0.54, u_p, 30, seed, 2) for seed in SEEDS[1:] for u_p in (1.0, 2.0)]
     total = 0.0

@@ -76,6 +76,27 @@ def sound_diffusivity(inputs, zeta=0.0):
     return inputs["eta"] + zeta + inputs["kappa"] * (1.0 / inputs["c_v"] - 1.0 / inputs["c_p"])
 
 
+def coefficients_at(T):
+    """eta, kappa and 1/c_v - 1/c_p at density 1 and temperature T, interpolated linearly in T
+    between the temperatures the project has measured (eta: green_kubo.json, the mean over its
+    boxes; kappa: model_rule.json's admitted boxes; c_v, c_p: equilibrium.json's
+    constant_pressure at 0.07, 0.49, 0.54), held at the ends.  Between T = 0.076 and 0.44
+    nothing is measured: the line there is a guess.  Returns the inputs of sound_diffusivity
+    (c_v and c_p scaled so that 1/c_v - 1/c_p is the interpolated value; beta 3/2)."""
+    gk = json.loads(GREEN_KUBO.read_text())["temperatures"]
+    eta_T = sorted((float(t), np.mean([v["eta"] for v in d["eta_by_L"].values()]))
+                   for t, d in gk.items() if d.get("eta_by_L"))
+    boxes = [b for b in json.loads(MODEL_RULE.read_text())["boxes"] if b.get("kappa")]
+    kappa_T = sorted((t, np.mean([b["kappa"]["value"] for b in boxes if b["T"] == t]))
+                     for t in {b["T"] for b in boxes})
+    cp = json.loads(EQUILIBRIUM.read_text())["constant_pressure"]
+    gap_T = sorted((float(t), 1 / d["c_v"][0] - 1 / d["c_p"][0]) for t, d in cp.items())
+    interp = lambda table: float(np.interp(T, [a for a, _ in table], [b for _, b in table]))
+    gap = interp(gap_T)
+    return {"T": T, "eta": interp(eta_T), "kappa": interp(kappa_T), "c_v": 1.0,
+            "c_p": 1.0 / (1.0 - gap), "beta": BETA_MEAN_FIELD}
+
+
 def taylor_width(inputs, u_p, zeta=0.0):
     """The weak-shock (Taylor, Burgers) maximum-gradient width 4 delta_a / (beta u_p)
     (Landau and Lifshitz, Fluid Mechanics, section 93; docs/shock.md)."""
@@ -103,6 +124,7 @@ RESULTS = REPO / "results" / "shock"
 SCHEMA_VERSION = 1
 PROFILE_STRENGTH = (0.07, 1.0)   # (T0, u_p) of profiles.png (its longest box)
 TRAVEL_WIDTHS = 10.0             # a box whose shock travels fewer 10-90 % widths is too short
+WINDOWS = 4                      # time windows of the steadiness check
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -121,7 +143,10 @@ class BiasCheck:
 
 @dataclass(frozen=True, kw_only=True)
 class RunRow:
-    """One run folder: its labels, the analysis (ShockResult's numbers) and the cost."""
+    """One run folder: its labels, the analysis (ShockResult's numbers) and the cost;
+    windows: the shock analysed in WINDOWS consecutive time windows of the production (seed
+    2024 only: is it steady?), each t_from, t_to, U_s, the three widths, the precursor's
+    T_xx reach and T_xx - T_yy's peak."""
 
     folder: str
     T0: float
@@ -142,6 +167,7 @@ class RunRow:
     precursor: list
     velocity_distributions: list
     bias: Optional[BiasCheck]
+    windows: list
     travel_widths: float
     usable: dict
     warnings: tuple[str, ...]
@@ -153,7 +179,9 @@ class StrengthRow:
     """One (T0, u_p, Ly, Lx): the seeds' mean, the error the seeds' standard error (one seed: its
     own jackknife error; seeds: how many); Mach = U_s / c0 with the measured c0; the widths
     (ten_ninety, max_gradient, tanh), the Taylor width (zeta = 0) and the ratio of the
-    maximum-gradient width to it; RH residuals with the measured velocities; T_xx - T_yy:
+    maximum-gradient width to it; T1 = (T_xx + T_yy) / 2 of the downstream plateau and the
+    Taylor width with the coefficients at T1 (coefficients_at: a bracket of the local
+    coefficients' effect, not the Navier-Stokes-Fourier profile); RH residuals with the measured velocities; T_xx - T_yy:
     peak, peak_ratio, decay_length, decay_time; the precursors' reach (density, T_xx)."""
 
     T0: float
@@ -166,6 +194,8 @@ class StrengthRow:
     widths: dict[str, Estimate]
     taylor_width: float
     max_gradient_over_taylor: float
+    T1: Optional[float]
+    taylor_width_hot: Optional[float]
     rankine_hugoniot: dict[str, Estimate]
     rankine_hugoniot_piston: dict[str, Estimate]
     anisotropy: dict[str, Optional[Estimate]]
@@ -244,6 +274,26 @@ def analyse_run(point, row, repo=REPO):
             dists = [dataclasses.asdict(v) for v in shock.velocity_distribution(folder, r, slabs)]
         except (records.RecordError, ValueError) as error:
             print(f"{point.name}: no f(v_x): {error}")
+    windows = []
+    if int(point.labels["seed"]) == 2024:
+        d = p.derived
+        bounds = np.linspace(0.0, p.run, WINDOWS + 1)
+        for low, high in zip(bounds[:-1], bounds[1:]):
+            keep = (profiles.steps <= d.equilsteps) | (
+                (profiles.steps > d.equilsteps + round(low / p.dt))
+                & (profiles.steps <= d.equilsteps + round(high / p.dt)))
+            part = shock.Profiles(steps=profiles.steps[keep], x=profiles.x,
+                                  moments={k: v[keep] for k, v in profiles.moments.items()})
+            try:
+                q = shock.analyse(part, None, p, window=window)
+            except (records.RecordError, ValueError) as error:
+                windows.append({"t_from": float(low), "t_to": float(high), "error": str(error)})
+                continue
+            reach = next(f.reach for f in shock.precursor(q) if f.field == "T_xx")
+            windows.append({"t_from": float(low), "t_to": float(high), "U_s": q.U_s,
+                            "ten_ninety": q.widths.ten_ninety,
+                            "max_gradient": q.widths.max_gradient, "tanh": q.widths.tanh,
+                            "T_xx_reach": reach, "anisotropy_peak": shock.anisotropy(q).peak})
     travel = (r.U_s.value - r.u_p) * (r.usable.t_end - r.usable.t_start) / max(
         r.widths.ten_ninety.value, 1e-9)
     return r, RunRow(
@@ -262,7 +312,8 @@ def analyse_run(point, row, repo=REPO):
         downstream={k: getattr(r.downstream, k) for k in ("density", "velocity", "T_xx",
                                                            "T_yy", "P_xx", "energy")},
         anisotropy=dataclasses.asdict(a), precursor=[dataclasses.asdict(q) for q in pre],
-        velocity_distributions=dists, bias=bias_check(loaded, r), travel_widths=travel,
+        velocity_distributions=dists, bias=bias_check(loaded, r), windows=windows,
+        travel_widths=travel,
         usable=dataclasses.asdict(r.usable), warnings=r.warnings, core_seconds=r.core_seconds)
 
 
@@ -278,6 +329,9 @@ def strength_rows(runs):
         widths = {k: over(lambda m, k=k: (m.widths[k].value, m.widths[k].error))
                   for k in ("ten_ninety", "max_gradient", "tanh")}
         taylor = taylor_width(taylor_inputs(T0), u_p)
+        T1 = float(np.mean([0.5 * (m.downstream["T_xx"].value + m.downstream["T_yy"].value)
+                            for m in members]))
+        hot = taylor_width(coefficients_at(T1), u_p) if np.isfinite(T1) else None
         aniso = {k: over(lambda m, k=k: (m.anisotropy[k], 0.0 if m.anisotropy[k] is not None
                                          else None))
                  for k in ("peak", "peak_ratio", "decay_length", "decay_time")}
@@ -290,6 +344,7 @@ def strength_rows(runs):
             U_s=over(lambda m: (m.U_s.value, m.U_s.error)),
             mach=over(lambda m: (m.mach.value, m.mach.error)), widths=widths,
             taylor_width=taylor, max_gradient_over_taylor=widths["max_gradient"].value / taylor,
+            T1=T1 if np.isfinite(T1) else None, taylor_width_hot=hot,
             rankine_hugoniot={k: over(lambda m, k=k: (m.rankine_hugoniot[k].value,
                                                      m.rankine_hugoniot[k].error))
                               for k in ("mass", "momentum", "energy")},
@@ -475,14 +530,15 @@ def write_markdown(strengths, runs, inputs):
     tables = {}
     start = len(lines) + 1
     lines += ["", "| T0 | u_p | Ly | Lx | seeds | Mach | U_s | 10-90 | max gradient | tanh | "
-              "Taylor | max grad / Taylor | travel / width | RH mass | RH momentum | RH energy |",
-              "|" + "---|" * 16]
+              "Taylor | max grad / Taylor | T1 | Taylor at T1 | travel / width | RH mass | "
+              "RH momentum | RH energy |", "|" + "---|" * 18]
     for s in strengths:
         rh = s.rankine_hugoniot
         lines.append(f"| {s.T0} | {s.u_p} | {s.Ly} | {s.Lx} | {s.seeds} | {fmt(s.mach)} | "
                      f"{fmt(s.U_s)} | {fmt(s.widths['ten_ninety'])} | "
                      f"{fmt(s.widths['max_gradient'])} | {fmt(s.widths['tanh'])} | "
                      f"{s.taylor_width:.3g} | {s.max_gradient_over_taylor:.3g} | "
+                     f"{s.T1:.3g} | {s.taylor_width_hot:.3g} | "
                      f"{s.travel_widths:.3g} | {fmt(rh['mass'])} | {fmt(rh['momentum'])} | "
                      f"{fmt(rh['energy'])} |")
     tables["widths"] = lines[start:]
@@ -519,6 +575,23 @@ def write_markdown(strengths, runs, inputs):
                          f"| {dist['chi2_mixture']:.3g} |")
     fvx_start = max(i for i, line in enumerate(lines) if line.startswith("| T0 | u_p | Lx | slab"))
     tables["fvx"] = lines[fvx_start:]
+    lines += ["", "Is the shock steady? Seed 2024 analysed in four consecutive time windows of "
+              "its production (time units after the stream started; errors each window's "
+              "jackknife):", "", "| T0 | u_p | Ly | Lx | t | U_s | 10-90 | max gradient | tanh | "
+              "T_xx reach | peak T_xx - T_yy |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    windows_start = len(lines) - 2
+    for run in runs:
+        for w in run.windows:
+            if "error" in w:
+                lines.append(f"| {run.T0} | {run.u_p} | {run.Ly} | {run.Lx} | {w['t_from']:g}"
+                             f"-{w['t_to']:g} | no shock profile: {w['error']} | | | | | |")
+                continue
+            lines.append(f"| {run.T0} | {run.u_p} | {run.Ly} | {run.Lx} | {w['t_from']:g}-"
+                         f"{w['t_to']:g} | {fmt(w['U_s'])} | {fmt(w['ten_ninety'])} | "
+                         f"{fmt(w['max_gradient'])} | {fmt(w['tanh'])} | "
+                         f"{w['T_xx_reach'] if w['T_xx_reach'] is not None else '-'} | "
+                         f"{w['anisotropy_peak']:.3g} |")
+    tables["windows"] = lines[windows_start:]
     lines += ["", "Bessel's correction against the data (N: atoms of a bin per sample; N_eff = "
               "T_yy / var(u_y) over the plateaus' bins and blocks):", "",
               "| run | N ahead | N_eff ahead | N behind | N_eff behind |", "|---|---|---|---|---|"]
