@@ -13,7 +13,8 @@ is missing or unfinished is taken from there.  lucy_kappa.equilibrium.eos_table 
 T (dP/dT)_n^2 / (n^2 (dP/dn)_T) and the adiabatic c^2 = (c_p / c_v)(dP/dn)_T, with the mean-field
 values beside them (lucy_kappa.equilibrium.mean_field_state).  eos.md also gives the
 Rankine-Hugoniot end states from (n0, T0) = (1, 0.07) and (1, 0.54) with the mean-field equation of state and
-with the measured one (bicubic splines of P and E/N on the grid; states outside it are marked).
+with the measured one (the mean field plus bicubic splines of the measured deviations from it;
+states outside the grid are marked).
 Errors: one standard error (block averaging, the fits' covariances, first-order propagation).
 eos.png: P minus the mean field and c^2 against n at each T.
 """
@@ -79,7 +80,7 @@ def hugoniot(pressure, energy, u_p, n0, T0):
     def state(n):
         U_s = n * u_p / (n - n0)
         P = P0 + n0 * U_s * u_p
-        if pressure(n, 1e-4) > P:
+        if pressure(n, 1e-4) > P or pressure(n, 1e4) < P:
             return None
         T = brentq(lambda t: pressure(n, t) - P, 1e-4, 1e4)
         return T, P, U_s
@@ -101,18 +102,29 @@ def hugoniot(pressure, energy, u_p, n0, T0):
 
 
 def measured_eos(table):
-    """pressure(n, T) and energy(n, T) of the table's full grid (bicubic splines), or None if
-    the grid has holes."""
+    """pressure(n, T) and energy(n, T) of the table's full grid, or None if the grid has holes:
+    the mean field plus bicubic splines of the measured deviations from it, P - P_mf and E/N -
+    E_mf, which outside the grid keep their value at its nearest edge."""
     from scipy.interpolate import RectBivariateSpline
     if table.missing:
         return None
     n, T = np.array(table.densities), np.array(table.temperatures)
     by = {(s.n, s.T): s for s in table.states}
-    P = np.array([[by[(a, b)].pressure.value for b in T] for a in n])
-    E = np.array([[by[(a, b)].energy.value for b in T] for a in n])
-    p_spline, e_spline = RectBivariateSpline(n, T, P), RectBivariateSpline(n, T, E)
-    return (lambda a, b: float(p_spline(a, b, grid=False)),
-            lambda a, b: float(e_spline(a, b, grid=False)))
+    dP = np.array([[by[(a, b)].pressure.value - by[(a, b)].mean_field.pressure for b in T]
+                   for a in n])
+    dE = np.array([[by[(a, b)].energy.value - by[(a, b)].mean_field.energy for b in T]
+                   for a in n])
+    p_spline, e_spline = RectBivariateSpline(n, T, dP), RectBivariateSpline(n, T, dE)
+
+    def clipped(a, b):
+        return float(np.clip(a, n[0], n[-1])), float(np.clip(b, T[0], T[-1]))
+
+    def pressure(a, b):
+        return mean_field_state(a, b).pressure + float(p_spline(*clipped(a, b), grid=False))
+
+    def energy(a, b):
+        return mean_field_state(a, b).energy + float(e_spline(*clipped(a, b), grid=False))
+    return pressure, energy
 
 
 def figure(table, path):
@@ -213,9 +225,10 @@ def markdown(table, hugoniots, cpu, kernel):
                   "|---|---|---|"]
         lines += [f"| {u_p:g} | {cell(mf)} | {cell(measured)} |" for u_p, mf, measured in rows]
     if hugoniots:
-        lines += ["", "The measured states use bicubic splines of P(n, T) and E/N(n, T) through "
-                  "the grid's means (none while the grid has holes); outside the grid they are "
-                  "extrapolations."]
+        lines += ["", "The measured states use the mean field plus bicubic splines of the "
+                  "measured P - P_mf and E/N - E_mf through the grid's means (none while the grid "
+                  "has holes); outside the grid the deviations keep their value at its nearest "
+                  "edge (an extrapolation)."]
     return "\n".join(lines) + "\n"
 
 
