@@ -31,14 +31,12 @@ The rows come in the order they are to run (campaign.py run --only takes them in
 import csv
 import json
 import math
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-from report import taylor_inputs, taylor_width  # noqa: E402
+from report import taylor_inputs, taylor_width  # studies/shock/report.py, beside this script
 
-from lucy_kappa.shock import MIN_FRONT_H  # noqa: E402
-from lucy_kappa.shock_params import MARGIN_H, ShockParams  # noqa: E402
+from lucy_kappa.shock import MIN_FRONT_H
+from lucy_kappa.shock_params import MARGIN_H, ShockParams
 
 HERE = Path(__file__).parent
 REPO = HERE.parent.parent
