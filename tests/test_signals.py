@@ -55,11 +55,11 @@ def launcher(out, tmp, lmp_args=(), more=()):
 
 
 def interrupt(out, tmp, signals, lmp_args=(), more=(), folders=None, reach=10 * BLOCKSTEPS,
-              command=None):
+              command=None, ready=None):
     """Start the launcher (default: launcher(out, tmp, lmp_args, more)), wait until every
-    folder's records reach step `reach`, send it `signals` (0.05 s apart); returns (exit
-    status, stderr, seconds from the first signal to its exit, the PIDs of its children
-    when the first signal went)."""
+    folder's records reach step `reach` (or until ready() is true, if given), send it
+    `signals` (0.05 s apart); returns (exit status, stderr, seconds from the first signal to
+    its exit, the PIDs of its children when the first signal went)."""
     env = launcher(out, tmp)[1]
     command = command or launcher(out, tmp, lmp_args, more)[0]
     tmp.mkdir(exist_ok=True)
@@ -67,8 +67,9 @@ def interrupt(out, tmp, signals, lmp_args=(), more=(), folders=None, reach=10 * 
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 180
-        while not all(Path(f).is_dir() and latest_record_step(f) >= reach
-                      for f in folders or [out]):
+        reached = ready or (lambda: all(Path(f).is_dir() and latest_record_step(f) >= reach
+                                        for f in folders or [out]))
+        while not reached():
             assert proc.poll() is None, proc.communicate()
             assert time.monotonic() < deadline, f"the records of {folders or [out]} did not " \
                 f"reach step {reach} in 180 s"
@@ -193,9 +194,10 @@ def test_kill_9_of_the_launcher_leaves_no_lmp_of_the_current_lammps(tmp_path, cu
     out, tmp = tmp_path / "run", tmp_path / "tmp"
     lmp_args = ("--lmp", current_lammps["lmp"], f"plugin={current_lammps['plugin']}")
     more = ("equil=200", "run=1600", "block=200", "restart_every=200")
-    # four blocks in: the launcher's checkpoints (every 2 s) have seen restart.10000 complete
-    code, _, took, started = interrupt(out, tmp, [signal.SIGKILL], lmp_args, more,
-                                       reach=40000)
+    # killed once the launcher has recorded a restart file's checksum while lmp runs
+    code, _, took, started = interrupt(
+        out, tmp, [signal.SIGKILL], lmp_args, more,
+        ready=lambda: out.is_dir() and bool(read_meta(out).get("restart_sha256")))
     assert code == -signal.SIGKILL and started
     time.sleep(1.0)
     assert processes_naming(str(out)) == []
