@@ -13,9 +13,9 @@ from functools import cached_property
 from pathlib import Path
 from typing import ClassVar, Optional
 
-from .params import (BYTES_PER_ATOM, BYTES_PER_NEIGHBOUR, MAX_MEMORY_BYTES, MAX_STEP_FRACTION,
-                     MIN_PRODUCTION_BLOCKS, DeckParameters, MetaRecord, neighbours_per_atom,
-                     require, require_step_intervals)
+from .params import (BYTES_PER_ATOM, BYTES_PER_NEIGHBOUR, MAX_MEMORY_BYTES, DeckParameters,
+                     MetaRecord, neighbours_per_atom, require, require_step_intervals,
+                     require_thermal_step, run_warnings)
 from .plugin import REPO_ROOT
 
 # time units of the Langevin damping the equilibration should cover at least, in tdamp
@@ -107,22 +107,11 @@ class EquilibriumParams(DeckParameters):
                 f"a box of {self.L}^2 atoms at n = {self.n:g} with h = {self.h} would need "
                 f"about {memory / 2**30:.3g} GiB; the limit is {MAX_MEMORY_BYTES / 2**30:g} GiB")
         require_step_intervals(self, self.sample)
-        require(5.0 * math.sqrt(self.T) * self.dt < 0.1 * self.h,
-                f"T = {self.T:.3g} with dt = {self.dt}: a thermal particle (5 sigma) would move "
-                f"{5.0 * math.sqrt(self.T) * self.dt:.3g} per step, more than h / 10; choose a "
-                "smaller dt")
+        require_thermal_step(self)
 
     def warnings(self):
         """Settings that run but make the averages doubtful, as messages."""
-        found = []
-        production = self.total_blocks() - self.equilibration_blocks()
-        if production < MIN_PRODUCTION_BLOCKS:
-            found.append(f"run = {self.run:g} gives {production} production block(s) of "
-                         f"{self.block:g}: the analysis needs at least {MIN_PRODUCTION_BLOCKS}")
-        step_fraction = self.dt * math.sqrt(self.T) / self.h
-        if step_fraction > MAX_STEP_FRACTION:
-            found.append(f"dt sqrt(T) / h = {step_fraction:.3g} is above {MAX_STEP_FRACTION}: "
-                         "the configurational averages may carry a timestep bias")
+        found = run_warnings(self, "the configurational averages may carry a timestep bias")
         if self.equil < MIN_EQUIL_TDAMP * self.tdamp:
             found.append(f"equil = {self.equil:g} is shorter than {MIN_EQUIL_TDAMP:g} Langevin "
                          f"damping times ({MIN_EQUIL_TDAMP * self.tdamp:g}): the production may "

@@ -318,9 +318,10 @@ def require_thermal_step(p):
             "smaller dt")
 
 
-def run_warnings(p):
+def run_warnings(p, step_bias="the energy drift may bias the result (the analysis reports it)"):
     """The warnings of the periodic fluid's decks on p's run: fewer production blocks than
-    the analysis needs, or a dt sqrt(T) / h above MAX_STEP_FRACTION (energy drift)."""
+    the analysis needs, or a dt sqrt(T) / h above MAX_STEP_FRACTION (step_bias: what that
+    does to the deck's result)."""
     found = []
     production = p.total_blocks() - p.equilibration_blocks()
     if production < MIN_PRODUCTION_BLOCKS:
@@ -329,7 +330,7 @@ def run_warnings(p):
     step_fraction = p.dt * math.sqrt(p.T) / p.h
     if step_fraction > MAX_STEP_FRACTION:
         found.append(f"dt sqrt(T) / h = {step_fraction:.3g} is above {MAX_STEP_FRACTION}: "
-                     "the energy drift may bias the result (the analysis reports it)")
+                     f"{step_bias}")
     return found
 
 
