@@ -91,7 +91,8 @@ class Segment:
     warnings; t0, t0_cpu: wall and CPU clock at the start (time.time, time.process_time,
     s); failed: the message of the first failed write, once found; scanned: record kind
     (or "log", log.lammps read from its size when the segment started) -> (bytes of its
-    file read so far, step up to which it is unbroken).
+    file read so far, step up to which it is unbroken); newest: record kind -> (bytes of
+    its file read so far, the newest step in them), for the checkpoints without PYTHON.
     """
 
     folder: Path
@@ -104,6 +105,7 @@ class Segment:
     t0_cpu: float = field(default_factory=time.process_time)
     failed: Optional[str] = None
     scanned: dict = field(default_factory=dict)
+    newest: dict = field(default_factory=dict)
 
     def __post_init__(self):
         for kind in RECORD_KINDS + ("log",):
@@ -494,13 +496,15 @@ def finish_outside(segment):
 
 def _newest_record(segment):
     """The step of the newest complete record that the segment itself has written (the
-    files of earlier segments may hold later steps, which the segment supersedes)."""
-    newest = segment.start
+    files of earlier segments may hold later steps, which the segment supersedes), each
+    file read on from where the last call stopped."""
     for kind in RECORD_KINDS:
         files = dict(segment_files(segment.folder, kind))
         if segment.start in files:
-            newest = max([newest, *record_steps(files[segment.start], kind)[0]])
-    return newest
+            offset, newest = segment.newest.get(kind, (0, segment.start))
+            steps, offset = record_steps(files[segment.start], kind, offset)
+            segment.newest[kind] = (offset, max([newest, *steps]))
+    return max([segment.start] + [newest for _, newest in segment.newest.values()])
 
 
 def checkpoint_outside(segment):
