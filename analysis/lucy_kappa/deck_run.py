@@ -127,16 +127,17 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
                     variables, kind, version, job.ranks, snapshot)
             command = job.command(deck_variables, deck=deck_kind(kind).deck_path(snapshot))
             result = None
-            watch = threading.Event()
+            watch, checkpointing = threading.Event(), threading.Lock()
             if outside:
-                threading.Thread(target=_checkpoints_outside, args=(segment, run_while, watch),
+                threading.Thread(target=_checkpoints_outside,
+                                 args=(segment, run_while, watch, checkpointing),
                                  daemon=True).start()
             try:
                 result = _run_stoppable(command, dict(snapshot_environment(snapshot),
                                                       **job.launch_environment), run_while)
             finally:
                 watch.set()
-                with _CHECKPOINTING:  # the checkpoint under way ends before the last one
+                with checkpointing:  # the checkpoint under way ends before the last one
                     pass
                 errors = [line for line in (result.stdout + result.stderr).splitlines()
                           if "ERROR" in line] if result else ["interrupted"]
@@ -219,16 +220,16 @@ def finished_result(folder, kind):
 
 # how often the launcher checks the writes of an lmp without PYTHON while it runs (seconds)
 CHECKPOINT_SECONDS = 2.0
-_CHECKPOINTING = threading.Lock()
 
 
-def _checkpoints_outside(segment, run_while, done, every=CHECKPOINT_SECONDS):
+def _checkpoints_outside(segment, run_while, done, checkpointing, every=CHECKPOINT_SECONDS):
     """The checkpoints of a LAMMPS without PYTHON, made from the launcher every `every`
-    seconds until done is set (deck.checkpoint_outside): restart files recorded and pruned
-    as the deck's Python does it; a write that failed, or a restart file that would not
-    fit, removes run_while, so that lmp stops at the end of its block."""
+    seconds until done is set (deck.checkpoint_outside), each under the lock checkpointing
+    (the run's last checks wait for it): restart files recorded and pruned as the deck's
+    Python does it; a write that failed, or a restart file that would not fit, removes
+    run_while, so that lmp stops at the end of its block."""
     while not done.wait(every):
-        with _CHECKPOINTING:
+        with checkpointing:
             if done.is_set():
                 return
             try:

@@ -102,10 +102,6 @@ class DeckKind:
         """The PointSpec of a points-file row (a dict of strings)."""
         return _resolve(self.point_ref)(row)
 
-    def folder(self, root, row):
-        """The run folder of a points-file row of this kind in root."""
-        return Path(root) / self.point(row).folder
-
 
 KINDS = {kind.name: kind for kind in (
     DeckKind("kappa", "params:KappaParams", "kappa", "results:KappaResult", "kappa.json",
