@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 from conftest import CLI, LMP, MPIRUN, REPO_ROOT, error_lines, run_command
 
-from lucy_kappa import fluid, green_kubo, runner
+from lucy_kappa import fluid, green_kubo, runner, theory
 from lucy_kappa.fluid_params import FluidParams
+from lucy_kappa.results import GreenKuboIntegral, RunningIntegral, TransportResult
 from lucy_kappa.synthetic import ar1
 
 DECK = REPO_ROOT / "inputs" / "fluid.in"
@@ -83,7 +84,7 @@ def test_running_integrals_refuse_too_short_series():
 
 def test_nemd_viscosity_from_a_synthetic_stress_series():
     rng = np.random.default_rng(3)
-    p = FluidParams.parse("T=0.07 L=36 Lx=0 Ly=0 h=3 dt=0.02 shear_rate=0.01 shear_dynamics=newton "
+    p = FluidParams.parse("T=0.07 dimension=2 n=1 L=36 Lx=0 Ly=0 h=3 dt=0.02 shear_rate=0.01 shear_dynamics=newton "
                            "tdamp=2 equil=0 "
                            "run=100 seed=1 sample=5 average=1 modes=0 block=10 restart_every=100 "
                            "skin=auto out=x")
@@ -93,6 +94,19 @@ def test_nemd_viscosity_from_a_synthetic_stress_series():
     eta = fluid.sheared_viscosity(series, p, np.ones(n, bool)).eta
     assert eta.value == pytest.approx(0.6, abs=4 * eta.error)
     assert 0 < eta.error < 0.05
+
+
+def test_self_diffusion_is_the_slope_of_the_mean_squared_displacement():
+    """MSD = 2 d D t + a start-up offset: D exactly; a steady slope has no spread between
+    the production's halves."""
+    p = FluidParams(out="x", dimension=3, L=6, h=2.0)
+    steps = np.arange(0, p.derived.nsteps + 1, p.derived.blocksteps)
+    energy = {"step": steps, "msd": 0.3 + 6 * 0.05 * steps * p.dt}
+    found = fluid.mobility(energy, p, p.derived.equilsteps)
+    assert found.self_diffusion.value == pytest.approx(0.05)
+    assert found.self_diffusion.error == pytest.approx(0.0, abs=1e-12)
+    assert found.msd_rise == pytest.approx(6 * 0.05 * (steps[-1] - steps[steps >
+                                           p.derived.equilsteps][0]) * p.dt)
 
 
 # ---- the deck
@@ -115,6 +129,9 @@ def test_equilibrium_run_conserves_energy_and_keeps_its_temperature(equilibrium_
     assert (result["eta_running"]["curve"]["acf"][0] > 0
             and result["kappa_running"]["curve"]["acf"][0] > 0)
     assert result["eta"] > 0 and result["kappa"] > 0
+    # a fluid: the particles leave their lattice sites
+    assert result["msd_rise"] > 1 and result["self_diffusion"] > 0
+    assert not any("do not flow" in w for w in result["warnings"])
 
 
 @pytest.mark.slow
@@ -159,11 +176,88 @@ def test_extended_run_continues_the_same_trajectory(tmp_path, equilibrium_run):
     code, output = run_deck(out, **SMALL)
     assert code == 0, output
     assert json.loads((out / "meta.json").read_text())["segments"][1]["start_step"] == 5000
-    resumed, _, _, _ = fluid.load_folder(out)
-    straight, _, _, _ = fluid.load_folder(equilibrium_run)
+    resumed, resumed_energy, _, _ = fluid.load_folder(out)
+    straight, straight_energy, _, _ = fluid.load_folder(equilibrium_run)
     # the same restart steps in both runs: the same trajectory to the last digit
-    for name in ("pxy", "Jx", "temp"):
+    for name in ("pxy", "Jx", "temp", "pressure"):
         assert np.array_equal(resumed[name], straight[name]), name
+    # compute msd takes its reference positions from the restart file
+    assert np.array_equal(resumed_energy["msd"], straight_energy["msd"])
+
+
+# one state in two sets of units: h scaled by HALF, n and T by HALF^-d, every time by the
+# time unit's HALF^(1 + d/2), the skin with h; 2d: 144 atoms, 28 neighbours; 3d: 216 atoms, 34.
+# Chaos amplifies the two runs' different round-off: the 2d pair agrees to 1e-9 for about
+# 50 time units, to 1e-6 for 75; the 3d pair to 1e-9 for 29, to 1e-6 for 42
+HALF = 0.5
+SAME_STATE = {2: {"L": 12, "h": 3.0, "n": 1.0, "T": 0.07, "dt": 0.02, "skin": 0.6},
+              3: {"L": 6, "h": 2.0, "n": 1.0, "T": 0.1, "dt": 0.02, "skin": 0.4}}
+TIMES = {"equil": 2.0, "run": 30.0, "block": 2.0, "restart_every": 30.0}
+
+
+def in_other_units(variables, dimension, factor):
+    """variables of the same LucyState with h times factor (theory.lucy_units)."""
+    time = factor ** (1.0 + dimension / 2.0)
+    return dict(variables, h=variables["h"] * factor, n=variables["n"] * factor**-dimension,
+                T=variables["T"] * factor**-dimension, skin=variables["skin"] * factor,
+                **{name: variables[name] * time for name in ("dt", *TIMES)})
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dimension", [2, 3])
+def test_one_state_in_two_units_is_one_trajectory(tmp_path, dimension):
+    """The Lucy fluid depends on (n h^d, T h^d) alone: a run at h / 2 with n and T times 2^d
+    is the same run in other units (the deck starts both from the unit lattice's velocities),
+    so its reduced series and Green-Kubo integrals are the first run's."""
+    first = dict(SAME_STATE[dimension], dimension=dimension, sample=5, average=1, **TIMES)
+    second = in_other_units(first, dimension, HALF)
+    runs = {}
+    for name, variables in (("first", first), ("second", second)):
+        code, output = run_deck(tmp_path / name, **variables)
+        assert code == 0, output
+        series, _, p, _ = fluid.load_folder(tmp_path / name)
+        result = fluid.analyse_folder(tmp_path / name)
+        units = theory.lucy_units(dimension, p.h)
+        # P: energy / length^d; J: energy x velocity (a sum over the atoms)
+        scale = {"pxy": units.energy / units.length**dimension, "temp": units.energy,
+                 "Jx": units.energy * units.length / units.time}
+        scale.update(pressure=scale["pxy"], Jy=scale["Jx"])
+        reduced = {c: series[c] / unit for c, unit in scale.items()}
+        # the plateau rule's integrals: STACIE finds no cutoff in so short a run
+        reduced.update(eta=result.eta.running.value / units.viscosity(),
+                       zeta=result.zeta.running.value / units.viscosity(),
+                       kappa=result.kappa.running.value / units.conductivity())
+        runs[name] = reduced, result.reduced().state
+    (a, state_a), (b, state_b) = runs["first"], runs["second"]
+    assert state_a.density == pytest.approx(state_b.density, rel=1e-12)
+    assert state_a.temperature == pytest.approx(state_b.temperature, rel=1e-6)
+    for name in a:
+        assert np.allclose(a[name], b[name], rtol=1e-6, atol=1e-9 * np.abs(a[name]).max()), name
+
+
+def green_kubo_integral(value, error):
+    running = RunningIntegral(value=value, error=error, t_cut=1.0, plateau_reached=True,
+                              cut_shift=0.0, curve={})
+    return GreenKuboIntegral(value, error, None, None, None, None, None, None, None, None,
+                             sequences=20, sequence_time=10.0, running=running)
+
+
+def test_reduced_coefficients_are_the_results_in_the_kernels_units():
+    """TransportResult.reduced(): the state at the measured temperature, the coefficients in
+    theory.lucy_units (here h = 1/2: length 1/2, energy 8, time 2^(-5/2))."""
+    run = TransportResult(T=2.0, T_mean=2.0, dimension=3, n=8.0, L=6, h=0.5, dt=0.001,
+                          shear_rate=0.0, shear_dynamics="newton", atoms=216,
+                          production_time=100.0, method="green-kubo",
+                          eta=green_kubo_integral(3.0, 0.1), kappa=green_kubo_integral(5.0, 0.2),
+                          warnings=())
+    units = theory.lucy_units(3, 0.5)
+    assert (units.length, units.energy, units.time) == pytest.approx((0.5, 8.0, 2**-2.5))
+    reduced = run.reduced()
+    assert reduced.state == theory.LucyState(3, 1.0, 0.25)
+    assert reduced.state.neighbours == pytest.approx(4.0 * np.pi / 3.0)
+    assert reduced.eta.value == pytest.approx(run.eta.value / units.viscosity())
+    assert reduced.kappa.error == pytest.approx(run.kappa.error / units.conductivity())
+    assert reduced.zeta is None
 
 
 @pytest.mark.slow

@@ -19,7 +19,7 @@ def test_wave_vectors_are_the_computes_order():
     columns = sound.modes_columns(4)
     assert list(columns.values())[:2] == ["TimeStep", "c_modes[1]"]
     assert len(columns) == 1 + 6 * 24 and columns["v144"] == "c_modes[144]"
-    p = FluidParams.parse("T=0.07 L=24 Lx=0 Ly=0 h=3 dt=0.02 shear_rate=0 shear_dynamics=newton "
+    p = FluidParams.parse("T=0.07 dimension=2 n=1 L=24 Lx=0 Ly=0 h=3 dt=0.02 shear_rate=0 shear_dynamics=newton "
                           "tdamp=2 equil=200 run=2000 seed=1 sample=5 average=10 modes=4 "
                           "block=10 restart_every=500 skin=auto out=x")
     assert p.mode_vectors() == 24

@@ -89,3 +89,36 @@ def test_the_box_sum_of_the_sound_tail_grows_by_twice_its_amplitude_per_e_fold()
     assert longer - long == pytest.approx(c**2 * 864 / (24 * Gamma * 9), rel=0.05)
     with pytest.raises(ValueError, match="the 2d form"):
         theory.sound_tail_amplitude(c, Gamma, d=3)
+
+
+# ---- the exact state and the clumping line
+
+@pytest.mark.parametrize("dimension, second_moment", [(2, 5.0 / 28.0), (3, 0.25)])
+def test_kernel_transform_has_unit_integral_and_the_kernels_second_moment(dimension,
+                                                                           second_moment):
+    """W(q) = 1 - q^2 <r^2> / (2 d) + ... with <r^2> / h^2 = 5/28 (2d), 1/4 (3d) from the
+    polynomial (1 + 3x)(1 - x)^3 = 1 - 6x^2 + 8x^3 - 3x^4 by hand."""
+    q = 1e-2
+    assert theory.kernel_fourier(0.0, dimension) == pytest.approx(1.0, abs=1e-12)
+    assert (1.0 - theory.kernel_fourier(q, dimension)) / q**2 == pytest.approx(
+        second_moment / (2 * dimension), rel=1e-4)
+
+
+@pytest.mark.parametrize("dimension", [2, 3])
+def test_clumping_line_is_the_deepest_negative_transform(dimension):
+    line = theory.clumping_line(dimension)
+    q = np.linspace(0.5, 60.0, 3000)
+    assert line.noise == pytest.approx(-theory.kernel_fourier(q, dimension).min(), rel=1e-3)
+    assert theory.kernel_fourier(line.wavenumber, dimension) == pytest.approx(-line.noise)
+    # below the line the random-phase structure factor 1 / (1 + W / noise) has a pole
+    assert 1.0 + theory.kernel_fourier(line.wavenumber, dimension) / (0.99 * line.noise) < 0
+
+
+def test_lucy_state_is_the_pair_n_h_d_and_t_h_d():
+    state = theory.lucy_state(2, n=1.0, h=3.0, T=0.07)
+    assert (state.density, state.temperature) == pytest.approx((9.0, 0.63))
+    assert state.neighbours == pytest.approx(9.0 * np.pi)
+    assert state.noise == pytest.approx(0.07)
+    # h / 2 with n and T times 4: the same state
+    same = theory.lucy_state(2, n=4.0, h=1.5, T=0.28)
+    assert (same.density, same.temperature) == pytest.approx((state.density, state.temperature))

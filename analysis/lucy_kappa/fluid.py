@@ -1,19 +1,22 @@
-"""Shear viscosity and heat conductivity of the periodic Lucy fluid (inputs/fluid.in).
+"""Shear and bulk viscosity and heat conductivity of the periodic Lucy fluid (inputs/fluid.in).
 
-Units are LAMMPS lj with k = m = 1: the box area A = Lx Ly, temperature T in energy units.
+Units are LAMMPS lj with k = m = 1: V the box's area (2d) or volume (3d), temperature T in
+energy units.
 
-Green-Kubo (shear_rate = 0, NVE after equilibration), in two dimensions:
+Green-Kubo (shear_rate = 0, NVE after equilibration), in d = 2 or 3 dimensions:
 
-    eta      = A / T     integral_0^inf < P_xy(0) P_xy(t) > dt
-    kappa_xx = 1 / (A T^2) integral_0^inf < J_x(0) J_x(t) > dt    (kappa_yy with J_y)
-    kappa    = (kappa_xx + kappa_yy) / 2 in a square box, where the two are one quantity;
-               kappa_xx, along the box, in a box with Lx != Ly (a channel)
+    eta      = V / T       integral_0^inf < P_xy(0) P_xy(t) > dt
+    zeta     = V / T       integral_0^inf < dP(0) dP(t) > dt,   P = trace / d, dP = P - <P>
+    kappa_xx = 1 / (V T^2) integral_0^inf < J_x(0) J_x(t) > dt    (kappa_yy, kappa_zz alike)
+    kappa    = the mean of the d components in a square (cubic) box, where they are one
+               quantity; kappa_xx, along the box, in a 2d box with Lx != Ly (a channel)
 
-P_xy is LAMMPS's pressure tensor (P_xy = -sigma_xy); in an isotropic 2d fluid
-N_xy = (P_xx - P_yy) / 2 has the same autocorrelation, so eta uses both.  J is
-compute heat/flux's total flux, sum_i e_i v_i - S_i v_i (energy x velocity, not
-divided by the area); in a square box its two components both enter kappa.  The
-production run is
+P_xy is LAMMPS's pressure tensor (P_xy = -sigma_xy); in an isotropic fluid every component
+of the traceless stress in an orthonormal basis has the autocorrelation of P_xy, so eta
+uses them all: P_xy and (P_xx - P_yy) / 2 in 2d, and P_xz, P_yz, (P_xx + P_yy - 2 P_zz) /
+sqrt(12) besides in 3d.  J is compute heat/flux's total flux, sum_i e_i v_i - S_i v_i
+(energy x velocity, not divided by the volume).  zeta needs the pressure series, which
+runs made before the deck recorded it lack (zeta is then None).  The production run is
 cut into segments; every component of every segment is one sequence of
 STACIE's spectral estimate (lucy_kappa.green_kubo), whose error includes the
 choice of the cutoff.  The running integral cut by the plateau rule is kept
@@ -38,12 +41,22 @@ from .fluid_params import FluidParams
 from .meta import run_cost
 from .results import Estimate, GreenKuboIntegral, TransportResult
 
-# name -> column of the record file's header line: the fix ave/time arguments of inputs/fluid.in
+# name -> column of the record file's header line: the fix ave/time values of inputs/fluid.in
+# that every 2d run records (series_columns: the pressure, and the 3d deck's)
 SERIES_COLUMNS = {"step": "TimeStep", "pxy": "c_P[4]", "nxy": "v_nxy", "Jx": "c_flux[1]",
                   "Jy": "c_flux[2]", "Jconv_x": "c_flux[4]", "Jconv_y": "c_flux[5]",
                   "temp": "c_Tfluid"}
+PRESSURE_COLUMN = {"pressure": "v_ptrace"}
+SERIES_COLUMNS_3D = {"step": "TimeStep", "pxy": "c_P[4]", "pxz": "c_P[5]", "pyz": "c_P[6]",
+                     "nxy": "v_nxy", "nz": "v_nz", "Jx": "c_flux[1]", "Jy": "c_flux[2]",
+                     "Jz": "c_flux[3]", "Jconv_x": "c_flux[4]", "Jconv_y": "c_flux[5]",
+                     "Jconv_z": "c_flux[6]", "temp": "c_Tfluid", **PRESSURE_COLUMN}
+# the traceless stress components of the series, by dimension
+TRACELESS_STRESS = {2: ("pxy", "nxy"), 3: ("pxy", "pxz", "pyz", "nxy", "nz")}
+AXES = {2: ("x", "y"), 3: ("x", "y", "z")}
 ENERGY_COLUMNS = {"step": "TimeStep", "etotal": "v_etotal", "temp": "c_Tfluid",
                   "E_thermostat": "v_ethermostat"}
+MSD_COLUMN = {"msd": "c_msd[4]"}  # the energy records of runs made since the deck added it
 SEGMENTS = 20          # Green-Kubo: independent pieces of the production run
 MAX_DRIFT_PER_ATOM = 0.01  # |change of the conserved energy| / (atoms * T) over the run
 MAX_HEAT_IMBALANCE = 0.1   # |thermostat heat / viscous heat - 1| in a sheared run
@@ -65,6 +78,8 @@ class GreenKuboFields(NamedTuple):
     kappa_xx: GreenKuboIntegral
     kappa_yy: GreenKuboIntegral
     kappa_convective: GreenKuboIntegral
+    kappa_zz: Optional[GreenKuboIntegral] = None
+    zeta: Optional[GreenKuboIntegral] = None
 
 
 class ShearFields(NamedTuple):
@@ -78,31 +93,64 @@ class ShearFields(NamedTuple):
     normal_stress_difference: float
 
 
-def green_kubo(series, p, production, t_max, t_cut=None, segments=SEGMENTS):
-    """eta and kappa from the stress and heat-flux series of an equilibrium run.
+class Mobility(NamedTuple):
+    """The TransportResult fields of a run at rest from its mean squared displacement:
+    self_diffusion (length^2 / time: the MSD's slope over the production / 2d, its error
+    half the difference of the two halves' slopes) and msd_rise (length^2: how much the
+    MSD grew over the production)."""
 
-    series: dict of SERIES_COLUMNS arrays; production: boolean mask of the
+    self_diffusion: Estimate
+    msd_rise: float
+
+
+def read_fluid_series(folder, p):
+    """The series records of a fluid run folder of parameters p: dict name -> array of the
+    2d or 3d deck's values (SERIES_COLUMNS, SERIES_COLUMNS_3D), with the pressure where the
+    run recorded it from its start (a run resumed by the deck that added it records it in
+    its later segments only: ignored)."""
+    if p.dimension == 3:
+        columns = SERIES_COLUMNS_3D
+    elif PRESSURE_COLUMN["pressure"] in records.first_header(folder, "series"):
+        columns = {**SERIES_COLUMNS, **PRESSURE_COLUMN}
+    else:
+        columns = SERIES_COLUMNS
+    return records.read_series(folder, "series", columns, p.derived.recordsteps,
+                               ignored=tuple(PRESSURE_COLUMN.values()))
+
+
+def green_kubo(series, p, production, t_max, t_cut=None, segments=SEGMENTS):
+    """eta, kappa and zeta from the stress, heat-flux and pressure series of an equilibrium
+    run.
+
+    series: dict of read_fluid_series arrays; production: boolean mask of the
     samples after equilibration, cut into `segments` pieces, each component of
     each piece one sequence of STACIE's spectrum; t_max: longest lag of the
     running integrals (time units); t_cut: their cut (None: the plateau rule).
     Returns GreenKuboFields: T_mean, stacie_version, t_max, segments,
-    segment_time and, for eta, kappa, kappa_xx, kappa_yy and kappa_convective, a
-    GreenKuboIntegral (kappa and kappa_convective from both flux components in a
-    square box, from J_x alone in another).
+    segment_time and, for eta, kappa, kappa_xx, kappa_yy, kappa_zz (3d),
+    kappa_convective and zeta (where the pressure was recorded), a GreenKuboIntegral
+    (kappa and kappa_convective from every flux component in a square or cubic box, from
+    J_x alone in another).
     """
     sample_time = p.derived.recordsteps * p.dt
     max_lag = int(round(t_max / sample_time))
-    area = p.derived.area
+    volume = p.derived.volume
     temperature = float(series["temp"][production].mean())
-    prefactors = {"eta": area / temperature, "kappa": 1.0 / (area * temperature**2)}
+    viscosity, conductivity = volume / temperature, 1.0 / (volume * temperature**2)
+    axes = AXES[p.dimension]
+    along = axes if p.derived.square else ("x",)
+    columns = {"eta": (TRACELESS_STRESS[p.dimension], viscosity),
+               "kappa": (tuple(f"J{c}" for c in along), conductivity),
+               **{f"kappa_{c}{c}": ((f"J{c}",), conductivity) for c in axes},
+               "kappa_convective": (tuple(f"Jconv_{c}" for c in along), conductivity)}
+    values = {name: series[name][production] for name in series}
+    if "pressure" in values:
+        # the pressure's mean is no fluctuation: it would be a zero-frequency peak
+        values["pressure"] = values["pressure"] - values["pressure"].mean()
+        columns["zeta"] = (("pressure",), viscosity)
     integrals = {}
-    along = ("x", "y") if p.derived.square else ("x",)
-    for name, columns in (("eta", ("pxy", "nxy")), ("kappa", tuple(f"J{c}" for c in along)),
-                          ("kappa_xx", ("Jx",)), ("kappa_yy", ("Jy",)),
-                          ("kappa_convective", tuple(f"Jconv_{c}" for c in along))):
-        pieces = gk.segments(np.column_stack([series[c][production] for c in columns]),
-                             segments)
-        prefactor = prefactors["eta" if name == "eta" else "kappa"]
+    for name, (names, prefactor) in columns.items():
+        pieces = gk.segments(np.column_stack([values[c] for c in names]), segments)
         running = gk.running_integral(pieces, prefactor, sample_time, max_lag, t_cut)
         integrals[name] = gk.spectral_integral(pieces, prefactor, sample_time, running)
     return GreenKuboFields(T_mean=temperature, stacie_version=gk.stacie_version(), t_max=t_max,
@@ -129,7 +177,19 @@ def heat_balance(energy, p, production_start, mean_pxy):
     """
     keep = energy["step"] > production_start
     slope = np.polyfit(energy["step"][keep] * p.dt, energy["E_thermostat"][keep], 1)[0]
-    return float(slope / (-mean_pxy * p.shear_rate * p.derived.area))
+    return float(slope / (-mean_pxy * p.shear_rate * p.derived.volume))
+
+
+def mobility(energy, p, production_start):
+    """The Mobility of a run at rest from its energy records' mean squared displacement."""
+    keep = energy["step"] > production_start
+    t, msd = energy["step"][keep] * p.dt, energy["msd"][keep]
+    scale = 1.0 / (2.0 * p.dimension)
+    halves = [np.polyfit(t[part], msd[part], 1)[0] for part in np.array_split(
+        np.arange(t.size), 2)]
+    return Mobility(self_diffusion=Estimate(float(np.polyfit(t, msd, 1)[0] * scale),
+                                            float(abs(halves[0] - halves[1]) / 2 * scale)),
+                    msd_rise=float(msd[-1] - msd[0]))
 
 
 def energy_drift(energy, p, production_start):
@@ -151,8 +211,8 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
     production = series["step"] > d.equilsteps
     if production.sum() < gk.MIN_SEGMENTS * 10:
         raise records.RecordError(f"only {production.sum()} production samples: run longer")
-    fields = {name: getattr(p, name) for name in ("T", "L", "h", "dt", "shear_rate",
-                                                  "shear_dynamics")}
+    fields = {name: getattr(p, name) for name in ("T", "dimension", "n", "L", "h", "dt",
+                                                  "shear_rate", "shear_dynamics")}
     fields.update(Lx=d.Lx, Ly=d.Ly, atoms=d.atoms,
                   production_time=float(production.sum() * d.recordsteps * p.dt))
     if p.shear_rate > 0:
@@ -166,6 +226,8 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
                       **green_kubo(series, p, production, t_max, t_cut)._asdict())
         # only NVE conserves energy: sheared runs take up the work of the shear
         fields["energy_drift_per_atom"] = energy_drift(energy, p, d.equilsteps)
+        if "msd" in energy:
+            fields.update(mobility(energy, p, d.equilsteps)._asdict())
     result = TransportResult(warnings=(), **fields)
     return dataclasses.replace(result, warnings=tuple(checks(p, result)))
 
@@ -182,8 +244,15 @@ def checks(p, r):
                         "imposed shear flow's dissipation, and eta is not the fluid's "
                         "(docs/transport.md)")
     if r.method == "green-kubo":
-        for name in ("eta", "kappa"):
-            warnings.extend(gk.integral_warnings(name, getattr(r, name)))
+        for name in ("eta", "kappa", "zeta"):
+            if getattr(r, name) is not None:
+                warnings.extend(gk.integral_warnings(name, getattr(r, name)))
+        spacing = p.derived.spacing
+        if r.msd_rise is not None and r.msd_rise < spacing**2:
+            warnings.append(f"the mean squared displacement grew by {r.msd_rise:.3g} over the "
+                            f"production, less than a lattice spacing squared "
+                            f"({spacing**2:.3g}): the particles do not flow (a solid, a glass "
+                            "or a cluster crystal), so these are not a fluid's coefficients")
         drift = r.energy_drift_per_atom
         if abs(drift) > MAX_DRIFT_PER_ATOM:
             warnings.append(f"the conserved energy changed by {drift:.3g} T per atom over "
@@ -198,8 +267,11 @@ def load_folder(folder):
     """(series, energy, p, meta) of an inputs/fluid.in output folder."""
     p, meta = runfolder.read_params(folder, FluidParams, "fluid")
     d = p.derived
-    series = records.read_series(folder, "series", SERIES_COLUMNS, d.recordsteps)
-    energy = records.read_series(folder, "energy", ENERGY_COLUMNS, d.blocksteps)
+    series = read_fluid_series(folder, p)
+    columns = ({**ENERGY_COLUMNS, **MSD_COLUMN}
+               if MSD_COLUMN["msd"] in records.first_header(folder, "energy") else ENERGY_COLUMNS)
+    energy = records.read_series(folder, "energy", columns, d.blocksteps,
+                                 ignored=tuple(MSD_COLUMN.values()))
     return series, energy, p, meta
 
 
@@ -217,7 +289,8 @@ def summary_line(result):
     """One line of a TransportResult: eta (and kappa for Green-Kubo) with errors."""
     r = result
     sides = f"L={r.L}" if r.Lx is None or r.Lx == r.Ly else f"Lx x Ly = {r.Lx} x {r.Ly}"
-    head = f"{sides} T={r.T:g} (measured {r.T_mean:.4g})"
+    state = "" if (r.dimension, r.n) == (2, 1.0) else f" {r.dimension}d n={r.n:g} h={r.h:g}"
+    head = f"{sides}{state} T={r.T:g} (measured {r.T_mean:.4g})"
     if r.method == "nemd":
         return (f"eta = {r.eta.value:.4g} +/- {r.eta.error:.2g} at shear rate "
                 f"{r.shear_rate:g} ({r.shear_dynamics}; heat balance "
@@ -226,5 +299,5 @@ def summary_line(result):
               else f"{name}: no STACIE estimate") + f" (plateau rule {i.running.value:.4g} "
              f"+/- {i.running.error:.2g} at t_cut {i.running.t_cut:.3g})"
              for name, i in (("eta", r.eta), ("kappa" if r.Lx == r.Ly else "kappa_xx",
-                                                r.kappa))]
+                                                r.kappa), ("zeta", r.zeta)) if i is not None]
     return f"Green-Kubo: {', '.join(parts)}, {head}, {r.production_time:g} time units"

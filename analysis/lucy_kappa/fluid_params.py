@@ -1,4 +1,7 @@
-"""Parameters of inputs/fluid.in: a periodic Lucy fluid at density 1, at rest or sheared.
+"""Parameters of inputs/fluid.in: a periodic Lucy fluid in 2d or 3d, at rest or sheared.
+
+The box holds L^dimension particles (2d: Lx Ly when both are given) on a square or simple
+cubic lattice of spacing n^(-1/dimension), n the number density.
 
 shear_rate = 0: thermostatted equilibration (fix temp/rescale), then plain NVE; the deck
 records the stress and heat-flux series for Green-Kubo integrals, and with modes = n > 0 the
@@ -36,8 +39,9 @@ class FluidDerived(MetaRecord):
     blocksteps: steps per energy record; recordsteps: steps per record of the stress
     and flux series (sample x average); equilsteps, nsteps: equilibration and
     total steps, whole blocks; restartsteps: steps between restart files;
-    Lx, Ly: the box's sides (lattice spacings: L, L unless Lx and Ly are given);
-    atoms: Lx Ly (density 1); skin: neighbour skin (length).
+    Lx, Ly, Lz: the box's sides in lattice spacings (L, L unless Lx and Ly are given; Lz
+    = L in 3d, 1 in 2d); spacing: the lattice spacing n^(-1/dimension) (length); atoms:
+    Lx Ly Lz; skin: neighbour skin (length).
     """
 
     blocksteps: int
@@ -47,17 +51,25 @@ class FluidDerived(MetaRecord):
     restartsteps: int
     Lx: int
     Ly: int
+    Lz: int
+    spacing: float
     atoms: int
     skin: float
 
     @property
-    def area(self):
-        """The box's area Lx Ly."""
-        return float(self.Lx * self.Ly)
+    def dimension(self):
+        """2 or 3."""
+        return 2 if self.Lz == 1 else 3
+
+    @property
+    def volume(self):
+        """The box's area (2d) or volume (3d), length^dimension."""
+        return float(self.atoms) * self.spacing ** self.dimension
 
     @property
     def square(self):
-        """Whether the box is square, so that J_x and J_y are the same quantity."""
+        """Whether the box is square (cubic), so that the flux components along its axes are
+        the same quantity."""
         return self.Lx == self.Ly
 
     def deck_variables(self):
@@ -65,12 +77,12 @@ class FluidDerived(MetaRecord):
         return {"nsteps": self.nsteps, "equilsteps": self.equilsteps,
                 "blocksteps": self.blocksteps, "recordsteps": self.recordsteps,
                 "restartsteps": self.restartsteps, "Lx": self.Lx, "Ly": self.Ly,
-                "skin": repr(self.skin)}
+                "Lz": self.Lz, "spacing": repr(self.spacing), "skin": repr(self.skin)}
 
 
 @dataclass(frozen=True)
 class FluidParams(DeckParameters):
-    """The parameters of inputs/fluid.in (reduced units: m = k = 1, density 1).
+    """The parameters of inputs/fluid.in (lj units: m = k = 1, pair scale 1).
 
     The fields are the deck's parameters in its order, with the types the code reads them
     as; their defaults and meanings are the deck's index lines (defaults(), help()); out's
@@ -81,14 +93,18 @@ class FluidParams(DeckParameters):
 
     DECK: ClassVar[Path] = REPO_ROOT / "inputs" / "fluid.in"
     # runs made before skin = auto ran at the fixed skin SKIN, runs made before average
-    # recorded every sample, runs made before modes recorded no Fourier modes
+    # recorded every sample, runs made before modes recorded no Fourier modes, runs made
+    # before dimension and n were the 2d fluid at density 1
     ADDED_PARAMETERS: ClassVar[dict[str, object]] = {"skin": repr(SKIN), "average": 1,
-                                                     "Lx": 0, "Ly": 0, "modes": 0}
+                                                     "Lx": 0, "Ly": 0, "modes": 0,
+                                                     "dimension": 2, "n": 1.0}
 
     # parameters that may change when a run is resumed: they do not alter the trajectory
     RESUMABLE_CHANGES: ClassVar[tuple[str, ...]] = ("run",)
 
     T: float
+    dimension: int
+    n: float
     L: int
     Lx: int
     Ly: int
@@ -111,6 +127,9 @@ class FluidParams(DeckParameters):
     def validate(self):
         """Raise ParameterError naming the first parameter that is out of range."""
         require(self.T > 0, f"T (temperature) must be > 0, got {self.T}")
+        require(self.dimension in (2, 3), f"dimension must be 2 or 3, got {self.dimension}")
+        require(self.n > 0, f"n (number density) must be > 0, got {self.n}")
+        require(self.L >= 1, f"L (box side in lattice spacings) must be >= 1, got {self.L}")
         require(self.h > 0, f"h (kernel range) must be > 0, got {self.h}")
         require(self.dt > 0, f"dt must be > 0, got {self.dt}")
         require(self.shear_rate >= 0, f"shear_rate must be >= 0 (0 = equilibrium), got "
@@ -129,6 +148,9 @@ class FluidParams(DeckParameters):
         require(self.average >= 1, f"average must be >= 1 sample, got {self.average}")
         require(self.modes >= 0, f"modes (nmax of the recorded Fourier modes; 0 = none) must be "
                                  f">= 0, got {self.modes}")
+        require(self.modes == 0 or self.dimension == 2,
+                f"modes = {self.modes} needs dimension = 2: lucy_kappa.sound analyses the "
+                "modes of a 2d box")
         require(self.modes == 0 or self.shear_rate == 0,
                 f"modes = {self.modes} needs shear_rate = 0: compute fourier/modes takes the "
                 "wave vectors of an orthogonal box, and the sheared box is triclinic")
@@ -137,6 +159,8 @@ class FluidParams(DeckParameters):
         if self.skin != "auto":
             require(_convert("skin", self.skin, float) > 0,
                     f"skin must be 'auto' or > 0, got {self.skin}")
+        require(self.dimension == 2 or self.Lx == self.Ly == 0,
+                f"Lx = {self.Lx} and Ly = {self.Ly}: a 3d box is the cube L x L x L (give L)")
         require((self.Lx == 0) == (self.Ly == 0),
                 f"Lx = {self.Lx} and Ly = {self.Ly}: give both sides of a rectangular box, or "
                 "neither (the square box of side L)")
@@ -152,15 +176,20 @@ class FluidParams(DeckParameters):
             MAX_TILT_STRETCH if self.shear_rate > 0 else 1.0)
         Lx, Ly = self.sides()
         side = "L" if not self.Lx else ("Lx" if Lx <= Ly else "Ly")
-        require(min(Lx, Ly) >= reach,
-                f"box side {side} = {min(Lx, Ly)} is below {reach:.3g} = 2 (h + skin)"
+        shortest = min(Lx, Ly) * self.spacing()
+        require(shortest >= reach,
+                f"box side {side} = {min(Lx, Ly)}"
+                f"{'' if self.n == 1 else f' lattice spacings ({shortest:.4g} at n = {self.n:g})'}"
+                f" is below {reach:.3g} = 2 (h + skin)"
                 f"{' x sqrt(1.25) for the tilted box' if self.shear_rate > 0 else ''}: a particle "
                 "would interact with several images of one partner")
-        memory = Lx * Ly * (BYTES_PER_ATOM + BYTES_PER_NEIGHBOUR
-                            * neighbours_per_atom(self.h, self.neighbour_skin()))
+        atoms = Lx * Ly * (self.L if self.dimension == 3 else 1)
+        memory = atoms * (BYTES_PER_ATOM + BYTES_PER_NEIGHBOUR * neighbours_per_atom(
+            self.h, self.neighbour_skin(), self.n, self.dimension))
         require(memory <= MAX_MEMORY_BYTES,
-                f"a {Lx} x {Ly} box with h = {self.h} would need about {memory / 2**30:.3g} "
-                f"GiB; the limit is {MAX_MEMORY_BYTES / 2**30:g} GiB")
+                f"{atoms} atoms with h = {self.h} at n = {self.n:g} in {self.dimension}d would "
+                f"need about {memory / 2**30:.3g} GiB; the limit is "
+                f"{MAX_MEMORY_BYTES / 2**30:g} GiB")
         records = self.sample * self.average
         require_step_intervals(self, records, f"sample x average ({self.sample} x "
                                               f"{self.average} = {records} steps)")
@@ -178,23 +207,29 @@ class FluidParams(DeckParameters):
                    if 0 < nx * nx + ny * ny <= n * n) // 2
 
     def sides(self):
-        """(Lx, Ly) of the box: the given sides, or L, L."""
+        """(Lx, Ly) of the box in lattice spacings: the given sides, or L, L."""
         return (self.Lx, self.Ly) if self.Lx else (self.L, self.L)
+
+    def spacing(self):
+        """The lattice spacing n^(-1/dimension), length units."""
+        return self.n ** (-1.0 / self.dimension)
 
     def neighbour_skin(self):
         """The skin (params.neighbour_skin), for skin = auto from the fastest thermal atom
         plus the largest flow speed of a sheared box."""
         return neighbour_skin(self, FAST_SPEED * math.sqrt(self.T)
-                              + self.shear_rate * self.sides()[1] / 2.0)
+                              + self.shear_rate * self.sides()[1] * self.spacing() / 2.0)
 
     @cached_property
     def derived(self):
         """The FluidDerived of these parameters."""
         blocksteps = int(round(self.block / self.dt))
+        Lx, Ly = self.sides()
+        Lz = self.L if self.dimension == 3 else 1
         return FluidDerived(
             blocksteps=blocksteps, recordsteps=self.sample * self.average,
             equilsteps=self.equilibration_blocks() * blocksteps,
             nsteps=self.total_blocks() * blocksteps,
             restartsteps=max(1, int(round(self.restart_every / self.block))) * blocksteps,
-            Lx=self.sides()[0], Ly=self.sides()[1], atoms=self.sides()[0] * self.sides()[1],
+            Lx=Lx, Ly=Ly, Lz=Lz, spacing=self.spacing(), atoms=Lx * Ly * Lz,
             skin=self.neighbour_skin())

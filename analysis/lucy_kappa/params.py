@@ -385,9 +385,11 @@ def fit_bins(N, binwidth, exclude):
     return math.floor((N - exclude + tol) / binwidth) - math.ceil((exclude - tol) / binwidth)
 
 
-def neighbours_per_atom(h, skin=SKIN):
-    """Neighbours per atom in a half list at density 1 in 2d (range h + skin)."""
-    return 0.5 * math.pi * (h + skin) ** 2
+def neighbours_per_atom(h, skin=SKIN, n=1.0, dimension=2):
+    """Neighbours per atom in a half list (range h + skin) at number density n in 2d or 3d."""
+    reach = h + skin
+    ball = math.pi * reach**2 if dimension == 2 else 4.0 * math.pi * reach**3 / 3.0
+    return 0.5 * n * ball
 
 
 def ghost_atoms(p, skin=SKIN):

@@ -106,32 +106,33 @@ def header_columns(path, first):
     return words
 
 
-def column_indices(path, header, expected):
+def column_indices(path, header, expected, ignored=()):
     """Index in header of each expected column, as name -> index.
 
-    expected: name -> header word.  Raises RecordError naming path and the first
-    expected column missing from header, or the first column of header that is
-    not expected.
+    expected: name -> header word; ignored: header words that may be there and are not
+    read.  Raises RecordError naming path and the first expected column missing from
+    header, or the first column of header that is neither expected nor ignored.
     """
     for name, word in expected.items():
         if word not in header:
             raise RecordError(f"{path}: no column {word} ({name}) in its header "
                               f"'# {' '.join(header)}'")
     for word in header:
-        if word not in expected.values():
+        if word not in expected.values() and word not in ignored:
             raise RecordError(f"{path}: unexpected column {word} in its header (the analysis "
                               f"reads {' '.join(expected.values())})")
     return {name: header.index(word) for name, word in expected.items()}
 
 
-def read_table(path, columns, until=None):
+def read_table(path, columns, until=None, ignored=()):
     """Rows of an ave/time file, columns matched by its header line.
 
     columns: name -> header word (e.g. FLUX_COLUMNS); until: the step of the
-    last row read (None: all rows).  Returns a dict name -> (nrows,) float array.
+    last row read (None: all rows); ignored: as column_indices.  Returns a dict name ->
+    (nrows,) float array.
     """
     header = header_columns(path, "TimeStep")
-    index = column_indices(path, header, columns)
+    index = column_indices(path, header, columns, ignored)
     parsed = AveTimeFile(path)
     _check_tail(path, parsed, until)
     rows = []
@@ -215,14 +216,23 @@ def _check_contiguous(folder, kind, steps, blocksteps):
                           f"{blocksteps} steps{where}")
 
 
-def read_series(folder, kind, columns, blocksteps):
+def first_header(folder, kind):
+    """The header words of the first <kind> segment's ave/time file (header_columns)."""
+    pieces = segments(folder, kind)
+    if not pieces:
+        raise RecordError(f"{folder}: no {kind}.<step>.dat files")
+    return header_columns(pieces[0][0], "TimeStep")
+
+
+def read_series(folder, kind, columns, blocksteps, ignored=()):
     """Merged ave/time records of one kind: dict name -> (nblocks,) array.
 
     columns: name -> header word, including "step": "TimeStep"; the steps come
-    back as int64.
+    back as int64; ignored: header words a segment may have and are not read (a column
+    that a resumed run's later segments record and its first did not).
     """
     def reader(path, until):
-        table = read_table(path, columns, until)
+        table = read_table(path, columns, until, ignored)
         return (table["step"].astype(np.int64),
                 np.column_stack([table[name] for name in columns]), None)
     table = np.concatenate([piece[1] for piece in _merged(folder, kind, reader)])

@@ -29,6 +29,7 @@ from typing import Optional, Union
 
 from .runfolder import RecordError
 from .stats import Estimate  # the value-with-error type of every result (re-exported here)
+from .theory import LucyState, lucy_state, lucy_units
 
 SCHEMA_KEY = "schema_version"
 
@@ -434,15 +435,20 @@ class GreenKuboIntegral:
 class TransportResult(_JSONResult):
     """eta (and at rest kappa) of a run of inputs/fluid.in: transport.json.
 
-    Lx, Ly: the box's sides (L, L for a square box; absent in files written before
-    boxes had two sides).  method "green-kubo" (shear_rate 0): eta, kappa,
-    kappa_xx, kappa_yy and kappa_convective are GreenKuboIntegral (kappa and
-    kappa_convective: both flux components in a square box, J_x alone in another;
-    kappa_xx and kappa_yy: one component each; the last two absent in older files), with stacie_version, segments and segment_time (the
+    dimension (2 or 3) and n (number density): the 2d fluid at density 1 in files written
+    before the deck took them.  Lx, Ly: the box's sides in lattice spacings (L, L for a
+    square box; absent in files written before boxes had two sides).  method "green-kubo"
+    (shear_rate 0): eta, kappa, kappa_xx, kappa_yy, kappa_zz (3d), kappa_convective and
+    zeta (bulk viscosity; absent where the run did not record the pressure) are
+    GreenKuboIntegral (kappa and kappa_convective: every flux component in a square or
+    cubic box, J_x alone in another; kappa_xx, kappa_yy, kappa_zz: one component each;
+    kappa_xx and kappa_yy absent in older files), with stacie_version, segments and segment_time (the
     production cut into that many pieces), t_max (longest lag of the running
     integrals) and energy_drift_per_atom (units of T).  method "nemd": eta is -<P_xy> /
     shear_rate (Estimate), with eta_error_converged, normal_stress_difference
-    and heat_balance (thermostat heat / viscous heat).  T_mean: measured
+    and heat_balance (thermostat heat / viscous heat).  self_diffusion (length^2 / time)
+    and msd_rise (length^2) at rest: fluid.Mobility, absent in runs made before the deck
+    recorded the mean squared displacement.  T_mean: measured
     temperature; atoms, production_time; warnings; wall_seconds, core_seconds
     (runfolder.core_seconds), mpi_ranks and kernels (pair lucy's force kernels) from
     meta.json.
@@ -452,6 +458,8 @@ class TransportResult(_JSONResult):
 
     deck: str = "fluid"
     T: float
+    dimension: int = 2
+    n: float = 1.0
     L: int
     h: float
     dt: float
@@ -473,12 +481,48 @@ class TransportResult(_JSONResult):
     kappa: Optional[GreenKuboIntegral] = flat(default=None)
     kappa_xx: Optional[GreenKuboIntegral] = None
     kappa_yy: Optional[GreenKuboIntegral] = None
+    kappa_zz: Optional[GreenKuboIntegral] = None
     kappa_convective: Optional[GreenKuboIntegral] = flat(default=None)
+    zeta: Optional[GreenKuboIntegral] = flat(default=None)
     heat_balance: Optional[float] = None
     energy_drift_per_atom: Optional[float] = None
+    self_diffusion: Optional[Estimate] = flat(default=None)
+    msd_rise: Optional[float] = None
     warnings: tuple[str, ...]
     wall_seconds: Optional[float] = None
     core_seconds: Optional[float] = None
     mpi_ranks: Optional[tuple[int, ...]] = None
     kernels: Optional[tuple[str, ...]] = None
+
+    def reduced(self):
+        """The run's ReducedTransport: its LucyState and eta, kappa, zeta and the
+        self-diffusion in LucyUnits (theory.lucy_units), the numbers every run at the same
+        state shares."""
+        units = lucy_units(self.dimension, self.h)
+
+        def scaled(coefficient, unit):
+            estimate = None if coefficient is None else (
+                coefficient.estimate() if isinstance(coefficient, GreenKuboIntegral)
+                else coefficient)
+            return None if estimate is None else Estimate(estimate.value / unit,
+                                                          estimate.error / unit)
+        return ReducedTransport(
+            state=lucy_state(self.dimension, self.n, self.h, self.T_mean),
+            eta=scaled(self.eta, units.viscosity()),
+            kappa=scaled(self.kappa, units.conductivity()),
+            zeta=scaled(self.zeta, units.viscosity()),
+            self_diffusion=scaled(self.self_diffusion, units.diffusivity()))
+
+
+@dataclass(frozen=True)
+class ReducedTransport:
+    """A fluid run's coefficients in the units of its kernel (TransportResult.reduced):
+    state, the LucyState at the measured temperature; eta, kappa, zeta and self_diffusion
+    (None where not measured or not estimated) as Estimates in theory.LucyUnits."""
+
+    state: LucyState
+    eta: Optional[Estimate]
+    kappa: Optional[Estimate]
+    zeta: Optional[Estimate]
+    self_diffusion: Optional[Estimate]
 

@@ -58,7 +58,7 @@ import numpy as np
 from scipy import optimize
 
 from . import records, runfolder
-from .fluid import SERIES_COLUMNS
+from .fluid import read_fluid_series
 from .fluid_params import FluidParams
 from .results import Estimate, _JSONResult
 
@@ -483,7 +483,7 @@ def analyse(modes, series, p, segments=SEGMENTS, t_fast=T_FAST, t_max=None):
         raise ValueError(f"t_fast = {t_fast} and t_max = {t_max} need t_fast < t_max <= "
                          f"half a piece ({0.5 * segment_time:g} time units)")
     flux = flux_comparison(J[:, along], Js[:, along], record_pieces,
-                           1.0 / (d.area * T_mean ** 2), record_time, t_fast, t_max,
+                           1.0 / (d.volume * T_mean ** 2), record_time, t_fast, t_max,
                            len(index))
     if index.size == 0:
         warnings.append("no shell has a fitted c: the sound flux is zero")
@@ -498,7 +498,7 @@ def analyse_folder(folder, segments=SEGMENTS, t_fast=T_FAST, t_max=None, write=F
     """The SoundResult of a fluid run folder (modes > 0); with write=True also written to
     <folder>/sound.json."""
     p, _ = runfolder.read_params(folder, FluidParams, "fluid")
-    series = records.read_series(folder, "series", SERIES_COLUMNS, p.derived.recordsteps)
+    series = read_fluid_series(folder, p)
     result = analyse(read_modes(folder, p), series, p, segments=segments, t_fast=t_fast,
                      t_max=t_max)
     if write:

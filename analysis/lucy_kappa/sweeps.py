@@ -174,7 +174,10 @@ def sweep(points_csv, root, job=None, jobs=1, run_scale=1.0, target=None, max_ru
 # columns of an inputs/fluid.in points file; the optional ones (empty or absent: the deck's
 # default) let a file keep the settings of runs made before the defaults changed
 FLUID_POINT_COLUMNS = ("T", "L", "shear_rate", "run", "dt", "shear_dynamics")
-FLUID_OPTIONAL_COLUMNS = ("Lx", "Ly", "sample", "average", "skin", "modes")
+FLUID_OPTIONAL_COLUMNS = ("Lx", "Ly", "sample", "average", "skin", "modes", "dimension", "n",
+                          "h", "equil", "block", "restart_every", "seed")
+# the state columns a row may give, as its folder's name spells them
+FLUID_STATE_NAMES = {"dimension": "d", "n": "n", "h": "h"}
 
 
 def fluid_point_variables(row):
@@ -186,20 +189,29 @@ def fluid_point_variables(row):
             if row.get(name)}
 
 
+def fluid_state_name(row):
+    """_d<dimension>_n<n>_h<h> for the state columns the row gives, as written ('' for none:
+    the 2d fluid at density 1 with the deck's h)."""
+    return "".join(f"_{short}{row[name]}" for name, short in FLUID_STATE_NAMES.items()
+                   if row.get(name))
+
+
 def fluid_folder(root, row):
     """Output folder of an inputs/fluid.in point, named by its CSV values as written
-    (L<Lx>x<Ly> for a box whose row gives the two sides)."""
+    (L<Lx>x<Ly> for a box whose row gives the two sides, fluid_state_name after T)."""
     rate = row["shear_rate"]
     dynamics = "" if float(rate) == 0 else f"_{row['shear_dynamics']}"
     sides = f"{row['Lx']}x{row['Ly']}" if row.get("Lx") else row["L"]
-    return Path(root) / f"T{row['T']}_L{sides}_rate{rate}{dynamics}_dt{row['dt']}"
+    return Path(root) / (f"T{row['T']}{fluid_state_name(row)}_L{sides}_rate{rate}{dynamics}"
+                         f"_dt{row['dt']}")
 
 
 def fluid_point(row):
     """The PointSpec of a row of an inputs/fluid.in points file (fluid_point_variables):
-    named T<T>_L<L>, or T<T>_L<Lx>x<Ly> for a row that gives the box's two sides."""
+    named T<T>_L<L>, or T<T>_L<Lx>x<Ly> for a row that gives the box's two sides, with
+    fluid_state_name after T."""
     sides = f"{row['Lx']}x{row['Ly']}" if row.get("Lx") else row["L"]
-    return PointSpec(f"T{row['T']}_L{sides}", fluid_point_variables(row),
+    return PointSpec(f"T{row['T']}{fluid_state_name(row)}_L{sides}", fluid_point_variables(row),
                      fluid_folder("", row).name, {"T": row["T"], "L": sides})
 
 

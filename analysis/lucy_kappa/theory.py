@@ -2,6 +2,8 @@
 the kernel, and the hydrodynamic formulas of the theory notes (theory.md: heat capacities,
 diffusivities, the 2d long-time tail and its crossover scales)."""
 
+from dataclasses import dataclass
+
 import numpy as np
 
 
@@ -18,13 +20,125 @@ def kappa_enskog(T, h):
     return float(np.sqrt(T) / h * (1.0 + 4.0 * (T * h * h) ** 2))
 
 
-def lucy_potential(r, h):
-    """Lucy's 2d kernel of unit integral, (5 / (pi h^2)) (1 + 3 r/h) (1 - r/h)^3 for r < h.
+# the kernels' normalisations C_d h^-d: 5 / pi (2d), 105 / (16 pi) (3d), as pair_lucy.cpp
+KERNEL_NORM = {2: 5.0 / np.pi, 3: 105.0 / (16.0 * np.pi)}
 
-    Its maximum, at r = 0, is 5 / (pi h^2): 5 / (9 pi) = 0.177 for h = 3.
+
+def lucy_potential(r, h, dimension=2):
+    """Lucy's kernel of unit integral in 2d or 3d, C_d h^-d (1 + 3 r/h) (1 - r/h)^3 for r < h
+    (KERNEL_NORM); the pair potential of pair_style lucy at scale 1.
+
+    Its maximum, at r = 0, is C_d h^-d: 5 / (9 pi) = 0.177 for h = 3 in 2d.
     """
     x = np.asarray(r, dtype=float) / h
-    return np.where(x < 1.0, 5.0 / (np.pi * h * h) * (1.0 + 3.0 * x) * (1.0 - x) ** 3, 0.0)
+    return np.where(x < 1.0, KERNEL_NORM[dimension] / h**dimension * (1.0 + 3.0 * x)
+                    * (1.0 - x) ** 3, 0.0)
+
+
+def kernel_fourier(q, dimension):
+    """The Fourier transform of Lucy's kernel of unit integral at wave number q = k h
+    (dimensionless; 1 at q = 0), by quadrature over r / h in [0, 1]."""
+    from scipy import integrate, special
+
+    def integrand(x, q):
+        shell = 2.0 * np.pi * x if dimension == 2 else 4.0 * np.pi * x * x
+        wave = special.j0(q * x) if dimension == 2 else np.sinc(q * x / np.pi)
+        return shell * float(lucy_potential(x, 1.0, dimension)) * wave
+    return np.vectorize(lambda q: integrate.quad(integrand, 0.0, 1.0, args=(q,),
+                                                 limit=200)[0])(q)
+
+
+@dataclass(frozen=True)
+class ClumpingLine:
+    """The mean-field stability limit of the uniform Lucy fluid (clumping_line): below noise
+    T / (s n) the structure factor 1 / (1 + n s W(k) / T) of the random-phase approximation
+    diverges at k h = wavenumber, where the kernel's transform W is most negative.  Bounded
+    pair potentials whose transform has negative parts form cluster crystals there (Likos et
+    al., Phys. Rev. E 63, 031206 (2001)); the SPH "pairing instability" in these variables."""
+
+    dimension: int
+    noise: float
+    wavenumber: float
+
+
+def clumping_line(dimension):
+    """The ClumpingLine of Lucy's kernel in 2d or 3d: -min_q W(q) and its q = k h (the first
+    negative lobe, which holds the minimum: the lobes shrink with q)."""
+    from scipy import optimize
+    q = np.linspace(1.0, 40.0, 800)
+    lowest = q[np.argmin(kernel_fourier(q, dimension))]
+    found = optimize.minimize_scalar(lambda x: float(kernel_fourier(x, dimension)),
+                                     bounds=(lowest - 0.1, lowest + 0.1), method="bounded",
+                                     options={"xatol": 1e-8})
+    return ClumpingLine(dimension, float(-found.fun), float(found.x))
+
+
+# ---------------------------------------------------------------- the fluid's exact state
+# phi(r) = s W_d(r; h), W_d Lucy's kernel of unit integral in d dimensions, has one length h
+# and one energy s / h^d: a Lucy fluid of mass m at number density n and temperature T is
+# fixed by d, n h^d and T h^d / s, and its coefficients in the units below are functions of
+# those alone.
+
+def ball_volume(d):
+    """The volume of the unit ball in d = 2 or 3 dimensions (pi, 4 pi / 3)."""
+    return np.pi if d == 2 else 4.0 * np.pi / 3.0
+
+
+@dataclass(frozen=True)
+class LucyState:
+    """The exact state of a Lucy fluid: dimension d, density n h^d, temperature T h^d / s.
+
+    neighbours: particles within h of one, pi n h^2 (2d) or 4 pi n h^3 / 3 (3d); noise:
+    T / (s n), the temperature over the mean-field energy scale of a particle."""
+
+    dimension: int
+    density: float
+    temperature: float
+
+    @property
+    def neighbours(self):
+        return float(ball_volume(self.dimension) * self.density)
+
+    @property
+    def noise(self):
+        return self.temperature / self.density
+
+
+@dataclass(frozen=True)
+class LucyUnits:
+    """The units in which a Lucy fluid's state and coefficients depend on LucyState alone:
+    length h, energy s / h^d, time h sqrt(m h^d / s), mass m (k_B = 1)."""
+
+    dimension: int
+    length: float
+    energy: float
+    time: float
+    mass: float
+
+    def viscosity(self):
+        """The unit of a shear or bulk viscosity (energy time / length^d)."""
+        return self.energy * self.time / self.length ** self.dimension
+
+    def conductivity(self):
+        """The unit of a heat conductivity (k_B / (time length^(d-2)))."""
+        return 1.0 / (self.time * self.length ** (self.dimension - 2))
+
+    def diffusivity(self):
+        """The unit of a diffusivity (length^2 / time)."""
+        return self.length**2 / self.time
+
+
+def lucy_state(dimension, n, h, T, s=1.0):
+    """The LucyState of a fluid at number density n, kernel range h, temperature T (energy
+    units) and pair energy scale s (pair_coeff's scale; the decks use 1)."""
+    return LucyState(dimension, float(n * h**dimension), float(T * h**dimension / s))
+
+
+def lucy_units(dimension, h, s=1.0, m=1.0):
+    """The LucyUnits of kernel range h, pair energy scale s and particle mass m."""
+    energy = s / h**dimension
+    return LucyUnits(dimension, float(h), float(energy), float(h * np.sqrt(m / energy)),
+                     float(m))
 
 
 # ---------------------------------------------------------------- hydrodynamics (theory.md)

@@ -90,7 +90,7 @@ def examine(folder, scratch):
     components = ("Jx", "Jy") if d.square else ("Jx",)
     flux = np.column_stack([series[c][production] for c in components])
     temperature = float(series["temp"][production].mean())
-    prefactor = 1.0 / (d.area * temperature**2)
+    prefactor = 1.0 / (d.volume * temperature**2)
     total = len(flux) * sample_time
     fits = []
     for length in (*(t for t in LENGTHS if t < total), total):

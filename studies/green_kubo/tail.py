@@ -211,7 +211,7 @@ def measure(folder, prediction, tau_exp, kappa_box):
                          SEGMENTS)
     max_lag = pieces.shape[1] // 2
     t, acf, integrals = gk.running_integrals(pieces, sample_time, max_lag)
-    prefactor = 1.0 / (d.area * T_mean ** 2)
+    prefactor = 1.0 / (d.volume * T_mean ** 2)
     tC = t * acf * prefactor
     box_time = prediction.box_times[str(p.L)].value
     t_start = START_CORRELATION_TIMES * tau_exp
