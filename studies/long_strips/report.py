@@ -146,7 +146,10 @@ def write_markdown(points, fits, green_kubo, path):
                          f"{p['source']} |")
         gk = green_kubo.get(T, {}).get("kappa_by_L", {})
         if gk:
-            lines += ["", "Green-Kubo kappa of the periodic fluid, box side L: " + "; ".join(
+            lines += ["", "Green-Kubo kappa of the periodic fluid (STACIE's Lorentz model, "
+                      "results/green_kubo/runs.csv; the model rule's values, which the slow "
+                      "part of the heat current makes larger, are in "
+                      "results/green_kubo/model_rule.md), box side L: " + "; ".join(
                 f"L = {L}: {v['kappa']:.4g} +/- {v['kappa_err']:.2g}" for L, v in gk.items())]
         lines += ["", f"Fits to N >= {MIN_N}:", "", "| form | intercept | slope | chi2 / dof "
                   "| p |", "|---|---|---|---|---|"]
