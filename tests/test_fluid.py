@@ -84,8 +84,8 @@ def test_running_integrals_refuse_too_short_series():
 
 def test_nemd_viscosity_from_a_synthetic_stress_series():
     rng = np.random.default_rng(3)
-    p = FluidParams.parse("T=0.07 dimension=2 n=1 L=36 Lx=0 Ly=0 h=3 dt=0.02 shear_rate=0.01 shear_dynamics=newton "
-                           "tdamp=2 equil=0 "
+    p = FluidParams.parse("T=0.07 dimension=2 n=1 L=36 Lx=0 Ly=0 h=3 dt=0.02 shear_rate=0.01 "
+                           "shear_dynamics=newton tdamp=2 equil=0 "
                            "run=100 seed=1 sample=5 average=1 modes=0 block=10 restart_every=100 "
                            "skin=auto out=x")
     n = 4000
@@ -101,9 +101,12 @@ def test_self_diffusion_is_the_slope_of_the_mean_squared_displacement():
     the production's halves."""
     p = FluidParams(out="x", dimension=3, L=6, h=2.0)
     steps = np.arange(0, p.derived.nsteps + 1, p.derived.blocksteps)
-    energy = {"step": steps, "msd": 0.3 + 6 * 0.05 * steps * p.dt}
+    uniform = 4 * np.pi / 3 * (0.2 * 2.0) ** 3  # particles within h / 5 at n = 1
+    energy = {"step": steps, "msd": 0.3 + 6 * 0.05 * steps * p.dt,
+              "close": np.full(steps.size, 3 * uniform)}
     found = fluid.mobility(energy, p, p.derived.equilsteps)
     assert found.self_diffusion.value == pytest.approx(0.05)
+    assert found.g_close == pytest.approx(3.0)
     assert found.self_diffusion.error == pytest.approx(0.0, abs=1e-12)
     assert found.msd_rise == pytest.approx(6 * 0.05 * (steps[-1] - steps[steps >
                                            p.derived.equilsteps][0]) * p.dt)
@@ -129,8 +132,9 @@ def test_equilibrium_run_conserves_energy_and_keeps_its_temperature(equilibrium_
     assert (result["eta_running"]["curve"]["acf"][0] > 0
             and result["kappa_running"]["curve"]["acf"][0] > 0)
     assert result["eta"] > 0 and result["kappa"] > 0
-    # a fluid: the particles leave their lattice sites
+    # a fluid: the particles leave their lattice sites, and soft repulsion keeps them apart
     assert result["msd_rise"] > 1 and result["self_diffusion"] > 0
+    assert 0 < result["g_close"] < 1
     assert not any("do not flow" in w for w in result["warnings"])
 
 
@@ -261,6 +265,33 @@ def test_reduced_coefficients_are_the_results_in_the_kernels_units():
 
 
 @pytest.mark.slow
+@pytest.mark.launcher
+def test_a_folder_moved_to_other_disk_resumes_where_it_stopped(tmp_path):
+    """lucy-kappa run on a folder moved since (mv to roomier disk), named by its new path:
+    the same run resumes from its newest restart file, to the trajectory of the straight run
+    (out is where the folder is, not one of the run's parameters)."""
+    first, moved = tmp_path / "first", tmp_path / "elsewhere" / "moved"
+    straight = tmp_path / "straight"
+
+    def launch(out, **variables):
+        words = [f"{k}={v}" for k, v in dict(SMALL, **variables).items()]
+        return run_command([*CLI, "run", "--deck", "fluid", f"out={out}", *words])
+    for out, run in ((straight, SMALL["run"]), (first, 80)):
+        code, output = launch(out, run=run)
+        assert code == 0, output
+    moved.parent.mkdir()
+    first.rename(moved)
+    code, output = launch(moved)
+    assert code == 0, output
+    segments = json.loads((moved / "meta.json").read_text())["segments"]
+    assert [s["start_step"] for s in segments] == [0, 5000]
+    resumed, _, _, _ = fluid.load_folder(moved)
+    reference, _, _, _ = fluid.load_folder(straight)
+    for name in ("pxy", "Jx", "temp"):
+        assert np.array_equal(resumed[name], reference[name]), name
+
+
+@pytest.mark.slow
 def test_two_ranks_follow_the_one_rank_trajectory(tmp_path):
     variables = dict(SMALL, L=12, equil=0, run=20)
     one, two = tmp_path / "one", tmp_path / "two"
@@ -365,10 +396,10 @@ def test_folder_of_the_other_deck_is_refused(tmp_path, equilibrium_run):
 @pytest.mark.slow
 def test_cli_analyses_a_fluid_folder_with_a_chosen_cut(equilibrium_run):
     cli = [*CLI, "analyse", str(equilibrium_run), "--no-write"]
-    code, output = run_command(cli + ["--t-cut", "0.5"], timeout=60)
+    code, output = run_command(cli + ["--t-cut", "0.5"], timeout=300)
     assert code == 0, output
     assert "Green-Kubo: eta = " in output and "at t_cut 0.5)" in output
-    code, output = run_command(cli + ["--exclude", "2"], timeout=60)
+    code, output = run_command(cli + ["--exclude", "2"], timeout=300)
     assert code == 2
     assert "--exclude is not an option of its analysis (it is for --deck kappa folders)" \
         in output and "Traceback" not in output

@@ -40,6 +40,7 @@ from . import records, runfolder, stats
 from .fluid_params import FluidParams
 from .meta import run_cost
 from .results import Estimate, GreenKuboIntegral, TransportResult
+from .theory import ball_volume
 
 # name -> column of the record file's header line: the fix ave/time values of inputs/fluid.in
 # that every 2d run records (series_columns: the pressure, and the 3d deck's)
@@ -56,7 +57,13 @@ TRACELESS_STRESS = {2: ("pxy", "nxy"), 3: ("pxy", "pxz", "pyz", "nxy", "nz")}
 AXES = {2: ("x", "y"), 3: ("x", "y", "z")}
 ENERGY_COLUMNS = {"step": "TimeStep", "etotal": "v_etotal", "temp": "c_Tfluid",
                   "E_thermostat": "v_ethermostat"}
-MSD_COLUMN = {"msd": "c_msd[4]"}  # the energy records of runs made since the deck added it
+# the energy records' columns that runs made since the deck added them have: the mean
+# squared displacement and the mean number of particles within CLOSE h of one
+MOBILITY_COLUMNS = {"msd": "c_msd[4]", "close": "c_close"}
+CLOSE = 0.2
+# g_close above which the particles are taken to clump: the soft repulsion keeps a fluid's
+# below 1, a cluster of m particles puts m - 1 within CLOSE h of each
+CLUMPED_G_CLOSE = 2.0
 SEGMENTS = 20          # Green-Kubo: independent pieces of the production run
 MAX_DRIFT_PER_ATOM = 0.01  # |change of the conserved energy| / (atoms * T) over the run
 MAX_HEAT_IMBALANCE = 0.1   # |thermostat heat / viscous heat - 1| in a sheared run
@@ -94,13 +101,16 @@ class ShearFields(NamedTuple):
 
 
 class Mobility(NamedTuple):
-    """The TransportResult fields of a run at rest from its mean squared displacement:
-    self_diffusion (length^2 / time: the MSD's slope over the production / 2d, its error
-    half the difference of the two halves' slopes) and msd_rise (length^2: how much the
-    MSD grew over the production)."""
+    """The TransportResult fields of a run at rest from its mean squared displacement and
+    close neighbours: self_diffusion (length^2 / time: the MSD's slope over the production
+    / 2d, its error half the difference of the two halves' slopes), msd_rise (length^2:
+    how much the MSD grew over the production) and g_close (the mean number of particles
+    within CLOSE h of one over that of the uniform fluid, n V_d (CLOSE h)^d: g(r) near 0,
+    which clumping makes large; None for runs that recorded the MSD alone)."""
 
     self_diffusion: Estimate
     msd_rise: float
+    g_close: Optional[float]
 
 
 def read_fluid_series(folder, p):
@@ -187,9 +197,12 @@ def mobility(energy, p, production_start):
     scale = 1.0 / (2.0 * p.dimension)
     halves = [np.polyfit(t[part], msd[part], 1)[0] for part in np.array_split(
         np.arange(t.size), 2)]
+    uniform = p.n * ball_volume(p.dimension) * (CLOSE * p.h) ** p.dimension
     return Mobility(self_diffusion=Estimate(float(np.polyfit(t, msd, 1)[0] * scale),
                                             float(abs(halves[0] - halves[1]) / 2 * scale)),
-                    msd_rise=float(msd[-1] - msd[0]))
+                    msd_rise=float(msd[-1] - msd[0]),
+                    g_close=(float(energy["close"][keep].mean() / uniform)
+                             if "close" in energy else None))
 
 
 def energy_drift(energy, p, production_start):
@@ -253,6 +266,10 @@ def checks(p, r):
                             f"production, less than a lattice spacing squared "
                             f"({spacing**2:.3g}): the particles do not flow (a solid, a glass "
                             "or a cluster crystal), so these are not a fluid's coefficients")
+        if r.g_close is not None and r.g_close > CLUMPED_G_CLOSE:
+            warnings.append(f"g(r < {CLOSE:g} h) = {r.g_close:.3g} times the uniform fluid's: "
+                            "the particles clump (the pairing instability below the "
+                            "clumping line, theory.clumping_line)")
         drift = r.energy_drift_per_atom
         if abs(drift) > MAX_DRIFT_PER_ATOM:
             warnings.append(f"the conserved energy changed by {drift:.3g} T per atom over "
@@ -268,10 +285,11 @@ def load_folder(folder):
     p, meta = runfolder.read_params(folder, FluidParams, "fluid")
     d = p.derived
     series = read_fluid_series(folder, p)
-    columns = ({**ENERGY_COLUMNS, **MSD_COLUMN}
-               if MSD_COLUMN["msd"] in records.first_header(folder, "energy") else ENERGY_COLUMNS)
+    header = records.first_header(folder, "energy")
+    columns = dict(ENERGY_COLUMNS, **{name: word for name, word in MOBILITY_COLUMNS.items()
+                                      if word in header})
     energy = records.read_series(folder, "energy", columns, d.blocksteps,
-                                 ignored=tuple(MSD_COLUMN.values()))
+                                 ignored=tuple(MOBILITY_COLUMNS.values()))
     return series, energy, p, meta
 
 

@@ -442,13 +442,13 @@ class TransportResult(_JSONResult):
     zeta (bulk viscosity; absent where the run did not record the pressure) are
     GreenKuboIntegral (kappa and kappa_convective: every flux component in a square or
     cubic box, J_x alone in another; kappa_xx, kappa_yy, kappa_zz: one component each;
-    kappa_xx and kappa_yy absent in older files), with stacie_version, segments and segment_time (the
-    production cut into that many pieces), t_max (longest lag of the running
-    integrals) and energy_drift_per_atom (units of T).  method "nemd": eta is -<P_xy> /
+    kappa_xx and kappa_yy absent in older files), with stacie_version, segments and
+    segment_time (the production cut into that many pieces), t_max (longest lag of the
+    running integrals) and energy_drift_per_atom (units of T).  method "nemd": eta is -<P_xy> /
     shear_rate (Estimate), with eta_error_converged, normal_stress_difference
-    and heat_balance (thermostat heat / viscous heat).  self_diffusion (length^2 / time)
-    and msd_rise (length^2) at rest: fluid.Mobility, absent in runs made before the deck
-    recorded the mean squared displacement.  T_mean: measured
+    and heat_balance (thermostat heat / viscous heat).  self_diffusion (length^2 / time),
+    msd_rise (length^2) and g_close at rest: fluid.Mobility, absent in runs made before the
+    deck recorded the mean squared displacement and close neighbours.  T_mean: measured
     temperature; atoms, production_time; warnings; wall_seconds, core_seconds
     (runfolder.core_seconds), mpi_ranks and kernels (pair lucy's force kernels) from
     meta.json.
@@ -488,6 +488,7 @@ class TransportResult(_JSONResult):
     energy_drift_per_atom: Optional[float] = None
     self_diffusion: Optional[Estimate] = flat(default=None)
     msd_rise: Optional[float] = None
+    g_close: Optional[float] = None
     warnings: tuple[str, ...]
     wall_seconds: Optional[float] = None
     core_seconds: Optional[float] = None
