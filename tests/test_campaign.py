@@ -8,6 +8,7 @@ analysis covers the whole production, as if runs/ had never been lost.
 import json
 import math
 import os
+import re
 import shutil
 
 import pytest
@@ -92,6 +93,12 @@ def test_a_point_runs_through_the_launcher_on_the_lammps_of_the_environment(tmp_
     meta = json.loads((folder / "meta.json").read_text())
     assert meta["finished_step"] == restart_step and (folder / "kappa.json").is_file()
     assert meta["lammps_version"] == runner.lammps_of(LMP)[0]
+    # the run's CPU time, also where lmp runs outside the launcher (no PYTHON): at least what
+    # LAMMPS says its loops took (loop time x CPU use), not the launcher's own
+    log = (folder / "log.lammps").read_text()
+    loops = sum(float(time) * float(use) / 100 for time, use in zip(
+        re.findall(r"^Loop time of (\S+)", log, re.M), re.findall(r"^(\S+)% CPU use", log, re.M)))
+    assert 0.95 * loops <= meta["segments"][0]["cpu_seconds"] <= meta["segments"][0]["wall_seconds"]
 
 
 def test_a_point_queued_behind_a_stop_neither_starts_nor_says_it_runs(tmp_path, monkeypatch,

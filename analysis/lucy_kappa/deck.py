@@ -49,7 +49,7 @@ import time
 from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
-from typing import Optional
+from typing import Callable, Optional
 
 from . import params as deck_params
 from .disk import (PROBE_BYTES, RESERVE, make_reserve, os_error_text, restart_bytes,
@@ -88,8 +88,9 @@ class Segment:
     Not frozen: checkpoint() and finish() carry it on.  folder: the output folder; kind:
     the deck's kind (kinds.KINDS); rank: this process's MPI rank (only rank 0 writes); start: the
     step the run starts from; meta: meta.json as it is kept current; warnings: prepare()'s
-    warnings; t0, t0_cpu: wall and CPU clock at the start (time.time, time.process_time,
-    s); failed: the message of the first failed write, once found; scanned: record kind
+    warnings; t0, t0_cpu: wall and CPU clock at the start (time.time, cpu_clock, s);
+    cpu_clock: the run's CPU seconds per rank so far (time.process_time where LAMMPS runs
+    in this process; deck_run.ProcessTreeClock for an lmp without PYTHON); failed: the message of the first failed write, once found; scanned: record kind
     (or "log", log.lammps read from its size when the segment started) -> (bytes of its
     file read so far, step up to which it is unbroken); newest: record kind -> (bytes of
     its file read so far, the newest step in them), for the checkpoints without PYTHON.
@@ -103,6 +104,7 @@ class Segment:
     warnings: tuple = ()
     t0: float = field(default_factory=time.time)
     t0_cpu: float = field(default_factory=time.process_time)
+    cpu_clock: Callable[[], float] = time.process_time
     failed: Optional[str] = None
     scanned: dict = field(default_factory=dict)
     newest: dict = field(default_factory=dict)
@@ -330,11 +332,10 @@ def warn(lmp_capsule, segment):
 
 
 def _record_times(segment):
-    # LAMMPS runs in this process (the deck's python commands are embedded), so its CPU time
-    # is the segment's; unlike wall time it leaves out time the run spent stopped (SIGSTOP)
+    # CPU time, unlike wall time, leaves out time the run spent stopped (SIGSTOP)
     meta = segment.meta
     meta["segments"][-1]["wall_seconds"] = round(time.time() - segment.t0, 3)
-    meta["segments"][-1]["cpu_seconds"] = round(time.process_time() - segment.t0_cpu, 3)
+    meta["segments"][-1]["cpu_seconds"] = round(segment.cpu_clock() - segment.t0_cpu, 3)
     meta["wall_seconds"] = round(sum(s["wall_seconds"] for s in meta["segments"]), 3)
 
 

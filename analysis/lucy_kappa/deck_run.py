@@ -125,6 +125,7 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
             if outside:
                 segment, deck_variables["lk_setup"] = _prepare_outside(
                     variables, kind, version, job.ranks, snapshot)
+                segment.cpu_clock, segment.t0_cpu = ProcessTreeClock(job.ranks), 0.0
             command = job.command(deck_variables, deck=deck_kind(kind).deck_path(snapshot))
             result = None
             watch, checkpointing = threading.Event(), threading.Lock()
@@ -134,7 +135,8 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
                                  daemon=True).start()
             try:
                 result = _run_stoppable(command, dict(snapshot_environment(snapshot),
-                                                      **job.launch_environment), run_while)
+                                                      **job.launch_environment), run_while,
+                                        segment.cpu_clock if outside else None)
             finally:
                 watch.set()
                 with checkpointing:  # the checkpoint under way ends before the last one
@@ -187,22 +189,78 @@ def _die_with_parent():
     _LIBC.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
 
 
-def _run_stoppable(command, env, run_while):
+CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
+
+
+def process_tree_cpu_seconds(pid):
+    """CPU seconds (user + system, with those of children it has waited for) of process pid
+    and every process descended from it, from /proc; 0 once it has ended."""
+    times, parents = {}, {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            # the fields after the command name, which may hold spaces and parentheses
+            fields = stat.read_text().rpartition(")")[2].split()
+        except OSError:  # ended while being read
+            continue
+        child = int(stat.parent.name)
+        parents[child] = int(fields[1])
+        times[child] = sum(int(value) for value in fields[11:15])
+    tree, found = {pid}, True
+    while found:
+        found = {child for child, parent in parents.items() if parent in tree} - tree
+        tree |= found
+    return sum(times.get(member, 0) for member in tree) / CLOCK_TICKS
+
+
+class ProcessTreeClock:
+    """The CPU seconds per rank of an lmp without PYTHON (or mpirun and its ranks), for
+    Segment.cpu_clock: the launcher's own CPU time is not the run's.  pid is set once the
+    process runs; once it has ended, the last reading stands (the checkpoints read it every
+    CHECKPOINT_SECONDS, so a segment's last seconds may be missing)."""
+
+    def __init__(self, ranks):
+        self.ranks = ranks
+        self.pid = None
+        self.seconds = 0.0
+
+    def __call__(self):
+        if self.pid is not None:
+            self.seconds = max(self.seconds, process_tree_cpu_seconds(self.pid) / self.ranks)
+        return self.seconds
+
+
+def _run_stoppable(command, env, run_while, clock=None):
     """subprocess.run of a deck command whose -var run_while is run_while, its output
     captured, known to STOPPING while it runs, and in a session of its own: a terminal's
     Ctrl-C reaches this process alone, which stops the run through run_while.  The run
-    dies with this process (_die_with_parent)."""
+    dies with this process (_die_with_parent).  clock: a ProcessTreeClock to give the
+    process to, read once more when the process has ended and before it is reaped (its
+    times are gone after that)."""
     with subprocess.Popen(command, cwd=REPO_ROOT, stdout=subprocess.PIPE,
                           stderr=subprocess.PIPE, text=True, env=env, stdin=subprocess.DEVNULL,
                           start_new_session=True, preexec_fn=_die_with_parent) as process:
+        if clock is not None:
+            clock.pid = process.pid
         STOPPING.runs[run_while] = process
         try:
             if STOPPING.signal is not None:  # the signal came before the run was known
                 run_while.unlink(missing_ok=True)
-            stdout, stderr = process.communicate()
+            output = {process.stdout: [], process.stderr: []}
+            readers = [threading.Thread(target=lambda s: output[s].append(s.read()), args=(s,),
+                                        daemon=True) for s in output]
+            for reader in readers:
+                reader.start()
+            if clock is not None:
+                os.waitid(os.P_PID, process.pid, os.WEXITED | os.WNOWAIT)
+                clock()
+            for reader in readers:
+                reader.join()
+            process.wait()
         finally:
             STOPPING.runs.pop(run_while, None)
-    return subprocess.CompletedProcess(command, process.returncode, stdout, stderr)
+    return subprocess.CompletedProcess(command, process.returncode,
+                                       *("".join(output[s]) for s in (process.stdout,
+                                                                       process.stderr)))
 
 
 def finished_result(folder, kind):
@@ -230,6 +288,7 @@ def _checkpoints_outside(segment, run_while, done, checkpointing, every=CHECKPOI
     run_while, so that lmp stops at the end of its block."""
     while not done.wait(every):
         with checkpointing:
+            segment.cpu_clock()  # read while lmp runs: its times are gone once it has ended
             if done.is_set():
                 return
             try:
