@@ -371,7 +371,7 @@ CLI_CASES = {
                            "expected a positive number, got '-5'"),
     "run-max-run-inf": (None, ["run", "out={tmp}/r", "--max-run", "inf"], (2,),
                         "expected a positive number, got 'inf'"),
-    "run-foreign-folder": (lambda tmp: write_folder(tmp / "run"), ["run", "out={run}", "N=6"], (1,),
+    "run-foreign-folder": (lambda tmp: write_folder(tmp / "run"), ["run", "out={run}", "N=6"], (2,),
                            "holds a run with different parameters"),
     # sweep
     "sweep-missing-csv": (None, ["sweep", "{tmp}/none.csv"], (2,), "No such file or directory"),

@@ -18,6 +18,7 @@ import pytest
 from conftest import LMP, REPO_ROOT, error_lines, run_command, subprocess_env
 
 from lucy_kappa import runfolder, runner
+from lucy_kappa.params import ParameterError
 
 HOLD = """
 import time
@@ -128,7 +129,7 @@ def test_a_folder_in_use_refuses_a_second_runner_and_a_plain_lmp(tmp_path):
         wait_for_lock(out, lambda: not first.done())
         holder = (out / runfolder.LOCK).read_text().split()[1]
 
-        with pytest.raises(runner.RunError, match=rf"ERROR: output folder {out} is in use by "
+        with pytest.raises(ParameterError, match=rf"output folder {out} is in use by "
                                                   rf"pid {holder} on host"):
             runner.run_deck(runner.Job(variables=variables), progress_every=600)
         code, output = run_command([LMP, "-in", "inputs/kappa.in", "-log", "none",

@@ -119,10 +119,10 @@ def test_replica_folders_are_kept_apart_from_single_runs(replicas_run):
     out, _ = replicas_run
     variables = REPLICA_VARIABLES
     code, _, stderr = cli("run", f"out={out}", *variables)
-    assert code == 1
+    assert code == 2  # a user mistake, refused by the deck
     assert f"output folder {out} holds replicas of a state point" in stderr
     code, _, stderr = cli("run", f"out={out}", *variables, "--replicas", "1")
-    assert code == 1 and "holds replicas" in stderr
+    assert code == 2 and "holds replicas" in stderr
     code, _, stderr = cli("run", f"out={out / 'replica1'}", *variables, "--replicas", "2")
     assert code == 2
     assert "holds a single run, not replicas" in stderr

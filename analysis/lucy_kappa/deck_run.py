@@ -27,7 +27,7 @@ from .meta import parameter_conflicts
 from .plugin import REPO_ROOT, REPO_VARIABLE
 from .kinds import deck_kind
 from .runfolder import RecordError, latest_record_step, read_meta, replica_folders
-from .stopping import RUN_WHILE, STOPPED_STATUS, STOPPING, run_all, say
+from .stopping import REFUSED_STATUS, RUN_WHILE, STOPPED_STATUS, STOPPING, run_all, say
 
 
 SNAPSHOT_PREFIX = "lucy-kappa-decks-"
@@ -99,9 +99,10 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
     (inputs/kappa.in, kappa.json) or "fluid" (inputs/fluid.in, transport.json); job.lmp
     without PYTHON needs variables['plugin'], a plugin built for it.  The job's own
     Segment (deck.prepare_outside) carries a LAMMPS without PYTHON from before lmp to
-    after it, so runs side by side keep to their own folders.  Raises RunError with
-    LAMMPS's ERROR line, Stopped if a signal asked for a stop (stop_on_signals) before
-    the run finished.
+    after it, so runs side by side keep to their own folders.  Raises ParameterError
+    with the reason when the deck refuses the run (a user mistake: the folder holds other
+    parameters, is in use or damaged), RunError with LAMMPS's ERROR line when it fails,
+    Stopped if a signal asked for a stop (stop_on_signals) before the run finished.
     """
     variables, kind = job.variables, job.kind
     deck_kind(kind).load()
@@ -162,6 +163,8 @@ def run_deck(job, label="", progress_every=15.0, inputs=INPUTS):
                         raise RunError(summary.removeprefix("WARNING: "))
     finally:
         stop.set()
+    if result.returncode == REFUSED_STATUS and errors:  # the deck refused it: a user mistake
+        raise deck_params.ParameterError(errors[0].split("ERROR: ", 1)[-1])
     if result.returncode != 0 or errors:
         STOPPING.check()  # a run stopped, killed or refused at its start by the stop asked for
         if stopped and not errors:
@@ -303,11 +306,8 @@ def _checkpoints_outside(segment, run_while, done, checkpointing, every=CHECKPOI
 def _prepare_outside(variables, kind, version, ranks, snapshot):
     """The deck's Python side before lmp, for a LAMMPS without PYTHON; returns (its
     Segment, the -var lk_setup file)."""
-    try:
-        segment, commands = deck_side.prepare_outside(_parameters_text(variables, kind), kind,
-                                                      version, ranks)
-    except deck_params.ParameterError as error:
-        raise RunError(f"ERROR: {error}") from None
+    segment, commands = deck_side.prepare_outside(_parameters_text(variables, kind), kind,
+                                                  version, ranks)
     setup = snapshot / "lk_setup.in"
     setup.write_text(commands)
     return segment, setup

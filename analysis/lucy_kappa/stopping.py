@@ -24,6 +24,8 @@ from .runfolder import find_restart, latest_record_step, read_meta
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 # the exit status of an lmp that a stop request ended (inputs/deck_stopped.in's quit)
 STOPPED_STATUS = 3
+# the exit status of an lmp whose deck refused the run (inputs/deck_python.in's quit)
+REFUSED_STATUS = 2
 # the file of a deck snapshot that the deck's fix halt_on_stop watches (-var run_while)
 RUN_WHILE = "run_while"
 
