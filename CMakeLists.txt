@@ -79,10 +79,10 @@ add_library(lucyplugin MODULE
   src/pair_lucy.cpp
   src/lucy_neigh_list.cpp
   src/lucy_cluster_list.cpp
-  src/lucy_kernel_2d_cluster.cpp
-  src/lucy_kernel_2d.cpp
-  src/lucy_kernel_2d_generic.cpp
-  src/lucy_kernel_2d_avx512.cpp
+  src/lucy_kernel_cluster.cpp
+  src/lucy_kernel.cpp
+  src/lucy_kernel_generic.cpp
+  src/lucy_kernel_avx512.cpp
   src/lucy_simd.cpp
   src/fix_reflect_internal.cpp
   src/compute_fourier_modes.cpp)
@@ -99,7 +99,7 @@ target_link_libraries(lucyplugin PRIVATE LAMMPS::lammps)
 # the cluster kernel's ev form gives the plain form's forces to the bit only if GCC fuses
 # no multiply-add of its own (where it fuses depends on the code around, which the forms differ
 # in): its FMAs are the ones the source writes
-set_source_files_properties(src/lucy_kernel_2d_cluster.cpp PROPERTIES
+set_source_files_properties(src/lucy_kernel_cluster.cpp PROPERTIES
   COMPILE_OPTIONS -ffp-contract=off)
 
 # lucyversion.so: only LAMMPS's C library interface (the same in every version), so it loads

@@ -31,7 +31,7 @@
      moved more than rprune / 2 since the last pruning, so every atom pair
      within the force cutoff is in it on every step.  LAMMPS's skin keeps
      the outer list complete until it reneighbors, as for its own lists.
-   The kernel (lucy_kernel_2d_cluster.cpp) computes an i-cluster against a
+   The kernel (lucy_kernel_cluster.cpp) computes an i-cluster against a
    j-cluster in SIMD registers from the clusters' coordinates, which are
    copied into cluster order on each step, and accumulates the forces in
    cluster order; add_forces() adds them to LAMMPS's f.  On the steps with

@@ -28,7 +28,7 @@
 #include "neighbor.h"
 
 #include "lucy_cluster_list.h"
-#include "lucy_kernel_2d.h"
+#include "lucy_kernel.h"
 #include "lucy_neigh_list.h"
 #include "lucy_simd.h"
 
@@ -58,7 +58,7 @@ PairLucy::PairLucy(LAMMPS *lmp) :
     clusterlist(nullptr), half{nullptr, 0, nullptr, nullptr}
 {
   writedata = 1;
-  kernel = LucyKernel2d::create(lmp);
+  kernel = LucyKernel::create(lmp);
   ownlist = new LucyNeighList;
   clusterlist = new LucyClusterList;
 }

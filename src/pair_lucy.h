@@ -17,7 +17,7 @@
    pair_style lucy h [neigh lammps|own|cluster]: with "neigh own" the style
    requests no neighbor list from LAMMPS and builds its own half list
    (LucyNeighList, lucy_neigh_list.h) whenever LAMMPS reneighbors.  The 2d
-   one-type case runs a SIMD kernel (LucyKernel2d, lucy_kernel_2d.h) on the
+   one-type case runs a SIMD kernel (LucyKernel, lucy_kernel.h) on the
    steps that need no energy or virial.  "neigh cluster" is "neigh own"
    whose 2d one-type case, where the CPU has AVX2, runs instead a
    cluster-pair list and kernel (LucyClusterList, lucy_cluster_list.h) on
@@ -33,7 +33,7 @@ PairStyle(lucy,PairLucy);
 #ifndef LMP_PAIR_LUCY_H
 #define LMP_PAIR_LUCY_H
 
-#include "lucy_kernel_2d.h"
+#include "lucy_kernel.h"
 #include "pair.h"
 
 namespace LAMMPS_NS {
@@ -66,7 +66,7 @@ class PairLucy : public Pair {
   double **ecoeff;      // scale * C_d(h_IJ): energy prefactor
   double **fcoeff;      // 12 ecoeff / h_IJ^2: force prefactor of (1 - r/h)^2
 
-  LucyKernel2d *kernel;    // forces of the 2d one-type case without energy or virial
+  LucyKernel *kernel;    // forces of the 2d one-type case without energy or virial
 
   int neigh_own;                   // 1: own half list ("neigh own"), 0: LAMMPS's ("neigh lammps")
   int neigh_cluster;               // 1: "neigh cluster" (neigh_own is 1 too)

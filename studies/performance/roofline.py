@@ -37,14 +37,14 @@ PROBE = STUDY.folder / "roofline_probe.c"
 # the work per computed pair of each kernel, counted from its source (an FMA counts 2 flops):
 # flops, square roots and bytes loaded or stored through L1
 KERNELS = {
-    # neigh own, src/lucy_kernel_2d_generic.cpp list_forces_2d, per listed pair: gather 2
+    # neigh own, src/lucy_kernel_generic.cpp list_forces_2d, per listed pair: gather 2
     # subtractions, j (4 bytes), x_j and y_j (16), buffers stored (16); arithmetic r^2 (a
     # multiply and an FMA), 1 - r / h (an FMA), w * w, fcoeff * w^2, the two components,
     # buffers loaded and stored (32); scatter 2 additions into atom i and 2 subtractions from
     # atom j, buffers (16), j (4), f_j loaded and stored (32)
     "list": {"flops": 2 + (1 + 2) + 2 + 1 + 1 + 2 + 4, "sqrts": 1,
              "l1_bytes": (4 + 16 + 16) + 32 + (16 + 4 + 32)},
-    # neigh cluster, src/lucy_kernel_2d_cluster.cpp, per atom pair of a 4 x 4 cluster pair:
+    # neigh cluster, src/lucy_kernel_cluster.cpp, per atom pair of a 4 x 4 cluster pair:
     # the arithmetic above in registers, the sums into the i- and j-clusters (3 + 1 of 16
     # lanes' additions per component); per cluster pair j's x and y (64 bytes), its index and
     # mask (6), the four lane masks (128), j's forces loaded and stored (128)

@@ -34,7 +34,7 @@
 
 using namespace LAMMPS_NS;
 
-// the target attributes, not -mavx2 for this file: see lucy_kernel_2d_generic.cpp
+// the target attributes, not -mavx2 for this file: see lucy_kernel_generic.cpp
 
 namespace {
 

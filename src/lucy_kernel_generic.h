@@ -9,23 +9,23 @@
 ------------------------------------------------------------------------- */
 
 /* ----------------------------------------------------------------------
-   the generic and the avx2 forms of LucyKernel2d: one source, compiled
+   the generic and the avx2 forms of LucyKernel: one source, compiled
    for any CPU and for AVX2+FMA.  Per atom, the separations are gathered
    into buffers, the arithmetic (sqrt included) runs on contiguous arrays,
    which GCC vectorizes, and the forces are scattered in a last loop.
 ------------------------------------------------------------------------- */
 
-#ifndef LMP_LUCY_KERNEL_2D_GENERIC_H
-#define LMP_LUCY_KERNEL_2D_GENERIC_H
+#ifndef LMP_LUCY_KERNEL_GENERIC_H
+#define LMP_LUCY_KERNEL_GENERIC_H
 
-#include "lucy_kernel_2d.h"
+#include "lucy_kernel.h"
 
 namespace LAMMPS_NS {
 
-class LucyKernel2dGeneric : public LucyKernel2d {
+class LucyKernelGeneric : public LucyKernel {
  public:
-  LucyKernel2dGeneric(class LAMMPS *);
-  ~LucyKernel2dGeneric() override;
+  LucyKernelGeneric(class LAMMPS *);
+  ~LucyKernelGeneric() override;
 
   const char *name() const override { return "generic"; }
   void reserve(int) override;
@@ -38,9 +38,9 @@ class LucyKernel2dGeneric : public LucyKernel2d {
 };
 
 #if defined(__x86_64__)
-class LucyKernel2dAVX2 : public LucyKernel2dGeneric {
+class LucyKernelAVX2 : public LucyKernelGeneric {
  public:
-  LucyKernel2dAVX2(class LAMMPS *lmp) : LucyKernel2dGeneric(lmp) {}
+  LucyKernelAVX2(class LAMMPS *lmp) : LucyKernelGeneric(lmp) {}
 
   const char *name() const override { return "avx2"; }
   void forces(const double *, double *, const LucyHalfList &, int, double, double) override;

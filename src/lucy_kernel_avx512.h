@@ -9,7 +9,7 @@
 ------------------------------------------------------------------------- */
 
 /* ----------------------------------------------------------------------
-   the avx512 form of LucyKernel2d: one fused pass, 8 neighbors at a time
+   the avx512 form of LucyKernel: one fused pass, 8 neighbors at a time
    with gathers and scatters (a neighbor list holds each j once, so the 8
    scattered lanes never collide), two atoms i at a time: their two
    independent chains hide the latency of the square root; their scatters
@@ -17,18 +17,18 @@
    not once.  It needs no scratch.
 ------------------------------------------------------------------------- */
 
-#ifndef LMP_LUCY_KERNEL_2D_AVX512_H
-#define LMP_LUCY_KERNEL_2D_AVX512_H
+#ifndef LMP_LUCY_KERNEL_AVX512_H
+#define LMP_LUCY_KERNEL_AVX512_H
 
 #if defined(__x86_64__)
 
-#include "lucy_kernel_2d.h"
+#include "lucy_kernel.h"
 
 namespace LAMMPS_NS {
 
-class LucyKernel2dAVX512 : public LucyKernel2d {
+class LucyKernelAVX512 : public LucyKernel {
  public:
-  LucyKernel2dAVX512(class LAMMPS *lmp) : LucyKernel2d(lmp) {}
+  LucyKernelAVX512(class LAMMPS *lmp) : LucyKernel(lmp) {}
 
   const char *name() const override { return "avx512"; }
   void forces(const double *, double *, const LucyHalfList &, int, double, double) override;

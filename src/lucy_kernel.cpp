@@ -8,26 +8,26 @@
    See the LICENSE file in the top-level lucy-kappa directory.
 ------------------------------------------------------------------------- */
 
-#include "lucy_kernel_2d.h"
+#include "lucy_kernel.h"
 
-#include "lucy_kernel_2d_avx512.h"
-#include "lucy_kernel_2d_generic.h"
+#include "lucy_kernel_avx512.h"
+#include "lucy_kernel_generic.h"
 #include "lucy_simd.h"
 
 using namespace LAMMPS_NS;
 
 /* ---------------------------------------------------------------------- */
 
-LucyKernel2d *LucyKernel2d::create(LAMMPS *lmp)
+LucyKernel *LucyKernel::create(LAMMPS *lmp)
 {
   switch (LucySIMD::level()) {
 #if defined(__x86_64__)
     case LucySIMD::AVX512:
-      return new LucyKernel2dAVX512(lmp);
+      return new LucyKernelAVX512(lmp);
     case LucySIMD::AVX2:
-      return new LucyKernel2dAVX2(lmp);
+      return new LucyKernelAVX2(lmp);
 #endif
     default:
-      return new LucyKernel2dGeneric(lmp);
+      return new LucyKernelGeneric(lmp);
   }
 }

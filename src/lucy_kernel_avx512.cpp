@@ -8,7 +8,7 @@
    See the LICENSE file in the top-level lucy-kappa directory.
 ------------------------------------------------------------------------- */
 
-#include "lucy_kernel_2d_avx512.h"
+#include "lucy_kernel_avx512.h"
 
 #if defined(__x86_64__)
 
@@ -16,7 +16,7 @@
 
 using namespace LAMMPS_NS;
 
-// the target attributes, not -mavx512f for this file: see lucy_kernel_2d_generic.cpp
+// the target attributes, not -mavx512f for this file: see lucy_kernel_generic.cpp
 
 // GCC 12 warns that the _mm512_undefined_pd() inside its own intrinsics is uninitialized
 // (GCC bug 105593, fixed in GCC 13)
@@ -111,7 +111,7 @@ __attribute__((target("avx512f,avx512vl"))) void list_forces_2d_avx512(
 
 /* ---------------------------------------------------------------------- */
 
-void LucyKernel2dAVX512::forces(const double *x, double *f, const LucyHalfList &list,
+void LucyKernelAVX512::forces(const double *x, double *f, const LucyHalfList &list,
                                 int jlimit, double hinv, double fcoeff)
 {
   list_forces_2d_avx512(x, f, list, jlimit, hinv, fcoeff);

@@ -8,7 +8,7 @@
    See the LICENSE file in the top-level lucy-kappa directory.
 ------------------------------------------------------------------------- */
 
-#include "lucy_kernel_2d_generic.h"
+#include "lucy_kernel_generic.h"
 
 #include "memory.h"
 
@@ -73,14 +73,14 @@ inline __attribute__((always_inline)) void list_forces_2d(const double *x, doubl
 
 /* ---------------------------------------------------------------------- */
 
-LucyKernel2dGeneric::LucyKernel2dGeneric(LAMMPS *lmp) :
-    LucyKernel2d(lmp), maxpairbuf(0), fxbuf(nullptr), fybuf(nullptr)
+LucyKernelGeneric::LucyKernelGeneric(LAMMPS *lmp) :
+    LucyKernel(lmp), maxpairbuf(0), fxbuf(nullptr), fybuf(nullptr)
 {
 }
 
 /* ---------------------------------------------------------------------- */
 
-LucyKernel2dGeneric::~LucyKernel2dGeneric()
+LucyKernelGeneric::~LucyKernelGeneric()
 {
   memory->destroy(fxbuf);
   memory->destroy(fybuf);
@@ -88,7 +88,7 @@ LucyKernel2dGeneric::~LucyKernel2dGeneric()
 
 /* ---------------------------------------------------------------------- */
 
-void LucyKernel2dGeneric::reserve(int maxneigh)
+void LucyKernelGeneric::reserve(int maxneigh)
 {
   if (maxneigh > maxpairbuf) {
     maxpairbuf = maxneigh;
@@ -99,14 +99,14 @@ void LucyKernel2dGeneric::reserve(int maxneigh)
 
 /* ---------------------------------------------------------------------- */
 
-double LucyKernel2dGeneric::memory_usage() const
+double LucyKernelGeneric::memory_usage() const
 {
   return 2.0 * maxpairbuf * sizeof(double);
 }
 
 /* ---------------------------------------------------------------------- */
 
-void LucyKernel2dGeneric::forces(const double *x, double *f, const LucyHalfList &list,
+void LucyKernelGeneric::forces(const double *x, double *f, const LucyHalfList &list,
                                  int jlimit, double hinv, double fcoeff)
 {
   list_forces_2d(x, f, list, jlimit, hinv, fcoeff, fxbuf, fybuf);
@@ -130,7 +130,7 @@ __attribute__((target("avx2,fma"))) void list_forces_2d_avx2(const double *x, do
 }
 }    // namespace
 
-void LucyKernel2dAVX2::forces(const double *x, double *f, const LucyHalfList &list, int jlimit,
+void LucyKernelAVX2::forces(const double *x, double *f, const LucyHalfList &list, int jlimit,
                               double hinv, double fcoeff)
 {
   list_forces_2d_avx2(x, f, list, jlimit, hinv, fcoeff, fxbuf, fybuf);

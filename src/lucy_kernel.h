@@ -9,17 +9,17 @@
 ------------------------------------------------------------------------- */
 
 /* ----------------------------------------------------------------------
-   LucyKernel2d: the forces of pair_style lucy in the Lucy fluid's case (2d,
+   LucyKernel: the forces of pair_style lucy in the Lucy fluid's case (2d,
    one atom type, no bonds) on the steps that need no energy or virial,
    the accelerated variant of PairLucy::eval() as the OPT package keeps
    its variants beside the plain style.  It comes in one class per
-   instruction set (lucy_kernel_2d_generic.h: generic and avx2,
-   lucy_kernel_2d_avx512.h: avx512); create() makes the one LucySIMD
+   instruction set (lucy_kernel_generic.h: generic and avx2,
+   lucy_kernel_avx512.h: avx512); create() makes the one LucySIMD
    chose.  All of them give the forces of the general path to round-off.
 ------------------------------------------------------------------------- */
 
-#ifndef LMP_LUCY_KERNEL_2D_H
-#define LMP_LUCY_KERNEL_2D_H
+#ifndef LMP_LUCY_KERNEL_H
+#define LMP_LUCY_KERNEL_H
 
 #include "pointers.h"
 
@@ -33,13 +33,13 @@ struct LucyHalfList {
   int *const *firstneigh;
 };
 
-class LucyKernel2d : protected Pointers {
+class LucyKernel : protected Pointers {
  public:
-  LucyKernel2d(class LAMMPS *lmp) : Pointers(lmp) {}
-  ~LucyKernel2d() override = default;
+  LucyKernel(class LAMMPS *lmp) : Pointers(lmp) {}
+  ~LucyKernel() override = default;
 
   // the kernel of the instruction set LucySIMD::level() names
-  static LucyKernel2d *create(class LAMMPS *);
+  static LucyKernel *create(class LAMMPS *);
 
   // the name the log prints: "pair lucy: 2d one-type kernel <name>"
   virtual const char *name() const = 0;
