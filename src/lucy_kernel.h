@@ -9,13 +9,14 @@
 ------------------------------------------------------------------------- */
 
 /* ----------------------------------------------------------------------
-   LucyKernel: the forces of pair_style lucy in the Lucy fluid's case (2d,
-   one atom type, no bonds) on the steps that need no energy or virial,
-   the accelerated variant of PairLucy::eval() as the OPT package keeps
-   its variants beside the plain style.  It comes in one class per
+   LucyKernel: the forces of pair_style lucy in the Lucy fluid's case (one
+   atom type, no bonds; 2d or 3d) on the steps that need no energy or
+   virial, the accelerated variant of PairLucy::eval() as the OPT package
+   keeps its variants beside the plain style.  It comes in one class per
    instruction set (lucy_kernel_generic.h: generic and avx2,
-   lucy_kernel_avx512.h: avx512); create() makes the one LucySIMD
-   chose.  All of them give the forces of the general path to round-off.
+   lucy_kernel_avx512.h: avx512), each a template of its loop on the
+   dimension; create() makes the one LucySIMD chose.  All of them give the
+   forces of the general path to round-off.
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_LUCY_KERNEL_H
@@ -41,7 +42,7 @@ class LucyKernel : protected Pointers {
   // the kernel of the instruction set LucySIMD::level() names
   static LucyKernel *create(class LAMMPS *);
 
-  // the name the log prints: "pair lucy: 2d one-type kernel <name>"
+  // the name the log prints: "pair lucy: 2d one-type kernel <name>" (3d likewise)
   virtual const char *name() const = 0;
 
   // room for the scratch of atoms with up to maxneigh neighbors
@@ -51,9 +52,10 @@ class LucyKernel : protected Pointers {
   // adds to f the pair forces of every pair of the list, with -phi'(r)/r =
   // fcoeff (1 - r hinv)^2 for r < 1/hinv: the full force to atom i, the
   // opposite to neighbor j where j < jlimit (INT_MAX with newton_pair, the
-  // owned atoms without); x and f are contiguous 3-vectors
-  virtual void forces(const double *x, double *f, const LucyHalfList &list, int jlimit,
-                      double hinv, double fcoeff) = 0;
+  // owned atoms without); x and f are contiguous 3-vectors, of which
+  // dimension (2 or 3) components count
+  virtual void forces(int dimension, const double *x, double *f, const LucyHalfList &list,
+                      int jlimit, double hinv, double fcoeff) = 0;
 };
 
 }    // namespace LAMMPS_NS

@@ -9,7 +9,7 @@
 ------------------------------------------------------------------------- */
 
 /* ----------------------------------------------------------------------
-   the avx512 form of LucyKernel: one fused pass, 8 neighbors at a time
+   the avx512 form of LucyKernel (2d and 3d): one fused pass, 8 neighbors at a time
    with gathers and scatters (a neighbor list holds each j once, so the 8
    scattered lanes never collide), two atoms i at a time: their two
    independent chains hide the latency of the square root; their scatters
@@ -31,7 +31,7 @@ class LucyKernelAVX512 : public LucyKernel {
   LucyKernelAVX512(class LAMMPS *lmp) : LucyKernel(lmp) {}
 
   const char *name() const override { return "avx512"; }
-  void forces(const double *, double *, const LucyHalfList &, int, double, double) override;
+  void forces(int, const double *, double *, const LucyHalfList &, int, double, double) override;
 };
 
 }    // namespace LAMMPS_NS

@@ -18,16 +18,18 @@ using namespace LAMMPS_NS;
 
 /* ----------------------------------------------------------------------
    the loop of both forms, inlined into each so that the compiler generates
-   it once for each target; fxj and fyj have room for every neighbor of an
-   atom
+   it once for each target and dimension (in 2d, z is never read); fxj, fyj
+   and fzj have room for every neighbor of an atom
 ------------------------------------------------------------------------- */
 
 namespace {
-inline __attribute__((always_inline)) void list_forces_2d(const double *x, double *f,
-                                                          const LucyHalfList &list, int jlimit,
-                                                          double hinv, double fcoeff,
-                                                          double *__restrict fxj,
-                                                          double *__restrict fyj)
+template <int DIM>
+inline __attribute__((always_inline)) void list_forces(const double *x, double *f,
+                                                       const LucyHalfList &list, int jlimit,
+                                                       double hinv, double fcoeff,
+                                                       double *__restrict fxj,
+                                                       double *__restrict fyj,
+                                                       double *__restrict fzj)
 {
   for (int ii = 0; ii < list.inum; ii++) {
     const int i = list.ilist[ii];
@@ -35,12 +37,14 @@ inline __attribute__((always_inline)) void list_forces_2d(const double *x, doubl
     const int jnum = list.numneigh[i];
     const double xtmp = x[3 * i];
     const double ytmp = x[3 * i + 1];
+    const double ztmp = DIM == 3 ? x[3 * i + 2] : 0.0;
 
     // gather the separations (GCC does not vectorize this strided gather) ...
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj];
       fxj[jj] = xtmp - x[3 * j];
       fyj[jj] = ytmp - x[3 * j + 1];
+      if (DIM == 3) fzj[jj] = ztmp - x[3 * j + 2];
     }
 
     // ... then the arithmetic, sqrt included, runs on contiguous arrays
@@ -48,25 +52,31 @@ inline __attribute__((always_inline)) void list_forces_2d(const double *x, doubl
     for (int jj = 0; jj < jnum; jj++) {
       const double delx = fxj[jj];
       const double dely = fyj[jj];
-      const double u = 1.0 - sqrt(delx * delx + dely * dely) * hinv;
+      double rsq = delx * delx + dely * dely;
+      if (DIM == 3) rsq += fzj[jj] * fzj[jj];
+      const double u = 1.0 - sqrt(rsq) * hinv;
       const double w = u > 0.0 ? u : 0.0;
       const double fpair = fcoeff * w * w;
       fxj[jj] = delx * fpair;
       fyj[jj] = dely * fpair;
+      if (DIM == 3) fzj[jj] *= fpair;
     }
 
-    double fx = 0.0, fy = 0.0;
+    double fx = 0.0, fy = 0.0, fz = 0.0;
     for (int jj = 0; jj < jnum; jj++) {
       fx += fxj[jj];
       fy += fyj[jj];
+      if (DIM == 3) fz += fzj[jj];
       const int j = jlist[jj];
       if (j < jlimit) {
         f[3 * j] -= fxj[jj];
         f[3 * j + 1] -= fyj[jj];
+        if (DIM == 3) f[3 * j + 2] -= fzj[jj];
       }
     }
     f[3 * i] += fx;
     f[3 * i + 1] += fy;
+    if (DIM == 3) f[3 * i + 2] += fz;
   }
 }
 }    // namespace
@@ -74,7 +84,7 @@ inline __attribute__((always_inline)) void list_forces_2d(const double *x, doubl
 /* ---------------------------------------------------------------------- */
 
 LucyKernelGeneric::LucyKernelGeneric(LAMMPS *lmp) :
-    LucyKernel(lmp), maxpairbuf(0), fxbuf(nullptr), fybuf(nullptr)
+    LucyKernel(lmp), maxpairbuf(0), fxbuf(nullptr), fybuf(nullptr), fzbuf(nullptr)
 {
 }
 
@@ -84,6 +94,7 @@ LucyKernelGeneric::~LucyKernelGeneric()
 {
   memory->destroy(fxbuf);
   memory->destroy(fybuf);
+  memory->destroy(fzbuf);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -94,6 +105,7 @@ void LucyKernelGeneric::reserve(int maxneigh)
     maxpairbuf = maxneigh;
     memory->grow(fxbuf, maxpairbuf, "pair:fxbuf");
     memory->grow(fybuf, maxpairbuf, "pair:fybuf");
+    memory->grow(fzbuf, maxpairbuf, "pair:fzbuf");
   }
 }
 
@@ -101,15 +113,18 @@ void LucyKernelGeneric::reserve(int maxneigh)
 
 double LucyKernelGeneric::memory_usage() const
 {
-  return 2.0 * maxpairbuf * sizeof(double);
+  return 3.0 * maxpairbuf * sizeof(double);
 }
 
 /* ---------------------------------------------------------------------- */
 
-void LucyKernelGeneric::forces(const double *x, double *f, const LucyHalfList &list,
-                                 int jlimit, double hinv, double fcoeff)
+void LucyKernelGeneric::forces(int dimension, const double *x, double *f,
+                               const LucyHalfList &list, int jlimit, double hinv, double fcoeff)
 {
-  list_forces_2d(x, f, list, jlimit, hinv, fcoeff, fxbuf, fybuf);
+  if (dimension == 3)
+    list_forces<3>(x, f, list, jlimit, hinv, fcoeff, fxbuf, fybuf, fzbuf);
+  else
+    list_forces<2>(x, f, list, jlimit, hinv, fcoeff, fxbuf, fybuf, fzbuf);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -120,19 +135,22 @@ void LucyKernelGeneric::forces(const double *x, double *f, const LucyHalfList &l
 // functions of the headers included here would be compiled for AVX2 too, and the linker
 // may keep such a copy for the callers of the whole plugin, which also run on older CPUs
 namespace {
-__attribute__((target("avx2,fma"))) void list_forces_2d_avx2(const double *x, double *f,
-                                                             const LucyHalfList &list,
-                                                             int jlimit, double hinv,
-                                                             double fcoeff, double *fxj,
-                                                             double *fyj)
+template <int DIM>
+__attribute__((target("avx2,fma"))) void list_forces_avx2(const double *x, double *f,
+                                                          const LucyHalfList &list, int jlimit,
+                                                          double hinv, double fcoeff,
+                                                          double *fxj, double *fyj, double *fzj)
 {
-  list_forces_2d(x, f, list, jlimit, hinv, fcoeff, fxj, fyj);
+  list_forces<DIM>(x, f, list, jlimit, hinv, fcoeff, fxj, fyj, fzj);
 }
 }    // namespace
 
-void LucyKernelAVX2::forces(const double *x, double *f, const LucyHalfList &list, int jlimit,
-                              double hinv, double fcoeff)
+void LucyKernelAVX2::forces(int dimension, const double *x, double *f, const LucyHalfList &list,
+                            int jlimit, double hinv, double fcoeff)
 {
-  list_forces_2d_avx2(x, f, list, jlimit, hinv, fcoeff, fxbuf, fybuf);
+  if (dimension == 3)
+    list_forces_avx2<3>(x, f, list, jlimit, hinv, fcoeff, fxbuf, fybuf, fzbuf);
+  else
+    list_forces_avx2<2>(x, f, list, jlimit, hinv, fcoeff, fxbuf, fybuf, fzbuf);
 }
 #endif

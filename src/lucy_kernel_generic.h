@@ -10,7 +10,7 @@
 
 /* ----------------------------------------------------------------------
    the generic and the avx2 forms of LucyKernel: one source, compiled
-   for any CPU and for AVX2+FMA.  Per atom, the separations are gathered
+   for any CPU and for AVX2+FMA, in 2d and 3d.  Per atom, the separations are gathered
    into buffers, the arithmetic (sqrt included) runs on contiguous arrays,
    which GCC vectorizes, and the forces are scattered in a last loop.
 ------------------------------------------------------------------------- */
@@ -30,11 +30,11 @@ class LucyKernelGeneric : public LucyKernel {
   const char *name() const override { return "generic"; }
   void reserve(int) override;
   double memory_usage() const override;
-  void forces(const double *, double *, const LucyHalfList &, int, double, double) override;
+  void forces(int, const double *, double *, const LucyHalfList &, int, double, double) override;
 
  protected:
   int maxpairbuf;           // length of the per-neighbor force buffers
-  double *fxbuf, *fybuf;    // pair forces of one atom's neighbors
+  double *fxbuf, *fybuf, *fzbuf;    // pair forces of one atom's neighbors (fzbuf: 3d)
 };
 
 #if defined(__x86_64__)
@@ -43,7 +43,7 @@ class LucyKernelAVX2 : public LucyKernelGeneric {
   LucyKernelAVX2(class LAMMPS *lmp) : LucyKernelGeneric(lmp) {}
 
   const char *name() const override { return "avx2"; }
-  void forces(const double *, double *, const LucyHalfList &, int, double, double) override;
+  void forces(int, const double *, double *, const LucyHalfList &, int, double, double) override;
 };
 #endif
 

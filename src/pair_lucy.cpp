@@ -114,22 +114,22 @@ void PairLucy::compute(int eflag, int vflag)
 #endif
   use_list();
 
-  // the Lucy fluid's case, a 2d system of one atom type without special
-  // bonds, makes the coefficients loop constants, the neighbor indices plain
-  // and z irrelevant
+  // the Lucy fluid's case, a system of one atom type without special bonds,
+  // makes the coefficients loop constants and the neighbor indices plain; in
+  // 2d z is irrelevant
 
-  const bool onetype = one_type_2d();
+  const int onetype = one_type_dim();
   if (evflag) {
     if (force->newton_pair) {
-      if (onetype) eval<1, 1, 1>(); else eval<1, 1, 0>();
+      if (onetype == 2) eval<1, 1, 2>(); else if (onetype == 3) eval<1, 1, 3>(); else eval<1, 1, 0>();
     } else {
-      if (onetype) eval<1, 0, 1>(); else eval<1, 0, 0>();
+      if (onetype == 2) eval<1, 0, 2>(); else if (onetype == 3) eval<1, 0, 3>(); else eval<1, 0, 0>();
     }
   } else {
     if (force->newton_pair) {
-      if (onetype) eval<0, 1, 1>(); else eval<0, 1, 0>();
+      if (onetype == 2) eval<0, 1, 2>(); else if (onetype == 3) eval<0, 1, 3>(); else eval<0, 1, 0>();
     } else {
-      if (onetype) eval<0, 0, 1>(); else eval<0, 0, 0>();
+      if (onetype == 2) eval<0, 0, 2>(); else if (onetype == 3) eval<0, 0, 3>(); else eval<0, 0, 0>();
     }
   }
 
@@ -140,12 +140,15 @@ void PairLucy::compute(int eflag, int vflag)
    with s = r/h and w = 1 - s:
      phi     = ecoeff (1 + 3 s) w^3
      -phi'/r = fcoeff w^2,   fcoeff = 12 ecoeff / h^2
-   the force needs no division by r, so coincident particles are exact
+   the force needs no division by r, so coincident particles are exact.
+   ONETYPE_DIM: 0 the general case (z included, which is 0 in 2d), 2 or 3
+   the one-type case of that dimension
 ------------------------------------------------------------------------- */
 
-template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
+template <int EVFLAG, int NEWTON_PAIR, int ONETYPE_DIM> void PairLucy::eval()
 {
-  constexpr int DIM = ONETYPE ? 2 : 3;
+  constexpr int ONETYPE = ONETYPE_DIM != 0;
+  constexpr int DIM = ONETYPE_DIM == 2 ? 2 : 3;
   double evdwl = 0.0;
 
   // x and f are contiguous 3-vectors: index them flat
@@ -158,7 +161,7 @@ template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
   if (ONETYPE && !EVFLAG) {
     // without newton_pair the forces on ghost neighbors are not accumulated
     const int jlimit = NEWTON_PAIR ? INT_MAX : nlocal;
-    kernel->forces(x, f, half, jlimit, hinv[1][1], fcoeff[1][1]);
+    kernel->forces(DIM, x, f, half, jlimit, hinv[1][1], fcoeff[1][1]);
     return;
   }
 
@@ -216,7 +219,7 @@ template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
 
       if (EVFLAG && rsq < cutsqi[jtype]) {
         if (eflag_either) evdwl = factor_lj * ecoeffi[jtype] * (1.0 + 3.0 * s) * w * w * w;
-        if (ONETYPE)
+        if (DIM == 2)
           tally_2d<NEWTON_PAIR>(i, j, nlocal, evdwl, fpair, delx, dely);
         else
           ev_tally(i, j, nlocal, NEWTON_PAIR, evdwl, 0.0, fpair, delx, dely, delz);
@@ -229,12 +232,13 @@ template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void PairLucy::eval()
 }
 
 /* ----------------------------------------------------------------------
-   the Lucy fluid's case, with its own kernel: 2d, one atom type, no bonds
+   the Lucy fluid's case, with its own kernels: one atom type, no bonds;
+   its dimension (2 or 3), else 0
 ------------------------------------------------------------------------- */
 
-bool PairLucy::one_type_2d() const
+int PairLucy::one_type_dim() const
 {
-  return (atom->ntypes == 1) && (atom->molecular == Atom::ATOMIC) && (domain->dimension == 2);
+  return (atom->ntypes == 1) && (atom->molecular == Atom::ATOMIC) ? domain->dimension : 0;
 }
 
 /* ----------------------------------------------------------------------
@@ -278,7 +282,7 @@ void PairLucy::use_list()
 
 bool PairLucy::cluster_kernel() const
 {
-  return neigh_cluster && one_type_2d() && LucySIMD::level() >= LucySIMD::AVX2;
+  return neigh_cluster && one_type_dim() == 2 && LucySIMD::level() >= LucySIMD::AVX2;
 }
 
 /* ----------------------------------------------------------------------
@@ -327,7 +331,7 @@ void PairLucy::check_own_list()
 
 /* ----------------------------------------------------------------------
    the half list (LAMMPS's: request it; own: check it can be built), the fast path's
-   scratch; say which kernel the 2d one-type case runs
+   scratch; say which kernel the one-type case runs
 ------------------------------------------------------------------------- */
 
 void PairLucy::init_style()
@@ -350,8 +354,9 @@ void PairLucy::init_style()
   // the kernel's scratch, one slot per neighbor of an atom: no list holds more than
   // neighbor->oneatom (LAMMPS stops with a list overflow error beyond)
   kernel->reserve(neighbor->oneatom);
-  if (one_type_2d() && comm->me == 0)
-    utils::logmesg(lmp, std::string("pair lucy: 2d one-type kernel ") +
+  if (one_type_dim() && comm->me == 0)
+    utils::logmesg(lmp, std::string("pair lucy: ") + std::to_string(one_type_dim()) +
+                       "d one-type kernel " +
                        (cluster_kernel() ? "avx2-cluster" : kernel->name()) + "\n");
   if (cluster_kernel() && comm->me == 0)
     utils::logmesg(lmp, std::string("pair lucy: neigh cluster: the pair style builds its "

@@ -81,8 +81,8 @@ class PairLucy : public Pair {
   void use_clusters();
 
   virtual void allocate();
-  bool one_type_2d() const;
-  template <int EVFLAG, int NEWTON_PAIR, int ONETYPE> void eval();
+  int one_type_dim() const;
+  template <int EVFLAG, int NEWTON_PAIR, int ONETYPE_DIM> void eval();
   template <int NEWTON_PAIR>
   void tally_2d(int, int, int, double, double, double, double);
 };
