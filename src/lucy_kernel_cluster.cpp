@@ -9,8 +9,7 @@
 ------------------------------------------------------------------------- */
 
 /* ----------------------------------------------------------------------
-   the cluster kernel (LucyClusterList), AVX2 + FMA, in 2d and 3d (a
-   template on the dimension): the 4 atoms of an
+   the cluster kernel (LucyClusterList), AVX2 + FMA: the 4 atoms of an
    i-cluster in one register per coordinate, those of a j-cluster in
    another, and the 16 pairs in 4 rotations: rotation r pairs lane k of
    the i-cluster with atom k ^ r of the j-cluster (the j registers
@@ -51,28 +50,24 @@ struct LaneMasks {
 const LaneMasks LANE_MASKS;
 
 // the terms of one rotation's 4 pairs, per lane: the force on the i-cluster's atom and, in
-// the ev form, the pair's energy and virial (zero for a pair that does not count); z and
-// the virial terms with z in 3d only
+// the ev form, the pair's energy and virial (zero for a pair that does not count)
 struct PairTerms {
-  __m256d fx, fy, fz;
-  __m256d e, vxx, vyy, vzz, vxy, vxz, vyz;
+  __m256d fx, fy;
+  __m256d e, vxx, vyy, vxy;
 };
 
 struct Coefficients {
   __m256d hinv, fcoeff, ecoeff, cutsq;
 };
 
-template <int EVFLAG, int DIM>
+template <int EVFLAG>
 __attribute__((target("avx2,fma"), always_inline)) inline PairTerms rotation(
-    __m256d xi, __m256d yi, __m256d zi, __m256d xj, __m256d yj, __m256d zj, unsigned lanes,
-    const Coefficients &c)
+    __m256d xi, __m256d yi, __m256d xj, __m256d yj, unsigned lanes, const Coefficients &c)
 {
   PairTerms p;
   const __m256d delx = _mm256_sub_pd(xi, xj);
   const __m256d dely = _mm256_sub_pd(yi, yj);
-  const __m256d delz = DIM == 3 ? _mm256_sub_pd(zi, zj) : _mm256_setzero_pd();
-  __m256d rsq = _mm256_fmadd_pd(delx, delx, _mm256_mul_pd(dely, dely));
-  if (DIM == 3) rsq = _mm256_fmadd_pd(delz, delz, rsq);
+  const __m256d rsq = _mm256_fmadd_pd(delx, delx, _mm256_mul_pd(dely, dely));
   const __m256d r = _mm256_sqrt_pd(rsq);
   const __m256d w = _mm256_max_pd(_mm256_fnmadd_pd(r, c.hinv, _mm256_set1_pd(1.0)),
                                   _mm256_setzero_pd());
@@ -80,7 +75,6 @@ __attribute__((target("avx2,fma"), always_inline)) inline PairTerms rotation(
   const __m256d fpair = _mm256_and_pd(_mm256_mul_pd(_mm256_mul_pd(c.fcoeff, w), w), keep);
   p.fx = _mm256_mul_pd(delx, fpair);
   p.fy = _mm256_mul_pd(dely, fpair);
-  if (DIM == 3) p.fz = _mm256_mul_pd(delz, fpair);
   if (EVFLAG) {
     // eval() tallies the pairs with rsq < cutsq only; the forces take every pair that counts
     // (w = 0 beyond h)
@@ -95,11 +89,6 @@ __attribute__((target("avx2,fma"), always_inline)) inline PairTerms rotation(
     p.vxx = _mm256_mul_pd(_mm256_mul_pd(delx, delx), fv);
     p.vyy = _mm256_mul_pd(_mm256_mul_pd(dely, dely), fv);
     p.vxy = _mm256_mul_pd(_mm256_mul_pd(delx, dely), fv);
-    if (DIM == 3) {
-      p.vzz = _mm256_mul_pd(_mm256_mul_pd(delz, delz), fv);
-      p.vxz = _mm256_mul_pd(_mm256_mul_pd(delx, delz), fv);
-      p.vyz = _mm256_mul_pd(_mm256_mul_pd(dely, delz), fv);
-    }
   }
   return p;
 }
@@ -135,129 +124,89 @@ __attribute__((target("avx2,fma"), always_inline)) inline void add_to(double *at
   _mm256_storeu_pd(at, _mm256_add_pd(_mm256_loadu_pd(at), v));
 }
 
-// the i-cluster's sums and the j-cluster's of the pair terms' member T over the 4 rotations
-#define LUCY_I_SUM(sum, T) sum = i_sum(sum, p0.T, p1.T, p2.T, p3.T)
-#define LUCY_J_SUM(T) j_sum(p0.T, p1.T, p2.T, p3.T)
-
-// EVFLAG: also the energy and virial sums ev; the forces are the same operations in the same
-// order either way
-template <int EVFLAG, int DIM>
+// EVFLAG: also the energy and virial sums eng_vxy, vxx_vyy; the forces are the same
+// operations in the same order either way
+template <int EVFLAG>
 __attribute__((target("avx2,fma"))) void cluster_forces_avx2(LucyClusterList &list, double hinv,
                                                              double fcoeff, double ecoeff,
                                                              double cutsq)
 {
-  constexpr int S = 4 * DIM;                   // values per cluster in xyz, fxyz
-  constexpr int EVS = 4 * (DIM == 2 ? 4 : 7);    // and in ev
   const Coefficients c = {_mm256_set1_pd(hinv), _mm256_set1_pd(fcoeff), _mm256_set1_pd(ecoeff),
                           _mm256_set1_pd(cutsq)};
-  const double *const xyz = list.xyz.data();
-  double *const fxyz = list.fxyz.data();
-  double *const ev = EVFLAG ? list.ev.data() : nullptr;
-  std::fill(fxyz, fxyz + S * (size_t) list.nclusters, 0.0);
-  if (EVFLAG) std::fill(ev, ev + EVS * (size_t) list.nclusters, 0.0);
+  const double *const xy = list.xy.data();
+  double *const fxy = list.fxy.data();
+  double *const eng_vxy = EVFLAG ? list.eng_vxy.data() : nullptr;
+  double *const vxx_vyy = EVFLAG ? list.vxx_vyy.data() : nullptr;
+  const size_t nvalues = 8 * (size_t) list.nclusters;
+  std::fill(fxy, fxy + nvalues, 0.0);
+  if (EVFLAG) {
+    std::fill(eng_vxy, eng_vxy + nvalues, 0.0);
+    std::fill(vxx_vyy, vxx_vyy + nvalues, 0.0);
+  }
   const int *const jc = list.jc.data();
   const uint16_t *const masks = list.mask.data();
-  const __m256d zero = _mm256_setzero_pd();
 
   for (size_t n = 0; n < list.ci.size(); n++) {
     const int I = list.ci[n];
-    const __m256d xi = _mm256_loadu_pd(xyz + S * I);
-    const __m256d yi = _mm256_loadu_pd(xyz + S * I + 4);
-    const __m256d zi = DIM == 3 ? _mm256_loadu_pd(xyz + S * I + 8) : zero;
-    __m256d fxi = zero, fyi = zero, fzi = zero;
-    __m256d ei = zero, vxxi = zero, vyyi = zero, vzzi = zero, vxyi = zero, vxzi = zero,
-            vyzi = zero;
+    const __m256d xi = _mm256_loadu_pd(xy + 8 * I);
+    const __m256d yi = _mm256_loadu_pd(xy + 8 * I + 4);
+    __m256d fxi = _mm256_setzero_pd(), fyi = fxi;
+    __m256d ei = fxi, vxxi = fxi, vyyi = fxi, vxyi = fxi;
     for (int e = list.start[n]; e < list.start[n + 1]; e++) {
       const int J = jc[e];
       const unsigned m = masks[e];
-      const __m256d xj0 = _mm256_loadu_pd(xyz + S * J);
-      const __m256d yj0 = _mm256_loadu_pd(xyz + S * J + 4);
-      const __m256d zj0 = DIM == 3 ? _mm256_loadu_pd(xyz + S * J + 8) : zero;
-      const __m256d xj2 = swap2(xj0), yj2 = swap2(yj0), zj2 = DIM == 3 ? swap2(zj0) : zero;
-      const PairTerms p0 = rotation<EVFLAG, DIM>(xi, yi, zi, xj0, yj0, zj0, m & 15u, c);
-      const PairTerms p1 = rotation<EVFLAG, DIM>(xi, yi, zi, swap1(xj0), swap1(yj0),
-                                                 DIM == 3 ? swap1(zj0) : zero, m >> 4 & 15u, c);
-      const PairTerms p2 = rotation<EVFLAG, DIM>(xi, yi, zi, xj2, yj2, zj2, m >> 8 & 15u, c);
-      const PairTerms p3 = rotation<EVFLAG, DIM>(xi, yi, zi, swap1(xj2), swap1(yj2),
-                                                 DIM == 3 ? swap1(zj2) : zero, m >> 12, c);
-      LUCY_I_SUM(fxi, fx);
-      LUCY_I_SUM(fyi, fy);
-      const __m256d fxj = LUCY_J_SUM(fx);
-      const __m256d fyj = LUCY_J_SUM(fy);
-      _mm256_storeu_pd(fxyz + S * J, _mm256_sub_pd(_mm256_loadu_pd(fxyz + S * J), fxj));
-      _mm256_storeu_pd(fxyz + S * J + 4, _mm256_sub_pd(_mm256_loadu_pd(fxyz + S * J + 4), fyj));
-      if (DIM == 3) {
-        LUCY_I_SUM(fzi, fz);
-        const __m256d fzj = LUCY_J_SUM(fz);
-        _mm256_storeu_pd(fxyz + S * J + 8, _mm256_sub_pd(_mm256_loadu_pd(fxyz + S * J + 8), fzj));
-      }
+      const __m256d xj0 = _mm256_loadu_pd(xy + 8 * J);
+      const __m256d yj0 = _mm256_loadu_pd(xy + 8 * J + 4);
+      const __m256d xj2 = swap2(xj0), yj2 = swap2(yj0);
+      const PairTerms p0 = rotation<EVFLAG>(xi, yi, xj0, yj0, m & 15u, c);
+      const PairTerms p1 = rotation<EVFLAG>(xi, yi, swap1(xj0), swap1(yj0), m >> 4 & 15u, c);
+      const PairTerms p2 = rotation<EVFLAG>(xi, yi, xj2, yj2, m >> 8 & 15u, c);
+      const PairTerms p3 = rotation<EVFLAG>(xi, yi, swap1(xj2), swap1(yj2), m >> 12, c);
+      fxi = i_sum(fxi, p0.fx, p1.fx, p2.fx, p3.fx);
+      fyi = i_sum(fyi, p0.fy, p1.fy, p2.fy, p3.fy);
+      const __m256d fxj = j_sum(p0.fx, p1.fx, p2.fx, p3.fx);
+      const __m256d fyj = j_sum(p0.fy, p1.fy, p2.fy, p3.fy);
+      _mm256_storeu_pd(fxy + 8 * J, _mm256_sub_pd(_mm256_loadu_pd(fxy + 8 * J), fxj));
+      _mm256_storeu_pd(fxy + 8 * J + 4, _mm256_sub_pd(_mm256_loadu_pd(fxy + 8 * J + 4), fyj));
       if (EVFLAG) {
-        double *const evj = ev + EVS * J;
-        LUCY_I_SUM(ei, e);
-        LUCY_I_SUM(vxxi, vxx);
-        LUCY_I_SUM(vyyi, vyy);
-        LUCY_I_SUM(vxyi, vxy);
-        add_to(evj, LUCY_J_SUM(e));
-        add_to(evj + 4, LUCY_J_SUM(vxx));
-        add_to(evj + 8, LUCY_J_SUM(vyy));
-        if (DIM == 2) {
-          add_to(evj + 12, LUCY_J_SUM(vxy));
-        } else {
-          LUCY_I_SUM(vzzi, vzz);
-          LUCY_I_SUM(vxzi, vxz);
-          LUCY_I_SUM(vyzi, vyz);
-          add_to(evj + 12, LUCY_J_SUM(vzz));
-          add_to(evj + 16, LUCY_J_SUM(vxy));
-          add_to(evj + 20, LUCY_J_SUM(vxz));
-          add_to(evj + 24, LUCY_J_SUM(vyz));
-        }
+        ei = i_sum(ei, p0.e, p1.e, p2.e, p3.e);
+        vxxi = i_sum(vxxi, p0.vxx, p1.vxx, p2.vxx, p3.vxx);
+        vyyi = i_sum(vyyi, p0.vyy, p1.vyy, p2.vyy, p3.vyy);
+        vxyi = i_sum(vxyi, p0.vxy, p1.vxy, p2.vxy, p3.vxy);
+        add_to(eng_vxy + 8 * J, j_sum(p0.e, p1.e, p2.e, p3.e));
+        add_to(eng_vxy + 8 * J + 4, j_sum(p0.vxy, p1.vxy, p2.vxy, p3.vxy));
+        add_to(vxx_vyy + 8 * J, j_sum(p0.vxx, p1.vxx, p2.vxx, p3.vxx));
+        add_to(vxx_vyy + 8 * J + 4, j_sum(p0.vyy, p1.vyy, p2.vyy, p3.vyy));
       }
     }
-    add_to(fxyz + S * I, fxi);
-    add_to(fxyz + S * I + 4, fyi);
-    if (DIM == 3) add_to(fxyz + S * I + 8, fzi);
+    add_to(fxy + 8 * I, fxi);
+    add_to(fxy + 8 * I + 4, fyi);
     if (EVFLAG) {
-      double *const evi = ev + EVS * I;
-      add_to(evi, ei);
-      add_to(evi + 4, vxxi);
-      add_to(evi + 8, vyyi);
-      if (DIM == 2) {
-        add_to(evi + 12, vxyi);
-      } else {
-        add_to(evi + 12, vzzi);
-        add_to(evi + 16, vxyi);
-        add_to(evi + 20, vxzi);
-        add_to(evi + 24, vyzi);
-      }
+      add_to(eng_vxy + 8 * I, ei);
+      add_to(eng_vxy + 8 * I + 4, vxyi);
+      add_to(vxx_vyy + 8 * I, vxxi);
+      add_to(vxx_vyy + 8 * I + 4, vyyi);
     }
   }
 }
-
-#undef LUCY_I_SUM
-#undef LUCY_J_SUM
 
 }    // namespace
 
 /* ---------------------------------------------------------------------- */
 
-void LAMMPS_NS::lucy_cluster_forces_avx2(LucyClusterList &list, double hinv, double fcoeff)
+void LAMMPS_NS::lucy_cluster_forces_2d_avx2(LucyClusterList &list, double hinv, double fcoeff)
 {
-  if (list.dim == 3)
-    cluster_forces_avx2<0, 3>(list, hinv, fcoeff, 0.0, 0.0);
-  else
-    cluster_forces_avx2<0, 2>(list, hinv, fcoeff, 0.0, 0.0);
+  cluster_forces_avx2<0>(list, hinv, fcoeff, 0.0, 0.0);
 }
 
 /* ---------------------------------------------------------------------- */
 
-void LAMMPS_NS::lucy_cluster_forces_ev_avx2(LucyClusterList &list, double hinv, double fcoeff,
-                                            double ecoeff, double cutsq)
+void LAMMPS_NS::lucy_cluster_forces_ev_2d_avx2(LucyClusterList &list, double hinv,
+                                               double fcoeff, double ecoeff, double cutsq)
 {
-  list.ev.resize((size_t) 4 * list.nev * list.nclusters);
-  if (list.dim == 3)
-    cluster_forces_avx2<1, 3>(list, hinv, fcoeff, ecoeff, cutsq);
-  else
-    cluster_forces_avx2<1, 2>(list, hinv, fcoeff, ecoeff, cutsq);
+  list.eng_vxy.resize(list.fxy.size());
+  list.vxx_vyy.resize(list.fxy.size());
+  cluster_forces_avx2<1>(list, hinv, fcoeff, ecoeff, cutsq);
 }
 
 #endif

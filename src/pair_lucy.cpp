@@ -99,12 +99,12 @@ void PairLucy::compute(int eflag, int vflag)
   if (cluster_kernel()) {
     use_clusters();
     if (evflag) {
-      lucy_cluster_forces_ev_avx2(*clusterlist, hinv[1][1], fcoeff[1][1], ecoeff[1][1],
-                                  cutsq[1][1]);
+      lucy_cluster_forces_ev_2d_avx2(*clusterlist, hinv[1][1], fcoeff[1][1], ecoeff[1][1],
+                                     cutsq[1][1]);
       clusterlist->tally(eflag_global ? &eng_vdwl : nullptr, vflag_global ? virial : nullptr,
                          eflag_atom ? eatom : nullptr, vflag_atom ? vatom : nullptr);
     } else {
-      lucy_cluster_forces_avx2(*clusterlist, hinv[1][1], fcoeff[1][1]);
+      lucy_cluster_forces_2d_avx2(*clusterlist, hinv[1][1], fcoeff[1][1]);
     }
     clusterlist->add_forces(atom->f[0]);
     // evflag is 0 on a step with the pressure alone (newton_pair on): f dot r still
@@ -276,13 +276,13 @@ void PairLucy::use_list()
 }
 
 /* ----------------------------------------------------------------------
-   whether this system runs the cluster kernel: neigh cluster, the
-   one-type case (2d or 3d), and a CPU with AVX2 that LUCY_SIMD allows
+   whether this system runs the cluster kernel: neigh cluster, the 2d
+   one-type case, and a CPU with AVX2 that LUCY_SIMD allows
 ------------------------------------------------------------------------- */
 
 bool PairLucy::cluster_kernel() const
 {
-  return neigh_cluster && one_type_dim() && LucySIMD::level() >= LucySIMD::AVX2;
+  return neigh_cluster && one_type_dim() == 2 && LucySIMD::level() >= LucySIMD::AVX2;
 }
 
 /* ----------------------------------------------------------------------
@@ -300,8 +300,8 @@ void PairLucy::use_clusters()
   const int nall = nlocal + atom->nghost;
   if (neighbor->ago == 0 || !clusterlist->valid || clusterlist->built_nlocal != nlocal ||
       clusterlist->built_nall != nall) {
-    if (!clusterlist->build(atom->x[0], nlocal, nall, domain->dimension, force->newton_pair,
-                            neighbor->cutneighmax, cut[1][1], 0.25 * neighbor->skin))
+    if (!clusterlist->build(atom->x[0], nlocal, nall, force->newton_pair, neighbor->cutneighmax,
+                            cut[1][1], 0.25 * neighbor->skin))
       error->one(FLERR,
                  std::string("pair_style lucy neigh cluster: an atom coordinate is not finite: "
                              "cannot build the cluster-pair list"));

@@ -371,8 +371,8 @@ run 2 post no
 # neigh cluster: the cluster-pair list and kernel (2d, one type) against the own half list
 
 
-def cluster_kernel_name(dim=2):
-    """What `pair lucy: <dim>d one-type kernel ...` names with neigh cluster on this CPU (the
+def cluster_kernel_name():
+    """What `pair lucy: 2d one-type kernel ...` names with neigh cluster on this CPU (the
     cluster kernel needs AVX2 and FMA; without them neigh cluster runs neigh own's kernels)."""
     from test_pair_lucy import cpu_flags, kernel_that_runs
     kernel = kernel_that_runs("avx512", cpu_flags())
@@ -380,19 +380,16 @@ def cluster_kernel_name(dim=2):
 
 
 def cluster_deck(geometry, neigh, newton, x, dump):
-    """The atoms x of a one-type geometry, no integrator: step 1 needs no energy (the
+    """The atoms x of a 2d one-type geometry, no integrator: step 1 needs no energy (the
     cluster kernel with neigh cluster), steps 0 and 2 print thermo (energy and virial: its ev
     form); every step dumps forces, steps 0 and 2 per-atom energy and virial."""
     dim, region, n, ntypes, boundary = GEOMETRIES[geometry]
-    assert ntypes == 1
+    assert dim == 2 and ntypes == 1
     atoms = "\n".join(f"create_atoms 1 single {float(p[0])!r} {float(p[1])!r} {float(p[2])!r} "
                       "remap yes units box" for p in x)
-    # the virial components of the dimension (LAMMPS's order xx yy zz xy xz yz)
-    components = [1, 2, 4] if dim == 2 else [1, 2, 3, 4, 5, 6]
-    forces = "fx fy" if dim == 2 else "fx fy fz"
     return f"""{INCLUDE_PLUGIN}
 units lj
-dimension {dim}
+dimension 2
 atom_style atomic
 newton {newton}
 boundary {boundary}
@@ -407,11 +404,11 @@ compute pea all pe/atom
 compute sta all stress/atom NULL virial
 compute pvir all pressure NULL virial
 thermo 2
-thermo_style custom step pe {" ".join(f"c_pvir[{c}]" for c in components)}
+thermo_style custom step pe c_pvir[1] c_pvir[2] c_pvir[4]
 thermo_modify norm no format float %20.15g
-dump forces all custom 1 {dump}.forces id {forces}
+dump forces all custom 1 {dump}.forces id fx fy
 dump_modify forces sort id format float %.17g
-dump state all custom 2 {dump}.state id c_pea {" ".join(f"c_sta[{c}]" for c in components)}
+dump state all custom 2 {dump}.state id c_pea c_sta[1] c_sta[2] c_sta[4]
 dump_modify state sort id format float %.17g
 run 2 post no
 """
@@ -425,8 +422,7 @@ def dump_frames(path, n):
 
 @pytest.mark.parametrize("nprocs", [1, 2])
 @pytest.mark.parametrize("newton", ["on", "off"])
-@pytest.mark.parametrize("geometry", ["2d", "2d-triclinic", "2d-small-box", "2d-shrink-wrapped",
-                                      "3d", "3d-triclinic"])
+@pytest.mark.parametrize("geometry", ["2d", "2d-triclinic", "2d-small-box", "2d-shrink-wrapped"])
 def test_cluster_kernel_gives_what_the_own_list_gives(geometry, newton, nprocs, tmp_path):
     """Random atoms (coincident, 1e-12 apart, equal y), 1 and 2 ranks: the forces of the
     cluster kernel's step within 1e-13 of neigh own's (its list kernel), and energy, virial,
@@ -444,8 +440,8 @@ def test_cluster_kernel_gives_what_the_own_list_gives(geometry, newton, nprocs, 
         grid = re.search(r"(\d+) by (\d+) by (\d+) MPI processor grid", out)
         assert grid and np.prod([int(g) for g in grid.groups()]) == nprocs, out
         if neigh == "cluster":
-            assert f"pair lucy: {dim}d one-type kernel {cluster_kernel_name(dim)}\n" in out, out
-            if cluster_kernel_name(dim) == "avx2-cluster":
+            assert f"pair lucy: 2d one-type kernel {cluster_kernel_name()}\n" in out, out
+            if cluster_kernel_name() == "avx2-cluster":
                 assert "pair lucy: neigh cluster: the pair style builds its cluster-pair list, " \
                     "which serves every step, those with energy or virial included\n" in out
         frames[neigh] = (dump_frames(Path(f"{dump}.forces"), n),
@@ -466,7 +462,7 @@ def test_cluster_kernel_gives_what_the_own_list_gives(geometry, newton, nprocs, 
     assert np.abs(own[1]).max() > 0.1
     assert forces < 1e-13
     assert per_atom < 1e-13 and sums < 1e-13
-    if cluster_kernel_name(dim) == "avx2-cluster":
+    if cluster_kernel_name() == "avx2-cluster":
         # (step 0's ghosts in a triclinic box come from borders() through lamda coordinates,
         # the others' from forward communication: not the same to the bit)
         assert np.array_equal(cluster[2], cluster[1])

@@ -66,7 +66,7 @@ def parse_cpu_breakdown(text):
         out[section] = float(cols[1])
         out[section + "_cpu"] = float(cols[1]) * float(cols[4]) / 100 if cols[4] else float(cols[1])
     out["loop_cpu"] = sum(out[s + "_cpu"] for s in SECTIONS)
-    kernel = re.search(r"pair lucy: (2d one-type kernel \S+)", text)
+    kernel = re.search(r"pair lucy: ([23]d one-type kernel \S+)", text)
     out["kernel"] = kernel.group(1) if kernel else None
     return out
 
