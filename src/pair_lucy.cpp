@@ -120,17 +120,9 @@ void PairLucy::compute(int eflag, int vflag)
 
   const int onetype = one_type_dim();
   if (evflag) {
-    if (force->newton_pair) {
-      if (onetype == 2) eval<1, 1, 2>(); else if (onetype == 3) eval<1, 1, 3>(); else eval<1, 1, 0>();
-    } else {
-      if (onetype == 2) eval<1, 0, 2>(); else if (onetype == 3) eval<1, 0, 3>(); else eval<1, 0, 0>();
-    }
+    if (force->newton_pair) eval_of<1, 1>(onetype); else eval_of<1, 0>(onetype);
   } else {
-    if (force->newton_pair) {
-      if (onetype == 2) eval<0, 1, 2>(); else if (onetype == 3) eval<0, 1, 3>(); else eval<0, 1, 0>();
-    } else {
-      if (onetype == 2) eval<0, 0, 2>(); else if (onetype == 3) eval<0, 0, 3>(); else eval<0, 0, 0>();
-    }
+    if (force->newton_pair) eval_of<0, 1>(onetype); else eval_of<0, 0>(onetype);
   }
 
   if (vflag_fdotr) virial_fdotr_compute();
@@ -229,6 +221,20 @@ template <int EVFLAG, int NEWTON_PAIR, int ONETYPE_DIM> void PairLucy::eval()
     f[3 * i + 1] += fytmp;
     if (DIM == 3) f[3 * i + 2] += fztmp;
   }
+}
+
+/* ----------------------------------------------------------------------
+   eval() for the case one_type_dim() names
+------------------------------------------------------------------------- */
+
+template <int EVFLAG, int NEWTON_PAIR> void PairLucy::eval_of(int onetype)
+{
+  if (onetype == 2)
+    eval<EVFLAG, NEWTON_PAIR, 2>();
+  else if (onetype == 3)
+    eval<EVFLAG, NEWTON_PAIR, 3>();
+  else
+    eval<EVFLAG, NEWTON_PAIR, 0>();
 }
 
 /* ----------------------------------------------------------------------

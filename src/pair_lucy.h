@@ -16,10 +16,10 @@
 
    pair_style lucy h [neigh lammps|own|cluster]: with "neigh own" the style
    requests no neighbor list from LAMMPS and builds its own half list
-   (LucyNeighList, lucy_neigh_list.h) whenever LAMMPS reneighbors.  The 2d
-   one-type case runs a SIMD kernel (LucyKernel, lucy_kernel.h) on the
-   steps that need no energy or virial.  "neigh cluster" is "neigh own"
-   whose 2d one-type case, where the CPU has AVX2, runs instead a
+   (LucyNeighList, lucy_neigh_list.h) whenever LAMMPS reneighbors.  The
+   one-type case (2d or 3d) runs a SIMD kernel (LucyKernel, lucy_kernel.h)
+   on the steps that need no energy or virial.  "neigh cluster" is "neigh
+   own" whose 2d one-type case, where the CPU has AVX2, runs instead a
    cluster-pair list and kernel (LucyClusterList, lucy_cluster_list.h) on
    every step, energy and virial included.
 ------------------------------------------------------------------------- */
@@ -66,7 +66,7 @@ class PairLucy : public Pair {
   double **ecoeff;      // scale * C_d(h_IJ): energy prefactor
   double **fcoeff;      // 12 ecoeff / h_IJ^2: force prefactor of (1 - r/h)^2
 
-  LucyKernel *kernel;    // forces of the 2d one-type case without energy or virial
+  LucyKernel *kernel;    // forces of the one-type case without energy or virial
 
   int neigh_own;                   // 1: own half list ("neigh own"), 0: LAMMPS's ("neigh lammps")
   int neigh_cluster;               // 1: "neigh cluster" (neigh_own is 1 too)
@@ -83,6 +83,7 @@ class PairLucy : public Pair {
   virtual void allocate();
   int one_type_dim() const;
   template <int EVFLAG, int NEWTON_PAIR, int ONETYPE_DIM> void eval();
+  template <int EVFLAG, int NEWTON_PAIR> void eval_of(int);
   template <int NEWTON_PAIR>
   void tally_2d(int, int, int, double, double, double, double);
 };

@@ -368,28 +368,33 @@ run 2 post no
 
 
 # ---------------------------------------------------------------------------
-# neigh cluster: the cluster-pair list and kernel (2d, one type) against the own half list
+# neigh cluster: the cluster-pair list and kernel (2d, one type) against the own half list;
+# in 3d neigh cluster is neigh own (docs/performance.md, the 3d one-type kernels)
 
 
-def cluster_kernel_name():
-    """What `pair lucy: 2d one-type kernel ...` names with neigh cluster on this CPU (the
-    cluster kernel needs AVX2 and FMA; without them neigh cluster runs neigh own's kernels)."""
+def cluster_kernel_name(dim=2):
+    """What `pair lucy: <dim>d one-type kernel ...` names with neigh cluster on this CPU (the
+    cluster kernel needs AVX2 and FMA and 2d; elsewhere neigh cluster runs neigh own's
+    kernels)."""
     from test_pair_lucy import cpu_flags, kernel_that_runs
     kernel = kernel_that_runs("avx512", cpu_flags())
-    return "avx2-cluster" if kernel in ("avx512", "avx2") else kernel
+    return "avx2-cluster" if dim == 2 and kernel in ("avx512", "avx2") else kernel
 
 
 def cluster_deck(geometry, neigh, newton, x, dump):
-    """The atoms x of a 2d one-type geometry, no integrator: step 1 needs no energy (the
+    """The atoms x of a one-type geometry, no integrator: step 1 needs no energy (the
     cluster kernel with neigh cluster), steps 0 and 2 print thermo (energy and virial: its ev
     form); every step dumps forces, steps 0 and 2 per-atom energy and virial."""
     dim, region, n, ntypes, boundary = GEOMETRIES[geometry]
-    assert dim == 2 and ntypes == 1
+    assert ntypes == 1
     atoms = "\n".join(f"create_atoms 1 single {float(p[0])!r} {float(p[1])!r} {float(p[2])!r} "
                       "remap yes units box" for p in x)
+    # the virial components of the dimension (LAMMPS's order xx yy zz xy xz yz)
+    components = [1, 2, 4] if dim == 2 else [1, 2, 3, 4, 5, 6]
+    forces = "fx fy" if dim == 2 else "fx fy fz"
     return f"""{INCLUDE_PLUGIN}
 units lj
-dimension 2
+dimension {dim}
 atom_style atomic
 newton {newton}
 boundary {boundary}
@@ -404,11 +409,11 @@ compute pea all pe/atom
 compute sta all stress/atom NULL virial
 compute pvir all pressure NULL virial
 thermo 2
-thermo_style custom step pe c_pvir[1] c_pvir[2] c_pvir[4]
+thermo_style custom step pe {" ".join(f"c_pvir[{c}]" for c in components)}
 thermo_modify norm no format float %20.15g
-dump forces all custom 1 {dump}.forces id fx fy
+dump forces all custom 1 {dump}.forces id {forces}
 dump_modify forces sort id format float %.17g
-dump state all custom 2 {dump}.state id c_pea c_sta[1] c_sta[2] c_sta[4]
+dump state all custom 2 {dump}.state id c_pea {" ".join(f"c_sta[{c}]" for c in components)}
 dump_modify state sort id format float %.17g
 run 2 post no
 """
@@ -422,13 +427,15 @@ def dump_frames(path, n):
 
 @pytest.mark.parametrize("nprocs", [1, 2])
 @pytest.mark.parametrize("newton", ["on", "off"])
-@pytest.mark.parametrize("geometry", ["2d", "2d-triclinic", "2d-small-box", "2d-shrink-wrapped"])
+@pytest.mark.parametrize("geometry", ["2d", "2d-triclinic", "2d-small-box", "2d-shrink-wrapped",
+                                      "3d", "3d-triclinic"])
 def test_cluster_kernel_gives_what_the_own_list_gives(geometry, newton, nprocs, tmp_path):
     """Random atoms (coincident, 1e-12 apart, equal y), 1 and 2 ranks: the forces of the
     cluster kernel's step within 1e-13 of neigh own's (its list kernel), and energy, virial,
     per-atom energy and virial of the other steps, the cluster kernel's ev form, within 1e-13
     of neigh own's general path.  The ev form ran: the forces of step 2 are those of step 1,
-    without energy, to the bit (the half list sums them in another order)."""
+    without energy, to the bit (the half list sums them in another order).  In 3d, where
+    neigh cluster is neigh own, the same deck shows that it is."""
     dim, region, n, _, _ = GEOMETRIES[geometry]
     x = positions(np.random.default_rng(100 + list(GEOMETRIES).index(geometry)), dim, region, n)
     frames, thermo = {}, {}
@@ -440,8 +447,8 @@ def test_cluster_kernel_gives_what_the_own_list_gives(geometry, newton, nprocs, 
         grid = re.search(r"(\d+) by (\d+) by (\d+) MPI processor grid", out)
         assert grid and np.prod([int(g) for g in grid.groups()]) == nprocs, out
         if neigh == "cluster":
-            assert f"pair lucy: 2d one-type kernel {cluster_kernel_name()}\n" in out, out
-            if cluster_kernel_name() == "avx2-cluster":
+            assert f"pair lucy: {dim}d one-type kernel {cluster_kernel_name(dim)}\n" in out, out
+            if cluster_kernel_name(dim) == "avx2-cluster":
                 assert "pair lucy: neigh cluster: the pair style builds its cluster-pair list, " \
                     "which serves every step, those with energy or virial included\n" in out
         frames[neigh] = (dump_frames(Path(f"{dump}.forces"), n),
@@ -462,7 +469,7 @@ def test_cluster_kernel_gives_what_the_own_list_gives(geometry, newton, nprocs, 
     assert np.abs(own[1]).max() > 0.1
     assert forces < 1e-13
     assert per_atom < 1e-13 and sums < 1e-13
-    if cluster_kernel_name() == "avx2-cluster":
+    if cluster_kernel_name(dim) == "avx2-cluster":
         # (step 0's ghosts in a triclinic box come from borders() through lamda coordinates,
         # the others' from forward communication: not the same to the bit)
         assert np.array_equal(cluster[2], cluster[1])
