@@ -7,9 +7,12 @@ relative tolerance epsilon; and the system's input and data files.
     pair-lucy.yaml                      energies (init_vdwl, init_coul), the pair virial
                                         (init_stress: xx yy zz xy xz yz) and the forces after
                                         `run 0`, and the same (run_*) after 4 steps of fix nve
+    pair-lucy-3d.yaml                   the same in 3d, one atom type (the 3d one-type
+                                        kernels run the steps between)
     fix-timestep-reflect_internal.yaml  positions, velocities and the fix's global scalar (its
                                         reflections) after 25 steps of fix nve in the slab
     in.lucy, data.lucy                  32 atoms of 2 types in a periodic 2d box
+    in.lucy3d, data.lucy3d              40 atoms of one type in a periodic 3d box
 
 This module runs a reference's commands in an in-process LAMMPS (the one tested_lammps.py
 selects) and compares results as LAMMPS's own tests do: the error of a number is its
@@ -33,7 +36,7 @@ import yaml
 import tested_lammps
 
 DIRECTORY = Path(__file__).resolve().parent / "force-styles"
-REFERENCES = ("pair-lucy", "fix-timestep-reflect_internal")
+REFERENCES = ("pair-lucy", "pair-lucy-3d", "fix-timestep-reflect_internal")
 # steps of fix nve after `run 0`: 4 for the pair style, as LAMMPS's pair-style tests run;
 # 25 for the fix (LAMMPS's fix tests run 8), so that atoms reach its walls
 PAIR_RUN_STEPS, FIX_RUN_STEPS = 4, 25

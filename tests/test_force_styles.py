@@ -63,20 +63,23 @@ def test_the_lammps_under_test_reproduces_the_reference(make_lammps, name, newto
 @pytest.mark.slow
 @pytest.mark.styles
 @pytest.mark.parametrize("newton_pair", ["on", "off"])
-def test_the_own_neighbor_list_reproduces_the_pair_reference(make_lammps, newton_pair):
-    """pair_style lucy 3.0 neigh own (the style's own half list) against the reference made
-    with LAMMPS's list: energies, virial and forces, at the start and after the run (whose
-    reneighborings the own list follows).  Its neighbors come in another order, so the sums
-    round differently: epsilon is relaxed 5-fold, as LAMMPS's force-style tests relax it for
-    the OPENMP variants of a style (a force component of 5e-5 left by the cancellation of
-    pair forces of 0.2 differs by 1.4e-17, 2.6e-13 relative)."""
-    reference = force_styles.read("pair-lucy")
-    own = dict(reference, pair_style=reference["pair_style"] + " neigh own")
+@pytest.mark.parametrize("neigh", ["own", "cluster"])
+@pytest.mark.parametrize("name", ["pair-lucy", "pair-lucy-3d"])
+def test_the_own_neighbor_list_reproduces_the_pair_reference(make_lammps, name, neigh,
+                                                             newton_pair):
+    """pair_style lucy 3.0 neigh own (the style's own half list) and neigh cluster against
+    the references made with LAMMPS's list: energies, virial and forces, at the start and
+    after the run (whose reneighborings the own list follows).  Its neighbors come in another
+    order, so the sums round differently: epsilon is relaxed 5-fold, as LAMMPS's force-style
+    tests relax it for the OPENMP variants of a style (a force component of 5e-5 left by the
+    cancellation of pair forces of 0.2 differs by 1.4e-17, 2.6e-13 relative)."""
+    reference = force_styles.read(name)
+    own = dict(reference, pair_style=reference["pair_style"] + f" neigh {neigh}")
     lmp = make_lammps()
     computed = force_styles.run_pair_reference(lmp, own, newton_pair)
     assert lmp.find_pair_neighlist("lucy") == -1  # LAMMPS built no list for it
     error, label = force_styles.largest_deviation(computed, reference)
-    print(deviation_line(f"pair-lucy with neigh own, LAMMPS {lmp.version()}, newton_pair "
+    print(deviation_line(f"{name} with neigh {neigh}, LAMMPS {lmp.version()}, newton_pair "
                          f"{newton_pair}", error, label))
     assert error <= 5 * reference["epsilon"], label
 

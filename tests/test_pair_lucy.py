@@ -7,6 +7,7 @@ The reference for everything is the formula of docs/styles/pair_lucy.rst, evalua
 
 import ctypes
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -284,14 +285,30 @@ FD_CASES = {
     # name: dim, n atoms, box, types, coefficient lines, reference params
     "2d": (2, 200, (10.0, 10.0, 1.0), None, ("pair_coeff * *",), {(1, 1): (1.0, 3.0)}),
     "3d": (3, 200, (8.0, 8.0, 8.0), None, ("pair_coeff * *",), {(1, 1): (1.0, 3.0)}),
+    # the forces of a step without energy or virial: the 3d one-type kernel's
+    "3d-kernel": (3, 200, (8.0, 8.0, 8.0), None, ("pair_coeff * *",), {(1, 1): (1.0, 3.0)}),
     "2d-two-types": (2, 200, (10.0, 10.0, 1.0), "alternate",
                      ("pair_coeff 1 1 0.5 2.0", "pair_coeff 2 2 2.0 3.0"),
                      {(1, 1): (0.5, 2.0), (2, 2): (2.0, 3.0), (1, 2): (1.0, math.sqrt(6.0))}),
 }
 
 
+def kernel_step_forces(lmp, tmp_path):
+    """The forces of a step that needs no energy or virial (the one-type kernels' step), by
+    atom ID: no integrator, so the atoms stay put; of `run 2`, step 1 prints no thermo."""
+    dump = tmp_path / "kernel.dump"
+    lmp.commands_list([f"dump kernel all custom 1 {dump} id fx fy fz",
+                       "dump_modify kernel sort id format float %.17g", "thermo 100",
+                       "run 2 post no", "undump kernel"])
+    n = lmp.get_natoms()
+    lines = dump.read_text().splitlines()
+    frames = {int(lines[k + 1]): np.loadtxt(lines[k + 9:k + 9 + n])[:, 1:]
+              for k, line in enumerate(lines) if line.startswith("ITEM: TIMESTEP")}
+    return frames[min(frames) + 1]
+
+
 @pytest.mark.parametrize("case", list(FD_CASES))
-def test_forces_match_finite_differences(make_lammps, case):
+def test_forces_match_finite_differences(make_lammps, tmp_path, case):
     """F = -grad E by central differences on a dense random periodic configuration.
 
     Step 1e-4: truncation error ~ step^2 E''' ~ 1e-8 and round-off ~ 1e-16 |E| / step ~ 1e-10
@@ -307,7 +324,7 @@ def test_forces_match_finite_differences(make_lammps, case):
         ntypes = 2
     lmp = make_lammps()
     build(lmp, dim, box, x, types, ntypes=ntypes, coeffs=coeffs)
-    f = gather(lmp, "f")
+    f = kernel_step_forces(lmp, tmp_path) if case.endswith("-kernel") else gather(lmp, "f")
     x0 = gather(lmp, "x")
     assert np.all(np.isfinite(f))
     # the coincident pair feels no force from each other; the system is otherwise exact in LAMMPS
@@ -535,6 +552,62 @@ run 2 post no
         assert np.array_equal(fast, general)
 
 
+def random_3d_deck(newton, pair_style, ntypes=1):
+    """The head of a 3d deck: a periodic box of 8 x 7 x 7.5 with 300 atoms of type 1 at random
+    (ntypes declared: with 2 the style takes its general path), `pair_style` for all pairs and
+    a skin of 0.7."""
+    return f"""{INCLUDE_PLUGIN}
+units lj
+dimension 3
+atom_style atomic
+newton {newton}
+boundary p p p
+region box block 0 8 0 7 0 7.5
+create_box {ntypes} box
+create_atoms 1 random 300 58213 NULL
+mass * 1.0
+pair_style {pair_style}
+pair_coeff * *
+neighbor 0.7 bin
+"""
+
+
+def force_frames(path, n):
+    lines = path.read_text().splitlines()
+    return {int(lines[k + 1]): np.loadtxt(lines[k + 9:k + 9 + n])[:, 1:]
+            for k, line in enumerate(lines) if line.startswith("ITEM: TIMESTEP")}
+
+
+@pytest.mark.parametrize("neigh", ["", " neigh own", " neigh cluster"])
+@pytest.mark.parametrize("newton", ["on", "off"])
+@pytest.mark.parametrize("kernel", ["avx512", "avx2", "generic"])
+def test_every_3d_kernel_matches_general_path(monkeypatch, tmp_path, kernel, newton, neigh):
+    """3d, one atom type, 2 ranks: the forces of the step without energy (the 3d list kernel
+    LUCY_SIMD picks, on LAMMPS's or the own list) and of the step with energy and virial
+    (the one-type scalar loop) equal the general path's (the same atoms with two atom types
+    declared) within 1e-13, newton_pair on and off.  In 3d neigh cluster is neigh own."""
+    dump = "\ndump forces all custom 1 {} id fx fy fz\n" \
+           "dump_modify forces sort id format float %.17g\nthermo 2\nrun 2 post no\n"
+    code, out = run_lmp([], random_3d_deck(newton, "lucy 3.0", ntypes=2)
+                        + dump.format(tmp_path / "general.dump"), np=2, cwd=tmp_path)
+    assert code == 0, out
+    assert "one-type kernel" not in out
+    general = force_frames(tmp_path / "general.dump", 300)[1]
+    monkeypatch.setenv("LUCY_SIMD", kernel)
+    code, out = run_lmp([], random_3d_deck(newton, f"lucy 3.0{neigh}")
+                        + dump.format(tmp_path / "kernel.dump"), np=2, cwd=tmp_path)
+    assert code == 0, out
+    expected = kernel_that_runs(kernel, cpu_flags())
+    assert f"pair lucy: 3d one-type kernel {expected}\n" in out
+    frames = force_frames(tmp_path / "kernel.dump", 300)
+    assert np.abs(general).max() > 0
+    # step 1: no energy (the kernel); step 2 prints thermo (the one-type scalar loop)
+    deviations = [np.abs(frames[step] - general).max() / np.abs(general).max() for step in (1, 2)]
+    print(f"\n[3d {expected}{neigh}] LUCY_SIMD={kernel}, newton {newton}: kernel "
+          f"{deviations[0]:.1e}, one-type loop {deviations[1]:.1e}")
+    assert max(deviations) < 1e-13
+
+
 def test_unknown_kernel_name_is_an_error(monkeypatch):
     monkeypatch.setenv("LUCY_SIMD", "sse9")
     code, out = run_lmp([], fluid_deck(0.07, 6, 1, 1))
@@ -547,20 +620,23 @@ def test_unknown_kernel_name_is_an_error(monkeypatch):
 # 4. MPI: 1 rank vs 2 ranks
 
 
-def fluid_deck(temperature, n_side, steps, thermo_every, extra_atoms="", extra="", seed=4928459):
-    """2D Lucy fluid on a square lattice (density 1), h = 3, dt = 0.01, NVE."""
+def fluid_deck(temperature, n_side, steps, thermo_every, extra_atoms="", extra="", seed=4928459,
+               dim=2, pair_style="lucy 3.0"):
+    """Lucy fluid on a square (2d) or simple cubic (3d) lattice (density 1), h = 3 (or as
+    pair_style says), dt = 0.01, NVE."""
+    lattice, zrange = ("sq", "-0.5 0.5") if dim == 2 else ("sc", f"0 {n_side}")
     return f"""{INCLUDE_PLUGIN}
 units lj
-dimension 2
+dimension {dim}
 atom_style atomic
 boundary p p p
-lattice sq 1.0
-region box block 0 {n_side} 0 {n_side} -0.5 0.5
+lattice {lattice} 1.0
+region box block 0 {n_side} 0 {n_side} {zrange}
 create_box 1 box
 create_atoms 1 box
 {extra_atoms}
 mass 1 1.0
-pair_style lucy 3.0
+pair_style {pair_style}
 pair_coeff * *
 velocity all create {temperature} {seed} loop geom dist gaussian
 neighbor 0.3 bin
@@ -599,6 +675,35 @@ def test_one_vs_two_mpi_ranks():
     assert a[-1, 3] > 0.1 * a[0, 3]  # it really moved
 
 
+@pytest.mark.parametrize("neigh", ["", " neigh own", " neigh cluster"])
+def test_one_vs_two_mpi_ranks_3d(neigh):
+    """3d, one type (its list kernel on the steps between thermo): the same thermo for 100
+    steps on 1 and 2 ranks (a displaced 8^3 lattice + a coincident pair, h = 2.2)."""
+    deck = fluid_deck(
+        0.54, 8, 100, 10, dim=3, pair_style=f"lucy 2.2{neigh}",
+        extra_atoms="create_atoms 1 single 3.0 3.0 3.0\n"
+                    "displace_atoms all random 0.2 0.2 0.2 8723",
+    )
+    results = {}
+    for np_ in (1, 2):
+        rc, out = run_lmp([], deck, np=np_, timeout=120)
+        assert rc == 0, out
+        grid = re.search(r"(\d+) by (\d+) by (\d+) MPI processor grid", out)
+        assert grid and np.prod([int(g) for g in grid.groups()]) == np_, out
+        assert "pair lucy: 3d one-type kernel " in out
+        header, rows = parse_thermo(out)[-1]
+        assert len(rows) == 11
+        results[np_] = np.array(rows)
+    a, b = results[1], results[2]
+    assert np.array_equal(a[:, 0], b[:, 0])
+    rel = np.abs(a - b) / np.abs(a).max(axis=0)
+    worst = rel[:, 1:].max()
+    print(f"\n[mpi 3d{neigh}] 1 vs 2 ranks, 100 steps: max relative difference of thermo "
+          f"columns = {worst:.3e}")
+    assert worst < 1e-9
+    assert a[-1, 3] > 0.1 * a[0, 3]  # it really moved
+
+
 # ---------------------------------------------------------------------------
 # 5. NVE energy conservation
 
@@ -630,6 +735,31 @@ def test_nve_energy_conservation(temperature):
     assert drift_max < NVE_BOUNDS[temperature]
     # the fluid is really at about the temperature it was started at (equipartition halves it
     # from a lattice start only for a harmonic solid; the soft fluid stays within a factor 2)
+    assert 0.3 * temperature < temp[-1] < 1.5 * temperature
+
+
+# The same in 3d, where the 3d one-type kernel runs every step but the thermo steps (LAMMPS
+# 29Sep2021, 10^3 atoms on the simple cubic lattice, h = 2.2, 2e4 steps, seed 4928459):
+# max_t |E(t) - E(0)| / |E(0)| = 4.3e-7 at T = 0.07 and 2.2e-6 at T = 0.54.  Bounds: about 5x.
+NVE_BOUNDS_3D = {0.07: 2e-6, 0.54: 1.1e-5}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("temperature", [0.07, 0.54])
+def test_nve_energy_conservation_3d(temperature):
+    rc, out = run_lmp([], fluid_deck(temperature, 10, 20000, 200, dim=3,
+                                     pair_style="lucy 2.2"), timeout=600)
+    assert rc == 0, out
+    assert "pair lucy: 3d one-type kernel " in out
+    header, rows = parse_thermo(out)[-1]
+    data = np.array(rows)
+    assert len(data) == 101 and int(data[-1, 0]) == 20000
+    etot = data[:, header.index("TotEng")]
+    temp = data[:, header.index("Temp")]
+    drift_max = np.abs(etot - etot[0]).max() / abs(etot[0])
+    print(f"\n[nve 3d] T={temperature}: 1000 atoms, 2e4 steps: E0 = {etot[0]:.6f}, "
+          f"max|E - E0|/|E0| = {drift_max:.3e}, final T = {temp[-1]:.4f}")
+    assert drift_max < NVE_BOUNDS_3D[temperature]
     assert 0.3 * temperature < temp[-1] < 1.5 * temperature
 
 
