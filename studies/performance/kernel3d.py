@@ -3,6 +3,10 @@
 
   .venv/bin/python studies/performance/kernel3d.py [--rounds 3] [--steps 3000]
       [--plugin build/lucyplugin.lmp] [--out results/performance/kernel3d.json]
+  .venv/bin/python studies/performance/kernel3d.py --table-from results/performance/kernel3d.json
+
+The Markdown table docs/performance.md includes is written beside the JSON file (the same
+name, .md); --table-from writes it again from a JSON file without measuring.
 
 A 3d Lucy fluid (one atom type, 16^3 atoms on `lattice sc 1.0`, density 1, T = 0.07, dt =
 0.01, skin 0.3, NVE) at h = 1.5, 2.2 and 3.2 (n h^3 about 3, 10 and 30; 4 pi n h^3 / 3 about 14,
@@ -112,13 +116,37 @@ def spread(values, digits=3):
             "min": round(min(values), digits), "max": round(max(values), digits)}
 
 
+def table(result):
+    """The Markdown table of a result: per state and way, medians over the rounds."""
+    rows = ["| state | neighbours within h | way | kernel | Pair ns / atom-step | "
+            "Pair + Neigh ns / atom-step | Pair ns / pair within h | Pair / scalar |",
+            "|---|---|---|---|---|---|---|---|"]
+    for state, case in result["cases"].items():
+        for way, entry in case["ways"].items():
+            ratio = entry.get("ratio_to_scalar")
+            rows.append(
+                f"| {state} | {case['neighbours_within_h']} | {way} | "
+                f"{', '.join(k.split()[-1] if 'kernel' in k else k for k in entry['kernel'])} | "
+                f"{entry['ns_per_atom_step']['median']} | "
+                f"{entry['ns_per_atom_step_pair_and_neigh']['median']} | "
+                f"{entry['ns_per_pair']['median']} | "
+                f"{ratio['median'] if ratio else ''} |")
+    return "\n".join(rows) + "\n"
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--plugin", default=str(REPO / "build" / "lucyplugin.lmp"))
     parser.add_argument("--out", default=str(STUDY.results / "kernel3d.json"))
+    parser.add_argument("--table-from", type=Path, metavar="JSON",
+                        help="write the table of this result file, measure nothing")
     args = parser.parse_args()
+    if args.table_from:
+        args.table_from.with_suffix(".md").write_text(
+            table(json.loads(args.table_from.read_text())))
+        return
     # the commit of the sources the plugin was built from (read first: the checkout may move on)
     commit = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"],
                             capture_output=True, text=True).stdout.strip()
@@ -172,6 +200,7 @@ def main():
             case["ways"][way] = entry
         result["cases"][state] = case
     Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
+    Path(args.out).with_suffix(".md").write_text(table(result))
     print(json.dumps({s: {w: (e["ns_per_atom_step"]["median"], e["ns_per_pair"]["median"])
                           for w, e in c["ways"].items()} for s, c in result["cases"].items()},
                      indent=1))

@@ -4,7 +4,8 @@
   .venv/bin/python studies/performance/run.py [--baseline /tmp/old] [--before-own-list /tmp/neigh_lammps]
       [--before-cluster /tmp/da920a5]
 
-Kernel, the cluster kernel against the half list's in the default deck, scaling, the default
+Kernel, the cluster kernel against the half list's in the default deck, the 3d one-type
+kernels against the scalar loop, scaling, the default
 deck's sections against system size, the kernels' floor (roofline) and a perf profile of the
 default deck, the default deck and a 4(216x36) strip against the checkout before the cluster
 kernel, the default deck against older checkouts, where a step's time goes at the decks'
@@ -56,6 +57,7 @@ def commands(args):
                 "--out", str(results / f"pair_kernel_skin{skin}.json")]
     return [["python", str(here / "pair_kernel.py"), "--repeat", "5"],
             ["python", str(here / "cluster_kernel.py"), "--rounds", "5"],
+            ["python", str(here / "kernel3d.py"), "--rounds", "3"],
             ["python", str(here / "scaling.py"), "--repeat", "3"],
             ["python", str(here / "scaling.py"), "--sizes", "216x36", "--repeat", "2",
              "--out", str(results / "scaling_216x36.json")],
