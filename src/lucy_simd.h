@@ -10,7 +10,7 @@
 
 /* ----------------------------------------------------------------------
    LucySIMD: which instruction set the SIMD forms of pair_style lucy (its
-   2d one-type kernel, LucyKernel, and the scans of its own neighbor
+   one-type kernels, LucyKernel, and the scans of its own neighbor
    list, LucyNeighList) use.  One build of the plugin runs on every x86
    CPU, so the choice is made at run time, from what the CPU has and what
    the environment variable LUCY_SIMD allows.
