@@ -5,8 +5,8 @@
       [--before-cluster /tmp/da920a5]
 
 Kernel, the cluster kernel against the half list's in the default deck, the 3d one-type
-kernels against the scalar loop, scaling, the default
-deck's sections against system size, the kernels' floor (roofline) and a perf profile of the
+kernels against the scalar loop, scaling, the default deck's sections against system size,
+the kernels' floor (roofline) and a perf profile of the
 default deck, the default deck and a 4(216x36) strip against the checkout before the cluster
 kernel, the default deck against older checkouts, where a step's time goes at the decks'
 automatic skins, replicas against ranks, time to a target error, the figure of merit of every
