@@ -1,0 +1,197 @@
+#!/usr/bin/env python3
+"""The transport map's pilot: the Lucy fluid's coefficients in its kernel's units, their
+correlation times and what 5 % would cost, by dimension, neighbour count and noise.
+
+Usage, from the repository root:
+    .venv/bin/python studies/transport_map/pilot.py [--runs runs/transport_map]
+
+With --runs the transport.json of every finished campaign folder
+(studies/transport_map/points.csv) goes into results/transport_map/pilot.json,
+replacing the points of the same folders and keeping the others; without it the committed
+pilot.json stands.  Each row is a run's TransportResult.reduced(): its exact state (d, n h^d,
+T h^d at the measured temperature; neighbours and noise T / (s n)), eta, kappa, zeta and the
+self-diffusion D in the kernel's units (theory.lucy_units), the exponential correlation
+times of STACIE's fits in the kernel's time unit, the cost of the run, and the production
+each coefficient would need for TARGET (its relative error falling as 1 / sqrt(time)).
+Writes results/transport_map/{pilot.json, pilot.md}.
+"""
+
+import json
+from dataclasses import dataclass
+from typing import Optional
+
+from lucy_kappa.campaign import study_campaign
+from lucy_kappa.deck_run import finished_result
+from lucy_kappa.meta import read_meta
+from lucy_kappa.results import ReducedTransport, TransportResult
+from lucy_kappa.runfolder import RecordError
+from lucy_kappa.study import REPO, Study
+from lucy_kappa.theory import clumping_line, lucy_units
+
+STUDY = Study.of(__file__)
+OUT = STUDY.results
+TABLE = OUT / "pilot.json"
+SCHEMA_VERSION = 1
+TARGET = 0.05  # relative error each coefficient is planned to (issue 38)
+COEFFICIENTS = ("eta", "kappa", "zeta")
+
+
+@dataclass(frozen=True)
+class PilotRow:
+    """One pilot run in the kernel's units.
+
+    folder; dimension, neighbours, noise (T_mean / (s n)); reduced: the run's
+    ReducedTransport; g_close: g(r) within h / 5 (fluid.Mobility); corrtimes: coefficient
+    -> STACIE's exponential correlation time in the kernel's time unit (None without a
+    fit); production: the production run in the kernel's time unit;
+    microseconds_per_atom_step: core time over atoms x production steps; to_target:
+    coefficient -> production (deck time units) for TARGET, None without an estimate;
+    core_hours_to_target: the longest of those at the run's cost; flags: the run's
+    warnings, shortened (short_flags)."""
+
+    folder: str
+    dimension: int
+    neighbours: float
+    noise: float
+    reduced: ReducedTransport
+    g_close: Optional[float]
+    corrtimes: dict
+    production: float
+    microseconds_per_atom_step: Optional[float]
+    to_target: dict
+    core_hours_to_target: Optional[float]
+    flags: tuple
+
+
+def short_flags(warnings):
+    """The run's warnings (fluid.checks) as short flags: the coefficients whose STACIE fit
+    failed one of its checks, a fluid that does not flow or clumps, a temperature off."""
+    weak = [name for name in COEFFICIENTS
+            if any(f"of {name} " in w or f"{name}'s " in w for w in warnings)]
+    flags = [f"weak fit: {', '.join(weak)}"] if weak else []
+    phases = (("no flow", "do not flow"), ("clumped", "clump"), ("T off", "mean temperature"))
+    flags += [flag for flag, words in phases if any(words in w for w in warnings)]
+    return tuple(flags)
+
+
+def pilot_row(folder, result):
+    """The PilotRow of one run's TransportResult."""
+    reduced = result.reduced()
+    units = lucy_units(result.dimension, result.h)
+    corrtimes, to_target = {}, {}
+    for name in COEFFICIENTS:
+        integral = getattr(result, name)
+        estimate = integral.estimate() if integral is not None else None
+        corrtimes[name] = (None if integral is None or integral.corrtime_exp is None
+                           else integral.corrtime_exp / units.time)
+        to_target[name] = (None if estimate is None or estimate.value <= 0 else
+                           result.production_time * (estimate.error / estimate.value
+                                                     / TARGET) ** 2)
+    steps = result.production_time / result.dt
+    cost = (result.core_seconds / (result.atoms * steps) * 1e6 if result.core_seconds
+            else None)
+    needed = [t for t in to_target.values() if t is not None]
+    core_hours = (max(needed) / result.production_time * result.core_seconds / 3600
+                  if needed and result.core_seconds else None)
+    return PilotRow(folder=folder, dimension=result.dimension,
+                    neighbours=reduced.state.neighbours, noise=reduced.state.noise,
+                    reduced=reduced, g_close=result.g_close, corrtimes=corrtimes,
+                    production=result.production_time / units.time,
+                    microseconds_per_atom_step=cost, to_target=to_target,
+                    core_hours_to_target=core_hours,
+                    flags=short_flags(result.warnings))
+
+
+def analysed_points(campaign):
+    """folder name -> TransportResult of every finished folder of campaign: its
+    transport.json, analysed again where this version does not read it
+    (deck_run.finished_result)."""
+    found = {}
+    for point in campaign.points:
+        folder = REPO / point.variables["out"]
+        if "finished_step" not in read_meta(folder):
+            print(f"{point.name}: not finished")
+            continue
+        try:
+            found[folder.name] = finished_result(folder, "fluid")
+        except (RecordError, ValueError, OSError) as error:
+            print(f"{point.name}: not analysed ({error})")
+    return found
+
+
+def read_table(path=TABLE):
+    """folder name -> TransportResult of the committed table."""
+    if not path.exists():
+        return {}
+    data = json.loads(path.read_text())
+    if data.get("schema_version") != SCHEMA_VERSION:
+        raise SystemExit(f"{path}: schema version {data.get('schema_version')}, this report "
+                         f"reads {SCHEMA_VERSION}")
+    return {name: TransportResult.from_json(row) for name, row in data["points"].items()}
+
+
+def _pm(estimate, digits=3):
+    if estimate is None:
+        return "-"
+    return f"{estimate.value:.{digits}g} +/- {estimate.error:.2g}"
+
+
+def _g(value, digits=3):
+    return "-" if value is None else f"{value:.{digits}g}"
+
+
+def markdown(rows):
+    """The pilot's tables: coefficients in the kernel's units, then correlation times and
+    cost."""
+    lines = ["# The transport map's pilot", "",
+             "Written by studies/transport_map/pilot.py from results/transport_map/pilot.json. "
+             "Units: the kernel's (length h, energy s / h^d, time h sqrt(m h^d / s); "
+             "theory.lucy_units); noise = T / (s n) at the measured temperature. "
+             "Mean-field clumping line (theory.clumping_line): "
+             + ", ".join(f"noise {line.noise:.3g} at k h = {line.wavenumber:.3g} in {d}d"
+                         for d, line in ((d, clumping_line(d)) for d in (2, 3))) + ".", "",
+             "| d | neighbours | noise | eta | kappa | zeta | D | g(r < h/5) | flags |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        x = r.reduced
+        lines.append(f"| {r.dimension} | {r.neighbours:.3g} | {r.noise:.3g} | {_pm(x.eta)} | "
+                     f"{_pm(x.kappa)} | {_pm(x.zeta)} | {_pm(x.self_diffusion)} | "
+                     f"{_g(r.g_close)} | {'; '.join(r.flags) or '-'} |")
+    lines += ["", "Correlation times (STACIE's exponential time, kernel units), the production "
+              "run (kernel units), the cost, and the production each coefficient needs for "
+              f"{TARGET:.0%} (deck time units; core-hours for the slowest of the three):", "",
+              "| d | neighbours | noise | tau eta | tau kappa | tau zeta | production | "
+              "us / atom-step | to target: eta | kappa | zeta | core-h |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        c, t = r.corrtimes, r.to_target
+        lines.append(f"| {r.dimension} | {r.neighbours:.3g} | {r.noise:.3g} | {_g(c['eta'])} | "
+                     f"{_g(c['kappa'])} | {_g(c['zeta'])} | {r.production:.3g} | "
+                     f"{_g(r.microseconds_per_atom_step)} | {_g(t['eta'])} | {_g(t['kappa'])} | "
+                     f"{_g(t['zeta'])} | {_g(r.core_hours_to_target)} |")
+    for d in sorted({r.dimension for r in rows}):
+        costs = [r.core_hours_to_target for r in rows if r.dimension == d]
+        known = [c for c in costs if c is not None]
+        lines += ["", f"{d}d: {len(known)} of {len(costs)} points projected, "
+                  f"{sum(known):.3g} core-hours in all for {TARGET:.0%} on all three "
+                  f"coefficients at their box size."]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None):
+    args = STUDY.arguments(__doc__, argv)
+    table = read_table()
+    if args.runs:
+        table.update(analysed_points(study_campaign(STUDY.points, "fluid", TARGET)))
+    rows = sorted((pilot_row(name, r) for name, r in table.items()),
+                  key=lambda r: (r.dimension, r.neighbours, r.noise))
+    OUT.mkdir(parents=True, exist_ok=True)
+    points = {name: r.to_json() for name, r in sorted(table.items())}
+    TABLE.write_text(json.dumps({"schema_version": SCHEMA_VERSION, "points": points},
+                                indent=1) + "\n")
+    (OUT / "pilot.md").write_text(markdown(rows))
+    print((OUT / "pilot.md").read_text())
+
+
+if __name__ == "__main__":
+    main()
