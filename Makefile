@@ -13,7 +13,8 @@
 # box-size values (results/green_kubo/green_kubo.json); width reads the long strips' M = 9
 # values (results/long_strips/kappa_vs_N.csv); nemd (wall-free eHEX boxes) stands alone; sound
 # (the sound modes and the size law) reads nemd and green_kubo, and green_kubo's model rule
-# reads sound's damping; shock reads equilibrium and green_kubo; one_answer (a report only)
+# reads sound's damping; shock reads equilibrium and green_kubo; transport_map (the map over
+# dimension, neighbours and noise) stands alone; one_answer (a report only)
 # reads long_strips, width, nemd, sound and green_kubo (tail.py's A, which report-green_kubo rewrites after green_kubo.json,
 # and channel_fit.py's refits of the saved states, 20-30 minutes, rerun by hand when a state
 # changes: studies/green_kubo/README.md).  The three campaigns (green_kubo's longest runs,
@@ -25,7 +26,7 @@
 
 PYTHON ?= .venv/bin/python
 STUDIES = equilibrium table1 transport green_kubo long_strips width nemd sound shock \
-  one_answer timestep error_vs_length performance stability
+  transport_map one_answer timestep error_vs_length performance stability
 # the older checkouts, plugin built, that the throughput benchmarks compare this one with
 # (studies/performance/run.py; docs/performance.md, section 5, gives their commits):
 # main before the throughput work, the decks before pair lucy's own neighbour list, and the
@@ -60,7 +61,8 @@ reports: $(addprefix report-,$(STUDIES)) docs
 
 # from the runs where present, else from the committed results
 report-equilibrium report-table1 report-transport report-green_kubo report-long_strips \
-  report-width report-nemd report-sound report-shock report-timestep report-error_vs_length:
+  report-width report-nemd report-sound report-shock report-transport_map report-timestep \
+  report-error_vs_length:
 	$(PYTHON) studies/$(@:report-%=%)/report.py $(call runs_of,$(@:report-%=%))
 	$(after_report_$(@:report-%=%))
 

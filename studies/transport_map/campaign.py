@@ -11,7 +11,7 @@ Every row of studies/transport_map/points.csv is one run folder in runs/transpor
 (named by lucy_kappa.sweeps.fluid_point), run to its run length through the launcher of
 lucy-kappa run and planned to an error of TARGET on kappa; lucy_kappa.campaign saves,
 restores and keeps the ledger (results/transport_map/state/, results/transport_map/ledger.csv).
-pilot.py tabulates the runs in the kernel's units.
+report.py tabulates the runs in the kernel's units.
 """
 
 import sys

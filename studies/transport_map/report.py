@@ -3,7 +3,7 @@
 correlation times and what 5 % would cost, by dimension, neighbour count and noise.
 
 Usage, from the repository root:
-    .venv/bin/python studies/transport_map/pilot.py [--runs runs/transport_map]
+    .venv/bin/python studies/transport_map/report.py [--runs runs/transport_map]
 
 With --runs the transport.json of every finished campaign folder
 (studies/transport_map/points.csv) goes into results/transport_map/pilot.json,
@@ -144,7 +144,7 @@ def markdown(rows):
     """The pilot's tables: coefficients in the kernel's units, then correlation times and
     cost."""
     lines = ["# The transport map's pilot", "",
-             "Written by studies/transport_map/pilot.py from results/transport_map/pilot.json. "
+             "Written by studies/transport_map/report.py from results/transport_map/pilot.json. "
              "Units: the kernel's (length h, energy s / h^d, time h sqrt(m h^d / s); "
              "theory.lucy_units); noise = T / (s n) at the measured temperature. "
              "Mean-field clumping line (theory.clumping_line): "
