@@ -268,7 +268,7 @@ def test_a_disk_full_at_the_start_is_named_with_its_folder(tmp_path, disk):
     finally:
         os.close(filler)
     code, output = run_command([*CLI, "run", f"out={out}", "T=0.07", "N=6", "M=6"])
-    assert code == 1, output
+    assert code == 2, output  # refused before anything runs, as the deck refuses a folder
     assert (f"cannot write the lock file {out}/lock of output folder {out}: No space left on "
             "device") in output, output
 
