@@ -178,6 +178,24 @@ def markdown(rows):
     return "\n".join(lines) + "\n"
 
 
+# the project's fluid: 2d, density 1, h = 3 (its Green-Kubo boxes, results/green_kubo/)
+PROJECT_STATE = {"dimension": 2, "n": 1.0, "h": 3.0}
+
+
+def project_rows(table):
+    """The map's runs at the project's own fluid (PROJECT_STATE), in the deck's units, as
+    markdown lines: for the check against results/green_kubo's boxes."""
+    lines = ["", "The map's runs at the project's fluid (2d, n = 1, h = 3), in the deck's units, "
+             "beside results/green_kubo's boxes:", "",
+             "| T (measured) | L | production | eta | kappa | zeta |", "|---|---|---|---|---|---|"]
+    for r in sorted(table.values(), key=lambda r: r.T):
+        if all(getattr(r, name) == value for name, value in PROJECT_STATE.items()):
+            lines.append(f"| {r.T:g} ({r.T_mean:.4g}) | {r.L} | {r.production_time:g} | "
+                         f"{_pm(r.eta.estimate())} | {_pm(r.kappa.estimate())} | "
+                         f"{_pm(r.zeta.estimate() if r.zeta else None)} |")
+    return lines
+
+
 def main(argv=None):
     args = STUDY.arguments(__doc__, argv)
     table = read_table()
@@ -189,7 +207,7 @@ def main(argv=None):
     points = {name: r.to_json() for name, r in sorted(table.items())}
     TABLE.write_text(json.dumps({"schema_version": SCHEMA_VERSION, "points": points},
                                 indent=1) + "\n")
-    (OUT / "pilot.md").write_text(markdown(rows))
+    (OUT / "pilot.md").write_text(markdown(rows) + "\n".join(project_rows(table)) + "\n")
     print((OUT / "pilot.md").read_text())
 
 
