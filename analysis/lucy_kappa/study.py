@@ -16,6 +16,7 @@ set, else the checkout the package is installed from).
 
 import argparse
 import csv
+import json
 import os
 import shlex
 import subprocess
@@ -25,6 +26,28 @@ from pathlib import Path
 from .plugin import REPO_ROOT
 
 REPO = REPO_ROOT
+
+
+def read_result_table(path, result_type, schema_version):
+    """folder name -> result_type of a report's table of typed results (a JSON file
+    {"schema_version": ..., "points": {folder name: the result's JSON}}); {} where there is
+    none yet.  A table of another schema version stops the report (SystemExit)."""
+    path = Path(path)
+    if not path.exists():
+        return {}
+    data = json.loads(path.read_text())
+    if data.get("schema_version") != schema_version:
+        raise SystemExit(f"{path}: schema version {data.get('schema_version')}, this report "
+                         f"reads {schema_version}")
+    return {name: result_type.from_json(row) for name, row in data["points"].items()}
+
+
+def write_result_table(path, table, schema_version, **extra):
+    """Write the table of read_result_table (folder name -> typed result) to path, the points
+    in folder order, with the JSON-ready entries extra beside them."""
+    points = {name: result.to_json() for name, result in sorted(table.items())}
+    Path(path).write_text(json.dumps({"schema_version": schema_version, "points": points,
+                                      **extra}, indent=1) + "\n")
 
 
 def read_rows(path):

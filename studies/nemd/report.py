@@ -15,9 +15,7 @@ interior state (the fitted bins' mean temperature and range).
 Writes results/nemd/{nemd.json, nemd.md, nemd.png}.
 """
 
-import json
 from dataclasses import asdict, dataclass
-from pathlib import Path
 from typing import Optional
 
 import numpy as np
@@ -26,7 +24,7 @@ from lucy_kappa.campaign import study_campaign
 from lucy_kappa.nemd import NemdResult, analyse_folder
 from lucy_kappa.runfolder import RecordError
 from lucy_kappa.stats import line_fit
-from lucy_kappa.study import REPO, Study
+from lucy_kappa.study import REPO, Study, read_result_table, write_result_table
 
 STUDY = Study.of(__file__)
 OUT = STUDY.results
@@ -60,17 +58,6 @@ def analysed_points(campaign):
         except (RecordError, ValueError, OSError) as error:
             print(f"{point.name}: not analysed ({error})")
     return found
-
-
-def read_table(path=TABLE):
-    """folder name -> NemdResult of the committed table."""
-    if not path.exists():
-        return {}
-    data = json.loads(path.read_text())
-    if data.get("schema_version") != SCHEMA_VERSION:
-        raise SystemExit(f"{path}: schema version {data.get('schema_version')}, this report "
-                         f"reads {SCHEMA_VERSION}")
-    return {name: NemdResult.from_json(row) for name, row in data["points"].items()}
 
 
 def size_laws(points):
@@ -165,16 +152,14 @@ def figure(points, laws, path):
 
 def main(argv=None):
     args = STUDY.arguments(__doc__, argv)
-    table = read_table()
+    table = read_result_table(TABLE, NemdResult, SCHEMA_VERSION)
     if args.runs:
         table.update(analysed_points(study_campaign(STUDY.folder / "points.csv", "nemd",
                                                     target=0.05)))
     points = list(table.values())
     laws = size_laws(points)
     OUT.mkdir(parents=True, exist_ok=True)
-    TABLE.write_text(json.dumps({"schema_version": SCHEMA_VERSION,
-                                 "points": {name: r.to_json() for name, r in sorted(table.items())},
-                                 "size_laws": [asdict(law) for law in laws]}, indent=1) + "\n")
+    write_result_table(TABLE, table, SCHEMA_VERSION, size_laws=[asdict(law) for law in laws])
     (OUT / "nemd.md").write_text(markdown(points, laws))
     if points:
         figure(points, laws, OUT / "nemd.png")

@@ -16,7 +16,6 @@ each coefficient would need for TARGET (its relative error falling as 1 / sqrt(t
 Writes results/transport_map/{pilot.json, pilot.md}.
 """
 
-import json
 from dataclasses import dataclass
 from typing import Optional
 
@@ -25,7 +24,7 @@ from lucy_kappa.deck_run import finished_result
 from lucy_kappa.meta import read_meta
 from lucy_kappa.results import ReducedTransport, TransportResult
 from lucy_kappa.runfolder import RecordError
-from lucy_kappa.study import REPO, Study
+from lucy_kappa.study import REPO, Study, read_result_table, write_result_table
 from lucy_kappa.theory import clumping_line, lucy_units
 
 STUDY = Study.of(__file__)
@@ -119,17 +118,6 @@ def analysed_points(campaign):
     return found
 
 
-def read_table(path=TABLE):
-    """folder name -> TransportResult of the committed table."""
-    if not path.exists():
-        return {}
-    data = json.loads(path.read_text())
-    if data.get("schema_version") != SCHEMA_VERSION:
-        raise SystemExit(f"{path}: schema version {data.get('schema_version')}, this report "
-                         f"reads {SCHEMA_VERSION}")
-    return {name: TransportResult.from_json(row) for name, row in data["points"].items()}
-
-
 def _pm(estimate, digits=3):
     if estimate is None:
         return "-"
@@ -198,15 +186,13 @@ def project_rows(table):
 
 def main(argv=None):
     args = STUDY.arguments(__doc__, argv)
-    table = read_table()
+    table = read_result_table(TABLE, TransportResult, SCHEMA_VERSION)
     if args.runs:
         table.update(analysed_points(study_campaign(STUDY.points, "fluid", TARGET)))
     rows = sorted((pilot_row(name, r) for name, r in table.items()),
                   key=lambda r: (r.dimension, r.neighbours, r.noise))
     OUT.mkdir(parents=True, exist_ok=True)
-    points = {name: r.to_json() for name, r in sorted(table.items())}
-    TABLE.write_text(json.dumps({"schema_version": SCHEMA_VERSION, "points": points},
-                                indent=1) + "\n")
+    write_result_table(TABLE, table, SCHEMA_VERSION)
     (OUT / "pilot.md").write_text(markdown(rows) + "\n".join(project_rows(table)) + "\n")
     print((OUT / "pilot.md").read_text())
 
