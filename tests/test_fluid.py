@@ -112,6 +112,23 @@ def test_self_diffusion_is_the_slope_of_the_mean_squared_displacement():
                                            p.derived.equilsteps][0]) * p.dt)
 
 
+def test_heat_capacity_from_the_nve_temperature_fluctuations():
+    """c_v = 1.5 per particle in a 2d box of 100: <dT^2> / T^2 = (2 / f)(1 - f / (2 C_V)),
+    f = 198 degrees of freedom; independent Gaussian samples give it back within errors,
+    and the pressure is the series' mean."""
+    p = FluidParams(out="x", L=10)
+    freedom, c_v = 2 * 99, 1.5
+    relative = 2.0 / freedom * (1.0 - freedom / (2.0 * c_v * 100))
+    rng = np.random.default_rng(11)
+    steps = np.arange(1, 40001) * p.derived.blocksteps
+    energy = {"step": steps, "temp": 0.07 * (1 + np.sqrt(relative) * rng.normal(size=steps.size))}
+    series = {"step": steps, "pressure": 0.55 + 0.01 * rng.normal(size=steps.size)}
+    found = fluid.equation_of_state(series, energy, p, 0)
+    assert found.c_v.value == pytest.approx(c_v, abs=4 * found.c_v.error)
+    assert 0 < found.c_v.error < 0.05
+    assert found.pressure.value == pytest.approx(0.55, abs=4 * found.pressure.error)
+
+
 # ---- the deck
 
 @pytest.fixture(scope="module")

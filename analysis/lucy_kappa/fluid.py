@@ -205,6 +205,31 @@ def mobility(energy, p, production_start):
                              if "close" in energy else None))
 
 
+class EquationOfState(NamedTuple):
+    """The TransportResult fields of a run at rest from its pressure and temperature
+    records: pressure (energy / length^d, the mean of the series with its blocking error)
+    and c_v (per particle, units of k_B) from the NVE fluctuations of the kinetic
+    temperature, <dT^2> / T^2 = (2 / f) (1 - f / (2 C_V)) with f = d (N - 1) degrees of
+    freedom (Lebowitz, Percus and Verlet, Phys. Rev. 153, 250 (1967)), one sample a block."""
+
+    pressure: Estimate
+    c_v: Estimate
+
+
+def equation_of_state(series, energy, p, production_start):
+    """The EquationOfState of a run at rest."""
+    d = p.derived
+    pressure = stats.block_mean(series["pressure"][series["step"] > production_start])
+    temperature = energy["temp"][energy["step"] > production_start]
+    freedom = p.dimension * (d.atoms - 1)
+    relative = stats.block_mean((temperature / temperature.mean() - 1.0) ** 2)
+    ratio = 0.5 * freedom * relative.value  # 1 - f / (2 C_V)
+    c_v = 0.5 * freedom / (1.0 - ratio) / d.atoms
+    return EquationOfState(pressure=Estimate(pressure.value, pressure.error),
+                           c_v=Estimate(c_v, c_v * 0.5 * freedom * relative.error
+                                        / (1.0 - ratio)))
+
+
 def energy_drift(energy, p, production_start):
     """Change of the total energy per atom over an NVE production run, in units of T."""
     keep = energy["step"] > production_start
@@ -241,6 +266,8 @@ def analyse(series, energy, p, t_max=None, t_cut=None):
         fields["energy_drift_per_atom"] = energy_drift(energy, p, d.equilsteps)
         if "msd" in energy:
             fields.update(mobility(energy, p, d.equilsteps)._asdict())
+        if "pressure" in series:
+            fields.update(equation_of_state(series, energy, p, d.equilsteps)._asdict())
     result = TransportResult(warnings=(), **fields)
     return dataclasses.replace(result, warnings=tuple(checks(p, result)))
 

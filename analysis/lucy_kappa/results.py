@@ -448,7 +448,8 @@ class TransportResult(_JSONResult):
     shear_rate (Estimate), with eta_error_converged, normal_stress_difference
     and heat_balance (thermostat heat / viscous heat).  self_diffusion (length^2 / time),
     msd_rise (length^2) and g_close at rest: fluid.Mobility, absent in runs made before the
-    deck recorded the mean squared displacement and close neighbours.  T_mean: measured
+    deck recorded the mean squared displacement and close neighbours; pressure and c_v
+    at rest: fluid.EquationOfState, absent where the run did not record the pressure.  T_mean: measured
     temperature; atoms, production_time; warnings; wall_seconds, core_seconds
     (runfolder.core_seconds), mpi_ranks and kernels (pair lucy's force kernels) from
     meta.json.
@@ -489,6 +490,8 @@ class TransportResult(_JSONResult):
     self_diffusion: Optional[Estimate] = flat(default=None)
     msd_rise: Optional[float] = None
     g_close: Optional[float] = None
+    pressure: Optional[Estimate] = flat(default=None)
+    c_v: Optional[Estimate] = flat(default=None)
     warnings: tuple[str, ...]
     wall_seconds: Optional[float] = None
     core_seconds: Optional[float] = None
@@ -512,18 +515,23 @@ class TransportResult(_JSONResult):
             eta=scaled(self.eta, units.viscosity()),
             kappa=scaled(self.kappa, units.conductivity()),
             zeta=scaled(self.zeta, units.viscosity()),
-            self_diffusion=scaled(self.self_diffusion, units.diffusivity()))
+            self_diffusion=scaled(self.self_diffusion, units.diffusivity()),
+            pressure=scaled(self.pressure, units.energy / units.length ** self.dimension),
+            c_v=self.c_v)
 
 
 @dataclass(frozen=True)
 class ReducedTransport:
     """A fluid run's coefficients in the units of its kernel (TransportResult.reduced):
-    state, the LucyState at the measured temperature; eta, kappa, zeta and self_diffusion
-    (None where not measured or not estimated) as Estimates in theory.LucyUnits."""
+    state, the LucyState at the measured temperature; eta, kappa, zeta, self_diffusion and
+    pressure (None where not measured or not estimated) as Estimates in theory.LucyUnits;
+    c_v per particle (units of k_B, the same in every unit)."""
 
     state: LucyState
     eta: Optional[Estimate]
     kappa: Optional[Estimate]
     zeta: Optional[Estimate]
     self_diffusion: Optional[Estimate]
+    pressure: Optional[Estimate]
+    c_v: Optional[Estimate]
 
