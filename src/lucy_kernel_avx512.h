@@ -14,7 +14,8 @@
    scattered lanes never collide), two atoms i at a time: their two
    independent chains hide the latency of the square root; their scatters
    run one after the other, so a neighbor the two share is updated twice,
-   not once.  It needs no scratch.
+   not once.  Its forces need no scratch; its ev form (3d) is the avx2 one,
+   inherited with its scratch.
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_LUCY_KERNEL_AVX512_H
@@ -22,13 +23,13 @@
 
 #if defined(__x86_64__)
 
-#include "lucy_kernel.h"
+#include "lucy_kernel_generic.h"
 
 namespace LAMMPS_NS {
 
-class LucyKernelAVX512 : public LucyKernel {
+class LucyKernelAVX512 : public LucyKernelAVX2 {
  public:
-  LucyKernelAVX512(class LAMMPS *lmp) : LucyKernel(lmp) {}
+  LucyKernelAVX512(class LAMMPS *lmp) : LucyKernelAVX2(lmp) {}
 
   const char *name() const override { return "avx512"; }
   void forces(int, const double *, double *, const LucyHalfList &, int, double, double) override;

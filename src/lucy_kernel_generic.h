@@ -10,9 +10,11 @@
 
 /* ----------------------------------------------------------------------
    the generic and the avx2 forms of LucyKernel: one source, compiled
-   for any CPU and for AVX2+FMA, in 2d and 3d.  Per atom, the separations are gathered
-   into buffers, the arithmetic (sqrt included) runs on contiguous arrays,
-   which GCC vectorizes, and the forces are scattered in a last loop.
+   for any CPU and for AVX2+FMA, in 2d and 3d, and the ev form in 3d.  Per
+   atom, the separations are gathered into buffers, the arithmetic (sqrt
+   included, and the ev form's pair energies and virials) runs on contiguous
+   arrays, which GCC vectorizes, and the forces (and tallies) are scattered
+   in a last loop.
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_LUCY_KERNEL_GENERIC_H
@@ -31,10 +33,16 @@ class LucyKernelGeneric : public LucyKernel {
   void reserve(int) override;
   double memory_usage() const override;
   void forces(int, const double *, double *, const LucyHalfList &, int, double, double) override;
+  void forces_ev_3d(const double *, double *, const LucyHalfList &, int, const LucyCoeffs &,
+                    const LucyTally &) override;
+
+  // per-neighbor buffers of one atom: separations and pair forces (x, y, z), and for the ev
+  // form the pair energies and virials (6)
+  static constexpr int NPAIRBUF = 10;
 
  protected:
-  int maxpairbuf;           // length of the per-neighbor force buffers
-  double *fxbuf, *fybuf, *fzbuf;    // pair forces of one atom's neighbors (fzbuf: 3d)
+  int maxpairbuf;     // length of each per-neighbor buffer
+  double *pairbuf;    // the NPAIRBUF buffers, one after the other
 };
 
 #if defined(__x86_64__)
@@ -44,6 +52,8 @@ class LucyKernelAVX2 : public LucyKernelGeneric {
 
   const char *name() const override { return "avx2"; }
   void forces(int, const double *, double *, const LucyHalfList &, int, double, double) override;
+  void forces_ev_3d(const double *, double *, const LucyHalfList &, int, const LucyCoeffs &,
+                    const LucyTally &) override;
 };
 #endif
 

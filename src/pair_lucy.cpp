@@ -150,10 +150,18 @@ template <int EVFLAG, int NEWTON_PAIR, int ONETYPE_DIM> void PairLucy::eval()
   const int nlocal = atom->nlocal;
   const double *const special_lj = force->special_lj;
 
+  // the one-type kernels: the forces, in 3d with the tally of the ev form where asked (cvatom
+  // never is: pair lucy is CENTROID_SAME, so LAMMPS asks for vatom instead); without
+  // newton_pair the forces on ghost neighbors are not accumulated, nor tallied
+  const int jlimit = NEWTON_PAIR ? INT_MAX : nlocal;
   if (ONETYPE && !EVFLAG) {
-    // without newton_pair the forces on ghost neighbors are not accumulated
-    const int jlimit = NEWTON_PAIR ? INT_MAX : nlocal;
     kernel->forces(DIM, x, f, half, jlimit, hinv[1][1], fcoeff[1][1]);
+    return;
+  }
+  if (ONETYPE_DIM == 3) {
+    kernel->forces_ev_3d(x, f, half, jlimit, {hinv[1][1], fcoeff[1][1], ecoeff[1][1], cutsq[1][1]},
+                         {eflag_global ? &eng_vdwl : nullptr, vflag_global ? virial : nullptr,
+                          eflag_atom ? eatom : nullptr, vflag_atom ? vatom : nullptr});
     return;
   }
 

@@ -18,7 +18,8 @@
    requests no neighbor list from LAMMPS and builds its own half list
    (LucyNeighList, lucy_neigh_list.h) whenever LAMMPS reneighbors.  The
    one-type case (2d or 3d) runs a SIMD kernel (LucyKernel, lucy_kernel.h)
-   on the steps that need no energy or virial.  "neigh cluster" is "neigh
+   on the steps that need no energy or virial, and in 3d its ev form on
+   those that do.  "neigh cluster" is "neigh
    own" whose 2d one-type case, where the CPU has AVX2, runs instead a
    cluster-pair list and kernel (LucyClusterList, lucy_cluster_list.h) on
    every step, energy and virial included.
@@ -66,7 +67,7 @@ class PairLucy : public Pair {
   double **ecoeff;      // scale * C_d(h_IJ): energy prefactor
   double **fcoeff;      // 12 ecoeff / h_IJ^2: force prefactor of (1 - r/h)^2
 
-  LucyKernel *kernel;    // forces of the one-type case without energy or virial
+  LucyKernel *kernel;    // the one-type case: forces (2d, 3d), forces with energy and virial (3d)
 
   int neigh_own;                   // 1: own half list ("neigh own"), 0: LAMMPS's ("neigh lammps")
   int neigh_cluster;               // 1: "neigh cluster" (neigh_own is 1 too)
