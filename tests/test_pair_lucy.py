@@ -584,8 +584,8 @@ def force_frames(path, n):
 def test_every_3d_kernel_matches_general_path(monkeypatch, tmp_path, kernel, newton, neigh):
     """3d, one atom type, 2 ranks: the forces of the step without energy (the 3d list kernel
     LUCY_SIMD picks, on LAMMPS's or the own list) and of the step with energy and virial
-    (the one-type scalar loop) equal the general path's (the same atoms with two atom types
-    declared) within 1e-13, newton_pair on and off.  In 3d neigh cluster is neigh own."""
+    (its ev form) equal the general path's (the same atoms with two atom types declared)
+    within 1e-13, newton_pair on and off.  In 3d neigh cluster is neigh own."""
     dump = "\ndump forces all custom 1 {} id fx fy fz\n" \
            "dump_modify forces sort id format float %.17g\nthermo 2\nrun 2 post no\n"
     code, out = run_lmp([], random_3d_deck(newton, "lucy 3.0", ntypes=2)
@@ -601,11 +601,74 @@ def test_every_3d_kernel_matches_general_path(monkeypatch, tmp_path, kernel, new
     assert f"pair lucy: 3d one-type kernel {expected}\n" in out
     frames = force_frames(tmp_path / "kernel.dump", 300)
     assert np.abs(general).max() > 0
-    # step 1: no energy (the kernel); step 2 prints thermo (the one-type scalar loop)
+    # step 1: no energy (the kernel); step 2 prints thermo (the kernel's ev form)
     deviations = [np.abs(frames[step] - general).max() / np.abs(general).max() for step in (1, 2)]
     print(f"\n[3d {expected}{neigh}] LUCY_SIMD={kernel}, newton {newton}: kernel "
-          f"{deviations[0]:.1e}, one-type loop {deviations[1]:.1e}")
+          f"{deviations[0]:.1e}, ev form {deviations[1]:.1e}")
     assert max(deviations) < 1e-13
+
+
+EV_3D_TAIL = """velocity all create 1.0 4928459 loop geom
+compute pe all pe/atom
+compute st all stress/atom NULL virial
+compute ke all ke/atom
+compute flux all heat/flux ke pe st
+compute pv all pressure NULL virial
+thermo_style custom step pe press {virial} {flux}
+thermo_modify format float %.17g
+thermo 1
+dump tally all custom 1 {dump} id c_pe {stress}
+dump_modify tally sort id format float %.17g
+run 2 post no
+"""
+
+
+def ev_3d_run(tmp_path, name, deck, nprocs):
+    """Thermo (pe, press, the pressure's virial, heat/flux) of steps 0 to 2 and the per-atom
+    energies and stresses of each step, of a random_3d_deck with EV_3D_TAIL."""
+    dump = tmp_path / f"{name}.dump"
+    tail = EV_3D_TAIL.format(virial=" ".join(f"c_pv[{k}]" for k in range(1, 7)),
+                             flux=" ".join(f"c_flux[{k}]" for k in range(1, 7)), dump=dump,
+                             stress=" ".join(f"c_st[{k}]" for k in range(1, 7)))
+    code, out = run_lmp([], deck + tail, np=nprocs, cwd=tmp_path)
+    assert code == 0, out
+    thermo = np.array(parse_thermo(out)[-1][1])
+    return out, thermo, force_frames(dump, 300)
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+@pytest.mark.parametrize("neigh", ["", " neigh own"])
+@pytest.mark.parametrize("newton", ["on", "off"])
+@pytest.mark.parametrize("kernel", ["avx2", "generic"])
+def test_3d_ev_form_matches_general_tally(monkeypatch, tmp_path, kernel, newton, neigh, nprocs):
+    """3d, one atom type: the steps with energy and virial (the ev form of the list kernel)
+    give the energy, pressure, pressure virial, heat/flux, pe/atom and stress/atom of the
+    general path (two atom types declared, Pair::ev_tally per pair) within 1e-12 of each
+    quantity's largest magnitude, newton_pair on and off, on 1 and 2 ranks."""
+    _, general, general_atoms = ev_3d_run(
+        tmp_path, "general", random_3d_deck(newton, "lucy 3.0", ntypes=2), nprocs)
+    monkeypatch.setenv("LUCY_SIMD", kernel)
+    out, fast, fast_atoms = ev_3d_run(tmp_path, "kernel",
+                                      random_3d_deck(newton, f"lucy 3.0{neigh}"), nprocs)
+    expected = kernel_that_runs(kernel, cpu_flags())
+    assert f"pair lucy: 3d one-type kernel {expected}\n" in out
+    assert general.shape == fast.shape == (3, 15)
+    assert np.array_equal(general[:, 0], fast[:, 0])
+    # columns: pe, press, the virial's 6 components, the flux's 6
+    deviations = []
+    for columns in ([1], [2], list(range(3, 9)), list(range(9, 15))):
+        scale = np.abs(general[:, columns]).max()
+        assert scale > 0
+        deviations.append(np.abs(fast[:, columns] - general[:, columns]).max() / scale)
+    for step in (0, 1, 2):
+        for columns in ([0], list(range(1, 7))):    # pe/atom, stress/atom
+            ref = general_atoms[step][:, columns]
+            assert np.abs(ref).max() > 0
+            deviations.append(np.abs(fast_atoms[step][:, columns] - ref).max()
+                              / np.abs(ref).max())
+    print(f"\n[3d ev {expected}{neigh}] newton {newton}, {nprocs} rank(s): largest relative "
+          f"deviation {max(deviations):.1e}")
+    assert max(deviations) < 1e-12
 
 
 def test_unknown_kernel_name_is_an_error(monkeypatch):
@@ -677,7 +740,7 @@ def test_one_vs_two_mpi_ranks():
 
 @pytest.mark.parametrize("neigh", ["", " neigh own", " neigh cluster"])
 def test_one_vs_two_mpi_ranks_3d(neigh):
-    """3d, one type (its list kernel on the steps between thermo): the same thermo for 100
+    """3d, one type (its list kernel, the ev form on the thermo steps): the same thermo for 100
     steps on 1 and 2 ranks (a displaced 8^3 lattice + a coincident pair, h = 2.2)."""
     deck = fluid_deck(
         0.54, 8, 100, 10, dim=3, pair_style=f"lucy 2.2{neigh}",
