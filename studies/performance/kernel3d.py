@@ -3,6 +3,7 @@
 
   .venv/bin/python studies/performance/kernel3d.py [--rounds 3] [--steps 3000]
       [--plugin build/lucyplugin.lmp] [--out results/performance/kernel3d.json]
+      [--sample-every N] [--baseline PLUGIN --baseline-commit COMMIT] [--states STATE ...]
   .venv/bin/python studies/performance/kernel3d.py --table-from results/performance/kernel3d.json
 
 The Markdown table docs/performance.md includes is written beside the JSON file (the same
@@ -21,8 +22,16 @@ virial), each of these ways:
   cluster  neigh cluster (what runs is the log's `pair lucy: 3d one-type kernel ...`)
 
 and, for the per-pair cost of the 2d kernels in the same conditions, a 2d fluid of 64^2 atoms
-(`lattice sq 1.0`, h = 3, the same T, dt and skin) with neigh own and neigh cluster.  Each
-round runs every case one after another, the order of the ways alternating from round to
+(`lattice sq 1.0`, h = 3, the same T, dt and skin) with neigh own and neigh cluster.
+
+--sample-every N: every deck samples as the Green-Kubo deck (inputs/fluid.in) does, compute
+heat/flux of ke/atom, pe/atom and stress/atom with the pressure, averaged by fix ave/time
+every N steps: every Nth step needs the per-atom and global energy and virial.
+--baseline PLUGIN: the 3d states also run `list` and `own` with that plugin (the ways
+`list baseline`, `own baseline`; --baseline-commit names its sources in the result), in the
+same rounds.  --states: only these states.
+
+Each round runs every case one after another, the order of the ways alternating from round to
 round.  The machine is shared, so the figures are CPU time: the Pair section of LAMMPS's
 timing breakdown times its %CPU (timing.parse_cpu_breakdown), in ns per atom and step, and
 per pair within h (half the mean coordination number within h, compute coord/atom at the end
@@ -70,12 +79,22 @@ neighbor 0.3 bin
 neigh_modify every 1 delay 0 check yes
 timestep 0.01
 fix nve all nve
-thermo 1000
+{sample}thermo 1000
 thermo_style custom step temp pe etotal press
 run 500
 timer full
 run {steps}
 {count}"""
+
+SAMPLE = """compute ke all ke/atom
+compute pe all pe/atom
+compute stress all stress/atom NULL virial
+compute flux all heat/flux ke pe stress
+compute press all pressure thermo_temp
+fix sample all ave/time {every} 1 {every} c_flux[1] c_flux[2] c_flux[3] c_press[4] c_press[5] &
+    c_press[6]
+"""
+BASELINE = " baseline"    # the suffix of a way run with the --baseline plugin
 
 COUNT = """print "end of the timed run"
 compute coord all coord/atom cutoff {h}
@@ -86,12 +105,22 @@ print "coordination within h: $(c_coordavg:%.6f)"
 """
 
 
-def deck(plugin, state, way, steps):
+def ways_of(dim, baseline):
+    """The ways of a state of this dimension: WAYS, and with a baseline plugin its 3d list
+    and own ways again with it."""
+    ways = dict(WAYS[dim])
+    if baseline and dim == 3:
+        ways.update({way + BASELINE: WAYS[dim][way] for way in ("list", "own")})
+    return ways
+
+
+def deck(plugin, state, way, steps, sample_every):
     dim, h, side = STATES[state]
-    neigh, ntypes = WAYS[dim][way]
+    neigh, ntypes = ways_of(dim, True)[way]
     return DECK.format(plugin=plugin, dim=dim, lattice="sc" if dim == 3 else "sq", side=side,
                        zrange=f"0 {side}" if dim == 3 else "-0.5 0.5", ntypes=ntypes, h=h,
                        neigh=neigh, steps=steps,
+                       sample=SAMPLE.format(every=sample_every) if sample_every else "",
                        count=COUNT.format(h=h) if way == COUNTED[dim] else "")
 
 
@@ -140,6 +169,13 @@ def main():
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--plugin", default=str(REPO / "build" / "lucyplugin.lmp"))
     parser.add_argument("--out", default=str(STUDY.results / "kernel3d.json"))
+    parser.add_argument("--sample-every", type=int, default=0, metavar="N",
+                        help="sample heat/flux, pe/atom, stress/atom and pressure every N steps")
+    parser.add_argument("--baseline", metavar="PLUGIN",
+                        help="also run the 3d list and own ways with this plugin")
+    parser.add_argument("--baseline-commit", default="",
+                        help="the commit the baseline plugin was built from (for the result)")
+    parser.add_argument("--states", nargs="+", choices=list(STATES), default=list(STATES))
     parser.add_argument("--table-from", type=Path, metavar="JSON",
                         help="write the table of this result file, measure nothing")
     args = parser.parse_args()
@@ -150,16 +186,18 @@ def main():
     # the commit of the sources the plugin was built from (read first: the checkout may move on)
     commit = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"],
                             capture_output=True, text=True).stdout.strip()
-    runs = {state: {way: [] for way in WAYS[STATES[state][0]]} for state in STATES}
+    runs = {state: {way: [] for way in ways_of(STATES[state][0], args.baseline)}
+            for state in args.states}
     loads = []
     with tempfile.TemporaryDirectory(prefix="kernel3d.") as scratch:
         for rnd in range(args.rounds):
-            for state in STATES:
-                ways = list(WAYS[STATES[state][0]])
+            for state in args.states:
+                ways = list(runs[state])
                 for way in ways if rnd % 2 == 0 else ways[::-1]:
                     loads.append(os.getloadavg()[0])
-                    runs[state][way].append(run_one(deck(args.plugin, state, way, args.steps),
-                                                    scratch))
+                    plugin = args.baseline if way.endswith(BASELINE) else args.plugin
+                    runs[state][way].append(run_one(
+                        deck(plugin, state, way, args.steps, args.sample_every), scratch))
                     print(f"round {rnd + 1} {state} {way}: Pair "
                           f"{ns_per_atom_step(runs[state][way][-1], 'Pair_cpu'):.1f} ns CPU "
                           f"per atom-step ({runs[state][way][-1]['kernel']})", flush=True)
@@ -173,10 +211,13 @@ def main():
         "date": time.strftime("%Y-%m-%d"),
         "rounds": args.rounds,
         "timed_steps": args.steps,
+        "sample_every": args.sample_every or None,
+        "baseline_commit": (args.baseline_commit or None) if args.baseline else None,
         "load_average_1min": spread(loads, 2),
         "cases": {},
     }
-    for state, (dim, h, side) in STATES.items():
+    for state in args.states:
+        dim, h, side = STATES[state]
         counted = runs[state][COUNTED[dim]]
         coordination = statistics.median(f["coordination"] for f in counted)
         case = {"dimension": dim, "h": h, "atoms": side ** dim,
