@@ -801,9 +801,10 @@ def test_nve_energy_conservation(temperature):
     assert 0.3 * temperature < temp[-1] < 1.5 * temperature
 
 
-# The same in 3d, where the 3d one-type kernel runs every step but the thermo steps (LAMMPS
-# 29Sep2021, 10^3 atoms on the simple cubic lattice, h = 2.2, 2e4 steps, seed 4928459):
-# max_t |E(t) - E(0)| / |E(0)| = 4.3e-7 at T = 0.07 and 2.2e-6 at T = 0.54.  Bounds: about 5x.
+# The same in 3d, where the 3d one-type kernel runs every step, its ev form on the thermo
+# steps (LAMMPS 29Sep2021, 10^3 atoms on the simple cubic lattice, h = 2.2, 2e4 steps, seed
+# 4928459): max_t |E(t) - E(0)| / |E(0)| = 4.2e-7 at T = 0.07 and 2.1e-6 at T = 0.54 (4.3e-7
+# and 2.2e-6 with the scalar loop on the thermo steps).  Bounds: about 5x.
 NVE_BOUNDS_3D = {0.07: 2e-6, 0.54: 1.1e-5}
 
 
