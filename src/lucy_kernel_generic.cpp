@@ -22,14 +22,14 @@ using namespace LAMMPS_NS;
    buffers of s have room for every neighbor of an atom.  EVFLAG (3d): the
    same forces, the same operations in the same order, but w = 0 for the
    pairs with rsq >= cutsq as eval() has them (the force form's w for r = h
-   exactly can be a rounding error of 1e-17 above zero, with FMA), and the
+   exactly can be a rounding error above zero, with FMA), and the
    tally of the pairs as Pair::ev_tally() makes it: half of a pair's energy
    and virial to atom i, half to neighbor j where j < jlimit (the atoms
    ev_tally() counts, with newton_pair on or off), into the sums of t that
    are not nullptr.  phi = ecoeff (4 - 3 u) w^3 is ecoeff (1 + 3 s) w^3 with
-   u = 1 - s: the energy shares u and w with the force (written with w, or
-   with s, GCC no longer vectorizes the loop, or the force's 1 - s hinv may
-   be rounded differently).
+   u = 1 - s: the energy shares u and w with the force (with 4 - 3 w, GCC
+   12 does not vectorize the loop; with s = r hinv, the force's 1 - r hinv
+   could be rounded differently).
 ------------------------------------------------------------------------- */
 
 namespace {
