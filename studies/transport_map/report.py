@@ -138,13 +138,14 @@ def markdown(rows):
              "Mean-field clumping line (theory.clumping_line): "
              + ", ".join(f"noise {line.noise:.3g} at k h = {line.wavenumber:.3g} in {d}d"
                          for d, line in ((d, clumping_line(d)) for d in (2, 3))) + ".", "",
-             "| d | neighbours | noise | eta | kappa | zeta | D | g(r < h/5) | flags |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| d | neighbours | noise | eta | kappa | zeta | D | P | c_v | g(r < h/5) | flags |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         x = r.reduced
         lines.append(f"| {r.dimension} | {r.neighbours:.3g} | {r.noise:.3g} | {_pm(x.eta)} | "
                      f"{_pm(x.kappa)} | {_pm(x.zeta)} | {_pm(x.self_diffusion)} | "
-                     f"{_g(r.g_close)} | {'; '.join(r.flags) or '-'} |")
+                     f"{_pm(x.pressure, 5)} | {_pm(x.c_v)} | {_g(r.g_close)} | "
+                     f"{'; '.join(r.flags) or '-'} |")
     lines += ["", "Correlation times (STACIE's exponential time, kernel units), the production "
               "run (kernel units), the cost, and the production each coefficient needs for "
               f"{TARGET:.0%} (deck time units; core-hours for the slowest of the three):", "",
