@@ -373,7 +373,7 @@ def test_sllod_of_this_lammps_is_caught_removing_twice_the_viscous_heat(tmp_path
 def test_bad_fluid_deck_variable_is_refused_before_the_run(tmp_path, words, expected):
     command = [LMP, "-in", str(DECK), "-log", "none", "-var", "out", str(tmp_path / "run")]
     code, output = run_command(command + words, timeout=60)
-    assert code == 1, output
+    assert code == 2, output  # the deck refuses the run: a user mistake
     assert any(expected.replace("'", '"') in line for line in error_lines(output)), output
     assert not list(tmp_path.rglob("series.*.dat"))
 
@@ -406,7 +406,7 @@ def test_a_square_box_pools_both_components_and_reports_each(equilibrium_run):
 def test_folder_of_the_other_deck_is_refused(tmp_path, equilibrium_run):
     command = runner.deck_command({"out": equilibrium_run, "N": 6}, lmp=LMP)
     code, output = run_command(command, timeout=60)
-    assert code == 1
+    assert code == 2  # refused by the deck
     assert any("holds a run with different parameters" in line for line in error_lines(output))
 
 

@@ -224,7 +224,7 @@ def test_a_damaged_restart_file_is_named_and_the_run_resumes_from_the_one_before
     started = time.monotonic()
     code, output = lmp_run(out, 900)
     errors = error_lines(output)
-    assert code == 1 and len(errors) == 1, output
+    assert code == 2 and len(errors) == 1, output  # refused by the deck
     assert errors[0].startswith(f"ERROR: no restart file of {out} passes its checks: "
                                 f"{out}/restart.42500, {out}/restart.40000 fail their checksums")
     assert time.monotonic() - started < 30 and "Loop time" not in output
