@@ -119,13 +119,9 @@ def read_fluid_series(folder, p):
     run recorded it from its start (a run resumed by the deck that added it records it in
     its later segments only: ignored)."""
     if p.dimension == 3:
-        columns = SERIES_COLUMNS_3D
-    elif PRESSURE_COLUMN["pressure"] in records.first_header(folder, "series"):
-        columns = {**SERIES_COLUMNS, **PRESSURE_COLUMN}
-    else:
-        columns = SERIES_COLUMNS
-    return records.read_series(folder, "series", columns, p.derived.recordsteps,
-                               ignored=tuple(PRESSURE_COLUMN.values()))
+        return records.read_series(folder, "series", SERIES_COLUMNS_3D, p.derived.recordsteps)
+    return records.read_series_as_recorded(folder, "series", SERIES_COLUMNS, PRESSURE_COLUMN,
+                                           p.derived.recordsteps)
 
 
 def green_kubo(series, p, production, t_max, t_cut=None, segments=SEGMENTS):
@@ -312,11 +308,8 @@ def load_folder(folder):
     p, meta = runfolder.read_params(folder, FluidParams, "fluid")
     d = p.derived
     series = read_fluid_series(folder, p)
-    header = records.first_header(folder, "energy")
-    columns = dict(ENERGY_COLUMNS, **{name: word for name, word in MOBILITY_COLUMNS.items()
-                                      if word in header})
-    energy = records.read_series(folder, "energy", columns, d.blocksteps,
-                                 ignored=tuple(MOBILITY_COLUMNS.values()))
+    energy = records.read_series_as_recorded(folder, "energy", ENERGY_COLUMNS,
+                                             MOBILITY_COLUMNS, d.blocksteps)
     return series, energy, p, meta
 
 

@@ -216,14 +216,6 @@ def _check_contiguous(folder, kind, steps, blocksteps):
                           f"{blocksteps} steps{where}")
 
 
-def first_header(folder, kind):
-    """The header words of the first <kind> segment's ave/time file (header_columns)."""
-    pieces = segments(folder, kind)
-    if not pieces:
-        raise RecordError(f"{folder}: no {kind}.<step>.dat files")
-    return header_columns(pieces[0][0], "TimeStep")
-
-
 def read_series(folder, kind, columns, blocksteps, ignored=()):
     """Merged ave/time records of one kind: dict name -> (nblocks,) array.
 
@@ -239,6 +231,19 @@ def read_series(folder, kind, columns, blocksteps, ignored=()):
     steps = table[:, list(columns).index("step")].astype(np.int64)
     _check_contiguous(folder, kind, steps, blocksteps)
     return {name: (steps if name == "step" else table[:, j]) for j, name in enumerate(columns)}
+
+
+def read_series_as_recorded(folder, kind, columns, added, blocksteps):
+    """read_series of columns and of those added columns (name -> header word) that the
+    run recorded from its first segment on; an added column that only a resumed run's
+    later segments record (the deck gained it meanwhile) is ignored."""
+    pieces = segments(folder, kind)
+    if not pieces:
+        raise RecordError(f"{folder}: no {kind}.<step>.dat files")
+    header = header_columns(pieces[0][0], "TimeStep")
+    recorded = {name: word for name, word in added.items() if word in header}
+    return read_series(folder, kind, {**columns, **recorded}, blocksteps,
+                       ignored=tuple(added.values()))
 
 
 def read_profile(folder, blocksteps):
