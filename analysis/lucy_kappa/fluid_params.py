@@ -39,8 +39,8 @@ class FluidDerived(MetaRecord):
     blocksteps: steps per energy record; recordsteps: steps per record of the stress
     and flux series (sample x average); equilsteps, nsteps: equilibration and
     total steps, whole blocks; restartsteps: steps between restart files;
-    Lx, Ly, Lz: the box's sides in lattice spacings (L, L unless Lx and Ly are given; Lz
-    = L in 3d, 1 in 2d); spacing: the lattice spacing n^(-1/dimension) (length); atoms:
+    dimension: 2 or 3; Lx, Ly, Lz: the box's sides in lattice spacings (FluidParams.sites);
+    spacing: the lattice spacing n^(-1/dimension) (length); atoms:
     Lx Ly Lz; skin: neighbour skin (length).
     """
 
@@ -49,17 +49,13 @@ class FluidDerived(MetaRecord):
     equilsteps: int
     nsteps: int
     restartsteps: int
+    dimension: int
     Lx: int
     Ly: int
     Lz: int
     spacing: float
     atoms: int
     skin: float
-
-    @property
-    def dimension(self):
-        """2 or 3."""
-        return 2 if self.Lz == 1 else 3
 
     @property
     def volume(self):
@@ -183,7 +179,7 @@ class FluidParams(DeckParameters):
                 f" is below {reach:.3g} = 2 (h + skin)"
                 f"{' x sqrt(1.25) for the tilted box' if self.shear_rate > 0 else ''}: a particle "
                 "would interact with several images of one partner")
-        atoms = Lx * Ly * (self.L if self.dimension == 3 else 1)
+        atoms = math.prod(self.sites())
         memory = atoms * (BYTES_PER_ATOM + BYTES_PER_NEIGHBOUR * neighbours_per_atom(
             self.h, self.neighbour_skin(), self.n, self.dimension))
         require(memory <= MAX_MEMORY_BYTES,
@@ -210,6 +206,11 @@ class FluidParams(DeckParameters):
         """(Lx, Ly) of the box in lattice spacings: the given sides, or L, L."""
         return (self.Lx, self.Ly) if self.Lx else (self.L, self.L)
 
+    def sites(self):
+        """(Lx, Ly, Lz) of the box in lattice spacings: sides(), and L along z in 3d (1 in
+        2d); their product is the number of atoms."""
+        return (*self.sides(), self.L if self.dimension == 3 else 1)
+
     def spacing(self):
         """The lattice spacing n^(-1/dimension), length units."""
         return self.n ** (-1.0 / self.dimension)
@@ -224,12 +225,12 @@ class FluidParams(DeckParameters):
     def derived(self):
         """The FluidDerived of these parameters."""
         blocksteps = int(round(self.block / self.dt))
-        Lx, Ly = self.sides()
-        Lz = self.L if self.dimension == 3 else 1
+        Lx, Ly, Lz = self.sites()
         return FluidDerived(
             blocksteps=blocksteps, recordsteps=self.sample * self.average,
             equilsteps=self.equilibration_blocks() * blocksteps,
             nsteps=self.total_blocks() * blocksteps,
             restartsteps=max(1, int(round(self.restart_every / self.block))) * blocksteps,
-            Lx=Lx, Ly=Ly, Lz=Lz, spacing=self.spacing(), atoms=Lx * Ly * Lz,
+            dimension=self.dimension, Lx=Lx, Ly=Ly, Lz=Lz, spacing=self.spacing(),
+            atoms=Lx * Ly * Lz,
             skin=self.neighbour_skin())
