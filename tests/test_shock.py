@@ -308,6 +308,44 @@ def test_noisy_shocks_are_covered_by_their_errors():
     assert inside >= total - 2
 
 
+def test_widths_against_the_jump_do_not_depend_on_the_plateaus_window():
+    """A tanh front with a precursor ahead (excess 0.1 exp(-xi / 40) beyond the front): the
+    plateaus of a narrow window hold the precursor and their widths shrink with the window;
+    against the jump's end states (rho0 = 1, rho1 from the mass balance) they do not."""
+    p = ShockParams(out="x", Lx=600, run=100, equil=10)
+    profiles, hug = synthetic(p, 3.0)
+    t_mid = (profiles.steps - p.derived.equilsteps) * p.dt - p.block / 2
+    ahead = profiles.x[None, :] - (2.0 + (hug.U_s - p.u_p) * t_mid)[:, None]
+    produced = (profiles.steps > p.derived.equilsteps)[:, None]
+    # the precursor rises with the tanh's own front, so that the profile stays smooth
+    rise = 0.5 * (1.0 + np.tanh(ahead / 3.0))
+    profiles.moments["density"][:] += np.where(
+        produced, 0.1 * rise * np.exp(-np.maximum(ahead, 0.0) / 40.0), 0.0)
+    narrow, wide = (shock.analyse(profiles, None, p, window=w) for w in (30.0, 200.0))
+    assert narrow.widths.ten_ninety.value < 0.8 * wide.widths.ten_ninety.value
+    j_narrow = shock.jump_widths(narrow, hug.U_s)
+    j_wide = shock.jump_widths(wide, hug.U_s)
+    assert j_narrow.rho1 == pytest.approx(hug.rho1, rel=1e-9)
+    assert j_narrow.max_gradient == pytest.approx(j_wide.max_gradient, rel=0.01)
+    assert j_narrow.ten_ninety == pytest.approx(j_wide.ten_ninety, rel=0.01)
+    assert j_wide.ten_ninety > wide.widths.ten_ninety.value > narrow.widths.ten_ninety.value
+    # a window that does not reach 10 % of the jump ahead gives no 10-90 % width
+    assert shock.jump_widths(shock.analyse(profiles, None, p, window=20.0),
+                             hug.U_s).ten_ninety is None
+
+
+def test_time_windows_are_analysed_each_on_its_own():
+    p = ShockParams(out="x", Lx=300, run=100, equil=10)
+    profiles, hug = synthetic(p, 3.0)
+    windows = shock.analyse_in_windows(profiles, p, [0.0, 10.0, 55.0, 100.0])
+    assert [(w.t_from, w.t_to) for w in windows] == [(0.0, 10.0), (10.0, 55.0), (55.0, 100.0)]
+    assert windows[0].result is None and "usable blocks" in windows[0].error
+    for w in windows[1:]:
+        assert w.t_from < w.result.usable.t_start and w.result.usable.t_end < w.t_to
+        assert w.result.U_s.value == pytest.approx(hug.U_s, rel=1e-3)
+        assert w.result.widths.tanh.value == pytest.approx(6.0, rel=0.01)
+
+
 def test_too_few_usable_blocks_are_refused_by_name():
     p = ShockParams(out="x", Lx=300, run=10, equil=10)
     profiles, _ = synthetic(p, 3.0)

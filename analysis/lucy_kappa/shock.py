@@ -475,16 +475,25 @@ def _tanh(xi, middle, half, center, length):
     return middle - half * np.tanh((xi - center) / length)
 
 
-def tanh_fit(grid, density, rho0, rho1, guess):
+def tanh_fit(grid, density, rho0, rho1, guess, fixed_ends=False):
     """(2 l, xi0) of the least-squares fit rho = m - d tanh((xi - xi0) / l) over the defined
-    points of the profile; guess: a width to start from."""
+    points of the profile; guess: a width to start from; fixed_ends: m and d held at the
+    states rho0, rho1 given (otherwise fitted from them)."""
     keep = np.isfinite(density)
-    start = (0.5 * (rho0 + rho1), 0.5 * (rho1 - rho0), 0.0, max(guess / 2.197, 1e-3))
+    middle, half = 0.5 * (rho0 + rho1), 0.5 * (rho1 - rho0)
+    start = (0.0, max(guess / 2.197, 1e-3))
     try:
-        params, _ = curve_fit(_tanh, grid[keep], density[keep], p0=start, maxfev=5000)
+        if fixed_ends:
+            params, _ = curve_fit(lambda xi, c, l: _tanh(xi, middle, half, c, l), grid[keep],
+                                  density[keep], p0=start, maxfev=5000)
+            center, length = params
+        else:
+            params, _ = curve_fit(_tanh, grid[keep], density[keep], p0=(middle, half) + start,
+                                  maxfev=5000)
+            center, length = params[2], params[3]
     except RuntimeError as error:
         raise ValueError(f"the tanh fit failed: {error}") from None
-    return 2.0 * abs(params[3]), float(params[2])
+    return 2.0 * abs(length), float(center)
 
 
 # ---------------------------------------------------------------- one set of blocks
@@ -744,6 +753,85 @@ def checks(p, r):
                         f"than its 10-90 % width {r.widths.ten_ninety.value:.3g}: the shock is "
                         "not steady in the usable blocks")
     return warnings
+
+
+# ---------------------------------------------------------------- the front against its end states
+
+@dataclass(frozen=True, kw_only=True)
+class JumpWidths:
+    """The widths of a shock-frame density profile measured against the end states of the
+    jump instead of the plateaus next to the front (length): rho0 = RHO0, the fluid ahead as
+    the deck made it, and rho1 = rho0 U_s / (U_s - u_p), the mass balance with the measured
+    shock speed and the piston's velocity jump.  The plateaus of a window narrower than the
+    front's tails (the precursor ahead, the slow rise behind) hold part of the front, and
+    widths measured between them shrink with the window; these do not, as long as the
+    profile reaches 10 % and 90 % of the jump inside it (ten_ninety None where it does not).
+    tanh: 2 l of the fit with its ends held at rho0, rho1."""
+
+    rho0: float
+    rho1: float
+    ten_ninety: Optional[float]
+    max_gradient: float
+    tanh: float
+
+
+def jump_widths(result, U_s=None):
+    """The JumpWidths of a ShockResult's density profile; the maximum gradient is sought
+    over the same |xi| as the result's (its plateaus' gap).  U_s: the shock speed of the mass
+    balance (default the result's; a short time window's own speed is noisy, d rho1 / d U_s
+    = -u_p / (U_s - u_p)^2, about -1 at u_p = 1: the whole run's is the better one)."""
+    grid = np.array(result.profiles["xi"], dtype=float)
+    density = np.array([np.nan if v is None else v for v in result.profiles["density"]])
+    U_s = result.U_s.value if U_s is None else float(U_s)
+    rho1 = RHO0 * U_s / (U_s - result.u_p)
+    try:
+        ten_ninety = width_10_90(grid, density, RHO0, rho1)
+    except ValueError:
+        ten_ninety = None
+    max_gradient = width_max_gradient(grid, density, RHO0, rho1, result.upstream.range[0])
+    tanh, _ = tanh_fit(grid, density, RHO0, rho1, result.widths.tanh.value, fixed_ends=True)
+    return JumpWidths(rho0=RHO0, rho1=float(rho1), ten_ninety=ten_ninety,
+                      max_gradient=float(max_gradient), tanh=float(tanh))
+
+
+# ---------------------------------------------------------------- the front in time
+
+@dataclass(frozen=True)
+class TimeWindow:
+    """The shock of one time window of the production: t_from, t_to (time after the stream
+    started); result: the ShockResult of the blocks ending inside it (its own trajectory
+    line, plateaus and jackknife), or None and why in error."""
+
+    t_from: float
+    t_to: float
+    result: Optional[ShockResult]
+    error: Optional[str] = None
+
+
+def blocks_between(profiles, p, t_from, t_to):
+    """The Profiles of the equilibration's blocks and of the production blocks that end in
+    (t_from, t_to] (time after the stream started)."""
+    d = p.derived
+    keep = (profiles.steps <= d.equilsteps) | (
+        (profiles.steps > d.equilsteps + round(t_from / p.dt))
+        & (profiles.steps <= d.equilsteps + round(t_to / p.dt)))
+    return Profiles(steps=profiles.steps[keep], x=profiles.x,
+                    moments={name: value[keep] for name, value in profiles.moments.items()})
+
+
+def analyse_in_windows(profiles, p, edges, window=None):
+    """The TimeWindow of each consecutive pair of edges (time after the stream started),
+    each analysed on its own (analyse, without the energy records); window: the profiles'
+    half-width, as analyse's."""
+    found = []
+    for low, high in zip(edges[:-1], edges[1:]):
+        try:
+            result = analyse(blocks_between(profiles, p, low, high), None, p, window=window)
+        except (records.RecordError, ValueError) as error:
+            found.append(TimeWindow(float(low), float(high), None, str(error)))
+            continue
+        found.append(TimeWindow(float(low), float(high), result))
+    return tuple(found)
 
 
 # ---------------------------------------------------------------- behind and ahead of the front

@@ -276,21 +276,14 @@ def analyse_run(point, row, repo=REPO):
             print(f"{point.name}: no f(v_x): {error}")
     windows = []
     if int(point.labels["seed"]) == 2024:
-        d = p.derived
-        bounds = np.linspace(0.0, p.run, WINDOWS + 1)
-        for low, high in zip(bounds[:-1], bounds[1:]):
-            keep = (profiles.steps <= d.equilsteps) | (
-                (profiles.steps > d.equilsteps + round(low / p.dt))
-                & (profiles.steps <= d.equilsteps + round(high / p.dt)))
-            part = shock.Profiles(steps=profiles.steps[keep], x=profiles.x,
-                                  moments={k: v[keep] for k, v in profiles.moments.items()})
-            try:
-                q = shock.analyse(part, None, p, window=window)
-            except (records.RecordError, ValueError) as error:
-                windows.append({"t_from": float(low), "t_to": float(high), "error": str(error)})
+        for w in shock.analyse_in_windows(profiles, p, np.linspace(0.0, p.run, WINDOWS + 1),
+                                          window):
+            if w.result is None:
+                windows.append({"t_from": w.t_from, "t_to": w.t_to, "error": w.error})
                 continue
+            q = w.result
             reach = next(f.reach for f in shock.precursor(q) if f.field == "T_xx")
-            windows.append({"t_from": float(low), "t_to": float(high), "U_s": q.U_s,
+            windows.append({"t_from": w.t_from, "t_to": w.t_to, "U_s": q.U_s,
                             "ten_ninety": q.widths.ten_ninety,
                             "max_gradient": q.widths.max_gradient, "tanh": q.widths.tanh,
                             "T_xx_reach": reach, "anisotropy_peak": shock.anisotropy(q).peak})
