@@ -24,6 +24,7 @@ fluid             viscosity and Green-Kubo kappa of the periodic fluid
 sound             sound modes (c, Gamma by |k|) and their energy flux against the heat current
 nemd              wall-free NEMD kappa of the periodic fluid (fix ehex)
 shock             a plane shock's speed, profiles, widths and Rankine-Hugoniot check
+shock_profile     the steady Navier-Stokes-Fourier shock with local coefficients
 green_kubo        Green-Kubo integrals of equilibrium series
 equilibrium       equilibrium properties of the periodic fluid (inputs/equilibrium.in's runs)
 stats             standard errors of correlated series

@@ -1,0 +1,71 @@
+"""lucy_kappa.shock_profile: the steady Navier-Stokes-Fourier shock against what is known of it.
+
+The mean-field Lucy fluid (P = n^2 / 2 + n T, e = T + n / 2: along an isentrope T grows as n,
+c^2 = n + 2 T as n, so beta = 1 + (n / c) dc/dn = 3/2 exactly) with constant coefficients:
+its jump is the mean-field Hugoniot of shock_params, its weak shocks have Taylor's width
+4 delta / (beta u_p), delta = [eta_L + kappa (1/c_v - 1/c_p)] / n, and its profile keeps the
+three fluxes constant; the refusals.
+"""
+
+import numpy as np
+import pytest
+
+from lucy_kappa.shock_params import mean_field_hugoniot
+from lucy_kappa.shock_profile import Fluid, jump, nsf_shock
+
+
+def mean_field(eta=1.0, zeta=0.0, kappa=1.0):
+    return Fluid(pressure=lambda n, T: n * n / 2 + n * T, energy=lambda n, T: T + n / 2,
+                 eta=lambda n, T: eta, zeta=lambda n, T: zeta, kappa=lambda n, T: kappa)
+
+
+@pytest.mark.parametrize("u_p", [0.1, 0.75, 1.5])
+def test_the_jump_is_the_mean_field_hugoniot(u_p):
+    U_s, n1, T1 = jump(mean_field(), 1.0, 0.07, u_p)
+    h = mean_field_hugoniot(1.0, 0.07, u_p)
+    assert U_s == pytest.approx(h.U_s, rel=1e-9)
+    assert n1 == pytest.approx(h.rho1, rel=1e-9)
+    assert T1 == pytest.approx(h.T1, rel=1e-9)
+
+
+@pytest.mark.parametrize("eta, zeta, kappa", [(1.0, 0.0, 1.0), (0.3, 0.2, 4.0)])
+def test_a_weak_shock_has_taylors_width(eta, zeta, kappa):
+    n0, T0, u_p = 1.0, 0.07, 0.002
+    s = nsf_shock(mean_field(eta, zeta, kappa), n0, T0, u_p)
+    c_p = 1.0 + T0 / (n0 + T0)  # mean field, c_v = 1
+    delta = (eta + zeta + kappa * (1.0 - 1.0 / c_p)) / n0
+    assert s.max_gradient == pytest.approx(4.0 * delta / (1.5 * u_p), rel=2e-3)
+    # a tanh: 10-90 % width 2 atanh(0.8) l, maximum-gradient width 2 l
+    assert s.ten_ninety / s.max_gradient == pytest.approx(np.arctanh(0.8), rel=2e-3)
+
+
+def test_the_profile_carries_the_three_fluxes_and_ends_at_the_jump():
+    fluid = mean_field(eta=0.5, zeta=0.1, kappa=2.0)
+    s = nsf_shock(fluid, 1.0, 0.07, 1.0)
+    u = s.U_s - s.velocity  # the shock frame's flow speed
+    n, T = s.density, s.temperature
+    m = n * u
+    assert np.allclose(m, m[0], rtol=1e-6)
+    eta_L = 0.6
+    du = np.gradient(u, -s.xi)  # x = -xi
+    dT = np.gradient(T, -s.xi)
+    P, e = n * n / 2 + n * T, T + n / 2
+    momentum = m * u + P - eta_L * du
+    energy = m * (e + u * u / 2) + P * u - eta_L * u * du - 2.0 * dT
+    inner = slice(50, -50)  # np.gradient's ends are one-sided
+    assert np.allclose(momentum[inner], momentum[-1], rtol=1e-4)
+    assert np.allclose(energy[inner], energy[-1], rtol=1e-4)
+    assert n[-1] == pytest.approx(1.0, rel=1e-3) and n[0] == pytest.approx(s.n1, rel=1e-3)
+    assert s.velocity[-1] == pytest.approx(0.0, abs=1e-3)
+    assert s.velocity[0] == pytest.approx(1.0, rel=1e-3)
+    assert s.transport_at_peak == pytest.approx((0.5, 0.1, 2.0))
+
+
+def test_a_piston_that_does_not_push_is_refused():
+    with pytest.raises(ValueError, match="u_p = 0: the piston must push"):
+        jump(mean_field(), 1.0, 0.07, 0.0)
+
+
+def test_stronger_shocks_are_narrower_with_fixed_coefficients():
+    widths = [nsf_shock(mean_field(), 1.0, 0.07, u_p).max_gradient for u_p in (0.25, 0.5, 1.0)]
+    assert widths[0] > widths[1] > widths[2]
