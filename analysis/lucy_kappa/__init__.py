@@ -26,6 +26,7 @@ nemd              wall-free NEMD kappa of the periodic fluid (fix ehex)
 shock             a plane shock's speed, profiles, widths and Rankine-Hugoniot check
 green_kubo        Green-Kubo integrals of equilibrium series
 equilibrium       equilibrium properties of the periodic fluid (inputs/equilibrium.in's runs)
+transport_map     the transport map's table, its lookup, and an SPH run's coefficients from it
 stats             standard errors of correlated series
 theory            Enskog predictions
 results           the result types (kappa.json, transport.json)
