@@ -13,7 +13,10 @@ T h^d at the measured temperature; neighbours and noise T / (s n)), eta, kappa, 
 self-diffusion D in the kernel's units (theory.lucy_units), the exponential correlation
 times of STACIE's fits in the kernel's time unit, the cost of the run, and the production
 each coefficient would need for TARGET (its relative error falling as 1 / sqrt(time)).
-Writes results/transport_map/{pilot.json, pilot.md}.
+Writes results/transport_map/{pilot.json, pilot.md} and the map's table map.json: one
+lucy_kappa.transport_map.MapPoint per run (its state as neighbours, resolution h / dx and
+noise, its box side in h, the coefficients in the kernel's units, the weak fits, flags and
+phase), which lucy_kappa.transport_map.lookup and `lucy-kappa map` read.
 """
 
 from dataclasses import dataclass
@@ -25,11 +28,13 @@ from lucy_kappa.meta import read_meta
 from lucy_kappa.results import ReducedTransport, TransportResult
 from lucy_kappa.runfolder import RecordError
 from lucy_kappa.study import REPO, Study, read_result_table, write_result_table
-from lucy_kappa.theory import clumping_line, lucy_units
+from lucy_kappa.theory import clumping_line, lucy_state, lucy_units
+from lucy_kappa.transport_map import MapPoint, write_map
 
 STUDY = Study.of(__file__)
 OUT = STUDY.results
 TABLE = OUT / "pilot.json"
+MAP = OUT / "map.json"
 SCHEMA_VERSION = 1
 TARGET = 0.05  # relative error each coefficient is planned to (issue 38)
 COEFFICIENTS = ("eta", "kappa", "zeta")
@@ -46,7 +51,9 @@ class PilotRow:
     microseconds_per_atom_step: core time over atoms x production steps; to_target:
     coefficient -> production (deck time units) for TARGET, None without an estimate;
     core_hours_to_target: the longest of those at the run's cost; flags: the run's
-    warnings, shortened (short_flags)."""
+    warnings, shortened (short_flags); weak_fits: the coefficients of its weak fits
+    (weak_fits); box: the side of its square (cubic) box in units of h; nominal_noise: the
+    noise it was set to (the deck's T / (s n))."""
 
     folder: str
     dimension: int
@@ -60,17 +67,41 @@ class PilotRow:
     to_target: dict
     core_hours_to_target: Optional[float]
     flags: tuple
+    weak_fits: tuple
+    box: float
+    nominal_noise: float
+
+
+def weak_fits(warnings):
+    """The coefficients (COEFFICIENTS) whose STACIE fit failed one of its checks, by the
+    run's warnings (fluid.checks)."""
+    return tuple(name for name in COEFFICIENTS
+                 if any(f"of {name} " in w or f"{name}'s " in w for w in warnings))
 
 
 def short_flags(warnings):
     """The run's warnings (fluid.checks) as short flags: the coefficients whose STACIE fit
     failed one of its checks, a fluid that does not flow or clumps, a temperature off."""
-    weak = [name for name in COEFFICIENTS
-            if any(f"of {name} " in w or f"{name}'s " in w for w in warnings)]
+    weak = weak_fits(warnings)
     flags = [f"weak fit: {', '.join(weak)}"] if weak else []
     phases = (("no flow", "do not flow"), ("clumped", "clump"), ("T off", "mean temperature"))
     flags += [flag for flag, words in phases if any(words in w for w in warnings)]
     return tuple(flags)
+
+
+def phase(flags):
+    """The phase of a run by its short flags: "clumped", "no flow" or "fluid"
+    (transport_map.PHASES)."""
+    return next((flag for flag in ("clumped", "no flow") if flag in flags), "fluid")
+
+
+def box_side(result):
+    """The side of a run's square (cubic) box in units of its h: L lattice spacings
+    n^(-1/d) over h.  ValueError for a box of unequal sides, which the map does not take."""
+    sides = {result.Lx or result.L, result.Ly or result.L}
+    if len(sides) != 1:
+        raise ValueError(f"a {result.Lx} x {result.Ly} box: the map's boxes are square")
+    return result.L * result.n ** (-1.0 / result.dimension) / result.h
 
 
 def pilot_row(folder, result):
@@ -98,7 +129,22 @@ def pilot_row(folder, result):
                     production=result.production_time / units.time,
                     microseconds_per_atom_step=cost, to_target=to_target,
                     core_hours_to_target=core_hours,
-                    flags=short_flags(result.warnings))
+                    flags=short_flags(result.warnings), weak_fits=weak_fits(result.warnings),
+                    box=box_side(result),
+                    nominal_noise=lucy_state(result.dimension, result.n, result.h,
+                                             result.T).noise)
+
+
+def map_point(row):
+    """The transport_map.MapPoint of a PilotRow: its state, box and coefficients in the
+    kernel's units, weak fits, flags and phase."""
+    x = row.reduced
+    return MapPoint(folder=row.folder, dimension=row.dimension, neighbours=row.neighbours,
+                    resolution=x.state.density ** (1.0 / row.dimension), noise=row.noise,
+                    nominal_noise=row.nominal_noise, box=row.box, eta=x.eta, kappa=x.kappa,
+                    zeta=x.zeta, self_diffusion=x.self_diffusion, pressure=x.pressure,
+                    c_v=x.c_v, g_close=row.g_close, weak_fits=row.weak_fits, flags=row.flags,
+                    phase=phase(row.flags))
 
 
 def analysed_points(campaign):
@@ -195,6 +241,8 @@ def main(argv=None):
     OUT.mkdir(parents=True, exist_ok=True)
     write_result_table(TABLE, table, SCHEMA_VERSION)
     (OUT / "pilot.md").write_text(markdown(rows) + "\n".join(project_rows(table)) + "\n")
+    write_map(MAP, [map_point(r) for r in rows],
+              source=f"studies/transport_map/report.py from {STUDY.relative(TABLE)}")
     print((OUT / "pilot.md").read_text())
 
 
