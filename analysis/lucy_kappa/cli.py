@@ -1,4 +1,4 @@
-"""Command line: python3 -m lucy_kappa {analyse,figure,run,sweep,sweep-fluid,audit} ...
+"""Command line: python3 -m lucy_kappa {analyse,figure,run,sweep,sweep-fluid,audit,map} ...
 
 The console script lucy-kappa of `pip install .`, or bin/lucy-kappa in a checkout.
 User mistakes (missing folders, malformed files, bad values, a variable of the
@@ -230,6 +230,96 @@ def cmd_audit(args):
     print(json.dumps(audit_folder(args.folder).as_dict(), indent=1))
 
 
+# lucy-kappa map's options of an SPH run (transport_map.sph_run's arguments)
+SPH_OPTIONS = {"H": "--H", "dx": "--dx", "rho": "--rho", "c": "--c",
+               "velocity_noise": "--velocity-noise"}
+
+
+def _with_errors(value, error, interpolation):
+    """value +/- error (interpolation +/- interpolation), all to the place of the second
+    significant digit of the larger error; in exponent form outside 1e-3 to 1e5."""
+    largest = max(error, interpolation)
+    if not (math.isfinite(largest) and largest > 0):
+        return f"{value:.4g} +/- {error:.2g} (interpolation +/- {interpolation:.2g})"
+    place = math.floor(math.log10(largest)) - 1
+    if value and not 1e-3 <= abs(value) < 1e5:
+        digits = max(0, math.floor(math.log10(abs(value))) - place)
+        return f"{value:.{digits}e} +/- {error:.1e} (interpolation +/- {interpolation:.1e})"
+    digits = max(0, -place)
+    if place > 0:
+        value, error, interpolation = (round(x, -place) for x in (value, error, interpolation))
+    return (f"{value:.{digits}f} +/- {error:.{digits}f} (interpolation +/- "
+            f"{interpolation:.{digits}f})")
+
+
+def _map_value(name, value, unit=""):
+    """One line of lucy-kappa map: a transport_map.MapValue with its errors and weak fit."""
+    if value is None:
+        return f"  {name:<15} -"
+    return (f"  {name:<15} {_with_errors(value.value, value.error, value.interpolation_error)}"
+            f"{unit}{'  weak fit' if value.weak_fit else ''}")
+
+
+def _map_lines(found):
+    """The lines of lucy-kappa map that every lookup shares: the points and the flags."""
+    lines = ["  from the map's points " + "; ".join(
+        f"{p.describe()} weight {w:.2f}" for p, w in zip(found.vertices, found.weights))]
+    return lines + [f"  flag: {flag}" for flag in found.flags]
+
+
+def cmd_map(args):
+    import dataclasses
+    from . import transport_map
+    sph = {name: getattr(args, name) for name in SPH_OPTIONS if getattr(args, name) is not None}
+    state = [option for option, given in (("--neighbours", args.neighbours),
+                                          ("--resolution", args.resolution),
+                                          ("--noise", args.noise)) if given is not None]
+    if sph:
+        missing = [SPH_OPTIONS[name] for name in SPH_OPTIONS if name not in sph]
+        if missing or state:
+            raise ValueError("an SPH run takes --H, --dx, --rho, --c and --velocity-noise, all "
+                             "of them" + (f" (missing {', '.join(missing)})" if missing else "")
+                             + (f", not {', '.join(state)} (the map's own variables)"
+                                if state else ""))
+        result = transport_map.sph_run(args.dimension, box=args.box, table=args.table,
+                                       h_ratio=args.h_ratio, **sph)
+        found = result.lookup
+    else:
+        if args.noise is None or (args.neighbours is None) == (args.resolution is None):
+            raise ValueError("lucy-kappa map takes --noise and one of --neighbours and "
+                             "--resolution (the map's variables), or an SPH run's --H, --dx, "
+                             "--rho, --c and --velocity-noise")
+        if args.h_ratio != transport_map.MONAGHAN_H_RATIO:
+            raise ValueError("--h-ratio goes with an SPH run (--H, --dx, ...)")
+        result = found = transport_map.lookup(args.dimension, args.noise,
+                                              neighbours=args.neighbours,
+                                              resolution=args.resolution, box=args.box,
+                                              table=args.table)
+    if args.json:
+        print(json.dumps(dataclasses.asdict(result), indent=1))
+        return
+    box = "" if found.box is None else f", box {found.box:.3g} H"
+    head = (f"{found.dimension}d, {found.neighbours:.3g} neighbours (H/dx "
+            f"{found.resolution:.3g}), noise {found.noise:.3g}{box}: {found.phase}")
+    if not sph:
+        print(head + "; the kernel's units (length H, energy s / H^d, time H sqrt(m H^d / s))")
+        for name in transport_map.COEFFICIENTS:
+            print(_map_value(name, getattr(found, name)))
+    else:
+        r = result
+        print(f"SPH run: {r.dimension}d, H {r.H:g}, dx {r.dx:g}, rho {r.rho:g}, c {r.c:g}, "
+              f"velocity noise {r.velocity_noise:g}"
+              + ("" if r.box is None else f", box {r.box:g}") + "; the run's units")
+        print("map state: " + head)
+        area = "length^2 / time"
+        for name, unit in (("nu", area), ("eta", "rho nu"), ("zeta", "bulk, as eta"),
+                           ("kappa", "for T = m v^2"), ("D_T", area),
+                           ("self_diffusion", area), ("c_p", "per particle"),
+                           ("alpha", f"Monaghan's, h_M = {r.h_ratio:g} H")):
+            print(_map_value(name, getattr(r, name), f"  {unit}"))
+    print("\n".join(_map_lines(found)))
+
+
 def _variables_epilog():
     """The deck variables of every kind with their defaults, for run --help (their names
     alone, and why, where the decks that hold the defaults are not there)."""
@@ -351,6 +441,35 @@ def build_parser():
     audit = sub.add_parser("audit", help="check a run's trajectory dump with MDAnalysis")
     audit.add_argument("folder", type=_folder)
     audit.set_defaults(func=cmd_audit)
+
+    lookup = sub.add_parser(
+        "map", help="the transport map (docs/transport_map.md): eta, kappa, zeta, D, P, c_v "
+        "at a state, or nu, kappa, D_T and alpha of an SPH run with Lucy's kernel",
+        description="Look the transport map up at a state (--noise and --neighbours or "
+        "--resolution; the kernel's units), or at an SPH run (--H, --dx, --rho, --c, "
+        "--velocity-noise; the run's units). A state outside the map, or across its phase "
+        "line, is refused with exit status 2.")
+    lookup.add_argument("--dimension", type=int, choices=(2, 3), required=True)
+    lookup.add_argument("--neighbours", type=_positive, help="neighbours within H of a "
+                        "particle: pi n H^2 (2d), 4 pi n H^3 / 3 (3d)")
+    lookup.add_argument("--resolution", type=_positive, help="H / dx = (n H^d)^(1/d)")
+    lookup.add_argument("--noise", type=_positive, help="T / (s n) = (v / c)^2")
+    lookup.add_argument("--box", type=_positive, help="side of the square (cubic) box: in "
+                        "units of H for a state, in the run's length unit for an SPH run "
+                        "(default: the map's largest; 2d values depend on it)")
+    sph = lookup.add_argument_group("an SPH run (transport_map.sph_run)")
+    sph.add_argument("--H", type=_positive, help="the kernel's support radius")
+    sph.add_argument("--dx", type=_positive, help="the particle spacing")
+    sph.add_argument("--rho", type=_positive, help="the mass density")
+    sph.add_argument("--c", type=_positive, help="the sound speed")
+    sph.add_argument("--velocity-noise", type=_positive,
+                     help="the rms random velocity per component")
+    sph.add_argument("--h-ratio", type=_positive, default=0.5,
+                     help="Monaghan's smoothing length over H, for alpha (default 0.5)")
+    lookup.add_argument("--table", type=Path, help="the map's table (default "
+                        "results/transport_map/map.json of the checkout)")
+    lookup.add_argument("--json", action="store_true", help="print the whole result")
+    lookup.set_defaults(func=cmd_map)
     return parser
 
 
