@@ -303,8 +303,10 @@ def _clough_tocher(points, name, query):
     if len(have) < 3:
         return None
     try:
+        # its gradients converged far below the data's errors (scipy's default tol is 1e-6)
         interpolant = CloughTocher2DInterpolator(
-            _coordinates(have), [math.log(getattr(p, name).value) for p in have])
+            _coordinates(have), [math.log(getattr(p, name).value) for p in have],
+            tol=1e-12, maxiter=10000)
     except QhullError:
         return None
     value = float(interpolant(*query))
@@ -330,7 +332,10 @@ def lookup(dimension, noise, neighbours=None, resolution=None, box=None, table=N
     through the weights, (error / value) = sqrt(sum_i w_i^2 (error_i / value_i)^2).  The
     interpolation error is the difference from a second interpolant, the Clough-Tocher
     (piecewise cubic, C1) interpolant of ln value over the map's fluid points: it follows the
-    curvature the linear one misses (both are exact at the points and for a power law).
+    curvature the linear one misses (both are exact at the points and for a power law).  For
+    an ln value quadratic in ln noise (tests/test_transport_map.py) it is within 15 % of the
+    linear interpolant's true error in the triangles inside the map and 40-100 % of it in
+    those at its edge, where the cubic's gradients rest on one side only.
     Where the state lies outside the hull of the fluid points that have the coefficient (the
     second interpolant has no value), the interpolation error is the largest difference
     between the value and the values at the triangle's corners, and a flag says so.
