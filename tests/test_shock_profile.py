@@ -69,3 +69,25 @@ def test_a_piston_that_does_not_push_is_refused():
 def test_stronger_shocks_are_narrower_with_fixed_coefficients():
     widths = [nsf_shock(mean_field(), 1.0, 0.07, u_p).max_gradient for u_p in (0.25, 0.5, 1.0)]
     assert widths[0] > widths[1] > widths[2]
+
+
+def test_the_effective_coefficients_of_an_nsf_front_are_its_own():
+    """The profiles a Navier-Stokes-Fourier front would record (P_xx = p - eta_L du/dx,
+    q_x = -kappa dT/dxi) read back as its eta_L and kappa where the gradients are large."""
+    from types import SimpleNamespace
+    from lucy_kappa.shock_profile import effective_transport
+    fluid = mean_field(eta=0.5, zeta=0.1, kappa=2.0)
+    s = nsf_shock(fluid, 1.0, 0.07, 1.0)
+    xi = np.arange(-20.0, 20.0, 0.05)
+    n, v, T = (np.interp(xi, s.xi, f) for f in (s.density, s.velocity, s.temperature))
+    dv, dT = np.gradient(v, xi), np.gradient(T, xi)
+    P_xx = n * n / 2 + n * T - 0.6 * dv
+    q_x = -2.0 * dT
+    result = SimpleNamespace(profiles={"xi": list(xi), "density": list(n), "velocity": list(v),
+                                       "T_xx": list(T), "T_yy": list(T), "P_xx": list(P_xx),
+                                       "q_x": list(q_x)})
+    e = effective_transport(result, fluid.pressure, smoothing=1)
+    inside = np.isfinite(e.eta_L) & np.isfinite(e.kappa)
+    assert inside.sum() > 20
+    assert np.allclose(e.eta_L[inside], 0.6, rtol=1e-3)
+    assert np.allclose(e.kappa[inside], 2.0, rtol=1e-3)

@@ -37,8 +37,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
-from .shock import width_10_90
+from .shock import ShockResult, width_10_90
 
+MIN_GRADIENT = 0.2     # effective coefficients where a gradient is this fraction of its largest
 START_FRACTION = 1e-7  # the start's distance from the state behind, relative to the jump in u
 END_FRACTION = 1e-4    # the integration ends this fraction of the jump from the state ahead
 
@@ -176,3 +177,47 @@ def nsf_shock(fluid, n0, T0, u_p, points=4001):
                     ten_ninety=float(width_10_90(xi, density, n0, n1)),
                     transport_at_peak=(float(fluid.eta(n_k, T_k)), float(fluid.zeta(n_k, T_k)),
                                        float(fluid.kappa(n_k, T_k))))
+
+
+# ---------------------------------------------------------------- the measured front, read as NSF
+
+@dataclass(frozen=True, kw_only=True)
+class EffectiveTransport:
+    """The coefficients a measured shock front would need to be Navier-Stokes-Fourier at each
+    xi (module units; arrays over the result's xi, NaN where the gradient is below
+    MIN_GRADIENT of its largest, where the ratio is noise).
+
+    With the fluid's equilibrium pressure p(n, T) at the local density and temperature
+    T = (T_xx + T_yy) / 2, the measured P_xx and heat flux q_x, and the flow velocity v in the
+    frame of the fluid ahead (x = -xi the shock frame's flow direction, du/dx = dv/dxi):
+    eta_L = (p(n, T) - P_xx) / (dv/dxi), kappa = -q_x / (dT/dxi) (q_x along the lab's x, the
+    same direction as xi).  Derivatives: central differences of the profiles smoothed over
+    `smoothing` bins."""
+
+    xi: np.ndarray
+    density: np.ndarray
+    temperature: np.ndarray
+    eta_L: np.ndarray
+    kappa: np.ndarray
+
+
+def effective_transport(result: ShockResult, pressure, smoothing=5):
+    """The EffectiveTransport of a ShockResult's shock-frame profiles; pressure(n, T): the
+    fluid's equilibrium pressure."""
+    from scipy.ndimage import uniform_filter1d
+    xi = np.array(result.profiles["xi"], dtype=float)
+
+    def profile(name):
+        values = np.array([np.nan if v is None else v for v in result.profiles[name]])
+        return uniform_filter1d(values, smoothing, mode="nearest")
+    density, velocity, P_xx, q_x = (profile(k) for k in ("density", "velocity", "P_xx", "q_x"))
+    temperature = 0.5 * (profile("T_xx") + profile("T_yy"))
+    dv, dT = np.gradient(velocity, xi), np.gradient(temperature, xi)
+    p_eq = np.array([pressure(n, T) if np.isfinite(n) and np.isfinite(T) and T > 0 else np.nan
+                     for n, T in zip(density, temperature)])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        eta_L = np.where(np.abs(dv) >= MIN_GRADIENT * np.nanmax(np.abs(dv)),
+                         (p_eq - P_xx) / dv, np.nan)
+        kappa = np.where(np.abs(dT) >= MIN_GRADIENT * np.nanmax(np.abs(dT)), -q_x / dT, np.nan)
+    return EffectiveTransport(xi=xi, density=density, temperature=temperature, eta_L=eta_L,
+                              kappa=kappa)
