@@ -428,3 +428,28 @@ def test_damaged_fluid_meta_is_reported_not_a_traceback(tmp_path):
                                timeout=60)
     assert code == 2, output
     assert f"{tmp_path}/meta.json: params lack L, h" in output and "Traceback" not in output
+
+
+def test_the_sound_rule_admits_a_fit_whose_window_lies_inside_the_slowest_sound_mode():
+    """The model rule on the transport map's run at the project's cold state (2d, n = 1,
+    h = 3, L = 24, T = 0.07): f_s = Gamma k_min^2 / pi with the hydrodynamic Gamma of its own
+    eta, zeta, kappa and c_v; a fit whose cutoff lies above f_s is not admitted, and would be
+    from production f_cut / f_s longer."""
+    import dataclasses
+    from lucy_kappa.study import read_result_table
+    table = read_result_table(REPO_ROOT / "results" / "transport_map" / "pilot.json",
+                              TransportResult, 1)
+    r = table["T0.07_d2_n1_h3_L24_rate0_dt0.02"]
+    rule = fluid.sound_rule(r)
+    c_p = r.c_v.value + r.T_mean / (1.0 + r.T_mean)
+    gamma = 0.5 * (r.eta.value + r.zeta.value
+                   + r.kappa.value / c_p * (c_p / r.c_v.value - 1.0))
+    assert rule.gamma == pytest.approx(gamma, rel=1e-12)
+    assert rule.f_s == pytest.approx(gamma * (2 * np.pi / 24) ** 2 / np.pi, rel=1e-12)
+    assert not rule.admitted and rule.f_cut > rule.f_s
+    assert rule.production_to_admit == pytest.approx(r.production_time * rule.f_cut / rule.f_s)
+    narrow = dataclasses.replace(r, kappa=dataclasses.replace(r.kappa,
+                                                              cutoff_frequency=rule.f_s / 2))
+    assert fluid.sound_rule(narrow).admitted
+    assert fluid.sound_rule(narrow).production_to_admit == pytest.approx(r.production_time / 2)
+    assert fluid.sound_rule(dataclasses.replace(r, kappa=None)) is None

@@ -40,7 +40,8 @@ from . import records, runfolder, stats
 from .fluid_params import FluidParams
 from .meta import run_cost
 from .results import Estimate, GreenKuboIntegral, TransportResult
-from .theory import ball_volume
+from .theory import (ball_volume, heat_capacity_at_constant_pressure, mean_field_dP_dn,
+                     sound_damping)
 
 # name -> column of the record file's header line: the fix ave/time values of inputs/fluid.in
 # that every 2d run records (series_columns: the pressure, and the 3d deck's)
@@ -321,6 +322,44 @@ def analyse_folder(folder, write=False, t_max=None, t_cut=None):
     if write:
         result.write(Path(folder) / runfolder.RESULT_FILES["fluid"])
     return result
+
+
+class SoundRule(NamedTuple):
+    """The Green-Kubo model rule (studies/green_kubo/model_rule.py) for a run's kappa fit.
+
+    A periodic box's heat-current spectrum holds, below the half-width f_s = Gamma k_min^2 / pi
+    of its slowest sound mode (k_min = 2 pi / side), the sound-sound part; a fit counts it only
+    if its window lies inside: admitted when its cutoff frequency f_cut <= f_s.  Gamma: the
+    hydrodynamic sound damping (theory.sound_damping) with the run's eta, zeta, kappa and c_v
+    and the mean-field c_p (pressure n^2 / 2 + n T in the decks' units: c_p - c_v =
+    T / (n + T)); a viscoelastic Gamma(k) below it would admit fewer fits.  STACIE's window
+    holds a fixed number of frequency points, whose spacing is 1 / production, so the fit is
+    admitted from a production of about production f_cut / f_s (production_to_admit).  Units:
+    the deck's (area / time, 1 / time, time)."""
+
+    gamma: float
+    f_s: float
+    f_cut: float
+    admitted: bool
+    production_to_admit: float
+
+
+def sound_rule(result):
+    """The SoundRule of a Green-Kubo TransportResult's kappa, None without its fit (or
+    without eta)."""
+    r = result
+    if r.kappa is None or r.kappa.value is None or r.kappa.cutoff_frequency is None \
+            or r.eta is None or r.eta.value is None:
+        return None
+    n, T = r.n, r.T_mean
+    c_v = r.c_v.value if r.c_v is not None else 1.0
+    c_p = float(heat_capacity_at_constant_pressure(c_v, T, n, n, mean_field_dP_dn(n, T)))
+    zeta = r.zeta.value if r.zeta is not None and r.zeta.value is not None else 0.0
+    gamma = float(sound_damping(r.eta.value, zeta, r.kappa.value / (n * c_p), c_p, c_v, n))
+    side = r.L / n ** (1.0 / r.dimension)
+    f_s = gamma * (2.0 * np.pi / side) ** 2 / np.pi
+    f_cut = float(r.kappa.cutoff_frequency)
+    return SoundRule(gamma, float(f_s), f_cut, f_cut <= f_s, r.production_time * f_cut / f_s)
 
 
 def summary_line(result):

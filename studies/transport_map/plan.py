@@ -11,11 +11,14 @@ ranges h = 1.75, 2.4, 3, 4 and h = 2.05 between the first two (neighbours pi h^2
 18.1, 28.3, 50.3) by six noises NOISES (half-decades from 0.003, and 0.5 near the project's hot
 state), each at the box sides BOXES.  dt: the pilot's rule, 0.02 h / 3 taken to the
 nearest 0.4 / k of a short decimal (a block of 10 time units is then whole records of 25
-steps), halved at noise 0.5, where the particles are twice as fast as at 0.1.  The run: RUN time units, which
-the pilot projects to reach 5 % on kappa for most of its states at L = 24 (its
-results/transport_map/pilot.md: 2.3e4-1.3e5); the campaign's ledger projects each point's
-further time from its own error.  The pilot's rows (20 000 time units) are kept as they are;
-a state already in points.csv at the same box is not added again.
+steps), halved at noise 0.5, where the particles are twice as fast as at 0.1.  The run: long enough for the
+Green-Kubo model rule to admit kappa's fit (fluid.SoundRule: the fit's window inside the
+slowest sound mode's half-width f_s, which falls as 1 / L^2), taken from the pilot state
+nearest in (ln neighbours, ln noise): SAFETY times its production_to_admit, times (L / 24)^2
+for the box, and at least MIN_RUN[L] (the pilot's projection of 5 % on kappa: 2.3e4-1.3e5 at
+L = 24); a state whose run would exceed MAX_RUN[L] is left out and listed (out of reach).
+The pilot's rows (20 000 time units) are kept as they are; --write replaces the rows below
+MARKER (this script's earlier plan) with the plan's.
 
 The cost: the pilot's core time per atom-step at the nearest kernel range (pilot.md) times
 the atoms and steps, so an estimate for the planning, not a measurement.
@@ -26,13 +29,20 @@ import csv
 import math
 import sys
 
-from lucy_kappa.study import Study, read_rows
+from lucy_kappa.fluid import sound_rule
+from lucy_kappa.results import TransportResult
+from lucy_kappa.study import Study, read_result_table
 
 STUDY = Study.of(__file__)
 RANGES = (1.75, 2.05, 2.4, 3.0, 4.0)
 NOISES = (0.003, 0.01, 0.03, 0.1, 0.3, 0.5)
 BOXES = (24, 48)
-RUN = {24: 60000, 48: 40000}
+MIN_RUN = {24: 60000, 48: 40000}
+MAX_RUN = {24: 800000, 48: 400000}
+SAFETY = 1.2
+PILOT_BOX = 24
+MARKER = "# The 2d grid (issue 38, item 3), written by studies/transport_map/plan.py --write"
+PILOT = STUDY.results / "pilot.json"
 # microseconds per atom-step of the pilot at each h (results/transport_map/pilot.md, the
 # mean over its noises at L = 24): the planning's cost model
 PILOT_COST = {1.75: 0.096, 2.4: 0.111, 3.0: 0.134, 4.0: 0.194}
@@ -57,17 +67,43 @@ def cost_hours(h, L, run, dt):
     return PILOT_COST[nearest] * 1e-6 * L * L * run / dt / 3600.0
 
 
+def admission_times():
+    """((ln neighbours, ln noise), production_to_admit) of the pilot's 2d runs at
+    PILOT_BOX with a kappa fit."""
+    found = []
+    for r in read_result_table(PILOT, TransportResult, 1).values():
+        rule = sound_rule(r)
+        if r.dimension == 2 and r.L == PILOT_BOX and rule is not None:
+            state = r.reduced().state
+            found.append(((math.log(state.neighbours), math.log(state.noise)),
+                          rule.production_to_admit))
+    return found
+
+
+def planned_run(h, noise, L, admissions):
+    """The run (time units) of a grid state by the module docstring's rule."""
+    here = (math.log(math.pi * h * h), math.log(noise))
+    _, needed = min(admissions, key=lambda a: math.dist(a[0], here))
+    run = max(MIN_RUN[L], SAFETY * needed * (L / PILOT_BOX) ** 2)
+    return int(math.ceil(run / 10000.0) * 10000)
+
+
 def grid_rows():
-    rows = []
+    """(rows within reach, (h, noise, L, run) out of reach)."""
+    admissions = admission_times()
+    rows, out_of_reach = [], []
     for L in BOXES:
         for h in RANGES:
             for noise in NOISES:
-                dt = timestep(h, noise)
+                dt, run = timestep(h, noise), planned_run(h, noise, L, admissions)
+                if run > MAX_RUN[L]:
+                    out_of_reach.append((h, noise, L, run))
+                    continue
                 rows.append({"T": f"{noise:g}", "dimension": "2", "n": "1", "h": f"{h:g}",
-                             "L": str(L), "shear_rate": "0", "run": str(RUN[L]),
+                             "L": str(L), "shear_rate": "0", "run": str(run),
                              "dt": f"{dt:.6g}", "shear_dynamics": "newton", "equil": "200",
                              "sample": "5", "average": "5", "block": "10"})
-    return rows
+    return rows, out_of_reach
 
 
 def key(row):
@@ -79,19 +115,26 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--write", action="store_true", help="append the new rows")
     args = parser.parse_args(argv)
-    present = {key(row) for row in read_rows(STUDY.points)}
-    new = [row for row in grid_rows() if key(row) not in present]
+    text = STUDY.points.read_text()
+    kept = text.split(MARKER)[0]
+    present = {key(row) for row in csv.DictReader(
+        line for line in kept.splitlines() if line.strip() and not line.startswith("#"))}
+    planned, out_of_reach = grid_rows()
+    new = [row for row in planned if key(row) not in present]
     total = 0.0
     for row in new:
         hours = cost_hours(float(row["h"]), int(row["L"]), float(row["run"]), float(row["dt"]))
         total += hours
         print(f"h {row['h']:>4} noise {row['T']:>5} L {row['L']} run {row['run']} "
               f"dt {row['dt']}: {hours:.2f} core-hours")
-    print(f"{len(new)} new rows, {total:.1f} core-hours estimated")
-    if args.write and new:
-        with open(STUDY.points, "a", newline="") as handle:
-            handle.write("# The 2d grid (issue 38, item 3), written by studies/transport_map/"
-                         "plan.py --write: h x noise x L, see its docstring.\n")
+    for h, noise, L, run in out_of_reach:
+        print(f"h {h:g} noise {noise:g} L {L}: out of reach (the rule asks {run:.3g} time "
+              f"units, more than {MAX_RUN[L]:g})")
+    print(f"{len(new)} rows, {total:.1f} core-hours estimated; {len(out_of_reach)} states out "
+          "of reach")
+    if args.write:
+        with open(STUDY.points, "w", newline="") as handle:
+            handle.write(kept + MARKER + ": h x noise x L, see its docstring.\n")
             csv.DictWriter(handle, COLUMNS).writerows(new)
     return 0
 

@@ -24,6 +24,7 @@ from typing import Optional
 
 from lucy_kappa.campaign import study_campaign
 from lucy_kappa.deck_run import finished_result
+from lucy_kappa.fluid import SoundRule, sound_rule
 from lucy_kappa.meta import read_meta
 from lucy_kappa.results import ReducedTransport, TransportResult
 from lucy_kappa.runfolder import RecordError
@@ -53,7 +54,9 @@ class PilotRow:
     core_hours_to_target: the longest of those at the run's cost; flags: the run's
     warnings, shortened (short_flags); weak_fits: the coefficients of its weak fits
     (weak_fits); box: the side of its square (cubic) box in units of h; nominal_noise: the
-    noise it was set to (the deck's T / (s n))."""
+    noise it was set to (the deck's T / (s n)); kappa_rule: the model rule for its kappa fit
+    (fluid.SoundRule, None without a fit); core_hours_to_admit: the core-hours of the
+    production that would admit it, at the run's cost."""
 
     folder: str
     dimension: int
@@ -70,6 +73,8 @@ class PilotRow:
     weak_fits: tuple
     box: float
     nominal_noise: float
+    kappa_rule: Optional[SoundRule]
+    core_hours_to_admit: Optional[float]
 
 
 def weak_fits(warnings):
@@ -120,6 +125,7 @@ def pilot_row(folder, result):
     steps = result.production_time / result.dt
     cost = (result.core_seconds / (result.atoms * steps) * 1e6 if result.core_seconds
             else None)
+    rule = sound_rule(result)
     needed = [t for t in to_target.values() if t is not None]
     core_hours = (max(needed) / result.production_time * result.core_seconds / 3600
                   if needed and result.core_seconds else None)
@@ -132,7 +138,11 @@ def pilot_row(folder, result):
                     flags=short_flags(result.warnings), weak_fits=weak_fits(result.warnings),
                     box=box_side(result),
                     nominal_noise=lucy_state(result.dimension, result.n, result.h,
-                                             result.T).noise)
+                                             result.T).noise,
+                    kappa_rule=rule,
+                    core_hours_to_admit=(rule.production_to_admit / result.production_time
+                                         * result.core_seconds / 3600
+                                         if rule is not None and result.core_seconds else None))
 
 
 def map_point(row):
@@ -210,6 +220,25 @@ def markdown(rows):
         lines += ["", f"{d}d: {len(known)} of {len(costs)} points projected, "
                   f"{sum(known):.3g} core-hours in all for {TARGET:.0%} on all three "
                   f"coefficients at their box size."]
+    lines += ["", "The Green-Kubo model rule for kappa (fluid.SoundRule, the rule of "
+              "studies/green_kubo/model_rule.py): a fit is admitted when its cutoff frequency "
+              "f_cut lies inside the half-width f_s = Gamma k_min^2 / pi of the box's slowest "
+              "sound mode (Gamma hydrodynamic, from the run's own eta, zeta, kappa, c_v and the "
+              "mean-field c_p; deck units), and would be from a production of about production "
+              "f_cut / f_s (deck time units; core-hours at the run's cost):", "",
+              "| d | neighbours | noise | box / h | Gamma | f_s | f_cut | admitted | "
+              "production | to admit | core-h to admit |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        k = r.kappa_rule
+        if k is None:
+            lines.append(f"| {r.dimension} | {r.neighbours:.3g} | {r.noise:.3g} | {r.box:.3g} "
+                         "| - | - | - | no kappa fit | - | - | - |")
+            continue
+        lines.append(f"| {r.dimension} | {r.neighbours:.3g} | {r.noise:.3g} | {r.box:.3g} | "
+                     f"{k.gamma:.3g} | {k.f_s:.3g} | {k.f_cut:.3g} | "
+                     f"{'yes' if k.admitted else 'no'} | {k.production_to_admit * k.f_s / k.f_cut:.6g} | "
+                     f"{k.production_to_admit:.3g} | {_g(r.core_hours_to_admit)} |")
     return "\n".join(lines) + "\n"
 
 
