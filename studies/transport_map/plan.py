@@ -4,7 +4,7 @@ they cost.
 
 Usage, from the repository root:
     .venv/bin/python studies/transport_map/plan.py            # the plan, printed
-    .venv/bin/python studies/transport_map/plan.py --write    # and its new rows appended
+    .venv/bin/python studies/transport_map/plan.py --write    # into points.csv and results/transport_map/plan.md
 
 The grid (issue 38, item 3), at density n = 1 (so the noise T / (s n) is T): the pilot's kernel
 ranges h = 1.75, 2.4, 3, 4 and h = 2.05 between the first two (neighbours pi h^2 = 9.62, 13.2,
@@ -122,17 +122,25 @@ def main(argv=None):
     planned, out_of_reach = grid_rows()
     new = [row for row in planned if key(row) not in present]
     total = 0.0
+    lines = ["# The transport map's 2d grid: the plan", "",
+             "Written by studies/transport_map/plan.py --write (its docstring has the rule), "
+             "from results/transport_map/pilot.json. Run lengths in time units; core-hours "
+             "from the pilot's cost per atom-step.", "",
+             "| h | neighbours | noise | L | run | dt | core-hours |", "|---|---|---|---|---|---|---|"]
     for row in new:
         hours = cost_hours(float(row["h"]), int(row["L"]), float(row["run"]), float(row["dt"]))
         total += hours
-        print(f"h {row['h']:>4} noise {row['T']:>5} L {row['L']} run {row['run']} "
-              f"dt {row['dt']}: {hours:.2f} core-hours")
-    for h, noise, L, run in out_of_reach:
-        print(f"h {h:g} noise {noise:g} L {L}: out of reach (the rule asks {run:.3g} time "
-              f"units, more than {MAX_RUN[L]:g})")
-    print(f"{len(new)} rows, {total:.1f} core-hours estimated; {len(out_of_reach)} states out "
-          "of reach")
+        lines.append(f"| {row['h']} | {math.pi * float(row['h']) ** 2:.3g} | {row['T']} | "
+                     f"{row['L']} | {row['run']} | {row['dt']} | {hours:.2f} |")
+    lines += ["", "Out of reach (the rule's run above MAX_RUN: "
+              + ", ".join(f"{run:g} at L = {L}" for L, run in MAX_RUN.items()) + "):", "",
+              "| h | noise | L | run the rule asks |", "|---|---|---|---|"]
+    lines += [f"| {h:g} | {noise:g} | {L} | {run:.3g} |" for h, noise, L, run in out_of_reach]
+    lines += ["", f"{len(new)} rows, {total:.1f} core-hours estimated; {len(out_of_reach)} "
+              "states out of reach."]
+    print("\n".join(lines))
     if args.write:
+        (STUDY.results / "plan.md").write_text("\n".join(lines) + "\n")
         with open(STUDY.points, "w", newline="") as handle:
             handle.write(kept + MARKER + ": h x noise x L, see its docstring.\n")
             csv.DictWriter(handle, COLUMNS).writerows(new)
