@@ -62,14 +62,14 @@ ComputeFourierModes::ComputeFourierModes(LAMMPS *lmp, int narg, char **arg) :
                    std::string(arg[3]));
 
   const int dim = domain->dimension;
-  const double estimate =
-      (dim == 2) ? 0.5 * M_PI * nmax * nmax : 2.0 * M_PI / 3.0 * nmax * nmax * nmax;
+  const double estimate = (dim == 2) ? 0.5 * M_PI * nmax * nmax
+                                     : 2.0 * M_PI / 3.0 * nmax * nmax * nmax;
   nvalues = (dim == 2) ? 6 : 4;
   if (estimate * nvalues > MAX_VALUES)
     error->all(FLERR,
                "Compute fourier/modes: nmax = " + std::string(arg[3]) + " gives about " +
-                   std::to_string((long long) (estimate * nvalues)) +
-                   " values in " + std::to_string(dim) + "d; the limit is " +
+                   std::to_string((long long) (estimate * nvalues)) + " values in " +
+                   std::to_string(dim) + "d; the limit is " +
                    std::to_string((long long) MAX_VALUES));
 
   check_box();
@@ -144,14 +144,15 @@ void ComputeFourierModes::init()
 ------------------------------------------------------------------------- */
 
 template <int DIM>
-static void chunk_sums(int n, int nk, int nmax, const int *nvec, const double *chunk,
-                       double *acc)
+static void chunk_sums(int n, int nk, int nmax, const int *nvec, const double *chunk, double *acc)
 {
   // columns: v_0 .. v_{DIM-1}, then per dimension cos(m theta), sin(m theta) for m = 0..nmax
   const int stride = CHUNK;
   const double *v[DIM];
   for (int d = 0; d < DIM; d++) v[d] = chunk + d * stride;
-  auto cosine = [&](int d, int m) { return chunk + (DIM + d * 2 * (nmax + 1) + m) * stride; };
+  auto cosine = [&](int d, int m) {
+    return chunk + (DIM + d * 2 * (nmax + 1) + m) * stride;
+  };
   auto sine = [&](int d, int m) {
     return chunk + (DIM + d * 2 * (nmax + 1) + (nmax + 1) + m) * stride;
   };
@@ -165,8 +166,7 @@ static void chunk_sums(int n, int nk, int nmax, const int *nvec, const double *c
       s[d] = sine(d, std::abs(nq[d]));
       sign[d] = (nq[d] < 0) ? -1.0 : 1.0;    // exp(-i m theta) = cos(m theta) - i sin(m theta)
     }
-    double a0r = 0.0, a0i = 0.0, a1r = 0.0, a1i = 0.0, a2r = 0.0, a2i = 0.0, a3r = 0.0,
-           a3i = 0.0;
+    double a0r = 0.0, a0i = 0.0, a1r = 0.0, a1i = 0.0, a2r = 0.0, a2i = 0.0, a3r = 0.0, a3i = 0.0;
 #pragma omp simd reduction(+ : a0r, a0i, a1r, a1i, a2r, a2i, a3r, a3i)
     for (int j = 0; j < n; j++) {
       double pr = c[0][j], pi = sign[0] * s[0][j];
@@ -232,10 +232,10 @@ void ComputeFourierModes::compute_vector()
       double *s = c + (nmax + 1) * stride;
       for (int m = 2; m <= nmax; m++)
         for (int j = 0; j < n; j++) {
-          c[m * stride + j] = c[(m - 1) * stride + j] * c[stride + j] -
-              s[(m - 1) * stride + j] * s[stride + j];
-          s[m * stride + j] = c[(m - 1) * stride + j] * s[stride + j] +
-              s[(m - 1) * stride + j] * c[stride + j];
+          c[m * stride + j] =
+              c[(m - 1) * stride + j] * c[stride + j] - s[(m - 1) * stride + j] * s[stride + j];
+          s[m * stride + j] =
+              c[(m - 1) * stride + j] * s[stride + j] + s[(m - 1) * stride + j] * c[stride + j];
         }
     }
     if (dim == 2)

@@ -40,13 +40,13 @@ class ComputeFourierModes : public Compute {
   double memory_usage() override;
 
  protected:
-  int nmax;              // largest |n| of the wave vectors k = 2 pi (nx/Lx, ny/Ly[, nz/Lz])
-  int nk;                // number of wave vectors (one of each +-k pair)
-  int nvalues;           // values per wave vector: 6 in 2d (rho, j_L, j_T), 4 in 3d (rho, j_L)
-  std::vector<int> nvec;      // 3 integers (nx, ny, nz) per wave vector, in output order
-  std::vector<double> local;  // this proc's values, nk * nvalues
-  std::vector<double> sums;   // this proc's sums A_0, A_d (d < dim) per wave vector, Re and Im
-  std::vector<double> table;  // per chunk of atoms: v_d, cos and sin of m theta_d, m = 0..nmax
+  int nmax;                 // largest |n| of the wave vectors k = 2 pi (nx/Lx, ny/Ly[, nz/Lz])
+  int nk;                   // number of wave vectors (one of each +-k pair)
+  int nvalues;              // values per wave vector: 6 in 2d (rho, j_L, j_T), 4 in 3d (rho, j_L)
+  std::vector<int> nvec;    // 3 integers (nx, ny, nz) per wave vector, in output order
+  std::vector<double> local;    // this proc's values, nk * nvalues
+  std::vector<double> sums;     // this proc's sums A_0, A_d (d < dim) per wave vector, Re and Im
+  std::vector<double> table;    // per chunk of atoms: v_d, cos and sin of m theta_d, m = 0..nmax
 
   void check_box();
 };

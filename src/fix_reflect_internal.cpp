@@ -77,8 +77,8 @@ FixReflectInternal::FixReflectInternal(LAMMPS *lmp, int narg, char **arg) :
                        arg[iarg + 2]);
       if (lo[nslab] >= hi[nslab])
         error->all(FLERR,
-                   std::string("Fix reflect/internal: ") + DIMNAME[dim] + " slab needs lo < hi, got " +
-                       arg[iarg + 1] + " " + arg[iarg + 2]);
+                   std::string("Fix reflect/internal: ") + DIMNAME[dim] +
+                       " slab needs lo < hi, got " + arg[iarg + 1] + " " + arg[iarg + 2]);
       nslab++;
       iarg += 3;
     } else if (strcmp(arg[iarg], "units") == 0) {
@@ -157,7 +157,8 @@ void FixReflectInternal::setup(int /*vflag*/)
   if (noutside > 0)
     error->all(FLERR,
                "Fix reflect/internal " + std::string(id) + ": " + std::to_string(noutside) +
-                   " atom(s) of group " + group->names[igroup] + " are outside their slab at setup");
+                   " atom(s) of group " + group->names[igroup] +
+                   " are outside their slab at setup");
 }
 
 /* ---------------------------------------------------------------------- */
@@ -226,8 +227,7 @@ void FixReflectInternal::step_too_long(int i, int d)
              "Fix reflect/internal " + std::string(id) + ": atom " + std::to_string(atom->tag[i]) +
                  " moved farther than the " + DIMNAME[d] + " slab width in one step at step " +
                  std::to_string(update->ntimestep) + " (|v" + DIMNAME[d] + "| dt = " +
-                 std::to_string(fabs(atom->v[i][d]) * update->dt) +
-                 "); the timestep is too large");
+                 std::to_string(fabs(atom->v[i][d]) * update->dt) + "); the timestep is too large");
 }
 
 /* ----------------------------------------------------------------------

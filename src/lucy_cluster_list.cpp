@@ -90,8 +90,8 @@ bool LucyClusterList::build(const double *x, int nlocal, int nall, int newton, d
   // columns along x, at most one per atom, COLUMN_WIDTH times as wide as a square of 4 atoms
   // at the mean density
 
-  double width = COLUMN_WIDTH *
-      std::sqrt(CL * (hi[0] - lo[0]) * (hi[1] - lo[1]) / (nall > 0 ? nall : 1));
+  double width =
+      COLUMN_WIDTH * std::sqrt(CL * (hi[0] - lo[0]) * (hi[1] - lo[1]) / (nall > 0 ? nall : 1));
   if (!(width > 0.0) || !std::isfinite(width)) width = cutneigh;
   const double winv = 1.0 / width;
   const double span = (hi[0] - lo[0]) * winv;
@@ -110,8 +110,8 @@ bool LucyClusterList::build(const double *x, int nlocal, int nall, int newton, d
   cell_end.assign(ncell, 0);
   atom_cell.resize(nall);
   for (int a = 0; a < nall; a++) {
-    const int cell = bin((x[3 * a] - lo[0]) * winv, ncol) * nybin +
-        bin((x[3 * a + 1] - lo[1]) * ybinv, nybin);
+    const int cell =
+        bin((x[3 * a] - lo[0]) * winv, ncol) * nybin + bin((x[3 * a + 1] - lo[1]) * ybinv, nybin);
     atom_cell[a] = cell;
     cell_end[cell]++;
   }
@@ -138,7 +138,9 @@ bool LucyClusterList::build(const double *x, int nlocal, int nall, int newton, d
   // clusters: each column's atoms 4 at a time; a padding slot repeats its cluster's first
   // atom (its pairs are masked out, so it adds exactly zero to that atom)
 
-  auto column_end = [&](int c) { return cell_end[c * nybin + nybin - 1]; };
+  auto column_end = [&](int c) {
+    return cell_end[c * nybin + nybin - 1];
+  };
   col_start.assign(ncol + 1, 0);
   for (int c = 0, first = 0; c < ncol; first = column_end(c++))
     col_start[c + 1] = col_start[c] + (column_end(c) - first + CL - 1) / CL;
@@ -444,7 +446,8 @@ double LucyClusterList::memory_usage() const
   bytes += (double) (col_xlo.capacity() + col_xhi.capacity()) * sizeof(double);
   bytes += (double) (slot_atom.capacity() + place.capacity() + col_start.capacity() +
                      col_first.capacity() + order.capacity() + cell_end.capacity() +
-                     atom_cell.capacity()) * sizeof(int);
+                     atom_cell.capacity()) *
+      sizeof(int);
   bytes += (double) (valid_slots.capacity() + owned_slots.capacity());
   bytes += (double) j_slots.capacity() * sizeof(uint32_t);
   return bytes;

@@ -85,13 +85,13 @@ class LucyClusterList {
   double memory_usage() const;
 
  private:
-  std::vector<int> slot_atom;              // atom index of each slot (padding: the cluster's first)
-  std::vector<uint8_t> valid_slots;        // per cluster: bit k set if slot k holds an atom
-  std::vector<uint8_t> owned_slots;        // per cluster: bit k set if slot k holds an owned atom
-  std::vector<int> place;                  // per atom: where its x lies in xy (its y 4 further)
-  int nback = 0;                           // add_forces() adds to atoms 0 .. nback - 1
-  std::vector<double> xy_pruned;           // the positions of the last pruning
-  std::vector<double> box;                 // per cluster: xlo, xhi, ylo, yhi
+  std::vector<int> slot_atom;          // atom index of each slot (padding: the cluster's first)
+  std::vector<uint8_t> valid_slots;    // per cluster: bit k set if slot k holds an atom
+  std::vector<uint8_t> owned_slots;    // per cluster: bit k set if slot k holds an owned atom
+  std::vector<int> place;              // per atom: where its x lies in xy (its y 4 further)
+  int nback = 0;                       // add_forces() adds to atoms 0 .. nback - 1
+  std::vector<double> xy_pruned;       // the positions of the last pruning
+  std::vector<double> box;             // per cluster: xlo, xhi, ylo, yhi
   // outer list: j-clusters of cluster i, outer_j[outer_start[i] .. outer_start[i + 1]), and
   // their masks (the vectors are longer than the list)
   std::vector<int> outer_start, outer_j;
@@ -114,8 +114,8 @@ class LucyClusterList {
 void lucy_cluster_forces_2d_avx2(LucyClusterList &, double hinv, double fcoeff);
 // the same forces, to the bit, and the sums eng_vxy and vxx_vyy of the pairs within the
 // cutoff (r^2 < cutsq, as eval() tallies), phi = ecoeff (1 + 3 r hinv) (1 - r hinv)^3
-void lucy_cluster_forces_ev_2d_avx2(LucyClusterList &, double hinv, double fcoeff,
-                                    double ecoeff, double cutsq);
+void lucy_cluster_forces_ev_2d_avx2(LucyClusterList &, double hinv, double fcoeff, double ecoeff,
+                                    double cutsq);
 #endif
 
 }    // namespace LAMMPS_NS

@@ -35,9 +35,9 @@ struct Chunk8 {
 };
 
 template <int DIM>
-__attribute__((target("avx512f,avx512vl"), always_inline)) inline Chunk8 chunk_forces(
-    const double *x, const int *jlist, int left, __m512d xi, __m512d yi, __m512d zi,
-    __m512d hinv, __m512d fcoeff, __m256i jlimit)
+__attribute__((target("avx512f,avx512vl"), always_inline)) inline Chunk8
+chunk_forces(const double *x, const int *jlist, int left, __m512d xi, __m512d yi, __m512d zi,
+             __m512d hinv, __m512d fcoeff, __m256i jlimit)
 {
   const __m512d one = _mm512_set1_pd(1.0);
   const __m512d zero = _mm512_setzero_pd();
@@ -46,9 +46,8 @@ __attribute__((target("avx512f,avx512vl"), always_inline)) inline Chunk8 chunk_f
   const __m256i j3 = _mm256_add_epi32(j, _mm256_add_epi32(j, j));
   const __m512d delx = _mm512_sub_pd(xi, _mm512_mask_i32gather_pd(xi, lanes, j3, x, 8));
   const __m512d dely = _mm512_sub_pd(yi, _mm512_mask_i32gather_pd(yi, lanes, j3, x + 1, 8));
-  const __m512d delz = DIM == 3
-      ? _mm512_sub_pd(zi, _mm512_mask_i32gather_pd(zi, lanes, j3, x + 2, 8))
-      : zero;
+  const __m512d delz =
+      DIM == 3 ? _mm512_sub_pd(zi, _mm512_mask_i32gather_pd(zi, lanes, j3, x + 2, 8)) : zero;
   // lanes past the list end have del = 0, hence w = 1: mask their force out
   __m512d rsq = _mm512_fmadd_pd(delx, delx, _mm512_mul_pd(dely, dely));
   if (DIM == 3) rsq = _mm512_fmadd_pd(delz, delz, rsq);
@@ -61,8 +60,8 @@ __attribute__((target("avx512f,avx512vl"), always_inline)) inline Chunk8 chunk_f
 }
 
 template <int DIM>
-__attribute__((target("avx512f,avx512vl"), always_inline)) inline void scatter_opposite(
-    double *f, const Chunk8 &chunk)
+__attribute__((target("avx512f,avx512vl"), always_inline)) inline void
+scatter_opposite(double *f, const Chunk8 &chunk)
 {
   const __m512d zero = _mm512_setzero_pd();
   const __m512d fxj = _mm512_mask_i32gather_pd(zero, chunk.owned, chunk.j3, f, 8);
@@ -76,8 +75,9 @@ __attribute__((target("avx512f,avx512vl"), always_inline)) inline void scatter_o
 }
 
 template <int DIM>
-__attribute__((target("avx512f,avx512vl"))) void list_forces_avx512(
-    const double *x, double *f, const LucyHalfList &list, int jlimit, double hinv, double fcoeff)
+__attribute__((target("avx512f,avx512vl"))) void
+list_forces_avx512(const double *x, double *f, const LucyHalfList &list, int jlimit, double hinv,
+                   double fcoeff)
 {
   const __m512d vhinv = _mm512_set1_pd(hinv);
   const __m512d vfcoeff = _mm512_set1_pd(fcoeff);
@@ -100,10 +100,10 @@ __attribute__((target("avx512f,avx512vl"))) void list_forces_avx512(
 
     const int jnum = jnum_a > jnum_b ? jnum_a : jnum_b;
     for (int jj = 0; jj < jnum; jj += 8) {
-      const Chunk8 ca = chunk_forces<DIM>(x, jlist_a + jj, jnum_a - jj, xa, ya, za, vhinv,
-                                          vfcoeff, vjlimit);
-      const Chunk8 cb = chunk_forces<DIM>(x, jlist_b + jj, jnum_b - jj, xb, yb, zb, vhinv,
-                                          vfcoeff, vjlimit);
+      const Chunk8 ca =
+          chunk_forces<DIM>(x, jlist_a + jj, jnum_a - jj, xa, ya, za, vhinv, vfcoeff, vjlimit);
+      const Chunk8 cb =
+          chunk_forces<DIM>(x, jlist_b + jj, jnum_b - jj, xb, yb, zb, vhinv, vfcoeff, vjlimit);
       fxa = _mm512_add_pd(fxa, ca.fx);
       fya = _mm512_add_pd(fya, ca.fy);
       fxb = _mm512_add_pd(fxb, cb.fx);
@@ -132,8 +132,8 @@ __attribute__((target("avx512f,avx512vl"))) void list_forces_avx512(
 
 /* ---------------------------------------------------------------------- */
 
-void LucyKernelAVX512::forces(int dimension, const double *x, double *f,
-                              const LucyHalfList &list, int jlimit, double hinv, double fcoeff)
+void LucyKernelAVX512::forces(int dimension, const double *x, double *f, const LucyHalfList &list,
+                              int jlimit, double hinv, double fcoeff)
 {
   if (dimension == 3)
     list_forces_avx512<3>(x, f, list, jlimit, hinv, fcoeff);

@@ -61,16 +61,16 @@ struct Coefficients {
 };
 
 template <int EVFLAG>
-__attribute__((target("avx2,fma"), always_inline)) inline PairTerms rotation(
-    __m256d xi, __m256d yi, __m256d xj, __m256d yj, unsigned lanes, const Coefficients &c)
+__attribute__((target("avx2,fma"), always_inline)) inline PairTerms
+rotation(__m256d xi, __m256d yi, __m256d xj, __m256d yj, unsigned lanes, const Coefficients &c)
 {
   PairTerms p;
   const __m256d delx = _mm256_sub_pd(xi, xj);
   const __m256d dely = _mm256_sub_pd(yi, yj);
   const __m256d rsq = _mm256_fmadd_pd(delx, delx, _mm256_mul_pd(dely, dely));
   const __m256d r = _mm256_sqrt_pd(rsq);
-  const __m256d w = _mm256_max_pd(_mm256_fnmadd_pd(r, c.hinv, _mm256_set1_pd(1.0)),
-                                  _mm256_setzero_pd());
+  const __m256d w =
+      _mm256_max_pd(_mm256_fnmadd_pd(r, c.hinv, _mm256_set1_pd(1.0)), _mm256_setzero_pd());
   const __m256d keep = _mm256_load_pd((const double *) LANE_MASKS.lanes[lanes]);
   const __m256d fpair = _mm256_and_pd(_mm256_mul_pd(_mm256_mul_pd(c.fcoeff, w), w), keep);
   p.fx = _mm256_mul_pd(delx, fpair);
@@ -82,8 +82,7 @@ __attribute__((target("avx2,fma"), always_inline)) inline PairTerms rotation(
     const __m256d s = _mm256_mul_pd(r, c.hinv);
     const __m256d w3 = _mm256_mul_pd(_mm256_mul_pd(w, w), w);
     const __m256d phi = _mm256_mul_pd(
-        _mm256_mul_pd(c.ecoeff, _mm256_fmadd_pd(_mm256_set1_pd(3.0), s, _mm256_set1_pd(1.0))),
-        w3);
+        _mm256_mul_pd(c.ecoeff, _mm256_fmadd_pd(_mm256_set1_pd(3.0), s, _mm256_set1_pd(1.0))), w3);
     const __m256d fv = _mm256_and_pd(fpair, tallied);
     p.e = _mm256_and_pd(phi, tallied);
     p.vxx = _mm256_mul_pd(_mm256_mul_pd(delx, delx), fv);
@@ -105,9 +104,8 @@ __attribute__((target("avx2,fma"), always_inline)) inline __m256d swap2(__m256d 
 }
 
 // the i-cluster's sum plus the 4 rotations' lanes (lane k: atom k) ...
-__attribute__((target("avx2,fma"), always_inline)) inline __m256d i_sum(__m256d sum, __m256d a0,
-                                                                        __m256d a1, __m256d a2,
-                                                                        __m256d a3)
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d
+i_sum(__m256d sum, __m256d a0, __m256d a1, __m256d a2, __m256d a3)
 {
   return _mm256_add_pd(_mm256_add_pd(sum, _mm256_add_pd(a0, a1)), _mm256_add_pd(a2, a3));
 }
@@ -127,9 +125,8 @@ __attribute__((target("avx2,fma"), always_inline)) inline void add_to(double *at
 // EVFLAG: also the energy and virial sums eng_vxy, vxx_vyy; the forces are the same
 // operations in the same order either way
 template <int EVFLAG>
-__attribute__((target("avx2,fma"))) void cluster_forces_avx2(LucyClusterList &list, double hinv,
-                                                             double fcoeff, double ecoeff,
-                                                             double cutsq)
+__attribute__((target("avx2,fma"))) void
+cluster_forces_avx2(LucyClusterList &list, double hinv, double fcoeff, double ecoeff, double cutsq)
 {
   const Coefficients c = {_mm256_set1_pd(hinv), _mm256_set1_pd(fcoeff), _mm256_set1_pd(ecoeff),
                           _mm256_set1_pd(cutsq)};
@@ -201,8 +198,8 @@ void LAMMPS_NS::lucy_cluster_forces_2d_avx2(LucyClusterList &list, double hinv, 
 
 /* ---------------------------------------------------------------------- */
 
-void LAMMPS_NS::lucy_cluster_forces_ev_2d_avx2(LucyClusterList &list, double hinv,
-                                               double fcoeff, double ecoeff, double cutsq)
+void LAMMPS_NS::lucy_cluster_forces_ev_2d_avx2(LucyClusterList &list, double hinv, double fcoeff,
+                                               double ecoeff, double cutsq)
 {
   list.eng_vxy.resize(list.fxy.size());
   list.vxx_vyy.resize(list.fxy.size());

@@ -34,15 +34,14 @@ using namespace LAMMPS_NS;
 
 namespace {
 struct Scratch {
-  double *fx, *fy, *fz;                   // separations, then pair forces
+  double *fx, *fy, *fz;                             // separations, then pair forces
   double *e, *vxx, *vyy, *vzz, *vxy, *vxz, *vyz;    // EVFLAG: pair energies and virials
 };
 
 template <int DIM, int EVFLAG>
-inline __attribute__((always_inline)) void list_forces(const double *x, double *f,
-                                                       const LucyHalfList &list, int jlimit,
-                                                       const LucyCoeffs &c, const Scratch &s,
-                                                       const LucyTally &t)
+inline __attribute__((always_inline)) void
+list_forces(const double *x, double *f, const LucyHalfList &list, int jlimit, const LucyCoeffs &c,
+            const Scratch &s, const LucyTally &t)
 {
   double *__restrict fxj = s.fx;
   double *__restrict fyj = s.fy;
@@ -152,8 +151,7 @@ inline __attribute__((always_inline)) void list_forces(const double *x, double *
 
 /* ---------------------------------------------------------------------- */
 
-LucyKernelGeneric::LucyKernelGeneric(LAMMPS *lmp) :
-    LucyKernel(lmp), maxpairbuf(0), pairbuf(nullptr)
+LucyKernelGeneric::LucyKernelGeneric(LAMMPS *lmp) : LucyKernel(lmp), maxpairbuf(0), pairbuf(nullptr)
 {
 }
 
@@ -198,8 +196,8 @@ constexpr LucyTally NO_TALLY = {nullptr, nullptr, nullptr, nullptr};
 
 /* ---------------------------------------------------------------------- */
 
-void LucyKernelGeneric::forces(int dimension, const double *x, double *f,
-                               const LucyHalfList &list, int jlimit, double hinv, double fcoeff)
+void LucyKernelGeneric::forces(int dimension, const double *x, double *f, const LucyHalfList &list,
+                               int jlimit, double hinv, double fcoeff)
 {
   const LucyCoeffs c = {hinv, fcoeff, 0.0, 0.0};
   if (dimension == 3)
@@ -225,10 +223,9 @@ void LucyKernelGeneric::forces_ev_3d(const double *x, double *f, const LucyHalfL
 // may keep such a copy for the callers of the whole plugin, which also run on older CPUs
 namespace {
 template <int DIM, int EVFLAG>
-__attribute__((target("avx2,fma"))) void list_forces_avx2(const double *x, double *f,
-                                                          const LucyHalfList &list, int jlimit,
-                                                          const LucyCoeffs &c, const Scratch &s,
-                                                          const LucyTally &t)
+__attribute__((target("avx2,fma"))) void
+list_forces_avx2(const double *x, double *f, const LucyHalfList &list, int jlimit,
+                 const LucyCoeffs &c, const Scratch &s, const LucyTally &t)
 {
   list_forces<DIM, EVFLAG>(x, f, list, jlimit, c, s, t);
 }
@@ -246,8 +243,8 @@ void LucyKernelAVX2::forces(int dimension, const double *x, double *f, const Luc
 
 /* ---------------------------------------------------------------------- */
 
-void LucyKernelAVX2::forces_ev_3d(const double *x, double *f, const LucyHalfList &list,
-                                  int jlimit, const LucyCoeffs &c, const LucyTally &t)
+void LucyKernelAVX2::forces_ev_3d(const double *x, double *f, const LucyHalfList &list, int jlimit,
+                                  const LucyCoeffs &c, const LucyTally &t)
 {
   list_forces_avx2<3, 1>(x, f, list, jlimit, c, scratch(pairbuf, maxpairbuf), t);
 }

@@ -33,8 +33,8 @@ enum { HALF_NEWTON, HALF_NEWTOFF };
 
 template <int DIM, int ONETYPE, int MODE>
 inline int scan_generic(const double *bx, const double *by, const double *bz, const int *bj,
-                        const int *btype, int n, int nmixed, double xi, double yi, double zi,
-                        int i, double cutsq, const double *cutsqi, int *out)
+                        const int *btype, int n, int nmixed, double xi, double yi, double zi, int i,
+                        double cutsq, const double *cutsqi, int *out)
 {
   // candidate k within the cutoff of i (rsq computed as LAMMPS computes it)
   auto within = [&](int k) {
@@ -71,13 +71,12 @@ inline int scan_generic(const double *bx, const double *by, const double *bz, co
   return m;
 }
 
-typedef int (*ScanOneType)(const double *, const double *, const double *, const int *, int,
-                           int, double, double, double, int, double, int *);
+typedef int (*ScanOneType)(const double *, const double *, const double *, const int *, int, int,
+                           double, double, double, int, double, int *);
 
 template <int DIM, int MODE>
-int scan_onetype_generic(const double *bx, const double *by, const double *bz, const int *bj,
-                         int n, int nmixed, double xi, double yi, double zi, int i, double cutsq,
-                         int *out)
+int scan_onetype_generic(const double *bx, const double *by, const double *bz, const int *bj, int n,
+                         int nmixed, double xi, double yi, double zi, int i, double cutsq, int *out)
 {
   return scan_generic<DIM, 1, MODE>(bx, by, bz, bj, nullptr, n, nmixed, xi, yi, zi, i, cutsq,
                                     nullptr, out);
@@ -87,9 +86,9 @@ int scan_onetype_generic(const double *bx, const double *by, const double *bz, c
 // 8 candidates at a time: the accepted indices compressed into the low lanes
 // and stored as a whole (the 8 - popcount lanes beyond are overwritten later)
 template <int DIM, int MODE>
-__attribute__((target("avx512f,avx512vl"))) int scan_onetype_avx512(
-    const double *bx, const double *by, const double *bz, const int *bj, int n, int, double xi,
-    double yi, double zi, int i, double cutsq, int *out)
+__attribute__((target("avx512f,avx512vl"))) int
+scan_onetype_avx512(const double *bx, const double *by, const double *bz, const int *bj, int n, int,
+                    double xi, double yi, double zi, int i, double cutsq, int *out)
 {
   const __m512d vxi = _mm512_set1_pd(xi), vyi = _mm512_set1_pd(yi), vzi = _mm512_set1_pd(zi);
   const __m512d vcut = _mm512_set1_pd(cutsq);
@@ -113,8 +112,8 @@ __attribute__((target("avx512f,avx512vl"))) int scan_onetype_avx512(
     if (MODE == HALF_NEWTON) {
       const __mmask8 xup = _mm512_cmp_pd_mask(xj, vxi, _CMP_GT_OQ) |
           (_mm512_cmp_pd_mask(xj, vxi, _CMP_EQ_OQ) & later);
-      __mmask8 up = _mm512_cmp_pd_mask(yj, vyi, _CMP_GT_OQ) |
-          (_mm512_cmp_pd_mask(yj, vyi, _CMP_EQ_OQ) & xup);
+      __mmask8 up =
+          _mm512_cmp_pd_mask(yj, vyi, _CMP_GT_OQ) | (_mm512_cmp_pd_mask(yj, vyi, _CMP_EQ_OQ) & xup);
       if (DIM == 3)
         up = _mm512_cmp_pd_mask(zj, vzi, _CMP_GT_OQ) |
             (_mm512_cmp_pd_mask(zj, vzi, _CMP_EQ_OQ) & up);
@@ -143,9 +142,9 @@ template <int DIM, int NEWTON> ScanOneType select_scan()
 
 /* ---------------------------------------------------------------------- */
 
-bool LucyNeighList::build(const double *x, const int *type, int nlocal, int nall,
-                          int dimension, int newton, int ntypes, double cutmax,
-                          double *const *cutneighsq, double binsize_user)
+bool LucyNeighList::build(const double *x, const int *type, int nlocal, int nall, int dimension,
+                          int newton, int ntypes, double cutmax, double *const *cutneighsq,
+                          double binsize_user)
 {
   valid = false;
   built_nlocal = nlocal;
@@ -171,19 +170,27 @@ bool LucyNeighList::build(const double *x, const int *type, int nlocal, int nall
   const bool onetype = ntypes == 1;
   if (dimension == 2) {
     if (newton) {
-      if (onetype) build_lists<2, 1, 1>(nlocal, cutsq, cutneighsq);
-      else build_lists<2, 1, 0>(nlocal, cutsq, cutneighsq);
+      if (onetype)
+        build_lists<2, 1, 1>(nlocal, cutsq, cutneighsq);
+      else
+        build_lists<2, 1, 0>(nlocal, cutsq, cutneighsq);
     } else {
-      if (onetype) build_lists<2, 0, 1>(nlocal, cutsq, cutneighsq);
-      else build_lists<2, 0, 0>(nlocal, cutsq, cutneighsq);
+      if (onetype)
+        build_lists<2, 0, 1>(nlocal, cutsq, cutneighsq);
+      else
+        build_lists<2, 0, 0>(nlocal, cutsq, cutneighsq);
     }
   } else {
     if (newton) {
-      if (onetype) build_lists<3, 1, 1>(nlocal, cutsq, cutneighsq);
-      else build_lists<3, 1, 0>(nlocal, cutsq, cutneighsq);
+      if (onetype)
+        build_lists<3, 1, 1>(nlocal, cutsq, cutneighsq);
+      else
+        build_lists<3, 1, 0>(nlocal, cutsq, cutneighsq);
     } else {
-      if (onetype) build_lists<3, 0, 1>(nlocal, cutsq, cutneighsq);
-      else build_lists<3, 0, 0>(nlocal, cutsq, cutneighsq);
+      if (onetype)
+        build_lists<3, 0, 1>(nlocal, cutsq, cutneighsq);
+      else
+        build_lists<3, 0, 0>(nlocal, cutsq, cutneighsq);
     }
   }
   valid = true;
@@ -349,16 +356,16 @@ void LucyNeighList::build_lists(int nlocal, double cutsq, double *const *cutneig
           int *const out = pairs.data() + used;
           int m;
           if (ONETYPE)
-            m = scan_onetype(bx.data(), by.data(), bz.data(), bj.data(), npad, nmixed, sx[p],
-                             sy[p], sz[p], i, cutsq, out);
+            m = scan_onetype(bx.data(), by.data(), bz.data(), bj.data(), npad, nmixed, sx[p], sy[p],
+                             sz[p], i, cutsq, out);
           else if (NEWTON)
             m = scan_generic<DIM, 0, HALF_NEWTON>(bx.data(), by.data(), bz.data(), bj.data(),
-                                                  btype.data(), npad, nmixed, sx[p], sy[p],
-                                                  sz[p], i, cutsq, cutneighsq[stype[p]], out);
+                                                  btype.data(), npad, nmixed, sx[p], sy[p], sz[p],
+                                                  i, cutsq, cutneighsq[stype[p]], out);
           else
             m = scan_generic<DIM, 0, HALF_NEWTOFF>(bx.data(), by.data(), bz.data(), bj.data(),
-                                                   btype.data(), npad, npad, sx[p], sy[p],
-                                                   sz[p], i, cutsq, cutneighsq[stype[p]], out);
+                                                   btype.data(), npad, npad, sx[p], sy[p], sz[p], i,
+                                                   cutsq, cutneighsq[stype[p]], out);
           offset[i] = (int) used;
           numneigh[i] = m;
           ilist[inum++] = i;

@@ -55,9 +55,9 @@ class LucyNeighList {
   int inum = 0;
   std::vector<int> ilist, numneigh;
   std::vector<int *> firstneigh;
-  int maxneigh = 0;           // longest list of one atom
-  double npairs = 0.0;        // pairs in the list (last build)
-  double ncandidates = 0.0;   // pairs whose distance was tested (last build)
+  int maxneigh = 0;            // longest list of one atom
+  double npairs = 0.0;         // pairs in the list (last build)
+  double ncandidates = 0.0;    // pairs whose distance was tested (last build)
   int built_nlocal = -1, built_nall = -1;
   bool valid = false;
 
@@ -72,19 +72,19 @@ class LucyNeighList {
     bool mixed;        // newton on: holds atoms below i too (own row in 2d, own layer in 3d)
   };
 
-  std::vector<int> pairs;              // every list, atom after atom
-  std::vector<int> offset;             // where atom i's list starts in pairs
-  std::vector<double> sx, sy, sz;      // coordinates of the atoms in cell order
-  std::vector<int> sidx, stype;        // their atom indices and types
-  std::vector<int> cellof;             // the cell of each atom (by atom index)
-  std::vector<int> cstart, cursor;     // first sorted slot of each cell (ncell + 1)
+  std::vector<int> pairs;             // every list, atom after atom
+  std::vector<int> offset;            // where atom i's list starts in pairs
+  std::vector<double> sx, sy, sz;     // coordinates of the atoms in cell order
+  std::vector<int> sidx, stype;       // their atom indices and types
+  std::vector<int> cellof;            // the cell of each atom (by atom index)
+  std::vector<int> cstart, cursor;    // first sorted slot of each cell (ncell + 1)
   std::vector<Row> stencil;
   // the stencil's atoms of one cell: coordinates, indices, types, padded to 8
   std::vector<double> bx, by, bz;
   std::vector<int> bj, btype;
-  double lo[3] = {0.0, 0.0, 0.0};      // lower corner of the cells
+  double lo[3] = {0.0, 0.0, 0.0};    // lower corner of the cells
   double binsize = 1.0, bininv = 1.0;
-  int nb[3] = {1, 1, 1};               // cells along x, y, z
+  int nb[3] = {1, 1, 1};    // cells along x, y, z
 
   // cell coordinate of v along d, clamped to the grid (monotonic in v)
   int bin(double v, int d) const

@@ -120,9 +120,15 @@ void PairLucy::compute(int eflag, int vflag)
 
   const int onetype = one_type_dim();
   if (evflag) {
-    if (force->newton_pair) eval_of<1, 1>(onetype); else eval_of<1, 0>(onetype);
+    if (force->newton_pair)
+      eval_of<1, 1>(onetype);
+    else
+      eval_of<1, 0>(onetype);
   } else {
-    if (force->newton_pair) eval_of<0, 1>(onetype); else eval_of<0, 0>(onetype);
+    if (force->newton_pair)
+      eval_of<0, 1>(onetype);
+    else
+      eval_of<0, 0>(onetype);
   }
 
   if (vflag_fdotr) virial_fdotr_compute();
@@ -275,9 +281,8 @@ void PairLucy::use_list()
   if (neighbor->ago == 0 || !ownlist->valid || ownlist->built_nlocal != nlocal ||
       ownlist->built_nall != nall) {
     const double binsize = neighbor->binsizeflag ? neighbor->binsize_user : 0.0;
-    if (!ownlist->build(atom->x[0], atom->type, nlocal, nall, domain->dimension,
-                        force->newton_pair, atom->ntypes, neighbor->cutneighmax,
-                        neighbor->cutneighsq, binsize))
+    if (!ownlist->build(atom->x[0], atom->type, nlocal, nall, domain->dimension, force->newton_pair,
+                        atom->ntypes, neighbor->cutneighmax, neighbor->cutneighsq, binsize))
       error->one(FLERR,
                  std::string("pair_style lucy neigh own: an atom coordinate is not finite: "
                              "cannot build the neighbor list"));
@@ -332,11 +337,15 @@ void PairLucy::check_own_list()
 {
   const std::string use = ": use pair_style lucy h neigh lammps";
   if (force->pair != this)
-    error->all(FLERR, "pair_style lucy neigh own cannot be a sub-style of pair_style hybrid "
-                      "(it would list the pairs of all atom types)" + use);
+    error->all(FLERR,
+               "pair_style lucy neigh own cannot be a sub-style of pair_style hybrid "
+               "(it would list the pairs of all atom types)" +
+                   use);
   if (atom->molecular != Atom::ATOMIC)
-    error->all(FLERR, "pair_style lucy neigh own supports atomic systems only (no bonds, no "
-                      "special neighbors)" + use);
+    error->all(FLERR,
+               "pair_style lucy neigh own supports atomic systems only (no bonds, no "
+               "special neighbors)" +
+                   use);
   if (neighbor->nex_type || neighbor->nex_group || neighbor->nex_mol)
     error->all(FLERR, "pair_style lucy neigh own does not support neigh_modify exclude" + use);
   if (neighbor->includegroup)
@@ -369,16 +378,19 @@ void PairLucy::init_style()
   // neighbor->oneatom (LAMMPS stops with a list overflow error beyond)
   kernel->reserve(neighbor->oneatom);
   if (one_type_dim() && comm->me == 0)
-    utils::logmesg(lmp, std::string("pair lucy: ") + std::to_string(one_type_dim()) +
-                       "d one-type kernel " +
-                       (cluster_kernel() ? "avx2-cluster" : kernel->name()) + "\n");
+    utils::logmesg(lmp,
+                   std::string("pair lucy: ") + std::to_string(one_type_dim()) +
+                       "d one-type kernel " + (cluster_kernel() ? "avx2-cluster" : kernel->name()) +
+                       "\n");
   if (cluster_kernel() && comm->me == 0)
-    utils::logmesg(lmp, std::string("pair lucy: neigh cluster: the pair style builds its "
-                                    "cluster-pair list, which serves every step, those with "
-                                    "energy or virial included\n"));
+    utils::logmesg(lmp,
+                   std::string("pair lucy: neigh cluster: the pair style builds its "
+                               "cluster-pair list, which serves every step, those with "
+                               "energy or virial included\n"));
   else if (neigh_own && comm->me == 0)
-    utils::logmesg(lmp, std::string("pair lucy: neigh own: the pair style builds its half "
-                                    "neighbor list\n"));
+    utils::logmesg(lmp,
+                   std::string("pair lucy: neigh own: the pair style builds its half "
+                               "neighbor list\n"));
 }
 
 /* ----------------------------------------------------------------------
@@ -388,8 +400,8 @@ void PairLucy::init_style()
 ------------------------------------------------------------------------- */
 
 template <int NEWTON_PAIR>
-inline void PairLucy::tally_2d(int i, int j, int nlocal, double evdwl, double fpair,
-                               double delx, double dely)
+inline void PairLucy::tally_2d(int i, int j, int nlocal, double evdwl, double fpair, double delx,
+                               double dely)
 {
   const bool own_i = NEWTON_PAIR || i < nlocal;
   const bool own_j = NEWTON_PAIR || j < nlocal;
@@ -470,14 +482,16 @@ void PairLucy::settings(int narg, char **arg)
 {
   const std::string usage = "pair_style lucy h [neigh lammps|own|cluster]";
   if (narg < 1)
-    error->all(FLERR, "Illegal pair_style lucy command: expected the kernel range h (" + usage +
-                          "), got no arguments");
+    error->all(FLERR,
+               "Illegal pair_style lucy command: expected the kernel range h (" + usage +
+                   "), got no arguments");
 
   double h = utils::numeric(FLERR, arg[0], false, lmp);
   if (!std::isfinite(h))
     error->all(FLERR,
                std::string("Illegal pair_style lucy command: kernel range h must be a finite "
-                           "number, got ") + arg[0]);
+                           "number, got ") +
+                   arg[0]);
   if (h <= 0.0)
     error->all(FLERR,
                std::string("Illegal pair_style lucy command: kernel range h must be > 0, got ") +
@@ -489,8 +503,10 @@ void PairLucy::settings(int narg, char **arg)
   for (int iarg = 1; iarg < narg; iarg += 2) {
     if (strcmp(arg[iarg], "neigh") == 0) {
       if (iarg + 1 >= narg)
-        error->all(FLERR, "Illegal pair_style lucy command: keyword neigh needs a value, "
-                          "lammps, own or cluster (" + usage + ")");
+        error->all(FLERR,
+                   "Illegal pair_style lucy command: keyword neigh needs a value, "
+                   "lammps, own or cluster (" +
+                       usage + ")");
       if (strcmp(arg[iarg + 1], "own") == 0)
         own = 1, cluster = 0;
       else if (strcmp(arg[iarg + 1], "cluster") == 0)
@@ -498,11 +514,14 @@ void PairLucy::settings(int narg, char **arg)
       else if (strcmp(arg[iarg + 1], "lammps") == 0)
         own = 0, cluster = 0;
       else
-        error->all(FLERR, std::string("Illegal pair_style lucy command: neigh must be lammps, "
-                                      "own or cluster, got ") + arg[iarg + 1]);
+        error->all(FLERR,
+                   std::string("Illegal pair_style lucy command: neigh must be lammps, "
+                               "own or cluster, got ") +
+                       arg[iarg + 1]);
     } else {
-      error->all(FLERR, std::string("Illegal pair_style lucy command: unknown keyword ") +
-                            arg[iarg] + " (" + usage + ")");
+      error->all(FLERR,
+                 std::string("Illegal pair_style lucy command: unknown keyword ") + arg[iarg] +
+                     " (" + usage + ")");
     }
   }
 
@@ -541,7 +560,8 @@ void PairLucy::coeff(int narg, char **arg)
   if (!std::isfinite(scale_one))
     error->all(FLERR,
                std::string("Incorrect args for pair coefficients: lucy scale must be a finite "
-                           "number, got ") + arg[2]);
+                           "number, got ") +
+                   arg[2]);
   if (scale_one < 0.0)
     error->all(FLERR,
                std::string("Incorrect args for pair coefficients: lucy scale must be >= 0, got ") +
@@ -552,7 +572,8 @@ void PairLucy::coeff(int narg, char **arg)
   if (!std::isfinite(cut_one))
     error->all(FLERR,
                std::string("Incorrect args for pair coefficients: lucy range h must be a finite "
-                           "number, got ") + arg[3]);
+                           "number, got ") +
+                   arg[3]);
   if (cut_one <= 0.0)
     error->all(FLERR,
                std::string("Incorrect args for pair coefficients: lucy range h must be > 0, got ") +
@@ -695,7 +716,8 @@ void PairLucy::read_restart_settings(FILE *fp)
 
 void PairLucy::write_data(FILE *fp)
 {
-  for (int i = 1; i <= atom->ntypes; i++) fprintf(fp, "%d %.17g %.17g\n", i, scale[i][i], cut[i][i]);
+  for (int i = 1; i <= atom->ntypes; i++)
+    fprintf(fp, "%d %.17g %.17g\n", i, scale[i][i], cut[i][i]);
 }
 
 /* ---------------------------------------------------------------------- */

@@ -85,8 +85,7 @@ class PairLucy : public Pair {
   int one_type_dim() const;
   template <int EVFLAG, int NEWTON_PAIR, int ONETYPE_DIM> void eval();
   template <int EVFLAG, int NEWTON_PAIR> void eval_of(int);
-  template <int NEWTON_PAIR>
-  void tally_2d(int, int, int, double, double, double, double);
+  template <int NEWTON_PAIR> void tally_2d(int, int, int, double, double, double, double);
 };
 
 }    // namespace LAMMPS_NS
