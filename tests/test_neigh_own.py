@@ -483,7 +483,7 @@ def test_cluster_kernel_pressure_without_energy(newton, tmp_path):
     pressures = {}
     for neigh in ("own", "cluster"):
         deck = random_2d_deck(newton, "prism 0 12 0 9 -0.5 0.5 2.5 0 0",
-                              f"lucy 3.0 neigh {neigh}") + f"""
+                              f"lucy 3.0 neigh {neigh}") + """
 thermo 1
 thermo_style custom step pxx pyy pxy
 thermo_modify format float %20.15g

@@ -2,7 +2,6 @@
 reflections, the reflection count (and its restart), and the setup check."""
 
 import ctypes
-import math
 
 import numpy as np
 import pytest

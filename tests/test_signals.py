@@ -5,14 +5,13 @@ merges replicas).  A second signal kills the runs at once.  On Debian's LAMMPS (
 Python records the restart file) and on PyPI's (lucy-kappa run does, after lmp)."""
 
 import json
-import os
 import signal
 import subprocess
 import time
 from pathlib import Path
 
 import pytest
-from conftest import CLI, LMP, REPO_ROOT, subprocess_env
+from conftest import CLI, REPO_ROOT, subprocess_env
 
 from lucy_kappa.runfolder import (acquire_lock, find_restart, latest_record_step, read_meta,
                                   release_lock, replica_folders)

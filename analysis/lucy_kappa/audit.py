@@ -53,7 +53,7 @@ from . import records
 from .lammps_output import Defect, DumpFile, RecordError
 from .meta import read_params
 from .segments import kept, segments
-from .stats import MIN_BLOCKS, block_mean, ratio_of_means
+from .stats import MIN_BLOCKS, ratio_of_means
 
 STRIPS = ("cold", "newt1", "hot", "newt2")
 _REQUIRED_COLUMNS = ("id", "x", "y", "vx", "vy")

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import ClassVar, Optional
 
 from .params import (BYTES_PER_ATOM, BYTES_PER_NEIGHBOUR, FAST_SPEED, MAX_MEMORY_BYTES, SKIN,
-                     DeckParameters, MetaRecord, ParameterError, _convert, neighbour_skin,
+                     DeckParameters, MetaRecord, _convert, neighbour_skin,
                      neighbours_per_atom, require, require_step_intervals,
                      require_thermal_step, run_warnings)
 from .plugin import REPO_ROOT

@@ -23,7 +23,7 @@ from lucy_kappa import theory
 from lucy_kappa.study import REPO
 from lucy_kappa.claims import (APPROXIMATE, MAX_RELATIVE_ERROR, SIGMAS, Claim,
                                Interval, Measurement, Status, around, at_least, at_most, between,
-                               exactly, format_value, markdown_row, rounded, summary, verdict)
+                               exactly, format_value, markdown_row, rounded, summary)
 from lucy_kappa.stats import Estimate
 
 LEDGER = REPO / "docs/claims.md"

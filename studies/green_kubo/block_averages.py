@@ -17,8 +17,6 @@ import dataclasses
 import json
 from pathlib import Path
 
-import numpy as np
-
 from lucy_kappa import fluid
 from lucy_kappa.params import ParameterError
 from lucy_kappa.study import Study

@@ -239,7 +239,7 @@ def temperature_rows(T, green_kubo, width, tail, channel_fits=(), square_fits=()
     strips = longest_strips(T)
     laws = strip_law(T)
     for index, strip in enumerate(strips):
-        rows.append({"method": "NEMD, Gaussian reservoirs", "geometry": f"4(N x 9) strip",
+        rows.append({"method": "NEMD, Gaussian reservoirs", "geometry": "4(N x 9) strip",
                      "size": f"N = {strip['N']}", "kappa": float(strip["kappa"]),
                      "kappa_err": float(strip["kappa_err"]),
                      "state": f"interior T {float(strip['interior_T']):.3g} "

@@ -28,7 +28,7 @@ import time
 from pathlib import Path
 
 from lucy_kappa.runner import deck_command
-from lucy_kappa.study import REPO, Study
+from lucy_kappa.study import Study
 from timing import cpu_model, parse_timing, run_side_by_side  # studies/performance/timing.py
 
 STUDY = Study.of(__file__)

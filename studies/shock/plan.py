@@ -29,7 +29,6 @@ The rows come in the order they are to run (campaign.py run --only takes them in
 """
 
 import csv
-import json
 import math
 from pathlib import Path
 

@@ -112,8 +112,6 @@ import warnings  # noqa: E402
 from dataclasses import dataclass  # noqa: E402
 from typing import Optional  # noqa: E402
 
-import numpy as np  # noqa: E402
-
 from lucy_kappa import records, runfolder, shock  # noqa: E402
 from lucy_kappa.campaign import kind_points  # noqa: E402
 from lucy_kappa.stats import Estimate  # noqa: E402
@@ -239,7 +237,8 @@ def bias_check(loaded, result):
             f = a + D * t[b]
             sel = ((x > f + gap) & (x < head[b] - 3 * p.h) if side == "ahead"
                    else (x > 2 * p.h) & (x < f - gap))
-            uy.append(raw["uy"][b, sel]); T.append(raw["T_yy"][b, sel])
+            uy.append(raw["uy"][b, sel])
+            T.append(raw["T_yy"][b, sel])
             n.append(raw["density"][b, sel])
         uy, T, n = (np.concatenate(z) for z in (uy, T, n))
         if uy.size < 20:

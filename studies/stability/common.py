@@ -19,7 +19,7 @@ import subprocess
 import time
 from pathlib import Path
 
-from lucy_kappa import records, runner
+from lucy_kappa import runner
 from lucy_kappa.study import REPO, Study
 from lucy_kappa.results import KappaResult
 
