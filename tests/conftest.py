@@ -38,9 +38,10 @@ need Debian's (its PYTHON package runs the decks' Python inside lmp) and skip, s
     .venv-lammps/bin/python -m pytest -q tests
 
 The unit layer runs there too: in that environment it runs on PyPI's numpy, scipy and STACIE,
-not Debian's, so it is no repeat of the Debian suite's.  The one exception skips on the current
+not Debian's, so it is no repeat of the Debian suite's.  Two exceptions skip on the current
 LAMMPS: test_package's pip install into a venv, which the base interpreter makes (Debian's
-Python in CI) whichever environment runs the tests, and so would repeat the Debian suite's.
+Python in CI) whichever environment runs the tests, and so would repeat the Debian suite's;
+and test_lint's ruff and clang-format checks, the same tools on the same files.
 """
 
 import importlib.util
