@@ -209,10 +209,12 @@ def fluid_folder(root, row):
 def fluid_point(row):
     """The PointSpec of a row of an inputs/fluid.in points file (fluid_point_variables):
     named T<T>_L<L>, or T<T>_L<Lx>x<Ly> for a row that gives the box's two sides, with
-    fluid_state_name after T."""
+    fluid_state_name after T and _rate<shear_rate> after L for a sheared row."""
     sides = f"{row['Lx']}x{row['Ly']}" if row.get("Lx") else row["L"]
-    return PointSpec(f"T{row['T']}{fluid_state_name(row)}_L{sides}", fluid_point_variables(row),
-                     fluid_folder("", row).name, {"T": row["T"], "L": sides})
+    rate = "" if float(row["shear_rate"]) == 0 else f"_rate{row['shear_rate']}"
+    return PointSpec(f"T{row['T']}{fluid_state_name(row)}_L{sides}{rate}",
+                     fluid_point_variables(row), fluid_folder("", row).name,
+                     {"T": row["T"], "L": sides})
 
 
 def sweep_fluid(points_csv, root, job=None, jobs=1, log=say):
