@@ -7,7 +7,8 @@ Usage, from the repository root:
 
 Reads only committed files under results/ (and the Enskog formulas of lucy_kappa.theory); every
 number in the document comes from them.  The verdict rule is lucy_kappa.claims.verdict.  The
-paper's words are those quoted in docs/method.md and issue 14, nothing else.
+paper's words are those quoted in docs/method.md and issue 14, and its last paragraph as issue
+35 quotes it (the shock widths), nothing else.
 """
 
 import argparse
@@ -42,6 +43,8 @@ CALIBRATION = "results/error_vs_length/calibration_T0.07_G_N18_M18_run16000.json
 ONE_ANSWER = "results/one_answer/one_answer.md"
 MODEL_RULE = "results/green_kubo/model_rule.json"
 NEMD = "results/nemd/nemd.json"
+SHOCK_NSF = "results/shock/nsf.json"
+FAILS_TO_EXPLAIN = 0.5  # "fail to explain": the width they give is below half the measured one
 
 
 @dataclass(frozen=True)
@@ -57,6 +60,7 @@ class Results:
     one_answer: str         # results/one_answer/one_answer.md: every method side by side
     model_rule: dict        # results/green_kubo/model_rule.json: the boxes by one model rule
     nemd: dict              # results/nemd/nemd.json: the wall-free eHEX boxes and size laws
+    shock_nsf: dict         # results/shock/nsf.json: the shocks against Navier-Stokes-Fourier
 
 
 def load_results(repo=REPO):
@@ -74,6 +78,7 @@ def load_results(repo=REPO):
         one_answer=(Path(repo) / ONE_ANSWER).read_text(),
         model_rule=json.loads((Path(repo) / MODEL_RULE).read_text()),
         nemd=json.loads((Path(repo) / NEMD).read_text()),
+        shock_nsf=json.loads((Path(repo) / SHOCK_NSF).read_text()),
     )
 
 
@@ -394,11 +399,34 @@ def table1_claims(r):
     return claims
 
 
+def shock_claims(r):
+    """The shock widths against Navier-Stokes-Fourier with the fluid's own coefficients."""
+    rows = {row["u_p"]: row for row in r.shock_nsf["rows"] if row["T0"] == 0.07}
+    row = rows[1.0]  # the strongest shock at T0 = 0.07 whose front is steady (docs/shock.md)
+    measured, local = row["measured"]["ten_ninety"], row["nsf"]["local"]
+    others = ", ".join(
+        f"u_p = {u:g} (Mach {q['mach']['value']:.3g}): "
+        f"{q['nsf']['local']['ten_ninety'] / q['measured']['ten_ninety']['value']:.3g}"
+        for u, q in sorted(rows.items()) if "ten_ninety" in q["nsf"]["local"])
+    return [Claim(
+        "conductivities fail to explain the shock widths, T0 = 0.07",
+        "the numerical conductivities found here fail to explain the large shockwave widths "
+        "found for the Lucy fluid", "fail",
+        at_most(FAILS_TO_EXPLAIN, "NSF 10-90 % width with the fluid's own local eta, zeta, "
+                "kappa over the measured one"),
+        ratio(computed(local["ten_ninety"], ""), pair((measured["value"], measured["error"]), ""),
+              f"{SHOCK_NSF} [rows][T0 0.07, u_p 1][nsf][local][ten_ninety] / "
+              "[measured][ten_ninety]"),
+        note="Navier-Stokes-Fourier with the measured equation of state and the Green-Kubo "
+             "eta, zeta, kappa of the shocked states (the coefficients' errors not carried); "
+             f"by strength: {others}")]
+
+
 def build_claims(r):
     """Every claim of the ledger, in the document's order."""
     return (potential_and_viscosity_claims(r) + equilibrium_claims(r) + strip_claims(r)
             + conductivity_claims(r) + prandtl_claims(r) + mean_free_path_claim(r)
-            + table1_claims(r))
+            + table1_claims(r) + shock_claims(r))
 
 
 def heat_capacity_lines(r):
