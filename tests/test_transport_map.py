@@ -405,8 +405,7 @@ def test_the_committed_map_is_the_reports_of_the_committed_pilot(tmp_path):
     from lucy_kappa.results import TransportResult
     from lucy_kappa.study import read_result_table
     runs = read_result_table(report.TABLE, TransportResult, report.SCHEMA_VERSION)
-    rows = [report.pilot_row(name, r) for name, r in runs.items()]
-    points = [report.map_point(row) for row in rows]
+    points = [report.map_point(row) for row in report.map_rows(runs)]
     written = tm.write_map(tmp_path / "map.json", points, source=tm.read_map().source)
     assert tm.read_map() == written, "stale results/transport_map/map.json: run its report"
     by_folder = {p.folder: p for p in written.points}

@@ -8,7 +8,8 @@ Usage, from the repository root:
 With --runs the transport.json of every finished campaign folder
 (studies/transport_map/points.csv) goes into results/transport_map/pilot.json,
 replacing the points of the same folders and keeping the others; without it the committed
-pilot.json stands.  Each row is a run's TransportResult.reduced(): its exact state (d, n h^d,
+pilot.json stands.  The sheared runs (Lees-Edwards, shear_rate > 0) are listed beside the
+Green-Kubo run of their state and are not points of the map.  Each row is a run's TransportResult.reduced(): its exact state (d, n h^d,
 T h^d at the measured temperature; neighbours and noise T / (s n)), eta, kappa, zeta and the
 self-diffusion D in the kernel's units (theory.lucy_units), the exponential correlation
 times of STACIE's fits in the kernel's time unit, the cost of the run, and the production
@@ -260,16 +261,50 @@ def project_rows(table):
     return lines
 
 
+def runs_at_rest(table):
+    """The Green-Kubo runs of a table (name -> TransportResult): the map's points."""
+    return {name: r for name, r in table.items() if r.shear_rate == 0}
+
+
+def map_rows(table):
+    """The PilotRows of the map's points of a table, by dimension, neighbours and noise."""
+    return sorted((pilot_row(name, r) for name, r in runs_at_rest(table).items()),
+                  key=lambda r: (r.dimension, r.neighbours, r.noise))
+
+
+def shear_rows(table):
+    """The sheared runs (Lees-Edwards, item 6) beside the Green-Kubo run of their state at
+    rest, as markdown lines (the deck's units)."""
+    sheared = sorted((r for r in table.values() if r.shear_rate > 0),
+                     key=lambda r: (r.dimension, r.h, r.T, r.shear_rate))
+    if not sheared:
+        return []
+    lines = ["", "Lees-Edwards shear (fix deform xy, remap v; the deck's units) beside the "
+             "Green-Kubo eta of the same state at rest:", "",
+             "| d | neighbours | noise | L | shear rate | dynamics | production | eta sheared | "
+             "heat balance | eta Green-Kubo |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in sheared:
+        state = r.reduced().state
+        rest = [q for q in table.values() if q.shear_rate == 0 and
+                (q.dimension, q.n, q.h, q.L, q.T) == (r.dimension, r.n, r.h, r.L, r.T)]
+        at_rest = _pm(rest[0].eta.estimate()) if rest and rest[0].eta else "-"
+        lines.append(f"| {r.dimension} | {state.neighbours:.3g} | {state.noise:.3g} | {r.L} | "
+                     f"{r.shear_rate:g} | {r.shear_dynamics} | {r.production_time:g} | "
+                     f"{_pm(r.eta.estimate())} | {_g(r.heat_balance, 4)} | {at_rest} |")
+    return lines
+
+
 def main(argv=None):
     args = STUDY.arguments(__doc__, argv)
     table = read_result_table(TABLE, TransportResult, SCHEMA_VERSION)
     if args.runs:
         table.update(analysed_points(study_campaign(STUDY.points, "fluid", TARGET)))
-    rows = sorted((pilot_row(name, r) for name, r in table.items()),
-                  key=lambda r: (r.dimension, r.neighbours, r.noise))
+    at_rest = runs_at_rest(table)
+    rows = map_rows(table)
     OUT.mkdir(parents=True, exist_ok=True)
     write_result_table(TABLE, table, SCHEMA_VERSION)
-    (OUT / "pilot.md").write_text(markdown(rows) + "\n".join(project_rows(table)) + "\n")
+    (OUT / "pilot.md").write_text(markdown(rows)
+                                  + "\n".join(project_rows(at_rest) + shear_rows(table)) + "\n")
     write_map(MAP, [map_point(r) for r in rows],
               source=f"studies/transport_map/report.py from {STUDY.relative(TABLE)}")
     print((OUT / "pilot.md").read_text())
