@@ -16,7 +16,9 @@ set, else the checkout the package is installed from).
 
 import argparse
 import csv
+import dataclasses
 import json
+import math
 import os
 import shlex
 import subprocess
@@ -40,6 +42,21 @@ def read_result_table(path, result_type, schema_version):
         raise SystemExit(f"{path}: schema version {data.get('schema_version')}, this report "
                          f"reads {schema_version}")
     return {name: result_type.from_json(row) for name, row in data["points"].items()}
+
+
+def to_json(value):
+    """A report's typed rows as JSON values: dataclasses (Estimates among them) field by
+    field, dicts, lists and tuples item by item, and a non-finite float (an error that could
+    not be estimated) as None."""
+    if dataclasses.is_dataclass(value):
+        return {f.name: to_json(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, dict):
+        return {k: to_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_json(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 def write_result_table(path, table, schema_version, **extra):

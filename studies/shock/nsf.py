@@ -30,7 +30,6 @@ error over the seeds) and the NSF widths, maximum gradient and 10-90 %, with zet
 nsf_profiles.png (the density profiles) and nsf_widths.png (10-90 % widths by Mach number).
 """
 
-import dataclasses
 import json
 import math
 import sys
@@ -46,7 +45,7 @@ from lucy_kappa.equilibrium import EosTable
 from lucy_kappa.results import TransportResult
 from lucy_kappa.shock_profile import Fluid, effective_transport, nsf_shock
 from lucy_kappa.stats import Estimate
-from lucy_kappa.study import Study, read_result_table
+from lucy_kappa.study import Study, read_result_table, to_json
 
 STUDY = Study.of(__file__)
 OUT = STUDY.results
@@ -230,19 +229,6 @@ def nsf_rows(strengths, fluids_by_T0):
     return rows, profiles
 
 
-def _json(value):
-    if isinstance(value, Estimate):
-        return {"value": value.value,
-                "error": None if not math.isfinite(value.error) else value.error}
-    if dataclasses.is_dataclass(value):
-        return {f.name: _json(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, dict):
-        return {k: _json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json(v) for v in value]
-    return value
-
-
 def _g(case, key, digits=3):
     return "-" if "error" in case else f"{case[key]:.{digits}g}"
 
@@ -375,9 +361,9 @@ def main(argv=None):
     rows, profiles = nsf_rows([longest[k] for k in sorted(longest)], fluids_by_T0)
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / "nsf.json").write_text(json.dumps(
-        {"schema_version": SCHEMA_VERSION, "hugoniots": {f"{T0:g}": _json(p)
+        {"schema_version": SCHEMA_VERSION, "hugoniots": {f"{T0:g}": to_json(p)
                                                         for T0, p in hugoniots.items()},
-         "rows": _json(rows)}, indent=1) + "\n")
+         "rows": to_json(rows)}, indent=1) + "\n")
     (OUT / "nsf.md").write_text(markdown(rows, hugoniots))
     figure(rows, profiles, OUT / "nsf_profiles.png")
     width_figure(rows, OUT / "nsf_widths.png")

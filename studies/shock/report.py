@@ -115,7 +115,7 @@ from typing import Optional  # noqa: E402
 from lucy_kappa import records, runfolder, shock  # noqa: E402
 from lucy_kappa.campaign import kind_points  # noqa: E402
 from lucy_kappa.stats import Estimate  # noqa: E402
-from lucy_kappa.study import read_rows  # noqa: E402
+from lucy_kappa.study import read_rows, to_json  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 RESULTS = REPO / "results" / "shock"
@@ -348,20 +348,6 @@ def strength_rows(runs):
     return rows
 
 
-def _json(value):
-    if isinstance(value, Estimate):
-        return {"value": value.value, "error": value.error}
-    if dataclasses.is_dataclass(value):
-        return {f.name: _json(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, dict):
-        return {k: _json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def fmt(e, digits=2):
     if e is None:
         return "-"
@@ -498,7 +484,7 @@ def main(argv=None):
             "taylor_inputs": {f"{T:g}": {**v, "delta_a_zeta0": sound_diffusivity(v),
                                          "kappa_part": v["kappa"] * (1 / v["c_v"] - 1 / v["c_p"])}
                               for T, v in inputs.items()},
-            "strengths": _json(strengths), "runs": _json(runs),
+            "strengths": to_json(strengths), "runs": to_json(runs),
             "core_seconds": sum(r.core_seconds or 0.0 for r in runs),
             "pair_barrier": pair_barrier()}
     (RESULTS / "shock.json").write_text(json.dumps(data, indent=1) + "\n")

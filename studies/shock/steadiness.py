@@ -23,7 +23,6 @@ error).
 Writes results/shock/steadiness.{json,md,png}.
 """
 
-import dataclasses
 import json
 import math
 import sys
@@ -36,7 +35,7 @@ import numpy as np
 from lucy_kappa import records, shock
 from lucy_kappa.campaign import kind_points
 from lucy_kappa.stats import Estimate
-from lucy_kappa.study import Study, read_rows
+from lucy_kappa.study import Study, read_rows, to_json
 
 STUDY = Study.of(__file__)
 OUT = STUDY.results
@@ -167,18 +166,6 @@ def strength_windows(rows):
     return found
 
 
-def _json(value):
-    if isinstance(value, Estimate):
-        return {"value": value.value, "error": None if math.isnan(value.error) else value.error}
-    if dataclasses.is_dataclass(value):
-        return {f.name: _json(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, dict):
-        return {k: _json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json(v) for v in value]
-    return value
-
-
 def _pm(e):
     if e is None:
         return "-"
@@ -261,8 +248,8 @@ def main(argv=None):
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / "steadiness.json").write_text(json.dumps(
         {"schema_version": SCHEMA_VERSION, "window_time": WINDOW_TIME,
-         "common_half_width": COMMON_HALF_WIDTH, "windows": _json(rows),
-         "strengths": _json(strengths)}, indent=1) + "\n")
+         "common_half_width": COMMON_HALF_WIDTH, "windows": to_json(rows),
+         "strengths": to_json(strengths)}, indent=1) + "\n")
     (OUT / "steadiness.md").write_text(markdown(strengths))
     figure(strengths, OUT / "steadiness.png")
     print((OUT / "steadiness.md").read_text())
