@@ -316,3 +316,12 @@ def test_the_per_block_series_are_typed():
     assert joined.q.shape == (128,)
     with pytest.raises(dataclasses.FrozenInstanceError):
         run.nprod = 1
+
+
+def test_seed_mean_is_the_standard_error_of_the_seeds_and_keeps_a_single_runs_error():
+    from lucy_kappa.stats import seed_mean
+    e = seed_mean([1.0, None, 3.0, float("nan")], [0.5, 9.0, 0.5, 9.0])
+    assert e.value == 2.0 and e.error == pytest.approx(1.0)
+    assert seed_mean([None, 2.0], [9.0, 0.1]).error == 0.1  # the kept value's own error
+    assert np.isnan(seed_mean([2.0]).error)
+    assert seed_mean([None, float("nan")]) is None

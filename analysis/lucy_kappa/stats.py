@@ -298,3 +298,18 @@ def propagate(function, values, errors, step=1e-6):
         down[i] -= h
         variance += ((float(function(*up)) - float(function(*down))) / (2.0 * h) * error) ** 2
     return Estimate(central, float(np.sqrt(variance)))
+
+
+def seed_mean(values, errors=None):
+    """The Estimate over independent runs (seeds): the mean of values, its error their
+    standard error; a single value keeps its own error (NaN where errors give none).  None
+    and non-finite values are left out with their errors; None if none is left."""
+    errors = list(errors) if errors is not None else [None] * len(values)
+    kept = [(v, e) for v, e in zip(values, errors) if v is not None and np.isfinite(v)]
+    if not kept:
+        return None
+    if len(kept) == 1:
+        value, error = kept[0]
+        return Estimate(float(value), float("nan") if error is None else float(error))
+    v = np.array([k[0] for k in kept], dtype=float)
+    return Estimate(float(v.mean()), float(v.std(ddof=1) / np.sqrt(v.size)))

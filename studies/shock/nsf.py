@@ -44,7 +44,7 @@ from lucy_kappa import shock
 from lucy_kappa.equilibrium import EosTable
 from lucy_kappa.results import TransportResult
 from lucy_kappa.shock_profile import Fluid, effective_transport, nsf_shock
-from lucy_kappa.stats import Estimate
+from lucy_kappa.stats import Estimate, seed_mean
 from lucy_kappa.study import Study, read_result_table, to_json
 
 STUDY = Study.of(__file__)
@@ -159,16 +159,6 @@ class NsfRow:
     nsf: dict
 
 
-def _over(values, errors=None):
-    """Estimate over seeds: mean and standard error (one value: its error, or NaN)."""
-    v = np.array([x for x in values if x is not None and np.isfinite(x)], dtype=float)
-    if v.size == 0:
-        return None
-    if v.size == 1:
-        return Estimate(float(v[0]), float(errors[0]) if errors else float("nan"))
-    return Estimate(float(v.mean()), float(v.std(ddof=1) / math.sqrt(v.size)))
-
-
 def seed_runs(T0, u_p, Lx):
     """The ShockResults of results/shock/runs/ at (T0, u_p, Lx, Ly = 30)."""
     runs = [shock.ShockResult.read(path) for path in sorted((OUT / "runs").glob("*.json"))]
@@ -179,11 +169,11 @@ def measured(chosen):
     """The measured dict of NsfRow over the seeds' ShockResults: U_s, the jump widths
     max_gradient and ten_ninety, and the downstream plateau's n1 and T1 = (T_xx + T_yy) / 2."""
     widths = [shock.jump_widths(r) for r in chosen]
-    return {"U_s": _over([r.U_s.value for r in chosen], [r.U_s.error for r in chosen]),
-            "max_gradient": _over([w.max_gradient for w in widths]),
-            "ten_ninety": _over([w.ten_ninety for w in widths]),
-            "n1": _over([r.downstream.density.value for r in chosen]),
-            "T1": _over([0.5 * (r.downstream.T_xx.value + r.downstream.T_yy.value)
+    return {"U_s": seed_mean([r.U_s.value for r in chosen], [r.U_s.error for r in chosen]),
+            "max_gradient": seed_mean([w.max_gradient for w in widths]),
+            "ten_ninety": seed_mean([w.ten_ninety for w in widths]),
+            "n1": seed_mean([r.downstream.density.value for r in chosen]),
+            "T1": seed_mean([0.5 * (r.downstream.T_xx.value + r.downstream.T_yy.value)
                          for r in chosen])}
 
 
@@ -198,7 +188,7 @@ def effective_at_front(chosen, fluid):
                              ("T", e.temperature)):
             kept = values[near & np.isfinite(values)]
             found[name].append(float(kept.mean()) if kept.size else None)
-    out = {name: _over(values) for name, values in found.items()}
+    out = {name: seed_mean(values) for name, values in found.items()}
     n, T = out["n"].value, out["T"].value
     out["gk_eta_L"] = fluid.longitudinal_viscosity(n, T)
     out["gk_kappa"] = fluid.kappa(n, T)

@@ -114,7 +114,7 @@ from typing import Optional  # noqa: E402
 
 from lucy_kappa import records, runfolder, shock  # noqa: E402
 from lucy_kappa.campaign import kind_points  # noqa: E402
-from lucy_kappa.stats import Estimate  # noqa: E402
+from lucy_kappa.stats import Estimate, seed_mean  # noqa: E402
 from lucy_kappa.study import read_rows, to_json  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -199,19 +199,6 @@ class StrengthRow:
     anisotropy: dict[str, Optional[Estimate]]
     precursor_reach: dict[str, Optional[Estimate]]
     travel_widths: float
-
-
-def combine(values, errors):
-    """Estimate over seeds: the mean, error the standard error of the seeds' values (one
-    value: its own error); None entries left out (None if all are)."""
-    kept = [(v, e) for v, e in zip(values, errors) if v is not None and np.isfinite(v)]
-    if not kept:
-        return None
-    v = np.array([k[0] for k in kept])
-    if v.size == 1:
-        return Estimate(float(v[0]), float(kept[0][1]) if kept[0][1] is not None else
-                        float("nan"))
-    return Estimate(float(v.mean()), float(v.std(ddof=1) / math.sqrt(v.size)))
 
 
 def bias_check(loaded, result):
@@ -317,7 +304,7 @@ def strength_rows(runs):
     for (T0, u_p, Ly, Lx), members in sorted(groups.items()):
         def over(get):
             pairs = [get(m) for m in members]
-            return combine([p[0] for p in pairs], [p[1] for p in pairs])
+            return seed_mean([p[0] for p in pairs], [p[1] for p in pairs])
         widths = {k: over(lambda m, k=k: (m.widths[k].value, m.widths[k].error))
                   for k in ("ten_ninety", "max_gradient", "tanh")}
         taylor = taylor_width(taylor_inputs(T0), u_p)

@@ -34,7 +34,7 @@ import numpy as np
 
 from lucy_kappa import records, shock
 from lucy_kappa.campaign import kind_points
-from lucy_kappa.stats import Estimate
+from lucy_kappa.stats import Estimate, seed_mean
 from lucy_kappa.study import Study, read_rows, to_json
 
 STUDY = Study.of(__file__)
@@ -115,17 +115,9 @@ def window_rows(folder, labels, row):
 
 
 def combine(values):
-    """Estimate of the seeds' values (Estimate or float): mean, error the standard error
-    (one value: its own error, NaN for a float)."""
-    values = [v for v in values if v is not None]
-    if not values:
-        return None
-    means = np.array([v.value if isinstance(v, Estimate) else v for v in values], dtype=float)
-    if means.size == 1:
-        only = values[0]
-        return Estimate(float(means[0]), only.error if isinstance(only, Estimate)
-                        else float("nan"))
-    return Estimate(float(means.mean()), float(means.std(ddof=1) / math.sqrt(means.size)))
+    """stats.seed_mean of the seeds' values, each an Estimate, a float or None."""
+    return seed_mean([v.value if isinstance(v, Estimate) else v for v in values],
+                     [v.error if isinstance(v, Estimate) else None for v in values])
 
 
 @dataclass(frozen=True, kw_only=True)
