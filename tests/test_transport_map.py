@@ -308,11 +308,13 @@ def test_a_state_in_the_weak_coupling_corner_is_refused_naming_the_limit():
 
 def test_on_the_pilot_map_the_hot_corner_names_the_limit_and_its_distance():
     """The committed map: beyond its hottest 2d point (55.1 neighbours, noise 1.21) the
-    lookup names the limit and how far the map's twelve hot points lie from it."""
+    lookup names the limit and how far the map's hot points (T* above C_2; 13 when this was
+    written, more as the grid fills) lie from it."""
     with pytest.raises(tm.WeakCouplingCorner) as refused:
         tm.lookup(2, 2.0, neighbours=55.0)
     limit = refused.value.limits[0]
-    assert len(limit.points) == 12 and max(limit.temperatures) == pytest.approx(21.2, abs=0.1)
+    assert len(limit.points) >= 12 and min(limit.temperatures) > limit.threshold
+    assert max(limit.temperatures) == pytest.approx(21.2, abs=0.1)
     assert min(limit.ratios) > 1.5  # eta: the hot points are well above the limit
     assert limit.chi2 > 10 * limit.degrees_of_freedom
 
