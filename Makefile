@@ -10,10 +10,10 @@
 #
 # The order is that of the data: transport reads Table I's kappa of the 4(36x18) strips
 # (results/table1/table1.csv); long_strips reads Table I and green_kubo's mean free path and
-# box-size values (results/green_kubo/green_kubo.json); width reads the long strips' M = 9
-# values (results/long_strips/kappa_vs_N.csv); nemd (wall-free eHEX boxes) stands alone; sound
-# (the sound modes and the size law) reads nemd and green_kubo, and green_kubo's model rule
-# reads sound's damping; shock reads equilibrium and green_kubo; transport_map (the map over
+# box-size values (results/green_kubo/green_kubo.json); nemd (wall-free eHEX boxes) stands
+# alone; sound (the sound modes and the size law) reads nemd and green_kubo, and green_kubo's
+# model rule reads sound's damping; width reads the long strips' M = 9 values
+# (results/long_strips/kappa_vs_N.csv) and the model rule's kappa(T); shock reads equilibrium and green_kubo; transport_map (the map over
 # dimension, neighbours and noise) stands alone; one_answer (a report only)
 # reads long_strips, width, nemd, sound and green_kubo (tail.py's A, which report-green_kubo rewrites after green_kubo.json,
 # and channel_fit.py's refits of the saved states, 20-30 minutes, rerun by hand when a state
@@ -25,7 +25,7 @@
 # A study's runs take from minutes (stability) to hours (table1, transport) of one core.
 
 PYTHON ?= .venv/bin/python
-STUDIES = equilibrium table1 transport green_kubo long_strips width nemd sound shock \
+STUDIES = equilibrium table1 transport green_kubo long_strips nemd sound width shock \
   transport_map one_answer timestep error_vs_length performance stability
 # the older checkouts, plugin built, that the throughput benchmarks compare this one with
 # (studies/performance/run.py; docs/performance.md, section 5, gives their commits):

@@ -28,6 +28,11 @@ times less than hydrodynamics says: the same rule with the measured Gamma (that 
 measured shell nearest the box's k_min, at the box's temperature) is the strict one, given
 beside it (f_s_measured, kappa_measured_rule) for the temperatures where modes were measured.
 
+kappa(T) from the rule's values (issue 34, item 5: at T = 0.07 the ExpPoly-consistent values,
+not the Lorentz ones of green_kubo.json): report.py's power law kappa = kappa(T_0) (T /
+T_0)^alpha in the measured mean temperatures, at each box side with three or more
+temperatures in one of its TEMPERATURE_WINDOWS, the rule's total errors as weights.
+
 Writes results/green_kubo/model_rule.{json,md}.
 """
 
@@ -41,6 +46,7 @@ import numpy as np
 from lucy_kappa import theory
 from lucy_kappa.results import Estimate
 from lucy_kappa.study import Study
+from report import temperature_fits  # studies/green_kubo/report.py: kappa(T) power laws
 
 STUDY = Study.of(__file__)
 OUT = STUDY.results
@@ -159,7 +165,24 @@ def strict_text(box):
     return "none admissible" if box.kappa_measured_rule is None else str(box.kappa_measured_rule)
 
 
-def markdown(boxes):
+def rule_kappa_of_T(boxes):
+    """report.temperature_fits through the boxes' rule values (those with an admissible
+    fit)."""
+    return temperature_fits([{"T": b.T, "T_mean": b.T_mean, "L": b.L, "kappa": b.kappa.value,
+                              "kappa_err": b.kappa.error, "Lx": None}
+                             for b in boxes if b.kappa is not None])
+
+
+def kappa_of_T_text(fits):
+    """The kappa(T) fits as markdown lines."""
+    return [f"kappa(T) at L = {name.split('_L')[1]} through the rule's values at T = "
+            + ", ".join(f"{t:.4g}" for t in fit["temperatures"])
+            + f": kappa = {fit['kappa_reference']:.4g} (T / {fit['reference_T']:g})^alpha, "
+              f"alpha = {fit['alpha']:.3g} +/- {fit['alpha_err']:.2g} (chi2 {fit['chi2']:.2f} "
+              f"/ {fit['dof']})" for name, fit in sorted(fits.items())]
+
+
+def markdown(boxes, kappa_of_T):
     lines = ["# One Green-Kubo model rule for every box", "",
              "Written by studies/green_kubo/model_rule.py from results/green_kubo/square_fit.json "
              "(the rule is in its docstring): a fit counts when its cutoff frequency f_cut lies "
@@ -183,7 +206,7 @@ def markdown(boxes):
                      f"{'' if b.model_error is None else f'{b.model_error:.2g}'} | "
                      f"{'' if b.f_s_measured is None else f'{b.f_s_measured:.2g}'} | "
                      f"{strict_text(b)} |")
-    lines.append("")
+    lines += [""] + [line + "\n" for line in kappa_of_T_text(kappa_of_T)]
     return "\n".join(lines)
 
 
@@ -193,10 +216,11 @@ def main():
     boxes = [box_kappa(box, json.loads(GREEN_KUBO.read_text()),
                        json.loads(EQUILIBRIUM.read_text()), sound)
              for box in json.loads(SQUARE_FIT.read_text()) if box["Lx"] == box["Ly"]]
+    kappa_of_T = rule_kappa_of_T(boxes)
     (OUT / "model_rule.json").write_text(json.dumps(
         {"schema_version": SCHEMA_VERSION, "segments": SEGMENTS,
-         "boxes": [asdict(b) for b in boxes]}, indent=1) + "\n")
-    (OUT / "model_rule.md").write_text(markdown(boxes))
+         "boxes": [asdict(b) for b in boxes], "kappa_of_T": kappa_of_T}, indent=1) + "\n")
+    (OUT / "model_rule.md").write_text(markdown(boxes, kappa_of_T))
     print((OUT / "model_rule.md").read_text())
 
 

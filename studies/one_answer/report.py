@@ -8,11 +8,12 @@ equilibrium):
 
 Reads only committed results: results/long_strips/{kappa_vs_N.csv, fits.json},
 results/width/width.json, results/green_kubo/{green_kubo.json, tail.json, channel_fit.json,
-square_fit.json} (the mode-coupling estimate A', the measured tail, the channels' and square
-boxes' running integrals) and the Enskog formula of lucy_kappa.theory.  The strips' kappa belongs to their fitted interior's
+square_fit.json, model_rule.json} (the mode-coupling estimate A', the measured tail, the
+channels' and square boxes' running integrals, the model rule's kappa(T)) and the Enskog formula of lucy_kappa.theory.  The strips' kappa belongs to their fitted interior's
 temperature, not to the reservoirs' mean T: the periodic fluid is set against them at that
-temperature, from the Green-Kubo power law kappa(T) of the box side where it was measured
-(green_kubo report), both as measured there and scaled to the boxes' size-independent value
+temperature, from the power law kappa(T) through the Green-Kubo model rule's values of the box
+side where it was measured (studies/green_kubo/model_rule.py: ExpPoly-consistent at T = 0.07,
+so that the exponent and the values it scales come from the same fits), both as measured there and scaled to the boxes' size-independent value
 at T (the constant over L, its error widened by sqrt(chi2 / dof) where that exceeds 1) by
 the same power law.  Writes results/one_answer/one_answer.{json,md}.
 """
@@ -36,6 +37,7 @@ TAIL = Study("green_kubo").results / "tail.json"
 RUNS = Study("green_kubo").results / "runs.csv"
 CHANNEL_FIT = Study("green_kubo").results / "channel_fit.json"
 SQUARE_FIT = Study("green_kubo").results / "square_fit.json"
+MODEL_RULE = Study("green_kubo").results / "model_rule.json"
 LORENTZ_CHECK_LAG = 200   # time units: past the square boxes' correlation times (11-43)
 LOW_FREQUENCY_MODEL = "exppoly_0_2"   # of channel_fit.py's whole-run fits
 WHOLE_RUN_SEGMENTS = 20   # channel_fit.py's SEGMENTS_RUNNING: the segments of its whole-run fits
@@ -139,10 +141,10 @@ def boxes_temperature(T):
     return sum(float(r["T_mean"]) for r in rows) / len(rows)
 
 
-def kappa_of_T_fit(T_interior, green_kubo):
-    """(box side, fit) of the Green-Kubo power law kappa(T) whose temperatures bracket
-    T_interior, None if there is none."""
-    found = bracketing_fit(green_kubo.get("kappa_of_T", {}), T_interior)
+def kappa_of_T_fit(T_interior, kappa_of_T):
+    """(box side, fit) of the power law kappa(T) of model_rule.json's kappa_of_T whose
+    temperatures bracket T_interior, None if there is none."""
+    found = bracketing_fit(kappa_of_T, T_interior)
     return (found[0].split("_L")[1], found[1]) if found else None
 
 
@@ -154,12 +156,12 @@ def scaled_to(value, error, T_from, T_interior, fit):
     return scaled, scaled * math.hypot(error / value, abs(x) * fit["alpha_err"])
 
 
-def fluid_at(T_interior, T, green_kubo):
+def fluid_at(T_interior, T, green_kubo, kappa_of_T):
     """The periodic fluid's kappa at T_interior: (as measured in the box of the kappa(T) fit,
     scaled to the boxes' constant over L at T) by their Row kinds fluid_in_box and
     fluid_scaled, each (value, error, label); None without a kappa(T) fit whose temperatures
     bracket T_interior."""
-    found = kappa_of_T_fit(T_interior, green_kubo)
+    found = kappa_of_T_fit(T_interior, kappa_of_T)
     if found is None:
         return None
     L, fit = found
@@ -269,7 +271,7 @@ def channel_row(channel, channel_fits):
                      "(STACIE warns above 2)"))
 
 
-def temperature_rows(T, green_kubo, width, tail, channel_fits=(), square_fits=()):
+def temperature_rows(T, green_kubo, width, tail, kappa_of_T, channel_fits=(), square_fits=()):
     """The one-answer Rows of temperature T; channel_fits, square_fits: the runs of
     results/green_kubo/channel_fit.json and square_fit.json."""
     entry = green_kubo["temperatures"][f"{T:g}"]
@@ -335,13 +337,14 @@ def temperature_rows(T, green_kubo, width, tail, channel_fits=(), square_fits=()
     interiors = sorted({_as_printed(T_interior) for T_interior in compared})
     for T_interior in interiors:
         state = f"T = {T_interior:.3g} (the strips' interior), density 1"
-        fluid = fluid_at(T_interior, T, green_kubo)
+        fluid = fluid_at(T_interior, T, green_kubo, kappa_of_T)
         for kind, (value, error, how) in (fluid or {}).items():
-            rows.append(Row(kind=kind, method="Green-Kubo (STACIE)", geometry="periodic L x L",
+            rows.append(Row(kind=kind, method={"fluid_in_box": "Green-Kubo (model rule)"}.get(
+                                kind, "Green-Kubo (STACIE)"), geometry="periodic L x L",
                             size=how, kappa=value, kappa_err=error, state=state,
-                            law="kappa(T) power law through the boxes' temperatures",
+                            law="kappa(T) power law through the model rule's values (results/green_kubo/model_rule.md)",
                             T_state=T_interior))
-        found = kappa_of_T_fit(T_interior, green_kubo)
+        found = kappa_of_T_fit(T_interior, kappa_of_T)
         if low_frequency and found:
             value, error = scaled_to(low_frequency.kappa, low_frequency.kappa_err,
                                      low_frequency.T_state, T_interior, found[1])
@@ -350,7 +353,7 @@ def temperature_rows(T, green_kubo, width, tail, channel_fits=(), square_fits=()
                             size=f"{low_frequency.size} (measured "
                                  f"{low_frequency.T_state:.3g}), x (T_int / T)^alpha",
                             kappa=value, kappa_err=error, state=state,
-                            law="kappa(T) power law through the boxes' temperatures",
+                            law="kappa(T) power law through the model rule's values (results/green_kubo/model_rule.md)",
                             T_state=T_interior))
     for T_state in [T] + interiors:
         rows.append(Row(kind="enskog", method="Enskog (kinetic theory)", geometry="bulk",
@@ -493,10 +496,11 @@ def main():
     tail = json.loads(TAIL.read_text()) if TAIL.exists() else {}
     channel_fits = json.loads(CHANNEL_FIT.read_text()) if CHANNEL_FIT.exists() else []
     square_fits = json.loads(SQUARE_FIT.read_text()) if SQUARE_FIT.exists() else []
+    kappa_of_T = json.loads(MODEL_RULE.read_text())["kappa_of_T"]
     data = {}
     lines = []
     for T in (0.07, 0.54):
-        rows = temperature_rows(T, green_kubo, width, tail, channel_fits, square_fits)
+        rows = temperature_rows(T, green_kubo, width, tail, kappa_of_T, channel_fits, square_fits)
         data[f"{T:g}"] = {"rows": [asdict(r) for r in rows],
                           "sentence": sentence(T, rows, square_fits)}
         lines += [f"**T = {T:g}**", "",

@@ -13,7 +13,8 @@ channel's one-dimensional transport adds to kappa where M is small: b > 0), with
 and p-value.  Wide strips: those with M >= N / 2 (the paper's aspect) at T = 0.07, against N,
 fitted as a + c ln N.  Every kappa carries the mean temperature of its fitted interior, and
 the fits in M are repeated with each kappa moved to its series' mean interior temperature by
-the periodic fluid's kappa ~ T^alpha (results/green_kubo/green_kubo.json), so that widths
+the periodic fluid's kappa ~ T^alpha (the Green-Kubo model rule's, results/green_kubo/
+model_rule.json), so that widths
 whose interiors sit at different temperatures are compared at one state.
 Writes results/width/{campaign.csv, width.csv, width.json, width.md, width.png}.
 """
@@ -33,7 +34,7 @@ STUDY = Study.of(__file__)
 OUT = STUDY.results
 CAMPAIGN = OUT / "campaign.csv"
 LONG_STRIPS = Study("long_strips").results / "kappa_vs_N.csv"
-GREEN_KUBO = Study("green_kubo").results / "green_kubo.json"
+MODEL_RULE = Study("green_kubo").results / "model_rule.json"
 COLUMNS = ("T", "N", "M", "kappa", "kappa_err", "interior_T", "interior_T_min",
            "interior_T_max", "production_time", "core_hours", "source")
 WIDE_ASPECT = 0.5  # M / N of the paper's strips and wider
@@ -87,8 +88,8 @@ def width_fits(group):
     return fits
 
 
-def kappa_of_T_fits(path=GREEN_KUBO):
-    """The periodic fluid's kappa ~ T^alpha fits of green_kubo.json ({} without the file)."""
+def kappa_of_T_fits(path=MODEL_RULE):
+    """The periodic fluid's kappa ~ T^alpha fits of model_rule.json ({} without the file)."""
     return json.loads(Path(path).read_text()).get("kappa_of_T", {}) if Path(path).exists() else {}
 
 
@@ -174,7 +175,7 @@ def write_markdown(series, fits, wide, wide_fit, path):
     moved = {key: f["at_mean_interior_T"] for key, f in fits.items() if "at_mean_interior_T" in f}
     if moved:
         lines += ["", "The same fits with each kappa moved to its series' mean interior temperature "
-                  "by the periodic fluid's kappa ~ T^alpha (results/green_kubo/green_kubo.json):", "",
+                  "by the periodic fluid's kappa ~ T^alpha (results/green_kubo/model_rule.json):", "",
                   "| T | N | mean interior T, alpha | kappa by M there | constant (chi2 / dof, p) "
                   "| a + b / M: b (chi2 / dof) | narrowest - widest |", "|---|---|---|---|---|---|---|"]
         for (T, N), f in moved.items():
