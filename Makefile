@@ -39,8 +39,8 @@ run_options_performance = --baseline $(BASELINE) --before-own-list $(BEFORE_OWN_
 # what a study's report is followed by: tail.py's A derives from green_kubo.json; the sound
 # modes' size law reads nemd's and green_kubo's results, the Green-Kubo model rule the
 # measured sound damping; the shocks' Navier-Stokes-Fourier and viscoelastic readings the
-# shock report and the transport map's committed pilot.json (steadiness.py and
-# registration.py, 20 minutes, are rerun by hand); the one-answer screens read all of them
+# shock report and the transport map's committed pilot.json (steadiness.py, precursor.py and
+# registration.py, 10-20 minutes each, are rerun by hand); the one-answer screens read all of them
 after_report_shock = $(PYTHON) studies/shock/nsf.py && $(PYTHON) studies/shock/viscoelastic.py
 after_report_green_kubo = $(PYTHON) studies/green_kubo/tail.py
 after_report_sound = $(PYTHON) studies/sound/size_law.py && \

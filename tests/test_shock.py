@@ -498,6 +498,45 @@ def test_the_precursor_reaches_as_far_as_its_excess_stands_above_the_noise(exact
                                                    abs=2.0)
 
 
+def with_precursor(profiles, p, hug, length, growth, excess=0.3):
+    """The synthetic shock's records with T_xx raised by `excess` from the front to
+    `length` + growth t ahead of it (time t after the stream started)."""
+    d = p.derived
+    t_mid = (profiles.steps - d.equilsteps) * p.dt - p.block / 2
+    front = 2.0 + (hug.U_s - p.u_p) * t_mid
+    edge = front + length + growth * np.clip(t_mid, 0.0, None)
+    x = profiles.x[None, :]
+    inside = (x > front[:, None]) & (x < edge[:, None]) & (t_mid[:, None] > 0)
+    return dataclasses.replace(profiles, moments=dict(
+        profiles.moments, vx2=profiles.moments["vx2"] + excess * inside))
+
+
+@pytest.mark.parametrize("growth", [0.0, 1.0])
+def test_the_precursor_edge_runs_ahead_of_the_front_as_fast_as_it_grows(growth):
+    """A precursor of fixed length moves with the front; one that grows by `growth` length
+    per time unit has an edge that much faster (within the coarse bins' 30), and runs away."""
+    p = ShockParams(out="x", Lx=1500, run=300, equil=10)
+    profiles, hug = synthetic(p, 3.0)
+    r = shock.precursor_edge(with_precursor(profiles, p, hug, 60.0, growth), p)
+    lab_speed = hug.U_s - p.u_p
+    assert r.front_speed.value == pytest.approx(lab_speed, rel=0.02)
+    assert r.edge_speed.value == pytest.approx(lab_speed + growth, abs=0.1)
+    assert r.runaway is (growth > 0)
+    assert max(r.peak) == pytest.approx(0.3, rel=0.05)
+
+
+@pytest.mark.parametrize("run, growth", [(300, None), (20, 1.0)])
+def test_no_precursor_or_too_short_a_run_is_refused_by_name(run, growth):
+    """Without a precursor (T_xx = T_yy everywhere) there is no edge; in 20 time units too
+    few groups of blocks."""
+    p = ShockParams(out="x", Lx=1500, run=run, equil=10)
+    profiles, hug = synthetic(p, 3.0)
+    if growth is not None:
+        profiles = with_precursor(profiles, p, hug, 60.0, growth)
+    with pytest.raises(shock.records.RecordError, match="precursor edge"):
+        shock.precursor_edge(profiles, p)
+
+
 def test_a_bimodal_velocity_distribution_is_told_from_a_gaussian():
     rng = np.random.default_rng(8)
     ahead, behind = (0.0, 0.07), (1.5, 0.3)

@@ -83,6 +83,7 @@ The analysis (analyse):
 
 import dataclasses
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar, Optional
@@ -929,6 +930,110 @@ def precursor(result, fields=("density", "T_xx", "T_yy")):
         found.append(Precursor(field=name, reach=reach, baseline=baseline, sigma=sigma,
                                excess_at_width=float(y[at] - baseline)))
     return tuple(found)
+
+
+EDGE_FRACTION = 0.1        # the precursor's edge: its anisotropy down to this part of its peak
+EDGE_GROUP_BLOCKS = 10     # blocks averaged for one edge
+EDGE_COARSE_LENGTH = 30.0  # bins averaged over this length for the edge (length)
+RUNAWAY_SIGMA = 2.0        # an edge faster than the front by this many errors runs away
+EDGE_MIN_PEAK = 0.1        # no precursor where the anisotropy's peak is below this times T0
+EDGE_MIN_GROUPS = 6        # groups with an edge in the later half needed for the speeds
+
+
+@dataclass(frozen=True, kw_only=True)
+class PrecursorEdge(_JSONResult):
+    """How far ahead of the front the fast particles reach, in the lab frame (x from the wall).
+
+    The shock-frame profiles cannot show a precursor longer than their window, and one that
+    grows with time has no shock-frame profile at all; this follows it block by block.  Per
+    group of EDGE_GROUP_BLOCKS production blocks (t: the group's middle, time after the
+    stream started): front, where the flow velocity first drops below -u_p / 2 scanning out
+    from the wall (velocity_fronts, mean over the group); peak, the largest T_xx - T_yy
+    (energy) of the group's mean profile averaged over EDGE_COARSE_LENGTH, ahead of the wall
+    and behind the rarefaction's head; edge, the first x past the peak where that falls below
+    EDGE_FRACTION of the peak (NaN where it does not before the head, where it meets the head,
+    or where the peak is below EDGE_MIN_PEAK T0: no precursor).
+    front_speed and edge_speed: lab speeds (length per time unit) of straight lines through
+    the groups with an edge (at least EDGE_MIN_GROUPS; the slope's error
+    scaled for correlated residuals, as the trajectory's): those from half the time of the
+    last group with an edge on (the precursor forms first; later its edge meets the
+    rarefaction); runaway: edge_speed exceeds
+    front_speed by more than RUNAWAY_SIGMA combined errors, so that the precursor's length
+    edge - front grows without bound while the box lasts; length_growth: edge_speed -
+    front_speed."""
+
+    T0: float
+    u_p: float
+    Lx: int
+    Ly: int
+    t: tuple
+    front: tuple
+    edge: tuple
+    peak: tuple
+    front_speed: Estimate
+    edge_speed: Estimate
+    length_growth: Estimate
+    runaway: bool
+
+
+def _coarse(x, y, length):
+    """(x, y) averaged over consecutive bins of about `length`."""
+    k = max(1, int(round(length / float(x[1] - x[0]))))
+    n = (x.size // k) * k
+    return x[:n].reshape(-1, k).mean(axis=1), y[:n].reshape(-1, k).mean(axis=1)
+
+
+def precursor_edge(profiles, p, group=EDGE_GROUP_BLOCKS, coarse=EDGE_COARSE_LENGTH,
+                   fraction=EDGE_FRACTION):
+    """The PrecursorEdge of a run's profile records (Profiles, ShockParams p).  Raises
+    RecordError with fewer than EDGE_MIN_GROUPS groups with an edge in the later half."""
+    d = p.derived
+    production = profiles.steps > d.equilsteps
+    steps = profiles.steps[production]
+    fields = local_fields({name: np.asarray(value)[production]
+                           for name, value in profiles.moments.items()})
+    x = profiles.x
+    t_mid = (steps - d.equilsteps) * p.dt - 0.5 * p.block
+    # the head: the nearer of the mean-field estimate and the detected one (as analyse's)
+    detected = rarefaction_heads(x, fields["ux"], p.u_p)
+    heads = np.fmin(p.Lx - (p.u_p + d.c0) * (t_mid + 0.5 * p.block),
+                    np.where(np.isfinite(detected), detected, np.inf))
+    fronts = velocity_fronts(x, fields["ux"], p.u_p, MIN_WALL_H * p.h)
+    rows = []
+    for start in range(0, steps.size - group + 1, group):
+        members = slice(start, start + group)
+        front, head = float(np.nanmean(fronts[members])), float(np.min(heads[members]))
+        if not math.isfinite(front) or front < MIN_FRONT_H * p.h or head <= front:
+            continue
+        with warnings.catch_warnings():  # bins empty in every block of the group stay NaN
+            warnings.simplefilter("ignore", RuntimeWarning)
+            excess = np.nanmean(fields["T_xx"][members] - fields["T_yy"][members], axis=0)
+        xc, ac = _coarse(x, excess, coarse)
+        inside = (xc >= MIN_WALL_H * p.h) & (xc < head) & np.isfinite(ac)
+        if not inside.any():
+            continue
+        k = int(np.argmax(np.where(inside, ac, -np.inf)))
+        below = np.flatnonzero(inside[k:] & (ac[k:] < fraction * ac[k]))
+        edge = (float(xc[k + below[0]]) if below.size and ac[k] >= EDGE_MIN_PEAK * p.T0
+                else float("nan"))
+        if math.isfinite(edge) and edge >= head - coarse:
+            edge = float("nan")  # merged with the rarefaction
+        rows.append((float(t_mid[members].mean()), front, edge, float(ac[k])))
+    t, front, edge, peak = (np.array(column) for column in zip(*(rows or [(0.0,) * 4])))
+    found = np.isfinite(edge)
+    later = found & (t >= 0.5 * (t[found].max() if found.any() else 0.0))
+    if later.sum() < EDGE_MIN_GROUPS:
+        raise records.RecordError(f"only {int(later.sum())} groups of {group} blocks with a "
+                                  f"precursor edge in the later half (at least "
+                                  f"{EDGE_MIN_GROUPS}): run longer")
+    _, front_speed, front_error, _ = _line_fit(t[later], front[later])
+    _, edge_speed, edge_error, _ = _line_fit(t[later], edge[later])
+    growth = Estimate(edge_speed - front_speed, math.hypot(edge_error, front_error))
+    return PrecursorEdge(
+        T0=p.T0, u_p=p.u_p, Lx=p.Lx, Ly=p.Ly, t=tuple(t.tolist()), front=tuple(front.tolist()),
+        edge=tuple(edge.tolist()), peak=tuple(peak.tolist()),
+        front_speed=Estimate(front_speed, front_error), edge_speed=Estimate(edge_speed, edge_error),
+        length_growth=growth, runaway=bool(growth.value > RUNAWAY_SIGMA * growth.error))
 
 
 @dataclass(frozen=True, kw_only=True)
