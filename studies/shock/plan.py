@@ -62,21 +62,20 @@ STILL_GROWING = {(0.07, 1.5), (0.54, 1.0), (0.54, 2.0)}
 GROWTH = 1.25
 
 
-def longest_box_widths():
-    """{(T0, u_p): 10-90 % width in the longest Ly = 30 box measured} from shock.json."""
-    strengths = json.loads(SHOCK_TABLE.read_text())["strengths"]
-    widths, longest = {}, {}
-    for s in strengths:
-        key = (s["T0"], s["u_p"])
-        if s["Ly"] == 30 and s["Lx"] > longest.get(key, 0):
-            longest[key] = s["Lx"]
-            widths[key] = s["widths"]["ten_ninety"]["value"]
-    return widths
+def round2_width(T0, u_p):
+    """The 10-90 % width shock.json gives for the round-2 box (Ly = 30) of (T0, u_p): that
+    box alone, so that the round-3 boxes stay as they were planned when longer boxes join
+    shock.json."""
+    _, Lx, _ = box(T0, u_p, 30, 2)
+    for s in json.loads(SHOCK_TABLE.read_text())["strengths"]:
+        if (s["T0"], s["u_p"], s["Ly"], s["Lx"]) == (T0, u_p, 30, Lx):
+            return s["widths"]["ten_ninety"]["value"]
+    raise KeyError(f"no round-2 box T0 {T0}, u_p {u_p}, Lx {Lx} in {SHOCK_TABLE}")
 
 
 def expected_width(T0, u_p, round_=2):
     if round_ == 3:
-        width = longest_box_widths()[(T0, u_p)]
+        width = round2_width(T0, u_p)
         return width * GROWTH if (T0, u_p) in STILL_GROWING else width
     if T0 < 0.1:
         if round_ == 2 and u_p in PILOT_WIDTHS:
