@@ -18,7 +18,9 @@ nearest in (ln neighbours, ln noise): SAFETY times its production_to_admit, time
 for the box, and at least MIN_RUN[L] (the pilot's projection of 5 % on kappa: 2.3e4-1.3e5 at
 L = 24); a state whose run would exceed MAX_RUN[L] is left out and listed (out of reach).
 The pilot's rows (20 000 time units) are kept as they are; --write replaces the rows below
-MARKER (this script's earlier plan) with the plan's.
+MARKER (this script's earlier plan) with the plan's, except the earlier rows that have run
+(a result in pilot.json or a folder in runs/transport_map/): those stay as they ran, so that
+a new plan neither drops them from the report nor renames their folders.
 
 The cost: the pilot's core time per atom-step at the nearest kernel range (pilot.md) times
 the atoms and steps, so an estimate for the planning, not a measurement.
@@ -30,6 +32,7 @@ import math
 import sys
 
 from lucy_kappa.fluid import sound_rule
+from lucy_kappa.kinds import deck_kind
 from lucy_kappa.results import TransportResult
 from lucy_kappa.study import Study, read_result_table
 
@@ -106,6 +109,13 @@ def grid_rows():
     return rows, out_of_reach
 
 
+def has_run(row, analysed):
+    """Whether a points row's folder has a result in pilot.json (analysed: its folder names)
+    or a folder in runs/transport_map/."""
+    folder = deck_kind("fluid").point(row).folder
+    return folder in analysed or (STUDY.runs / folder).is_dir()
+
+
 def key(row):
     return (int(row["dimension"]), float(row["n"]), float(row["h"]), int(row["L"]),
             float(row["T"]))
@@ -116,9 +126,14 @@ def main(argv=None):
     parser.add_argument("--write", action="store_true", help="append the new rows")
     args = parser.parse_args(argv)
     text = STUDY.points.read_text()
-    kept = text.split(MARKER)[0]
+    kept, _, earlier_plan = text.partition(MARKER)
+    header = next(line for line in kept.splitlines() if line.strip() and not line.startswith("#"))
     present = {key(row) for row in csv.DictReader(
         line for line in kept.splitlines() if line.strip() and not line.startswith("#"))}
+    analysed = set(read_result_table(PILOT, TransportResult, 1))
+    ran = [row for row in csv.DictReader([header] + earlier_plan.splitlines()[1:])
+           if has_run(row, analysed)]
+    present |= {key(row) for row in ran}
     planned, out_of_reach = grid_rows()
     new = [row for row in planned if key(row) not in present]
     total = 0.0
@@ -137,13 +152,14 @@ def main(argv=None):
               "| h | noise | L | run the rule asks |", "|---|---|---|---|"]
     lines += [f"| {h:g} | {noise:g} | {L} | {run:.3g} |" for h, noise, L, run in out_of_reach]
     lines += ["", f"{len(new)} rows, {total:.1f} core-hours estimated; {len(out_of_reach)} "
-              "states out of reach."]
+              f"states out of reach; {len(ran)} rows of the earlier plan kept as they ran."]
     print("\n".join(lines))
     if args.write:
         (STUDY.results / "plan.md").write_text("\n".join(lines) + "\n")
         with open(STUDY.points, "w", newline="") as handle:
             handle.write(kept + MARKER + ": h x noise x L, see its docstring.\n")
-            csv.DictWriter(handle, COLUMNS).writerows(new)
+            csv.DictWriter(handle, COLUMNS).writerows(
+                [{k: row[k] for k in COLUMNS} for row in ran] + new)
     return 0
 
 
