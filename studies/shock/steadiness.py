@@ -20,6 +20,14 @@ rho1 from the mass balance with the whole run's U_s, a window's own being too no
 combined window by window (mean; error the seeds' standard error, or one seed's jackknife
 error).
 
+The criterion of steadiness: at the report's half-width, the 10-90 % widths (between the
+plateaus and against the jump) of the later half of a box's windows (those whose middle lies
+past half of its production) fitted as a line in time (weighted; the slope's error widened by
+sqrt(chi2 / dof) where that exceeds 1; a single seed's jump widths, which carry no error,
+unweighted, the error from their scatter).  A front is steady where the slope lies within
+STEADY_SIGMA errors of zero, else widening or narrowing; the growth is the slope times the
+span of those windows over their mean width.
+
 Writes results/shock/steadiness.{json,md,png}.
 """
 
@@ -34,7 +42,7 @@ import numpy as np
 
 from lucy_kappa import records, shock
 from lucy_kappa.campaign import kind_points
-from lucy_kappa.stats import Estimate, seed_mean
+from lucy_kappa.stats import Estimate, seed_mean, weighted_line_fit
 from lucy_kappa.study import Study, read_rows, to_json
 
 STUDY = Study.of(__file__)
@@ -43,6 +51,7 @@ SCHEMA_VERSION = 1
 WINDOW_TIME = 60.0        # time units of production a window holds
 COMMON_HALF_WIDTH = 75.0  # the shock-frame profiles' half-width common to every box
 WIDTHS = ("ten_ninety", "max_gradient", "tanh")
+STEADY_SIGMA = 2.0        # a slope this many errors from zero is a drift
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -77,6 +86,12 @@ def window_edges(run):
     if run - edges[-1] > 0.5 * WINDOW_TIME:
         edges.append(run)
     return np.array(edges)
+
+
+def finished(folder):
+    """Whether the run of a folder reached its last step (meta.json's finished_step)."""
+    meta = json.loads((folder / "meta.json").read_text())
+    return meta.get("finished_step") == meta.get("derived", {}).get("nsteps")
 
 
 def report_half_width(row):
@@ -158,6 +173,69 @@ def strength_windows(rows):
     return found
 
 
+@dataclass(frozen=True, kw_only=True)
+class Drift:
+    """How one 10-90 % width (which: "plateaus" or "jump") of one (T0, u_p, Lx, Ly) moves
+    over the later half of its windows at the report's half-width: windows (how many),
+    t_from, t_to (the first and last window's middles), slope (length per time unit),
+    mean width, growth (slope x (t_to - t_from) / mean width), verdict ("steady",
+    "widening", "narrowing")."""
+
+    T0: float
+    u_p: float
+    Lx: int
+    Ly: int
+    which: str
+    windows: int
+    t_from: float
+    t_to: float
+    slope: Estimate
+    mean_width: float
+    growth: float
+    verdict: str
+
+
+def drift(windows, which):
+    """The Drift of one box's StrengthWindows (one half-width, in time order) for `which`
+    width, None with fewer than three later windows of finite error."""
+    end = max(w.t_to for w in windows)
+    later = [(0.5 * (w.t_from + w.t_to), getattr(w, which)["ten_ninety"]) for w in windows
+             if 0.5 * (w.t_from + w.t_to) > 0.5 * end]
+    later = [(t, e) for t, e in later if e is not None and math.isfinite(e.value)]
+    weighted = [(t, e) for t, e in later if math.isfinite(e.error) and e.error > 0]
+    # one seed's jump widths carry no error: then an unweighted line, its error from the
+    # scatter about it
+    unweighted = len(weighted) < 3
+    later = later if unweighted else weighted
+    if len(later) < 3:
+        return None
+    t = np.array([t for t, _ in later])
+    width = np.array([e.value for _, e in later])
+    sigma = np.ones_like(width) if unweighted else np.array([e.error for _, e in later])
+    params, cov, chi2 = weighted_line_fit(t, width, sigma)
+    scale = chi2 / (len(t) - 2) if unweighted else max(1.0, chi2 / (len(t) - 2))
+    slope = Estimate(float(params[1]), float(math.sqrt(cov[1, 1] * scale)))
+    verdict = ("steady" if abs(slope.value) <= STEADY_SIGMA * slope.error
+               else "widening" if slope.value > 0 else "narrowing")
+    w = windows[0]
+    return Drift(T0=w.T0, u_p=w.u_p, Lx=w.Lx, Ly=w.Ly, which=which, windows=len(t),
+                 t_from=float(t[0]), t_to=float(t[-1]), slope=slope,
+                 mean_width=float(width.mean()),
+                 growth=float(slope.value * (t[-1] - t[0]) / width.mean()), verdict=verdict)
+
+
+def drifts(strengths, half_width_of):
+    """The Drifts of every box, plateau and jump widths, at the report's half-width
+    (half_width_of: (T0, u_p, Lx, Ly) -> that half-width)."""
+    found = []
+    for key in sorted({(s.T0, s.u_p, s.Lx, s.Ly) for s in strengths}):
+        mine = sorted((s for s in strengths if (s.T0, s.u_p, s.Lx, s.Ly) == key
+                       and s.half_width == half_width_of[key]), key=lambda s: s.t_from)
+        found += [d for which in ("plateaus", "jump") if mine
+                  for d in [drift(mine, which)] if d is not None]
+    return found
+
+
 def _pm(e):
     if e is None:
         return "-"
@@ -166,7 +244,7 @@ def _pm(e):
     return f"{e}"
 
 
-def markdown(strengths):
+def markdown(strengths, drift_rows):
     lines = ["# Is the shock steady? Widths by time window and by the profiles' half-width", "",
              "Written by studies/shock/steadiness.py from the run folders of "
              "studies/shock/points.csv. Windows of "
@@ -185,6 +263,15 @@ def markdown(strengths):
             f"{s.t_from:g}-{s.t_to:g} | {s.seeds} | {_pm(s.U_s)} | {s.travel:.0f} | "
             + " | ".join(_pm(s.plateaus[k]) for k in WIDTHS) + " | "
             + " | ".join(_pm(s.jump[k]) for k in WIDTHS) + " |")
+    lines += ["", "## Steady or not: the 10-90 % width over the later half of each box's windows",
+              "", f"At the report's half-width; slope of a weighted line in time, steady within "
+              f"{STEADY_SIGMA:g} errors of zero; growth = slope x the span of the windows / "
+              "their mean width.", "",
+              "| T0 | u_p | Lx | Ly | width | windows | t (middles) | slope | mean width | "
+              "growth | verdict |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines += [f"| {d.T0:g} | {d.u_p:g} | {d.Lx} | {d.Ly} | {d.which} | {d.windows} | "
+              f"{d.t_from:.0f}-{d.t_to:.0f} | {d.slope} | {d.mean_width:.3g} | "
+              f"{d.growth:+.2f} | {d.verdict} |" for d in drift_rows]
     return "\n".join(lines) + "\n"
 
 
@@ -225,10 +312,13 @@ def main(argv=None):
     warnings.simplefilter("ignore")
     points = kind_points(STUDY.points, "shock", (args.runs or STUDY.runs).resolve(), STUDY.repo)
     rows = []
+    half_width_of = {}
     for point, row in zip(points, read_rows(STUDY.points)):
         folder = STUDY.repo / point.variables["out"]
-        if not (folder / "meta.json").exists():
+        if not (folder / "meta.json").exists() or not finished(folder):
             continue
+        half_width_of[tuple(float(row[k]) for k in ("T0", "u_p")) + tuple(
+            int(row[k]) for k in ("Lx", "Ly"))] = report_half_width(row)
         try:
             found = window_rows(folder, point.labels, row)
         except (records.RecordError, ValueError) as error:
@@ -237,12 +327,13 @@ def main(argv=None):
         rows += found
         print(f"{point.name}: {sum(r.error is None for r in found)} of {len(found)} windows")
     strengths = strength_windows(rows)
+    drift_rows = drifts(strengths, half_width_of)
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / "steadiness.json").write_text(json.dumps(
         {"schema_version": SCHEMA_VERSION, "window_time": WINDOW_TIME,
          "common_half_width": COMMON_HALF_WIDTH, "windows": to_json(rows),
-         "strengths": to_json(strengths)}, indent=1) + "\n")
-    (OUT / "steadiness.md").write_text(markdown(strengths))
+         "strengths": to_json(strengths), "drifts": to_json(drift_rows)}, indent=1) + "\n")
+    (OUT / "steadiness.md").write_text(markdown(strengths, drift_rows))
     figure(strengths, OUT / "steadiness.png")
     print((OUT / "steadiness.md").read_text())
     return 0
