@@ -29,6 +29,7 @@ import numpy as np
 
 from lucy_kappa import kinetic, records, shock
 from lucy_kappa.campaign import kind_points
+from lucy_kappa.deck_run import is_finished
 from lucy_kappa.shock_params import RHO0
 from lucy_kappa.stats import Estimate, seed_mean
 from lucy_kappa.study import Study, read_rows, to_json
@@ -140,12 +141,11 @@ def main(argv=None):
     by_box, h = {}, None
     for point, row in zip(points, read_rows(STUDY.points)):
         folder = STUDY.repo / point.variables["out"]
-        if not (folder / "meta.json").exists():
+        if not (folder / "meta.json").exists() or not is_finished(folder, point.variables,
+                                                                   "shock"):
             continue
         try:
-            profiles, _, p, meta = shock.load_folder(folder)
-            if meta.get("finished_step") != p.derived.nsteps:
-                continue  # still running
+            profiles, _, p, _ = shock.load_folder(folder)
             edge = shock.precursor_edge(profiles, p)
         except (records.RecordError, ValueError) as error:
             print(f"{point.name}: not analysed: {error}")

@@ -42,6 +42,7 @@ import numpy as np
 
 from lucy_kappa import records, shock
 from lucy_kappa.campaign import kind_points
+from lucy_kappa.deck_run import is_finished
 from lucy_kappa.stats import Estimate, seed_mean, weighted_line_fit
 from lucy_kappa.study import Study, read_rows, to_json
 
@@ -86,12 +87,6 @@ def window_edges(run):
     if run - edges[-1] > 0.5 * WINDOW_TIME:
         edges.append(run)
     return np.array(edges)
-
-
-def finished(folder):
-    """Whether the run of a folder reached its last step (meta.json's finished_step)."""
-    meta = json.loads((folder / "meta.json").read_text())
-    return meta.get("finished_step") == meta.get("derived", {}).get("nsteps")
 
 
 def report_half_width(row):
@@ -315,7 +310,8 @@ def main(argv=None):
     half_width_of = {}
     for point, row in zip(points, read_rows(STUDY.points)):
         folder = STUDY.repo / point.variables["out"]
-        if not (folder / "meta.json").exists() or not finished(folder):
+        if not (folder / "meta.json").exists() or not is_finished(folder, point.variables,
+                                                                   "shock"):
             continue
         half_width_of[tuple(float(row[k]) for k in ("T0", "u_p")) + tuple(
             int(row[k]) for k in ("Lx", "Ly"))] = report_half_width(row)
