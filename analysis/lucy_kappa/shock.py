@@ -954,13 +954,11 @@ class PrecursorEdge(_JSONResult):
     EDGE_FRACTION of the peak (NaN where it does not before the head, where it meets the head,
     or where the peak is below EDGE_MIN_PEAK T0: no precursor).
     front_speed and edge_speed: lab speeds (length per time unit) of straight lines through
-    the groups with an edge (at least EDGE_MIN_GROUPS; the slope's error
-    scaled for correlated residuals, as the trajectory's): those from half the time of the
-    last group with an edge on (the precursor forms first; later its edge meets the
-    rarefaction); runaway: edge_speed exceeds
-    front_speed by more than RUNAWAY_SIGMA combined errors, so that the precursor's length
-    edge - front grows without bound while the box lasts; length_growth: edge_speed -
-    front_speed."""
+    the groups with an edge from half the time of the last such group on (the precursor forms
+    first; later its edge meets the rarefaction), at least EDGE_MIN_GROUPS of them, the
+    slope's error scaled for correlated residuals as the trajectory's; length_growth:
+    edge_speed - front_speed; runaway: length_growth above RUNAWAY_SIGMA of its error, the
+    precursor growing while the box lasts."""
 
     T0: float
     u_p: float
