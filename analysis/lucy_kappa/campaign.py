@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Optional
 
 from . import runfolder
+from .deck_run import is_finished
 from .kinds import deck_kind
 from .lammps_output import RecordError
 from .meta import CHECKSUMS, META, core_seconds, read_meta, write_meta
@@ -261,6 +262,14 @@ def kind_points(path, kind, runs, repo=REPO_ROOT):
         out = str((Path(runs) / spec.folder).relative_to(repo))
         points.append(Point(spec.name, dict(spec.variables, out=out), spec.labels))
     return _distinct(points, path)
+
+
+def finished_points(path, kind, runs, repo=REPO_ROOT):
+    """(Point, row) of each row of the points file at path whose folder in runs holds a
+    finished run (deck_run.is_finished: its result file, its parameters, its last step)."""
+    return [(point, row) for point, row in zip(kind_points(path, kind, runs, repo),
+                                               read_rows(path))
+            if is_finished(Path(repo) / point.variables["out"], point.variables, kind)]
 
 
 def study_campaign(points_file, kind, target, repo=REPO_ROOT):

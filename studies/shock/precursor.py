@@ -28,11 +28,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from lucy_kappa import kinetic, records, shock
-from lucy_kappa.campaign import kind_points
-from lucy_kappa.deck_run import is_finished
+from lucy_kappa.campaign import finished_points
 from lucy_kappa.shock_params import RHO0
 from lucy_kappa.stats import Estimate, seed_mean
-from lucy_kappa.study import Study, read_rows, to_json
+from lucy_kappa.study import Study, to_json
 
 STUDY = Study.of(__file__)
 OUT = STUDY.results
@@ -137,13 +136,10 @@ def figure(boxes, path):
 def main(argv=None):
     args = STUDY.arguments(__doc__, argv)
     warnings.simplefilter("ignore")
-    points = kind_points(STUDY.points, "shock", (args.runs or STUDY.runs).resolve(), STUDY.repo)
     by_box, h = {}, None
-    for point, row in zip(points, read_rows(STUDY.points)):
+    for point, _ in finished_points(STUDY.points, "shock",
+                                    (args.runs or STUDY.runs).resolve(), STUDY.repo):
         folder = STUDY.repo / point.variables["out"]
-        if not (folder / "meta.json").exists() or not is_finished(folder, point.variables,
-                                                                   "shock"):
-            continue
         try:
             profiles, _, p, _ = shock.load_folder(folder)
             edge = shock.precursor_edge(profiles, p)

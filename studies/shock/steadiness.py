@@ -41,10 +41,9 @@ from typing import Optional
 import numpy as np
 
 from lucy_kappa import records, shock
-from lucy_kappa.campaign import kind_points
-from lucy_kappa.deck_run import is_finished
+from lucy_kappa.campaign import finished_points
 from lucy_kappa.stats import Estimate, seed_mean, weighted_line_fit
-from lucy_kappa.study import Study, read_rows, to_json
+from lucy_kappa.study import Study, to_json
 
 STUDY = Study.of(__file__)
 OUT = STUDY.results
@@ -305,14 +304,11 @@ def figure(strengths, path):
 def main(argv=None):
     args = STUDY.arguments(__doc__, argv)
     warnings.simplefilter("ignore")
-    points = kind_points(STUDY.points, "shock", (args.runs or STUDY.runs).resolve(), STUDY.repo)
     rows = []
     half_width_of = {}
-    for point, row in zip(points, read_rows(STUDY.points)):
+    for point, row in finished_points(STUDY.points, "shock",
+                                      (args.runs or STUDY.runs).resolve(), STUDY.repo):
         folder = STUDY.repo / point.variables["out"]
-        if not (folder / "meta.json").exists() or not is_finished(folder, point.variables,
-                                                                   "shock"):
-            continue
         half_width_of[tuple(float(row[k]) for k in ("T0", "u_p")) + tuple(
             int(row[k]) for k in ("Lx", "Ly"))] = report_half_width(row)
         try:
